@@ -1,0 +1,25 @@
+# libdener: the C ABI of core. Only dener_* symbols are exported (hidden visibility plus a
+# linker version script), and SOVERSION is the ABI major.
+add_library(dener SHARED
+  src/convert.cpp
+  src/status.cpp
+  src/vecenv_api.cpp
+  src/world_api.cpp
+)
+add_library(dener::dener ALIAS dener)
+target_include_directories(dener PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dener PRIVATE dener_core)
+target_compile_definitions(dener PRIVATE DENER_BUILDING_LIBRARY)
+set_target_properties(dener PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${DENER_ABI_VERSION}
+  EXPORT_NAME dener)
+# Keep the static core's and the C++ runtime's symbols out of the dynamic symbol table.
+target_link_options(dener PRIVATE
+  "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener.map"
+  "LINKER:--exclude-libs,ALL"
+  "LINKER:--no-undefined")
+set_property(TARGET dener APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener.map)
+dener_warnings(dener)

@@ -1,0 +1,389 @@
+/*
+ * dener.h - the stable C ABI of dener.
+ *
+ * dener simulates N pursuer drones chasing a faster evader in a 2-D particle world (the physics
+ * of openai/multiagent-particle-envs "simple_tag"), builds the pursuers' communication network
+ * (coverage range or k nearest neighbours) and computes the DeNeR networking reward of
+ * "Multi-Agent Dynamically Networked and Decentralized Pursuit-Evasion" (eq. 1, Table I).
+ *
+ * Conventions (MuJoCo / Box2D v3 / libgit2 style):
+ *  - Every function returns a dener_status: DENER_OK (0) or a negative error code. On error,
+ *    dener_last_error() holds a message for the calling thread, and no state was changed.
+ *  - Handles are opaque, made by dener_<noun>_create and freed by dener_<noun>_destroy;
+ *    destroy(NULL) does nothing.
+ *  - Config structs begin with uint32_t struct_size. Fill them with dener_<noun>_config_default
+ *    (which sets struct_size), then change fields. Fields are only ever appended; the library
+ *    reads only the bytes struct_size covers.
+ *  - Bulk data passes through caller-owned contiguous buffers with explicit element counts
+ *    (doubles, row-major). A buffer that is too small is an error, never an overrun.
+ *  - Thread safety: distinct handles may be used from distinct threads at once; one handle
+ *    must be used by one thread at a time.
+ *  - Agents are indexed pursuers first (0 .. n_pursuers-1), then evaders.
+ *  - Units: metres, seconds, MPE force units (mass 1).
+ */
+#ifndef DENER_DENER_H
+#define DENER_DENER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32)
+#  if defined(DENER_BUILDING_LIBRARY)
+#    define DENER_API __declspec(dllexport)
+#  else
+#    define DENER_API __declspec(dllimport)
+#  endif
+#elif defined(__GNUC__)
+#  define DENER_API __attribute__((visibility("default")))
+#else
+#  define DENER_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------------------------------------
+ * Versions
+ * ------------------------------------------------------------------------------------------- */
+
+#define DENER_VERSION_MAJOR 0
+#define DENER_VERSION_MINOR 1
+#define DENER_VERSION_PATCH 0
+#define DENER_VERSION "0.1.0"
+
+/* The ABI major. It equals the shared library's SOVERSION and changes only on an incompatible
+ * change. A binding compares dener_abi_version() with the value it was written for. */
+#define DENER_ABI_VERSION 1
+
+/* The library's version string, e.g. "0.1.0". Never NULL. */
+DENER_API const char* dener_version(void);
+
+/* The library's ABI major (DENER_ABI_VERSION of the library that was built). */
+DENER_API int32_t dener_abi_version(void);
+
+/* ---------------------------------------------------------------------------------------------
+ * Status and errors
+ * ------------------------------------------------------------------------------------------- */
+
+typedef int32_t dener_status;
+
+enum {
+  DENER_OK = 0,
+  DENER_ERR_INVALID_ARGUMENT = -1, /* a value out of range, NaN/Inf, an unknown enum */
+  DENER_ERR_NULL_POINTER = -2,     /* a required pointer or handle was NULL */
+  DENER_ERR_BUFFER_TOO_SMALL = -3, /* a caller buffer holds fewer elements than needed */
+  DENER_ERR_STRUCT_SIZE = -4,      /* struct_size is not one this library knows */
+  DENER_ERR_OUT_OF_MEMORY = -5,
+  DENER_ERR_IO = -6,       /* a file could not be read or written */
+  DENER_ERR_FORMAT = -7,   /* a file is truncated, corrupt, or of the wrong version or shape */
+  DENER_ERR_STATE = -8,    /* the call is not valid in the handle's current state */
+  DENER_ERR_INTERNAL = -9  /* a bug in dener; please report it with the message */
+};
+
+/* The message of the last failed call on this thread ("" if none). Valid until the next
+ * dener call on this thread. Never NULL. */
+DENER_API const char* dener_last_error(void);
+
+/* A short constant name for a status, e.g. "DENER_ERR_NULL_POINTER". Never NULL. */
+DENER_API const char* dener_status_name(dener_status status);
+
+/* ---------------------------------------------------------------------------------------------
+ * World configuration
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_obs_mode {
+  /* simple_tag's exact observation. Agent a (pursuer or evader) sees, in this order:
+   *   own velocity (2), own position (2),
+   *   every obstacle's position relative to a (2 per obstacle, in obstacle order),
+   *   every other agent's position relative to a (2 per agent, agent order, skipping a),
+   *   every evader's velocity, skipping a itself (2 per evader).
+   * A pursuer's size is 4 + 2M + 2(A-1) + 2E; an evader's is 2 smaller (A agents, E evaders,
+   * M obstacles). It grows with N: use DENER_OBS_LOCAL for large swarms. */
+  DENER_OBS_MPE = 0,
+  /* Fixed size 4 + 3*K_o + 3*K_a + 5, independent of N (K_o = local_k_obstacles,
+   * K_a = local_k_agents, sensing radius s = sensing_range):
+   *   own velocity (2), own position (2),
+   *   K_o nearest obstacles within s: (dx, dy, visible) each, nearest first,
+   *   K_a nearest agents of the *other role set* within s: for a pursuer its nearest
+   *       teammates (other pursuers), for an evader its nearest pursuers: (dx, dy, visible),
+   *   the target: for a pursuer the nearest evader, for an evader the nearest pursuer
+   *       (excluding those already listed is NOT done: it is the nearest one),
+   *       as (dx, dy, vx, vy, visible) with the target's absolute velocity.
+   * Slots with nothing visible are all zeros (visible = 0). "Within s" is distance <= s
+   * between centres. Relative positions are other minus own. */
+  DENER_OBS_LOCAL = 1
+} dener_obs_mode;
+
+typedef enum dener_reward_mode {
+  /* simple_tag's unshaped reward: every pursuer gets +10 per (evader, pursuer) contact of
+   * the whole team; an evader gets -10 per pursuer touching it minus sum over axes of
+   * bound(|x|) (0 below 0.9, 10(x-0.9) below 1, else min(exp(2x-2), 10)). Contact is
+   * dist < r_a + r_b. Networking fields are ignored for the reward. */
+  DENER_REWARD_MPE = 0,
+  /* The paper's Table I plus eq. 1:
+   *   pursuer: B + C + CR_P - DR_P + R^NP,  evader: B + C - CR_E. See the fields below. */
+  DENER_REWARD_DENER = 1
+} dener_reward_mode;
+
+typedef enum dener_protocol {
+  DENER_PROTOCOL_NONE = 0, /* no network: N_i is empty, R^NP = 0 */
+  DENER_PROTOCOL_CR = 1,   /* coverage range: j in N_i iff dist(i, j) <= d_cr */
+  DENER_PROTOCOL_KNN = 2   /* the knn_k nearest other agents, ties by lower index; all others
+                            * when fewer than knn_k exist */
+} dener_protocol;
+
+typedef enum dener_np_semantics {
+  /* eq. 1 literally: c1 * (#evaders in N_i) + c2 * (#walks i->j->k to an evader, k != i)
+   * + c3 * (#walks i->j->k->l to an evader, k != i, l != i). Grows with density^3. */
+  DENER_NP_WALKS = 0,
+  /* c_h for the fewest hops h <= hops along the directed network that reach an evader,
+   * else 0. Bounded by c1. */
+  DENER_NP_SHORTEST = 1
+} dener_np_semantics;
+
+typedef enum dener_bound_form {
+  /* -sum over axes of min(exp(5(|x| - L)), bound_cap): the paper's exp(5x - 25) at L = 5 */
+  DENER_BOUND_EXP = 0,
+  /* -sum over axes of bound(|x| / L) with simple_tag's bound() (0 inside 0.9 L) */
+  DENER_BOUND_MPE_SCALED = 1
+} dener_bound_form;
+
+typedef enum dener_capture_mode {
+  DENER_CAPTURE_SHARED = 0,    /* every pursuer gets w_capture times the team's contacts (MPE) */
+  DENER_CAPTURE_INDIVIDUAL = 1 /* a pursuer gets w_capture times its own contacts */
+} dener_capture_mode;
+
+/* Indices of the per-term reward breakdown (dener_world_reward_terms). The terms of an agent
+ * sum to its reward. In DENER_REWARD_MPE mode only BOUND and CAPTURE are non-zero. */
+enum {
+  DENER_TERM_BOUND = 0,     /* B: bounding to the arena (<= 0) */
+  DENER_TERM_COLLISION = 1, /* C: collisions with teammates and obstacles (<= 0) */
+  DENER_TERM_CAPTURE = 2,   /* +CR_P for pursuers, -CR_E for evaders */
+  DENER_TERM_DISTANCE = 3,  /* -DR_P: minus w_distance times distance to the nearest evader */
+  DENER_TERM_NETWORK = 4,   /* R^NP (pursuers only) */
+  DENER_TERM_COUNT = 5
+};
+
+typedef struct dener_world_config {
+  uint32_t struct_size; /* set by dener_world_config_default */
+
+  /* Population. Agents are the pursuers then the evaders; obstacles are immovable discs. */
+  int32_t n_pursuers;  /* 1 .. 10000; default 3 (simple_tag) */
+  int32_t n_evaders;   /* 1 .. 10000; default 1 */
+  int32_t n_obstacles; /* 0 .. 10000; default 2 (simple_tag) */
+
+  /* Arena half-size L in metres (> 0): reset draws agents in [-L, L]^2 and obstacles in
+   * [-0.9L, 0.9L]^2. There are no walls; the bounding reward keeps agents in. Default 1. */
+  double arena_half_size;
+
+  /* Bodies (simple_tag's values by default). Radii > 0, accel >= 0, max_speed > 0. */
+  double pursuer_radius;    /* 0.075 */
+  double pursuer_accel;     /* 3.0: force = accel * u */
+  double pursuer_max_speed; /* 1.0 */
+  double evader_radius;     /* 0.05 */
+  double evader_accel;      /* 4.0 */
+  double evader_max_speed;  /* 1.3: 30% faster, as in the paper */
+  double obstacle_radius;   /* 0.2 */
+
+  /* Physics (MPE's values by default). */
+  double dt;             /* 0.1 s, > 0 */
+  double damping;        /* 0.25, in [0, 1] */
+  double mass;           /* 1.0, > 0 */
+  double contact_force;  /* 100, >= 0 */
+  double contact_margin; /* 1e-3, > 0: softness k of the contact force k*softplus(-gap/k) */
+
+  /* Episode length in steps (> 0). Default 25 (MPE); scale it with L (about 25 L). It is used
+   * by the vector environment's auto-reset and reported by dener_world_info. */
+  int32_t episode_length;
+
+  /* Observation (dener_obs_mode) and its DENER_OBS_LOCAL parameters. */
+  int32_t obs_mode;          /* default DENER_OBS_MPE */
+  int32_t local_k_obstacles; /* K_o >= 0; default 3 */
+  int32_t local_k_agents;    /* K_a >= 0; default 2 */
+  double sensing_range;      /* s > 0 metres; default 1.0 */
+
+  /* Seed of the reset stream. Same seed and config give bit-identical episodes. Default 0. */
+  uint64_t seed;
+
+  /* Reward (dener_reward_mode); default DENER_REWARD_DENER. */
+  int32_t reward_mode;
+
+  /* Network (paper section IV). */
+  int32_t protocol;     /* dener_protocol; default DENER_PROTOCOL_KNN */
+  double d_cr;          /* CR range in metres (> 0); default 1.0 */
+  int32_t knn_k;        /* k >= 1; default 2 (the paper's kNN-DeNeR) */
+  int32_t hops;         /* terms of eq. 1 used, 1 .. 3; default 3 */
+  int32_t np_semantics; /* dener_np_semantics; default DENER_NP_WALKS */
+  double np_weights[3]; /* c1, c2, c3 (finite); default 1, 0.7, 0.4 */
+
+  /* Table I weights (finite). */
+  int32_t bound_form;   /* dener_bound_form; default DENER_BOUND_EXP */
+  double bound_cap;     /* per-axis cap of the exp form (>= 0); default 10 */
+  double w_collision;   /* C = -w_collision per overlapping teammate or obstacle; default 1 */
+  double w_capture;     /* CR per pursuer-evader contact; default 10 */
+  int32_t capture_mode; /* dener_capture_mode; default DENER_CAPTURE_SHARED */
+  double w_distance;    /* DR_P = w_distance * distance to the nearest evader; default 0.1 */
+} dener_world_config;
+
+/* Fill *cfg with the defaults. struct_size must be sizeof(dener_world_config) as the caller
+ * compiled it; cfg->struct_size is set to it. */
+DENER_API dener_status dener_world_config_default(dener_world_config* cfg, size_t struct_size);
+
+/* Check a config without making a world. The message names the first offending field. */
+DENER_API dener_status dener_world_config_validate(const dener_world_config* cfg);
+
+/* ---------------------------------------------------------------------------------------------
+ * World: one simulated arena
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_world dener_world;
+
+/* Sizes of a world, for sizing buffers. */
+typedef struct dener_world_info {
+  uint32_t struct_size; /* set by the caller to sizeof(dener_world_info) */
+  int32_t n_agents;     /* n_pursuers + n_evaders */
+  int32_t n_pursuers;
+  int32_t n_evaders;
+  int32_t n_obstacles;
+  int32_t action_dim;      /* 2: the force command u per agent */
+  int32_t obs_stride;      /* the largest observation size: the row length of obs buffers */
+  int32_t obs_dim_pursuer; /* a pursuer's observation size (<= obs_stride) */
+  int32_t obs_dim_evader;  /* an evader's observation size (<= obs_stride); rows are zero-padded */
+  int32_t n_reward_terms;  /* DENER_TERM_COUNT */
+  int32_t episode_length;
+  int64_t steps;   /* steps since the last reset */
+  int64_t episode; /* resets so far (the first reset, done by create, is episode 0) */
+} dener_world_info;
+
+/* Make a world and reset it (episode 0 from cfg->seed). On error *out is set to NULL. */
+DENER_API dener_status dener_world_create(const dener_world_config* cfg, dener_world** out);
+DENER_API void dener_world_destroy(dener_world* world);
+
+/* Copy the world's config (with the caller's struct_size) into *cfg. */
+DENER_API dener_status dener_world_get_config(const dener_world* world, dener_world_config* cfg);
+
+/* info->struct_size must be set by the caller. */
+DENER_API dener_status dener_world_info_get(const dener_world* world, dener_world_info* info);
+
+/* Start the next episode from the world's own seed stream. */
+DENER_API dener_status dener_world_reset(dener_world* world);
+
+/* Restart the seed stream at `seed`, then reset: the same seed always gives the same episode. */
+DENER_API dener_status dener_world_reset_seeded(dener_world* world, uint64_t seed);
+
+/* Advance one step. actions holds u for every agent, [n_agents][2], finite (MPE does not clip
+ * u; the trainer's actors give u in [-1, 1]). n_actions = 2 * n_agents. After the call the
+ * rewards and reward terms of this step are available. */
+DENER_API dener_status dener_world_step(dener_world* world, const double* actions, size_t n_actions);
+
+/* Write every agent's observation into obs, [n_agents][obs_stride] (rows zero-padded).
+ * n_obs >= n_agents * obs_stride. */
+DENER_API dener_status dener_world_observe(const dener_world* world, double* obs, size_t n_obs);
+
+/* The size of agent `agent`'s observation. */
+DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t agent, int32_t* dim);
+
+/* The last step's reward per agent, [n_agents]; zeros after a reset or set_state. */
+DENER_API dener_status dener_world_rewards(const dener_world* world, double* rewards, size_t n_rewards);
+
+/* The last step's reward terms, [n_agents][DENER_TERM_COUNT]; each row sums to the reward. */
+DENER_API dener_status dener_world_reward_terms(const dener_world* world, double* terms, size_t n_terms);
+
+/* Copy the state out. Each pointer may be NULL to skip it; otherwise its count must cover it:
+ * agent_pos and agent_vel [n_agents][2], obstacle_pos [n_obstacles][2]. */
+DENER_API dener_status dener_world_get_state(const dener_world* world,
+                                             double* agent_pos, size_t n_agent_pos,
+                                             double* agent_vel, size_t n_agent_vel,
+                                             double* obstacle_pos, size_t n_obstacle_pos);
+
+/* Inject a state (tests, deployment, replays). Each pointer may be NULL to keep that part.
+ * Every value must be finite; |velocity| is not clamped here (the next step clamps it).
+ * The step counter is kept; rewards become zero. On error nothing changes. */
+DENER_API dener_status dener_world_set_state(dener_world* world,
+                                             const double* agent_pos, size_t n_agent_pos,
+                                             const double* agent_vel, size_t n_agent_vel,
+                                             const double* obstacle_pos, size_t n_obstacle_pos);
+
+/* ---------------------------------------------------------------------------------------------
+ * The network of the current state (paper section IV-A)
+ * ------------------------------------------------------------------------------------------- */
+
+/* Neighbour sets N_i of every agent, CSR style: the neighbours of agent i are
+ * indices[offsets[i] .. offsets[i+1]) in increasing distance (ties by index) for kNN and in
+ * increasing index for CR. offsets has n_agents + 1 entries. *n_edges (if not NULL) receives
+ * the number of indices; call with indices = NULL and n_indices = 0 to learn it. The network
+ * is the world's configured protocol evaluated on the current positions. */
+DENER_API dener_status dener_world_neighbours(const dener_world* world,
+                                              int32_t* offsets, size_t n_offsets,
+                                              int32_t* indices, size_t n_indices,
+                                              size_t* n_edges);
+
+typedef struct dener_network_stats {
+  uint32_t struct_size;   /* set by the caller to sizeof(dener_network_stats) */
+  int64_t n_edges;        /* directed edges: sum of |N_i| over all agents */
+  double mean_degree;     /* n_edges / n_agents */
+  double reach_share;     /* share of pursuers with an evader within `hops` hops */
+  double mean_r_np;       /* mean R^NP over pursuers (in the configured semantics) */
+} dener_network_stats;
+
+DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats);
+
+/* ---------------------------------------------------------------------------------------------
+ * Vector environment: B worlds stepped in parallel threads
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_vecenv dener_vecenv;
+
+typedef struct dener_vecenv_config {
+  uint32_t struct_size; /* set by dener_vecenv_config_default */
+  int32_t n_worlds;     /* B, 1 .. 65536; default 1 */
+  int32_t n_threads;    /* worker threads, 0 = one per core; default 0. Results do not depend
+                         * on it: world b always draws from its own seed stream. */
+  int32_t auto_reset;   /* non-zero: a world that reaches episode_length steps is reset inside
+                         * step, and its returned observation is the new episode's first.
+                         * Default 1. */
+} dener_vecenv_config;
+
+DENER_API dener_status dener_vecenv_config_default(dener_vecenv_config* cfg, size_t struct_size);
+
+/* Make B worlds from one world config. World b's seed stream is derived from (cfg->seed, b). */
+DENER_API dener_status dener_vecenv_create(const dener_world_config* world_cfg,
+                                           const dener_vecenv_config* vec_cfg,
+                                           dener_vecenv** out);
+DENER_API void dener_vecenv_destroy(dener_vecenv* env);
+
+/* The sizes of one world (steps and episode of world 0) and the number of worlds. */
+DENER_API dener_status dener_vecenv_info_get(const dener_vecenv* env, dener_world_info* info,
+                                             int32_t* n_worlds);
+
+/* Reset every world; seed stream b restarts from (seed, b). Writes the first observations
+ * into obs ([B][n_agents][obs_stride]) unless obs is NULL. */
+DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, double* obs, size_t n_obs);
+
+/* Step every world. actions [B][n_agents][2] (finite). Outputs (any may be NULL):
+ *   obs       [B][n_agents][obs_stride]: observations after the step (after auto-reset: the
+ *             new episode's first observation)
+ *   rewards   [B][n_agents]
+ *   terms     [B][n_agents][DENER_TERM_COUNT]
+ *   done      [B]: 1 where the episode reached episode_length at this step, else 0
+ *   final_obs [B][n_agents][obs_stride]: the observation at the end of the step, before any
+ *             auto-reset (what a replay buffer stores as the next observation)
+ * On an invalid action nothing is stepped. */
+DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
+                                         const double* actions, size_t n_actions,
+                                         double* obs, size_t n_obs,
+                                         double* rewards, size_t n_rewards,
+                                         double* terms, size_t n_terms,
+                                         uint8_t* done, size_t n_done,
+                                         double* final_obs, size_t n_final_obs);
+
+/* Borrow world b (0 <= b < B) to read its state, network or info. The pointer stays valid
+ * until the vecenv is destroyed; do not destroy it; do not use it while vecenv_step runs. */
+DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* DENER_DENER_H */

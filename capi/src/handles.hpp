@@ -1,0 +1,35 @@
+// The opaque handle types behind dener.h.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "dener/core/vecenv.hpp"
+#include "dener/core/world.hpp"
+#include "dener/dener.h"
+
+// A world the caller owns, or one borrowed from a vecenv (destroying that one does nothing).
+struct dener_world {
+  explicit dener_world(std::unique_ptr<dener::World> w) : owned(std::move(w)), ptr(owned.get()) {}
+  explicit dener_world(dener::World* borrowed) : ptr(borrowed), is_borrowed(true) {}
+
+  dener::World& get() { return *ptr; }
+  const dener::World& get() const { return *ptr; }
+
+  std::unique_ptr<dener::World> owned;
+  dener::World* ptr;
+  bool is_borrowed = false;
+};
+
+struct dener_vecenv {
+  explicit dener_vecenv(std::unique_ptr<dener::VecEnv> e) : env(std::move(e)) {
+    views.reserve(static_cast<size_t>(env->n_worlds()));
+    for (int32_t b = 0; b < env->n_worlds(); ++b) views.emplace_back(&env->world(b));
+  }
+  std::unique_ptr<dener::VecEnv> env;
+  std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world
+};
+
+namespace dener::capi {
+void world_info(const dener::World& w, dener_world_info* info);
+}

@@ -1,0 +1,110 @@
+// One arena of the MPE simple_tag world, generalised to N pursuers, E evaders, M obstacles.
+//
+// Physics is openai/multiagent-particle-envs core.py, exactly (double precision):
+//   F_i = accel_i u_i + sum over colliding pairs of contact forces,
+//   v <- v (1 - damping) + F/m dt, |v| clamped to max_speed, p <- p + v dt.
+// The softplus contact force never reaches zero; pairs whose gap exceeds 50 contact_margin are
+// skipped: their force is below contact_force * margin * e^-50 (< 1e-22 at the defaults).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dener/core/config.hpp"
+#include "dener/core/grid.hpp"
+#include "dener/core/network.hpp"
+#include "dener/core/rng.hpp"
+#include "dener/core/vec2.hpp"
+
+namespace dener {
+
+inline constexpr int32_t kRewardTerms = 5;  // bound, collision, capture, distance, network
+enum RewardTerm : int32_t { kTermBound = 0, kTermCollision, kTermCapture, kTermDistance, kTermNetwork };
+
+class World {
+ public:
+  // Validates cfg (throws dener::Error) and resets: episode 0 from cfg.seed.
+  explicit World(const WorldConfig& cfg);
+
+  const WorldConfig& config() const { return cfg_; }
+  int32_t n_agents() const { return n_agents_; }
+  int32_t n_pursuers() const { return cfg_.n_pursuers; }
+  int32_t n_evaders() const { return cfg_.n_evaders; }
+  int32_t n_obstacles() const { return cfg_.n_obstacles; }
+  bool is_evader(int32_t agent) const { return agent >= cfg_.n_pursuers; }
+
+  void reset();                      // next episode from the world's seed stream
+  void reset_seeded(uint64_t seed);  // restart the stream at seed, then reset
+  uint64_t rng_state() const { return rng_.state(); }
+
+  // u: [n_agents][2], every value finite (throws dener::Error otherwise, changing nothing).
+  void step(const double* u);
+
+  int64_t steps() const { return steps_; }
+  int64_t episode() const { return episode_; }
+
+  int32_t obs_dim(int32_t agent) const;
+  int32_t obs_stride() const;
+  // Rows of `stride` doubles (>= obs_stride()), zero-padded.
+  void observe(double* out, int32_t stride) const;
+  void observe_agent(int32_t agent, double* out) const;
+
+  const std::vector<double>& rewards() const { return rewards_; }  // [n_agents]
+  const std::vector<double>& terms() const { return terms_; }      // [n_agents][kRewardTerms]
+
+  const std::vector<Vec2>& positions() const { return pos_; }
+  const std::vector<Vec2>& velocities() const { return vel_; }
+  const std::vector<Vec2>& obstacles() const { return obstacles_; }
+
+  // Any pointer may be null to keep that part; values must be finite (checked before any
+  // change). Rewards become zero; the network is rebuilt on the next query.
+  void set_state(const Vec2* pos, const Vec2* vel, const Vec2* obstacles);
+
+  // The configured network on the current positions (built on demand, cached until the
+  // positions change).
+  const Network& network() const;
+  NetworkStats network_stats() const;
+
+  double radius(int32_t agent) const { return is_evader(agent) ? cfg_.evader_radius : cfg_.pursuer_radius; }
+
+ private:
+  void apply_contact_forces();
+  void integrate();
+  void compute_rewards();
+  void compute_rewards_mpe();
+  void compute_rewards_dener();
+  void observe_mpe(int32_t agent, double* out) const;
+  void observe_local(int32_t agent, double* out) const;
+  void clear_rewards();
+  bool use_grid() const;
+
+  WorldConfig cfg_;
+  int32_t n_agents_;
+  Rng rng_;
+  int64_t steps_ = 0;
+  int64_t episode_ = -1;
+
+  std::vector<Vec2> pos_, vel_, obstacles_;
+  std::vector<Vec2> force_;
+  std::vector<double> rewards_, terms_;
+
+  // Scratch, reused every step so that the hot path does not allocate.
+  std::vector<Vec2> entities_;  // agents then obstacles, for the contact grid
+  SpatialGrid contact_grid_;
+  mutable SpatialGrid agent_grid_, obstacle_grid_;  // for rewards and local observations
+  mutable bool grids_valid_ = false;
+  mutable Network network_;
+  mutable NetworkScratch net_scratch_;
+  mutable bool network_valid_ = false;
+  std::vector<double> r_np_;
+  std::vector<int32_t> contacts_;  // per-agent pursuer-evader contacts of the last step
+  mutable std::vector<std::pair<double, int32_t>> obs_candidates_;
+
+  void ensure_grids() const;
+  void invalidate_caches() {
+    grids_valid_ = false;
+    network_valid_ = false;
+  }
+};
+
+}  // namespace dener

@@ -1,0 +1,56 @@
+#include "dener/core/vecenv.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "dener/core/error.hpp"
+
+namespace dener {
+
+VecEnv::VecEnv(const WorldConfig& cfg, const VecEnvOptions& opts) : opts_(opts), pool_(opts.n_threads) {
+  validate(cfg);
+  if (opts.n_worlds < 1 || opts.n_worlds > 65536)
+    invalid("vecenv config: n_worlds = " + std::to_string(opts.n_worlds) + " is outside [1, 65536]");
+  worlds_.reserve(static_cast<size_t>(opts.n_worlds));
+  for (int32_t b = 0; b < opts.n_worlds; ++b) {
+    WorldConfig c = cfg;
+    c.seed = derive_seed(cfg.seed, static_cast<uint64_t>(b));
+    worlds_.emplace_back(c);
+  }
+}
+
+void VecEnv::reset(uint64_t seed, double* obs) {
+  const int32_t stride = obs_stride();
+  const size_t per_world = static_cast<size_t>(n_agents()) * stride;
+  pool_.parallel_for(n_worlds(), [&](int64_t b) {
+    World& w = worlds_[static_cast<size_t>(b)];
+    w.reset_seeded(derive_seed(seed, static_cast<uint64_t>(b)));
+    if (obs) w.observe(obs + per_world * b, stride);
+  });
+}
+
+void VecEnv::step(const double* actions, const VecStepOutput& out) {
+  const int32_t na = n_agents(), stride = obs_stride();
+  const size_t n_actions = static_cast<size_t>(n_worlds()) * na * 2;
+  for (size_t i = 0; i < n_actions; ++i) {
+    if (!std::isfinite(actions[i]))
+      invalid("actions[" + std::to_string(i) + "] is not finite (world " + std::to_string(i / (2 * na)) +
+              ", agent " + std::to_string((i / 2) % na) + ")");
+  }
+  const size_t obs_per_world = static_cast<size_t>(na) * stride;
+  pool_.parallel_for(n_worlds(), [&](int64_t b) {
+    World& w = worlds_[static_cast<size_t>(b)];
+    w.step(actions + static_cast<size_t>(b) * na * 2);
+    if (out.rewards) std::copy(w.rewards().begin(), w.rewards().end(), out.rewards + static_cast<size_t>(b) * na);
+    if (out.terms)
+      std::copy(w.terms().begin(), w.terms().end(), out.terms + static_cast<size_t>(b) * na * kRewardTerms);
+    const bool done = w.steps() >= w.config().episode_length;
+    if (out.done) out.done[b] = done ? 1 : 0;
+    if (out.final_obs) w.observe(out.final_obs + obs_per_world * b, stride);
+    if (done && opts_.auto_reset) w.reset();
+    if (out.obs) w.observe(out.obs + obs_per_world * b, stride);
+  });
+}
+
+}  // namespace dener

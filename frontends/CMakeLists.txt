@@ -1,0 +1,3 @@
+# Front ends use only the C ABI (C++ ones through dener.hpp).
+add_subdirectory(cpp)
+add_subdirectory(cli)

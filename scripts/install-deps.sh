@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs every Debian package dener needs to build, test and run, non-interactively.
+# Idempotent: packages already present are left as they are. Run as root (or via sudo).
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # core
+  libeigen3-dev libnanoflann-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # CLI and config files
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  # front ends
+  libopencv-dev cyclonedds-dev cyclonedds-tools
+  # bindings and plots
+  python3 python3-numpy python3-pytest python3-matplotlib
+  # ABI check
+  abigail-tools
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

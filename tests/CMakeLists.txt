@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test data copied from ../shared/reference (the project tests without ../shared).
+set(DENER_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_subdirectory(unit)   # core, against the reference vectors (GoogleTest)
+add_subdirectory(capi)   # the C ABI from plain C99, and the exported-symbol check
+add_subdirectory(cpp)    # dener.hpp
+add_subdirectory(cli)    # the dener program
+add_subdirectory(install) # cmake --install, then build examples/c with CMake and pkg-config
+if(DENER_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
