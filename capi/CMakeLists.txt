@@ -10,7 +10,7 @@ add_library(dener::dener ALIAS dener)
 target_include_directories(dener PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dener PRIVATE dener_core)
+target_link_libraries(dener PRIVATE $<BUILD_INTERFACE:dener_core>)
 target_compile_definitions(dener PRIVATE DENER_BUILDING_LIBRARY)
 set_target_properties(dener PROPERTIES
   VERSION ${PROJECT_VERSION}

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "dener/core/config.hpp"
+#include "guard.hpp"
 #include "dener/dener.h"
 
 namespace dener::capi {

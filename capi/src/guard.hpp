@@ -12,6 +12,9 @@
 
 namespace dener::capi {
 
+// The C ABI layer is a thin shell over core; its internal code names core's types directly.
+using namespace ::dener::core;
+
 // Sets the calling thread's last error and returns status.
 dener_status set_error(dener_status status, const std::string& message);
 void clear_error();
@@ -23,7 +26,7 @@ dener_status guard(const char* function, F&& body) noexcept {
     clear_error();
     body();
     return DENER_OK;
-  } catch (const dener::Error& e) {
+  } catch (const dener::core::Error& e) {
     return set_error(static_cast<dener_status>(e.code()), std::string(function) + ": " + e.what());
   } catch (const std::bad_alloc&) {
     return set_error(DENER_ERR_OUT_OF_MEMORY, std::string(function) + ": out of memory");
@@ -35,13 +38,13 @@ dener_status guard(const char* function, F&& body) noexcept {
 }
 
 inline void require_not_null(const void* p, const char* name) {
-  if (!p) dener::fail(dener::Errc::null_pointer, std::string(name) + " is NULL");
+  if (!p) dener::core::fail(dener::core::Errc::null_pointer, std::string(name) + " is NULL");
 }
 
 // A caller buffer must hold at least `needed` elements.
 inline void require_capacity(size_t have, size_t needed, const char* name) {
   if (have < needed)
-    dener::fail(dener::Errc::buffer_too_small, std::string(name) + " holds " + std::to_string(have) +
+    dener::core::fail(dener::core::Errc::buffer_too_small, std::string(name) + " holds " + std::to_string(have) +
                                                    " elements, needs " + std::to_string(needed));
 }
 
@@ -53,7 +56,7 @@ T read_sized(const T* user, size_t min_size, const T& base, const char* name) {
   require_not_null(user, name);
   const uint32_t size = user->struct_size;
   if (size < min_size || size > sizeof(T))
-    dener::fail(dener::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
+    dener::core::fail(dener::core::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
                                               " is not a size this library knows (expected " +
                                               std::to_string(sizeof(T)) +
                                               "); fill it with the matching _default() call");
@@ -68,7 +71,7 @@ size_t output_size(const T* user, size_t min_size, const char* name) {
   require_not_null(user, name);
   const uint32_t size = user->struct_size;
   if (size < min_size || size > sizeof(T))
-    dener::fail(dener::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
+    dener::core::fail(dener::core::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
                                               " is not a size this library knows (expected " +
                                               std::to_string(sizeof(T)) + ")");
   return size;

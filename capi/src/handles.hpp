@@ -10,26 +10,26 @@
 
 // A world the caller owns, or one borrowed from a vecenv (destroying that one does nothing).
 struct dener_world {
-  explicit dener_world(std::unique_ptr<dener::World> w) : owned(std::move(w)), ptr(owned.get()) {}
-  explicit dener_world(dener::World* borrowed) : ptr(borrowed), is_borrowed(true) {}
+  explicit dener_world(std::unique_ptr<dener::core::World> w) : owned(std::move(w)), ptr(owned.get()) {}
+  explicit dener_world(dener::core::World* borrowed) : ptr(borrowed), is_borrowed(true) {}
 
-  dener::World& get() { return *ptr; }
-  const dener::World& get() const { return *ptr; }
+  dener::core::World& get() { return *ptr; }
+  const dener::core::World& get() const { return *ptr; }
 
-  std::unique_ptr<dener::World> owned;
-  dener::World* ptr;
+  std::unique_ptr<dener::core::World> owned;
+  dener::core::World* ptr;
   bool is_borrowed = false;
 };
 
 struct dener_vecenv {
-  explicit dener_vecenv(std::unique_ptr<dener::VecEnv> e) : env(std::move(e)) {
+  explicit dener_vecenv(std::unique_ptr<dener::core::VecEnv> e) : env(std::move(e)) {
     views.reserve(static_cast<size_t>(env->n_worlds()));
     for (int32_t b = 0; b < env->n_worlds(); ++b) views.emplace_back(&env->world(b));
   }
-  std::unique_ptr<dener::VecEnv> env;
+  std::unique_ptr<dener::core::VecEnv> env;
   std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world
 };
 
 namespace dener::capi {
-void world_info(const dener::World& w, dener_world_info* info);
+void world_info(const dener::core::World& w, dener_world_info* info);
 }

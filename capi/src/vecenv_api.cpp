@@ -1,4 +1,4 @@
-// The C ABI of dener::VecEnv.
+// The C ABI of dener::core::VecEnv.
 #include <memory>
 
 #include "convert.hpp"
@@ -11,16 +11,16 @@ using dener::capi::require_not_null;
 
 namespace {
 
-dener::VecEnv& env_of(dener_vecenv* e) {
+dener::core::VecEnv& env_of(dener_vecenv* e) {
   require_not_null(e, "env");
   return *e->env;
 }
-const dener::VecEnv& env_of(const dener_vecenv* e) {
+const dener::core::VecEnv& env_of(const dener_vecenv* e) {
   require_not_null(e, "env");
   return *e->env;
 }
 
-dener::VecEnvOptions options_from_c(const dener_vecenv_config* user) {
+dener::core::VecEnvOptions options_from_c(const dener_vecenv_config* user) {
   dener_vecenv_config base{};
   base.struct_size = sizeof(base);
   base.n_worlds = 1;
@@ -29,10 +29,10 @@ dener::VecEnvOptions options_from_c(const dener_vecenv_config* user) {
   const dener_vecenv_config c =
       dener::capi::read_sized(user, dener::capi::kVecenvConfigV1Size, base, "vecenv config");
   if (c.n_worlds < 1 || c.n_worlds > 65536)
-    dener::invalid("vecenv config: n_worlds = " + std::to_string(c.n_worlds) + " is outside [1, 65536]");
+    dener::core::invalid("vecenv config: n_worlds = " + std::to_string(c.n_worlds) + " is outside [1, 65536]");
   if (c.n_threads < 0 || c.n_threads > 1024)
-    dener::invalid("vecenv config: n_threads = " + std::to_string(c.n_threads) + " is outside [0, 1024]");
-  dener::VecEnvOptions o;
+    dener::core::invalid("vecenv config: n_threads = " + std::to_string(c.n_threads) + " is outside [0, 1024]");
+  dener::core::VecEnvOptions o;
   o.n_worlds = c.n_worlds;
   o.n_threads = c.n_threads;
   o.auto_reset = c.auto_reset != 0;
@@ -47,7 +47,7 @@ DENER_API dener_status dener_vecenv_config_default(dener_vecenv_config* cfg, siz
   return guard(__func__, [&] {
     require_not_null(cfg, "cfg");
     if (struct_size < dener::capi::kVecenvConfigV1Size || struct_size > sizeof(dener_vecenv_config))
-      dener::fail(dener::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
+      dener::core::fail(dener::core::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
                                                 " is not a size this library knows (expected " +
                                                 std::to_string(sizeof(dener_vecenv_config)) + ")");
     dener_vecenv_config d{};
@@ -63,9 +63,9 @@ DENER_API dener_status dener_vecenv_create(const dener_world_config* world_cfg, 
   if (out) *out = nullptr;
   return guard(__func__, [&] {
     require_not_null(out, "out");
-    const dener::WorldConfig wc = dener::capi::from_c(world_cfg);
-    const dener::VecEnvOptions opts = options_from_c(vec_cfg);
-    *out = new dener_vecenv(std::make_unique<dener::VecEnv>(wc, opts));
+    const dener::core::WorldConfig wc = dener::capi::from_c(world_cfg);
+    const dener::core::VecEnvOptions opts = options_from_c(vec_cfg);
+    *out = new dener_vecenv(std::make_unique<dener::core::VecEnv>(wc, opts));
   });
 }
 
@@ -73,7 +73,7 @@ DENER_API void dener_vecenv_destroy(dener_vecenv* env) { delete env; }
 
 DENER_API dener_status dener_vecenv_info_get(const dener_vecenv* env, dener_world_info* info, int32_t* n_worlds) {
   return guard(__func__, [&] {
-    const dener::VecEnv& e = env_of(env);
+    const dener::core::VecEnv& e = env_of(env);
     require_not_null(info, "info");
     require_not_null(n_worlds, "n_worlds");
     dener::capi::world_info(e.world(0), info);
@@ -83,7 +83,7 @@ DENER_API dener_status dener_vecenv_info_get(const dener_vecenv* env, dener_worl
 
 DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, double* obs, size_t n_obs) {
   return guard(__func__, [&] {
-    dener::VecEnv& e = env_of(env);
+    dener::core::VecEnv& e = env_of(env);
     if (obs) require_capacity(n_obs, static_cast<size_t>(e.n_worlds()) * e.n_agents() * e.obs_stride(), "obs");
     e.reset(seed, obs);
   });
@@ -94,7 +94,7 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env, const double* action
                                          size_t n_terms, uint8_t* done, size_t n_done, double* final_obs,
                                          size_t n_final_obs) {
   return guard(__func__, [&] {
-    dener::VecEnv& e = env_of(env);
+    dener::core::VecEnv& e = env_of(env);
     const size_t b = static_cast<size_t>(e.n_worlds()), a = static_cast<size_t>(e.n_agents());
     const size_t obs_len = b * a * static_cast<size_t>(e.obs_stride());
     require_not_null(actions, "actions");
@@ -104,17 +104,17 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env, const double* action
     if (terms) require_capacity(n_terms, b * a * DENER_TERM_COUNT, "terms");
     if (done) require_capacity(n_done, b, "done");
     if (final_obs) require_capacity(n_final_obs, obs_len, "final_obs");
-    e.step(actions, dener::VecStepOutput{obs, rewards, terms, done, final_obs});
+    e.step(actions, dener::core::VecStepOutput{obs, rewards, terms, done, final_obs});
   });
 }
 
 DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world) {
   if (world) *world = nullptr;
   return guard(__func__, [&] {
-    dener::VecEnv& e = env_of(env);
+    dener::core::VecEnv& e = env_of(env);
     require_not_null(world, "world");
     if (b < 0 || b >= e.n_worlds())
-      dener::invalid("b = " + std::to_string(b) + " is outside [0, " + std::to_string(e.n_worlds()) + ")");
+      dener::core::invalid("b = " + std::to_string(b) + " is outside [0, " + std::to_string(e.n_worlds()) + ")");
     *world = &env->views[static_cast<size_t>(b)];
   });
 }

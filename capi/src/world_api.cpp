@@ -1,4 +1,4 @@
-// The C ABI of dener::World: validation at the boundary, then a call into core.
+// The C ABI of dener::core::World: validation at the boundary, then a call into core.
 #include <algorithm>
 #include <memory>
 
@@ -13,18 +13,18 @@ using dener::capi::require_not_null;
 
 namespace {
 
-const dener::World& world_of(const dener_world* w) {
+const dener::core::World& world_of(const dener_world* w) {
   require_not_null(w, "world");
   return w->get();
 }
-dener::World& world_of(dener_world* w) {
+dener::core::World& world_of(dener_world* w) {
   require_not_null(w, "world");
   return w->get();
 }
 
-size_t agent_values(const dener::World& w) { return static_cast<size_t>(w.n_agents()) * 2; }
+size_t agent_values(const dener::core::World& w) { return static_cast<size_t>(w.n_agents()) * 2; }
 
-void fill_info(const dener::World& w, dener_world_info& info) {
+void fill_info(const dener::core::World& w, dener_world_info& info) {
   info.n_agents = w.n_agents();
   info.n_pursuers = w.n_pursuers();
   info.n_evaders = w.n_evaders();
@@ -42,7 +42,7 @@ void fill_info(const dener::World& w, dener_world_info& info) {
 }  // namespace
 
 namespace dener::capi {
-void world_info(const dener::World& w, dener_world_info* info) {
+void world_info(const dener::core::World& w, dener_world_info* info) {
   const size_t size = output_size(info, kWorldInfoV1Size, "info");
   dener_world_info out{};
   fill_info(w, out);
@@ -56,10 +56,10 @@ DENER_API dener_status dener_world_config_default(dener_world_config* cfg, size_
   return guard(__func__, [&] {
     require_not_null(cfg, "cfg");
     if (struct_size < dener::capi::kWorldConfigV1Size || struct_size > sizeof(dener_world_config))
-      dener::fail(dener::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
+      dener::core::fail(dener::core::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
                                                 " is not a size this library knows (expected " +
                                                 std::to_string(sizeof(dener_world_config)) + ")");
-    dener::capi::write_sized(cfg, dener::capi::to_c(dener::WorldConfig{}), struct_size);
+    dener::capi::write_sized(cfg, dener::capi::to_c(dener::core::WorldConfig{}), struct_size);
   });
 }
 
@@ -71,8 +71,8 @@ DENER_API dener_status dener_world_create(const dener_world_config* cfg, dener_w
   if (out) *out = nullptr;
   return guard(__func__, [&] {
     require_not_null(out, "out");
-    const dener::WorldConfig c = dener::capi::from_c(cfg);
-    *out = new dener_world(std::make_unique<dener::World>(c));
+    const dener::core::WorldConfig c = dener::capi::from_c(cfg);
+    *out = new dener_world(std::make_unique<dener::core::World>(c));
   });
 }
 
@@ -82,7 +82,7 @@ DENER_API void dener_world_destroy(dener_world* world) {
 
 DENER_API dener_status dener_world_get_config(const dener_world* world, dener_world_config* cfg) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     const size_t size = dener::capi::output_size(cfg, dener::capi::kWorldConfigV1Size, "cfg");
     dener::capi::write_sized(cfg, dener::capi::to_c(w.config()), size);
   });
@@ -102,7 +102,7 @@ DENER_API dener_status dener_world_reset_seeded(dener_world* world, uint64_t see
 
 DENER_API dener_status dener_world_step(dener_world* world, const double* actions, size_t n_actions) {
   return guard(__func__, [&] {
-    dener::World& w = world_of(world);
+    dener::core::World& w = world_of(world);
     require_not_null(actions, "actions");
     require_capacity(n_actions, agent_values(w), "actions");
     w.step(actions);
@@ -111,7 +111,7 @@ DENER_API dener_status dener_world_step(dener_world* world, const double* action
 
 DENER_API dener_status dener_world_observe(const dener_world* world, double* obs, size_t n_obs) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     require_not_null(obs, "obs");
     require_capacity(n_obs, static_cast<size_t>(w.n_agents()) * w.obs_stride(), "obs");
     w.observe(obs, w.obs_stride());
@@ -120,17 +120,17 @@ DENER_API dener_status dener_world_observe(const dener_world* world, double* obs
 
 DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t agent, int32_t* dim) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     require_not_null(dim, "dim");
     if (agent < 0 || agent >= w.n_agents())
-      dener::invalid("agent = " + std::to_string(agent) + " is outside [0, " + std::to_string(w.n_agents()) + ")");
+      dener::core::invalid("agent = " + std::to_string(agent) + " is outside [0, " + std::to_string(w.n_agents()) + ")");
     *dim = w.obs_dim(agent);
   });
 }
 
 DENER_API dener_status dener_world_rewards(const dener_world* world, double* rewards, size_t n_rewards) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     require_not_null(rewards, "rewards");
     require_capacity(n_rewards, w.rewards().size(), "rewards");
     std::copy(w.rewards().begin(), w.rewards().end(), rewards);
@@ -139,7 +139,7 @@ DENER_API dener_status dener_world_rewards(const dener_world* world, double* rew
 
 DENER_API dener_status dener_world_reward_terms(const dener_world* world, double* terms, size_t n_terms) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     require_not_null(terms, "terms");
     require_capacity(n_terms, w.terms().size(), "terms");
     std::copy(w.terms().begin(), w.terms().end(), terms);
@@ -150,7 +150,7 @@ DENER_API dener_status dener_world_get_state(const dener_world* world, double* a
                                              double* agent_vel, size_t n_agent_vel, double* obstacle_pos,
                                              size_t n_obstacle_pos) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     const size_t na = agent_values(w), no = static_cast<size_t>(w.n_obstacles()) * 2;
     if (agent_pos) require_capacity(n_agent_pos, na, "agent_pos");
     if (agent_vel) require_capacity(n_agent_vel, na, "agent_vel");
@@ -165,24 +165,24 @@ DENER_API dener_status dener_world_set_state(dener_world* world, const double* a
                                              const double* agent_vel, size_t n_agent_vel,
                                              const double* obstacle_pos, size_t n_obstacle_pos) {
   return guard(__func__, [&] {
-    dener::World& w = world_of(world);
+    dener::core::World& w = world_of(world);
     const size_t na = agent_values(w), no = static_cast<size_t>(w.n_obstacles()) * 2;
     if (agent_pos) require_capacity(n_agent_pos, na, "agent_pos");
     if (agent_vel) require_capacity(n_agent_vel, na, "agent_vel");
     if (obstacle_pos) require_capacity(n_obstacle_pos, no, "obstacle_pos");
-    static_assert(sizeof(dener::Vec2) == 2 * sizeof(double), "Vec2 must be two packed doubles");
-    w.set_state(reinterpret_cast<const dener::Vec2*>(agent_pos), reinterpret_cast<const dener::Vec2*>(agent_vel),
-                reinterpret_cast<const dener::Vec2*>(obstacle_pos));
+    static_assert(sizeof(dener::core::Vec2) == 2 * sizeof(double), "Vec2 must be two packed doubles");
+    w.set_state(reinterpret_cast<const dener::core::Vec2*>(agent_pos), reinterpret_cast<const dener::core::Vec2*>(agent_vel),
+                reinterpret_cast<const dener::core::Vec2*>(obstacle_pos));
   });
 }
 
 DENER_API dener_status dener_world_neighbours(const dener_world* world, int32_t* offsets, size_t n_offsets,
                                               int32_t* indices, size_t n_indices, size_t* n_edges) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
-    const dener::Network& net = w.network();
+    const dener::core::World& w = world_of(world);
+    const dener::core::Network& net = w.network();
     if (!offsets && !indices && !n_edges)
-      dener::fail(dener::Errc::null_pointer, "offsets, indices and n_edges are all NULL");
+      dener::core::fail(dener::core::Errc::null_pointer, "offsets, indices and n_edges are all NULL");
     if (offsets) require_capacity(n_offsets, net.offsets.size(), "offsets");
     if (indices) require_capacity(n_indices, net.indices.size(), "indices");
     if (n_edges) *n_edges = net.indices.size();
@@ -193,9 +193,9 @@ DENER_API dener_status dener_world_neighbours(const dener_world* world, int32_t*
 
 DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats) {
   return guard(__func__, [&] {
-    const dener::World& w = world_of(world);
+    const dener::core::World& w = world_of(world);
     const size_t size = dener::capi::output_size(stats, dener::capi::kNetworkStatsV1Size, "stats");
-    const dener::NetworkStats s = w.network_stats();
+    const dener::core::NetworkStats s = w.network_stats();
     dener_network_stats out{};
     out.n_edges = s.n_edges;
     out.mean_degree = s.mean_degree;

@@ -6,7 +6,7 @@
 
 #include "dener/core/error.hpp"
 
-namespace dener {
+namespace dener::core {
 namespace {
 
 std::string num(double v) {
@@ -77,4 +77,4 @@ void validate(const WorldConfig& c) {
   require_finite("w_distance", c.w_distance);
 }
 
-}  // namespace dener
+}  // namespace dener::core

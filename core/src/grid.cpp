@@ -1,6 +1,6 @@
 #include "dener/core/grid.hpp"
 
-namespace dener {
+namespace dener::core {
 
 void SpatialGrid::build(const Vec2* points, int32_t n, double cell) {
   n_ = n;
@@ -72,4 +72,4 @@ double SpatialGrid::ring_clearance(Vec2 p, int32_t ring) const {
   return std::min(std::min(l, r), std::min(d, u));
 }
 
-}  // namespace dener
+}  // namespace dener::core

@@ -1,7 +1,7 @@
 // PLACEHOLDER until the network work lands: every protocol yields empty neighbour sets.
 #include "dener/core/network.hpp"
 
-namespace dener {
+namespace dener::core {
 
 void build_network(const NetworkParams&, const Vec2*, int32_t n_agents, Network& net, NetworkScratch&) {
   net.offsets.assign(static_cast<size_t>(n_agents) + 1, 0);
@@ -18,4 +18,4 @@ NetworkStats network_stats(const NpParams&, const Network& net, int32_t, Network
   return s;
 }
 
-}  // namespace dener
+}  // namespace dener::core

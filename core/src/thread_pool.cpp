@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace dener {
+namespace dener::core {
 namespace {
 
 void run_chunk(const std::function<void(int64_t)>& fn, int64_t n, int32_t chunk, int32_t chunks) {
@@ -83,4 +83,4 @@ void ThreadPool::worker_loop(int32_t index) {
   }
 }
 
-}  // namespace dener
+}  // namespace dener::core

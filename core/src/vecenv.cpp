@@ -6,7 +6,7 @@
 
 #include "dener/core/error.hpp"
 
-namespace dener {
+namespace dener::core {
 
 VecEnv::VecEnv(const WorldConfig& cfg, const VecEnvOptions& opts) : opts_(opts), pool_(opts.n_threads) {
   validate(cfg);
@@ -53,4 +53,4 @@ void VecEnv::step(const double* actions, const VecStepOutput& out) {
   });
 }
 
-}  // namespace dener
+}  // namespace dener::core

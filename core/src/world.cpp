@@ -7,7 +7,7 @@
 
 #include "dener/core/error.hpp"
 
-namespace dener {
+namespace dener::core {
 namespace {
 
 // Below this many entities the all-pairs loop beats building a grid.
@@ -280,7 +280,7 @@ const Network& World::network() const {
 }
 
 NetworkStats World::network_stats() const {
-  return dener::network_stats(NpParams{cfg_.hops, cfg_.np_semantics, cfg_.np_weights}, network(),
+  return dener::core::network_stats(NpParams{cfg_.hops, cfg_.np_semantics, cfg_.np_weights}, network(),
                               cfg_.n_pursuers, net_scratch_);
 }
 
@@ -419,4 +419,4 @@ void World::observe_local(int32_t a, double* out) const {
   }
 }
 
-}  // namespace dener
+}  // namespace dener::core

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-namespace dener {
+namespace dener::core {
 
 enum class ObsMode : int32_t { mpe = 0, local = 1 };
 enum class RewardMode : int32_t { mpe = 0, dener = 1 };
@@ -69,4 +69,4 @@ struct WorldConfig {
 // Throws dener::Error(invalid_argument) naming the first offending field.
 void validate(const WorldConfig& cfg);
 
-}  // namespace dener
+}  // namespace dener::core

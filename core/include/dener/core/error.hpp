@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace dener {
+namespace dener::core {
 
 enum class Errc {
   invalid_argument = -1,
@@ -33,4 +33,4 @@ class Error : public std::runtime_error {
   throw Error(Errc::invalid_argument, message);
 }
 
-}  // namespace dener
+}  // namespace dener::core

@@ -13,7 +13,7 @@
 
 #include "dener/core/vec2.hpp"
 
-namespace dener {
+namespace dener::core {
 
 class SpatialGrid {
  public:
@@ -86,4 +86,4 @@ class SpatialGrid {
   std::vector<int32_t> cell_of_;
 };
 
-}  // namespace dener
+}  // namespace dener::core

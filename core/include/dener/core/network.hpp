@@ -13,7 +13,7 @@
 #include "dener/core/grid.hpp"
 #include "dener/core/vec2.hpp"
 
-namespace dener {
+namespace dener::core {
 
 // Directed neighbour sets in CSR form: N_i = indices[offsets[i] .. offsets[i+1]).
 // CR sets are in increasing index; kNN sets in increasing (distance, index).
@@ -64,4 +64,4 @@ struct NetworkStats {
 NetworkStats network_stats(const NpParams& params, const Network& net, int32_t n_pursuers,
                            NetworkScratch& scratch);
 
-}  // namespace dener
+}  // namespace dener::core

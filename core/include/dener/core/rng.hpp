@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace dener {
+namespace dener::core {
 
 // splitmix64 (Steele, Lea, Flood 2014): one 64-bit state, full period, passes BigCrush.
 class Rng {
@@ -58,4 +58,4 @@ inline uint64_t derive_seed(uint64_t base, uint64_t index) {
   return r.next_u64();
 }
 
-}  // namespace dener
+}  // namespace dener::core

@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-namespace dener {
+namespace dener::core {
 
 class ThreadPool {
  public:
@@ -40,4 +40,4 @@ class ThreadPool {
   std::exception_ptr error_;
 };
 
-}  // namespace dener
+}  // namespace dener::core

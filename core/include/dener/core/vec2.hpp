@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace dener {
+namespace dener::core {
 
 // A 2-D point or vector. Standard layout: a std::vector<Vec2> is a contiguous [n][2] double array.
 struct Vec2 {
@@ -19,4 +19,4 @@ inline double dist2(Vec2 a, Vec2 b) {
 }
 inline double dist(Vec2 a, Vec2 b) { return std::sqrt(dist2(a, b)); }
 
-}  // namespace dener
+}  // namespace dener::core

@@ -10,7 +10,7 @@
 #include "dener/core/thread_pool.hpp"
 #include "dener/core/world.hpp"
 
-namespace dener {
+namespace dener::core {
 
 struct VecEnvOptions {
   int32_t n_worlds = 1;
@@ -49,4 +49,4 @@ class VecEnv {
   ThreadPool pool_;
 };
 
-}  // namespace dener
+}  // namespace dener::core

@@ -16,7 +16,7 @@
 #include "dener/core/rng.hpp"
 #include "dener/core/vec2.hpp"
 
-namespace dener {
+namespace dener::core {
 
 inline constexpr int32_t kRewardTerms = 5;  // bound, collision, capture, distance, network
 enum RewardTerm : int32_t { kTermBound = 0, kTermCollision, kTermCapture, kTermDistance, kTermNetwork };
@@ -107,4 +107,4 @@ class World {
   }
 };
 
-}  // namespace dener
+}  // namespace dener::core
