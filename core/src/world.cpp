@@ -34,7 +34,8 @@ void require_finite(const double* v, size_t n, const char* what) {
 
 }  // namespace
 
-World::World(const WorldConfig& cfg) : cfg_(cfg), n_agents_(0), rng_(cfg.seed) {
+World::World(const WorldConfig& cfg)
+    : cfg_(cfg), n_agents_(0), rng_(cfg.seed), brute_force_limit_(kBruteForceEntities) {
   validate(cfg_);
   n_agents_ = cfg_.n_agents();
   pos_.resize(static_cast<size_t>(n_agents_));
@@ -77,7 +78,7 @@ void World::clear_rewards() {
   std::fill(terms_.begin(), terms_.end(), 0.0);
 }
 
-bool World::use_grid() const { return n_agents_ + cfg_.n_obstacles > kBruteForceEntities; }
+bool World::use_grid() const { return n_agents_ + cfg_.n_obstacles > brute_force_limit_; }
 
 void World::step(const double* u) {
   require_finite(u, static_cast<size_t>(n_agents_) * 2, "actions");

@@ -31,13 +31,18 @@ struct NetworkParams {
   int32_t knn_k = 2;
 };
 
-// Reusable buffers so that building a network every step does not allocate.
+// Reusable buffers so that building a network every step does not allocate (every vector only
+// grows; after the first calls at a given size and density nothing is allocated).
 struct NetworkScratch {
   SpatialGrid grid;
   std::vector<int64_t> walk1, walk2, walk3;  // per-node walk counts, eq. 1 matrix form
   std::vector<int32_t> hops_to_target;        // BFS distances for the shortest semantics
   std::vector<int32_t> queue;
-  std::vector<std::pair<double, int32_t>> candidates;
+  std::vector<std::pair<double, int32_t>> candidates;  // kNN: (distance, index) of one agent
+  // The transposed graph (in-edges, sources ascending) and a per-node stamp: the count of
+  // reciprocal edges i -> j -> i that eq. 1's k != i exclusion removes from the third term.
+  std::vector<int32_t> in_offsets, in_indices, stamp;
+  std::vector<double> r_np;  // network_stats' per-pursuer rewards
 };
 
 // Rebuild `net` for the agents at pos[0..n_agents).

@@ -65,6 +65,11 @@ class World {
   const Network& network() const;
   NetworkStats network_stats() const;
 
+  // Up to this many entities (agents + obstacles) contacts, collisions and local observations
+  // use all-pairs loops, above it a uniform grid; both give the same results. For tests and
+  // benchmarks of the two paths; the default suits small and large worlds alike.
+  void set_brute_force_limit(int32_t entities) { brute_force_limit_ = entities; }
+
   double radius(int32_t agent) const { return is_evader(agent) ? cfg_.evader_radius : cfg_.pursuer_radius; }
 
  private:
@@ -83,6 +88,7 @@ class World {
   Rng rng_;
   int64_t steps_ = 0;
   int64_t episode_ = -1;
+  int32_t brute_force_limit_;
 
   std::vector<Vec2> pos_, vel_, obstacles_;
   std::vector<Vec2> force_;

@@ -1,0 +1,101 @@
+// The batch of worlds: independent of the thread count, auto-reset, done flags, final_obs.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <vector>
+
+#include "dener/core/error.hpp"
+#include "dener/core/rng.hpp"
+#include "dener/core/vecenv.hpp"
+
+namespace {
+
+using dener::core::Rng;
+using dener::core::VecEnv;
+using dener::core::VecEnvOptions;
+using dener::core::VecStepOutput;
+using dener::core::WorldConfig;
+
+struct Trace {
+  std::vector<double> obs, rewards;
+  std::vector<uint8_t> done;
+};
+
+Trace run(int32_t threads, int32_t steps) {
+  WorldConfig cfg;
+  cfg.n_pursuers = 6;
+  cfg.n_obstacles = 3;
+  cfg.episode_length = 7;
+  cfg.seed = 123;
+  VecEnv env(cfg, VecEnvOptions{33, threads, true});
+  const size_t obs_len = static_cast<size_t>(env.n_worlds()) * env.n_agents() * env.obs_stride();
+  std::vector<double> obs(obs_len), rewards(static_cast<size_t>(env.n_worlds()) * env.n_agents());
+  std::vector<uint8_t> done(static_cast<size_t>(env.n_worlds()));
+  Trace t;
+  env.reset(5, obs.data());
+  t.obs = obs;
+  Rng rng(77);
+  std::vector<double> u(static_cast<size_t>(env.n_worlds()) * env.n_agents() * 2);
+  for (int s = 0; s < steps; ++s) {
+    for (double& x : u) x = rng.uniform(-1, 1);
+    env.step(u.data(), VecStepOutput{obs.data(), rewards.data(), nullptr, done.data(), nullptr});
+    t.obs.insert(t.obs.end(), obs.begin(), obs.end());
+    t.rewards.insert(t.rewards.end(), rewards.begin(), rewards.end());
+    t.done.insert(t.done.end(), done.begin(), done.end());
+  }
+  return t;
+}
+
+TEST(VecEnv, ResultsDoNotDependOnTheThreadCount) {
+  const Trace one = run(1, 20), two = run(2, 20), three = run(3, 20);
+  EXPECT_EQ(one.obs, two.obs);  // bit for bit
+  EXPECT_EQ(one.rewards, two.rewards);
+  EXPECT_EQ(one.obs, three.obs);
+  EXPECT_EQ(one.done, three.done);
+}
+
+TEST(VecEnv, WorldsDrawDifferentEpisodes) {
+  const Trace t = run(2, 0);
+  WorldConfig cfg;
+  cfg.n_pursuers = 6;
+  cfg.n_obstacles = 3;
+  const size_t per_world = t.obs.size() / 33;
+  EXPECT_NE(std::vector<double>(t.obs.begin(), t.obs.begin() + per_world),
+            std::vector<double>(t.obs.begin() + per_world, t.obs.begin() + 2 * per_world));
+}
+
+TEST(VecEnv, AutoResetsAtEpisodeLengthAndReportsFinalObs) {
+  WorldConfig cfg;
+  cfg.episode_length = 3;
+  VecEnv env(cfg, VecEnvOptions{4, 2, true});
+  const size_t obs_len = static_cast<size_t>(env.n_worlds()) * env.n_agents() * env.obs_stride();
+  std::vector<double> obs(obs_len), final_obs(obs_len);
+  std::vector<uint8_t> done(4);
+  env.reset(1, obs.data());
+  std::vector<double> u(static_cast<size_t>(4 * env.n_agents() * 2), 0.5);
+  for (int s = 1; s <= 6; ++s) {
+    env.step(u.data(), VecStepOutput{obs.data(), nullptr, nullptr, done.data(), final_obs.data()});
+    const bool end = s % 3 == 0;
+    for (int b = 0; b < 4; ++b) EXPECT_EQ(done[b], end ? 1 : 0) << "step " << s;
+    if (end) {
+      EXPECT_NE(obs, final_obs);  // obs is the next episode's start
+      EXPECT_EQ(env.world(0).steps(), 0);
+    } else {
+      EXPECT_EQ(obs, final_obs);
+    }
+  }
+  EXPECT_EQ(env.world(2).episode(), 2);
+}
+
+TEST(VecEnv, NonFiniteActionMovesNoWorld) {
+  WorldConfig cfg;
+  VecEnv env(cfg, VecEnvOptions{3, 2, true});
+  std::vector<double> u(static_cast<size_t>(3 * env.n_agents() * 2), 0.1);
+  u.back() = std::numeric_limits<double>::quiet_NaN();
+  const auto before = env.world(0).positions();
+  EXPECT_THROW(env.step(u.data(), VecStepOutput{}), dener::core::Error);
+  EXPECT_EQ(env.world(0).steps(), 0);
+  EXPECT_EQ(env.world(0).positions()[0].x, before[0].x);
+}
+
+}  // namespace

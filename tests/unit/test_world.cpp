@@ -1,0 +1,247 @@
+// World behaviour beyond the MPE reference: reset, validation, the grid path at scale, the
+// local observation, and bad input that must change nothing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "dener/core/error.hpp"
+#include "dener/core/rng.hpp"
+#include "dener/core/world.hpp"
+
+namespace {
+
+using dener::core::Error;
+using dener::core::Errc;
+using dener::core::ObsMode;
+using dener::core::Rng;
+using dener::core::Vec2;
+using dener::core::World;
+using dener::core::WorldConfig;
+
+std::vector<double> random_actions(Rng& rng, int32_t n_agents) {
+  std::vector<double> u(static_cast<size_t>(2 * n_agents));
+  for (double& x : u) x = rng.uniform(-1.0, 1.0);
+  return u;
+}
+
+std::vector<double> observe(const World& w) {
+  std::vector<double> obs(static_cast<size_t>(w.n_agents()) * w.obs_stride());
+  w.observe(obs.data(), w.obs_stride());
+  return obs;
+}
+
+TEST(WorldReset, DrawsInsideTheArenaWithZeroVelocity) {
+  WorldConfig cfg;
+  cfg.n_pursuers = 200;
+  cfg.n_obstacles = 100;
+  cfg.arena_half_size = 3.0;
+  World w(cfg);
+  double max_agent = 0.0, max_obstacle = 0.0;
+  for (const Vec2& p : w.positions()) max_agent = std::max({max_agent, std::abs(p.x), std::abs(p.y)});
+  for (const Vec2& o : w.obstacles()) max_obstacle = std::max({max_obstacle, std::abs(o.x), std::abs(o.y)});
+  for (const Vec2& v : w.velocities()) EXPECT_EQ(v.x == 0.0 && v.y == 0.0, true);
+  EXPECT_LE(max_agent, 3.0);
+  EXPECT_GT(max_agent, 2.7);  // uniform over the whole square, not a corner of it
+  EXPECT_LE(max_obstacle, 0.9 * 3.0);
+  EXPECT_GT(max_obstacle, 0.8 * 3.0);
+  EXPECT_EQ(w.episode(), 0);
+  EXPECT_EQ(w.steps(), 0);
+}
+
+TEST(WorldReset, SameSeedSameEpisodeDifferentSeedDifferent) {
+  WorldConfig cfg;
+  cfg.seed = 42;
+  World a(cfg), b(cfg);
+  EXPECT_EQ(observe(a), observe(b));
+  a.reset();
+  b.reset();
+  EXPECT_EQ(observe(a), observe(b));
+  const auto second = observe(a);
+  a.reset_seeded(7);
+  b.reset_seeded(7);
+  EXPECT_EQ(observe(a), observe(b));
+  EXPECT_NE(observe(a), second);
+  EXPECT_EQ(a.episode(), 0);
+}
+
+TEST(WorldValidation, RejectsBadConfigsNamingTheField) {
+  auto expect_invalid = [](WorldConfig cfg, const char* field) {
+    try {
+      World w(cfg);
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), Errc::invalid_argument);
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  WorldConfig c;
+  c.n_pursuers = 0;
+  expect_invalid(c, "n_pursuers");
+  c = {};
+  c.arena_half_size = -1.0;
+  expect_invalid(c, "arena_half_size");
+  c = {};
+  c.pursuer_radius = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid(c, "pursuer_radius");
+  c = {};
+  c.obs_mode = static_cast<ObsMode>(7);
+  expect_invalid(c, "obs_mode");
+  c = {};
+  c.damping = 1.5;
+  expect_invalid(c, "damping");
+  c = {};
+  c.d_cr = 0.0;
+  expect_invalid(c, "d_cr");
+  c = {};
+  c.knn_k = 0;
+  expect_invalid(c, "knn_k");
+  c = {};
+  c.hops = 4;
+  expect_invalid(c, "hops");
+  c = {};
+  c.np_weights[1] = std::numeric_limits<double>::infinity();
+  expect_invalid(c, "np_weights[1]");
+}
+
+TEST(WorldStep, NonFiniteActionsChangeNothing) {
+  World w(WorldConfig{});
+  Rng rng(1);
+  w.step(random_actions(rng, w.n_agents()).data());
+  const auto pos = w.positions();
+  const auto vel = w.velocities();
+  const auto rewards = w.rewards();
+  auto u = random_actions(rng, w.n_agents());
+  u[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(w.step(u.data()), Error);
+  u[3] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(w.step(u.data()), Error);
+  EXPECT_EQ(w.steps(), 1);
+  for (int32_t i = 0; i < w.n_agents(); ++i) {
+    EXPECT_EQ(w.positions()[i].x, pos[i].x);
+    EXPECT_EQ(w.velocities()[i].y, vel[i].y);
+  }
+  EXPECT_EQ(w.rewards(), rewards);
+}
+
+TEST(WorldState, SetStateRejectsNonFiniteAndKeepsTheOldState) {
+  World w(WorldConfig{});
+  const auto pos = w.positions();
+  std::vector<Vec2> bad = pos;
+  bad[1].y = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(w.set_state(bad.data(), nullptr, nullptr), Error);
+  for (size_t i = 0; i < pos.size(); ++i) EXPECT_EQ(w.positions()[i].y, pos[i].y);
+}
+
+TEST(WorldPhysics, CoincidentBodiesDoNotProduceNaN) {
+  WorldConfig cfg;
+  World w(cfg);
+  std::vector<Vec2> same(static_cast<size_t>(w.n_agents()), Vec2{0.1, 0.2});
+  w.set_state(same.data(), nullptr, nullptr);
+  std::vector<double> u(static_cast<size_t>(2 * w.n_agents()), 0.0);
+  w.step(u.data());
+  for (const Vec2& p : w.positions()) EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y));
+}
+
+TEST(WorldPhysics, SpeedIsClampedPerRole) {
+  WorldConfig cfg;
+  World w(cfg);
+  std::vector<double> u(static_cast<size_t>(2 * w.n_agents()), 50.0);  // far beyond [-1, 1]
+  for (int t = 0; t < 5; ++t) w.step(u.data());
+  for (int32_t i = 0; i < w.n_agents(); ++i) {
+    const double speed = std::hypot(w.velocities()[i].x, w.velocities()[i].y);
+    EXPECT_LE(speed, (w.is_evader(i) ? cfg.evader_max_speed : cfg.pursuer_max_speed) + 1e-12);
+  }
+}
+
+// A crowded world where many contacts happen: the grid path and the all-pairs path must agree
+// to rounding for every state, observation and reward over many steps.
+class GridMatchesAllPairs : public ::testing::TestWithParam<ObsMode> {};
+
+TEST_P(GridMatchesAllPairs, OverManySteps) {
+  WorldConfig cfg;
+  cfg.n_pursuers = 150;
+  cfg.n_evaders = 3;
+  cfg.n_obstacles = 40;
+  cfg.arena_half_size = 2.0;  // dense: plenty of overlaps
+  cfg.obs_mode = GetParam();
+  cfg.sensing_range = 0.6;
+  cfg.local_k_agents = 4;
+  cfg.seed = 9;
+  World grid(cfg), pairs(cfg);
+  grid.set_brute_force_limit(0);
+  pairs.set_brute_force_limit(1 << 30);
+  Rng rng(3);
+  for (int t = 0; t < 30; ++t) {
+    const auto u = random_actions(rng, cfg.n_agents());
+    grid.step(u.data());
+    pairs.step(u.data());
+    for (int32_t i = 0; i < cfg.n_agents(); ++i) {
+      ASSERT_NEAR(grid.positions()[i].x, pairs.positions()[i].x, 1e-12) << "t " << t << " agent " << i;
+      ASSERT_NEAR(grid.positions()[i].y, pairs.positions()[i].y, 1e-12);
+      ASSERT_NEAR(grid.rewards()[i], pairs.rewards()[i], 1e-9) << "t " << t << " agent " << i;
+    }
+    const auto og = observe(grid), op = observe(pairs);
+    for (size_t k = 0; k < og.size(); ++k) ASSERT_NEAR(og[k], op[k], 1e-12) << "obs " << k;
+  }
+  // The dense layout really produced collisions (non-zero collision terms).
+  double collisions = 0.0;
+  for (int32_t i = 0; i < cfg.n_agents(); ++i) collisions += grid.terms()[static_cast<size_t>(i) * 5 + 1];
+  EXPECT_LT(collisions, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, GridMatchesAllPairs, ::testing::Values(ObsMode::mpe, ObsMode::local));
+
+TEST(LocalObservation, SizeIsIndependentOfTheSwarm) {
+  WorldConfig small, large;
+  small.obs_mode = large.obs_mode = ObsMode::local;
+  large.n_pursuers = 500;
+  large.n_obstacles = 50;
+  EXPECT_EQ(World(small).obs_dim(0), World(large).obs_dim(0));
+  EXPECT_EQ(World(small).obs_dim(0), 4 + 3 * small.local_k_obstacles + 3 * small.local_k_agents + 5);
+}
+
+TEST(LocalObservation, ListsNearestFirstWithinRangeAndZerosTheRest) {
+  WorldConfig cfg;
+  cfg.obs_mode = ObsMode::local;
+  cfg.n_pursuers = 4;
+  cfg.n_evaders = 1;
+  cfg.n_obstacles = 2;
+  cfg.local_k_obstacles = 3;
+  cfg.local_k_agents = 2;
+  cfg.sensing_range = 1.0;
+  World w(cfg);
+  // Pursuer 0 at the origin; teammates at distances 0.5, 0.3, 2.0; evader at 0.8; obstacles at
+  // 0.9 and 1.5 (out of range).
+  const std::vector<Vec2> pos = {{0, 0}, {0.5, 0}, {0, 0.3}, {2.0, 0}, {0, -0.8}};
+  const std::vector<Vec2> vel = {{0.1, 0.2}, {0, 0}, {0, 0}, {0, 0}, {0.7, -0.4}};
+  const std::vector<Vec2> obstacles = {{-0.9, 0}, {0, 1.5}};
+  w.set_state(pos.data(), vel.data(), obstacles.data());
+  std::vector<double> o(static_cast<size_t>(w.obs_dim(0)));
+  w.observe_agent(0, o.data());
+  const std::vector<double> expected = {
+      0.1, 0.2, 0, 0,                 // own velocity, position
+      -0.9, 0, 1, 0, 0, 0, 0, 0, 0,   // obstacles: one visible, two empty slots
+      0, 0.3, 1, 0.5, 0, 1,           // teammates nearest first; the one at 2.0 is out of range
+      0, -0.8, 0.7, -0.4, 1};         // evader: relative position, velocity, visible
+  ASSERT_EQ(o.size(), expected.size());
+  for (size_t k = 0; k < o.size(); ++k) EXPECT_DOUBLE_EQ(o[k], expected[k]) << "index " << k;
+
+  // The evader's view: its nearest pursuers within range (0 at 0.8, then 1 at 0.943; 2 is 1.1
+  // away) and the nearest pursuer as its target.
+  w.observe_agent(4, o.data());
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 0], 0.0);   // first threat: pursuer 0 at (0, +0.8) relative
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 1], 0.8);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 2], 1.0);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 3], 0.5);   // second threat: pursuer 1 at (0.5, 0.8) relative
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 4], 0.8);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 5], 1.0);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 6 + 0], 0.0);  // target: pursuer 0, with its velocity
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 6 + 1], 0.8);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 6 + 2], 0.1);
+  EXPECT_DOUBLE_EQ(o[4 + 9 + 6 + 4], 1.0);
+}
+
+}  // namespace
