@@ -253,7 +253,8 @@ typedef struct dener_world_info {
   int32_t n_reward_terms;  /* DENER_TERM_COUNT */
   int32_t episode_length;
   int64_t steps;   /* steps since the last reset */
-  int64_t episode; /* resets so far (the first reset, done by create, is episode 0) */
+  int64_t episode; /* episodes started since create or the last reset_seeded (which starts
+                   * episode 0 again); create starts episode 0 */
 } dener_world_info;
 
 /* Make a world and reset it (episode 0 from cfg->seed). On error *out is set to NULL. */

@@ -1,0 +1,410 @@
+// dener.hpp - a header-only C++20 wrapper over the C ABI in dener/dener.h.
+//
+// It adds RAII handles, std::span buffers and exceptions, and nothing else: every call goes
+// through the exported dener_* functions, so a program using this header depends only on the
+// stable ABI of libdener (never on the library's internals, which it cannot see).
+//
+// Conventions:
+//  - Every failing C call throws dener::Error, which carries the dener_status and the C
+//    message (dener_last_error(), copied at once because the next dener call overwrites it).
+//  - Buffers are std::span and are always passed with their element counts, so the library's
+//    size checks apply: a span that is too small throws DENER_ERR_BUFFER_TOO_SMALL.
+//  - Where the C API accepts NULL ("skip this output", "keep this part"), an empty span means
+//    NULL. Where it does not, an empty span is reported as too small (not as NULL).
+//  - Thread safety is the C API's: one handle (World, VecEnv, WorldView) per thread at a time.
+#ifndef DENER_DENER_HPP
+#define DENER_DENER_HPP
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "dener/dener.h"
+
+namespace dener {
+
+// The ABI this header was written against. If dener.h moves to a new ABI major, this wrapper
+// must be reviewed before it compiles again.
+inline constexpr int32_t kWrapperAbiVersion = 1;
+static_assert(DENER_ABI_VERSION == kWrapperAbiVersion,
+              "dener.hpp was written for DENER_ABI_VERSION 1; review it for the new ABI");
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+// ---------------------------------------------------------------------------------------------
+
+// A failed dener call. what() is the library's message, which names the C function and the
+// offending field or buffer (e.g. "dener_world_create: ... n_pursuers ...").
+class Error : public std::runtime_error {
+ public:
+  Error(dener_status status, const std::string& message) : std::runtime_error(message), status_(status) {}
+
+  dener_status status() const noexcept { return status_; }
+  // The constant's name, e.g. "DENER_ERR_BUFFER_TOO_SMALL".
+  const char* status_name() const noexcept { return dener_status_name(status_); }
+
+ private:
+  dener_status status_;
+};
+
+// Throws Error for any status other than DENER_OK.
+inline void check(dener_status status) {
+  if (status == DENER_OK) return;
+  // Copy the message before any other dener call can replace it.
+  std::string message = dener_last_error();
+  if (message.empty()) message = dener_status_name(status);
+  throw Error(status, message);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Versions
+// ---------------------------------------------------------------------------------------------
+
+// The loaded library's version, e.g. "0.1.0".
+inline std::string_view version() noexcept { return dener_version(); }
+
+// The loaded library's ABI major.
+inline int32_t abi_version() noexcept { return dener_abi_version(); }
+
+// Throws unless the loaded libdener has the ABI this program was compiled against (the header
+// is checked at compile time above; this catches a mismatched shared library at run time).
+// `expected` exists so the failure path can be exercised; callers normally omit it.
+inline void check_abi(int32_t expected = DENER_ABI_VERSION) {
+  const int32_t actual = dener_abi_version();
+  if (actual != expected)
+    throw Error(DENER_ERR_STATE, "libdener has ABI version " + std::to_string(actual) + " (" +
+                                     std::string(dener_version()) + "), but this program needs ABI version " +
+                                     std::to_string(expected));
+}
+
+namespace detail {
+
+// A span the C API requires: never pass NULL for it, even when empty, so that an empty span is
+// reported as "holds 0 elements, needs N" rather than "is NULL". The library checks the count
+// before touching the buffer, so the placeholder is never read or written.
+template <class T>
+T* required(std::span<T> s) noexcept {
+  static std::remove_const_t<T> placeholder{};
+  return s.data() != nullptr ? s.data() : &placeholder;
+}
+
+// A span the C API accepts as NULL: empty means "skip it".
+template <class T>
+T* optional(std::span<T> s) noexcept {
+  return s.empty() ? nullptr : s.data();
+}
+
+inline size_t to_size(int64_t n) noexcept { return static_cast<size_t>(n); }
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+// Configuration
+// ---------------------------------------------------------------------------------------------
+
+// A dener_world_config filled with the library's defaults (so struct_size is right). Set any
+// field through c() or ->, e.g. `cfg->n_pursuers = 10;`. The field list and meanings are in
+// dener.h; this class deliberately does not duplicate them.
+class WorldConfig {
+ public:
+  WorldConfig() { check(dener_world_config_default(&c_, sizeof c_)); }
+  // Adopts a C config, e.g. one read with dener_world_get_config.
+  explicit WorldConfig(const dener_world_config& c) noexcept : c_(c) {}
+
+  dener_world_config& c() noexcept { return c_; }
+  const dener_world_config& c() const noexcept { return c_; }
+  dener_world_config* operator->() noexcept { return &c_; }
+  const dener_world_config* operator->() const noexcept { return &c_; }
+
+  // Throws Error naming the first offending field, without making a world.
+  void validate() const { check(dener_world_config_validate(&c_)); }
+
+ private:
+  dener_world_config c_{};
+};
+
+// A dener_vecenv_config with the library's defaults (1 world, one thread per core, auto-reset).
+class VecEnvConfig {
+ public:
+  VecEnvConfig() { check(dener_vecenv_config_default(&c_, sizeof c_)); }
+  explicit VecEnvConfig(const dener_vecenv_config& c) noexcept : c_(c) {}
+
+  dener_vecenv_config& c() noexcept { return c_; }
+  const dener_vecenv_config& c() const noexcept { return c_; }
+  dener_vecenv_config* operator->() noexcept { return &c_; }
+  const dener_vecenv_config* operator->() const noexcept { return &c_; }
+
+ private:
+  dener_vecenv_config c_{};
+};
+
+// ---------------------------------------------------------------------------------------------
+// World
+// ---------------------------------------------------------------------------------------------
+
+// A copy of a world's state, row-major [n][2] like the C API.
+struct State {
+  std::vector<double> agent_pos;     // [n_agents][2]
+  std::vector<double> agent_vel;     // [n_agents][2]
+  std::vector<double> obstacle_pos;  // [n_obstacles][2]
+};
+
+// The communication network N_i of every agent in CSR form (see dener_world_neighbours).
+struct Neighbours {
+  std::vector<int32_t> offsets;  // n_agents + 1 entries
+  std::vector<int32_t> indices;  // offsets.back() entries
+
+  // N_i of agent i, 0 <= agent < n_agents (unchecked, like operator[]).
+  std::span<const int32_t> of(int32_t agent) const {
+    const auto begin = static_cast<size_t>(offsets[static_cast<size_t>(agent)]);
+    const auto end = static_cast<size_t>(offsets[static_cast<size_t>(agent) + 1]);
+    return std::span<const int32_t>(indices).subspan(begin, end - begin);
+  }
+};
+
+namespace detail {
+
+// Every operation on a dener_world*, shared by the owning World and the borrowing WorldView.
+// Its copy operations are protected so that an owning World can never be overwritten through a
+// reference to this base. A null handle is allowed: the C API then reports
+// DENER_ERR_NULL_POINTER, which is thrown like any other error.
+class WorldOps {
+ public:
+  dener_world* get() const noexcept { return w_; }
+  explicit operator bool() const noexcept { return w_ != nullptr; }
+
+  dener_world_info info() const {
+    dener_world_info info{};
+    info.struct_size = sizeof info;
+    check(dener_world_info_get(w_, &info));
+    return info;
+  }
+
+  WorldConfig config() const {
+    dener_world_config c{};
+    c.struct_size = sizeof c;
+    check(dener_world_get_config(w_, &c));
+    return WorldConfig(c);
+  }
+
+  // The next episode from the world's own seed stream.
+  void reset() { check(dener_world_reset(w_)); }
+  // Restart the seed stream: the same seed always gives the same episode.
+  void reset(uint64_t seed) { check(dener_world_reset_seeded(w_, seed)); }
+
+  // actions: [n_agents][2].
+  void step(std::span<const double> actions) {
+    check(dener_world_step(w_, required(actions), actions.size()));
+  }
+
+  // obs: [n_agents][obs_stride], rows zero-padded past each agent's obs_dim.
+  void observe(std::span<double> obs) const { check(dener_world_observe(w_, required(obs), obs.size())); }
+  std::vector<double> observe() const {
+    const dener_world_info i = info();
+    std::vector<double> obs(to_size(i.n_agents) * to_size(i.obs_stride));
+    observe(obs);
+    return obs;
+  }
+
+  int32_t obs_dim(int32_t agent) const {
+    int32_t dim = 0;
+    check(dener_world_obs_dim(w_, agent, &dim));
+    return dim;
+  }
+
+  // The last step's reward per agent, [n_agents].
+  void rewards(std::span<double> out) const { check(dener_world_rewards(w_, required(out), out.size())); }
+  std::vector<double> rewards() const {
+    std::vector<double> out(to_size(info().n_agents));
+    rewards(out);
+    return out;
+  }
+
+  // The last step's reward terms, [n_agents][DENER_TERM_COUNT]; each row sums to the reward.
+  void reward_terms(std::span<double> out) const {
+    check(dener_world_reward_terms(w_, required(out), out.size()));
+  }
+  std::vector<double> reward_terms() const {
+    std::vector<double> out(to_size(info().n_agents) * static_cast<size_t>(DENER_TERM_COUNT));
+    reward_terms(out);
+    return out;
+  }
+
+  // Copies the parts whose span is non-empty; an empty span skips that part.
+  void get_state(std::span<double> agent_pos, std::span<double> agent_vel = {},
+                 std::span<double> obstacle_pos = {}) const {
+    check(dener_world_get_state(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
+                                optional(obstacle_pos), obstacle_pos.size()));
+  }
+  State get_state() const {
+    const dener_world_info i = info();
+    State s{std::vector<double>(to_size(i.n_agents) * 2), std::vector<double>(to_size(i.n_agents) * 2),
+            std::vector<double>(to_size(i.n_obstacles) * 2)};
+    get_state(s.agent_pos, s.agent_vel, s.obstacle_pos);
+    return s;
+  }
+
+  // Injects the parts whose span is non-empty; an empty span keeps that part. On error (a short
+  // span, NaN/Inf) nothing changes.
+  void set_state(std::span<const double> agent_pos, std::span<const double> agent_vel = {},
+                 std::span<const double> obstacle_pos = {}) {
+    check(dener_world_set_state(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
+                                optional(obstacle_pos), obstacle_pos.size()));
+  }
+  void set_state(const State& s) { set_state(s.agent_pos, s.agent_vel, s.obstacle_pos); }
+
+  // The network of the current positions. Two calls, as the C API intends: the first learns
+  // the edge count, the second fills offsets and indices sized from it.
+  Neighbours neighbours() const {
+    size_t n_edges = 0;
+    check(dener_world_neighbours(w_, nullptr, 0, nullptr, 0, &n_edges));
+    Neighbours n{std::vector<int32_t>(to_size(info().n_agents) + 1), std::vector<int32_t>(n_edges)};
+    check(dener_world_neighbours(w_, n.offsets.data(), n.offsets.size(), optional(std::span<int32_t>(n.indices)),
+                                 n.indices.size(), &n_edges));
+    return n;
+  }
+
+  dener_network_stats network_stats() const {
+    dener_network_stats s{};
+    s.struct_size = sizeof s;
+    check(dener_world_network_stats(w_, &s));
+    return s;
+  }
+
+ protected:
+  explicit WorldOps(dener_world* w) noexcept : w_(w) {}
+  WorldOps(const WorldOps&) = default;
+  WorldOps(WorldOps&&) = default;
+  WorldOps& operator=(const WorldOps&) = default;
+  WorldOps& operator=(WorldOps&&) = default;
+  ~WorldOps() = default;
+
+  dener_world* w_;
+};
+
+}  // namespace detail
+
+// A world someone else owns: one borrowed from a VecEnv (VecEnv::world), or a view of a World.
+// Copying it copies the pointer; it never destroys anything. It must not outlive the owner.
+class WorldView : public detail::WorldOps {
+ public:
+  WorldView() noexcept : WorldOps(nullptr) {}
+  explicit WorldView(dener_world* borrowed) noexcept : WorldOps(borrowed) {}
+};
+
+// Owns one dener_world (created from a WorldConfig, destroyed with it). Move-only; a moved-from
+// World is empty, and calls on it throw DENER_ERR_NULL_POINTER.
+class World : public detail::WorldOps {
+ public:
+  // Makes the world and resets it to episode 0 of cfg->seed.
+  explicit World(const WorldConfig& cfg) : WorldOps(nullptr) { check(dener_world_create(&cfg.c(), &w_)); }
+  // Takes ownership of a world made with dener_world_create (not one borrowed from a vecenv).
+  static World adopt(dener_world* owned) noexcept { return World(owned); }
+
+  ~World() { dener_world_destroy(w_); }
+  World(World&& other) noexcept : WorldOps(std::exchange(other.w_, nullptr)) {}
+  World& operator=(World&& other) noexcept {
+    if (this != &other) {
+      dener_world_destroy(w_);
+      w_ = std::exchange(other.w_, nullptr);
+    }
+    return *this;
+  }
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Gives up ownership; the caller must dener_world_destroy the result.
+  [[nodiscard]] dener_world* release() noexcept { return std::exchange(w_, nullptr); }
+
+  // A non-owning view, e.g. to pass an owned world where a WorldView is taken. Not available on
+  // a temporary World, whose view would dangle at once.
+  WorldView view() const& noexcept { return WorldView(w_); }
+  WorldView view() && = delete;
+  operator WorldView() const& noexcept { return view(); }  // NOLINT(google-explicit-constructor)
+  operator WorldView() && = delete;
+
+ private:
+  explicit World(dener_world* owned) noexcept : WorldOps(owned) {}
+};
+
+// ---------------------------------------------------------------------------------------------
+// Vector environment
+// ---------------------------------------------------------------------------------------------
+
+// Output buffers of VecEnv::step; any left empty is not written (NULL to the C API).
+struct StepOutputs {
+  std::span<double> obs{};        // [B][n_agents][obs_stride], after auto-reset
+  std::span<double> rewards{};    // [B][n_agents]
+  std::span<double> terms{};      // [B][n_agents][DENER_TERM_COUNT]
+  std::span<uint8_t> done{};      // [B]
+  std::span<double> final_obs{};  // [B][n_agents][obs_stride], before auto-reset
+};
+
+// Owns a dener_vecenv: B worlds stepped in parallel. Move-only, like World.
+class VecEnv {
+ public:
+  VecEnv(const WorldConfig& world_cfg, const VecEnvConfig& vec_cfg = VecEnvConfig{}) {
+    check(dener_vecenv_create(&world_cfg.c(), &vec_cfg.c(), &env_));
+  }
+  ~VecEnv() { dener_vecenv_destroy(env_); }
+  VecEnv(VecEnv&& other) noexcept : env_(std::exchange(other.env_, nullptr)) {}
+  VecEnv& operator=(VecEnv&& other) noexcept {
+    if (this != &other) {
+      dener_vecenv_destroy(env_);
+      env_ = std::exchange(other.env_, nullptr);
+    }
+    return *this;
+  }
+  VecEnv(const VecEnv&) = delete;
+  VecEnv& operator=(const VecEnv&) = delete;
+
+  dener_vecenv* get() const noexcept { return env_; }
+  explicit operator bool() const noexcept { return env_ != nullptr; }
+
+  // The sizes of one world (steps and episode are world 0's).
+  dener_world_info info() const { return query().first; }
+  int32_t n_worlds() const { return query().second; }
+
+  // Resets every world (stream b restarts from (seed, b)) and writes the first observations,
+  // [B][n_agents][obs_stride], unless obs is empty.
+  void reset(uint64_t seed, std::span<double> obs = {}) {
+    check(dener_vecenv_reset(env_, seed, detail::optional(obs), obs.size()));
+  }
+
+  // actions: [B][n_agents][2]. On an invalid action nothing is stepped.
+  void step(std::span<const double> actions, const StepOutputs& out = {}) {
+    check(dener_vecenv_step(env_, detail::required(actions), actions.size(), detail::optional(out.obs),
+                            out.obs.size(), detail::optional(out.rewards), out.rewards.size(),
+                            detail::optional(out.terms), out.terms.size(), detail::optional(out.done),
+                            out.done.size(), detail::optional(out.final_obs), out.final_obs.size()));
+  }
+
+  // World b, borrowed: valid until this VecEnv is destroyed; do not use it during step().
+  // Non-const like the C call: the view can change the world (e.g. set_state).
+  WorldView world(int32_t b) {
+    dener_world* w = nullptr;
+    check(dener_vecenv_world(env_, b, &w));
+    return WorldView(w);
+  }
+
+ private:
+  std::pair<dener_world_info, int32_t> query() const {
+    dener_world_info info{};
+    info.struct_size = sizeof info;
+    int32_t n = 0;
+    check(dener_vecenv_info_get(env_, &info, &n));
+    return {info, n};
+  }
+
+  dener_vecenv* env_ = nullptr;
+};
+
+}  // namespace dener
+
+#endif  // DENER_DENER_HPP
