@@ -1,1 +1,21 @@
-# owned by a helper; filled in below
+# The C ABI from plain C99 (every entry point, every error path), and the exported-symbol check.
+
+add_executable(dener_capi_test test_capi.c)
+# Only the shared library: the test sees dener.h and nothing of core. libm for sqrt/sin.
+target_link_libraries(dener_capi_test PRIVATE dener m)
+set_target_properties(dener_capi_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_capi_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_c99 COMMAND dener_capi_test)
+# Pass/fail is the exit status (non-zero on any failed check, a crash, or a sanitizer report).
+set_tests_properties(capi_c99 PROPERTIES LABELS capi)
+
+# libdener exports dener_* symbols only (plus the version node DENER_1), at least 25 of them,
+# and every function dener.h declares.
+add_test(NAME capi_exported_symbols
+  COMMAND ${CMAKE_COMMAND}
+    -DLIBRARY=$<TARGET_FILE:dener>
+    -DNM=${CMAKE_NM}
+    -DHEADER=${PROJECT_SOURCE_DIR}/capi/include/dener/dener.h
+    -DMIN_SYMBOLS=25
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+set_tests_properties(capi_exported_symbols PROPERTIES LABELS capi)

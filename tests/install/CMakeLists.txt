@@ -1,1 +1,51 @@
-# owned by a helper; filled in below
+# cmake --install into a fresh prefix under the build tree, then build examples/c against the
+# installed copy twice: with CMake (find_package(dener)) and with cc + pkg-config. Both programs
+# must run and exit 0.
+find_program(DENER_PKG_CONFIG NAMES pkg-config pkgconf)
+if(NOT DENER_PKG_CONFIG)
+  set(DENER_PKG_CONFIG pkg-config)  # the script reports that it is missing
+endif()
+
+# Where DenerInstall.cmake puts the package files. It is include()d after the tests, so on a
+# first configure its cache variables do not exist yet: use the same defaults then.
+if(DEFINED DENER_INSTALL_CMAKEDIR)
+  set(_dener_cmakedir "${DENER_INSTALL_CMAKEDIR}")
+else()
+  set(_dener_cmakedir "${CMAKE_INSTALL_LIBDIR}/cmake/dener")
+endif()
+if(DEFINED DENER_INSTALL_PKGCONFIGDIR)
+  set(_dener_pkgconfigdir "${DENER_INSTALL_PKGCONFIGDIR}")
+else()
+  set(_dener_pkgconfigdir "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+endif()
+
+# A sanitized libdener needs the ASan/UBSan runtime in the program that loads it: build the
+# examples with the same flags as the library (see DENER_SANITIZE in the top-level CMakeLists).
+set(_dener_example_flags "")
+if(DENER_SANITIZE)
+  set(_dener_example_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+endif()
+
+add_test(NAME install_and_build_examples_c
+  COMMAND ${CMAKE_COMMAND} -E env
+    "CMAKE=${CMAKE_COMMAND}"
+    "GENERATOR=${CMAKE_GENERATOR}"
+    "MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
+    "BUILD_DIR=${PROJECT_BINARY_DIR}"
+    "CONFIG=$<CONFIG>"
+    "WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_build_examples_c"
+    "EXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/c"
+    "SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "CC=${CMAKE_C_COMPILER}"
+    "PKG_CONFIG=${DENER_PKG_CONFIG}"
+    "LIBDIR=${CMAKE_INSTALL_LIBDIR}"
+    "INCLUDEDIR=${CMAKE_INSTALL_INCLUDEDIR}"
+    "PKGCONFIGDIR=${_dener_pkgconfigdir}"
+    "CMAKEDIR=${_dener_cmakedir}"
+    "VERSION=${PROJECT_VERSION}"
+    "ABI=${DENER_ABI_VERSION}"
+    "EXTRA_FLAGS=${_dener_example_flags}"
+    sh ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_examples_c.sh)
+set_tests_properties(install_and_build_examples_c PROPERTIES
+  LABELS install
+  TIMEOUT 600)

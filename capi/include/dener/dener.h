@@ -195,12 +195,12 @@ typedef struct dener_world_config {
 
   /* Episode length in steps (> 0). Default 25 (MPE); scale it with L (about 25 L). It is used
    * by the vector environment's auto-reset and reported by dener_world_info. */
-  int32_t episode_length;
+  int32_t episode_length; /* 1 .. 1e8 */
 
   /* Observation (dener_obs_mode) and its DENER_OBS_LOCAL parameters. */
   int32_t obs_mode;          /* default DENER_OBS_MPE */
-  int32_t local_k_obstacles; /* K_o >= 0; default 3 */
-  int32_t local_k_agents;    /* K_a >= 0; default 2 */
+  int32_t local_k_obstacles; /* K_o in 0 .. 64; default 3 */
+  int32_t local_k_agents;    /* K_a in 0 .. 64; default 2 */
   double sensing_range;      /* s > 0 metres; default 1.0 */
 
   /* Seed of the reset stream. Same seed and config give bit-identical episodes. Default 0. */
@@ -212,7 +212,8 @@ typedef struct dener_world_config {
   /* Network (paper section IV). */
   int32_t protocol;     /* dener_protocol; default DENER_PROTOCOL_KNN */
   double d_cr;          /* CR range in metres (> 0); default 1.0 */
-  int32_t knn_k;        /* k >= 1; default 2 (the paper's kNN-DeNeR) */
+  int32_t knn_k;        /* k in 1 .. 20000; default 2 (the paper's kNN-DeNeR); k at least the
+                         * number of other agents means "all others" */
   int32_t hops;         /* terms of eq. 1 used, 1 .. 3; default 3 */
   int32_t np_semantics; /* dener_np_semantics; default DENER_NP_WALKS */
   double np_weights[3]; /* c1, c2, c3 (finite); default 1, 0.7, 0.4 */
@@ -251,7 +252,7 @@ typedef struct dener_world_info {
   int32_t obs_dim_pursuer; /* a pursuer's observation size (<= obs_stride) */
   int32_t obs_dim_evader;  /* an evader's observation size (<= obs_stride); rows are zero-padded */
   int32_t n_reward_terms;  /* DENER_TERM_COUNT */
-  int32_t episode_length;
+  int32_t episode_length; /* 1 .. 1e8 */
   int64_t steps;   /* steps since the last reset */
   int64_t episode; /* episodes started since create or the last reset_seeded (which starts
                    * episode 0 again); create starts episode 0 */
@@ -339,7 +340,7 @@ typedef struct dener_vecenv dener_vecenv;
 typedef struct dener_vecenv_config {
   uint32_t struct_size; /* set by dener_vecenv_config_default */
   int32_t n_worlds;     /* B, 1 .. 65536; default 1 */
-  int32_t n_threads;    /* worker threads, 0 = one per core; default 0. Results do not depend
+  int32_t n_threads;    /* worker threads 0 .. 1024, 0 = one per core; default 0. Results do not depend
                          * on it: world b always draws from its own seed stream. */
   int32_t auto_reset;   /* non-zero: a world that reaches episode_length steps is reset inside
                          * step, and its returned observation is the new episode's first.
@@ -380,7 +381,8 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
                                          double* final_obs, size_t n_final_obs);
 
 /* Borrow world b (0 <= b < B) to read its state, network or info. The pointer stays valid
- * until the vecenv is destroyed; do not destroy it; do not use it while vecenv_step runs. */
+ * until the vecenv is destroyed; dener_world_destroy on it does nothing; do not use it while
+ * vecenv_step runs. */
 DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world);
 
 #ifdef __cplusplus
