@@ -1,1 +1,22 @@
+# The `dener` program. A front end: it uses only the C ABI (dener.h), never core/.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tomlplusplus REQUIRED)   # Debian: libtomlplusplus-dev, a shared library
+find_package(nlohmann_json 3 REQUIRED)
 
+add_executable(dener_cli
+  main.cpp
+  config_file.cpp
+  sim.cpp
+  bench.cpp
+)
+target_link_libraries(dener_cli PRIVATE dener CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+set_target_properties(dener_cli PROPERTIES
+  OUTPUT_NAME dener
+  # The installed program finds libdener next to it in any prefix.
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+dener_warnings(dener_cli)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string concatenation at -O3 (GCC bugs
+# 105329, 105651): a false positive, not a bug here.
+target_compile_options(dener_cli PRIVATE $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,14>>:-Wno-restrict>)
+
+install(TARGETS dener_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,1 +1,87 @@
-# owned by a helper; filled in below
+# Tests of the `dener` program (ctest -L cli). The program is driven as a user would: exit
+# statuses and messages through run_cli.cmake, JSON output through small Python scripts.
+set(DENER_CLI_DRIVER ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+set(DENER_CLI_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(DENER_CONFIGS ${PROJECT_SOURCE_DIR}/examples/configs)
+set(dener_cli_tests)
+
+# dener_cli_test(NAME RC REGEX ARGS...): run `dener ARGS...`, expect exit status RC and REGEX
+# in the output (an empty REGEX checks the status only).
+function(dener_cli_test name rc regex)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=${rc} "-DEXPECT_REGEX=${regex}" -P ${DENER_CLI_DRIVER}
+            -- $<TARGET_FILE:dener_cli> ${ARGN}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set(dener_cli_tests ${dener_cli_tests} cli.${name} PARENT_SCOPE)
+endfunction()
+
+dener_cli_test(version 0 "dener [0-9]+\\.[0-9]+\\.[0-9]+.*ABI version [0-9]+" version)
+dener_cli_test(help 0 "sim.*bench.*version" --help)
+dener_cli_test(sim_help 0 "--set KEY=VALUE.*--episodes.*--policy.*--json" sim --help)
+dener_cli_test(no_subcommand 2 "dener: error: .*subcommand" "")
+dener_cli_test(bad_option 2 "dener: error: .*--frobnicate" sim --frobnicate)
+dener_cli_test(bad_policy 2 "dener: error: --policy" sim --policy sneaky)
+dener_cli_test(bad_episodes 2 "dener: error: --episodes" sim --episodes 0)
+dener_cli_test(bad_seed 2 "dener: error: --seed: '-1'" sim --seed -1)
+dener_cli_test(sim_defaults 0 "distance of the pursuers to the evader.*mean reward per agent and step" sim --episodes 1)
+dener_cli_test(bench_quick 0 "env steps/s.*vecenv B=256.*2 threads.*N = 10000" bench --quick)
+
+# Every example config loads and runs.
+file(GLOB example_configs CONFIGURE_DEPENDS ${DENER_CONFIGS}/*.toml)
+foreach(cfg IN LISTS example_configs)
+  get_filename_component(stem ${cfg} NAME_WE)
+  dener_cli_test(example.${stem} 0 "10 pursuers, 1 evader, 3 obstacles" sim ${cfg} --episodes 1)
+endforeach()
+
+# Bad configs: exit status 2 and a message naming the key.
+dener_cli_test(config.unknown_key 2
+  "dener: error: config: .*unknown_key\\.toml:3:[0-9]+: unknown key 'world\\.n_pursuer' \\(did you mean 'world\\.n_pursuers'\\?\\)"
+  sim ${DENER_CLI_DATA}/unknown_key.toml)
+dener_cli_test(config.wrong_type 2 "dener: error: config: .*key 'world\\.n_pursuers' must be an integer, not a string"
+  sim ${DENER_CLI_DATA}/wrong_type.toml)
+dener_cli_test(config.bad_enum 2 "dener: error: config: .*key 'world\\.protocol' = \"knm\" is not one of \"none\", \"cr\", \"knn\""
+  sim ${DENER_CLI_DATA}/bad_enum.toml)
+dener_cli_test(config.invalid_value 2 "dener: error: config: .*key 'world\\.n_pursuers'.*n_pursuers = 0"
+  sim ${DENER_CLI_DATA}/invalid_value.toml)
+dener_cli_test(config.unknown_table 2 "dener: error: config: .*unknown table \\[wrold\\] \\(did you mean \\[world\\]\\?\\)"
+  sim ${DENER_CLI_DATA}/unknown_table.toml)
+dener_cli_test(config.short_array 2 "dener: error: config: .*key 'world\\.np_weights' must have 3 numbers"
+  sim ${DENER_CLI_DATA}/short_array.toml)
+dener_cli_test(config.syntax_error 2 "dener: error: config: .*syntax_error\\.toml:[0-9]+:[0-9]+: "
+  sim ${DENER_CLI_DATA}/syntax_error.toml)
+dener_cli_test(config.missing_file 2 "dener: error: config: .*no_such_file\\.toml"
+  sim ${DENER_CLI_DATA}/no_such_file.toml)
+# The same checks for --set.
+dener_cli_test(set.unknown_key 2 "dener: error: config: --set world\\.n_pursuer=3: unknown key 'world\\.n_pursuer' \\(did you mean 'world\\.n_pursuers'\\?\\)"
+  sim --set world.n_pursuer=3)
+dener_cli_test(set.missing_table 2 "unknown key 'n_pursuers' \\(did you mean 'world\\.n_pursuers'\\?\\)"
+  sim --set n_pursuers=3)
+dener_cli_test(set.wrong_type 2 "key 'world\\.arena_half_size' must be a number, not a string"
+  sim --set world.arena_half_size=big)
+dener_cli_test(set.bad_enum 2 "key 'world\\.obs_mode' = \"global\" is not one of \"mpe\", \"local\""
+  sim --set world.obs_mode=global)
+dener_cli_test(set.invalid_value 2 "key 'world\\.n_pursuers'.*n_pursuers = 0"
+  sim --set world.n_pursuers=0)
+dener_cli_test(set.out_of_range 2 "key 'world\\.n_pursuers' = 4294967296 does not fit a 32-bit integer"
+  sim --set world.n_pursuers=4294967296)
+dener_cli_test(set.syntax 2 "--set oops: expected key=value" sim --set oops)
+dener_cli_test(set.overrides_file 0 "4 pursuers, 1 evader, 3 obstacles"
+  sim ${DENER_CONFIGS}/paper_2m_knn.toml --set world.n_pursuers=4 --episodes 1)
+# A failure at run time exits 1.
+dener_cli_test(json_unwritable 1 "dener: error: cannot open '.*no_such_dir/out\\.json'"
+  sim --episodes 1 --json ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/out.json)
+
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME cli.sim_json
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sim_json.py $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/paper_2m_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/sim_json)
+  add_test(NAME cli.chase_beats_random
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/chase_vs_random.py $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/paper_2m_none.toml ${CMAKE_CURRENT_BINARY_DIR}/chase_vs_random)
+  list(APPEND dener_cli_tests cli.sim_json cli.chase_beats_random)
+else()
+  message(WARNING "python3 not found: the JSON tests of the dener program (cli.sim_json, cli.chase_beats_random) are skipped")
+endif()
+
+set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)

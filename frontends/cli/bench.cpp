@@ -1,0 +1,161 @@
+// `dener bench`: a few timed loops through the C ABI, so a user without Google Benchmark sees
+// the figures (tests/bench/bench_world.cpp has the same loops under Google Benchmark).
+// Timings are printed, never asserted.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "capi.hpp"
+#include "commands.hpp"
+
+namespace dener_cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The original Python MPE on this machine (DESIGN.md): simple_tag, 10 pursuers + 3 obstacles.
+constexpr double kPythonMpeStepsPerSecond = 800.0;
+
+// A few sets of random commands in [-1, 1], cycled so the loop times the world, not the PRNG.
+struct Actions {
+  Actions(size_t per_step, uint64_t seed) {
+    SplitMix64 rng(seed);
+    for (auto& set : sets) {
+      set.resize(per_step);
+      for (double& x : set) x = rng.uniform(-1.0, 1.0);
+    }
+  }
+  const std::vector<double>& next() { return sets[i++ % sets.size()]; }
+  std::vector<std::vector<double>> sets = std::vector<std::vector<double>>(8);
+  size_t i = 0;
+};
+
+// Runs `chunk` until `seconds` have passed; returns the calls per second.
+template <typename F>
+double time_loop(double seconds, int64_t batch, F&& chunk) {
+  chunk();  // warm up (first touches of the buffers, the grids' allocations)
+  int64_t calls = 0;
+  const auto start = Clock::now();
+  double elapsed = 0.0;
+  do {
+    for (int64_t i = 0; i < batch; ++i) chunk();
+    calls += batch;
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (elapsed < seconds);
+  return static_cast<double>(calls) / elapsed;
+}
+
+// 10 pursuers + 1 evader + 3 obstacles in 2 m x 2 m. `mpe`: what the original Python MPE
+// computes (mpe observation, MPE's unshaped reward, no network), the yardstick's work. `paper`:
+// paper_2m_knn.toml (Table I reward, kNN k = 2 network and R^NP every step).
+dener_world_config paper_world(bool networked) {
+  dener_world_config cfg = default_world_config();
+  cfg.n_pursuers = 10;
+  cfg.n_evaders = 1;
+  cfg.n_obstacles = 3;
+  cfg.obs_mode = DENER_OBS_MPE;
+  cfg.reward_mode = networked ? DENER_REWARD_DENER : DENER_REWARD_MPE;
+  cfg.protocol = networked ? DENER_PROTOCOL_KNN : DENER_PROTOCOL_NONE;
+  cfg.knn_k = 2;
+  return cfg;
+}
+
+// One world: step + observe + rewards, reset at the episode length.
+double world_steps_per_second(const dener_world_config& cfg, double seconds) {
+  WorldPtr w = make_world(cfg);
+  const dener_world_info info = world_info(w.get());
+  Actions actions(static_cast<size_t>(info.n_agents) * 2, 1);
+  std::vector<double> obs(static_cast<size_t>(info.n_agents) * info.obs_stride);
+  std::vector<double> rewards(static_cast<size_t>(info.n_agents));
+  int32_t t = 0;
+  const int64_t batch = std::max<int64_t>(1, 20000 / info.n_agents);
+  return time_loop(seconds, batch, [&] {
+    const std::vector<double>& u = actions.next();
+    check(dener_world_step(w.get(), u.data(), u.size()), "dener_world_step");
+    check(dener_world_observe(w.get(), obs.data(), obs.size()), "dener_world_observe");
+    check(dener_world_rewards(w.get(), rewards.data(), rewards.size()), "dener_world_rewards");
+    if (++t == info.episode_length) {
+      t = 0;
+      check(dener_world_reset(w.get()), "dener_world_reset");
+    }
+  });
+}
+
+// B worlds per call (observations, rewards, terms, done; auto-reset).
+double vecenv_steps_per_second(const dener_world_config& cfg, int32_t n_worlds, int32_t n_threads,
+                               double seconds) {
+  VecEnvPtr env = make_vecenv(cfg, n_worlds, n_threads);
+  dener_world_info info{};
+  info.struct_size = sizeof info;
+  int32_t b = 0;
+  check(dener_vecenv_info_get(env.get(), &info, &b), "dener_vecenv_info_get");
+  const size_t B = static_cast<size_t>(b), na = static_cast<size_t>(info.n_agents);
+  Actions actions(B * na * 2, 2);
+  std::vector<double> obs(B * na * info.obs_stride), rewards(B * na), terms(B * na * DENER_TERM_COUNT);
+  std::vector<uint8_t> done(B);
+  check(dener_vecenv_reset(env.get(), cfg.seed, obs.data(), obs.size()), "dener_vecenv_reset");
+  const double calls = time_loop(seconds, 20, [&] {
+    const std::vector<double>& u = actions.next();
+    check(dener_vecenv_step(env.get(), u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
+                            terms.data(), terms.size(), done.data(), done.size(), nullptr, 0),
+          "dener_vecenv_step");
+  });
+  return calls * static_cast<double>(B);
+}
+
+std::string grouped(double v) {
+  std::string s = std::to_string(static_cast<long long>(std::llround(v)));
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
+  return s;
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& opt) {
+  const double seconds = opt.quick ? 0.2 : 1.0;
+  std::printf("dener bench: library %s (ABI %d), timed loops through the C ABI, %.1f s each\n", dener_version(),
+              dener_abi_version(), seconds);
+  std::printf("(timings only; the original Python MPE steps 10+1+3 at about %.0f steps/s on one core)\n\n",
+              kPythonMpeStepsPerSecond);
+  std::fflush(stdout);
+
+  for (bool networked : {false, true}) {
+    const dener_world_config cfg = paper_world(networked);
+    std::printf("10 pursuers + 1 evader + 3 obstacles, %s:\n",
+                networked ? "paper (DeNeR reward, kNN k=2 network and R^NP)" : "mpe (MPE reward, no network)");
+    const double single = world_steps_per_second(cfg, seconds);
+    std::printf("  %-44s %12s env steps/s  (%.2f us/step, %.0fx Python MPE)\n",
+                "one world, step+observe+rewards, 1 thread", grouped(single).c_str(), 1e6 / single,
+                single / kPythonMpeStepsPerSecond);
+    std::fflush(stdout);
+    for (int32_t threads : {1, 2}) {
+      const double v = vecenv_steps_per_second(cfg, 256, threads, seconds);
+      const std::string label = "vecenv B=256, " + std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+      std::printf("  %-44s %12s env steps/s  (%.2f us/step)\n", label.c_str(), grouped(v).c_str(), 1e6 / v);
+      std::fflush(stdout);
+    }
+    std::printf("\n");
+  }
+
+  std::printf("per-agent cost at constant density (L = 50 sqrt(N/10000)), local obs, DeNeR reward, no network:\n");
+  for (int32_t n : {100, 1000, 10000}) {
+    dener_world_config cfg = default_world_config();
+    cfg.n_pursuers = n;
+    cfg.n_obstacles = 3;
+    cfg.arena_half_size = 50.0 * std::sqrt(n / 10000.0);
+    cfg.obs_mode = DENER_OBS_LOCAL;
+    cfg.protocol = DENER_PROTOCOL_NONE;
+    const double steps = world_steps_per_second(cfg, seconds);
+    const double agent_steps = steps * (n + 1);
+    const std::string label = "N = " + std::to_string(n) + " pursuers + 1 evader";
+    std::printf("  %-44s %12s agent-steps/s (%.1f ns/agent-step)\n", label.c_str(), grouped(agent_steps).c_str(),
+                1e9 / agent_steps);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace dener_cli

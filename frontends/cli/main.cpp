@@ -1,0 +1,105 @@
+// dener: the command-line front end. It uses only the C ABI (dener.h).
+//   dener sim [CONFIG.toml] [--set key=value]... [--episodes N] [--seed S] [--policy P] [--json FILE]
+//   dener bench [--quick]
+//   dener version
+// Errors print "dener: error: <message>" to stderr; the exit status is 2 for usage errors
+// (bad options, config files, --set) and 1 for failures at run time. No exception escapes.
+#include <CLI/CLI.hpp>
+
+#include <charconv>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "capi.hpp"
+#include "commands.hpp"
+
+namespace dener_cli {
+
+int run_version() {
+  std::printf("dener %s\n", dener_version());
+  std::printf("library version %s, ABI version %d (built against dener.h %s, ABI %d)\n", dener_version(),
+              dener_abi_version(), DENER_VERSION, DENER_ABI_VERSION);
+  if (dener_abi_version() != DENER_ABI_VERSION)
+    std::fprintf(stderr, "dener: warning: the library's ABI %d differs from this program's %d\n",
+                 dener_abi_version(), DENER_ABI_VERSION);
+  return 0;
+}
+
+namespace {
+
+int error(const char* msg, int status) {
+  std::fprintf(stderr, "dener: error: %s\n", msg);
+  return status;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"dener: drone swarms pursuing a faster evader (MPE world, DeNeR networking reward)", "dener"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("dener ") + dener_version());
+
+  SimOptions sim_opt;
+  uint64_t seed = 0;
+  CLI::App* sim = app.add_subcommand("sim", "Run episodes of the world with a scripted policy and summarise them");
+  sim->add_option("config", sim_opt.config_path, "TOML config file ([world] table); defaults if omitted")
+      ->type_name("CONFIG.toml");
+  sim->add_option("--set", sim_opt.overrides, "Override a config key, e.g. --set world.n_pursuers=10 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sim->add_option("--episodes", sim_opt.episodes, "Number of episodes (default 3)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1000000000}));
+  std::string seed_text;
+  sim->add_option("--seed", seed_text, "Seed of the episodes, 0 .. 2^64-1 (overrides world.seed)")
+      ->type_name("SEED")
+      ->check(CLI::Validator(
+          [&seed](std::string& v) -> std::string {
+            const char* end = v.data() + v.size();
+            const auto r = std::from_chars(v.data(), end, seed);
+            if (v.empty() || r.ec != std::errc{} || r.ptr != end) return "'" + v + "' is not an integer in 0 .. 2^64-1";
+            return {};
+          },
+          ""));
+  sim->add_option("--policy", sim_opt.policy,
+                  "chase: pursuers head for the evader, which flees its nearest pursuer within the arena; "
+                  "random: uniform commands in [-1, 1]^2 (default chase)")
+      ->check(CLI::IsMember({"chase", "random"}));
+  sim->add_option("--json", sim_opt.json_path, "Also write the summary as JSON to FILE ('-': stdout)")
+      ->type_name("FILE");
+
+  BenchOptions bench_opt;
+  CLI::App* bench = app.add_subcommand("bench", "Time env steps per second through the C ABI (printed, not asserted)");
+  bench->add_flag("--quick", bench_opt.quick, "Short runs (0.2 s per figure)");
+
+  CLI::App* version = app.add_subcommand("version", "Print the library and ABI versions");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help
+    std::fprintf(stderr, "dener: error: %s\nRun 'dener --help' for usage.\n", e.what());
+    return 2;
+  }
+
+  if (*sim) {
+    if (!seed_text.empty()) sim_opt.seed = seed;
+    return run_sim(sim_opt);
+  }
+  if (*bench) return run_bench(bench_opt);
+  if (*version) return run_version();
+  return error("no subcommand", 2);  // unreachable: require_subcommand(1)
+}
+
+}  // namespace
+}  // namespace dener_cli
+
+int main(int argc, char** argv) {
+  try {
+    return dener_cli::run(argc, argv);
+  } catch (const dener_cli::UsageError& e) {
+    return dener_cli::error(e.what(), 2);
+  } catch (const std::exception& e) {
+    return dener_cli::error(e.what(), 1);
+  } catch (...) {
+    return dener_cli::error("unknown exception", 1);
+  }
+}

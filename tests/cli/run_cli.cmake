@@ -1,0 +1,28 @@
+# Runs a command and checks its exit status and output: a ctest driver for the dener program.
+#   cmake -DEXPECT_RC=<n> [-DEXPECT_REGEX=<regex>] -P run_cli.cmake -- <program> <args>...
+# EXPECT_RC is the exact exit status; the regex must match stdout + stderr.
+set(cmd)
+set(seen_separator FALSE)
+foreach(i RANGE 1 ${CMAKE_ARGC})
+  if(i EQUAL CMAKE_ARGC)
+    break()
+  endif()
+  if(seen_separator)
+    list(APPEND cmd "${CMAKE_ARGV${i}}")
+  elseif("${CMAKE_ARGV${i}}" STREQUAL "--")
+    set(seen_separator TRUE)
+  endif()
+endforeach()
+if(NOT cmd)
+  message(FATAL_ERROR "run_cli.cmake: no command after --")
+endif()
+
+execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(JOIN " " shown ${cmd})
+message("$ ${shown}\n--- stdout\n${out}--- stderr\n${err}--- exit status ${rc}")
+if(NOT "${rc}" STREQUAL "${EXPECT_RC}")
+  message(FATAL_ERROR "expected exit status ${EXPECT_RC}, got ${rc}")
+endif()
+if(DEFINED EXPECT_REGEX AND NOT "${out}${err}" MATCHES "${EXPECT_REGEX}")
+  message(FATAL_ERROR "output does not match: ${EXPECT_REGEX}")
+endif()
