@@ -8,6 +8,7 @@ add_subdirectory(unit)   # core, against the reference vectors (GoogleTest)
 add_subdirectory(capi)   # the C ABI from plain C99, and the exported-symbol check
 add_subdirectory(cpp)    # dener.hpp
 add_subdirectory(cli)    # the dener program
+add_subdirectory(render) # libdener_render: pixel-level checks, offscreen (DISPLAY unset)
 add_subdirectory(install) # cmake --install, then build examples/c with CMake and pkg-config
 if(DENER_BUILD_BENCHMARKS)
   add_subdirectory(bench)

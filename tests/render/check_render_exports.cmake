@@ -1,0 +1,90 @@
+# ctest script: libdener_render's dynamic symbol table holds only its C ABI.
+#   cmake -DLIBRARY=<libdener_render.so> -DNM=<nm> -DHEADER=<render.h> [-DMIN_SYMBOLS=15] -P check_render_exports.cmake
+# The pattern of tests/capi/check_exports.cmake, for the renderer: fails if a defined dynamic
+# symbol is neither dener_render_* nor the version node DENER_RENDER_1, if fewer than
+# MIN_SYMBOLS dener_render_* symbols are defined (so it cannot pass vacuously), or if a
+# function render.h declares with DENER_RENDER_API is not exported.
+cmake_minimum_required(VERSION 3.22)
+
+foreach(var LIBRARY NM HEADER)
+  if(NOT ${var})
+    message(FATAL_ERROR "check_render_exports.cmake: pass -D${var}=...")
+  endif()
+endforeach()
+if(NOT MIN_SYMBOLS)
+  set(MIN_SYMBOLS 15)
+endif()
+if(NOT EXISTS "${LIBRARY}")
+  message(FATAL_ERROR "check_render_exports.cmake: ${LIBRARY} does not exist")
+endif()
+
+execute_process(
+  COMMAND "${NM}" -D --defined-only "${LIBRARY}"
+  OUTPUT_VARIABLE nm_out
+  ERROR_VARIABLE nm_err
+  RESULT_VARIABLE nm_rc)
+if(NOT nm_rc EQUAL 0)
+  message(FATAL_ERROR "${NM} -D --defined-only ${LIBRARY} failed (${nm_rc}): ${nm_err}")
+endif()
+
+string(REPLACE "\n" ";" lines "${nm_out}")
+set(exported "")
+set(offending "")
+foreach(line IN LISTS lines)
+  string(STRIP "${line}" line)
+  if(line STREQUAL "")
+    continue()
+  endif()
+  string(REGEX MATCH "[^ \t]+$" name "${line}")
+  string(REGEX REPLACE "@.*$" "" base "${name}")
+  if(base MATCHES "^dener_render_")
+    list(APPEND exported "${base}")
+  elseif(base STREQUAL "DENER_RENDER_1")
+    # the symbol version node of dener_render.map
+  else()
+    list(APPEND offending "${line}")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES exported)
+list(LENGTH exported n_exported)
+
+set(failed FALSE)
+if(offending)
+  list(LENGTH offending n_offending)
+  string(REPLACE ";" "\n  " pretty "${offending}")
+  message(SEND_ERROR "${n_offending} exported symbol(s) outside the renderer's C ABI (only dener_render_* may leave libdener_render):\n  ${pretty}")
+  set(failed TRUE)
+endif()
+if(n_exported LESS MIN_SYMBOLS)
+  message(SEND_ERROR "only ${n_exported} dener_render_* symbols are exported, expected at least ${MIN_SYMBOLS}:\n${nm_out}")
+  set(failed TRUE)
+endif()
+
+file(STRINGS "${HEADER}" api_lines REGEX "^[ \t]*DENER_RENDER_API[ \t]")
+set(declared "")
+foreach(line IN LISTS api_lines)
+  if(line MATCHES "(dener_[A-Za-z0-9_]+)[ \t]*\\(")
+    list(APPEND declared "${CMAKE_MATCH_1}")
+  endif()
+endforeach()
+list(LENGTH declared n_declared)
+if(n_declared EQUAL 0)
+  message(SEND_ERROR "found no DENER_RENDER_API declarations in ${HEADER}")
+  set(failed TRUE)
+endif()
+set(missing "")
+foreach(fn IN LISTS declared)
+  if(NOT fn IN_LIST exported)
+    list(APPEND missing "${fn}")
+  endif()
+endforeach()
+if(missing)
+  string(REPLACE ";" "\n  " pretty "${missing}")
+  message(SEND_ERROR "declared in render.h but not exported by ${LIBRARY}:\n  ${pretty}")
+  set(failed TRUE)
+endif()
+
+if(failed)
+  message(FATAL_ERROR "exported-symbol check failed")
+endif()
+message(STATUS "libdener_render exports ${n_exported} dener_render_* symbols (render.h declares ${n_declared}) and nothing else")
