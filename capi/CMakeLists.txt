@@ -4,6 +4,7 @@ add_library(dener SHARED
   src/convert.cpp
   src/status.cpp
   src/vecenv_api.cpp
+  src/trainer_api.cpp
   src/world_api.cpp
 )
 add_library(dener::dener ALIAS dener)

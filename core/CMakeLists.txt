@@ -7,7 +7,19 @@ add_library(dener_core STATIC
   src/world.cpp
   src/thread_pool.cpp
   src/vecenv.cpp
+  src/atomic_file.cpp
+  src/learn/safetensors.cpp
+  src/learn/checkpoint.cpp
+  src/learn/config_json.cpp
+  src/learn/maddpg.cpp
+  src/learn/mlp.cpp
+  src/learn/replay.cpp
+  src/learn/trainer.cpp
+  src/learn/trainer_config.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)
+# JSON headers of the safetensors checkpoints (header-only; not part of core's interface).
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(dener_core PRIVATE nlohmann_json::nlohmann_json)
 dener_warnings(dener_core)

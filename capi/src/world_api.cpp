@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "convert.hpp"
+#include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
 #include "guard.hpp"
 #include "handles.hpp"
@@ -202,6 +203,20 @@ DENER_API dener_status dener_world_network_stats(const dener_world* world, dener
     out.reach_share = s.reach_share;
     out.mean_r_np = s.mean_r_np;
     dener::capi::write_sized(stats, out, size);
+  });
+}
+
+DENER_API dener_status dener_world_metrics(const dener_world* world, dener_step_metrics* metrics) {
+  return guard(__func__, [&] {
+    const dener::core::World& w = world_of(world);
+    const size_t size = dener::capi::output_size(metrics, sizeof(dener_step_metrics), "metrics");
+    const dener::core::learn::StepStats s = dener::core::learn::step_stats(w);
+    dener_step_metrics out{};
+    out.dist_min = s.dist_min;
+    out.dist_mean = s.dist_mean;
+    out.dist_max = s.dist_max;
+    out.captures = s.captures;
+    dener::capi::write_sized(metrics, out, size);
   });
 }
 

@@ -6,3 +6,25 @@ target_link_libraries(dener_unit_tests PRIVATE dener_core GTest::gtest_main nloh
 target_compile_definitions(dener_unit_tests PRIVATE DENER_TEST_DATA_DIR="${DENER_TEST_DATA_DIR}")
 dener_warnings(dener_unit_tests)
 gtest_discover_tests(dener_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# NumPy interop of safetensors files (python3-numpy; the pyenv python3 may lack it).
+find_package(Python3 COMPONENTS Interpreter)
+set(DENER_NUMPY_PYTHON "" CACHE FILEPATH "python3 with NumPy for unit.safetensors_numpy (empty: probe)")
+if(NOT DENER_NUMPY_PYTHON)
+  foreach(_py IN ITEMS "${Python3_EXECUTABLE}" /usr/bin/python3)
+    if(_py AND NOT DENER_NUMPY_PYTHON)
+      execute_process(COMMAND "${_py}" -c "import numpy" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+      if(_rc EQUAL 0)
+        set(DENER_NUMPY_PYTHON "${_py}")
+      endif()
+    endif()
+  endforeach()
+endif()
+if(DENER_NUMPY_PYTHON)
+  add_test(NAME unit.safetensors_numpy
+    COMMAND ${DENER_NUMPY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/safetensors_numpy_check.py
+            $<TARGET_FILE:dener_unit_tests> ${CMAKE_CURRENT_BINARY_DIR}/safetensors_numpy)
+  set_tests_properties(unit.safetensors_numpy PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+else()
+  message(WARNING "no python3 with numpy: the safetensors interop test (unit.safetensors_numpy) is skipped")
+endif()

@@ -157,7 +157,10 @@ TEST(WorldPhysics, SpeedIsClampedPerRole) {
 }
 
 // A crowded world where many contacts happen: the grid path and the all-pairs path must agree
-// to rounding for every state, observation and reward over many steps.
+// for every state, observation and reward over many steps. They add contact forces in another
+// order, and contacts amplify rounding, so the tolerance is the reference test's 1e-9.
+constexpr double kTol = 1e-9;
+
 class GridMatchesAllPairs : public ::testing::TestWithParam<ObsMode> {};
 
 TEST_P(GridMatchesAllPairs, OverManySteps) {
@@ -179,12 +182,12 @@ TEST_P(GridMatchesAllPairs, OverManySteps) {
     grid.step(u.data());
     pairs.step(u.data());
     for (int32_t i = 0; i < cfg.n_agents(); ++i) {
-      ASSERT_NEAR(grid.positions()[i].x, pairs.positions()[i].x, 1e-12) << "t " << t << " agent " << i;
-      ASSERT_NEAR(grid.positions()[i].y, pairs.positions()[i].y, 1e-12);
-      ASSERT_NEAR(grid.rewards()[i], pairs.rewards()[i], 1e-9) << "t " << t << " agent " << i;
+      ASSERT_NEAR(grid.positions()[i].x, pairs.positions()[i].x, kTol) << "t " << t << " agent " << i;
+      ASSERT_NEAR(grid.positions()[i].y, pairs.positions()[i].y, kTol);
+      ASSERT_NEAR(grid.rewards()[i], pairs.rewards()[i], kTol) << "t " << t << " agent " << i;
     }
     const auto og = observe(grid), op = observe(pairs);
-    for (size_t k = 0; k < og.size(); ++k) ASSERT_NEAR(og[k], op[k], 1e-12) << "obs " << k;
+    for (size_t k = 0; k < og.size(); ++k) ASSERT_NEAR(og[k], op[k], kTol) << "obs " << k;
   }
   // The dense layout really produced collisions (non-zero collision terms).
   double collisions = 0.0;

@@ -331,6 +331,17 @@ typedef struct dener_network_stats {
 
 DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats);
 
+/* Pursuit statistics of the current state: what evaluation and training report per step. */
+typedef struct dener_step_metrics {
+  uint32_t struct_size; /* set by the caller to sizeof(dener_step_metrics) */
+  double dist_min;      /* over pursuers, of the distance to the nearest evader */
+  double dist_mean;
+  double dist_max;
+  int64_t captures;     /* pursuer-evader pairs in contact (dist <= r_p + r_e) */
+} dener_step_metrics;
+
+DENER_API dener_status dener_world_metrics(const dener_world* world, dener_step_metrics* metrics);
+
 /* ---------------------------------------------------------------------------------------------
  * Vector environment: B worlds stepped in parallel threads
  * ------------------------------------------------------------------------------------------- */
@@ -384,6 +395,147 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
  * until the vecenv is destroyed; dener_world_destroy on it does nothing; do not use it while
  * vecenv_step runs. */
 DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world);
+
+/* ---------------------------------------------------------------------------------------------
+ * Learner: MADDPG (centralised critics, decentralised actors) with a learning evader
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_critic_input {
+  DENER_CRITIC_STATE = 0, /* the global state: every agent's position and velocity, then the
+                           * obstacles' positions (4A + 2M values) */
+  DENER_CRITIC_OBS = 1    /* every agent's observation, concatenated (as openai/maddpg) */
+} dener_critic_input;
+
+typedef struct dener_trainer_config {
+  uint32_t struct_size; /* set by dener_trainer_config_default */
+
+  /* Networks: `layers` hidden layers of `hidden` ReLU units; actors end in tanh (u in [-1,1]^2),
+   * critics in one linear unit. float32. */
+  int32_t hidden; /* default 64 */
+  int32_t layers; /* 1 .. 4; default 2 */
+
+  /* Optimisation (openai/maddpg's defaults). */
+  double actor_lr;          /* Adam learning rate; default 1e-2 */
+  double critic_lr;         /* default 1e-2 */
+  double gamma;             /* discount in [0, 1]; default 0.95 */
+  double tau;               /* Polyak rate of the target networks in (0, 1]; default 0.01 */
+  int32_t batch_size;       /* default 1024 */
+  int32_t update_every;     /* one update round per this many env steps; default 100 */
+  int64_t learning_starts;  /* transitions stored before the first update; default 25600 */
+  int64_t replay_capacity;  /* transitions kept (ring); default 1000000 */
+  double grad_clip;         /* per-tensor gradient-norm clip, <= 0 disables; default 0.5 */
+  double actor_reg;         /* weight of mean(pre-tanh^2) in the actor loss; default 1e-3 */
+
+  /* Exploration: Gaussian noise on u (then clipped to [-1,1]) with a standard deviation that
+   * decays linearly from noise_start to noise_end over noise_decay_episodes episodes. */
+  double noise_start;           /* default 0.3 */
+  double noise_end;             /* default 0.05 */
+  int64_t noise_decay_episodes; /* default 20000 */
+
+  /* Variants. */
+  int32_t critic_input;   /* dener_critic_input; default DENER_CRITIC_STATE */
+  int32_t share_pursuers; /* non-zero: one actor and one critic for all pursuers (parameter
+                           * sharing; the critic also sees the agent's own observation);
+                           * default 0 */
+  int32_t twin_critics;   /* non-zero: TD3's clipped double-Q; default 0 */
+  double target_noise;    /* TD3 target smoothing std (0 = off); default 0 */
+  double target_noise_clip; /* default 0.5 */
+  int32_t policy_delay;   /* actors and targets update every this many rounds; default 1 */
+
+  /* Parallel worlds feeding one replay buffer, and the threads stepping them. Results are
+   * bit-identical for the same seed and config whatever n_threads is. */
+  int32_t n_worlds;  /* default 1 */
+  int32_t n_threads; /* 0 = one per core; default 1 */
+
+  uint64_t seed; /* network initialisation, noise and replay sampling; default 0 */
+} dener_trainer_config;
+
+DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, size_t struct_size);
+
+/* Per-episode metrics of one world's finished episode, given to the train callback. */
+typedef struct dener_episode_metrics {
+  uint32_t struct_size;
+  int64_t episode;          /* 0-based count of finished episodes (all worlds) */
+  int64_t env_steps;        /* transitions stored so far */
+  int64_t update_rounds;    /* update rounds so far */
+  double pursuer_reward;    /* the episode's summed reward, averaged over pursuers */
+  double evader_reward;     /* summed reward, averaged over evaders */
+  double pursuer_terms[DENER_TERM_COUNT]; /* the same, per term */
+  double evader_terms[DENER_TERM_COUNT];
+  double dist_min;          /* per step min/mean/max over pursuers of the distance to the */
+  double dist_mean;         /* nearest evader, averaged over the episode's steps */
+  double dist_max;
+  double captures;          /* pursuer-evader contacts summed over the episode */
+  double mean_degree;       /* network statistics averaged over the episode's steps */
+  double reach_share;
+  double critic_loss;       /* the latest update round's mean losses (0 before the first) */
+  double actor_loss;
+  double noise_std;         /* exploration noise used in this episode */
+  double elapsed_seconds;   /* wall time since this train call began */
+} dener_episode_metrics;
+
+/* Called after every finished episode. Return 0 to go on, non-zero to stop training after
+ * this episode (dener_trainer_train then returns DENER_OK). */
+typedef int32_t (*dener_episode_callback)(const dener_episode_metrics* metrics, void* user);
+
+typedef struct dener_trainer dener_trainer;
+
+DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
+                                            const dener_trainer_config* trainer_cfg,
+                                            dener_trainer** out);
+DENER_API void dener_trainer_destroy(dener_trainer* trainer);
+
+/* Train for `episodes` more episodes (counted over all worlds; > 0). callback may be NULL. */
+DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
+                                           dener_episode_callback callback, void* user);
+
+/* Counters: finished episodes, stored transitions, update rounds (any pointer may be NULL). */
+DENER_API dener_status dener_trainer_progress(const dener_trainer* trainer, int64_t* episodes,
+                                              int64_t* env_steps, int64_t* update_rounds);
+
+/* Actions of every agent for the observations of one world: obs [n_agents][obs_stride],
+ * actions [n_agents][2]. explore = 0: deterministic actors; non-zero: with the current
+ * exploration noise (drawn from a stream separate from training's). */
+DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* obs, size_t n_obs,
+                                         double* actions, size_t n_actions, int32_t explore);
+
+/* Copies of the configs the trainer runs with (struct_size set by the caller). */
+DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer,
+                                                dener_world_config* world_cfg,
+                                                dener_trainer_config* trainer_cfg);
+
+/* Checkpoint: every network, optimiser state, counter, RNG state and both configs, as a
+ * safetensors file. The write is atomic (temp file, fsync, rename): a crash leaves the old
+ * file or the new one, never a torn one. The replay buffer is saved too unless
+ * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). */
+DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const char* path,
+                                          int32_t include_replay);
+
+/* Make a trainer from a checkpoint: training continues exactly where it stopped. */
+DENER_API dener_status dener_trainer_load(const char* path, dener_trainer** out);
+
+/* Write the actors (and the world config) as a policy file, safetensors, atomically. */
+DENER_API dener_status dener_trainer_export_policy(const dener_trainer* trainer, const char* path);
+
+/* ---------------------------------------------------------------------------------------------
+ * Policy: exported actors, for evaluation and for embedding in a control loop
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_policy dener_policy;
+
+/* Load a policy file (or the actors of a checkpoint). Truncated, corrupt, wrong-version or
+ * wrong-shape files are DENER_ERR_FORMAT with a message saying what is wrong. */
+DENER_API dener_status dener_policy_load(const char* path, dener_policy** out);
+DENER_API void dener_policy_destroy(dener_policy* policy);
+
+/* The world config the policy was trained in (its observation layout must be reproduced). */
+DENER_API dener_status dener_policy_world_config(const dener_policy* policy, dener_world_config* cfg);
+
+/* The deterministic action of agent `agent` (0 .. n_agents-1) for its own observation alone:
+ * obs has obs_dim(agent) values (n_obs >= that), action receives 2. Allocates nothing: safe in
+ * a real-time control loop (one handle per thread). */
+DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, const double* obs,
+                                        size_t n_obs, double* action, size_t n_action);
 
 #ifdef __cplusplus
 } /* extern "C" */

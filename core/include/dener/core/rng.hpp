@@ -23,32 +23,20 @@ class Rng {
   double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
-  // Standard normal by Box-Muller (both values are produced; the second is kept).
+  // Standard normal by Box-Muller. Only the cosine branch is used, so the generator's whole
+  // state is the one 64-bit word (checkpoints restore it exactly).
   double normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
     double u1 = uniform();
     while (u1 <= 0.0) u1 = uniform();
     const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double t = 6.283185307179586476925 * u2;
-    spare_ = r * std::sin(t);
-    has_spare_ = true;
-    return r * std::cos(t);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586476925 * u2);
   }
 
   uint64_t state() const { return state_; }
-  void set_state(uint64_t s) {
-    state_ = s;
-    has_spare_ = false;
-  }
+  void set_state(uint64_t s) { state_ = s; }
 
  private:
   uint64_t state_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
 };
 
 // A seed for stream `index` of a base seed: independent streams for world b of a batch.

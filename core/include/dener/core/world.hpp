@@ -36,6 +36,12 @@ class World {
   void reset();                      // next episode from the world's seed stream
   void reset_seeded(uint64_t seed);  // restart the stream at seed, then reset
   uint64_t rng_state() const { return rng_.state(); }
+  // Restores the counters and seed stream saved with a checkpoint (state via set_state).
+  void restore_counters(int64_t steps, int64_t episode, uint64_t rng_state) {
+    steps_ = steps;
+    episode_ = episode;
+    rng_.set_state(rng_state);
+  }
 
   // u: [n_agents][2], every value finite (throws dener::Error otherwise, changing nothing).
   void step(const double* u);

@@ -1,0 +1,87 @@
+// MADDPG (Lowe et al. 2017, openai/maddpg) for continuous actions: decentralised actors
+// mu_i(o_i) -> u in [-1, 1]^2 (tanh), centralised critics Q_i(s, a_1 .. a_n), with optional
+// parameter sharing across the pursuers and TD3's twin critics, target smoothing and delayed
+// actor updates.
+//
+// A "unit" is one set of networks and the agents that use them: every agent its own unit, or,
+// with sharing, one unit for all pursuers. A shared critic also sees the agent's own
+// observation, so that it can tell the pursuers apart.
+//
+// One update round samples one batch of indices for every unit (as openai/maddpg does) and
+// computes every agent's target action once (openai/maddpg recomputes them per agent, after
+// earlier agents' targets moved by tau; the difference is one Polyak step).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dener/core/learn/mlp.hpp"
+#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/rng.hpp"
+
+namespace dener::core::learn {
+
+// What the learner needs to know of the world's layout.
+struct AgentLayout {
+  int32_t n_agents = 0;
+  int32_t n_pursuers = 0;
+  int32_t obs_stride = 0;
+  std::vector<int32_t> obs_dim;  // per agent
+  int32_t state_len = 0;         // critic base: 4A + 2M (state) or A * obs_stride (obs)
+};
+
+struct Unit {
+  std::vector<int32_t> agents;
+  int32_t obs_dim = 0;
+  bool own_obs_in_critic = false;
+
+  MlpParams actor, actor_target;
+  std::vector<MlpParams> critic, critic_target;  // one, or two with twin critics
+  std::vector<Adam> critic_opt;
+  std::vector<Adam> actor_opt;  // exactly one (a vector only to allow default construction)
+
+  // Scratch of this unit's update (sizes fixed by the unit, so reuse never reallocates).
+  MlpCache actor_cache, critic_cache, target_cache;
+  MlpParams actor_grad;
+  std::vector<MlpParams> critic_grad;
+  Mat obs, next_obs, x, x_next, x_actor, dx, y, q_next, dq, pre, act, dpre, act_target;
+};
+
+class Maddpg {
+ public:
+  Maddpg(const AgentLayout& layout, const TrainerConfig& cfg, Rng& init_rng);
+
+  const AgentLayout& layout() const { return layout_; }
+  std::vector<Unit>& units() { return units_; }
+  const std::vector<Unit>& units() const { return units_; }
+  int32_t critic_dim(const Unit& u) const;
+
+  // Actions for n_worlds worlds: obs [W][A][obs_stride], actions [W][A][2]. With
+  // noise_std > 0, Gaussian noise from rng is added before clipping to [-1, 1].
+  void act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng, double* actions);
+
+  struct Losses {
+    double critic = 0.0;  // mean over units of the (first) critic's TD loss
+    double actor = 0.0;   // mean over units of the actor loss (of the last actor update)
+  };
+  // One update round on the transitions idx of buf. rng draws TD3 target-smoothing noise.
+  Losses update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng);
+
+  int64_t rounds() const { return rounds_; }
+  void set_rounds(int64_t r) { rounds_ = r; }
+
+ private:
+  void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next, Mat& out) const;
+  void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+                          const Mat& joint_actions, Mat& out) const;
+
+  AgentLayout layout_;
+  TrainerConfig cfg_;
+  std::vector<Unit> units_;
+  int64_t rounds_ = 0;
+  Mat act_buf_, next_act_, act_obs_, act_out_;  // joint actions [2A x B], act() scratch
+  Losses last_;
+};
+
+}  // namespace dener::core::learn

@@ -1,0 +1,72 @@
+// Batched multi-layer perceptrons in float32 Eigen, with hand-written backward passes.
+//
+// A batch is a column-major matrix with one sample per column (features x batch), so every
+// layer is one GEMM: Z = W X + b. Hidden layers are ReLU; the output is linear (actors apply
+// tanh themselves, which keeps the pre-tanh values for the actor's regulariser).
+// Nothing here allocates once the caches have seen the batch size.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dener/core/rng.hpp"
+
+namespace dener::core::learn {
+
+using Mat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
+using Vec = Eigen::Matrix<float, Eigen::Dynamic, 1>;
+
+// Weights and biases of every layer: w[l] is out x in, b[l] is out.
+struct MlpParams {
+  std::vector<Mat> w;
+  std::vector<Vec> b;
+
+  int32_t n_layers() const { return static_cast<int32_t>(w.size()); }
+  int32_t in_dim() const { return static_cast<int32_t>(w.front().cols()); }
+  int32_t out_dim() const { return static_cast<int32_t>(w.back().rows()); }
+  int64_t n_params() const;
+
+  void set_zero();  // same shapes, all zeros (gradients, Adam moments)
+  // this = (1 - tau) this + tau other (Polyak averaging of target networks)
+  void polyak_from(const MlpParams& other, float tau);
+};
+
+// Layer sizes {in, h1, ..., out}; weights Glorot-uniform (TF's default, as openai/maddpg),
+// biases zero.
+MlpParams make_mlp(const std::vector<int32_t>& sizes, Rng& rng);
+MlpParams zeros_like(const MlpParams& p);
+
+// Activations kept for the backward pass.
+struct MlpCache {
+  std::vector<Mat> z;  // pre-activations per layer (z.back() is the output)
+  std::vector<Mat> h;  // post-ReLU outputs of the hidden layers
+  std::vector<Mat> dz; // backward scratch
+};
+
+// y = mlp(x). x: in x batch. Returns a reference to cache.z.back() (out x batch).
+const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache);
+
+// Backward of the last forward through `cache` with x its input. If grads is not null, adds
+// dL/dparams into it (grads += ...); if dx is not null, writes dL/dx (in x batch).
+// dy: out x batch. The cache's activations are kept; its dz scratch is overwritten.
+void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache,
+                  const Eigen::Ref<const Mat>& dy, MlpParams* grads, Mat* dx);
+
+// Scales each tensor of grads so that its L2 norm is at most max_norm (TF's clip_by_norm per
+// variable, as openai/maddpg). max_norm <= 0 does nothing.
+void clip_grad_norm_per_tensor(MlpParams& grads, float max_norm);
+
+// Adam (Kingma & Ba) with TF's defaults: beta1 0.9, beta2 0.999, eps 1e-8.
+struct Adam {
+  MlpParams m, v;
+  int64_t t = 0;
+  float lr = 1e-2f;
+  float beta1 = 0.9f, beta2 = 0.999f, eps = 1e-8f;
+
+  explicit Adam(const MlpParams& like, float learning_rate);
+  void step(MlpParams& params, const MlpParams& grads);
+};
+
+}  // namespace dener::core::learn

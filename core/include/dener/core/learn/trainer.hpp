@@ -1,0 +1,113 @@
+// The training loop: B worlds step in parallel into one replay buffer; every update_every
+// transitions one MADDPG round runs; every finished episode reports its metrics.
+//
+// Same world config, trainer config and seed give bit-identical results whatever n_threads
+// is: worlds draw from their own seed streams, and acting, sampling and updating are serial.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dener/core/config.hpp"
+#include "dener/core/learn/maddpg.hpp"
+#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/vecenv.hpp"
+
+namespace dener::core::learn {
+
+struct EpisodeMetrics {
+  int64_t episode = 0;
+  int64_t env_steps = 0;
+  int64_t update_rounds = 0;
+  double pursuer_reward = 0.0;
+  double evader_reward = 0.0;
+  std::array<double, kRewardTerms> pursuer_terms{};
+  std::array<double, kRewardTerms> evader_terms{};
+  double dist_min = 0.0, dist_mean = 0.0, dist_max = 0.0;
+  double captures = 0.0;
+  double mean_degree = 0.0, reach_share = 0.0;
+  double critic_loss = 0.0, actor_loss = 0.0;
+  double noise_std = 0.0;
+  double elapsed_seconds = 0.0;
+};
+
+// Returns true to stop training after this episode.
+using EpisodeCallback = std::function<bool(const EpisodeMetrics&)>;
+
+// Per-step distance statistics of one world, shared by training and evaluation.
+struct StepStats {
+  double dist_min = 0.0, dist_mean = 0.0, dist_max = 0.0;  // pursuers to their nearest evader
+  int64_t captures = 0;                                      // pursuer-evader contacts
+};
+StepStats step_stats(const World& w);
+
+// The critic's global state of a world: (px, py, vx, vy) per agent, then obstacle positions.
+int32_t state_len(const WorldConfig& cfg);
+void write_state(const World& w, double* out);
+
+class Trainer {
+ public:
+  Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg);
+
+  const WorldConfig& world_config() const { return world_cfg_; }
+  const TrainerConfig& config() const { return cfg_; }
+  const AgentLayout& layout() const { return learner_.layout(); }
+
+  // Runs whole episodes (all worlds finish together) until at least `episodes` more have
+  // finished, or the callback asks to stop.
+  void train(int64_t episodes, const EpisodeCallback& callback);
+
+  // Actions for one world's observations [A][obs_stride] -> [A][2].
+  void act(const double* obs, double* actions, bool explore);
+
+  int64_t episodes() const { return episodes_; }
+  int64_t env_steps() const { return env_steps_; }
+  int64_t update_rounds() const { return learner_.rounds(); }
+
+  Maddpg& learner() { return learner_; }
+  const Maddpg& learner() const { return learner_; }
+  ReplayBuffer& replay() { return replay_; }
+  const ReplayBuffer& replay() const { return replay_; }
+  VecEnv& env() { return env_; }
+  const VecEnv& env() const { return env_; }
+
+  // Everything a checkpoint holds beyond networks, replay and worlds.
+  struct Counters {
+    int64_t episodes = 0, env_steps = 0, since_update = 0, update_rounds = 0;
+    uint64_t rng = 0, act_rng = 0;
+    double critic_loss = 0.0, actor_loss = 0.0;
+  };
+  Counters counters() const;
+  void restore(const Counters& c);  // worlds' and replay's state are restored by the caller
+
+ private:
+  void begin_episodes();
+  void record_step();
+  EpisodeMetrics finish_episode(int32_t world, double seconds);
+
+  WorldConfig world_cfg_;
+  TrainerConfig cfg_;
+  VecEnv env_;
+  Maddpg learner_;
+  ReplayBuffer replay_;
+  Rng rng_;      // exploration noise and replay sampling
+  Rng act_rng_;  // noise of act(explore = true), kept apart so that it does not shift training
+  int64_t episodes_ = 0, env_steps_ = 0, since_update_ = 0;
+  Maddpg::Losses losses_;
+
+  // Rollout buffers, [W][A][...].
+  std::vector<double> obs_, next_obs_, actions_, rewards_, terms_, state_, next_state_;
+  std::vector<uint8_t> done_;
+  std::vector<int64_t> batch_;
+  // Per-world episode accumulators.
+  std::vector<double> reward_sum_, term_sum_;  // [W][A], [W][A][T]
+  std::vector<double> dist_min_, dist_mean_, dist_max_, captures_, degree_, reach_;
+  std::vector<int64_t> steps_in_episode_;
+};
+
+}  // namespace dener::core::learn

@@ -1,0 +1,207 @@
+#include "dener/core/learn/maddpg.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dener::core::learn {
+namespace {
+
+std::vector<int32_t> sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out) {
+  std::vector<int32_t> s{in};
+  for (int32_t l = 0; l < layers; ++l) s.push_back(hidden);
+  s.push_back(out);
+  return s;
+}
+
+float clip1(double v) { return static_cast<float>(std::clamp(v, -1.0, 1.0)); }
+
+Unit unit_of(std::vector<int32_t> agents, bool own_obs_in_critic) {
+  Unit u;
+  u.agents = std::move(agents);
+  u.own_obs_in_critic = own_obs_in_critic;
+  return u;
+}
+
+}  // namespace
+
+int32_t Maddpg::critic_dim(const Unit& u) const {
+  return (u.own_obs_in_critic ? u.obs_dim : 0) + layout_.state_len + 2 * layout_.n_agents;
+}
+
+Maddpg::Maddpg(const AgentLayout& layout, const TrainerConfig& cfg, Rng& rng) : layout_(layout), cfg_(cfg) {
+  // Units: one per agent, or the pursuers together with sharing. Evaders are always their own.
+  if (cfg.share_pursuers) {
+    std::vector<int32_t> pursuers;
+    for (int32_t i = 0; i < layout.n_pursuers; ++i) pursuers.push_back(i);
+    units_.push_back(unit_of(std::move(pursuers), true));
+  } else {
+    for (int32_t i = 0; i < layout.n_pursuers; ++i) units_.push_back(unit_of({i}, false));
+  }
+  for (int32_t i = layout.n_pursuers; i < layout.n_agents; ++i) units_.push_back(unit_of({i}, false));
+
+  const int32_t n_critics = cfg.twin_critics ? 2 : 1;
+  for (Unit& u : units_) {
+    u.obs_dim = layout.obs_dim[static_cast<size_t>(u.agents.front())];
+    u.actor = make_mlp(sizes(u.obs_dim, cfg.hidden, cfg.layers, 2), rng);
+    u.actor_target = u.actor;
+    u.actor_opt.emplace_back(u.actor, static_cast<float>(cfg.actor_lr));
+    u.actor_grad = zeros_like(u.actor);
+    for (int32_t c = 0; c < n_critics; ++c) {
+      u.critic.push_back(make_mlp(sizes(critic_dim(u), cfg.hidden, cfg.layers, 1), rng));
+      u.critic_target.push_back(u.critic.back());
+      u.critic_opt.emplace_back(u.critic.back(), static_cast<float>(cfg.critic_lr));
+      u.critic_grad.push_back(zeros_like(u.critic.back()));
+    }
+  }
+}
+
+void Maddpg::act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng, double* actions) {
+  const int32_t stride = layout_.obs_stride, na = layout_.n_agents;
+  for (Unit& u : units_) {
+    const int32_t k_agents = static_cast<int32_t>(u.agents.size());
+    const Eigen::Index cols = static_cast<Eigen::Index>(k_agents) * n_worlds;
+    act_obs_.resize(u.obs_dim, cols);
+    for (int32_t k = 0; k < k_agents; ++k)
+      for (int32_t w = 0; w < n_worlds; ++w) {
+        const double* o = obs + (static_cast<size_t>(w) * na + u.agents[k]) * stride;
+        for (int32_t d = 0; d < u.obs_dim; ++d) act_obs_(d, k * n_worlds + w) = static_cast<float>(o[d]);
+      }
+    const Mat& pre = mlp_forward(u.actor, act_obs_, u.actor_cache);
+    for (int32_t k = 0; k < k_agents; ++k)
+      for (int32_t w = 0; w < n_worlds; ++w) {
+        double* a = actions + (static_cast<size_t>(w) * na + u.agents[k]) * 2;
+        for (int32_t d = 0; d < 2; ++d) {
+          double v = std::tanh(static_cast<double>(pre(d, k * n_worlds + w)));
+          if (noise_std > 0.0) v += noise_std * rng.normal();
+          a[d] = std::clamp(v, -1.0, 1.0);
+        }
+      }
+  }
+}
+
+void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+                        Mat& out) const {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  out.resize(u.obs_dim, static_cast<Eigen::Index>(u.agents.size()) * n);
+  for (size_t k = 0; k < u.agents.size(); ++k)
+    for (Eigen::Index b = 0; b < n; ++b) {
+      const float* row = (next ? buf.next_obs(idx[b]) : buf.obs(idx[b])) +
+                         static_cast<size_t>(u.agents[k]) * layout_.obs_stride;
+      std::copy(row, row + u.obs_dim, &out(0, static_cast<Eigen::Index>(k) * n + b));
+    }
+}
+
+void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+                                const Mat& joint, Mat& out) const {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  const bool from_state = buf.shape().state_len > 0;
+  out.resize(critic_dim(u), static_cast<Eigen::Index>(u.agents.size()) * n);
+  for (size_t k = 0; k < u.agents.size(); ++k)
+    for (Eigen::Index b = 0; b < n; ++b) {
+      float* col = &out(0, static_cast<Eigen::Index>(k) * n + b);
+      const int64_t t = idx[b];
+      const float* o = next ? buf.next_obs(t) : buf.obs(t);
+      if (u.own_obs_in_critic) {
+        const float* own = o + static_cast<size_t>(u.agents[k]) * layout_.obs_stride;
+        col = std::copy(own, own + u.obs_dim, col);
+      }
+      const float* base = from_state ? (next ? buf.next_state(t) : buf.state(t)) : o;
+      col = std::copy(base, base + layout_.state_len, col);
+      std::copy(&joint(0, b), &joint(0, b) + 2 * layout_.n_agents, col);
+    }
+}
+
+Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  const int32_t na = layout_.n_agents;
+  const float gamma = static_cast<float>(cfg_.gamma), tau = static_cast<float>(cfg_.tau);
+  const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
+  const bool update_actors = rounds_ % cfg_.policy_delay == 0;
+
+  // The stored joint actions, and every agent's target action on the next observations.
+  act_buf_.resize(2 * na, n);
+  for (Eigen::Index b = 0; b < n; ++b) std::copy(buf.act(idx[b]), buf.act(idx[b]) + 2 * na, &act_buf_(0, b));
+  next_act_.resize(2 * na, n);
+  for (Unit& u : units_) {
+    gather_obs(buf, idx, u, true, u.next_obs);
+    const Mat& pre = mlp_forward(u.actor_target, u.next_obs, u.target_cache);
+    for (size_t k = 0; k < u.agents.size(); ++k)
+      for (Eigen::Index b = 0; b < n; ++b)
+        for (int d = 0; d < 2; ++d) {
+          double a = std::tanh(static_cast<double>(pre(d, static_cast<Eigen::Index>(k) * n + b)));
+          if (cfg_.target_noise > 0.0)
+            a += std::clamp(cfg_.target_noise * rng.normal(), -cfg_.target_noise_clip, cfg_.target_noise_clip);
+          next_act_(2 * u.agents[k] + d, b) = clip1(a);
+        }
+  }
+
+  Losses losses;
+  int32_t actor_updates = 0;
+  for (Unit& u : units_) {
+    const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
+    build_critic_input(buf, idx, u, false, act_buf_, u.x);
+    build_critic_input(buf, idx, u, true, next_act_, u.x_next);
+
+    // TD target y = r + gamma (1 - done) min_c Q'_c(s', a').
+    u.q_next = mlp_forward(u.critic_target[0], u.x_next, u.target_cache);
+    for (size_t c = 1; c < u.critic_target.size(); ++c)
+      u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], u.x_next, u.target_cache));
+    u.y.resize(1, cols);
+    for (size_t k = 0; k < u.agents.size(); ++k)
+      for (Eigen::Index b = 0; b < n; ++b) {
+        const Eigen::Index col = static_cast<Eigen::Index>(k) * n + b;
+        const float r = buf.rew(idx[b])[u.agents[k]];
+        u.y(0, col) = r + gamma * (1.0f - buf.done(idx[b])) * u.q_next(0, col);
+      }
+
+    for (size_t c = 0; c < u.critic.size(); ++c) {
+      const Mat& q = mlp_forward(u.critic[c], u.x, u.critic_cache);
+      u.dq = q - u.y;
+      if (c == 0) losses.critic += u.dq.squaredNorm() / static_cast<double>(cols);
+      u.dq *= 2.0f / static_cast<float>(cols);
+      u.critic_grad[c].set_zero();
+      mlp_backward(u.critic[c], u.x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
+      clip_grad_norm_per_tensor(u.critic_grad[c], clip);
+      u.critic_opt[c].step(u.critic[c], u.critic_grad[c]);
+    }
+
+    if (!update_actors) continue;
+    // Actor: maximise Q_0(s, a_1 .. mu(o_i) .. a_n) + a small penalty on the pre-tanh values.
+    gather_obs(buf, idx, u, false, u.obs);
+    u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
+    u.act = u.pre.array().tanh();
+    u.x_actor = u.x;
+    const Eigen::Index act_row = critic_dim(u) - 2 * na;
+    for (size_t k = 0; k < u.agents.size(); ++k)
+      u.x_actor.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
+          u.act.middleCols(static_cast<Eigen::Index>(k) * n, n);
+    const Mat& q = mlp_forward(u.critic[0], u.x_actor, u.critic_cache);
+    losses.actor += -q.mean() + reg * u.pre.squaredNorm() / static_cast<double>(u.pre.size());
+    ++actor_updates;
+    u.dq.setConstant(1, cols, -1.0f / static_cast<float>(cols));
+    mlp_backward(u.critic[0], u.x_actor, u.critic_cache, u.dq, nullptr, &u.dx);
+    u.dpre.resize(2, cols);
+    for (size_t k = 0; k < u.agents.size(); ++k)
+      u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n) =
+          u.dx.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n);
+    u.dpre.array() = u.dpre.array() * (1.0f - u.act.array().square()) +
+                     (2.0f * reg / static_cast<float>(u.pre.size())) * u.pre.array();
+    u.actor_grad.set_zero();
+    mlp_backward(u.actor, u.obs, u.actor_cache, u.dpre, &u.actor_grad, nullptr);
+    clip_grad_norm_per_tensor(u.actor_grad, clip);
+    u.actor_opt[0].step(u.actor, u.actor_grad);
+
+    u.actor_target.polyak_from(u.actor, tau);
+    for (size_t c = 0; c < u.critic.size(); ++c) u.critic_target[c].polyak_from(u.critic[c], tau);
+  }
+  losses.critic /= static_cast<double>(units_.size());
+  if (actor_updates > 0)
+    losses.actor /= actor_updates;
+  else
+    losses.actor = last_.actor;
+  last_ = losses;
+  ++rounds_;
+  return losses;
+}
+
+}  // namespace dener::core::learn

@@ -1,0 +1,120 @@
+#include "dener/core/learn/mlp.hpp"
+
+#include <cmath>
+
+namespace dener::core::learn {
+
+int64_t MlpParams::n_params() const {
+  int64_t n = 0;
+  for (size_t l = 0; l < w.size(); ++l) n += w[l].size() + b[l].size();
+  return n;
+}
+
+void MlpParams::set_zero() {
+  for (auto& m : w) m.setZero();
+  for (auto& v : b) v.setZero();
+}
+
+void MlpParams::polyak_from(const MlpParams& other, float tau) {
+  for (size_t l = 0; l < w.size(); ++l) {
+    w[l] = (1.0f - tau) * w[l] + tau * other.w[l];
+    b[l] = (1.0f - tau) * b[l] + tau * other.b[l];
+  }
+}
+
+MlpParams make_mlp(const std::vector<int32_t>& sizes, Rng& rng) {
+  MlpParams p;
+  for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+    const int32_t in = sizes[l], out = sizes[l + 1];
+    const double limit = std::sqrt(6.0 / (in + out));
+    Mat w(out, in);
+    // Column-major fill order, one draw per weight: reproducible across platforms.
+    for (Eigen::Index j = 0; j < w.cols(); ++j)
+      for (Eigen::Index i = 0; i < w.rows(); ++i) w(i, j) = static_cast<float>(rng.uniform(-limit, limit));
+    p.w.push_back(std::move(w));
+    p.b.push_back(Vec::Zero(out));
+  }
+  return p;
+}
+
+MlpParams zeros_like(const MlpParams& p) {
+  MlpParams z = p;
+  z.set_zero();
+  return z;
+}
+
+const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c) {
+  const size_t n = p.w.size();
+  c.z.resize(n);
+  c.h.resize(n - 1);
+  for (size_t l = 0; l < n; ++l) {
+    Mat& z = c.z[l];
+    z.resize(p.w[l].rows(), x.cols());
+    if (l == 0)
+      z.noalias() = p.w[l] * x;
+    else
+      z.noalias() = p.w[l] * c.h[l - 1];
+    z.colwise() += p.b[l];
+    if (l + 1 < n) {
+      c.h[l].resize(z.rows(), z.cols());
+      c.h[l] = z.cwiseMax(0.0f);
+    }
+  }
+  return c.z.back();
+}
+
+void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c,
+                  const Eigen::Ref<const Mat>& dy, MlpParams* g, Mat* dx) {
+  const size_t n = p.w.size();
+  c.dz.resize(n);
+  c.dz[n - 1] = dy;
+  for (size_t l = n; l-- > 0;) {
+    const Mat& dz = c.dz[l];
+    if (g) {
+      if (l == 0)
+        g->w[0].noalias() += dz * x.transpose();
+      else
+        g->w[l].noalias() += dz * c.h[l - 1].transpose();
+      g->b[l] += dz.rowwise().sum();
+    }
+    if (l > 0) {
+      Mat& prev = c.dz[l - 1];
+      prev.resize(p.w[l].cols(), dz.cols());
+      prev.noalias() = p.w[l].transpose() * dz;
+      prev.array() *= (c.z[l - 1].array() > 0.0f).cast<float>();
+    } else if (dx) {
+      dx->resize(p.w[0].cols(), dz.cols());
+      dx->noalias() = p.w[0].transpose() * dz;
+    }
+  }
+}
+
+void clip_grad_norm_per_tensor(MlpParams& g, float max_norm) {
+  if (!(max_norm > 0.0f)) return;
+  auto clip = [max_norm](auto& t) {
+    const float norm = t.norm();
+    if (norm > max_norm) t *= max_norm / norm;
+  };
+  for (auto& w : g.w) clip(w);
+  for (auto& b : g.b) clip(b);
+}
+
+Adam::Adam(const MlpParams& like, float learning_rate) : m(zeros_like(like)), v(zeros_like(like)), lr(learning_rate) {}
+
+void Adam::step(MlpParams& p, const MlpParams& g) {
+  ++t;
+  // TF's formulation: lr_t = lr sqrt(1 - b2^t) / (1 - b1^t); p -= lr_t m / (sqrt(v) + eps).
+  const float lr_t = lr * std::sqrt(1.0f - std::pow(beta2, static_cast<float>(t))) /
+                     (1.0f - std::pow(beta1, static_cast<float>(t)));
+  auto update = [&](auto& param, const auto& grad, auto& mom, auto& var) {
+    mom = beta1 * mom + (1.0f - beta1) * grad;
+    var = beta2 * var + (1.0f - beta2) * grad.cwiseProduct(grad);
+    param.array() -= lr_t * mom.array() / (var.array().sqrt() + eps);
+  };
+  for (size_t l = 0; l < p.w.size(); ++l) {
+    update(p.w[l], g.w[l], m.w[l], v.w[l]);
+    update(p.b[l], g.b[l], m.b[l], v.b[l]);
+  }
+}
+
+}  // namespace dener::core::learn

@@ -1,0 +1,272 @@
+#include "dener/core/learn/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "dener/core/error.hpp"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace dener::core::learn {
+namespace {
+
+AgentLayout layout_of(const World& w, const TrainerConfig& cfg) {
+  AgentLayout l;
+  l.n_agents = w.n_agents();
+  l.n_pursuers = w.n_pursuers();
+  l.obs_stride = w.obs_stride();
+  for (int32_t i = 0; i < w.n_agents(); ++i) l.obs_dim.push_back(w.obs_dim(i));
+  l.state_len = cfg.critic_input == CriticInput::state ? state_len(w.config()) : w.n_agents() * w.obs_stride();
+  return l;
+}
+
+VecEnvOptions env_options(const TrainerConfig& cfg) {
+  VecEnvOptions o;
+  o.n_worlds = cfg.n_worlds;
+  o.n_threads = cfg.n_threads;
+  o.auto_reset = false;  // the trainer needs the final state before it resets a world
+  return o;
+}
+
+WorldConfig seeded(WorldConfig w, const TrainerConfig& cfg) {
+  w.seed = derive_seed(cfg.seed, 0x5EED);
+  return w;
+}
+
+const TrainerConfig& validated(const TrainerConfig& cfg) {
+  validate(cfg);
+  return cfg;
+}
+
+// Eigen allocates its GEMM blocking workspace on every large product. With glibc's default
+// thresholds those blocks are mmapped and unmapped (or the heap trimmed) each time, and the page
+// faults cost about half of an update round (measured: 5.6 s instead of 11.9 s for 1,500 episodes
+// of 10 + 1 agents). Keeping freed memory in the heap avoids that. This is process-wide, so it
+// is done once, when the first trainer is made; it only changes when memory returns to the OS.
+void keep_freed_memory_in_heap() {
+#if defined(__GLIBC__)
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
+Maddpg make_learner(const WorldConfig& world_cfg, const TrainerConfig& cfg) {
+  keep_freed_memory_in_heap();
+  const World probe(world_cfg);  // validates the world config and gives the layout
+  Rng init(derive_seed(cfg.seed, 1));
+  return Maddpg(layout_of(probe, cfg), cfg, init);
+}
+
+}  // namespace
+
+StepStats step_stats(const World& w) {
+  StepStats s;
+  const int32_t np = w.n_pursuers();
+  const auto& pos = w.positions();
+  const double contact = w.config().pursuer_radius + w.config().evader_radius;
+  s.dist_min = 1e300;
+  s.dist_max = 0.0;
+  for (int32_t p = 0; p < np; ++p) {
+    double best = 1e300;
+    for (int32_t e = np; e < w.n_agents(); ++e) {
+      const double d = dist(pos[p], pos[e]);
+      best = std::min(best, d);
+      if (d <= contact) ++s.captures;
+    }
+    s.dist_min = std::min(s.dist_min, best);
+    s.dist_max = std::max(s.dist_max, best);
+    s.dist_mean += best;
+  }
+  s.dist_mean /= np;
+  return s;
+}
+
+int32_t state_len(const WorldConfig& cfg) { return 4 * cfg.n_agents() + 2 * cfg.n_obstacles; }
+
+void write_state(const World& w, double* out) {
+  for (int32_t i = 0; i < w.n_agents(); ++i) {
+    *out++ = w.positions()[i].x;
+    *out++ = w.positions()[i].y;
+    *out++ = w.velocities()[i].x;
+    *out++ = w.velocities()[i].y;
+  }
+  for (const Vec2& o : w.obstacles()) {
+    *out++ = o.x;
+    *out++ = o.y;
+  }
+}
+
+Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg)
+    : world_cfg_(world_cfg),
+      cfg_(validated(cfg)),
+      env_(seeded(world_cfg, cfg), env_options(cfg)),
+      learner_(make_learner(world_cfg, cfg)),
+      replay_(cfg.replay_capacity,
+              ReplayShape{learner_.layout().n_agents * learner_.layout().obs_stride, 2 * learner_.layout().n_agents,
+                          learner_.layout().n_agents,
+                          cfg.critic_input == CriticInput::state ? learner_.layout().state_len : 0}),
+      rng_(derive_seed(cfg.seed, 2)),
+      act_rng_(derive_seed(cfg.seed, 3)) {
+  const AgentLayout& l = learner_.layout();
+  const size_t w = static_cast<size_t>(cfg.n_worlds), a = static_cast<size_t>(l.n_agents);
+  obs_.assign(w * a * l.obs_stride, 0.0);
+  next_obs_.assign(obs_.size(), 0.0);
+  actions_.assign(w * a * 2, 0.0);
+  rewards_.assign(w * a, 0.0);
+  terms_.assign(w * a * kRewardTerms, 0.0);
+  const size_t sl = static_cast<size_t>(state_len(world_cfg));
+  if (cfg.critic_input == CriticInput::state) {
+    state_.assign(w * sl, 0.0);
+    next_state_.assign(w * sl, 0.0);
+  }
+  done_.assign(w, 0);
+  reward_sum_.assign(w * a, 0.0);
+  term_sum_.assign(w * a * kRewardTerms, 0.0);
+  for (auto* v : {&dist_min_, &dist_mean_, &dist_max_, &captures_, &degree_, &reach_}) v->assign(w, 0.0);
+  steps_in_episode_.assign(w, 0);
+  for (int32_t b = 0; b < env_.n_worlds(); ++b)
+    env_.world(b).observe(obs_.data() + static_cast<size_t>(b) * a * l.obs_stride, l.obs_stride);
+}
+
+void Trainer::act(const double* obs, double* actions, bool explore) {
+  learner_.act(obs, 1, explore ? cfg_.noise_std(episodes_) : 0.0, act_rng_, actions);
+}
+
+void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
+  if (episodes <= 0) invalid("episodes = " + std::to_string(episodes) + " must be > 0");
+  const auto start = std::chrono::steady_clock::now();
+  const AgentLayout& l = learner_.layout();
+  const int32_t nw = env_.n_worlds(), na = l.n_agents, stride = l.obs_stride;
+  const size_t obs_w = static_cast<size_t>(na) * stride;
+  const size_t sl = state_.empty() ? 0 : state_.size() / static_cast<size_t>(nw);
+  const int64_t target = episodes_ + episodes;
+  bool stop = false;
+  while (!stop && episodes_ < target) {
+    const double sigma = cfg_.noise_std(episodes_);
+    learner_.act(obs_.data(), nw, sigma, rng_, actions_.data());
+    if (sl > 0)
+      for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
+    env_.step(actions_.data(),
+              VecStepOutput{nullptr, rewards_.data(), terms_.data(), done_.data(), next_obs_.data()});
+    for (int32_t b = 0; b < nw; ++b) {
+      if (sl > 0) write_state(env_.world(b), next_state_.data() + b * sl);
+      // Time-limit ends are truncations, not terminal states: done stays 0 (as openai/maddpg).
+      replay_.add(obs_.data() + b * obs_w, actions_.data() + static_cast<size_t>(b) * na * 2,
+                  rewards_.data() + static_cast<size_t>(b) * na, next_obs_.data() + b * obs_w,
+                  sl ? state_.data() + b * sl : nullptr, sl ? next_state_.data() + b * sl : nullptr, false);
+    }
+    env_steps_ += nw;
+    since_update_ += nw;
+    record_step();
+
+    while (since_update_ >= cfg_.update_every) {
+      since_update_ -= cfg_.update_every;
+      if (replay_.size() < std::max<int64_t>(cfg_.learning_starts, 1)) continue;
+      replay_.sample(rng_, cfg_.batch_size, batch_);
+      losses_ = learner_.update(replay_, batch_, rng_);
+    }
+
+    std::swap(obs_, next_obs_);
+    for (int32_t b = 0; b < nw; ++b) {
+      if (!done_[b]) continue;
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const EpisodeMetrics m = finish_episode(b, seconds);
+      if (callback && !stop && callback(m)) stop = true;
+      World& w = env_.world(b);
+      w.reset();
+      w.observe(obs_.data() + b * obs_w, stride);
+    }
+  }
+}
+
+void Trainer::record_step() {
+  const int32_t nw = env_.n_worlds(), na = learner_.layout().n_agents;
+  const bool network = world_cfg_.protocol != Protocol::none;
+  for (int32_t b = 0; b < nw; ++b) {
+    const World& w = env_.world(b);
+    for (size_t k = 0; k < static_cast<size_t>(na); ++k) reward_sum_[b * na + k] += rewards_[b * na + k];
+    for (size_t k = 0; k < static_cast<size_t>(na) * kRewardTerms; ++k)
+      term_sum_[b * na * kRewardTerms + k] += terms_[b * na * kRewardTerms + k];
+    const StepStats s = step_stats(w);
+    dist_min_[b] += s.dist_min;
+    dist_mean_[b] += s.dist_mean;
+    dist_max_[b] += s.dist_max;
+    captures_[b] += static_cast<double>(s.captures);
+    if (network) {
+      const NetworkStats ns = w.network_stats();
+      degree_[b] += ns.mean_degree;
+      reach_[b] += ns.reach_share;
+    }
+    ++steps_in_episode_[b];
+  }
+}
+
+EpisodeMetrics Trainer::finish_episode(int32_t b, double seconds) {
+  const AgentLayout& l = learner_.layout();
+  const int32_t na = l.n_agents, np = l.n_pursuers, ne = na - np;
+  const double steps = static_cast<double>(std::max<int64_t>(steps_in_episode_[b], 1));
+  EpisodeMetrics m;
+  m.episode = episodes_;
+  m.env_steps = env_steps_;
+  m.update_rounds = learner_.rounds();
+  for (int32_t i = 0; i < na; ++i) {
+    const bool evader = i >= np;
+    (evader ? m.evader_reward : m.pursuer_reward) += reward_sum_[b * na + i] / (evader ? ne : np);
+    for (int32_t t = 0; t < kRewardTerms; ++t)
+      (evader ? m.evader_terms : m.pursuer_terms)[t] +=
+          term_sum_[(static_cast<size_t>(b) * na + i) * kRewardTerms + t] / (evader ? ne : np);
+  }
+  m.dist_min = dist_min_[b] / steps;
+  m.dist_mean = dist_mean_[b] / steps;
+  m.dist_max = dist_max_[b] / steps;
+  m.captures = captures_[b];
+  m.mean_degree = degree_[b] / steps;
+  m.reach_share = reach_[b] / steps;
+  m.critic_loss = losses_.critic;
+  m.actor_loss = losses_.actor;
+  m.noise_std = cfg_.noise_std(episodes_);
+  m.elapsed_seconds = seconds;
+
+  std::fill_n(reward_sum_.begin() + static_cast<size_t>(b) * na, na, 0.0);
+  std::fill_n(term_sum_.begin() + static_cast<size_t>(b) * na * kRewardTerms, na * kRewardTerms, 0.0);
+  for (auto* v : {&dist_min_, &dist_mean_, &dist_max_, &captures_, &degree_, &reach_}) (*v)[b] = 0.0;
+  steps_in_episode_[b] = 0;
+  ++episodes_;
+  return m;
+}
+
+Trainer::Counters Trainer::counters() const {
+  Counters c;
+  c.episodes = episodes_;
+  c.env_steps = env_steps_;
+  c.since_update = since_update_;
+  c.update_rounds = learner_.rounds();
+  c.rng = rng_.state();
+  c.act_rng = act_rng_.state();
+  c.critic_loss = losses_.critic;
+  c.actor_loss = losses_.actor;
+  return c;
+}
+
+void Trainer::restore(const Counters& c) {
+  episodes_ = c.episodes;
+  env_steps_ = c.env_steps;
+  since_update_ = c.since_update;
+  learner_.set_rounds(c.update_rounds);
+  rng_.set_state(c.rng);
+  act_rng_.set_state(c.act_rng);
+  losses_.critic = c.critic_loss;
+  losses_.actor = c.actor_loss;
+  const AgentLayout& l = learner_.layout();
+  const size_t obs_w = static_cast<size_t>(l.n_agents) * l.obs_stride;
+  for (int32_t b = 0; b < env_.n_worlds(); ++b) env_.world(b).observe(obs_.data() + b * obs_w, l.obs_stride);
+}
+
+}  // namespace dener::core::learn
