@@ -7,6 +7,8 @@ add_executable(dener_cli
   main.cpp
   config_file.cpp
   sim.cpp
+  train.cpp
+  evaluate.cpp
   bench.cpp
 )
 target_link_libraries(dener_cli PRIVATE dener CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

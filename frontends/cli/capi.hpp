@@ -37,12 +37,26 @@ struct WorldDeleter {
 struct VecEnvDeleter {
   void operator()(dener_vecenv* e) const { dener_vecenv_destroy(e); }
 };
+struct TrainerDeleter {
+  void operator()(dener_trainer* t) const { dener_trainer_destroy(t); }
+};
+struct PolicyDeleter {
+  void operator()(dener_policy* p) const { dener_policy_destroy(p); }
+};
 using WorldPtr = std::unique_ptr<dener_world, WorldDeleter>;
 using VecEnvPtr = std::unique_ptr<dener_vecenv, VecEnvDeleter>;
+using TrainerPtr = std::unique_ptr<dener_trainer, TrainerDeleter>;
+using PolicyPtr = std::unique_ptr<dener_policy, PolicyDeleter>;
 
 inline dener_world_config default_world_config() {
   dener_world_config cfg{};
   check(dener_world_config_default(&cfg, sizeof cfg), "dener_world_config_default");
+  return cfg;
+}
+
+inline dener_trainer_config default_trainer_config() {
+  dener_trainer_config cfg{};
+  check(dener_trainer_config_default(&cfg, sizeof cfg), "dener_trainer_config_default");
   return cfg;
 }
 
@@ -67,6 +81,24 @@ inline dener_world_info world_info(const dener_world* w) {
   info.struct_size = sizeof info;
   check(dener_world_info_get(w, &info), "dener_world_info_get");
   return info;
+}
+
+// The configs a trainer runs with (from dener_trainer_get_config).
+inline void trainer_configs(const dener_trainer* t, dener_world_config& world, dener_trainer_config& trainer) {
+  world = dener_world_config{};
+  world.struct_size = sizeof world;
+  trainer = dener_trainer_config{};
+  trainer.struct_size = sizeof trainer;
+  check(dener_trainer_get_config(t, &world, &trainer), "dener_trainer_get_config");
+}
+
+struct Progress {
+  int64_t episodes = 0, env_steps = 0, update_rounds = 0;
+};
+inline Progress trainer_progress(const dener_trainer* t) {
+  Progress p;
+  check(dener_trainer_progress(t, &p.episodes, &p.env_steps, &p.update_rounds), "dener_trainer_progress");
+  return p;
 }
 
 // splitmix64: the CLI's own PRNG (never std::*_distribution, whose output differs between

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -20,7 +21,7 @@ namespace {
 // The mapping: one row per config field. Adding a field to dener_world_config means adding a
 // row here (the static_assert below is the tripwire).
 
-enum class Kind { i32, u64, f64, f64x3, enumeration };
+enum class Kind { i32, i64, u64, f64, f64x3, boolean, enumeration };
 
 struct Choice {
   const char* name;
@@ -30,8 +31,9 @@ struct Choice {
 struct Field {
   const char* name;
   Kind kind;
-  size_t offset;
+  size_t offset;                         // from the start of Config
   std::span<const Choice> choices = {};  // Kind::enumeration only
+  bool cli_only = false;                 // handled by the CLI, not a field of a C ABI struct
 };
 
 constexpr Choice kObsModes[] = {{"mpe", DENER_OBS_MPE}, {"local", DENER_OBS_LOCAL}};
@@ -42,67 +44,125 @@ constexpr Choice kNpSemantics[] = {{"walks", DENER_NP_WALKS}, {"shortest", DENER
 constexpr Choice kBoundForms[] = {{"exp", DENER_BOUND_EXP}, {"mpe_scaled", DENER_BOUND_MPE_SCALED}};
 constexpr Choice kCaptureModes[] = {
     {"shared", DENER_CAPTURE_SHARED}, {"individual", DENER_CAPTURE_INDIVIDUAL}};
+constexpr Choice kCriticInputs[] = {{"state", DENER_CRITIC_STATE}, {"obs", DENER_CRITIC_OBS}};
 
-#define DENER_FIELD(name, kind) Field{#name, Kind::kind, offsetof(dener_world_config, name)}
-#define DENER_ENUM(name, choices) \
-  Field{#name, Kind::enumeration, offsetof(dener_world_config, name), std::span<const Choice>(choices)}
+#define DENER_AT(member, name) (offsetof(Config, member) + offsetof(decltype(Config::member), name))
+#define DENER_FIELD(member, name, kind) Field{#name, Kind::kind, DENER_AT(member, name)}
+#define DENER_ENUM(member, name, choices) \
+  Field{#name, Kind::enumeration, DENER_AT(member, name), std::span<const Choice>(choices)}
+#define DENER_CLI_FIELD(member, key, name, kind) Field{#key, Kind::kind, DENER_AT(member, name), {}, true}
 
 const Field kWorldFields[] = {
-    DENER_FIELD(n_pursuers, i32),
-    DENER_FIELD(n_evaders, i32),
-    DENER_FIELD(n_obstacles, i32),
-    DENER_FIELD(arena_half_size, f64),
-    DENER_FIELD(pursuer_radius, f64),
-    DENER_FIELD(pursuer_accel, f64),
-    DENER_FIELD(pursuer_max_speed, f64),
-    DENER_FIELD(evader_radius, f64),
-    DENER_FIELD(evader_accel, f64),
-    DENER_FIELD(evader_max_speed, f64),
-    DENER_FIELD(obstacle_radius, f64),
-    DENER_FIELD(dt, f64),
-    DENER_FIELD(damping, f64),
-    DENER_FIELD(mass, f64),
-    DENER_FIELD(contact_force, f64),
-    DENER_FIELD(contact_margin, f64),
-    DENER_FIELD(episode_length, i32),
-    DENER_ENUM(obs_mode, kObsModes),
-    DENER_FIELD(local_k_obstacles, i32),
-    DENER_FIELD(local_k_agents, i32),
-    DENER_FIELD(sensing_range, f64),
-    DENER_FIELD(seed, u64),
-    DENER_ENUM(reward_mode, kRewardModes),
-    DENER_ENUM(protocol, kProtocols),
-    DENER_FIELD(d_cr, f64),
-    DENER_FIELD(knn_k, i32),
-    DENER_FIELD(hops, i32),
-    DENER_ENUM(np_semantics, kNpSemantics),
-    DENER_FIELD(np_weights, f64x3),
-    DENER_ENUM(bound_form, kBoundForms),
-    DENER_FIELD(bound_cap, f64),
-    DENER_FIELD(w_collision, f64),
-    DENER_FIELD(w_capture, f64),
-    DENER_ENUM(capture_mode, kCaptureModes),
-    DENER_FIELD(w_distance, f64),
+    DENER_FIELD(world, n_pursuers, i32),
+    DENER_FIELD(world, n_evaders, i32),
+    DENER_FIELD(world, n_obstacles, i32),
+    DENER_FIELD(world, arena_half_size, f64),
+    DENER_FIELD(world, pursuer_radius, f64),
+    DENER_FIELD(world, pursuer_accel, f64),
+    DENER_FIELD(world, pursuer_max_speed, f64),
+    DENER_FIELD(world, evader_radius, f64),
+    DENER_FIELD(world, evader_accel, f64),
+    DENER_FIELD(world, evader_max_speed, f64),
+    DENER_FIELD(world, obstacle_radius, f64),
+    DENER_FIELD(world, dt, f64),
+    DENER_FIELD(world, damping, f64),
+    DENER_FIELD(world, mass, f64),
+    DENER_FIELD(world, contact_force, f64),
+    DENER_FIELD(world, contact_margin, f64),
+    DENER_FIELD(world, episode_length, i32),
+    DENER_ENUM(world, obs_mode, kObsModes),
+    DENER_FIELD(world, local_k_obstacles, i32),
+    DENER_FIELD(world, local_k_agents, i32),
+    DENER_FIELD(world, sensing_range, f64),
+    DENER_FIELD(world, seed, u64),
+    DENER_ENUM(world, reward_mode, kRewardModes),
+    DENER_ENUM(world, protocol, kProtocols),
+    DENER_FIELD(world, d_cr, f64),
+    DENER_FIELD(world, knn_k, i32),
+    DENER_FIELD(world, hops, i32),
+    DENER_ENUM(world, np_semantics, kNpSemantics),
+    DENER_FIELD(world, np_weights, f64x3),
+    DENER_ENUM(world, bound_form, kBoundForms),
+    DENER_FIELD(world, bound_cap, f64),
+    DENER_FIELD(world, w_collision, f64),
+    DENER_FIELD(world, w_capture, f64),
+    DENER_ENUM(world, capture_mode, kCaptureModes),
+    DENER_FIELD(world, w_distance, f64),
 };
 
+const Field kTrainFields[] = {
+    // The training loop (the CLI's).
+    DENER_CLI_FIELD(loop, episodes, episodes, i64),
+    DENER_CLI_FIELD(loop, checkpoint_every, checkpoint_every, i64),
+    // dener_trainer_config, in order.
+    DENER_FIELD(trainer, hidden, i32),
+    DENER_FIELD(trainer, layers, i32),
+    DENER_FIELD(trainer, actor_lr, f64),
+    DENER_FIELD(trainer, critic_lr, f64),
+    DENER_FIELD(trainer, gamma, f64),
+    DENER_FIELD(trainer, tau, f64),
+    DENER_FIELD(trainer, batch_size, i32),
+    DENER_FIELD(trainer, update_every, i32),
+    DENER_FIELD(trainer, learning_starts, i64),
+    DENER_FIELD(trainer, replay_capacity, i64),
+    DENER_FIELD(trainer, grad_clip, f64),
+    DENER_FIELD(trainer, actor_reg, f64),
+    DENER_FIELD(trainer, noise_start, f64),
+    DENER_FIELD(trainer, noise_end, f64),
+    DENER_FIELD(trainer, noise_decay_episodes, i64),
+    DENER_ENUM(trainer, critic_input, kCriticInputs),
+    DENER_FIELD(trainer, share_pursuers, boolean),
+    DENER_FIELD(trainer, twin_critics, boolean),
+    DENER_FIELD(trainer, target_noise, f64),
+    DENER_FIELD(trainer, target_noise_clip, f64),
+    DENER_FIELD(trainer, policy_delay, i32),
+    DENER_FIELD(trainer, n_worlds, i32),
+    DENER_FIELD(trainer, n_threads, i32),
+    DENER_FIELD(trainer, seed, u64),
+};
+
+const Field kEvalFields[] = {
+    DENER_CLI_FIELD(eval, episodes, episodes, i64),
+    DENER_CLI_FIELD(eval, seed, seed, u64),
+};
+
+#undef DENER_AT
 #undef DENER_FIELD
 #undef DENER_ENUM
+#undef DENER_CLI_FIELD
 
-// The last field of dener_world_config this table knows. If dener.h appends a field, this
-// fails: add a row above (and move the check to the new last field).
+// The last fields of the C structs these tables know. If dener.h appends a field, this fails:
+// add a row above (and move the check to the new last field).
 static_assert(sizeof(dener_world_config) == offsetof(dener_world_config, w_distance) + sizeof(double),
               "dener_world_config grew: add the new field to kWorldFields in config_file.cpp");
+static_assert(sizeof(dener_trainer_config) == offsetof(dener_trainer_config, seed) + sizeof(uint64_t),
+              "dener_trainer_config grew: add the new field to kTrainFields in config_file.cpp");
+static_assert(sizeof(dener_trainer_config::share_pursuers) == sizeof(int32_t) &&
+                  sizeof(dener_trainer_config::twin_critics) == sizeof(int32_t),
+              "boolean fields are int32_t in the C ABI");
 
-// A section is a top-level table mapped onto one config struct inside Config.
+// A section is a top-level table; its fields point into Config.
 struct Section {
   const char* name;
   std::span<const Field> fields;
-  void* (*target)(Config&);
 };
 
 const Section kSections[] = {
-    {"world", std::span<const Field>(kWorldFields), [](Config& c) -> void* { return &c.world; }},
-    // {"train", kTrainFields, ...} and {"eval", ...} join here (issue 4).
+    {"world", std::span<const Field>(kWorldFields)},
+    {"train", std::span<const Field>(kTrainFields)},
+    {"eval", std::span<const Field>(kEvalFields)},
+};
+
+// Keys that moved or that people are likely to guess, with the key they mean.
+struct Hint {
+  const char* key;
+  const char* means;
+};
+constexpr Hint kHints[] = {
+    {"train.eval_episodes", "eval.episodes"},
+    {"train.eval_seed", "eval.seed"},
+    {"eval.eval_episodes", "eval.episodes"},
+    {"train.n_episodes", "train.episodes"},
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -142,6 +202,8 @@ std::string_view leaf_of(std::string_view key) {
 
 // " (did you mean 'world.n_pursuers'?)" for a near miss among the known keys, else "".
 std::string suggest_key(std::string_view key) {
+  for (const Hint& h : kHints)
+    if (key == h.key) return std::string(" (did you mean '") + h.means + "'?)";
   std::string best;
   size_t best_d = std::numeric_limits<size_t>::max();
   for (const std::string& k : known_keys()) {
@@ -242,7 +304,21 @@ void set_field(const Field& f, void* base, const toml::node& n, const std::strin
       store(base, f.offset, static_cast<int32_t>(v));
       return;
     }
+    case Kind::i64:
+      if (!n.is_integer()) fail(at, k + " must be an integer, not " + type_name(n));
+      store(base, f.offset, n.as_integer()->get());
+      return;
     case Kind::u64: {
+      // TOML integers are 64-bit signed: a seed of 2^63 or more is written as a decimal string.
+      if (n.is_string()) {
+        const std::string& s = n.as_string()->get();
+        uint64_t v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || r.ec != std::errc{} || r.ptr != s.data() + s.size())
+          fail(at, k + " must be an integer in 0 .. 2^64-1, not " + type_name(n));
+        store(base, f.offset, v);
+        return;
+      }
       if (!n.is_integer()) fail(at, k + " must be an integer, not " + type_name(n));
       const int64_t v = n.as_integer()->get();
       if (v < 0) fail(at, k + " = " + std::to_string(v) + " must be >= 0");
@@ -265,6 +341,15 @@ void set_field(const Field& f, void* base, const toml::node& n, const std::strin
       }
       return;
     }
+    case Kind::boolean:
+      // true / false; 0 and 1 too, since the C field is an int32_t.
+      if (n.is_integer() && (n.as_integer()->get() == 0 || n.as_integer()->get() == 1)) {
+        store(base, f.offset, static_cast<int32_t>(n.as_integer()->get()));
+        return;
+      }
+      if (!n.is_boolean()) fail(at, k + " must be true or false, not " + type_name(n));
+      store(base, f.offset, static_cast<int32_t>(n.as_boolean()->get() ? 1 : 0));
+      return;
     case Kind::enumeration: {
       if (!n.is_string()) fail(at, k + " must be one of " + choices_of(f) + ", not " + type_name(n));
       const std::string& s = n.as_string()->get();
@@ -288,7 +373,39 @@ void apply_key(Config& cfg, std::string_view section_name, std::string_view leaf
                        "; known tables: " + known_tables());
   const Field* f = find_field(*s, leaf);
   if (!f) fail(at, "unknown key '" + key + "'" + suggest_key(key));
-  set_field(*f, s->target(cfg), n, key, at);
+  set_field(*f, &cfg, n, key, at);
+}
+
+FieldValue value_of(const Config& cfg, const Field& f) {
+  switch (f.kind) {
+    case Kind::i32: return FieldValue{static_cast<int64_t>(load<int32_t>(&cfg, f.offset))};
+    case Kind::i64: return FieldValue{load<int64_t>(&cfg, f.offset)};
+    case Kind::u64: return FieldValue{load<uint64_t>(&cfg, f.offset)};
+    case Kind::f64: return FieldValue{load<double>(&cfg, f.offset)};
+    case Kind::f64x3: {
+      std::vector<double> v(3);
+      for (size_t i = 0; i < 3; ++i) v[i] = load<double>(&cfg, f.offset + i * sizeof(double));
+      return FieldValue{std::move(v)};
+    }
+    case Kind::boolean: return FieldValue{load<int32_t>(&cfg, f.offset) != 0};
+    case Kind::enumeration: {
+      const int32_t v = load<int32_t>(&cfg, f.offset);
+      for (const Choice& c : f.choices)
+        if (c.value == v) return FieldValue{std::string(c.name)};
+      return FieldValue{std::string("?")};
+    }
+  }
+  return FieldValue{std::string("?")};
+}
+
+std::string double_text(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back exactly
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
 }
 
 }  // namespace
@@ -298,6 +415,11 @@ void apply_key(Config& cfg, std::string_view section_name, std::string_view leaf
 Config default_config() {
   Config c{};
   c.world = default_world_config();
+  c.trainer = default_trainer_config();
+  c.loop.episodes = 60000;
+  c.loop.checkpoint_every = 1000;
+  c.eval.episodes = 100;
+  c.eval.seed = 12345;
   return c;
 }
 
@@ -369,42 +491,58 @@ void apply_override(const std::string& assignment, Config& cfg) {
   }
 }
 
-void validate_config(const Config& cfg, const std::string& origin) {
-  if (dener_world_config_validate(&cfg.world) == DENER_OK) return;
-  // The library's message names the field ("...world config: n_pursuers = 0 is outside
-  // [1, 10000]"); say which key that is. Any other message is passed on as it is.
-  const std::string msg = dener_last_error();
-  const std::string marker = "world config: ";
-  const size_t at = msg.find(marker);
-  if (at != std::string::npos) {
-    const std::string detail = msg.substr(at + marker.size());
+std::optional<std::string> config_error_from_library(const std::string& msg, const std::string& origin) {
+  // The library's messages name the field: "dener_world_config_validate: world config:
+  // n_pursuers = 0 is outside [1, 10000]", "dener_trainer_create: trainer config: batch_size = 0
+  // must be in [1, 1048576]". Say which key that is.
+  struct Marker {
+    const char* text;
+    const char* section;
+  };
+  for (const Marker m : {Marker{"world config: ", "world"}, Marker{"trainer config: ", "train"}}) {
+    const size_t at = msg.find(m.text);
+    if (at == std::string::npos) continue;
+    const std::string detail = msg.substr(at + std::strlen(m.text));
     const std::string field = detail.substr(0, detail.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_"));
-    if (find_field(kSections[0], field))
-      throw UsageError("config: " + origin + ": invalid value of key 'world." + field + "': " + detail);
+    const Section* s = find_section(m.section);
+    const Field* f = s ? find_field(*s, field) : nullptr;
+    if (f && !f->cli_only)
+      return "config: " + origin + ": invalid value of key '" + m.section + "." + field + "': " + detail;
   }
-  throw UsageError("config: " + origin + ": " + msg);
+  return std::nullopt;
+}
+
+void validate_config(const Config& cfg, const std::string& origin) {
+  if (dener_world_config_validate(&cfg.world) != DENER_OK) {
+    const std::string msg = dener_last_error();
+    if (auto named = config_error_from_library(msg, origin)) throw UsageError(*named);
+    throw UsageError("config: " + origin + ": " + msg);
+  }
+  auto bad = [&](const char* key, const std::string& detail) {
+    throw UsageError("config: " + origin + ": invalid value of key '" + key + "': " + detail);
+  };
+  if (cfg.loop.episodes < 1)
+    bad("train.episodes", "episodes = " + std::to_string(cfg.loop.episodes) + " must be >= 1");
+  if (cfg.loop.checkpoint_every < 0)
+    bad("train.checkpoint_every",
+        "checkpoint_every = " + std::to_string(cfg.loop.checkpoint_every) + " must be >= 0 (0: only at the end)");
+  if (cfg.eval.episodes < 0 || cfg.eval.episodes > 100000000)
+    bad("eval.episodes", "episodes = " + std::to_string(cfg.eval.episodes) +
+                             " must be in [0, 100000000] (0: no evaluation after training)");
+}
+
+void for_each_field(const Config& cfg, std::string_view section,
+                    const std::function<void(std::string_view, const FieldValue&, bool)>& fn) {
+  const Section* s = find_section(section);
+  if (!s) return;
+  for (const Field& f : s->fields) fn(f.name, value_of(cfg, f), f.cli_only);
 }
 
 void for_each_world_field(const dener_world_config& cfg,
                           const std::function<void(std::string_view, const FieldValue&)>& fn) {
-  for (const Field& f : kWorldFields) {
-    switch (f.kind) {
-      case Kind::i32: fn(f.name, FieldValue{static_cast<int64_t>(load<int32_t>(&cfg, f.offset))}); break;
-      case Kind::u64: fn(f.name, FieldValue{load<uint64_t>(&cfg, f.offset)}); break;
-      case Kind::f64: fn(f.name, FieldValue{load<double>(&cfg, f.offset)}); break;
-      case Kind::f64x3: {
-        std::vector<double> v(3);
-        for (size_t i = 0; i < 3; ++i) v[i] = load<double>(&cfg, f.offset + i * sizeof(double));
-        fn(f.name, FieldValue{std::move(v)});
-        break;
-      }
-      case Kind::enumeration: {
-        const int32_t v = load<int32_t>(&cfg, f.offset);
-        fn(f.name, FieldValue{world_enum_name(f.name, v)});
-        break;
-      }
-    }
-  }
+  Config c{};
+  c.world = cfg;
+  for (const Field& f : kWorldFields) fn(f.name, value_of(c, f));
 }
 
 std::string world_enum_name(std::string_view key, int32_t value) {
@@ -414,6 +552,47 @@ std::string world_enum_name(std::string_view key, int32_t value) {
       if (c.value == value) return c.name;
   }
   return "?";
+}
+
+std::string toml_text(const FieldValue& v) {
+  struct Visitor {
+    std::string operator()(int64_t x) const { return std::to_string(x); }
+    std::string operator()(uint64_t x) const {
+      const std::string s = std::to_string(x);
+      return x > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ? "\"" + s + "\"" : s;
+    }
+    std::string operator()(double x) const { return double_text(x); }
+    std::string operator()(const std::string& x) const { return "\"" + x + "\""; }  // enum names: no escapes
+    std::string operator()(const std::vector<double>& x) const {
+      std::string s = "[";
+      for (size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + double_text(x[i]);
+      return s + "]";
+    }
+    std::string operator()(bool x) const { return x ? "true" : "false"; }
+  };
+  return std::visit(Visitor{}, v);
+}
+
+std::string to_toml(const Config& cfg, const std::vector<std::string>& comment) {
+  std::string out;
+  for (const std::string& line : comment) out += "# " + line + "\n";
+  for (const Section& s : kSections) {
+    out += std::string(out.empty() ? "" : "\n") + "[" + s.name + "]\n";
+    for (const Field& f : s.fields) out += std::string(f.name) + " = " + toml_text(value_of(cfg, f)) + "\n";
+  }
+  return out;
+}
+
+std::string first_library_difference(const Config& a, const Config& b, const std::string& b_name) {
+  for (const Section& s : kSections) {
+    for (const Field& f : s.fields) {
+      if (f.cli_only) continue;
+      const FieldValue va = value_of(a, f), vb = value_of(b, f);
+      if (va != vb)
+        return std::string(s.name) + "." + f.name + " = " + toml_text(va) + " (" + b_name + " has " + toml_text(vb) + ")";
+    }
+  }
+  return "";
 }
 
 }  // namespace dener_cli

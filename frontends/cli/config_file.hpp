@@ -1,10 +1,15 @@
 // TOML experiment files for the dener program: the mapping from TOML keys to the C ABI's
 // config structs lives here, in one table per section, so the file loader, `--set`, the error
-// messages and the JSON echo of a run all agree.
+// messages, the config.toml a run writes and the JSON echo of a run all agree.
 //
-// Layout: one top-level table per section. Today only [world], whose keys are exactly the
-// field names of dener_world_config (enums as strings: obs_mode = "local", protocol = "knn",
-// ...). [train] and [eval] (issue 4) join as new sections over their own config structs.
+// Sections (top-level tables):
+//   [world]  the fields of dener_world_config (enums as strings: obs_mode = "local", ...)
+//   [train]  the fields of dener_trainer_config (critic_input = "state" | "obs"; share_pursuers
+//            and twin_critics are booleans), plus the training loop, which the CLI runs:
+//            episodes (total, default 60000) and checkpoint_every (episodes, default 1000;
+//            0 = only at the end)
+//   [eval]   the evaluation after training and the defaults of `dener eval`: episodes
+//            (default 100; 0 skips the evaluation after training) and seed (default 12345)
 // Unknown tables, unknown keys, wrong types and bad enum strings are errors naming the key.
 #pragma once
 
@@ -12,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -19,12 +25,26 @@
 
 namespace dener_cli {
 
-// Everything a config file can set. Keys absent from the file keep the library's defaults.
-struct Config {
-  dener_world_config world;
+// The [train] keys the CLI itself handles (not part of dener_trainer_config).
+struct TrainLoop {
+  int64_t episodes;          // total episodes of the run (over all worlds)
+  int64_t checkpoint_every;  // episodes between checkpoints; 0: only at the end
 };
 
-// The library's defaults (dener_world_config_default).
+struct EvalSettings {
+  int64_t episodes;  // evaluation episodes; 0: no evaluation after training
+  uint64_t seed;     // episode k is reset with seed + k
+};
+
+// Everything a config file can set. Keys absent from the file keep the defaults.
+struct Config {
+  dener_world_config world;
+  dener_trainer_config trainer;
+  TrainLoop loop;
+  EvalSettings eval;
+};
+
+// The library's defaults (dener_*_config_default) and the CLI's.
 Config default_config();
 
 // Reads a TOML file over cfg. Throws UsageError ("config: FILE:LINE:COL: ...") naming the
@@ -32,16 +52,30 @@ Config default_config();
 void load_config_file(const std::string& path, Config& cfg);
 
 // Applies one "table.key=value" override (`--set world.n_pursuers=10`). The value is read as
-// a TOML value (10, 0.5, "knn", [1.0, 0.7, 0.4]); a value that is not valid TOML is taken as a
-// bare string, so `--set world.protocol=knn` works. Same checks and messages as the file.
+// a TOML value (10, 0.5, "knn", [1.0, 0.7, 0.4], true); a value that is not valid TOML is taken
+// as a bare string, so `--set world.protocol=knn` works. Same checks and messages as the file.
 void apply_override(const std::string& assignment, Config& cfg);
 
-// Checks the config through the C ABI (dener_world_config_validate). Throws UsageError with the
-// library's message, which names the offending field; `origin` says where the config came from.
+// Checks the [world] config through the C ABI (dener_world_config_validate) and the CLI's own
+// [train] and [eval] keys. Throws UsageError naming the offending key; `origin` says where the
+// config came from. (The C ABI has no validator of dener_trainer_config: its fields are checked
+// by dener_trainer_create, whose message config_error_from_library turns into a key.)
 void validate_config(const Config& cfg, const std::string& origin);
 
-// A field's value for display and JSON: integers, the seed, reals, enum names, arrays.
-using FieldValue = std::variant<int64_t, uint64_t, double, std::string, std::vector<double>>;
+// A library message about a config field ("... world config: n_pursuers = 0 ...", "... trainer
+// config: batch_size = 0 ...") as the CLI's message naming the key ("config: ORIGIN: invalid
+// value of key 'train.batch_size': ..."); nullopt if the message names no known field.
+std::optional<std::string> config_error_from_library(const std::string& library_msg, const std::string& origin);
+
+// A field's value for display, JSON and TOML: integers, the seed, reals, enum names, arrays,
+// booleans.
+using FieldValue = std::variant<int64_t, uint64_t, double, std::string, std::vector<double>, bool>;
+
+// Calls fn(key, value, cli_only) for every key of a section ("world", "train", "eval") in
+// table order. cli_only is true for keys the CLI handles itself (train.episodes, ...), false
+// for fields of the library's config structs.
+void for_each_field(const Config& cfg, std::string_view section,
+                    const std::function<void(std::string_view key, const FieldValue& value, bool cli_only)>& fn);
 
 // Calls fn(key, value) for every [world] key, in dener_world_config order.
 void for_each_world_field(const dener_world_config& cfg,
@@ -52,5 +86,17 @@ std::string world_enum_name(std::string_view key, int32_t value);
 
 // Every qualified key a config file accepts ("world.n_pursuers", ...).
 std::vector<std::string> known_keys();
+
+// The config as a TOML document with every key of every section (loadable by
+// load_config_file). `comment` lines are written first, each prefixed with "# ".
+std::string to_toml(const Config& cfg, const std::vector<std::string>& comment);
+
+// The first library field ([world] and [train] keys that are not cli_only) whose value differs
+// between a and b, as "train.batch_size = 64 (the checkpoint has 1024)", where `b_name` names b;
+// "" when they agree.
+std::string first_library_difference(const Config& a, const Config& b, const std::string& b_name);
+
+// A value as TOML text (1.5, 3, "knn", [1.0, 0.7, 0.4], true).
+std::string toml_text(const FieldValue& v);
 
 }  // namespace dener_cli

@@ -1,5 +1,7 @@
 // dener: the command-line front end. It uses only the C ABI (dener.h).
 //   dener sim [CONFIG.toml] [--set key=value]... [--episodes N] [--seed S] [--policy P] [--json FILE]
+//   dener train [CONFIG.toml] [--set key=value]... [--out DIR] [--resume] [--episodes N]
+//   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
 //   dener bench [--quick]
 //   dener version
 // Errors print "dener: error: <message>" to stderr; the exit status is 2 for usage errors
@@ -38,6 +40,18 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("dener ") + dener_version());
 
+  // A seed option: 0 .. 2^64-1, parsed here (CLI11's integer parsing stops at 2^63-1).
+  auto seed_validator = [](uint64_t& out) {
+    return CLI::Validator(
+        [&out](std::string& v) -> std::string {
+          const char* end = v.data() + v.size();
+          const auto r = std::from_chars(v.data(), end, out);
+          if (v.empty() || r.ec != std::errc{} || r.ptr != end) return "'" + v + "' is not an integer in 0 .. 2^64-1";
+          return {};
+        },
+        "");
+  };
+
   SimOptions sim_opt;
   uint64_t seed = 0;
   CLI::App* sim = app.add_subcommand("sim", "Run episodes of the world with a scripted policy and summarise them");
@@ -51,19 +65,57 @@ int run(int argc, char** argv) {
   std::string seed_text;
   sim->add_option("--seed", seed_text, "Seed of the episodes, 0 .. 2^64-1 (overrides world.seed)")
       ->type_name("SEED")
-      ->check(CLI::Validator(
-          [&seed](std::string& v) -> std::string {
-            const char* end = v.data() + v.size();
-            const auto r = std::from_chars(v.data(), end, seed);
-            if (v.empty() || r.ec != std::errc{} || r.ptr != end) return "'" + v + "' is not an integer in 0 .. 2^64-1";
-            return {};
-          },
-          ""));
+      ->check(seed_validator(seed));
   sim->add_option("--policy", sim_opt.policy,
                   "chase: pursuers head for the evader, which flees its nearest pursuer within the arena; "
                   "random: uniform commands in [-1, 1]^2 (default chase)")
       ->check(CLI::IsMember({"chase", "random"}));
   sim->add_option("--json", sim_opt.json_path, "Also write the summary as JSON to FILE ('-': stdout)")
+      ->type_name("FILE");
+
+  TrainOptions train_opt;
+  int64_t train_episodes = 0;
+  CLI::App* train = app.add_subcommand(
+      "train",
+      "Train the pursuers and the evader (MADDPG) into a run directory, then evaluate the policy");
+  train->footer(
+      "The run directory holds config.toml (the effective config), run.json (config, seeds, versions, machine), "
+      "metrics.csv (one row per episode), checkpoint.safetensors, policy.safetensors and eval.json. "
+      "SIGINT/SIGTERM stop after the current episode, write the checkpoint and the policy and exit 130/143; "
+      "--resume --out DIR continues.");
+  train->add_option("config", train_opt.config_path,
+                    "TOML config file ([world], [train], [eval] tables); defaults if omitted (with --resume: "
+                    "DIR/config.toml)")
+      ->type_name("CONFIG.toml");
+  train->add_option("--set", train_opt.overrides, "Override a config key, e.g. --set train.episodes=200 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  train->add_option("--out", train_opt.out_dir, "Run directory (default runs/<config stem>-<UTC time>)")
+      ->type_name("DIR");
+  train->add_flag("--resume", train_opt.resume,
+                  "Continue the run in --out DIR from its checkpoint up to train.episodes episodes");
+  CLI::Option* train_episodes_opt =
+      train->add_option("--episodes", train_episodes, "Total episodes of the run (overrides train.episodes)")
+          ->type_name("N")
+          ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+
+  EvalOptions eval_opt;
+  int64_t eval_episodes = 0;
+  uint64_t eval_seed = 0;
+  std::string eval_seed_text;
+  CLI::App* eval = app.add_subcommand(
+      "eval", "Evaluate a policy on fixed seeds: min / ave / max distance to the target, capture rate (Table II)");
+  eval->add_option("policy", eval_opt.path, "A run directory (its policy.safetensors), a policy or a checkpoint file")
+      ->type_name("RUN_DIR|POLICY")
+      ->required();
+  CLI::Option* eval_episodes_opt =
+      eval->add_option("--episodes", eval_episodes, "Evaluation episodes (default: the run's eval.episodes, else 100)")
+          ->type_name("N")
+          ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
+  eval->add_option("--seed", eval_seed_text, "Episode k is reset with seed S + k (default: the run's eval.seed, else 12345)")
+      ->type_name("S")
+      ->check(seed_validator(eval_seed));
+  eval->add_option("--json", eval_opt.json_path, "Where to write the JSON report (default: eval.json next to the policy; '-': stdout)")
       ->type_name("FILE");
 
   BenchOptions bench_opt;
@@ -83,6 +135,16 @@ int run(int argc, char** argv) {
   if (*sim) {
     if (!seed_text.empty()) sim_opt.seed = seed;
     return run_sim(sim_opt);
+  }
+  if (*train) {
+    if (train_episodes_opt->count() > 0) train_opt.episodes = train_episodes;
+    train_opt.argv.assign(argv, argv + argc);
+    return run_train(train_opt);
+  }
+  if (*eval) {
+    if (eval_episodes_opt->count() > 0) eval_opt.episodes = eval_episodes;
+    if (!eval_seed_text.empty()) eval_opt.seed = eval_seed;
+    return run_eval(eval_opt);
   }
   if (*bench) return run_bench(bench_opt);
   if (*version) return run_version();

@@ -16,7 +16,9 @@ function(dener_cli_test name rc regex)
 endfunction()
 
 dener_cli_test(version 0 "dener [0-9]+\\.[0-9]+\\.[0-9]+.*ABI version [0-9]+" version)
-dener_cli_test(help 0 "sim.*bench.*version" --help)
+dener_cli_test(help 0 "sim.*train.*eval.*bench.*version" --help)
+dener_cli_test(train_help 0 "--set KEY=VALUE.*--out DIR.*--resume.*--episodes" train --help)
+dener_cli_test(eval_help 0 "RUN_DIR\\|POLICY.*--episodes.*--seed.*--json" eval --help)
 dener_cli_test(sim_help 0 "--set KEY=VALUE.*--episodes.*--policy.*--json" sim --help)
 dener_cli_test(no_subcommand 2 "dener: error: .*subcommand" "")
 dener_cli_test(bad_option 2 "dener: error: .*--frobnicate" sim --frobnicate)
@@ -26,11 +28,15 @@ dener_cli_test(bad_seed 2 "dener: error: --seed: '-1'" sim --seed -1)
 dener_cli_test(sim_defaults 0 "distance of the pursuers to the evader.*mean reward per agent and step" sim --episodes 1)
 dener_cli_test(bench_quick 0 "env steps/s.*vecenv B=256.*2 threads.*N = 10000" bench --quick)
 
-# Every example config loads and runs.
+# Every example config loads and runs (the paper's with its 10 + 1 agents and 3 obstacles).
 file(GLOB example_configs CONFIGURE_DEPENDS ${DENER_CONFIGS}/*.toml)
 foreach(cfg IN LISTS example_configs)
   get_filename_component(stem ${cfg} NAME_WE)
-  dener_cli_test(example.${stem} 0 "10 pursuers, 1 evader, 3 obstacles" sim ${cfg} --episodes 1)
+  if(stem MATCHES "^paper_")
+    dener_cli_test(example.${stem} 0 "10 pursuers, 1 evader, 3 obstacles" sim ${cfg} --episodes 1)
+  else()
+    dener_cli_test(example.${stem} 0 "[0-9]+ pursuers, [0-9]+ evaders?, [0-9]+ obstacles" sim ${cfg} --episodes 1)
+  endif()
 endforeach()
 
 # Bad configs: exit status 2 and a message naming the key.
@@ -67,6 +73,35 @@ dener_cli_test(set.out_of_range 2 "key 'world\\.n_pursuers' = 4294967296 does no
 dener_cli_test(set.syntax 2 "--set oops: expected key=value" sim --set oops)
 dener_cli_test(set.overrides_file 0 "4 pursuers, 1 evader, 3 obstacles"
   sim ${DENER_CONFIGS}/paper_2m_knn.toml --set world.n_pursuers=4 --episodes 1)
+# [train] and [eval] keys: the same checks, for files and --set.
+dener_cli_test(train.unknown_key_file 2
+  "dener: error: config: .*unknown_train_key\\.toml:5:[0-9]+: unknown key 'train\\.batch_sise' \\(did you mean 'train\\.batch_size'\\?\\)"
+  train ${DENER_CLI_DATA}/unknown_train_key.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.unknown_key 2
+  "dener: error: config: --set train\\.batch_sise=64: unknown key 'train\\.batch_sise' \\(did you mean 'train\\.batch_size'\\?\\)"
+  train --set train.batch_sise=64 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.moved_key 2 "unknown key 'train\\.eval_episodes' \\(did you mean 'eval\\.episodes'\\?\\)"
+  train --set train.eval_episodes=5 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.wrong_type 2 "key 'train\\.share_pursuers' must be true or false, not a string"
+  train ${DENER_CLI_DATA}/train_wrong_type.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.bad_enum 2 "key 'train\\.critic_input' = \"global\" is not one of \"state\", \"obs\""
+  train --set train.critic_input=global --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.invalid_value 2 "invalid value of key 'train\\.batch_size': batch_size = 0"
+  train --set train.batch_size=0 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.invalid_episodes 2 "invalid value of key 'train\\.episodes'"
+  train --set train.episodes=0 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.invalid_eval 2 "invalid value of key 'eval\\.episodes'"
+  train --set eval.episodes=-1 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.invalid_world 2 "invalid value of key 'world\\.n_pursuers'"
+  train --set world.n_pursuers=0 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made)
+dener_cli_test(train.resume_needs_out 2 "--resume needs --out DIR" train --resume)
+dener_cli_test(train.resume_nothing 2 "--resume: .*checkpoint\\.safetensors does not exist"
+  train --resume --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_run)
+dener_cli_test(eval.needs_policy 2 "dener: error: .*policy.*required" eval)
+dener_cli_test(eval.missing 1 "dener: error: cannot load the policy '.*no_such\\.safetensors'"
+  eval ${CMAKE_CURRENT_BINARY_DIR}/no_such.safetensors)
+dener_cli_test(eval.bad_seed 2 "dener: error: --seed: '-3'" eval ${CMAKE_CURRENT_BINARY_DIR}/no_such.safetensors --seed -3)
+
 # A failure at run time exits 1.
 dener_cli_test(json_unwritable 1 "dener: error: cannot open '.*no_such_dir/out\\.json'"
   sim --episodes 1 --json ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/out.json)
@@ -80,8 +115,26 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/chase_vs_random.py $<TARGET_FILE:dener_cli>
             ${DENER_CONFIGS}/paper_2m_none.toml ${CMAKE_CURRENT_BINARY_DIR}/chase_vs_random)
   list(APPEND dener_cli_tests cli.sim_json cli.chase_beats_random)
+  # dener train / eval on tiny runs of quick_knn.toml. run -> resume -> eval share one run
+  # directory (fixtures order them); the others have their own.
+  set(train_work ${CMAKE_CURRENT_BINARY_DIR}/train_cli)
+  # learns trains 2,000 episodes (a few seconds in Release): it checks learning, not memory
+  # safety, and takes minutes under the sanitizers, so those builds leave it out.
+  set(train_phases run resume eval corrupt signal tty)
+  if(NOT DENER_SANITIZE)
+    list(APPEND train_phases learns)
+  endif()
+  foreach(phase IN LISTS train_phases)
+    add_test(NAME cli.train.${phase}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/train_cli.py $<TARGET_FILE:dener_cli>
+              ${DENER_CONFIGS}/quick_knn.toml ${train_work} ${phase})
+    list(APPEND dener_cli_tests cli.train.${phase})
+  endforeach()
+  set_tests_properties(cli.train.run PROPERTIES FIXTURES_SETUP dener_cli_run)
+  set_tests_properties(cli.train.resume PROPERTIES FIXTURES_REQUIRED dener_cli_run FIXTURES_SETUP dener_cli_resumed)
+  set_tests_properties(cli.train.eval PROPERTIES FIXTURES_REQUIRED "dener_cli_run;dener_cli_resumed")
 else()
-  message(WARNING "python3 not found: the JSON tests of the dener program (cli.sim_json, cli.chase_beats_random) are skipped")
+  message(WARNING "python3 not found: the JSON tests of the dener program (cli.sim_json, cli.chase_beats_random, cli.train.*) are skipped")
 endif()
 
 set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)

@@ -1,0 +1,50 @@
+// Evaluation of a trained policy, the paper's Table II measure: shared by `dener eval` and the
+// evaluation at the end of `dener train`.
+#pragma once
+
+#include <dener/dener.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace dener_cli {
+
+struct EvalReport {
+  std::string policy_path;
+  dener_world_config world{};
+  int64_t episodes = 0;
+  uint64_t seed = 0;
+  int64_t steps_per_episode = 0;
+  // Per episode: distance of the pursuers to the nearest evader, min / mean / max over
+  // pursuers per step, averaged over the episode's steps; pursuer-evader contacts summed over
+  // steps; network statistics averaged over steps.
+  std::vector<double> dist_min, dist_mean, dist_max, captures, mean_degree, reach_share;
+  double seconds = 0.0;
+};
+
+// Loads the policy (or a checkpoint's actors), makes a world from the policy's world config and
+// runs `episodes` episodes, episode k from dener_world_reset_seeded(seed + k), every agent
+// acting with dener_policy_act on its own observation (decentralised execution). `interrupted`
+// (may be empty) is polled once per episode; when it returns true, evaluation stops and
+// RuntimeError is thrown.
+EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
+                           const std::function<bool()>& interrupted = {});
+
+// The Table II summary: Min / Ave / Max distance, capture rate, captures per episode, network.
+void print_eval_table(std::ostream& out, const EvalReport& r);
+
+// eval.json: the settings, the means (and standard deviations) and the per-episode arrays.
+nlohmann::ordered_json eval_json(const EvalReport& r);
+
+// Writes text to path atomically enough for reports (temp file, then rename); "-" is stdout.
+void write_text_file(const std::string& path, const std::string& text);
+
+// The policy file a path names: a run directory means DIR/policy.safetensors (or, if the run
+// has no policy yet, DIR/checkpoint.safetensors); a file is itself.
+std::string resolve_policy_path(const std::string& path);
+
+}  // namespace dener_cli

@@ -1,0 +1,329 @@
+#!/usr/bin/env python3
+"""`dener train` and `dener eval`, driven as a user would.
+
+usage: train_cli.py DENER CONFIG WORKDIR PHASE
+  run      a tiny run: exit 0, metrics.csv (40 rows, the columns), run.json, config.toml,
+           checkpoint.safetensors, policy.safetensors, eval.json; progress lines on a pipe
+  resume   --resume to 60 episodes: rows 0..59, and the rows equal an uninterrupted 60-episode
+           run's (bit-identical resume; elapsed_seconds aside)
+  eval     `dener eval` on the run, on its policy and on its checkpoint: sane, identical numbers
+  corrupt  a truncated and a garbage policy file: exit 1 and a message naming the file
+  signal   SIGINT after ~2 s: exit 130, a checkpoint at the last logged episode, no eval.json;
+           then --resume continues the rows; SIGTERM: exit 143
+  tty      on a terminal the progress is one redrawn bar line
+  learns   2,000 episodes of the config (a few seconds): the evaluation distance is clearly
+           below the untrained policy's on the same seeds
+Phases run, resume and eval share WORKDIR/run (ctest fixtures order them).
+"""
+import csv
+import json
+import math
+import os
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import time
+
+TERMS = ["bound", "collision", "capture", "distance", "network"]
+COLUMNS = (["episode", "env_steps", "update_rounds", "pursuer_reward", "evader_reward"]
+           + ["pursuer_" + t for t in TERMS] + ["evader_" + t for t in TERMS]
+           + ["dist_min", "dist_mean", "dist_max", "captures", "mean_degree", "reach_share",
+              "critic_loss", "actor_loss", "noise_std", "elapsed_seconds"])
+
+# A tiny, fast variant of the config: updates start after 8 episodes.
+TINY = ["--set", "train.learning_starts=200", "--set", "train.batch_size=64", "--set", "train.update_every=50",
+        "--set", "train.checkpoint_every=16", "--set", "eval.episodes=5"]
+
+
+def expect(cond, what):
+    if not cond:
+        sys.exit(f"FAIL: {what}")
+
+
+def run(dener, args, rc=0, **kw):
+    cmd = [dener] + args
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120, **kw)
+    print(f"$ {' '.join(cmd)} -> {p.returncode} ({time.monotonic() - t0:.2f} s)")
+    if p.returncode != rc:
+        print("--- stdout\n" + p.stdout + "--- stderr\n" + p.stderr)
+        sys.exit(f"FAIL: exit status {p.returncode}, expected {rc}")
+    return p
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        r = list(csv.reader(f))
+    expect(r and r[0] == COLUMNS, f"{path}: header {r[0] if r else None}")
+    for i, row in enumerate(r[1:]):
+        expect(len(row) == len(COLUMNS), f"{path}: row {i} has {len(row)} columns")
+        expect(all(math.isfinite(float(v)) for v in row), f"{path}: row {i} has a non-finite value")
+    return [dict(zip(COLUMNS, row)) for row in r[1:]]
+
+
+def check_rows(rows, n, where):
+    expect(len(rows) == n, f"{where}: {len(rows)} rows, expected {n}")
+    expect([int(r["episode"]) for r in rows] == list(range(n)), f"{where}: episodes are not 0..{n - 1}")
+    steps = [int(r["env_steps"]) for r in rows]
+    expect(steps == sorted(steps) and steps[0] > 0, f"{where}: env_steps not increasing")
+    for r in rows:
+        d = (float(r["dist_min"]), float(r["dist_mean"]), float(r["dist_max"]))
+        expect(0 <= d[0] <= d[1] + 1e-9 <= d[2] + 2e-9, f"{where}: episode {r['episode']}: min <= mean <= max: {d}")
+        expect(0 <= float(r["reach_share"]) <= 1, f"{where}: reach_share {r['reach_share']}")
+    expect(int(rows[-1]["update_rounds"]) > 0, f"{where}: no update round ran")
+
+
+def checkpoint_counters(path):
+    """trainer.counters of a checkpoint: (episodes, env_steps, since_update, update_rounds)."""
+    with open(path, "rb") as f:
+        b = f.read()
+    n = struct.unpack("<Q", b[:8])[0]
+    h = json.loads(b[8:8 + n])
+    t = h["trainer.counters"]
+    expect(t["dtype"] == "I64" and t["shape"] == [4], f"{path}: trainer.counters is {t}")
+    s, e = t["data_offsets"]
+    return struct.unpack("<4q", b[8 + n + s:8 + n + e])
+
+
+def load_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def check_eval(j, episodes, where):
+    expect(j["episodes"] == episodes, f"{where}: episodes {j['episodes']}")
+    d = j["distance"]
+    mn, av, mx = d["min"]["mean"], d["ave"]["mean"], d["max"]["mean"]
+    expect(all(math.isfinite(x) and x >= 0 for x in (mn, av, mx)), f"{where}: distances {d}")
+    expect(mn <= av + 1e-12 <= mx + 2e-12, f"{where}: min <= ave <= max: {mn} {av} {mx}")
+    expect(0 <= j["capture_rate"] <= 1, f"{where}: capture_rate {j['capture_rate']}")
+    for k in ("dist_min", "dist_mean", "dist_max", "captures", "mean_degree", "reach_share"):
+        expect(len(j["per_episode"][k]) == episodes, f"{where}: per_episode.{k} has {len(j['per_episode'][k])} values")
+    caps = j["per_episode"]["captures"]
+    expect(abs(j["capture_rate"] - sum(c > 0 for c in caps) / episodes) < 1e-12, f"{where}: capture_rate vs per-episode")
+
+
+def phase_run(dener, config, work):
+    d = os.path.join(work, "run")
+    shutil.rmtree(d, ignore_errors=True)
+    p = run(dener, ["train", config] + TINY + ["--set", "train.episodes=40", "--out", d])
+    for f in ("config.toml", "run.json", "metrics.csv", "checkpoint.safetensors", "policy.safetensors", "eval.json"):
+        expect(os.path.isfile(os.path.join(d, f)), f"{d}/{f} missing")
+    check_rows(rows_of(os.path.join(d, "metrics.csv")), 40, "metrics.csv")
+    expect("train: episode 40/40" in p.stderr, "no plain progress line on a pipe")
+    expect("Min" in p.stdout and "Ave" in p.stdout and "Max" in p.stdout and "capture rate" in p.stdout,
+           "no evaluation table on stdout")
+    r = load_json(os.path.join(d, "run.json"))
+    expect(r["config"]["train"]["episodes"] == 40 and r["config"]["train"]["batch_size"] == 64,
+           f"run.json train config {r['config']['train']}")
+    expect(r["config"]["world"]["protocol"] == "knn", "run.json world config")
+    expect(r["config"]["eval"] == {"episodes": 5, "seed": 12345}, f"run.json eval {r['config']['eval']}")
+    expect(r["dener_version"] and isinstance(r["abi_version"], int), "run.json versions")
+    for k in ("hostname", "nproc"):
+        expect(k in r["machine"], f"run.json machine.{k}")
+    expect(r["seed"]["train"] == 0 and "start_time" in r, "run.json seed, start_time")
+    expect(checkpoint_counters(os.path.join(d, "checkpoint.safetensors"))[0] == 40, "checkpoint episodes")
+    check_eval(load_json(os.path.join(d, "eval.json")), 5, "eval.json")
+    # config.toml is the effective config: it has the --set values and runs as it is.
+    with open(os.path.join(d, "config.toml")) as f:
+        text = f.read()
+    expect("batch_size = 64" in text and "episodes = 40" in text, "config.toml lacks the --set values")
+    run(dener, ["sim", os.path.join(d, "config.toml"), "--episodes", "1"])
+    # A second run into the same directory is refused.
+    p = run(dener, ["train", config, "--out", d], rc=2)
+    expect("already holds a run" in p.stderr, "no message for an existing run directory")
+
+
+def phase_resume(dener, config, work):
+    d = os.path.join(work, "run")
+    expect(os.path.isfile(os.path.join(d, "checkpoint.safetensors")), "the run phase did not leave a run")
+    # A world or trainer key cannot change on resume; the message names it.
+    p = run(dener, ["train", "--resume", "--out", d, "--set", "train.batch_size=32"], rc=2)
+    expect("train.batch_size = 32" in p.stderr, f"resume with a changed key: {p.stderr}")
+    # Rows past the checkpoint (as after a crash between checkpoints) and a torn last row are cut.
+    with open(os.path.join(d, "metrics.csv"), "a") as f:
+        f.write(",".join(["40"] + ["0"] * (len(COLUMNS) - 1)) + "\n")
+        f.write("41,1000,3,0.5")
+    run(dener, ["train", "--resume", "--out", d, "--episodes", "60"])
+    rows = rows_of(os.path.join(d, "metrics.csv"))
+    check_rows(rows, 60, "metrics.csv after resume")
+    expect(checkpoint_counters(os.path.join(d, "checkpoint.safetensors"))[0] == 60, "checkpoint episodes after resume")
+    r = load_json(os.path.join(d, "run.json"))
+    expect(len(r["resumes"]) == 1 and r["resumes"][0]["from_episode"] == 40, f"run.json resumes {r.get('resumes')}")
+    expect(r["config"]["train"]["episodes"] == 60, "run.json episodes after resume")
+    # The same 60 episodes in one go: identical rows (the checkpoint holds the replay buffer).
+    d2 = os.path.join(work, "straight")
+    shutil.rmtree(d2, ignore_errors=True)
+    run(dener, ["train", config] + TINY + ["--set", "train.episodes=60", "--set", "eval.episodes=0", "--out", d2])
+    straight = rows_of(os.path.join(d2, "metrics.csv"))
+    for a, b in zip(rows, straight):
+        a = {k: v for k, v in a.items() if k != "elapsed_seconds"}
+        b = {k: v for k, v in b.items() if k != "elapsed_seconds"}
+        expect(a == b, f"resumed and uninterrupted runs differ at episode {a['episode']}:\n{a}\n{b}")
+    expect(not os.path.exists(os.path.join(d2, "eval.json")), "eval.episodes = 0 still evaluated")
+    # Resuming a finished run trains nothing and succeeds.
+    p = run(dener, ["train", "--resume", "--out", d, "--set", "eval.episodes=1"])
+    expect("nothing to train" in p.stderr, "no note for a finished run")
+    check_rows(rows_of(os.path.join(d, "metrics.csv")), 60, "metrics.csv after a no-op resume")
+
+
+def phase_eval(dener, config, work):
+    d = os.path.join(work, "run")
+    outs = {}
+    for target in (d, os.path.join(d, "policy.safetensors"), os.path.join(d, "checkpoint.safetensors")):
+        out = os.path.join(work, f"eval_{len(outs)}.json")
+        p = run(dener, ["eval", target, "--episodes", "5", "--seed", "7", "--json", out])
+        expect("Min" in p.stdout and "Ave" in p.stdout and "Max" in p.stdout and "capture rate" in p.stdout,
+               "no table")
+        j = load_json(out)
+        check_eval(j, 5, out)
+        expect(j["seed"] == 7, f"{out}: seed {j['seed']}")
+        outs[target] = j
+    a, b, c = outs.values()
+    expect(a["distance"] == b["distance"] == c["distance"], "policy and checkpoint evaluate differently")
+    # Defaults come from the run's [eval] table (episodes 5 after the resume phase's --set: 1).
+    p = run(dener, ["eval", d, "--json", "-"])
+    j = json.loads(p.stdout)
+    expect(j["seed"] == 12345, f"default seed {j['seed']}")
+    # Another seed gives other episodes; the same seed the same ones.
+    p1 = json.loads(run(dener, ["eval", d, "--episodes", "3", "--seed", "8", "--json", "-"]).stdout)
+    p2 = json.loads(run(dener, ["eval", d, "--episodes", "3", "--seed", "8", "--json", "-"]).stdout)
+    expect(p1["per_episode"] == p2["per_episode"], "the same seed gave different episodes")
+    expect(p1["per_episode"]["dist_mean"][0] == a["per_episode"]["dist_mean"][1], "episode k is not seed + k")
+    run(dener, ["eval", d, "--episodes", "0"], rc=2)
+
+
+def phase_corrupt(dener, config, work):
+    d = os.path.join(work, "corrupt")
+    shutil.rmtree(d, ignore_errors=True)
+    run(dener, ["train", config] + TINY + ["--set", "train.episodes=8", "--set", "eval.episodes=0", "--out", d])
+    pol = os.path.join(d, "policy.safetensors")
+    size = os.path.getsize(pol)
+    with open(pol, "r+b") as f:
+        f.truncate(size // 2)
+    p = run(dener, ["eval", d, "--episodes", "2"], rc=1)
+    expect("cannot load the policy" in p.stderr and "policy.safetensors" in p.stderr, f"message: {p.stderr}")
+    expect(p.stderr.count("\n") <= 2, "a clear one-line message expected")
+    garbage = os.path.join(d, "garbage.safetensors")
+    with open(garbage, "wb") as f:
+        f.write(b"\xff" * 64)
+    p = run(dener, ["eval", garbage], rc=1)
+    expect("cannot load the policy" in p.stderr and "garbage.safetensors" in p.stderr, f"message: {p.stderr}")
+    p = run(dener, ["eval", os.path.join(d, "no_such.safetensors")], rc=1)
+    expect("no_such.safetensors" in p.stderr, f"message: {p.stderr}")
+    # A truncated checkpoint cannot be resumed either.
+    ck = os.path.join(d, "checkpoint.safetensors")
+    with open(ck, "r+b") as f:
+        f.truncate(os.path.getsize(ck) - 10)
+    p = run(dener, ["train", "--resume", "--out", d], rc=1)
+    expect("cannot resume" in p.stderr, f"message: {p.stderr}")
+
+
+def interrupt(dener, config, d, sig):
+    shutil.rmtree(d, ignore_errors=True)
+    cmd = [dener, "train", config] + TINY + ["--set", "train.episodes=1000000", "--set", "train.checkpoint_every=100000",
+                                            "--out", d]
+    print("$", " ".join(cmd), "&")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Wait until training is under way (rows past learning_starts), but at least ~2 s.
+    t0 = time.monotonic()
+    csv_path = os.path.join(d, "metrics.csv")
+    while time.monotonic() - t0 < 30:
+        time.sleep(0.2)
+        if proc.poll() is not None:
+            break
+        if time.monotonic() - t0 >= 2 and os.path.exists(csv_path) and os.path.getsize(csv_path) > 20000:
+            break
+    if proc.poll() is not None:
+        sys.exit(f"FAIL: training ended before the signal: {proc.communicate()}")
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    print(f"  {signal.Signals(sig).name} after {time.monotonic() - t0:.1f} s -> {proc.returncode}\n{err[-600:]}")
+    return proc.returncode, out, err
+
+
+def phase_signal(dener, config, work):
+    d = os.path.join(work, "sigint")
+    rc, out, err = interrupt(dener, config, d, signal.SIGINT)
+    expect(rc == 130, f"exit status {rc} after SIGINT, expected 130")
+    expect("interrupted by SIGINT" in err and "--resume" in err, "no message on how to continue")
+    expect(os.path.isfile(os.path.join(d, "policy.safetensors")), "no policy after SIGINT")
+    expect(not os.path.exists(os.path.join(d, "eval.json")), "evaluated after SIGINT")
+    rows = rows_of(os.path.join(d, "metrics.csv"))
+    n = len(rows)
+    expect(n > 8, f"only {n} episodes before SIGINT")
+    check_rows(rows, n, "metrics.csv after SIGINT")
+    ep = checkpoint_counters(os.path.join(d, "checkpoint.safetensors"))[0]
+    expect(ep == n, f"the checkpoint is at episode {ep}, metrics.csv has {n} rows")
+    run(dener, ["train", "--resume", "--out", d, "--episodes", str(n + 12)])
+    check_rows(rows_of(os.path.join(d, "metrics.csv")), n + 12, "metrics.csv after resuming the interrupted run")
+    expect(os.path.isfile(os.path.join(d, "eval.json")), "no eval.json after the resumed run finished")
+
+    rc, out, err = interrupt(dener, config, os.path.join(work, "sigterm"), signal.SIGTERM)
+    expect(rc == 143, f"exit status {rc} after SIGTERM, expected 143")
+    n = len(rows_of(os.path.join(work, "sigterm", "metrics.csv")))
+    ep = checkpoint_counters(os.path.join(work, "sigterm", "checkpoint.safetensors"))[0]
+    expect(ep == n, f"the checkpoint is at episode {ep}, metrics.csv has {n} rows")
+
+
+def phase_tty(dener, config, work):
+    import pty
+    d = os.path.join(work, "tty")
+    shutil.rmtree(d, ignore_errors=True)
+    master, slave = pty.openpty()
+    cmd = [dener, "train", config] + TINY + ["--set", "train.episodes=200", "--set", "eval.episodes=1", "--out", d]
+    print("$", " ".join(cmd), "2>pty")
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    data = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    os.close(master)
+    rc = proc.wait(timeout=60)
+    text = data.decode(errors="replace")
+    print(text[-400:].replace("\r", "\\r"))
+    expect(rc == 0, f"exit status {rc}")
+    expect("\r[####################] 200/200 ep" in text, "no full progress bar")
+    expect("ep/s" in text and "ETA" in text and "R_p" in text and "dist" in text, "progress bar fields")
+    expect("train: episode" not in text, "plain lines on a terminal")
+
+
+def phase_learns(dener, config, work):
+    means = {}
+    for name, episodes in (("untrained", 4), ("trained", 2000)):
+        d = os.path.join(work, "learns_" + name)
+        shutil.rmtree(d, ignore_errors=True)
+        run(dener, ["train", config, "--set", f"train.episodes={episodes}", "--set", "train.noise_decay_episodes=2000",
+                    "--set", "train.checkpoint_every=0", "--set", "eval.episodes=50", "--out", d])
+        j = load_json(os.path.join(d, "eval.json"))
+        check_eval(j, 50, name)
+        means[name] = j["distance"]["ave"]["mean"]
+        if name == "untrained":
+            rounds = int(rows_of(os.path.join(d, "metrics.csv"))[-1]["update_rounds"])
+            expect(rounds == 0, f"the untrained run made {rounds} update rounds")
+    print(f"  mean distance to the evader: untrained {means['untrained']:.4f} m, trained {means['trained']:.4f} m")
+    expect(means["trained"] < 0.8 * means["untrained"],
+           f"no learning: trained {means['trained']:.4f} m vs untrained {means['untrained']:.4f} m")
+
+
+def main():
+    if len(sys.argv) != 5:
+        sys.exit(__doc__)
+    dener, config, work, phase = sys.argv[1:]
+    os.makedirs(work, exist_ok=True)
+    {"run": phase_run, "resume": phase_resume, "eval": phase_eval, "corrupt": phase_corrupt,
+     "signal": phase_signal, "tty": phase_tty,
+     "learns": phase_learns}[phase](dener, config, work)
+    print("OK")
+
+
+if __name__ == "__main__":
+    main()
