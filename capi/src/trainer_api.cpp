@@ -150,6 +150,10 @@ DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, s
   });
 }
 
+DENER_API dener_status dener_trainer_config_validate(const dener_trainer_config* cfg) {
+  return guard(__func__, [&] { (void)from_c(cfg); });
+}
+
 DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg, const dener_trainer_config* trainer_cfg,
                                             dener_trainer** out) {
   if (out) *out = nullptr;

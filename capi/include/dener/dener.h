@@ -452,6 +452,9 @@ typedef struct dener_trainer_config {
 
 DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, size_t struct_size);
 
+/* Check a trainer config without making a trainer. The message names the first offending field. */
+DENER_API dener_status dener_trainer_config_validate(const dener_trainer_config* cfg);
+
 /* Per-episode metrics of one world's finished episode, given to the train callback. */
 typedef struct dener_episode_metrics {
   uint32_t struct_size;
@@ -474,8 +477,10 @@ typedef struct dener_episode_metrics {
   double elapsed_seconds;   /* wall time since this train call began */
 } dener_episode_metrics;
 
-/* Called after every finished episode. Return 0 to go on, non-zero to stop training after
- * this episode (dener_trainer_train then returns DENER_OK). */
+/* Called after every finished episode. Return 0 to go on, non-zero to stop. All worlds finish
+ * their episodes at the same step, so training stops once every episode of that step has been
+ * reported (dener_trainer_train then returns DENER_OK). Do not save or export from inside the
+ * callback: the trainer is between worlds there; save after dener_trainer_train returns. */
 typedef int32_t (*dener_episode_callback)(const dener_episode_metrics* metrics, void* user);
 
 typedef struct dener_trainer dener_trainer;
@@ -485,7 +490,9 @@ DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
                                             dener_trainer** out);
 DENER_API void dener_trainer_destroy(dener_trainer* trainer);
 
-/* Train for `episodes` more episodes (counted over all worlds; > 0). callback may be NULL. */
+/* Train until at least `episodes` (> 0) more episodes have finished, counted over all worlds:
+ * episodes finish n_worlds at a time, so the count can overshoot to the next multiple of
+ * n_worlds. callback may be NULL. */
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
                                            dener_episode_callback callback, void* user);
 

@@ -178,7 +178,9 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
       if (!done_[b]) continue;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const EpisodeMetrics m = finish_episode(b, seconds);
-      if (callback && !stop && callback(m)) stop = true;
+      // Every finished episode is reported, also those that finish together with the one whose
+      // callback asked to stop (all worlds end their episodes at the same step).
+      if (callback && callback(m)) stop = true;
       World& w = env_.world(b);
       w.reset();
       w.observe(obs_.data() + b * obs_w, stride);
