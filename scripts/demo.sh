@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: installs the Debian packages, builds dener (Release), and runs a short
-# simulated demo on the paper's 2 m x 2 m kNN-DeNeR setting, printing its summary.
+# The main job: installs the Debian packages, builds dener (Release), trains a short kNN-DeNeR
+# run on the defaults (about a minute on 2 cores), evaluates it and prints the Table II-style
+# summary. The run folder is runs/quick_knn-<UTC time>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,4 +11,4 @@ cmake --build --preset default -j "$(nproc 2>/dev/null || echo 2)"
 
 dener=build/default/frontends/cli/dener
 "$dener" version
-"$dener" sim examples/configs/paper_2m_knn.toml --episodes 5 --seed 1
+"$dener" train examples/configs/quick_knn.toml

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "dener/core/error.hpp"
 
@@ -146,11 +147,13 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
   const int32_t nw = env_.n_worlds(), na = l.n_agents, stride = l.obs_stride;
   const size_t obs_w = static_cast<size_t>(na) * stride;
   const size_t sl = state_.empty() ? 0 : state_.size() / static_cast<size_t>(nw);
-  const int64_t target = episodes_ + episodes;
+  // Saturate: train(INT64_MAX) means "until the callback stops it".
+  const int64_t target =
+      episodes > std::numeric_limits<int64_t>::max() - episodes_ ? std::numeric_limits<int64_t>::max() : episodes_ + episodes;
   bool stop = false;
   while (!stop && episodes_ < target) {
-    const double sigma = cfg_.noise_std(episodes_);
-    learner_.act(obs_.data(), nw, sigma, rng_, actions_.data());
+    if (steps_in_episode_[0] == 0) batch_sigma_ = cfg_.noise_std(episodes_);  // fixed per episode
+    learner_.act(obs_.data(), nw, batch_sigma_, rng_, actions_.data());
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
     env_.step(actions_.data(),
@@ -233,7 +236,7 @@ EpisodeMetrics Trainer::finish_episode(int32_t b, double seconds) {
   m.reach_share = reach_[b] / steps;
   m.critic_loss = losses_.critic;
   m.actor_loss = losses_.actor;
-  m.noise_std = cfg_.noise_std(episodes_);
+  m.noise_std = batch_sigma_;
   m.elapsed_seconds = seconds;
 
   std::fill_n(reward_sum_.begin() + static_cast<size_t>(b) * na, na, 0.0);
@@ -266,6 +269,7 @@ void Trainer::restore(const Counters& c) {
   act_rng_.set_state(c.act_rng);
   losses_.critic = c.critic_loss;
   losses_.actor = c.actor_loss;
+  learner_.set_last_losses(losses_);
   const AgentLayout& l = learner_.layout();
   const size_t obs_w = static_cast<size_t>(l.n_agents) * l.obs_stride;
   for (int32_t b = 0; b < env_.n_worlds(); ++b) env_.world(b).observe(obs_.data() + b * obs_w, l.obs_stride);

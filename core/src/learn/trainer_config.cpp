@@ -46,6 +46,8 @@ void validate(const TrainerConfig& c) {
   range_i("replay_capacity", c.replay_capacity, 1, int64_t{1} << 34);
   require(c.replay_capacity >= c.batch_size, "replay_capacity", std::to_string(c.replay_capacity),
           "must be >= batch_size");
+  require(c.learning_starts <= c.replay_capacity, "learning_starts", std::to_string(c.learning_starts),
+          "must be <= replay_capacity (no update would ever run)");
   require(std::isfinite(c.grad_clip), "grad_clip", str(c.grad_clip), "must be finite (<= 0 disables clipping)");
   finite_ge("actor_reg", c.actor_reg, 0.0);
   finite_ge("noise_start", c.noise_start, 0.0);

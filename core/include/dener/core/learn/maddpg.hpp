@@ -70,6 +70,9 @@ class Maddpg {
 
   int64_t rounds() const { return rounds_; }
   void set_rounds(int64_t r) { rounds_ = r; }
+  // The losses of the latest round (the actor's from its latest update), for checkpoints.
+  const Losses& last_losses() const { return last_; }
+  void set_last_losses(const Losses& l) { last_ = l; }
 
  private:
   void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next, Mat& out) const;

@@ -99,6 +99,7 @@ class Trainer {
   Rng act_rng_;  // noise of act(explore = true), kept apart so that it does not shift training
   int64_t episodes_ = 0, env_steps_ = 0, since_update_ = 0;
   Maddpg::Losses losses_;
+  double batch_sigma_ = 0.0;  // exploration noise of the episodes now running
 
   // Rollout buffers, [W][A][...].
   std::vector<double> obs_, next_obs_, actions_, rewards_, terms_, state_, next_state_;
