@@ -2,7 +2,13 @@
 //
 // Nodes are all agents: pursuers 0..n_pursuers-1, then the evaders (the targets). N_i never
 // contains i. CR: j in N_i iff dist(i, j) <= d_cr. kNN: the k nearest others, ties by lower
-// index; all others when fewer than k exist. Built with a uniform grid: near-linear in N.
+// index; all others when fewer than k exist (k >= n_agents - 1 means everybody else). Built with
+// a uniform grid: near-linear in N. A distance is std::sqrt(dx*dx + dy*dy) (dist() of vec2.hpp),
+// compared as is, so results equal a plain O(N^2) loop bit for bit, ties included.
+//
+// R^NP, `walks`: eq. 1 literally, walk counts with only the exclusions k != i and l != i, in
+// sparse matrix form (A t, A A t, A A A t minus the walks i -> j -> i -> l); `shortest`: c_h for
+// the fewest hops h <= hops from i to a target, else 0. Both O(edges). Positions must be finite.
 #pragma once
 
 #include <array>
@@ -37,12 +43,16 @@ struct NetworkScratch {
   SpatialGrid grid;
   std::vector<int64_t> walk1, walk2, walk3;  // per-node walk counts, eq. 1 matrix form
   std::vector<int32_t> hops_to_target;        // BFS distances for the shortest semantics
-  std::vector<int32_t> queue;
+  std::vector<int32_t> queue;                 // fill cursors of the transposed graph
   std::vector<std::pair<double, int32_t>> candidates;  // kNN: (distance, index) of one agent
-  // The transposed graph (in-edges, sources ascending) and a per-node stamp: the count of
-  // reciprocal edges i -> j -> i that eq. 1's k != i exclusion removes from the third term.
+  // Dense graphs: the transposed graph (in-edges, sources ascending) and a per-node stamp, to
+  // count the reciprocal edges i -> j -> i that eq. 1's k != i exclusion removes (term 3).
   std::vector<int32_t> in_offsets, in_indices, stamp;
   std::vector<double> r_np;  // network_stats' per-pursuer rewards
+  // Agents reordered by grid cell (order[m] is the agent at slot m), so that neighbour queries
+  // read contiguous memory at large N; CR sets are gathered per slot in segment_indices.
+  std::vector<int32_t> order, segment_start, segment_indices;
+  std::vector<Vec2> ordered_pos;
 };
 
 // Rebuild `net` for the agents at pos[0..n_agents).
@@ -50,7 +60,7 @@ void build_network(const NetworkParams& params, const Vec2* pos, int32_t n_agent
                    NetworkScratch& scratch);
 
 struct NpParams {
-  int32_t hops = 3;
+  int32_t hops = 3;  // 1..3 terms / hops (World validates; other values are clamped to 0..3)
   NpSemantics semantics = NpSemantics::walks;
   std::array<double, 3> weights = {1.0, 0.7, 0.4};
 };
