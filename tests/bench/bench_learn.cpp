@@ -1,0 +1,238 @@
+// One MADDPG update round (issue 4, item 8) next to plain Eigen sgemm on the same GEMM shapes,
+// in the same binary (same compiler flags, same Eigen).
+//
+// Setting: 10 pursuers + 1 evader + 3 obstacles, mpe observations (pursuers 32 values, the
+// evader 30), critic on the global state (4A + 2M = 50) plus all actions (2A = 22), batch 1024,
+// 2 hidden layers of 64. BM_UpdateRound: one actor and one critic per agent (11 units);
+// BM_UpdateRoundShared: parameter sharing (one pursuer unit over 10 x 1024 columns, whose critic
+// also sees the own observation, and the evader's unit).
+//
+// FLOP count (GEMMs only; elementwise work -- ReLU, tanh, Adam, Polyak, gathers -- is not
+// counted). For an MLP with layer sizes s_0 .. s_L on C columns, a forward pass is the GEMMs
+// Z_l = W_l H_l: (m, n, k) = (s_{l+1}, C, s_l); a backward pass is, per layer from the top,
+// dW_l = dZ_l H_l^T: (s_{l+1}, s_l, C) when parameter gradients are wanted, and
+// dH_l = W_l^T dZ_l: (s_l, C, s_{l+1}) for l > 0 (and for l = 0 when dL/dx is wanted). Each
+// GEMM is 2 m n k FLOPs. With F(net) = sum_l 2 s_l s_{l+1} C, one round does, per unit
+// (C = agents in the unit x batch), as Maddpg::update does:
+//   target actor forward on o'                        F(actor)
+//   target critic forward on (s', a')                 F(critic)            (x2 with twins)
+//   critic forward + backward (grads, no dx)          F + (2F - 2 s_0 s_1 C) (critic)
+//   actor forward, critic forward on (s, mu(o))       F(actor) + F(critic)
+//   critic backward to the actions (dx, no grads)     F(critic)
+//   actor backward (grads, no dx)                     2F - 2 s_0 s_1 C     (actor)
+// i.e. 4 F(actor) - 2 d_o h C + 6 F(critic) - 2 d_c h C per unit. gemm_list() below builds the
+// exact (m, n, k, transpose) list in that order; both benchmarks count FLOPs from it.
+// Without sharing that is ~1.6 GFLOP per round, with sharing ~1.8. Rates are per CPU second
+// (the machine is shared; Eigen runs single-threaded here), so the two columns compare.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dener/core/config.hpp"
+#include "dener/core/learn/maddpg.hpp"
+#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/trainer.hpp"
+#include "dener/core/rng.hpp"
+#include "dener/core/world.hpp"
+
+namespace {
+
+using dener::core::Rng;
+using dener::core::World;
+using dener::core::WorldConfig;
+using namespace dener::core::learn;
+
+constexpr int32_t kBatch = 1024;
+
+WorldConfig paper_world() {
+  WorldConfig w;
+  w.n_pursuers = 10;
+  w.n_evaders = 1;
+  w.n_obstacles = 3;
+  w.obs_mode = dener::core::ObsMode::mpe;
+  return w;
+}
+
+TrainerConfig paper_trainer(bool share) {
+  TrainerConfig c;  // defaults: 2 x 64, batch 1024, critic on the state
+  c.share_pursuers = share;
+  c.critic_input = CriticInput::state;
+  return c;
+}
+
+AgentLayout layout_of(const WorldConfig& wc) {
+  const World w(wc);
+  AgentLayout l;
+  l.n_agents = w.n_agents();
+  l.n_pursuers = w.n_pursuers();
+  l.obs_stride = w.obs_stride();
+  for (int32_t i = 0; i < w.n_agents(); ++i) l.obs_dim.push_back(w.obs_dim(i));
+  l.state_len = state_len(wc);
+  return l;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The GEMMs of one round.
+
+enum class Op { nn, nt, tn };  // C = A B, C = A B^T, C = A^T B
+struct Gemm {
+  int64_t m, n, k;
+  Op op;
+};
+
+std::vector<int64_t> sizes_of(const MlpParams& p) {
+  std::vector<int64_t> s{p.in_dim()};
+  for (const Mat& w : p.w) s.push_back(w.rows());
+  return s;
+}
+void forward(std::vector<Gemm>& g, const std::vector<int64_t>& s, int64_t cols) {
+  for (size_t l = 0; l + 1 < s.size(); ++l) g.push_back({s[l + 1], cols, s[l], Op::nn});
+}
+void backward(std::vector<Gemm>& g, const std::vector<int64_t>& s, int64_t cols, bool grads, bool dx) {
+  for (size_t l = s.size() - 1; l-- > 0;) {
+    if (grads) g.push_back({s[l + 1], s[l], cols, Op::nt});
+    if (l > 0 || dx) g.push_back({s[l], cols, s[l + 1], Op::tn});
+  }
+}
+
+std::vector<Gemm> gemm_list(const Maddpg& m, int64_t batch) {
+  std::vector<Gemm> g;
+  for (const Unit& u : m.units()) forward(g, sizes_of(u.actor_target), static_cast<int64_t>(u.agents.size()) * batch);
+  for (const Unit& u : m.units()) {
+    const int64_t cols = static_cast<int64_t>(u.agents.size()) * batch;
+    for (const MlpParams& c : u.critic_target) forward(g, sizes_of(c), cols);
+    for (const MlpParams& c : u.critic) {
+      forward(g, sizes_of(c), cols);
+      backward(g, sizes_of(c), cols, true, false);
+    }
+    forward(g, sizes_of(u.actor), cols);
+    forward(g, sizes_of(u.critic[0]), cols);
+    backward(g, sizes_of(u.critic[0]), cols, false, true);
+    backward(g, sizes_of(u.actor), cols, true, false);
+  }
+  return g;
+}
+
+double flops(const std::vector<Gemm>& g) {
+  double f = 0.0;
+  for (const Gemm& x : g) f += 2.0 * static_cast<double>(x.m) * static_cast<double>(x.n) * static_cast<double>(x.k);
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct Bench {
+  AgentLayout layout;
+  TrainerConfig cfg;
+  std::unique_ptr<Maddpg> learner;
+  std::unique_ptr<ReplayBuffer> replay;
+};
+
+Bench make_bench(bool share, int64_t rows) {
+  // A Trainer sets the process's allocator up for training (trainer.cpp keeps freed memory in
+  // the heap, so Eigen's GEMM workspaces are not mmapped and unmapped per product); make one
+  // so that both benchmarks run under the conditions a training run has.
+  static const bool trainer_made = [] {
+    TrainerConfig c;
+    c.replay_capacity = c.batch_size;
+    const Trainer t(paper_world(), c);
+    return t.episodes() == 0;
+  }();
+  benchmark::DoNotOptimize(trainer_made);
+  Bench b;
+  const WorldConfig wc = paper_world();
+  b.layout = layout_of(wc);
+  b.cfg = paper_trainer(share);
+  Rng init(1);
+  b.learner = std::make_unique<Maddpg>(b.layout, b.cfg, init);
+  const ReplayShape shape{b.layout.n_agents * b.layout.obs_stride, 2 * b.layout.n_agents, b.layout.n_agents,
+                          b.layout.state_len};
+  b.replay = std::make_unique<ReplayBuffer>(rows, shape);
+  Rng rng(2);
+  std::vector<double> obs(static_cast<size_t>(shape.obs_len)), nobs(obs.size()), act(static_cast<size_t>(shape.act_len)),
+      rew(static_cast<size_t>(shape.rew_len)), st(static_cast<size_t>(shape.state_len)), nst(st.size());
+  for (int64_t r = 0; r < rows; ++r) {
+    for (auto* v : {&obs, &nobs, &st, &nst})
+      for (double& x : *v) x = rng.uniform(-1.0, 1.0);
+    for (double& x : act) x = rng.uniform(-1.0, 1.0);
+    for (double& x : rew) x = rng.uniform(-2.0, 0.5);
+    b.replay->add(obs.data(), act.data(), rew.data(), nobs.data(), st.data(), nst.data(), false);
+  }
+  return b;
+}
+
+void update_round(benchmark::State& state, bool share) {
+  Bench b = make_bench(share, 50000);
+  const double f = flops(gemm_list(*b.learner, kBatch));
+  Rng rng(3);
+  std::vector<int64_t> idx;
+  // Warm-up: scratch matrices reach their sizes.
+  b.replay->sample(rng, kBatch, idx);
+  b.learner->update(*b.replay, idx, rng);
+  for (auto _ : state) {
+    b.replay->sample(rng, kBatch, idx);
+    const Maddpg::Losses l = b.learner->update(*b.replay, idx, rng);
+    benchmark::DoNotOptimize(l);
+  }
+  state.counters["GFLOP/round"] = f / 1e9;
+  state.counters["GFLOP/s"] = benchmark::Counter(f / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["units"] = static_cast<double>(b.learner->units().size());
+}
+
+void BM_UpdateRound(benchmark::State& state) { update_round(state, false); }
+void BM_UpdateRoundShared(benchmark::State& state) { update_round(state, true); }
+
+// The same (m, n, k, transpose) products with plain Eigen float matrices.
+void eigen_sgemm(benchmark::State& state, bool share) {
+  Bench b = make_bench(share, 1);
+  const std::vector<Gemm> list = gemm_list(*b.learner, kBatch);
+  const double f = flops(list);
+  struct Operands {
+    Mat a, b, c;
+  };
+  std::vector<Operands> ops;
+  Rng rng(4);
+  auto random = [&](int64_t r, int64_t c) {
+    Mat m(r, c);
+    for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = static_cast<float>(rng.uniform(-1.0, 1.0));
+    return m;
+  };
+  for (const Gemm& g : list) {
+    Operands o;
+    switch (g.op) {
+      case Op::nn: o.a = random(g.m, g.k), o.b = random(g.k, g.n); break;
+      case Op::nt: o.a = random(g.m, g.k), o.b = random(g.n, g.k); break;
+      case Op::tn: o.a = random(g.k, g.m), o.b = random(g.k, g.n); break;
+    }
+    o.c = Mat::Zero(g.m, g.n);
+    ops.push_back(std::move(o));
+  }
+  for (auto _ : state) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      Operands& o = ops[i];
+      switch (list[i].op) {
+        case Op::nn: o.c.noalias() = o.a * o.b; break;
+        case Op::nt: o.c.noalias() = o.a * o.b.transpose(); break;
+        case Op::tn: o.c.noalias() = o.a.transpose() * o.b; break;
+      }
+      benchmark::DoNotOptimize(o.c.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/round"] = f / 1e9;
+  state.counters["GFLOP/s"] = benchmark::Counter(f / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["gemms"] = static_cast<double>(list.size());
+}
+
+void BM_EigenSgemm(benchmark::State& state) { eigen_sgemm(state, false); }
+void BM_EigenSgemmShared(benchmark::State& state) { eigen_sgemm(state, true); }
+
+BENCHMARK(BM_UpdateRound)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EigenSgemm)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateRoundShared)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EigenSgemmShared)->Unit(benchmark::kMillisecond);
+
+}  // namespace

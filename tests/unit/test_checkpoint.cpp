@@ -1,0 +1,624 @@
+// Policy files and checkpoints (core/learn/checkpoint.hpp, policy.hpp): an exported policy acts
+// as the trainer's deterministic actors do; the file is a plain safetensors file (read here
+// byte by byte, without dener's reader) with format "dener-policy-v1"; every kind of broken
+// file is rejected with Errc::format (or io) and a message that says what is wrong; a checkpoint
+// loads as a policy; and Policy::act allocates nothing.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dener/core/error.hpp"
+#include "dener/core/learn/checkpoint.hpp"
+#include "dener/core/learn/policy.hpp"
+#include "dener/core/learn/safetensors.hpp"
+#include "dener/core/learn/trainer.hpp"
+#include "dener/core/world.hpp"
+
+// ---------------------------------------------------------------------------------------------
+// Allocation counting for the whole process, at the malloc level (Eigen allocates with
+// std::malloc, operator new ends in malloc too):
+// - under AddressSanitizer: the sanitizer allocator's malloc hook;
+// - with glibc otherwise: malloc/calloc/realloc defined here, forwarding to glibc's
+//   __libc_* entry points (the executable's definitions interpose libc's for every caller);
+// - elsewhere the allocation test is skipped.
+#if defined(__SANITIZE_ADDRESS__)
+#define DENER_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DENER_TEST_SANITIZED 1
+#endif
+#endif
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<int64_t> g_allocations{0};
+inline void note_allocation() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+#if defined(DENER_TEST_SANITIZED)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace {
+void count_malloc_hook(const volatile void*, size_t) { note_allocation(); }
+void count_free_hook(const volatile void*) {}
+bool install_counter() { return __sanitizer_install_malloc_and_free_hooks(count_malloc_hook, count_free_hook) != 0; }
+const char* kCounterKind = "sanitizer malloc hook";
+}  // namespace
+#elif defined(__GLIBC__)
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void __libc_free(void*);
+__attribute__((visibility("default"))) void* malloc(size_t n) noexcept {
+  note_allocation();
+  return __libc_malloc(n);
+}
+__attribute__((visibility("default"))) void* calloc(size_t n, size_t m) noexcept {
+  note_allocation();
+  return __libc_calloc(n, m);
+}
+__attribute__((visibility("default"))) void* realloc(void* p, size_t n) noexcept {
+  note_allocation();
+  return __libc_realloc(p, n);
+}
+__attribute__((visibility("default"))) void free(void* p) noexcept { __libc_free(p); }
+}
+namespace {
+bool install_counter() { return true; }
+const char* kCounterKind = "glibc malloc interposition";
+}  // namespace
+#else
+namespace {
+bool install_counter() { return false; }
+const char* kCounterKind = "none";
+}  // namespace
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using dener::core::Errc;
+using dener::core::Error;
+using dener::core::Protocol;
+using dener::core::Rng;
+using dener::core::World;
+using dener::core::WorldConfig;
+using namespace dener::core::learn;
+using nlohmann::json;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = ::testing::TempDir() + "dener_ckpt_XXXXXX";
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::vector<char> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+void write_bytes(const std::string& path, const std::vector<char>& b) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+WorldConfig world(int32_t n_pursuers, int32_t n_obstacles) {
+  WorldConfig w;
+  w.n_pursuers = n_pursuers;
+  w.n_evaders = 1;
+  w.n_obstacles = n_obstacles;
+  w.protocol = Protocol::knn;
+  return w;
+}
+
+TrainerConfig trainer_cfg(bool share) {
+  TrainerConfig c;
+  c.hidden = 16;
+  c.batch_size = 64;
+  c.learning_starts = 256;
+  c.update_every = 25;
+  c.replay_capacity = 2000;
+  c.n_worlds = 2;
+  c.share_pursuers = share;
+  c.seed = 99;
+  return c;
+}
+
+// A trainer that has done some update rounds (biases no longer zero).
+std::unique_ptr<Trainer> trained(bool share, int32_t n_pursuers = 3, int32_t n_obstacles = 2) {
+  auto t = std::make_unique<Trainer>(world(n_pursuers, n_obstacles), trainer_cfg(share));
+  t->train(30, nullptr);
+  if (t->update_rounds() == 0) throw std::runtime_error("no update rounds");
+  return t;
+}
+
+// Observations of real rollouts and random ones, [A][obs_stride] each.
+std::vector<std::vector<double>> observations(const Trainer& t, int n_random) {
+  std::vector<std::vector<double>> out;
+  World w(t.world_config());
+  const size_t len = static_cast<size_t>(w.n_agents() * w.obs_stride());
+  Rng rng(4);
+  for (int e = 0; e < 3; ++e) {
+    w.reset_seeded(static_cast<uint64_t>(e));
+    for (int s = 0; s < 25; ++s) {
+      std::vector<double> obs(len), u(static_cast<size_t>(2 * w.n_agents()));
+      w.observe(obs.data(), w.obs_stride());
+      out.push_back(obs);
+      for (double& x : u) x = rng.uniform(-1.0, 1.0);
+      w.step(u.data());
+    }
+  }
+  for (int k = 0; k < n_random; ++k) {
+    std::vector<double> obs(len);
+    for (double& x : obs) x = rng.uniform(-3.0, 3.0);
+    out.push_back(obs);
+  }
+  return out;
+}
+
+// Largest |Policy::act - Trainer::act(explore = false)| over every agent and observation.
+double max_policy_gap(Trainer& t, Policy& p, const std::vector<std::vector<double>>& all_obs) {
+  const int32_t na = t.layout().n_agents, stride = t.layout().obs_stride;
+  double gap = 0.0;
+  std::vector<double> joint(static_cast<size_t>(2 * na));
+  for (const auto& obs : all_obs) {
+    t.act(obs.data(), joint.data(), false);
+    for (int32_t i = 0; i < na; ++i) {
+      double a[2];
+      p.act(i, obs.data() + static_cast<size_t>(i) * stride, a);
+      gap = std::max({gap, std::abs(a[0] - joint[2 * i]), std::abs(a[1] - joint[2 * i + 1])});
+    }
+  }
+  return gap;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+// Tolerance: Policy::act is a matrix-vector product per layer for one sample, Trainer::act a
+// batched matrix-matrix product; both are float32 and Eigen may sum in different orders (GEMV
+// vs GEMM kernels, FMA), so the pre-tanh values can differ in the last bits (~1e-7 relative),
+// never more. 1e-6 on the tanh output bounds that with margin.
+TEST(PolicyFile, ActsLikeTheTrainersDeterministicActors) {
+  TempDir dir;
+  for (bool share : {false, true}) {
+    SCOPED_TRACE(share ? "shared pursuers" : "one actor per agent");
+    auto t = trained(share);
+    export_policy(*t, dir.file("p.safetensors"));
+    Policy p = Policy::load(dir.file("p.safetensors"));
+    ASSERT_EQ(p.n_agents(), 4);
+    World w(t->world_config());
+    for (int32_t i = 0; i < 4; ++i) EXPECT_EQ(p.obs_dim(i), w.obs_dim(i));
+    EXPECT_EQ(p.world_config().n_obstacles, 2);
+    EXPECT_EQ(p.world_config().protocol, Protocol::knn);
+    const auto obs = observations(*t, 200);
+    const double gap = max_policy_gap(*t, p, obs);
+    std::cout << "[ policy ] max |Policy::act - Trainer::act| = " << gap << (share ? " (shared)\n" : "\n");
+    EXPECT_LE(gap, 1e-6);
+  }
+}
+
+TEST(PolicyFile, IsAPlainSafetensorsFileWithTheActorsRowMajor) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string path = dir.file("p.safetensors");
+  export_policy(*t, path);
+  const std::vector<char> bytes = read_bytes(path);
+  ASSERT_GE(bytes.size(), 8u);
+  uint64_t n = 0;
+  for (int k = 7; k >= 0; --k) n = (n << 8) | static_cast<unsigned char>(bytes[static_cast<size_t>(k)]);  // LE
+  ASSERT_LE(8 + n, bytes.size());
+  EXPECT_EQ((8 + n) % 8, 0u) << "the byte buffer starts 8-byte aligned";
+  const json header = json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(n));
+  ASSERT_TRUE(header.contains("__metadata__"));
+  const json& meta = header["__metadata__"];
+  EXPECT_EQ(meta.at("format"), "dener-policy-v1");
+  EXPECT_TRUE(meta.at("dener_version").is_string());
+  const json wc = json::parse(meta.at("world_config").get<std::string>());
+  EXPECT_EQ(wc.at("n_pursuers"), 3);
+  EXPECT_EQ(wc.at("n_obstacles"), 2);
+  const json units = json::parse(meta.at("units").get<std::string>());
+  ASSERT_EQ(units.size(), t->learner().units().size());
+
+  const uint64_t data_len = bytes.size() - 8 - n;
+  uint64_t covered = 0;
+  size_t n_tensors = 0;
+  for (size_t u = 0; u < units.size(); ++u) {
+    const Unit& unit = t->learner().units()[u];
+    EXPECT_EQ(units[u].at("agents").get<std::vector<int32_t>>(), unit.agents);
+    EXPECT_EQ(units[u].at("obs_dim"), unit.obs_dim);
+    for (int32_t l = 0; l < unit.actor.n_layers(); ++l) {
+      for (int kind = 0; kind < 2; ++kind) {
+        const std::string name = "actor." + std::to_string(u) + (kind == 0 ? ".w" : ".b") + std::to_string(l);
+        ASSERT_TRUE(header.contains(name)) << name;
+        const json& e = header[name];
+        EXPECT_EQ(e.at("dtype"), "F32");
+        const auto shape = e.at("shape").get<std::vector<int64_t>>();
+        const auto off = e.at("data_offsets").get<std::vector<uint64_t>>();
+        ASSERT_EQ(off.size(), 2u);
+        ASSERT_LE(off[1], data_len);
+        covered += off[1] - off[0];
+        ++n_tensors;
+        const char* base = bytes.data() + 8 + n + off[0];
+        if (kind == 0) {
+          const Mat& w = unit.actor.w[static_cast<size_t>(l)];
+          ASSERT_EQ(shape, (std::vector<int64_t>{w.rows(), w.cols()})) << name << " is [out, in] like torch Linear";
+          ASSERT_EQ(off[1] - off[0], sizeof(float) * static_cast<size_t>(w.size()));
+          for (Eigen::Index i = 0; i < w.rows(); ++i)
+            for (Eigen::Index j = 0; j < w.cols(); ++j) {
+              float v;
+              std::memcpy(&v, base + sizeof(float) * static_cast<size_t>(i * w.cols() + j), sizeof v);
+              ASSERT_EQ(v, w(i, j)) << name << "[" << i << ", " << j << "]";
+            }
+        } else {
+          const Vec& b = unit.actor.b[static_cast<size_t>(l)];
+          ASSERT_EQ(shape, std::vector<int64_t>{b.size()});
+          for (Eigen::Index i = 0; i < b.size(); ++i) {
+            float v;
+            std::memcpy(&v, base + sizeof(float) * static_cast<size_t>(i), sizeof v);
+            ASSERT_EQ(v, b[i]) << name;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(header.size(), n_tensors + 1) << "only the actors (and __metadata__)";
+  EXPECT_EQ(covered, data_len) << "the tensors fill the byte buffer";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rejections.
+
+void expect_rejected(const std::function<void()>& load, Errc code, const std::vector<std::string>& phrases,
+                     const std::string& what) {
+  try {
+    load();
+    ADD_FAILURE() << what << ": accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), code) << what << ": " << e.what();
+    const std::string msg = e.what();
+    for (const std::string& p : phrases)
+      EXPECT_NE(msg.find(p), std::string::npos) << what << ": message lacks '" << p << "': " << msg;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << what << ": not a dener::core::Error: " << e.what();
+  }
+}
+
+void expect_policy_rejected(const std::string& path, Errc code, const std::vector<std::string>& phrases,
+                            const std::string& what) {
+  expect_rejected([&] { (void)Policy::load(path); }, code, phrases, what);
+}
+
+// A safetensors file as editable parts.
+struct Parts {
+  struct Tensor {
+    Dtype dtype;
+    std::vector<int64_t> shape;
+    std::vector<std::byte> data;
+  };
+  std::map<std::string, Tensor> tensors;
+  std::map<std::string, std::string> meta;
+
+  static Parts read(const std::string& path) {
+    const SafetensorsFile f = load_safetensors(path);
+    Parts p;
+    p.meta = f.metadata();
+    for (const std::string& n : f.names()) {
+      const auto b = f.bytes(n);
+      p.tensors[n] = Tensor{f.info(n).dtype, f.info(n).shape, std::vector<std::byte>(b.begin(), b.end())};
+    }
+    return p;
+  }
+  void write(const std::string& path) const {
+    std::vector<TensorView> views;
+    for (const auto& [n, t] : tensors) views.push_back(TensorView{n, t.dtype, t.shape, t.data.data(), t.data.size()});
+    save_safetensors(path, views, meta);
+  }
+};
+
+class PolicyReject : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    trainer_ = trained(false);
+    good_ = dir_.file("good.safetensors");
+    export_policy(*trainer_, good_);
+    bytes_ = read_bytes(good_);
+    for (int k = 7; k >= 0; --k) header_len_ = (header_len_ << 8) | static_cast<unsigned char>(bytes_[static_cast<size_t>(k)]);
+  }
+  std::string edited(const std::string& name, const std::function<void(Parts&)>& edit) {
+    Parts p = Parts::read(good_);
+    edit(p);
+    const std::string path = dir_.file(name);
+    p.write(path);
+    return path;
+  }
+
+  TempDir dir_;
+  std::unique_ptr<Trainer> trainer_;
+  std::string good_;
+  std::vector<char> bytes_;
+  uint64_t header_len_ = 0;
+};
+
+TEST_F(PolicyReject, TruncatedFiles) {
+  const size_t h = 8 + static_cast<size_t>(header_len_);
+  ASSERT_LT(h, bytes_.size());
+  struct Cut {
+    size_t at;
+    std::string phrase;
+  };
+  const std::vector<Cut> cuts = {{0, "shorter than the 8-byte"},
+                                 {5, "shorter than the 8-byte"},
+                                 {8, "header length"},
+                                 {8 + h / 3, "header length"},
+                                 {h - 1, "header length"},
+                                 {h, "truncated"},
+                                 {h + 7, "truncated"},
+                                 {(h + bytes_.size()) / 2, "truncated"},
+                                 {bytes_.size() - 1, "truncated"}};
+  for (const Cut& c : cuts) {
+    const std::string path = dir_.file("cut" + std::to_string(c.at));
+    write_bytes(path, std::vector<char>(bytes_.begin(), bytes_.begin() + static_cast<std::ptrdiff_t>(c.at)));
+    expect_policy_rejected(path, Errc::format, {path, c.phrase}, "cut at " + std::to_string(c.at));
+    // load_checkpoint rejects it just as clearly.
+    expect_rejected([&] { (void)load_checkpoint(path); }, Errc::format, {path}, "checkpoint cut " + std::to_string(c.at));
+  }
+}
+
+TEST_F(PolicyReject, CorruptHeader) {
+  {
+    std::vector<char> b = bytes_;
+    b[8] = '#';  // the header's opening brace
+    const std::string path = dir_.file("brace");
+    write_bytes(path, b);
+    expect_policy_rejected(path, Errc::format, {path, "not valid JSON"}, "corrupt brace");
+  }
+  {
+    std::vector<char> b = bytes_;
+    b[8 + header_len_ / 2] = '\x01';  // a control byte inside the header
+    const std::string path = dir_.file("ctl");
+    write_bytes(path, b);
+    expect_policy_rejected(path, Errc::format, {path, "JSON"}, "control byte");
+  }
+  {
+    std::vector<char> b = bytes_;
+    b[7] = '\x7f';  // the header length's top byte: far beyond the file
+    const std::string path = dir_.file("len");
+    write_bytes(path, b);
+    expect_policy_rejected(path, Errc::format, {path, "header length"}, "huge header length");
+  }
+  {
+    // The "units" metadata is not JSON.
+    const std::string path = edited("units", [](Parts& p) { p.meta["units"] = "[{\"agents\": [0"; });
+    expect_policy_rejected(path, Errc::format, {path, "units"}, "units not JSON");
+  }
+  {
+    const std::string path = edited("wcjson", [](Parts& p) { p.meta["world_config"] = "{not json"; });
+    expect_policy_rejected(path, Errc::format, {path, "not valid JSON"}, "world_config not JSON");
+  }
+}
+
+TEST_F(PolicyReject, WrongFormatString) {
+  const std::string v999 = edited("v999", [](Parts& p) { p.meta["format"] = "dener-policy-v999"; });
+  expect_policy_rejected(v999, Errc::format, {v999, "'dener-policy-v999'", "dener-policy-v1"}, "format v999");
+  const std::string none = edited("noformat", [](Parts& p) { p.meta.erase("format"); });
+  expect_policy_rejected(none, Errc::format, {none, "format"}, "no format");
+  // A policy file is not a checkpoint.
+  expect_rejected([&] { (void)load_checkpoint(good_); }, Errc::format, {good_, "dener-checkpoint-v1"},
+                  "policy as checkpoint");
+}
+
+TEST_F(PolicyReject, WrongShapes) {
+  // A world config with more obstacles: the actors' observation size no longer matches.
+  const std::string obst = edited("obst", [](Parts& p) {
+    json wc = json::parse(p.meta["world_config"]);
+    wc["n_obstacles"] = 4;
+    p.meta["world_config"] = wc.dump();
+  });
+  expect_policy_rejected(obst, Errc::format, {obst, "observations of size"}, "n_obstacles tampered");
+  // One weight rewritten with another shape (and the matching number of bytes).
+  const std::string w0 = edited("w0", [](Parts& p) {
+    Parts::Tensor& t = p.tensors.at("actor.0.w0");
+    t.shape[1] += 1;
+    t.data.resize(t.data.size() + sizeof(float) * static_cast<size_t>(t.shape[0]));
+  });
+  expect_policy_rejected(w0, Errc::format, {w0, "'actor.0.w0'", "has shape", "expected"}, "w0 reshaped");
+  // The right shape in the wrong dtype.
+  const std::string f64 = edited("f64", [](Parts& p) {
+    Parts::Tensor& t = p.tensors.at("actor.1.b0");
+    t.dtype = Dtype::F64;
+    t.data.resize(t.data.size() * 2);
+  });
+  expect_policy_rejected(f64, Errc::format, {f64, "'actor.1.b0'", "dtype F64", "expected F32"}, "b0 as F64");
+  // Units whose layer sizes do not map observations to 2 actions.
+  const std::string sizes = edited("sizes", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    u[0]["sizes"].back() = 3;
+    p.meta["units"] = u.dump();
+  });
+  expect_policy_rejected(sizes, Errc::format, {sizes, "unit 0"}, "sizes tampered");
+  // A unit for an agent that does not exist; an agent without an actor.
+  const std::string agent = edited("agent", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    u[0]["agents"] = {7};
+    p.meta["units"] = u.dump();
+  });
+  expect_policy_rejected(agent, Errc::format, {agent, "agent 7"}, "agent out of range");
+  const std::string orphan = edited("orphan", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    u.erase(u.size() - 1);
+    p.meta["units"] = u.dump();
+  });
+  expect_policy_rejected(orphan, Errc::format, {orphan, "no actor for agent 3"}, "evader without actor");
+}
+
+TEST_F(PolicyReject, MissingTensorAndMissingFile) {
+  const std::string missing = edited("missing", [](Parts& p) { p.tensors.erase("actor.2.b1"); });
+  expect_policy_rejected(missing, Errc::format, {missing, "no tensor 'actor.2.b1'"}, "missing tensor");
+  const std::string nowhere = dir_.file("does-not-exist.safetensors");
+  expect_policy_rejected(nowhere, Errc::io, {nowhere, "cannot open"}, "missing file");
+  expect_rejected([&] { (void)load_checkpoint(nowhere); }, Errc::io, {nowhere}, "missing checkpoint");
+  expect_policy_rejected(dir_.path().string(), Errc::io, {"not a regular file"}, "a directory");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints.
+
+TEST(CheckpointFile, LoadsAsAPolicyAndRoundTripsExactly) {
+  TempDir dir;
+  for (bool share : {false, true}) {
+    SCOPED_TRACE(share ? "shared" : "separate");
+    auto t = trained(share);
+    const std::string ckpt = dir.file("c.safetensors"), pol = dir.file("p.safetensors");
+    save_checkpoint(*t, ckpt, true);
+    export_policy(*t, pol);
+    EXPECT_EQ(load_safetensors(ckpt).metadata_value("format"), "dener-checkpoint-v1");
+    Policy from_ckpt = Policy::load(ckpt);
+    Policy from_pol = Policy::load(pol);
+    const auto obs = observations(*t, 50);
+    const int32_t stride = t->layout().obs_stride;
+    for (const auto& o : obs)
+      for (int32_t i = 0; i < from_pol.n_agents(); ++i) {
+        double a[2], b[2];
+        from_ckpt.act(i, o.data() + static_cast<size_t>(i) * stride, a);
+        from_pol.act(i, o.data() + static_cast<size_t>(i) * stride, b);
+        ASSERT_EQ(a[0], b[0]);  // the same weights through the same code: bit-identical
+        ASSERT_EQ(a[1], b[1]);
+      }
+    EXPECT_LE(max_policy_gap(*t, from_ckpt, obs), 1e-6);
+    // load + save reproduces every tensor.
+    const auto loaded = load_checkpoint(ckpt);
+    save_checkpoint(*loaded, dir.file("again.safetensors"), true);
+    const SafetensorsFile a = load_safetensors(ckpt), b = load_safetensors(dir.file("again.safetensors"));
+    ASSERT_EQ(a.names(), b.names());
+    for (const std::string& n : a.names()) {
+      const auto x = a.bytes(n), y = b.bytes(n);
+      ASSERT_EQ(x.size(), y.size()) << n;
+      EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size()), 0) << n;
+    }
+    EXPECT_EQ(a.metadata(), b.metadata());
+  }
+}
+
+TEST(CheckpointFile, RejectsTamperedCheckpoints) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, true);
+  auto tamper = [&](const std::string& name, const std::function<void(Parts&)>& edit) {
+    Parts p = Parts::read(ckpt);
+    edit(p);
+    const std::string path = dir.file(name);
+    p.write(path);
+    return path;
+  };
+  const std::string hidden = tamper("hidden", [](Parts& p) {
+    json c = json::parse(p.meta["trainer_config"]);
+    c["hidden"] = 32;
+    p.meta["trainer_config"] = c.dump();
+  });
+  expect_rejected([&] { (void)load_checkpoint(hidden); }, Errc::format, {hidden, "wrong-shape"}, "hidden tampered");
+  const std::string moment = tamper("moment", [](Parts& p) { p.tensors.erase("adam.critic.1.0.v.w1"); });
+  expect_rejected([&] { (void)load_checkpoint(moment); }, Errc::format, {moment, "no tensor 'adam.critic.1.0.v.w1'"},
+                  "missing Adam moment");
+  const std::string key = tamper("key", [](Parts& p) {
+    json c = json::parse(p.meta["trainer_config"]);
+    c.erase("gamma");
+    p.meta["trainer_config"] = c.dump();
+  });
+  expect_rejected([&] { (void)load_checkpoint(key); }, Errc::format, {key, "'gamma'"}, "missing config key");
+  const std::string cursor = tamper("cursor", [](Parts& p) {
+    auto& c = p.tensors.at("replay.cursor");
+    int64_t v[2];
+    std::memcpy(v, c.data.data(), sizeof v);
+    v[1] = v[0] + 5;  // next beyond size on a buffer that is not full
+    std::memcpy(c.data.data(), v, sizeof v);
+  });
+  expect_rejected([&] { (void)load_checkpoint(cursor); }, Errc::format, {"replay cursor"}, "bad replay cursor");
+  const std::string rows = tamper("rows", [](Parts& p) {
+    auto& o = p.tensors.at("replay.obs");
+    o.shape[0] -= 1;
+    o.data.resize(o.data.size() - sizeof(float) * static_cast<size_t>(o.shape[1]));
+  });
+  expect_rejected([&] { (void)load_checkpoint(rows); }, Errc::format, {rows, "'replay.obs'", "has shape"},
+                  "replay rows short");
+  const std::string nan_world = tamper("nan", [](Parts& p) {
+    auto& w = p.tensors.at("worlds.pos");
+    const double nan = std::nan("");
+    std::memcpy(w.data.data(), &nan, sizeof nan);
+  });
+  expect_rejected([&] { (void)load_checkpoint(nan_world); }, Errc::format, {nan_world, "world 0"}, "NaN position");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Policy::act allocates nothing (the C ABI's dener_policy_act wraps it; libdener.so is not part
+// of this binary, so the core call is what is measured here). Counting is at the malloc level
+// (see the top of the file), so Eigen temporaries and operator new are both caught.
+
+TEST(PolicyAct, AllocatesNothing) {
+  if (!install_counter()) GTEST_SKIP() << "no allocation counter on this platform";
+  TempDir dir;
+  auto t = trained(true);
+  export_policy(*t, dir.file("p.safetensors"));
+  Policy p = Policy::load(dir.file("p.safetensors"));
+  const auto obs = observations(*t, 10);
+  const int32_t stride = t->layout().obs_stride;
+  double a[2];
+  p.act(0, obs[0].data(), a);  // not needed (load sizes everything), but harmless
+
+  // The counter works: a control allocation inside the window is seen.
+  g_allocations = 0;
+  g_counting = true;
+  void* volatile probe = std::malloc(64);
+  auto* volatile boxed = new int(5);
+  g_counting = false;
+  std::free(probe);
+  delete boxed;
+  ASSERT_GE(g_allocations.load(), 2) << kCounterKind << " does not see allocations";
+
+  g_allocations = 0;
+  double checksum = 0.0;
+  g_counting = true;
+  for (int rep = 0; rep < 20; ++rep)
+    for (const auto& o : obs)
+      for (int32_t i = 0; i < p.n_agents(); ++i) {
+        p.act(i, o.data() + static_cast<size_t>(i) * stride, a);
+        checksum += a[0] + a[1];
+      }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0) << "Policy::act allocated (" << kCounterKind << ")";
+  EXPECT_TRUE(std::isfinite(checksum));
+}
+
+}  // namespace
