@@ -138,6 +138,7 @@ Bench make_bench(bool share, int64_t rows) {
   static const bool trainer_made = [] {
     TrainerConfig c;
     c.replay_capacity = c.batch_size;
+    c.learning_starts = 0;
     const Trainer t(paper_world(), c);
     return t.episodes() == 0;
   }();

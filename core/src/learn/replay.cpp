@@ -27,7 +27,7 @@ ReplayBuffer::ReplayBuffer(int64_t capacity, const ReplayShape& shape)
       rew_(rows(capacity, shape.rew_len)),
       state_(rows(capacity, shape.state_len)),
       next_state_(rows(capacity, shape.state_len)),
-      done_(static_cast<size_t>(capacity), 0.0f) {}
+      done_(rows(capacity, 1)) {}
 
 void ReplayBuffer::add(const double* obs, const double* act, const double* rew, const double* next_obs,
                        const double* state, const double* next_state, bool done) {

@@ -51,14 +51,14 @@ class ReplayBuffer {
   float* raw_rew() { return rew_.get(); }
   float* raw_state() { return state_.get(); }
   float* raw_next_state() { return next_state_.get(); }
-  float* raw_done() { return done_.data(); }
+  float* raw_done() { return done_.get(); }
   const float* raw_obs() const { return obs_.get(); }
   const float* raw_next_obs() const { return next_obs_.get(); }
   const float* raw_act() const { return act_.get(); }
   const float* raw_rew() const { return rew_.get(); }
   const float* raw_state() const { return state_.get(); }
   const float* raw_next_state() const { return next_state_.get(); }
-  const float* raw_done() const { return done_.data(); }
+  const float* raw_done() const { return done_.get(); }
   void restore_cursor(int64_t size, int64_t next);
 
  private:
@@ -66,8 +66,7 @@ class ReplayBuffer {
   ReplayShape shape_;
   int64_t size_ = 0, next_ = 0;
   // new float[] leaves the memory uninitialised: a 1e6-row buffer costs nothing until used.
-  std::unique_ptr<float[]> obs_, next_obs_, act_, rew_, state_, next_state_;
-  std::vector<float> done_;
+  std::unique_ptr<float[]> obs_, next_obs_, act_, rew_, state_, next_state_, done_;
 };
 
 }  // namespace dener::core::learn
