@@ -1,8 +1,9 @@
-# ctest script: libdener's dynamic symbol table holds only the C ABI.
-#   cmake -DLIBRARY=<libdener.so> -DNM=<nm> [-DHEADER=<dener.h>] [-DMIN_SYMBOLS=25] -P check_exports.cmake
-# Fails if a defined dynamic symbol is neither dener_* nor the version node DENER_1, if fewer
-# than MIN_SYMBOLS dener_* symbols are defined (so it cannot pass vacuously), or if a function
-# that dener.h declares with DENER_API is not exported.
+# ctest script: a dener library's dynamic symbol table holds only its C ABI.
+#   cmake -DLIBRARY=<lib.so> -DNM=<nm> [-DHEADER=<header.h>] [-DMIN_SYMBOLS=25]
+#         [-DPREFIX=dener_] [-DVERSION_NODE=DENER_1] [-DAPI_MACRO=DENER_API] -P check_exports.cmake
+# Fails if a defined dynamic symbol is neither PREFIX* nor the version node, if fewer than
+# MIN_SYMBOLS PREFIX* symbols are defined (so it cannot pass vacuously), or if a function that
+# the header declares with API_MACRO is not exported. Used for libdener and libdener_render.
 cmake_minimum_required(VERSION 3.22)
 
 foreach(var LIBRARY NM)
@@ -12,6 +13,15 @@ foreach(var LIBRARY NM)
 endforeach()
 if(NOT MIN_SYMBOLS)
   set(MIN_SYMBOLS 25)
+endif()
+if(NOT DEFINED PREFIX)
+  set(PREFIX dener_)
+endif()
+if(NOT DEFINED VERSION_NODE)
+  set(VERSION_NODE DENER_1)
+endif()
+if(NOT DEFINED API_MACRO)
+  set(API_MACRO DENER_API)
 endif()
 if(NOT EXISTS "${LIBRARY}")
   message(FATAL_ERROR "check_exports.cmake: ${LIBRARY} does not exist")
@@ -38,10 +48,10 @@ foreach(line IN LISTS lines)
   # an address of zeros. The name is the last field.
   string(REGEX MATCH "[^ \t]+$" name "${line}")
   string(REGEX REPLACE "@.*$" "" base "${name}")
-  if(base MATCHES "^dener_")
+  if(base MATCHES "^${PREFIX}")
     list(APPEND exported "${base}")
-  elseif(base STREQUAL "DENER_1")
-    # the symbol version node of dener.map
+  elseif(base STREQUAL "${VERSION_NODE}")
+    # the symbol version node of the linker version script
   else()
     list(APPEND offending "${line}")
   endif()
@@ -53,16 +63,16 @@ set(failed FALSE)
 if(offending)
   list(LENGTH offending n_offending)
   string(REPLACE ";" "\n  " pretty "${offending}")
-  message(SEND_ERROR "${n_offending} exported symbol(s) outside the C ABI (only dener_* may leave libdener):\n  ${pretty}")
+  message(SEND_ERROR "${n_offending} exported symbol(s) outside the C ABI (only ${PREFIX}* may leave ${LIBRARY}):\n  ${pretty}")
   set(failed TRUE)
 endif()
 if(n_exported LESS MIN_SYMBOLS)
-  message(SEND_ERROR "only ${n_exported} dener_* symbols are exported, expected at least ${MIN_SYMBOLS}:\n${nm_out}")
+  message(SEND_ERROR "only ${n_exported} ${PREFIX}* symbols are exported, expected at least ${MIN_SYMBOLS}:\n${nm_out}")
   set(failed TRUE)
 endif()
 
 if(HEADER)
-  file(STRINGS "${HEADER}" api_lines REGEX "^[ \t]*DENER_API[ \t]")
+  file(STRINGS "${HEADER}" api_lines REGEX "^[ \t]*${API_MACRO}[ \t]")
   set(declared "")
   foreach(line IN LISTS api_lines)
     if(line MATCHES "(dener_[A-Za-z0-9_]+)[ \t]*\\(")
@@ -71,7 +81,7 @@ if(HEADER)
   endforeach()
   list(LENGTH declared n_declared)
   if(n_declared EQUAL 0)
-    message(SEND_ERROR "found no DENER_API declarations in ${HEADER}")
+    message(SEND_ERROR "found no ${API_MACRO} declarations in ${HEADER}")
     set(failed TRUE)
   endif()
   set(missing "")
@@ -82,13 +92,13 @@ if(HEADER)
   endforeach()
   if(missing)
     string(REPLACE ";" "\n  " pretty "${missing}")
-    message(SEND_ERROR "declared in dener.h but not exported by ${LIBRARY}:\n  ${pretty}")
+    message(SEND_ERROR "declared in ${HEADER} but not exported by ${LIBRARY}:\n  ${pretty}")
     set(failed TRUE)
   endif()
-  message(STATUS "dener.h declares ${n_declared} functions")
+  message(STATUS "${HEADER} declares ${n_declared} functions")
 endif()
 
 if(failed)
   message(FATAL_ERROR "exported-symbol check failed")
 endif()
-message(STATUS "libdener exports ${n_exported} dener_* symbols and nothing else")
+message(STATUS "${LIBRARY} exports ${n_exported} ${PREFIX}* symbols and nothing else")

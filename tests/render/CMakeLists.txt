@@ -36,5 +36,8 @@ add_test(NAME render_exported_symbols
     -DNM=${CMAKE_NM}
     -DHEADER=${PROJECT_SOURCE_DIR}/frontends/render/include/dener/render.h
     -DMIN_SYMBOLS=15
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_render_exports.cmake)
+    -DPREFIX=dener_render_
+    -DVERSION_NODE=DENER_RENDER_1
+    -DAPI_MACRO=DENER_RENDER_API
+    -P ${PROJECT_SOURCE_DIR}/tests/capi/check_exports.cmake)
 set_tests_properties(render_exported_symbols PROPERTIES LABELS render)
