@@ -2,6 +2,8 @@
 // reference implementation's test vectors), one test per rejected kind of file, random
 // corruption, and the interop fixtures checked by safetensors_numpy_check.py.
 #include <gtest/gtest.h>
+
+#include "temp_dir.hpp"
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -36,33 +38,7 @@ using namespace dener::core::learn;
 // ------------------------------------------------------------------------------------------
 // Helpers
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir() + "dener_st_XXXXXX";
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const fs::path& path() const { return path_; }
-  // Every entry of the directory, sorted.
-  std::vector<std::string> entries() const { return entries_of(path_); }
-  static std::vector<std::string> entries_of(const fs::path& dir) {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  fs::path path_;
-};
+using dener::test::TempDir;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

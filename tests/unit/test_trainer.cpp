@@ -2,6 +2,8 @@
 // bit-identical resume from a checkpoint, that it learns on a small task, and the train()
 // contract (episode counts, early stop, sane metrics).
 #include <gtest/gtest.h>
+
+#include "temp_dir.hpp"
 #include <stdlib.h>
 
 #include <chrono>
@@ -41,24 +43,7 @@ using dener::core::World;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir() + "dener_trainer_XXXXXX";
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using dener::test::TempDir;
 
 // 2 pursuers, 1 evader, 1 obstacle in the 2 m x 2 m arena, kNN(2) DeNeR reward.
 WorldConfig small_world() {
