@@ -6,6 +6,7 @@ add_library(dener SHARED
   src/vecenv_api.cpp
   src/trainer_api.cpp
   src/world_api.cpp
+  src/deploy_api.cpp
 )
 add_library(dener::dener ALIAS dener)
 target_include_directories(dener PUBLIC

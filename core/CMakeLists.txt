@@ -5,6 +5,7 @@ add_library(dener_core STATIC
   src/grid.cpp
   src/network.cpp
   src/world.cpp
+  src/deploy.cpp
   src/thread_pool.cpp
   src/vecenv.cpp
   src/atomic_file.cpp

@@ -544,6 +544,154 @@ DENER_API dener_status dener_policy_world_config(const dener_policy* policy, den
 DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, const double* obs,
                                         size_t n_obs, double* action, size_t n_action);
 
+/* ---------------------------------------------------------------------------------------------
+ * Deployment controller: exported pursuers flying real drones, without DDS
+ *
+ * For any control stack: feed the latest pose of every drone (pursuers, then evaders) and the
+ * obstacles, call dener_deploy_tick at a fixed rate, and send each pursuer's setpoint to it.
+ * Each setpoint comes from that pursuer's own observation, built from the poses exactly as the
+ * policy's world builds it (velocities are finite differences of a drone's two latest poses,
+ * unfiltered), and its own actor. With DENER_OBS_LOCAL a pursuer sees only what lies within its
+ * sensing range (decentralised); a DENER_OBS_MPE policy is accepted, but its observation holds
+ * every drone, so it is not decentralised.
+ *
+ * Action to setpoint: the actor's u in [-1, 1]^2 is the MPE force command; the setpoint is where
+ * the policy's world would put the pursuer after horizon_steps world steps of u from its
+ * measured position and velocity (its damping, accel, mass, max_speed and dt; contact forces
+ * left out), in metres via world_scale, at z = altitude, then clamped to the geofence and to
+ * max_step from the previous setpoint.
+ *
+ * Safety, per pursuer (dener_deploy_mode):
+ *  - every setpoint lies inside [fence_min, fence_max] and moves at most max_step (3-D) from
+ *    the previous one; the first is the drone's pose (clamped to the fence);
+ *  - a pose older than stale_hold_s: HOLD (the last commanded position); older than
+ *    stale_land_s: LAND. A drone that landed this way stays LANDED until the next takeoff call;
+ *  - NaN/Inf poses, poses more than pose_margin outside the fence and time stamps older than
+ *    the drone's previous pose are rejected with a message and counted; nothing else changes;
+ *  - dener_deploy_estop(d, 1): every pursuer is ESTOP at once, no chase setpoint until the
+ *    stop is released (-> LANDED) and dener_deploy_takeoff is called again;
+ *  - takeoff and landing stream setpoints: z ramps at takeoff_speed / land_speed (x, y held)
+ *    between the ground (fence_min[2]) and altitude. Crazyswarm2's takeoff/land are ROS
+ *    services, so a setpoint stream is how dener does both.
+ *
+ * Units: metres, seconds, radians. Frames: the policy's world is 2-D with arena [-L, L]^2 in
+ * world units; world_scale metres per world unit maps it to the flight area. One thread at a
+ * time per handle; dener_deploy_tick allocates nothing.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_deploy_mode {
+  DENER_DEPLOY_WAITING = 0, /* no valid pose yet for this drone: no setpoint should be sent   */
+  DENER_DEPLOY_TAKEOFF = 1, /* ramping z up to the altitude at takeoff_speed, x/y held         */
+  DENER_DEPLOY_CHASE = 2,   /* the policy's setpoint (clamped)                                 */
+  DENER_DEPLOY_HOLD = 3,    /* pose stale (> stale_hold_s): hold the last commanded position   */
+  DENER_DEPLOY_LAND = 4,    /* pose stale (> stale_land_s) or land requested: ramp z down      */
+  DENER_DEPLOY_LANDED = 5,  /* on the ground (or has a pose but was never flown): send nothing
+                             * more, or a stop setpoint                                        */
+  DENER_DEPLOY_ESTOP = 6    /* emergency stop engaged: no chase setpoint ever; caller sends stop */
+} dener_deploy_mode;
+
+#define DENER_DEPLOY_MODE_COUNT 7
+
+typedef struct dener_deploy_config {
+  uint32_t struct_size; /* set by dener_deploy_config_default */
+  double rate_hz;       /* tick rate (0, 1000]; ramps advance speed / rate_hz per tick, and vx/vy
+                         * use it. Default 20 (stream at >= 10 Hz: the Crazyflie's commander
+                         * watchdog levels out after 500 ms) */
+  double altitude;      /* flight z in metres, above fence_min[2] and <= fence_max[2]; default 0.5 */
+  double world_scale;   /* metres per world unit (> 0); default 1. The default fence uses 1:
+                         * set the fence again after changing it */
+  double fence_min[3];  /* geofence box in metres; default (-L, -L, 0) with L the policy's arena
+                         * half size. fence_min[2] is the ground that LAND ramps down to */
+  double fence_max[3];  /* default (L, L, 1.5); each > the matching fence_min */
+  double max_step;      /* largest change of a setpoint per tick (3-D), metres (> 0); default 0.1 */
+  double stale_hold_s;  /* pose older than this (> 0) -> HOLD; default 0.3 */
+  double stale_land_s;  /* pose older than this (>= stale_hold_s) -> LAND; default 1.5 */
+  double takeoff_speed; /* m/s of the z ramp up (> 0); default 0.3 */
+  double land_speed;    /* m/s of the z ramp down (> 0); default 0.3 */
+  double pose_margin;   /* poses farther than this outside the fence are rejected (>= 0); default 1.0 */
+  int32_t horizon_steps; /* world steps of the prediction, 1 .. 1000; default 1 */
+} dener_deploy_config;
+
+typedef struct dener_deploy_pose {
+  double t;      /* the pose's time stamp in seconds (any monotonic clock, the same as tick's now) */
+  double x, y, z; /* metres */
+  double yaw;    /* radians */
+} dener_deploy_pose;
+
+typedef struct dener_deploy_setpoint {
+  int32_t drone; /* the pursuer's index, 0 .. n_pursuers-1 */
+  int32_t mode;  /* dener_deploy_mode: send (x, y, z) for TAKEOFF, CHASE, HOLD and LAND only */
+  double x, y, z; /* metres, inside the geofence: the last commanded position (for WAITING and
+                  * LANDED before any flight: the pose clamped to the fence, or zeros) */
+  double yaw;    /* radians: always 0 (the caller may set its own) */
+  double vx, vy; /* the velocity the setpoint stream implies, (this - previous) * rate_hz, m/s,
+                  * for full-state setpoints; 0 when the setpoint did not move */
+} dener_deploy_setpoint;
+
+typedef struct dener_deploy_status {
+  uint32_t struct_size;   /* set by the caller to sizeof(dener_deploy_status) */
+  int64_t ticks;          /* successful dener_deploy_tick calls so far */
+  int64_t poses_accepted;
+  int64_t poses_rejected; /* bad drone index, NaN/Inf, out of range, time going backwards */
+  int32_t estop;          /* non-zero while engaged */
+  int32_t n_mode[DENER_DEPLOY_MODE_COUNT]; /* pursuers in each dener_deploy_mode now (after
+                                            * the last tick, takeoff, land or estop call) */
+} dener_deploy_status;
+
+typedef struct dener_deploy dener_deploy;
+
+/* Fill *cfg with the defaults (struct_size as the caller compiled it). policy may be NULL:
+ * the fence then assumes arena half size L = 1. */
+DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size,
+                                                   const dener_policy* policy);
+
+/* Make a controller for `policy`, which it borrows: the policy must outlive the controller and
+ * must not be used elsewhere while the controller ticks. All pursuers start WAITING. Invalid
+ * configs are DENER_ERR_INVALID_ARGUMENT naming the field; on error *out is NULL. */
+DENER_API dener_status dener_deploy_create(dener_policy* policy, const dener_deploy_config* cfg,
+                                           dener_deploy** out);
+DENER_API void dener_deploy_destroy(dener_deploy* deploy);
+
+/* Number of drones the controller expects (n_pursuers + n_evaders, from the policy's world)
+ * and of obstacles. Each output pointer may be NULL. */
+DENER_API dener_status dener_deploy_counts(const dener_deploy* deploy, int32_t* n_pursuers,
+                                           int32_t* n_evaders, int32_t* n_obstacles);
+
+/* The latest pose of drone `drone` (0 .. n_pursuers + n_evaders - 1). A bad index, NaN/Inf,
+ * a position more than pose_margin outside the fence, or a time stamp older than the drone's
+ * previous pose -> DENER_ERR_INVALID_ARGUMENT with a message, counted in poses_rejected,
+ * nothing else changed. An equal time stamp replaces the pose and keeps the velocity; after a
+ * gap longer than stale_hold_s the velocity restarts at 0. */
+DENER_API dener_status dener_deploy_set_pose(dener_deploy* deploy, int32_t drone,
+                                             const dener_deploy_pose* pose);
+
+/* Obstacle positions (x, y in metres, finite), n = 2 * n_obstacles values. Until the first
+ * call the obstacles are invisible to the pursuers. */
+DENER_API dener_status dener_deploy_set_obstacles(dener_deploy* deploy, const double* xy, size_t n);
+
+/* Start flying: every WAITING or LANDED pursuer takes off on the first tick at which its pose
+ * is fresh (TAKEOFF from its pose, then CHASE at altitude). Pursuers already in the air or
+ * landing are not affected. DENER_ERR_STATE while the emergency stop is engaged. */
+DENER_API dener_status dener_deploy_takeoff(dener_deploy* deploy);
+
+/* Land all: TAKEOFF/CHASE/HOLD pursuers -> LAND -> LANDED; pending takeoffs are cancelled. */
+DENER_API dener_status dener_deploy_land(dener_deploy* deploy);
+
+/* Engage (non-zero) or release (0) the emergency stop. Engaging makes every pursuer ESTOP at
+ * once; releasing leaves them LANDED (WAITING without a pose): dener_deploy_takeoff is needed
+ * to fly again. */
+DENER_API dener_status dener_deploy_estop(dener_deploy* deploy, int32_t engaged);
+
+/* One control tick at time `now` (finite, the poses' clock, not earlier than the previous
+ * tick's): fills setpoints[0 .. n_pursuers) (n_setpoints >= n_pursuers), each computed only from
+ * that pursuer's own observation and its own actor, then clamped (geofence, max_step). On
+ * error nothing changes. Allocates nothing. */
+DENER_API dener_status dener_deploy_tick(dener_deploy* deploy, double now,
+                                         dener_deploy_setpoint* setpoints, size_t n_setpoints);
+
+/* status->struct_size must be set by the caller. */
+DENER_API dener_status dener_deploy_status_get(const dener_deploy* deploy, dener_deploy_status* status);
+
 #ifdef __cplusplus
 } /* extern "C" */
 #endif

@@ -1,0 +1,144 @@
+// The deployment controller: the latest poses of real drones in, one position setpoint per
+// pursuer out, each from that pursuer's own observation and its own exported actor, with the
+// safety rules a flight needs (geofence, step limit, stale-pose hold/land, estop, ramps).
+//
+// How an action becomes a setpoint: the actor's u in [-1, 1]^2 is the MPE force command, so
+// the setpoint is where the policy's world would put the pursuer after `horizon_steps` world
+// steps of u from its measured position and velocity (the world's damping, accel, mass,
+// max_speed and dt; contact forces left out: the setpoint is a free-flight prediction, and
+// staying clear of obstacles is the policy's and the geofence's job). World units become
+// metres through world_scale, then the point is clamped to the geofence and to max_step from
+// the previous setpoint. z is not part of the policy: CHASE flies at `altitude`.
+//
+// Velocities are finite differences of a drone's two latest poses with distinct time stamps
+// (no filter: a noisy pose source should be smoothed by the caller). The observation is the
+// policy's world's own (World::observe_agent on the measured state), so in DENER_OBS_LOCAL a
+// pursuer sees only what lies within its sensing range. With ObsMode::mpe the observation holds
+// every agent: the controller accepts such policies, but they are not decentralised.
+//
+// tick() allocates nothing: every buffer is sized in the constructor.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "dener/core/learn/policy.hpp"
+#include "dener/core/world.hpp"
+
+namespace dener::core {
+
+enum class DeployMode : int32_t { waiting = 0, takeoff = 1, chase = 2, hold = 3, land = 4, landed = 5, estop = 6 };
+inline constexpr int32_t kDeployModes = 7;
+
+struct DeployConfig {
+  double rate_hz = 20.0;      // ticks per second: ramps advance speed / rate_hz per tick
+  double altitude = 0.5;      // CHASE flight z, metres
+  double world_scale = 1.0;   // metres per world unit
+  std::array<double, 3> fence_min{-1.0, -1.0, 0.0};  // metres; fence_min[2] is the ground
+  std::array<double, 3> fence_max{1.0, 1.0, 1.5};
+  double max_step = 0.1;      // largest setpoint change per tick (3-D distance), metres
+  double stale_hold_s = 0.3;  // pose older than this: HOLD
+  double stale_land_s = 1.5;  // pose older than this: LAND
+  double takeoff_speed = 0.3; // m/s
+  double land_speed = 0.3;    // m/s
+  double pose_margin = 1.0;   // poses farther outside the fence than this are rejected, metres
+  int32_t horizon_steps = 1;  // world steps of the prediction, 1 .. 1000
+};
+
+// The defaults for a policy whose world has arena half size `arena_half_size` (world units):
+// the fence is the arena in x/y (scale 1) and [0, 1.5] m in z.
+DeployConfig default_deploy_config(double arena_half_size);
+// Throws Error(invalid_argument) naming the first offending field.
+void validate(const DeployConfig& cfg);
+
+struct DronePose {
+  double t = 0.0;  // seconds, the same clock as tick()'s `now`
+  double x = 0.0, y = 0.0, z = 0.0;
+  double yaw = 0.0;
+};
+
+struct DeploySetpoint {
+  int32_t drone = 0;
+  DeployMode mode = DeployMode::waiting;
+  double x = 0.0, y = 0.0, z = 0.0;
+  double yaw = 0.0;
+  double vx = 0.0, vy = 0.0;  // (this setpoint - the previous one) * rate_hz
+};
+
+struct DeployStatus {
+  int64_t ticks = 0;
+  int64_t poses_accepted = 0;
+  int64_t poses_rejected = 0;
+  bool estop = false;
+  std::array<int32_t, kDeployModes> n_mode{};  // pursuers in each mode now
+};
+
+// The free-flight prediction of the mapping above, in world units: `steps` world steps of
+// force accel * u from (p, v), with the world's damping, mass, max_speed and dt, in the same
+// floating-point order as World::integrate.
+Vec2 predict_position(const WorldConfig& world, bool evader, Vec2 p, Vec2 v, const double* u, int32_t steps);
+
+class Deployment {
+ public:
+  // Borrows `policy`: it must outlive the controller. Throws on an invalid config.
+  Deployment(learn::Policy& policy, const DeployConfig& cfg);
+
+  const DeployConfig& config() const { return cfg_; }
+  int32_t n_pursuers() const { return world_.n_pursuers(); }
+  int32_t n_evaders() const { return world_.n_evaders(); }
+  int32_t n_obstacles() const { return world_.n_obstacles(); }
+  int32_t n_drones() const { return world_.n_agents(); }
+
+  // Throws Error(invalid_argument) for a bad index, NaN/Inf, a pose outside the fence by more
+  // than pose_margin, or a time stamp older than the drone's previous pose; a rejected pose is
+  // counted and changes nothing else.
+  void set_pose(int32_t drone, const DronePose& pose);
+  // xy: 2 * n_obstacles metres, finite. Until the first call the obstacles are invisible.
+  void set_obstacles(const double* xy, size_t n);
+
+  void takeoff();                // Error(state) while the emergency stop is engaged
+  void land();
+  void estop(bool engaged);
+
+  // One setpoint per pursuer into out[0 .. n_pursuers). `now` must be finite and not earlier
+  // than the previous tick's. Allocates nothing.
+  void tick(double now, DeploySetpoint* out, size_t n_out);
+
+  DeployStatus status() const;
+  DeployMode mode(int32_t pursuer) const { return drones_[static_cast<size_t>(pursuer)].mode; }
+
+  // n_pursuers setpoints owned by the controller, for callers (the C ABI) that tick into it and
+  // convert, so that their tick does not allocate either.
+  DeploySetpoint* scratch() { return scratch_.data(); }
+  size_t scratch_size() const { return scratch_.size(); }
+
+ private:
+  struct Drone {
+    bool has_pose = false;
+    DronePose pose;          // the latest accepted pose
+    Vec2 vel{};              // m/s, finite difference of the two latest distinct poses
+    DeployMode mode = DeployMode::waiting;
+    bool takeoff_pending = false;  // takeoff() asked for it; consumed when TAKEOFF starts
+    bool has_setpoint = false;
+    double sx = 0.0, sy = 0.0, sz = 0.0;  // the last setpoint sent (pursuers)
+  };
+
+  void begin_land(Drone& d);
+  void step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out);
+  void load_world();
+
+  learn::Policy& policy_;
+  DeployConfig cfg_;
+  World world_;              // the policy's world, used for its observation only
+  std::vector<Drone> drones_;
+  std::vector<Vec2> pos_, vel_, obstacles_;  // world units, rebuilt every tick
+  std::vector<double> obs_;
+  std::vector<DeploySetpoint> scratch_;
+  DeployStatus status_;
+  bool have_tick_ = false;
+  double last_now_ = 0.0;
+};
+
+}  // namespace dener::core
