@@ -11,12 +11,19 @@
 //    size checks apply: a span that is too small throws DENER_ERR_BUFFER_TOO_SMALL.
 //  - Where the C API accepts NULL ("skip this output", "keep this part"), an empty span means
 //    NULL. Where it does not, an empty span is reported as too small (not as NULL).
-//  - Thread safety is the C API's: one handle (World, VecEnv, WorldView) per thread at a time.
+//  - Thread safety is the C API's: one handle (World, VecEnv, WorldView, Trainer, Policy) per
+//    thread at a time.
+//  - Callbacks (Trainer::train) may throw: the exception is caught before it reaches the C
+//    library, training is stopped, and the exception is rethrown once the C call has returned.
 #ifndef DENER_DENER_HPP
 #define DENER_DENER_HPP
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <functional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -102,6 +109,11 @@ T* optional(std::span<T> s) noexcept {
 
 inline size_t to_size(int64_t n) noexcept { return static_cast<size_t>(n); }
 
+// Scalar fields of a C config struct, for the chained set() of the config classes. Arrays (e.g.
+// np_weights) are set through c(); struct_size is never set by hand (the _default call owns it).
+template <class T>
+concept ScalarField = std::is_arithmetic_v<T>;
+
 }  // namespace detail
 
 // ---------------------------------------------------------------------------------------------
@@ -122,6 +134,16 @@ class WorldConfig {
   dener_world_config* operator->() noexcept { return &c_; }
   const dener_world_config* operator->() const noexcept { return &c_; }
 
+  // Chained setter, e.g. WorldConfig{}.set(&dener_world_config::n_pursuers, 10)
+  //                                    .set(&dener_world_config::protocol, DENER_PROTOCOL_CR);
+  // The value converts to the field's own type (as an assignment would); nothing is checked
+  // until validate() or the World / Trainer constructor.
+  template <detail::ScalarField T>
+  WorldConfig& set(T dener_world_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
   // Throws Error naming the first offending field, without making a world.
   void validate() const { check(dener_world_config_validate(&c_)); }
 
@@ -140,8 +162,40 @@ class VecEnvConfig {
   dener_vecenv_config* operator->() noexcept { return &c_; }
   const dener_vecenv_config* operator->() const noexcept { return &c_; }
 
+  template <detail::ScalarField T>
+  VecEnvConfig& set(T dener_vecenv_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
  private:
   dener_vecenv_config c_{};
+};
+
+// A dener_trainer_config with the library's defaults (openai/maddpg's MADDPG settings), e.g.
+//   auto t = TrainerConfig{}.set(&dener_trainer_config::hidden, 32)
+//                           .set(&dener_trainer_config::batch_size, 128);
+class TrainerConfig {
+ public:
+  TrainerConfig() { check(dener_trainer_config_default(&c_, sizeof c_)); }
+  explicit TrainerConfig(const dener_trainer_config& c) noexcept : c_(c) {}
+
+  dener_trainer_config& c() noexcept { return c_; }
+  const dener_trainer_config& c() const noexcept { return c_; }
+  dener_trainer_config* operator->() noexcept { return &c_; }
+  const dener_trainer_config* operator->() const noexcept { return &c_; }
+
+  template <detail::ScalarField T>
+  TrainerConfig& set(T dener_trainer_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
+  // Throws Error naming the first offending field, without making a trainer.
+  void validate() const { check(dener_trainer_config_validate(&c_)); }
+
+ private:
+  dener_trainer_config c_{};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -403,6 +457,190 @@ class VecEnv {
   }
 
   dener_vecenv* env_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Learner
+// ---------------------------------------------------------------------------------------------
+
+// What an episode callback tells the trainer.
+enum class TrainControl { proceed, stop };
+
+// Called after every finished episode with its metrics (see dener_episode_metrics in dener.h).
+// Returning TrainControl::stop ends training once every episode of that step has been reported.
+// It may throw: training then stops and Trainer::train rethrows the exception.
+using EpisodeCallback = std::function<TrainControl(const dener_episode_metrics&)>;
+
+// The trainer's counters (dener_trainer_progress).
+struct TrainerProgress {
+  int64_t episodes = 0;       // finished episodes, all worlds
+  int64_t env_steps = 0;      // transitions stored
+  int64_t update_rounds = 0;  // update rounds run
+};
+
+namespace detail {
+
+// The C side of a train call: the user's callback and the first exception it threw. The C
+// library calls train_trampoline, which never lets an exception out (it would unwind through C
+// frames: undefined behaviour). After an exception it asks to stop and does not call the user
+// again, even for the other worlds of the same step.
+struct TrainCall {
+  const EpisodeCallback* callback;
+  std::exception_ptr error;
+};
+
+inline int32_t train_trampoline(const dener_episode_metrics* metrics, void* user) noexcept {
+  auto* call = static_cast<TrainCall*>(user);
+  if (call->error) return 1;
+  try {
+    return (*call->callback)(*metrics) == TrainControl::stop ? 1 : 0;
+  } catch (...) {
+    call->error = std::current_exception();
+    return 1;
+  }
+}
+
+inline std::string path_string(const std::filesystem::path& path) { return path.string(); }
+
+}  // namespace detail
+
+// Owns a dener_trainer: MADDPG over n_worlds worlds with a learning evader. Move-only; a
+// moved-from Trainer is empty, and calls on it throw DENER_ERR_NULL_POINTER.
+class Trainer {
+ public:
+  Trainer(const WorldConfig& world_cfg, const TrainerConfig& trainer_cfg = TrainerConfig{}) {
+    check(dener_trainer_create(&world_cfg.c(), &trainer_cfg.c(), &t_));
+  }
+  // A trainer restored from a checkpoint written by save(): training continues where it stopped.
+  static Trainer load(const std::filesystem::path& checkpoint) {
+    dener_trainer* t = nullptr;
+    check(dener_trainer_load(detail::path_string(checkpoint).c_str(), &t));
+    return Trainer(t);
+  }
+
+  ~Trainer() { dener_trainer_destroy(t_); }
+  Trainer(Trainer&& other) noexcept : t_(std::exchange(other.t_, nullptr)) {}
+  Trainer& operator=(Trainer&& other) noexcept {
+    if (this != &other) {
+      dener_trainer_destroy(t_);
+      t_ = std::exchange(other.t_, nullptr);
+    }
+    return *this;
+  }
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  dener_trainer* get() const noexcept { return t_; }
+  explicit operator bool() const noexcept { return t_ != nullptr; }
+
+  // Trains until at least `episodes` (> 0) more episodes have finished (the count can overshoot
+  // to the next multiple of n_worlds). An empty callback is allowed. If the callback throws,
+  // training stops after the current step and the exception is rethrown here; the trainer stays
+  // usable (its counters include the episodes that were run).
+  void train(int64_t episodes, const EpisodeCallback& callback = {}) {
+    if (!callback) {
+      check(dener_trainer_train(t_, episodes, nullptr, nullptr));
+      return;
+    }
+    detail::TrainCall call{&callback, nullptr};
+    const dener_status status = dener_trainer_train(t_, episodes, &detail::train_trampoline, &call);
+    if (call.error) std::rethrow_exception(call.error);
+    check(status);
+  }
+
+  TrainerProgress progress() const {
+    TrainerProgress p;
+    check(dener_trainer_progress(t_, &p.episodes, &p.env_steps, &p.update_rounds));
+    return p;
+  }
+
+  // Actions of every agent for the observations of one world: obs [n_agents][obs_stride],
+  // actions [n_agents][2]. explore = false: the deterministic actors.
+  void act(std::span<const double> obs, std::span<double> actions, bool explore = false) {
+    check(dener_trainer_act(t_, detail::required(obs), obs.size(), detail::required(actions), actions.size(),
+                            explore ? 1 : 0));
+  }
+  std::vector<double> act(std::span<const double> obs, bool explore = false) {
+    const WorldConfig w = world_config();
+    std::vector<double> actions((detail::to_size(w->n_pursuers) + detail::to_size(w->n_evaders)) * 2);
+    act(obs, actions, explore);
+    return actions;
+  }
+
+  WorldConfig world_config() const {
+    dener_world_config c{};
+    c.struct_size = sizeof c;
+    check(dener_trainer_get_config(t_, &c, nullptr));
+    return WorldConfig(c);
+  }
+  TrainerConfig config() const {
+    dener_trainer_config c{};
+    c.struct_size = sizeof c;
+    check(dener_trainer_get_config(t_, nullptr, &c));
+    return TrainerConfig(c);
+  }
+
+  // A checkpoint (atomic write). include_replay = false leaves the replay buffer out: smaller,
+  // but a resumed run is then no longer bit-identical.
+  void save(const std::filesystem::path& path, bool include_replay = true) const {
+    check(dener_trainer_save(t_, detail::path_string(path).c_str(), include_replay ? 1 : 0));
+  }
+  // The actors and the world config as a policy file for Policy (atomic write).
+  void export_policy(const std::filesystem::path& path) const {
+    check(dener_trainer_export_policy(t_, detail::path_string(path).c_str()));
+  }
+
+ private:
+  explicit Trainer(dener_trainer* owned) noexcept : t_(owned) {}
+
+  dener_trainer* t_ = nullptr;
+};
+
+// Owns a dener_policy: the exported actors, to act in an evaluation or a control loop. Move-only.
+class Policy {
+ public:
+  // Loads a policy file (or a checkpoint's actors). Corrupt or mismatched files throw
+  // DENER_ERR_FORMAT, unreadable ones DENER_ERR_IO.
+  explicit Policy(const std::filesystem::path& path) {
+    check(dener_policy_load(detail::path_string(path).c_str(), &p_));
+  }
+  ~Policy() { dener_policy_destroy(p_); }
+  Policy(Policy&& other) noexcept : p_(std::exchange(other.p_, nullptr)) {}
+  Policy& operator=(Policy&& other) noexcept {
+    if (this != &other) {
+      dener_policy_destroy(p_);
+      p_ = std::exchange(other.p_, nullptr);
+    }
+    return *this;
+  }
+  Policy(const Policy&) = delete;
+  Policy& operator=(const Policy&) = delete;
+
+  dener_policy* get() const noexcept { return p_; }
+  explicit operator bool() const noexcept { return p_ != nullptr; }
+
+  // The world config the policy was trained in: make the World from it so that observations
+  // have the layout the actors expect.
+  WorldConfig world_config() const {
+    dener_world_config c{};
+    c.struct_size = sizeof c;
+    check(dener_policy_world_config(p_, &c));
+    return WorldConfig(c);
+  }
+
+  // The deterministic action of `agent` for its own observation (obs_dim(agent) values; a row
+  // of World::observe() may be passed whole). Allocates nothing.
+  void act(int32_t agent, std::span<const double> obs, std::span<double> action) {
+    check(dener_policy_act(p_, agent, detail::required(obs), obs.size(), detail::required(action), action.size()));
+  }
+  std::array<double, 2> act(int32_t agent, std::span<const double> obs) {
+    std::array<double, 2> u{};
+    act(agent, obs, u);
+    return u;
+  }
+
+ private:
+  dener_policy* p_ = nullptr;
 };
 
 }  // namespace dener
