@@ -29,6 +29,7 @@ option(DENER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(DENER_BUILD_TESTS "Build the test suite" ON)
 option(DENER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(DENER_NATIVE "Compile for this machine's CPU (-march=native); off for portable packages" ON)
+option(DENER_BUILD_DDS "Build libdener_dds (Cyclone DDS) and dener deploy / simproxy" ON)
 
 include(GNUInstallDirs)
 include(cmake/DenerWarnings.cmake)
@@ -47,6 +48,9 @@ endif()
 add_subdirectory(core)
 add_subdirectory(capi)
 add_subdirectory(frontends)
+if(DENER_BUILD_DDS)
+  add_subdirectory(frontends/dds)
+endif()
 
 if(DENER_BUILD_TESTS)
   enable_testing()

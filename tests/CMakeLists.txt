@@ -9,6 +9,9 @@ add_subdirectory(capi)   # the C ABI from plain C99, and the exported-symbol che
 add_subdirectory(cpp)    # dener.hpp
 add_subdirectory(cli)    # the dener program
 add_subdirectory(render) # libdener_render: pixel-level checks, offscreen (DISPLAY unset)
+if(DENER_BUILD_DDS)
+  add_subdirectory(dds)  # libdener_dds, dener deploy + simproxy on loopback
+endif()
 add_subdirectory(install) # cmake --install, then build examples/c with CMake and pkg-config
 if(DENER_BUILD_BENCHMARKS)
   add_subdirectory(bench)

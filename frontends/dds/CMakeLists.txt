@@ -1,0 +1,54 @@
+# libdener_dds: the Cyclone DDS front end (setpoints out, poses in, emergency stop), with its
+# own C ABI in include/dener/dds.h. A front end: it uses only dener.h's types, never core/.
+# The wire types are compiled from idl/*.idl by Cyclone's idlc at build time (Debian:
+# cyclonedds-tools); nothing generated is committed. Only dener_dds_* symbols are exported
+# (hidden visibility plus a linker version script, as libdener_render); the generated type
+# descriptors stay inside. SOVERSION is its ABI major (DENER_DDS_ABI_VERSION in dds.h).
+find_package(CycloneDDS REQUIRED)   # Debian: cyclonedds-dev; provides idlc_generate()
+
+set(DENER_DDS_ABI_VERSION 1)
+
+# @final is written in the IDL itself; -x final makes it the default for anything added later.
+idlc_generate(TARGET dener_dds_idl
+  FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/dener_native.idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/dener_ros2.idl
+  DEFAULT_EXTENSIBILITY final)
+
+add_library(dener_dds SHARED
+  src/api.cpp
+  src/node.cpp
+  src/support.cpp
+)
+add_library(dener::dds ALIAS dener_dds)
+target_include_directories(dener_dds PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# dds.h includes dener.h (its status codes), so libdener is part of the interface.
+target_link_libraries(dener_dds
+  PUBLIC dener
+  PRIVATE $<BUILD_INTERFACE:dener_dds_idl> CycloneDDS::ddsc)
+target_compile_definitions(dener_dds PRIVATE DENER_DDS_BUILDING_LIBRARY)
+set_target_properties(dener_dds PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${DENER_DDS_ABI_VERSION}
+  EXPORT_NAME dds
+  INSTALL_RPATH "$ORIGIN")
+target_link_options(dener_dds PRIVATE
+  "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map"
+  "LINKER:--no-undefined")
+set_property(TARGET dener_dds APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map)
+dener_warnings(dener_dds)
+# The generated C is Cyclone's, not ours: compiled into the library without our warning flags.
+get_target_property(_dener_dds_idl_sources dener_dds_idl INTERFACE_SOURCES)
+set_source_files_properties(${_dener_dds_idl_sources} PROPERTIES COMPILE_OPTIONS "-w")
+
+install(TARGETS dener_dds
+  EXPORT denerTargets
+  LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT runtime NAMELINK_COMPONENT development
+  ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT development
+  RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT runtime)
+install(FILES include/dener/dds.h
+  DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/dener"
+  COMPONENT development)
+install(FILES config/loopback.xml
+  DESTINATION "${CMAKE_INSTALL_DATADIR}/dener/dds"
+  COMPONENT runtime)

@@ -1,0 +1,250 @@
+/*
+ * dds.h - the stable C ABI of libdener_dds, dener's Cyclone DDS front end.
+ *
+ * A node is one DDS participant that talks to a fleet of named drones ("cf1", "cf2", ...):
+ *  - as the GROUND station (what `dener deploy` is): it publishes a position setpoint per
+ *    drone, takes each drone's latest pose, and publishes / reads the emergency stop;
+ *  - as the PROXY (what `dener simproxy` is, or the process that owns the Crazyradio): it
+ *    takes the setpoints, publishes the poses, and publishes / reads the emergency stop.
+ * It moves data only; it makes no decision. Safety (geofence, stale poses, NaN rejection,
+ * e-stop) is the deployment controller's job (dener.h, "Deployment controller"): a pose is
+ * handed over exactly as it arrived, NaN included.
+ *
+ * Wire modes (every type @final, keyless, serialised as XCDR1; every writer RELIABLE,
+ * VOLATILE, KEEP_LAST 1; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the
+ * emergency-stop reader, which keeps the last 32 so that no engage is lost):
+ *  - DENER_DDS_NATIVE: dener's own types (idl/dener_native.idl), one topic per drone:
+ *      dener/<name>/setpoint  dener::msg::Setpoint
+ *      dener/<name>/pose      dener::msg::Pose
+ *      dener/emergency_stop   dener::msg::EmergencyStop
+ *      dener/fleet_status     dener::msg::FleetStatus
+ *  - DENER_DDS_ROS2: what a ROS 2 node on rmw_cyclonedds sends and expects (idl/dener_ros2.idl),
+ *    so that Crazyswarm2's server is the proxy with no bridge:
+ *      rt/<name>/cmd_position    crazyflie_interfaces::msg::dds_::Position_   (yaw in degrees)
+ *      rt/<name>/cmd_full_state  crazyflie_interfaces::msg::dds_::FullState_  (sim backend)
+ *      rt/<name>/pose            geometry_msgs::msg::dds_::PoseStamped_
+ *      rt/dener/emergency_stop   std_msgs::msg::dds_::Bool_  (ROS topic /dener/emergency_stop)
+ *    There is no fleet status topic in this mode.
+ *
+ * Conventions: those of dener.h and render.h.
+ *  - Every function returns a dener_status (DENER_OK or a negative DENER_ERR_* of dener.h),
+ *    except the clocks and dener_dds_abi_version. On error the message is in
+ *    dener_dds_last_error() (NOT dener_last_error()) for the calling thread. A DDS failure is
+ *    DENER_ERR_IO with Cyclone's return code in the message.
+ *  - Handles are opaque, made by dener_dds_node_create and freed by dener_dds_node_destroy;
+ *    destroy(NULL) does nothing.
+ *  - The options struct begins with uint32_t struct_size; fill it with
+ *    dener_dds_options_default (which sets struct_size), then change fields. Fields are only
+ *    ever appended; the library reads only the bytes struct_size covers.
+ *  - Every pointer, index, size and enum is checked; nothing throws or aborts across the
+ *    boundary.
+ *  - Thread safety: distinct nodes may be used from distinct threads at once; one node must
+ *    be used by one thread at a time.
+ *  - Units: metres, seconds, radians (the ROS 2 wire converts yaw to degrees and back for
+ *    Position_; poses and full states carry a quaternion).
+ *  - Nothing is sent anywhere the Cyclone configuration does not allow: to keep a node on one
+ *    machine, give it a configuration restricted to the loopback interface (the project ships
+ *    frontends/dds/config/loopback.xml).
+ */
+#ifndef DENER_DDS_H
+#define DENER_DDS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dener/dener.h"
+
+#if defined(_WIN32)
+#  if defined(DENER_DDS_BUILDING_LIBRARY)
+#    define DENER_DDS_API __declspec(dllexport)
+#  else
+#    define DENER_DDS_API __declspec(dllimport)
+#  endif
+#elif defined(__GNUC__)
+#  define DENER_DDS_API __attribute__((visibility("default")))
+#else
+#  define DENER_DDS_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------------------------------------
+ * Versions, errors, clocks
+ * ------------------------------------------------------------------------------------------- */
+
+/* The ABI major of libdener_dds: its SOVERSION. */
+#define DENER_DDS_ABI_VERSION 1
+
+DENER_DDS_API int32_t dener_dds_abi_version(void);
+
+/* The message of the last failed dener_dds_* call on this thread ("" if none). Valid until the
+ * next dener_dds_* call on this thread. Never NULL. */
+DENER_DDS_API const char* dener_dds_last_error(void);
+
+/* Seconds of CLOCK_MONOTONIC (the clock of dener_dds_pose.received) and of CLOCK_REALTIME
+ * (the clock of every stamp on the wire: seconds since the Unix epoch, as ROS time). */
+DENER_DDS_API double dener_dds_monotonic(void);
+DENER_DDS_API double dener_dds_realtime(void);
+
+/* ---------------------------------------------------------------------------------------------
+ * Nodes
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_dds_mode {
+  DENER_DDS_NATIVE = 0, /* dener's own IDL */
+  DENER_DDS_ROS2 = 1    /* rmw_cyclonedds names and types (Crazyswarm2) */
+} dener_dds_mode;
+
+typedef enum dener_dds_role {
+  DENER_DDS_GROUND = 0, /* writes setpoints (and fleet status), reads poses */
+  DENER_DDS_PROXY = 1   /* reads setpoints (and fleet status), writes poses */
+} dener_dds_role;        /* both roles write and read the emergency stop */
+
+typedef enum dener_dds_setpoint_type {
+  DENER_DDS_SETPOINT_POSITION = 0,  /* ros2: cmd_position (Crazyswarm2's hardware backends)   */
+  DENER_DDS_SETPOINT_FULL_STATE = 1 /* ros2: cmd_full_state (its sim backend needs this one)  */
+} dener_dds_setpoint_type;
+
+typedef struct dener_dds_options {
+  uint32_t struct_size; /* set by dener_dds_options_default */
+
+  int32_t mode;          /* dener_dds_mode; default DENER_DDS_NATIVE */
+  int32_t role;          /* dener_dds_role; default DENER_DDS_GROUND */
+  /* ros2 ground stations: which setpoint topic is written; default POSITION. A ros2 proxy
+   * reads both topics and hands over the newer sample. Native mode has one setpoint type
+   * (with velocities) and ignores this field. */
+  int32_t setpoint_type;
+  uint32_t domain_id;    /* DDS domain (ROS_DOMAIN_ID), 0 .. 232; default 0 */
+
+  /* Cyclone DDS configuration for the domain, as CYCLONEDDS_URI takes it: XML, or file://
+   * URIs, comma-separated. NULL (the default): Cyclone's own rule (the CYCLONEDDS_URI
+   * environment variable, else its defaults). Copied; need not outlive the call. The first
+   * node of a domain in a process configures it; later nodes of the same domain share it. */
+  const char* config;
+
+  /* The drones, n_drones (1 .. 1024) distinct names of 1 .. 63 characters [A-Za-z0-9_]
+   * starting with a letter (they become topic names). Index i of every per-drone call below
+   * is drone_names[i]. Copied; need not outlive the call. Default NULL / 0 (must be set). */
+  const char* const* drone_names;
+  int32_t n_drones;
+
+  /* ros2: header.frame_id of what this node writes (ASCII, at most 255 bytes); default
+   * "world", Crazyswarm2's. Copied. */
+  const char* frame_id;
+} dener_dds_options;
+
+DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, size_t struct_size);
+
+typedef struct dener_dds_node dener_dds_node;
+
+/* Create the participant and every topic, reader and writer of the role. */
+DENER_DDS_API dener_status dener_dds_node_create(const dener_dds_options* opts, dener_dds_node** out);
+DENER_DDS_API void dener_dds_node_destroy(dener_dds_node* node);
+
+/* The number of drones, mode and role of a node. Any out pointer may be NULL. */
+DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
+                                               int32_t* role);
+
+typedef enum dener_dds_topic {
+  DENER_DDS_TOPIC_SETPOINT = 0, /* the setpoint topic of drone `drone` this node writes (ground)
+                                 * or the first one it reads (proxy) */
+  DENER_DDS_TOPIC_POSE = 1,     /* the pose topic of drone `drone` */
+  DENER_DDS_TOPIC_ESTOP = 2,    /* the emergency-stop topic (drone ignored) */
+  DENER_DDS_TOPIC_STATUS = 3    /* the fleet status topic (native only; drone ignored) */
+} dener_dds_topic;
+
+/* The DDS name of a topic, NUL-terminated, into buf (capacity cap bytes). *needed (may be
+ * NULL) receives the length with the NUL. A buffer too small is DENER_ERR_BUFFER_TOO_SMALL
+ * (with *needed set). Topic names ("rt/cf1/cmd_position") are for logs and documentation. */
+DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
+                                                size_t cap, size_t* needed);
+
+/* Discovery: how many remote endpoints match drone `drone`'s topics. For a ground station,
+ * *setpoint_peers is the number of readers matched by its setpoint writer and *pose_peers the
+ * number of writers matched by its pose reader; for a proxy the other way round (writers of
+ * setpoints, readers of poses; a ros2 proxy counts both setpoint topics). Either pointer may be
+ * NULL. */
+DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
+                                             int32_t* pose_peers);
+
+/* ---------------------------------------------------------------------------------------------
+ * Setpoints and poses
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_dds_setpoint {
+  double x, y, z;    /* metres */
+  double yaw;        /* radians */
+  double vx, vy, vz; /* the velocity the setpoint implies, m/s (native and full-state; a
+                      * cmd_position carries none, so it is 0 on take) */
+  int32_t mode;      /* native: the sender's dener_deploy_mode (0 if unknown); ros2: 0 */
+  int32_t type;      /* on take: the dener_dds_setpoint_type it came as; ignored on publish */
+  /* On publish: the stamp to send, realtime seconds; <= 0 means now. On take: the sender's
+   * stamp. */
+  double stamp;
+  double received;   /* on take: dener_dds_monotonic() when taken; ignored on publish */
+  uint64_t seq;      /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
+} dener_dds_setpoint;
+
+typedef struct dener_dds_pose {
+  double x, y, z; /* metres */
+  double yaw;     /* radians (ros2: from the quaternion's rotation about z) */
+  /* On publish: the measurement time, realtime seconds; <= 0 means now. On take: the sender's
+   * stamp. */
+  double stamp;
+  double received; /* on take: dener_dds_monotonic() when taken; ignored on publish */
+  double age;      /* on take: dener_dds_realtime() when taken minus stamp (negative if the
+                    * sender's clock is ahead); ignored on publish */
+  uint64_t seq;    /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
+} dener_dds_pose;
+
+/* Ground: publish drone `drone`'s setpoint. Values are sent as given: NaN/Inf are refused
+ * (DENER_ERR_INVALID_ARGUMENT) so that no non-finite setpoint ever leaves. */
+DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int32_t drone,
+                                                      const dener_dds_setpoint* setpoint);
+
+/* Proxy: take every setpoint of drone `drone` that arrived since the last call and keep the
+ * newest. *fresh = 1 and *setpoint filled if there was one, else *fresh = 0 and *setpoint is
+ * left as it was. */
+DENER_DDS_API dener_status dener_dds_take_setpoint(dener_dds_node* node, int32_t drone, dener_dds_setpoint* setpoint,
+                                                   int32_t* fresh);
+
+/* Proxy: publish drone `drone`'s pose. Non-finite values are sent as they are (a proxy
+ * reports what it measures; fault-injection tests rely on it). */
+DENER_DDS_API dener_status dener_dds_publish_pose(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose);
+
+/* Ground: take every pose of drone `drone` that arrived since the last call and keep the
+ * newest, exactly as received (NaN included). *fresh as for dener_dds_take_setpoint. */
+DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
+                                               int32_t* fresh);
+
+/* ---------------------------------------------------------------------------------------------
+ * Emergency stop and fleet status
+ * ------------------------------------------------------------------------------------------- */
+
+/* Publish an emergency stop (engaged != 0) or its release (engaged == 0). reason (may be
+ * NULL) is sent in native mode only (at most 255 bytes). A node never reads its own. */
+DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t engaged, const char* reason);
+
+/* Take every emergency-stop message since the last call: *engaged = 1 if at least one engaged,
+ * *released = 1 if at least one released (both 0 if none came). Either pointer may be NULL. */
+DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* engaged, int32_t* released);
+
+/* Ground, native mode: publish the fleet status: estop (0/1) and one dener_deploy_mode per
+ * drone (n_modes >= n_drones, in the node's drone order). ros2 mode: DENER_ERR_STATE. */
+DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_t estop, const int32_t* modes,
+                                                    size_t n_modes);
+
+/* Proxy, native mode: take the newest fleet status since the last call. modes (n_modes >=
+ * n_drones) receives each of this node's drones' mode (-1 for a drone the status does not
+ * list). *fresh as above; *estop and modes are left as they were when nothing came. ros2
+ * mode: DENER_ERR_STATE. */
+DENER_DDS_API dener_status dener_dds_take_status(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
+                                                 int32_t* fresh);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* DENER_DDS_H */

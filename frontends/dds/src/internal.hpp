@@ -1,0 +1,97 @@
+// Internals of libdener_dds: the error type the entry points turn into a status, the clocks,
+// the domain registry and the node. Nothing here is exported (hidden visibility plus the
+// version script); only api.cpp's extern "C" functions are.
+#pragma once
+
+#include <dds/dds.h>
+#include <dener/dds.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dener_dds {
+
+// A failure with the status the C entry point returns and the message dener_dds_last_error()
+// then gives.
+class Error : public std::runtime_error {
+ public:
+  Error(dener_status status, const std::string& msg) : std::runtime_error(msg), status_(status) {}
+  dener_status status() const { return status_; }
+
+ private:
+  dener_status status_;
+};
+
+// Throws Error(DENER_ERR_IO, "<what>: <Cyclone's message>") when rc is negative; returns rc.
+int32_t check_dds(int32_t rc, const std::string& what);
+
+int64_t realtime_ns();
+double realtime_s();
+double monotonic_s();
+
+// Domains shared by the nodes of this process: the first node of a domain with a config
+// creates it (dds_create_domain), the last one to leave deletes it, so a node's destroy never
+// pulls the domain from under another node.
+void acquire_domain(uint32_t domain_id, const char* config);
+void release_domain(uint32_t domain_id);
+
+// The Cyclone entities of one drone. 0 is "none".
+struct DroneEndpoints {
+  std::string name;
+  std::string setpoint_topic;   // written (ground) or read (proxy); ros2 proxy: cmd_position
+  std::string full_state_topic; // ros2 only
+  std::string pose_topic;
+  dds_entity_t setpoint_writer = 0;   // ground
+  dds_entity_t setpoint_reader = 0;   // proxy: native Setpoint or ros2 cmd_position
+  dds_entity_t full_state_reader = 0; // proxy, ros2
+  dds_entity_t pose_writer = 0;       // proxy
+  dds_entity_t pose_reader = 0;       // ground
+  uint64_t setpoint_seq = 0;
+  uint64_t pose_seq = 0;
+};
+
+class Node {
+ public:
+  explicit Node(const dener_dds_options& opts);  // opts already validated
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  int32_t mode() const { return mode_; }
+  int32_t role() const { return role_; }
+  int32_t n_drones() const { return static_cast<int32_t>(drones_.size()); }
+  const DroneEndpoints& drone(int32_t i) const { return drones_[static_cast<size_t>(i)]; }
+  const std::string& estop_topic() const { return estop_topic_; }
+  const std::string& status_topic() const { return status_topic_; }
+
+  void publish_setpoint(int32_t drone, const dener_dds_setpoint& sp);
+  bool take_setpoint(int32_t drone, dener_dds_setpoint* sp);
+  void publish_pose(int32_t drone, const dener_dds_pose& pose);
+  bool take_pose(int32_t drone, dener_dds_pose* pose);
+  void publish_estop(bool engaged, const char* reason);
+  void take_estop(bool* engaged, bool* released);
+  void publish_status(bool estop, const int32_t* modes);
+  bool take_status(int32_t* estop, int32_t* modes);
+  void matched(int32_t drone, int32_t* setpoint_peers, int32_t* pose_peers) const;
+
+ private:
+  dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
+  dds_entity_t writer(dds_entity_t topic);
+  dds_entity_t reader(dds_entity_t topic, int32_t depth);
+
+  int32_t mode_;
+  int32_t role_;
+  int32_t setpoint_type_;
+  uint32_t domain_id_;
+  std::string frame_id_;
+  dds_entity_t participant_ = 0;
+  std::vector<DroneEndpoints> drones_;
+  std::string estop_topic_, status_topic_;
+  dds_entity_t estop_writer_ = 0, estop_reader_ = 0;
+  dds_entity_t status_writer_ = 0, status_reader_ = 0;
+  uint64_t estop_seq_ = 0, status_seq_ = 0;
+};
+
+}  // namespace dener_dds

@@ -1,0 +1,414 @@
+// One DDS participant with the topics, readers and writers of its role and mode.
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <unordered_map>
+
+#include "dener_native.h"
+#include "dener_ros2.h"
+#include "internal.hpp"
+#include "wire.hpp"
+
+namespace dener_dds {
+
+namespace {
+
+// QoS owner (dds_create_qos / dds_delete_qos).
+class Qos {
+ public:
+  Qos() : q_(dds_create_qos()) {
+    if (!q_) throw Error(DENER_ERR_OUT_OF_MEMORY, "dds_create_qos failed");
+  }
+  ~Qos() { dds_delete_qos(q_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  dds_qos_t* get() const { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+// Every endpoint: RELIABLE, VOLATILE, KEEP_LAST depth. Writers send XCDR1 only (classic CDR,
+// what rmw_cyclonedds sends and expects); readers accept XCDR1 and XCDR2 (a reader cannot
+// decide what a writer sends, and XCDR2 from a non-ROS writer is still readable).
+void endpoint_qos(dds_qos_t* q, int32_t depth, bool writer) {
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+  if (writer) {
+    const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+    dds_qset_data_representation(q, 1, xcdr1);
+  } else {
+    const dds_data_representation_id_t both[] = {DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2};
+    dds_qset_data_representation(q, 2, both);
+    // A node never reads what it wrote itself (an e-stop it sent is not news to it).
+    dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
+  }
+}
+
+constexpr uint32_t kMaxTake = 32;
+
+// Takes every valid sample of a reader, calling f(sample, info) oldest first. Returns how many
+// valid samples there were.
+template <class T, class F>
+int take_all(dds_entity_t reader, F&& f) {
+  int valid = 0;
+  for (;;) {
+    void* samples[kMaxTake] = {};
+    dds_sample_info_t infos[kMaxTake];
+    const dds_return_t n = dds_take(reader, samples, infos, kMaxTake, kMaxTake);
+    check_dds(n, "dds_take");
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      ++valid;
+      f(*static_cast<const T*>(samples[i]), infos[i]);
+    }
+    if (n > 0) check_dds(dds_return_loan(reader, samples, n), "dds_return_loan");
+    if (n < static_cast<dds_return_t>(kMaxTake)) break;
+  }
+  return valid;
+}
+
+char* mutable_str(const std::string& s) { return const_cast<char*>(s.c_str()); }
+
+}  // namespace
+
+Node::Node(const dener_dds_options& opts)
+    : mode_(opts.mode),
+      role_(opts.role),
+      setpoint_type_(opts.setpoint_type),
+      domain_id_(opts.domain_id),
+      frame_id_(opts.frame_id ? opts.frame_id : "world") {
+  acquire_domain(domain_id_, opts.config);
+  try {
+    participant_ = check_dds(dds_create_participant(domain_id_, nullptr, nullptr), "dds_create_participant");
+    const bool ros2 = mode_ == DENER_DDS_ROS2;
+    const bool ground = role_ == DENER_DDS_GROUND;
+    drones_.resize(static_cast<size_t>(opts.n_drones));
+    for (size_t i = 0; i < drones_.size(); ++i) {
+      DroneEndpoints& d = drones_[i];
+      d.name = opts.drone_names[i];
+      if (ros2) {
+        d.setpoint_topic = "rt/" + d.name + "/cmd_position";
+        d.full_state_topic = "rt/" + d.name + "/cmd_full_state";
+        d.pose_topic = "rt/" + d.name + "/pose";
+        if (ground && setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE) d.setpoint_topic = d.full_state_topic;
+      } else {
+        d.setpoint_topic = "dener/" + d.name + "/setpoint";
+        d.pose_topic = "dener/" + d.name + "/pose";
+      }
+      const dds_topic_descriptor_t* pose_desc = ros2 ? &geometry_msgs_msg_dds__PoseStamped__desc : &dener_msg_Pose_desc;
+      const dds_entity_t pose_topic = topic(pose_desc, d.pose_topic);
+      if (ground) {
+        const dds_topic_descriptor_t* sp_desc = !ros2 ? &dener_msg_Setpoint_desc
+                                                : setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE
+                                                    ? &crazyflie_interfaces_msg_dds__FullState__desc
+                                                    : &crazyflie_interfaces_msg_dds__Position__desc;
+        d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic));
+        d.pose_reader = reader(pose_topic, 1);
+      } else {
+        if (ros2) {
+          d.setpoint_reader = reader(topic(&crazyflie_interfaces_msg_dds__Position__desc, d.setpoint_topic), 1);
+          d.full_state_reader =
+              reader(topic(&crazyflie_interfaces_msg_dds__FullState__desc, d.full_state_topic), 1);
+        } else {
+          d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1);
+        }
+        d.pose_writer = writer(pose_topic);
+      }
+    }
+    estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
+    const dds_entity_t estop =
+        topic(ros2 ? &std_msgs_msg_dds__Bool__desc : &dener_msg_EmergencyStop_desc, estop_topic_);
+    estop_writer_ = writer(estop);
+    estop_reader_ = reader(estop, static_cast<int32_t>(kMaxTake));
+    if (!ros2) {
+      status_topic_ = "dener/fleet_status";
+      const dds_entity_t status = topic(&dener_msg_FleetStatus_desc, status_topic_);
+      if (ground)
+        status_writer_ = writer(status);
+      else
+        status_reader_ = reader(status, 1);
+    }
+  } catch (...) {
+    if (participant_ > 0) dds_delete(participant_);
+    release_domain(domain_id_);
+    throw;
+  }
+}
+
+Node::~Node() {
+  // Deleting the participant deletes every topic, reader and writer it holds.
+  if (participant_ > 0) dds_delete(participant_);
+  release_domain(domain_id_);
+}
+
+dds_entity_t Node::topic(const dds_topic_descriptor_t* desc, const std::string& name) {
+  return check_dds(dds_create_topic(participant_, desc, name.c_str(), nullptr, nullptr),
+                   "dds_create_topic '" + name + "'");
+}
+
+dds_entity_t Node::writer(dds_entity_t topic) {
+  Qos q;
+  endpoint_qos(q.get(), 1, true);
+  return check_dds(dds_create_writer(participant_, topic, q.get(), nullptr), "dds_create_writer");
+}
+
+dds_entity_t Node::reader(dds_entity_t topic, int32_t depth) {
+  Qos q;
+  endpoint_qos(q.get(), depth, false);
+  return check_dds(dds_create_reader(participant_, topic, q.get(), nullptr), "dds_create_reader");
+}
+
+void Node::publish_setpoint(int32_t drone, const dener_dds_setpoint& sp) {
+  DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
+  if (!d.setpoint_writer) throw Error(DENER_ERR_STATE, "a proxy node does not publish setpoints");
+  const int64_t now = sp.stamp > 0 ? seconds_to_ns(sp.stamp) : realtime_ns();
+  ++d.setpoint_seq;
+  if (mode_ == DENER_DDS_NATIVE) {
+    dener_msg_Setpoint m{};
+    m.drone = mutable_str(d.name);
+    m.seq = d.setpoint_seq;
+    m.stamp_ns = now;
+    m.x = sp.x;
+    m.y = sp.y;
+    m.z = sp.z;
+    m.yaw = sp.yaw;
+    m.vx = sp.vx;
+    m.vy = sp.vy;
+    m.vz = sp.vz;
+    m.mode = sp.mode;
+    check_dds(dds_write(d.setpoint_writer, &m), "dds_write " + d.setpoint_topic);
+  } else if (setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE) {
+    crazyflie_interfaces_msg_dds__FullState_ m{};
+    m.header.stamp = ros_time(now);
+    m.header.frame_id = mutable_str(frame_id_);
+    m.pose.position.x = sp.x;
+    m.pose.position.y = sp.y;
+    m.pose.position.z = sp.z;
+    m.pose.orientation = yaw_quaternion(sp.yaw);
+    m.twist.linear.x = sp.vx;
+    m.twist.linear.y = sp.vy;
+    m.twist.linear.z = sp.vz;
+    check_dds(dds_write(d.setpoint_writer, &m), "dds_write " + d.setpoint_topic);
+  } else {
+    crazyflie_interfaces_msg_dds__Position_ m{};
+    m.header.stamp = ros_time(now);
+    m.header.frame_id = mutable_str(frame_id_);
+    m.x = static_cast<float>(sp.x);
+    m.y = static_cast<float>(sp.y);
+    m.z = static_cast<float>(sp.z);
+    m.yaw = static_cast<float>(degrees(sp.yaw));  // crazyflie_interfaces/Position: degrees
+    check_dds(dds_write(d.setpoint_writer, &m), "dds_write " + d.setpoint_topic);
+  }
+}
+
+bool Node::take_setpoint(int32_t drone, dener_dds_setpoint* out) {
+  DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
+  if (!d.setpoint_reader) throw Error(DENER_ERR_STATE, "a ground-station node does not read setpoints");
+  bool have = false;
+  dener_dds_setpoint best{};
+  auto offer = [&](const dener_dds_setpoint& sp) {
+    if (!have || sp.stamp >= best.stamp) best = sp;
+    have = true;
+  };
+  if (mode_ == DENER_DDS_NATIVE) {
+    take_all<dener_msg_Setpoint>(d.setpoint_reader, [&](const dener_msg_Setpoint& m, const dds_sample_info_t&) {
+      dener_dds_setpoint sp{};
+      sp.x = m.x;
+      sp.y = m.y;
+      sp.z = m.z;
+      sp.yaw = m.yaw;
+      sp.vx = m.vx;
+      sp.vy = m.vy;
+      sp.vz = m.vz;
+      sp.mode = m.mode;
+      sp.type = DENER_DDS_SETPOINT_POSITION;
+      sp.stamp = 1e-9 * static_cast<double>(m.stamp_ns);
+      sp.seq = m.seq;
+      offer(sp);
+    });
+  } else {
+    take_all<crazyflie_interfaces_msg_dds__Position_>(
+        d.setpoint_reader, [&](const crazyflie_interfaces_msg_dds__Position_& m, const dds_sample_info_t&) {
+          dener_dds_setpoint sp{};
+          sp.x = m.x;
+          sp.y = m.y;
+          sp.z = m.z;
+          sp.yaw = radians(m.yaw);
+          sp.type = DENER_DDS_SETPOINT_POSITION;
+          sp.stamp = ros_seconds(m.header.stamp);
+          offer(sp);
+        });
+    take_all<crazyflie_interfaces_msg_dds__FullState_>(
+        d.full_state_reader, [&](const crazyflie_interfaces_msg_dds__FullState_& m, const dds_sample_info_t&) {
+          dener_dds_setpoint sp{};
+          sp.x = m.pose.position.x;
+          sp.y = m.pose.position.y;
+          sp.z = m.pose.position.z;
+          sp.yaw = quaternion_yaw(m.pose.orientation);
+          sp.vx = m.twist.linear.x;
+          sp.vy = m.twist.linear.y;
+          sp.vz = m.twist.linear.z;
+          sp.type = DENER_DDS_SETPOINT_FULL_STATE;
+          sp.stamp = ros_seconds(m.header.stamp);
+          offer(sp);
+        });
+  }
+  if (!have) return false;
+  best.received = monotonic_s();
+  *out = best;
+  return true;
+}
+
+void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
+  DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
+  if (!d.pose_writer) throw Error(DENER_ERR_STATE, "a ground-station node does not publish poses");
+  const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : realtime_ns();
+  ++d.pose_seq;
+  if (mode_ == DENER_DDS_NATIVE) {
+    dener_msg_Pose m{};
+    m.drone = mutable_str(d.name);
+    m.seq = d.pose_seq;
+    m.stamp_ns = stamp;
+    m.x = pose.x;
+    m.y = pose.y;
+    m.z = pose.z;
+    m.yaw = pose.yaw;
+    check_dds(dds_write(d.pose_writer, &m), "dds_write " + d.pose_topic);
+  } else {
+    geometry_msgs_msg_dds__PoseStamped_ m{};
+    m.header.stamp = ros_time(stamp);
+    m.header.frame_id = mutable_str(frame_id_);
+    m.pose.position.x = pose.x;
+    m.pose.position.y = pose.y;
+    m.pose.position.z = pose.z;
+    m.pose.orientation = yaw_quaternion(pose.yaw);
+    check_dds(dds_write(d.pose_writer, &m), "dds_write " + d.pose_topic);
+  }
+}
+
+bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
+  DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
+  if (!d.pose_reader) throw Error(DENER_ERR_STATE, "a proxy node does not read poses");
+  bool have = false;
+  dener_dds_pose p{};
+  if (mode_ == DENER_DDS_NATIVE) {
+    have = take_all<dener_msg_Pose>(d.pose_reader, [&](const dener_msg_Pose& m, const dds_sample_info_t&) {
+             p.x = m.x;
+             p.y = m.y;
+             p.z = m.z;
+             p.yaw = m.yaw;
+             p.stamp = 1e-9 * static_cast<double>(m.stamp_ns);
+             p.seq = m.seq;
+           }) > 0;
+  } else {
+    have = take_all<geometry_msgs_msg_dds__PoseStamped_>(
+               d.pose_reader, [&](const geometry_msgs_msg_dds__PoseStamped_& m, const dds_sample_info_t&) {
+                 p.x = m.pose.position.x;
+                 p.y = m.pose.position.y;
+                 p.z = m.pose.position.z;
+                 p.yaw = quaternion_yaw(m.pose.orientation);
+                 p.stamp = ros_seconds(m.header.stamp);
+                 p.seq = 0;
+               }) > 0;
+  }
+  if (!have) return false;
+  p.received = monotonic_s();
+  p.age = realtime_s() - p.stamp;
+  *out = p;
+  return true;
+}
+
+void Node::publish_estop(bool engaged, const char* reason) {
+  ++estop_seq_;
+  if (mode_ == DENER_DDS_NATIVE) {
+    std::string why = reason ? reason : "";
+    dener_msg_EmergencyStop m{};
+    m.seq = estop_seq_;
+    m.stamp_ns = realtime_ns();
+    m.engaged = engaged;
+    m.reason = mutable_str(why);
+    check_dds(dds_write(estop_writer_, &m), "dds_write " + estop_topic_);
+  } else {
+    std_msgs_msg_dds__Bool_ m{};
+    m.data = engaged;
+    check_dds(dds_write(estop_writer_, &m), "dds_write " + estop_topic_);
+  }
+}
+
+void Node::take_estop(bool* engaged, bool* released) {
+  *engaged = false;
+  *released = false;
+  if (mode_ == DENER_DDS_NATIVE) {
+    take_all<dener_msg_EmergencyStop>(estop_reader_, [&](const dener_msg_EmergencyStop& m, const dds_sample_info_t&) {
+      (m.engaged ? *engaged : *released) = true;
+    });
+  } else {
+    take_all<std_msgs_msg_dds__Bool_>(estop_reader_, [&](const std_msgs_msg_dds__Bool_& m, const dds_sample_info_t&) {
+      (m.data ? *engaged : *released) = true;
+    });
+  }
+}
+
+void Node::publish_status(bool estop, const int32_t* modes) {
+  if (mode_ != DENER_DDS_NATIVE) throw Error(DENER_ERR_STATE, "the fleet status exists in native mode only");
+  if (!status_writer_) throw Error(DENER_ERR_STATE, "a proxy node does not publish the fleet status");
+  std::vector<dener_msg_DroneStatus> list(drones_.size());
+  for (size_t i = 0; i < drones_.size(); ++i) {
+    list[i].drone = mutable_str(drones_[i].name);
+    list[i].mode = modes[i];
+  }
+  dener_msg_FleetStatus m{};
+  m.seq = ++status_seq_;
+  m.stamp_ns = realtime_ns();
+  m.estop = estop;
+  m.drones._maximum = static_cast<uint32_t>(list.size());
+  m.drones._length = static_cast<uint32_t>(list.size());
+  m.drones._buffer = list.data();
+  m.drones._release = false;
+  check_dds(dds_write(status_writer_, &m), "dds_write " + status_topic_);
+}
+
+bool Node::take_status(int32_t* estop, int32_t* modes) {
+  if (mode_ != DENER_DDS_NATIVE) throw Error(DENER_ERR_STATE, "the fleet status exists in native mode only");
+  if (!status_reader_) throw Error(DENER_ERR_STATE, "a ground-station node does not read the fleet status");
+  bool have = false;
+  take_all<dener_msg_FleetStatus>(status_reader_, [&](const dener_msg_FleetStatus& m, const dds_sample_info_t&) {
+    have = true;
+    *estop = m.estop ? 1 : 0;
+    for (size_t i = 0; i < drones_.size(); ++i) modes[i] = -1;
+    for (uint32_t k = 0; k < m.drones._length; ++k) {
+      const char* name = m.drones._buffer[k].drone ? m.drones._buffer[k].drone : "";
+      for (size_t i = 0; i < drones_.size(); ++i)
+        if (drones_[i].name == name) modes[i] = m.drones._buffer[k].mode;
+    }
+  });
+  return have;
+}
+
+void Node::matched(int32_t drone, int32_t* setpoint_peers, int32_t* pose_peers) const {
+  const DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
+  auto pub = [](dds_entity_t w) {
+    dds_publication_matched_status_t s{};
+    check_dds(dds_get_publication_matched_status(w, &s), "dds_get_publication_matched_status");
+    return static_cast<int32_t>(s.current_count);
+  };
+  auto sub = [](dds_entity_t r) {
+    dds_subscription_matched_status_t s{};
+    check_dds(dds_get_subscription_matched_status(r, &s), "dds_get_subscription_matched_status");
+    return static_cast<int32_t>(s.current_count);
+  };
+  int32_t sp = 0, po = 0;
+  if (role_ == DENER_DDS_GROUND) {
+    sp = pub(d.setpoint_writer);
+    po = sub(d.pose_reader);
+  } else {
+    sp = sub(d.setpoint_reader) + (d.full_state_reader ? sub(d.full_state_reader) : 0);
+    po = pub(d.pose_writer);
+  }
+  if (setpoint_peers) *setpoint_peers = sp;
+  if (pose_peers) *pose_peers = po;
+}
+
+}  // namespace dener_dds

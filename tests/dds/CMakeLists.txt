@@ -1,0 +1,30 @@
+# libdener_dds (ctest -L dds): dds.h's entry points, the bytes on the wire against the CDR
+# layout, the exported symbols, and the `dener deploy` + `dener simproxy` loop as two
+# processes. Everything runs on the loopback interface only (frontends/dds/config/loopback.xml)
+# in a DDS domain derived from the test process's PID, so concurrent runs do not meet.
+find_package(CycloneDDS REQUIRED)
+set(DENER_DDS_LOOPBACK_XML ${PROJECT_SOURCE_DIR}/frontends/dds/config/loopback.xml)
+
+add_executable(dener_dds_tests test_dds_node.cpp test_dds_wire.cpp)
+# The wire test reads with a plain Cyclone reader, so it needs the generated type descriptors
+# (compiled again into the test; libdener_dds keeps its own copy hidden) and libddsc.
+target_link_libraries(dener_dds_tests PRIVATE dener_dds dener dener_dds_idl CycloneDDS::ddsc GTest::gtest_main)
+target_compile_definitions(dener_dds_tests PRIVATE DENER_DDS_LOOPBACK_XML="${DENER_DDS_LOOPBACK_XML}")
+dener_warnings(dener_dds_tests)
+get_target_property(_dener_dds_idl_sources dener_dds_idl INTERFACE_SOURCES)
+set_source_files_properties(${_dener_dds_idl_sources} PROPERTIES COMPILE_OPTIONS "-w")
+gtest_discover_tests(dener_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 60)
+
+# libdener_dds exports dener_dds_* symbols only (plus the version node DENER_DDS_1), and every
+# function dds.h declares.
+add_test(NAME dds_exported_symbols
+  COMMAND ${CMAKE_COMMAND}
+    -DLIBRARY=$<TARGET_FILE:dener_dds>
+    -DNM=${CMAKE_NM}
+    -DHEADER=${PROJECT_SOURCE_DIR}/frontends/dds/include/dener/dds.h
+    -DMIN_SYMBOLS=15
+    -DPREFIX=dener_dds_
+    -DVERSION_NODE=DENER_DDS_1
+    -DAPI_MACRO=DENER_DDS_API
+    -P ${PROJECT_SOURCE_DIR}/tests/capi/check_exports.cmake)
+set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)

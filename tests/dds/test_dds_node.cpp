@@ -1,0 +1,412 @@
+// libdener_dds through dds.h: options and their checks, a ground station and a proxy in one
+// process exchanging setpoints, poses, emergency stops and the fleet status in both wire
+// modes, and the error paths. Loopback-only Cyclone config, a domain per test process.
+#include <dener/dds.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <unistd.h>
+
+namespace {
+
+uint32_t test_domain() { return 100u + static_cast<uint32_t>(getpid()) % 100u; }
+
+const char* const kNames[] = {"cf1", "cf2", "cf3"};
+
+struct NodeDeleter {
+  void operator()(dener_dds_node* n) const { dener_dds_node_destroy(n); }
+};
+using NodePtr = std::unique_ptr<dener_dds_node, NodeDeleter>;
+
+dener_dds_options options(int32_t mode, int32_t role) {
+  static const std::string config = std::string("file://") + DENER_DDS_LOOPBACK_XML;
+  dener_dds_options o;
+  EXPECT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  o.mode = mode;
+  o.role = role;
+  o.domain_id = test_domain();
+  o.config = config.c_str();
+  o.drone_names = kNames;
+  o.n_drones = 3;
+  return o;
+}
+
+NodePtr make(const dener_dds_options& o) {
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_OK) << dener_dds_last_error();
+  return NodePtr(n);
+}
+
+// Polls until pred() holds (true) or 5 s pass (false).
+bool eventually(const std::function<bool()>& pred) {
+  for (int i = 0; i < 500; ++i) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+bool wait_matched(dener_dds_node* ground, dener_dds_node* proxy, int32_t drone) {
+  return eventually([&] {
+    int32_t a = 0, b = 0, c = 0, d = 0;
+    dener_dds_matched(ground, drone, &a, &b);
+    dener_dds_matched(proxy, drone, &c, &d);
+    return a > 0 && b > 0 && c > 0 && d > 0;
+  });
+}
+
+std::string topic(const dener_dds_node* n, int32_t which, int32_t drone) {
+  char buf[128];
+  if (dener_dds_topic_name(n, which, drone, buf, sizeof buf, nullptr) != DENER_OK) return "<error>";
+  return buf;
+}
+
+TEST(DdsOptions, Defaults) {
+  dener_dds_options o;
+  ASSERT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  EXPECT_EQ(o.struct_size, sizeof o);
+  EXPECT_EQ(o.mode, DENER_DDS_NATIVE);
+  EXPECT_EQ(o.role, DENER_DDS_GROUND);
+  EXPECT_EQ(o.setpoint_type, DENER_DDS_SETPOINT_POSITION);
+  EXPECT_EQ(o.domain_id, 0u);
+  EXPECT_EQ(o.config, nullptr);
+  EXPECT_EQ(o.n_drones, 0);
+  EXPECT_EQ(dener_dds_options_default(&o, sizeof o - 1), DENER_ERR_STRUCT_SIZE);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("struct_size"), std::string::npos);
+  EXPECT_EQ(dener_dds_options_default(nullptr, sizeof o), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_abi_version(), DENER_DDS_ABI_VERSION);
+}
+
+TEST(DdsOptions, Rejected) {
+  dener_dds_node* n = reinterpret_cast<dener_dds_node*>(0x1);
+  auto expect_bad = [&](dener_dds_options o, dener_status st, const char* word) {
+    n = reinterpret_cast<dener_dds_node*>(0x1);
+    EXPECT_EQ(dener_dds_node_create(&o, &n), st) << word;
+    EXPECT_EQ(n, nullptr) << word;  // *out is cleared on failure
+    EXPECT_NE(std::string(dener_dds_last_error()).find(word), std::string::npos)
+        << "'" << dener_dds_last_error() << "' should name " << word;
+  };
+  const dener_dds_options good = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  dener_dds_options o = good;
+  o.mode = 2;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "mode");
+  o = good;
+  o.role = -1;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "role");
+  o = good;
+  o.setpoint_type = 7;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "setpoint_type");
+  o = good;
+  o.domain_id = 233;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "domain_id");
+  o = good;
+  o.n_drones = 0;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "n_drones");
+  o = good;
+  o.drone_names = nullptr;
+  expect_bad(o, DENER_ERR_NULL_POINTER, "drone_names");
+  const char* const dup[] = {"cf1", "cf2", "cf1"};
+  o = good;
+  o.drone_names = dup;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "twice");
+  const char* const slash[] = {"cf1", "cf/2", "cf3"};
+  o.drone_names = slash;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "drone_names[1]");
+  const char* const digit[] = {"1cf", "cf2", "cf3"};
+  o.drone_names = digit;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "letter");
+  const char* const empty[] = {"cf1", "", "cf3"};
+  o.drone_names = empty;
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "drone_names[1]");
+  const char* const null_name[] = {"cf1", "cf2", nullptr};
+  o.drone_names = null_name;
+  expect_bad(o, DENER_ERR_NULL_POINTER, "drone_names[2]");
+  o = good;
+  o.frame_id = "w\norld";
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "frame_id");
+  o = good;
+  o.config = "";
+  expect_bad(o, DENER_ERR_INVALID_ARGUMENT, "config");
+  o = good;
+  o.struct_size = 2;
+  expect_bad(o, DENER_ERR_STRUCT_SIZE, "struct_size");
+  o = good;
+  o.struct_size = sizeof o + 8;
+  expect_bad(o, DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_EQ(dener_dds_node_create(nullptr, &n), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_node_create(&good, nullptr), DENER_ERR_NULL_POINTER);
+  dener_dds_node_destroy(nullptr);  // does nothing
+}
+
+TEST(DdsOptions, BadConfigIsAnIoError) {
+  dener_dds_options o = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  o.config = "<CycloneDDS><Domain><General><NoSuchElement/></General></Domain></CycloneDDS>";
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_ERR_IO);
+  EXPECT_EQ(n, nullptr);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("dds_create_domain"), std::string::npos) << dener_dds_last_error();
+}
+
+class DdsModes : public ::testing::TestWithParam<int32_t> {};
+
+TEST_P(DdsModes, TopicNames) {
+  const int32_t mode = GetParam();
+  NodePtr g = make(options(mode, DENER_DDS_GROUND));
+  ASSERT_TRUE(g);
+  if (mode == DENER_DDS_ROS2) {
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 1), "rt/cf2/cmd_position");
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_POSE, 2), "rt/cf3/pose");
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_ESTOP, 0), "rt/dener/emergency_stop");
+    char buf[8];
+    EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_STATUS, 0, buf, sizeof buf, nullptr), DENER_ERR_STATE);
+  } else {
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 1), "dener/cf2/setpoint");
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_POSE, 2), "dener/cf3/pose");
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_ESTOP, 0), "dener/emergency_stop");
+    EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_STATUS, 0), "dener/fleet_status");
+  }
+  char small[4];
+  size_t needed = 0;
+  EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_SETPOINT, 0, small, sizeof small, &needed),
+            DENER_ERR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(needed, topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 0).size() + 1);
+  EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_SETPOINT, 3, small, sizeof small, &needed),
+            DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_topic_name(g.get(), 9, 0, small, sizeof small, &needed), DENER_ERR_INVALID_ARGUMENT);
+  int32_t n = 0, m = -1, r = -1;
+  ASSERT_EQ(dener_dds_node_info(g.get(), &n, &m, &r), DENER_OK);
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(m, mode);
+  EXPECT_EQ(r, DENER_DDS_GROUND);
+}
+
+TEST_P(DdsModes, SetpointsAndPosesRoundTrip) {
+  const int32_t mode = GetParam();
+  NodePtr g = make(options(mode, DENER_DDS_GROUND));
+  NodePtr p = make(options(mode, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  ASSERT_TRUE(wait_matched(g.get(), p.get(), 1));
+
+  dener_dds_setpoint sp{};
+  sp.x = 0.5;
+  sp.y = -0.25;
+  sp.z = 0.4;
+  sp.yaw = 0.3;
+  sp.vx = 0.1;
+  sp.mode = 2;
+  // Two setpoints before a take: the newer one is handed over.
+  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  sp.x = 0.75;
+  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 1, &sp), DENER_OK);
+  dener_dds_setpoint got{};
+  int32_t fresh = 0;
+  const double t0 = dener_dds_realtime();
+  ASSERT_TRUE(eventually([&] {
+    dener_dds_setpoint s{};
+    int32_t f = 0;
+    EXPECT_EQ(dener_dds_take_setpoint(p.get(), 1, &s, &f), DENER_OK) << dener_dds_last_error();
+    if (f) got = s;
+    return got.x == 0.75;
+  }));
+  // ros2's cmd_position carries float32 and degrees; native carries doubles.
+  const double tol = mode == DENER_DDS_ROS2 ? 1e-6 : 0.0;
+  EXPECT_NEAR(got.x, 0.75, tol);
+  EXPECT_NEAR(got.y, -0.25, tol);
+  EXPECT_NEAR(got.z, 0.4, tol);
+  EXPECT_NEAR(got.yaw, 0.3, tol);
+  EXPECT_EQ(got.type, DENER_DDS_SETPOINT_POSITION);
+  EXPECT_NEAR(got.stamp, t0, 5.0);
+  EXPECT_GT(got.received, 0.0);
+  if (mode == DENER_DDS_NATIVE) {
+    EXPECT_EQ(got.mode, 2);
+    EXPECT_EQ(got.vx, 0.1);
+    EXPECT_EQ(got.seq, 2u);
+  } else {
+    EXPECT_EQ(got.vx, 0.0);  // Position_ has no velocity
+  }
+  // Nothing new: fresh 0 and the struct untouched.
+  dener_dds_setpoint keep = got;
+  ASSERT_EQ(dener_dds_take_setpoint(p.get(), 1, &keep, &fresh), DENER_OK);
+  EXPECT_EQ(fresh, 0);
+  EXPECT_EQ(keep.x, got.x);
+  // Other drones got nothing.
+  ASSERT_EQ(dener_dds_take_setpoint(p.get(), 0, &keep, &fresh), DENER_OK);
+  EXPECT_EQ(fresh, 0);
+
+  // A pose, NaN included, comes through as sent: rejecting it is the controller's job.
+  ASSERT_TRUE(wait_matched(g.get(), p.get(), 2));
+  dener_dds_pose pose{};
+  pose.x = std::numeric_limits<double>::quiet_NaN();
+  pose.y = 1.25;
+  pose.z = 0.5;
+  pose.yaw = -2.0;
+  ASSERT_EQ(dener_dds_publish_pose(p.get(), 2, &pose), DENER_OK) << dener_dds_last_error();
+  dener_dds_pose pin{};
+  ASSERT_TRUE(eventually([&] {
+    int32_t f = 0;
+    EXPECT_EQ(dener_dds_take_pose(g.get(), 2, &pin, &f), DENER_OK);
+    return f == 1;
+  }));
+  EXPECT_TRUE(std::isnan(pin.x));
+  EXPECT_EQ(pin.y, 1.25);
+  EXPECT_EQ(pin.z, 0.5);
+  EXPECT_NEAR(pin.yaw, -2.0, 1e-12);  // ros2: through the quaternion
+  EXPECT_NEAR(pin.age, 0.0, 5.0);
+  EXPECT_NEAR(pin.received, dener_dds_monotonic(), 5.0);
+  if (mode == DENER_DDS_NATIVE) {
+    EXPECT_EQ(pin.seq, 1u);
+  }
+}
+
+TEST_P(DdsModes, EmergencyStop) {
+  const int32_t mode = GetParam();
+  NodePtr g = make(options(mode, DENER_DDS_GROUND));
+  NodePtr p = make(options(mode, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  ASSERT_TRUE(wait_matched(g.get(), p.get(), 0));
+  // The e-stop endpoints match on their own; wait until an engage gets through.
+  int32_t engaged = 0, released = 0;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_EQ(dener_dds_publish_estop(p.get(), 1, "test"), DENER_OK) << dener_dds_last_error();
+    int32_t e = 0;
+    EXPECT_EQ(dener_dds_take_estop(g.get(), &e, nullptr), DENER_OK);
+    return e == 1;
+  }));
+  // An engage followed by a release before the take: both are reported.
+  ASSERT_EQ(dener_dds_publish_estop(p.get(), 1, nullptr), DENER_OK);
+  ASSERT_EQ(dener_dds_publish_estop(p.get(), 0, nullptr), DENER_OK);
+  bool both = eventually([&] {
+    int32_t e = 0, r = 0;
+    EXPECT_EQ(dener_dds_take_estop(g.get(), &e, &r), DENER_OK);
+    engaged |= e;
+    released |= r;
+    return engaged && released;
+  });
+  EXPECT_TRUE(both);
+  // A node does not read its own e-stop.
+  ASSERT_EQ(dener_dds_publish_estop(g.get(), 1, nullptr), DENER_OK);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(dener_dds_take_estop(g.get(), &engaged, &released), DENER_OK);
+  EXPECT_EQ(engaged, 0);
+  EXPECT_EQ(released, 0);
+  EXPECT_EQ(dener_dds_publish_estop(g.get(), 1, "bad\x01reason"), DENER_ERR_INVALID_ARGUMENT);
+}
+
+TEST_P(DdsModes, RoleAndArgumentErrors) {
+  const int32_t mode = GetParam();
+  NodePtr g = make(options(mode, DENER_DDS_GROUND));
+  NodePtr p = make(options(mode, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  dener_dds_setpoint sp{};
+  dener_dds_pose pose{};
+  int32_t fresh = 0;
+  EXPECT_EQ(dener_dds_take_setpoint(g.get(), 0, &sp, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_publish_setpoint(p.get(), 0, &sp), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_publish_pose(g.get(), 0, &pose), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_take_pose(p.get(), 0, &pose, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 3, &sp), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), -1, &sp), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 0, nullptr), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_publish_setpoint(nullptr, 0, &sp), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_take_pose(g.get(), 0, &pose, nullptr), DENER_ERR_NULL_POINTER);
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    dener_dds_setpoint b{};
+    b.z = bad;
+    EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 0, &b), DENER_ERR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(dener_dds_last_error()).find("not finite"), std::string::npos);
+  }
+  int32_t modes[3] = {1, 2, 3};
+  EXPECT_EQ(dener_dds_publish_status(g.get(), 0, modes, 2), DENER_ERR_BUFFER_TOO_SMALL);
+  if (mode == DENER_DDS_ROS2) {
+    EXPECT_EQ(dener_dds_publish_status(g.get(), 0, modes, 3), DENER_ERR_STATE);
+  }
+  EXPECT_EQ(dener_dds_matched(g.get(), 5, nullptr, nullptr), DENER_ERR_INVALID_ARGUMENT);
+}
+
+INSTANTIATE_TEST_SUITE_P(Wire, DdsModes, ::testing::Values(DENER_DDS_NATIVE, DENER_DDS_ROS2),
+                         [](const ::testing::TestParamInfo<int32_t>& i) {
+                           return std::string(i.param == DENER_DDS_NATIVE ? "native" : "ros2");
+                         });
+
+TEST(DdsRos2, FullStateRoundTrip) {
+  dener_dds_options go = options(DENER_DDS_ROS2, DENER_DDS_GROUND);
+  go.setpoint_type = DENER_DDS_SETPOINT_FULL_STATE;
+  NodePtr g = make(go);
+  NodePtr p = make(options(DENER_DDS_ROS2, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 0), "rt/cf1/cmd_full_state");
+  ASSERT_TRUE(wait_matched(g.get(), p.get(), 0));
+  dener_dds_setpoint sp{};
+  sp.x = 0.1;
+  sp.y = 0.2;
+  sp.z = 0.3;
+  sp.yaw = -1.0;
+  sp.vx = 0.4;
+  sp.vy = -0.5;
+  sp.vz = 0.6;
+  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 0, &sp), DENER_OK);
+  dener_dds_setpoint got{};
+  ASSERT_TRUE(eventually([&] {
+    int32_t f = 0;
+    EXPECT_EQ(dener_dds_take_setpoint(p.get(), 0, &got, &f), DENER_OK);
+    return f == 1;
+  }));
+  EXPECT_EQ(got.type, DENER_DDS_SETPOINT_FULL_STATE);
+  EXPECT_EQ(got.x, 0.1);
+  EXPECT_EQ(got.vz, 0.6);
+  EXPECT_NEAR(got.yaw, -1.0, 1e-12);
+}
+
+TEST(DdsNative, FleetStatus) {
+  NodePtr g = make(options(DENER_DDS_NATIVE, DENER_DDS_GROUND));
+  // The proxy knows the drones in another order, and one the station does not fly.
+  dener_dds_options po = options(DENER_DDS_NATIVE, DENER_DDS_PROXY);
+  const char* const names[] = {"cf3", "cf9", "cf1"};
+  po.drone_names = names;
+  NodePtr p = make(po);
+  ASSERT_TRUE(g && p);
+  const int32_t modes[3] = {2, 3, 4};  // cf1 CHASE, cf2 HOLD, cf3 LAND
+  int32_t estop = -7, got[3] = {9, 9, 9};
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_EQ(dener_dds_publish_status(g.get(), 1, modes, 3), DENER_OK) << dener_dds_last_error();
+    int32_t f = 0;
+    EXPECT_EQ(dener_dds_take_status(p.get(), &estop, got, 3, &f), DENER_OK) << dener_dds_last_error();
+    return f == 1;
+  }));
+  EXPECT_EQ(estop, 1);
+  EXPECT_EQ(got[0], 4);   // cf3
+  EXPECT_EQ(got[1], -1);  // cf9: not listed
+  EXPECT_EQ(got[2], 2);   // cf1
+  int32_t fresh = 1;
+  EXPECT_EQ(dener_dds_take_status(g.get(), &estop, got, 3, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_publish_status(p.get(), 0, modes, 3), DENER_ERR_STATE);
+}
+
+TEST(DdsNodes, SharedDomainSurvivesTheFirstNode) {
+  // The first node of the domain creates it; destroying that node must not take the domain
+  // (and so the second node) with it.
+  NodePtr a = make(options(DENER_DDS_NATIVE, DENER_DDS_GROUND));
+  NodePtr b = make(options(DENER_DDS_NATIVE, DENER_DDS_PROXY));
+  NodePtr c = make(options(DENER_DDS_NATIVE, DENER_DDS_GROUND));
+  ASSERT_TRUE(a && b && c);
+  a.reset();
+  ASSERT_TRUE(wait_matched(c.get(), b.get(), 0));
+  dener_dds_setpoint sp{};
+  sp.z = 0.25;
+  ASSERT_EQ(dener_dds_publish_setpoint(c.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_TRUE(eventually([&] {
+    dener_dds_setpoint s{};
+    int32_t f = 0;
+    EXPECT_EQ(dener_dds_take_setpoint(b.get(), 0, &s, &f), DENER_OK) << dener_dds_last_error();
+    return f == 1 && s.z == 0.25;
+  }));
+}
+
+}  // namespace

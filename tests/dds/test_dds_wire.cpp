@@ -1,0 +1,332 @@
+// The bytes libdener_dds puts on the wire, against the CDR layout worked out here by hand.
+//
+// A node publishes a sample with known values; a plain Cyclone reader in the same process (its
+// own participant, on the same domain) takes it as serialized data (dds_takecdr) and the test
+// compares the bytes with what the XCDR1 rules give:
+//   encapsulation header 00 01 00 00 (CDR, little-endian; options 0),
+//   then the fields in declaration order, each aligned to its own size (1, 2, 4 or 8) counted
+//   from the first byte after the header, little-endian; a string is a uint32 length that
+//   counts the terminating NUL, the characters, the NUL.
+// XCDR2 would align 8-byte fields to 4 only (and use header 00 07 for a final type), so the
+// doubles after the 18-byte header of PoseStamped_ tell the two apart.
+// It also checks the writers' QoS as discovery publishes it (DCPSPublication): RELIABLE,
+// VOLATILE, data representation XCDR1 only.
+#include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dener/dds.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include "dener_native.h"
+#include "dener_ros2.h"
+
+namespace {
+
+// A different domain per test process keeps concurrent test runs apart.
+uint32_t test_domain() { return 100u + static_cast<uint32_t>(getpid()) % 100u; }
+
+std::string loopback_config() { return std::string("file://") + DENER_DDS_LOOPBACK_XML; }
+
+// The expected serialization, written field by field from the rules above.
+class Cdr {
+ public:
+  Cdr() : bytes_{0x00, 0x01, 0x00, 0x00} {}
+  Cdr& i32(int32_t v) { return put(&v, 4); }
+  Cdr& u32(uint32_t v) { return put(&v, 4); }
+  Cdr& u64(uint64_t v) { return put(&v, 8); }
+  Cdr& i64(int64_t v) { return put(&v, 8); }
+  Cdr& f32(float v) { return put(&v, 4); }
+  Cdr& f64(double v) { return put(&v, 8); }
+  Cdr& boolean(bool v) {
+    bytes_.push_back(v ? 1 : 0);
+    return *this;
+  }
+  Cdr& str(const std::string& s) {
+    u32(static_cast<uint32_t>(s.size() + 1));
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
+    bytes_.push_back(0);
+    return *this;
+  }
+  const std::vector<uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  // Little-endian on this (x86-64 / little-endian) machine: the bytes of the value as stored.
+  Cdr& put(const void* v, size_t size) {
+    while ((bytes_.size() - 4) % size != 0) bytes_.push_back(0);
+    const auto* p = static_cast<const uint8_t*>(v);
+    bytes_.insert(bytes_.end(), p, p + size);
+    return *this;
+  }
+  std::vector<uint8_t> bytes_;
+};
+
+std::string hex(const std::vector<uint8_t>& b) {
+  std::string s;
+  char buf[4];
+  for (size_t i = 0; i < b.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%02x", b[i]);
+    s += (i % 4 == 0 && i ? " | " : i ? " " : "") + std::string(buf);
+  }
+  return s;
+}
+
+// A raw Cyclone participant, topic and reader for one topic.
+class RawReader {
+ public:
+  RawReader(const dds_topic_descriptor_t* desc, const std::string& topic) {
+    participant_ = dds_create_participant(test_domain(), nullptr, nullptr);
+    EXPECT_GT(participant_, 0) << dds_strretcode(participant_);
+    topic_ = dds_create_topic(participant_, desc, topic.c_str(), nullptr, nullptr);
+    EXPECT_GT(topic_, 0) << dds_strretcode(topic_);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    const dds_data_representation_id_t both[] = {DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2};
+    dds_qset_data_representation(q, 2, both);
+    reader_ = dds_create_reader(participant_, topic_, q, nullptr);
+    dds_delete_qos(q);
+    EXPECT_GT(reader_, 0) << dds_strretcode(reader_);
+  }
+  ~RawReader() { dds_delete(participant_); }
+  RawReader(const RawReader&) = delete;
+  RawReader& operator=(const RawReader&) = delete;
+
+  bool wait_matched() const {
+    for (int i = 0; i < 500; ++i) {
+      dds_subscription_matched_status_t st{};
+      if (dds_get_subscription_matched_status(reader_, &st) == 0 && st.current_count > 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+
+  // The serialized bytes of the next sample (header included); empty after 5 s without one.
+  std::vector<uint8_t> take_bytes() const {
+    for (int i = 0; i < 500; ++i) {
+      struct ddsi_serdata* sd = nullptr;
+      dds_sample_info_t info;
+      const dds_return_t n = dds_takecdr(reader_, &sd, 1, &info, DDS_ANY_STATE);
+      if (n == 1) {
+        std::vector<uint8_t> out;
+        if (info.valid_data) {
+          out.resize(ddsi_serdata_size(sd));
+          ddsi_serdata_to_ser(sd, 0, out.size(), out.data());
+        }
+        ddsi_serdata_unref(sd);
+        if (!out.empty()) return out;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return {};
+  }
+
+  // The QoS of the (first) remote or local writer on this reader's topic, from discovery.
+  dds_qos_t* writer_qos(const std::string& topic) const {
+    const dds_entity_t r = dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+    dds_qos_t* found = nullptr;
+    for (int i = 0; i < 300 && !found; ++i) {
+      void* samples[16] = {};
+      dds_sample_info_t infos[16];
+      const dds_return_t n = dds_read(r, samples, infos, 16, 16);
+      for (dds_return_t k = 0; k < n; ++k) {
+        const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[k]);
+        if (!found && infos[k].valid_data && ep->topic_name && topic == ep->topic_name) {
+          found = dds_create_qos();
+          dds_copy_qos(found, ep->qos);
+        }
+      }
+      if (n > 0) dds_return_loan(r, samples, n);
+      if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    dds_delete(r);
+    return found;
+  }
+
+ private:
+  dds_entity_t participant_ = 0, topic_ = 0, reader_ = 0;
+};
+
+struct NodeDeleter {
+  void operator()(dener_dds_node* n) const { dener_dds_node_destroy(n); }
+};
+using NodePtr = std::unique_ptr<dener_dds_node, NodeDeleter>;
+
+NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_SETPOINT_POSITION) {
+  static const char* const names[] = {"cf1", "cf2"};
+  static const std::string config = loopback_config();
+  dener_dds_options o;
+  EXPECT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  o.mode = mode;
+  o.role = role;
+  o.setpoint_type = setpoint_type;
+  o.domain_id = test_domain();
+  o.config = config.c_str();
+  o.drone_names = names;
+  o.n_drones = 2;
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_OK) << dener_dds_last_error();
+  return NodePtr(n);
+}
+
+// A stamp whose fraction is exact in binary: 1700000000 s + 0.1328125 s = 132812500 ns.
+constexpr double kStamp = 1700000000.1328125;
+constexpr int32_t kSec = 1700000000;
+constexpr uint32_t kNanosec = 132812500;
+
+void expect_writer_qos(dds_qos_t* q) {
+  ASSERT_NE(q, nullptr) << "the writer did not appear in DCPSPublication";
+  dds_reliability_kind_t rel{};
+  dds_duration_t blocking = 0;
+  ASSERT_TRUE(dds_qget_reliability(q, &rel, &blocking));
+  EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+  dds_durability_kind_t dur{};
+  ASSERT_TRUE(dds_qget_durability(q, &dur));
+  EXPECT_EQ(dur, DDS_DURABILITY_VOLATILE);
+  uint32_t n = 0;
+  dds_data_representation_id_t* ids = nullptr;
+  ASSERT_TRUE(dds_qget_data_representation(q, &n, &ids));
+  ASSERT_EQ(n, 1u);
+  EXPECT_EQ(ids[0], DDS_DATA_REPRESENTATION_XCDR1);
+  dds_free(ids);
+  dds_delete_qos(q);
+}
+
+TEST(DdsWire, TypeNamesAreRmwCycloneddsNames) {
+  EXPECT_STREQ(crazyflie_interfaces_msg_dds__Position__desc.m_typename, "crazyflie_interfaces::msg::dds_::Position_");
+  EXPECT_STREQ(crazyflie_interfaces_msg_dds__FullState__desc.m_typename, "crazyflie_interfaces::msg::dds_::FullState_");
+  EXPECT_STREQ(geometry_msgs_msg_dds__PoseStamped__desc.m_typename, "geometry_msgs::msg::dds_::PoseStamped_");
+  EXPECT_STREQ(std_msgs_msg_dds__Bool__desc.m_typename, "std_msgs::msg::dds_::Bool_");
+  // Keyless: no key fields at all.
+  EXPECT_EQ(crazyflie_interfaces_msg_dds__Position__desc.m_nkeys, 0u);
+  EXPECT_EQ(crazyflie_interfaces_msg_dds__FullState__desc.m_nkeys, 0u);
+  EXPECT_EQ(geometry_msgs_msg_dds__PoseStamped__desc.m_nkeys, 0u);
+  EXPECT_EQ(dener_msg_Setpoint_desc.m_nkeys, 0u);
+  EXPECT_EQ(dener_msg_Pose_desc.m_nkeys, 0u);
+}
+
+TEST(DdsWire, PositionBytes) {
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND);
+  ASSERT_TRUE(ground);
+  RawReader raw(&crazyflie_interfaces_msg_dds__Position__desc, "rt/cf2/cmd_position");
+  ASSERT_TRUE(raw.wait_matched());
+
+  dener_dds_setpoint sp{};
+  sp.x = 1.5;
+  sp.y = -2.25;
+  sp.z = 0.75;
+  sp.yaw = M_PI / 2;  // sent as 90 degrees
+  sp.stamp = kStamp;
+  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> got = raw.take_bytes();
+
+  // Written out once in full (40 bytes), then again with the encoder.
+  const std::vector<uint8_t> literal = {
+      0x00, 0x01, 0x00, 0x00,                          // CDR_LE, options 0
+      0x00, 0xf1, 0x53, 0x65,                          // stamp.sec 1700000000 = 0x6553f100
+      0xd4, 0x8e, 0xea, 0x07,                          // stamp.nanosec 132812500 = 0x07ea8ed4
+      0x06, 0x00, 0x00, 0x00,                          // frame_id length 6 ("world" + NUL)
+      'w',  'o',  'r',  'l',  'd',  0x00, 0x00, 0x00,  // "world", NUL, 2 bytes of padding
+      0x00, 0x00, 0xc0, 0x3f,                          // x 1.5f
+      0x00, 0x00, 0x10, 0xc0,                          // y -2.25f
+      0x00, 0x00, 0x40, 0x3f,                          // z 0.75f
+      0x00, 0x00, 0xb4, 0x42,                          // yaw 90.0f (degrees)
+  };
+  const std::vector<uint8_t> encoded =
+      Cdr().i32(kSec).u32(kNanosec).str("world").f32(1.5f).f32(-2.25f).f32(0.75f).f32(90.0f).bytes();
+  EXPECT_EQ(literal, encoded) << "the test's own encoder disagrees with the literal";
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+  expect_writer_qos(raw.writer_qos("rt/cf2/cmd_position"));
+}
+
+TEST(DdsWire, FullStateBytes) {
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND, DENER_DDS_SETPOINT_FULL_STATE);
+  ASSERT_TRUE(ground);
+  RawReader raw(&crazyflie_interfaces_msg_dds__FullState__desc, "rt/cf1/cmd_full_state");
+  ASSERT_TRUE(raw.wait_matched());
+  dener_dds_setpoint sp{};
+  sp.x = 0.25;
+  sp.y = 0.5;
+  sp.z = 1.0;
+  sp.yaw = 0.0;  // quaternion (0, 0, 0, 1)
+  sp.vx = -0.125;
+  sp.vy = 0.375;
+  sp.vz = 0.0;
+  sp.stamp = kStamp;
+  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> got = raw.take_bytes();
+  const std::vector<uint8_t> expected = Cdr()
+                                            .i32(kSec)
+                                            .u32(kNanosec)
+                                            .str("world")
+                                            .f64(0.25).f64(0.5).f64(1.0)       // pose.position
+                                            .f64(0).f64(0).f64(0).f64(1)       // pose.orientation
+                                            .f64(-0.125).f64(0.375).f64(0)     // twist.linear
+                                            .f64(0).f64(0).f64(0)              // twist.angular
+                                            .f64(0).f64(0).f64(0)              // acc
+                                            .bytes();
+  ASSERT_EQ(expected.size(), 4u + 24u + 16u * 8u);  // the first double at payload offset 24
+  EXPECT_EQ(got, expected) << "got      " << hex(got) << "\nexpected " << hex(expected);
+  expect_writer_qos(raw.writer_qos("rt/cf1/cmd_full_state"));
+}
+
+TEST(DdsWire, PoseStampedBytes) {
+  NodePtr proxy = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY);
+  ASSERT_TRUE(proxy);
+  RawReader raw(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/cf1/pose");
+  ASSERT_TRUE(raw.wait_matched());
+  dener_dds_pose p{};
+  p.x = -1.0;
+  p.y = 2.0;
+  p.z = 0.5;
+  p.yaw = 0.0;
+  p.stamp = kStamp;
+  ASSERT_EQ(dener_dds_publish_pose(proxy.get(), 0, &p), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> got = raw.take_bytes();
+  const std::vector<uint8_t> expected =
+      Cdr().i32(kSec).u32(kNanosec).str("world").f64(-1.0).f64(2.0).f64(0.5).f64(0).f64(0).f64(0).f64(1).bytes();
+  // 18 bytes of header, 6 of padding, 7 doubles: XCDR1's 8-byte alignment (XCDR2 pads 2).
+  ASSERT_EQ(expected.size(), 4u + 24u + 56u);
+  EXPECT_EQ(got, expected) << "got      " << hex(got) << "\nexpected " << hex(expected);
+  expect_writer_qos(raw.writer_qos("rt/cf1/pose"));
+}
+
+TEST(DdsWire, NativeSetpointBytes) {
+  NodePtr ground = make_node(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  ASSERT_TRUE(ground);
+  RawReader raw(&dener_msg_Setpoint_desc, "dener/cf2/setpoint");
+  ASSERT_TRUE(raw.wait_matched());
+  dener_dds_setpoint sp{};
+  sp.x = 1.0;
+  sp.y = 2.0;
+  sp.z = 0.5;
+  sp.yaw = 0.25;
+  sp.vx = 0.125;
+  sp.vy = -0.5;
+  sp.vz = 0.0;
+  sp.mode = 2;  // DENER_DEPLOY_CHASE
+  sp.stamp = kStamp;
+  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> got = raw.take_bytes();
+  const int64_t stamp_ns = int64_t{kSec} * 1000000000 + kNanosec;
+  const std::vector<uint8_t> expected = Cdr()
+                                            .str("cf2")
+                                            .u64(1)  // the first setpoint of cf2
+                                            .i64(stamp_ns)
+                                            .f64(1.0).f64(2.0).f64(0.5).f64(0.25)
+                                            .f64(0.125).f64(-0.5).f64(0.0)
+                                            .i32(2)
+                                            .bytes();
+  EXPECT_EQ(got, expected) << "got      " << hex(got) << "\nexpected " << hex(expected);
+  expect_writer_qos(raw.writer_qos("dener/cf2/setpoint"));
+}
+
+}  // namespace
