@@ -1,0 +1,507 @@
+//! Raw declarations of dener's C ABI: `dener/dener.h` and, with the `render` feature (on by
+//! default), `dener/render.h`. Written by hand, one item per C item and with the C names, so
+//! the header stays the documentation: read it for what every call does and checks.
+//!
+//! - Handles are opaque, zero-sized `#[repr(C)]` types that are neither `Send` nor `Sync`
+//!   (the C ABI lets one thread use a handle at a time; the safe `dener` crate decides where
+//!   moving a handle between threads is allowed).
+//! - Structs are `#[repr(C)]` mirrors, field for field; `tests/layout.rs` checks every size,
+//!   alignment and field offset against a C program compiled from the headers.
+//! - C enums and `#define`s are constants (`i32`, the type of the fields that hold them).
+//!
+//! Everything here is `unsafe` to call; use the `dener` crate for a safe API.
+#![allow(non_camel_case_types)]
+
+use std::ffi::c_void;
+use std::marker::{PhantomData, PhantomPinned};
+
+// std::os::raw, not core::ffi: core::ffi::c_char is newer than Debian 12's rustc 1.63.
+pub use std::os::raw::c_char;
+
+// ---------------------------------------------------------------------------------------------
+// Versions
+// ---------------------------------------------------------------------------------------------
+
+pub const DENER_VERSION_MAJOR: i32 = 0;
+pub const DENER_VERSION_MINOR: i32 = 1;
+pub const DENER_VERSION_PATCH: i32 = 0;
+/// `DENER_VERSION`, NUL-terminated like the C string literal.
+pub const DENER_VERSION: &[u8] = b"0.1.0\0";
+/// The ABI major these declarations were written for (`DENER_ABI_VERSION` of dener.h).
+pub const DENER_ABI_VERSION: i32 = 1;
+
+// ---------------------------------------------------------------------------------------------
+// Status codes
+// ---------------------------------------------------------------------------------------------
+
+pub type dener_status = i32;
+
+pub const DENER_OK: dener_status = 0;
+pub const DENER_ERR_INVALID_ARGUMENT: dener_status = -1;
+pub const DENER_ERR_NULL_POINTER: dener_status = -2;
+pub const DENER_ERR_BUFFER_TOO_SMALL: dener_status = -3;
+pub const DENER_ERR_STRUCT_SIZE: dener_status = -4;
+pub const DENER_ERR_OUT_OF_MEMORY: dener_status = -5;
+pub const DENER_ERR_IO: dener_status = -6;
+pub const DENER_ERR_FORMAT: dener_status = -7;
+pub const DENER_ERR_STATE: dener_status = -8;
+pub const DENER_ERR_INTERNAL: dener_status = -9;
+
+// ---------------------------------------------------------------------------------------------
+// Enums (the config fields that hold them are int32_t)
+// ---------------------------------------------------------------------------------------------
+
+pub type dener_obs_mode = i32;
+pub const DENER_OBS_MPE: dener_obs_mode = 0;
+pub const DENER_OBS_LOCAL: dener_obs_mode = 1;
+
+pub type dener_reward_mode = i32;
+pub const DENER_REWARD_MPE: dener_reward_mode = 0;
+pub const DENER_REWARD_DENER: dener_reward_mode = 1;
+
+pub type dener_protocol = i32;
+pub const DENER_PROTOCOL_NONE: dener_protocol = 0;
+pub const DENER_PROTOCOL_CR: dener_protocol = 1;
+pub const DENER_PROTOCOL_KNN: dener_protocol = 2;
+
+pub type dener_np_semantics = i32;
+pub const DENER_NP_WALKS: dener_np_semantics = 0;
+pub const DENER_NP_SHORTEST: dener_np_semantics = 1;
+
+pub type dener_bound_form = i32;
+pub const DENER_BOUND_EXP: dener_bound_form = 0;
+pub const DENER_BOUND_MPE_SCALED: dener_bound_form = 1;
+
+pub type dener_capture_mode = i32;
+pub const DENER_CAPTURE_SHARED: dener_capture_mode = 0;
+pub const DENER_CAPTURE_INDIVIDUAL: dener_capture_mode = 1;
+
+/// Indices of the per-term reward breakdown.
+pub const DENER_TERM_BOUND: i32 = 0;
+pub const DENER_TERM_COLLISION: i32 = 1;
+pub const DENER_TERM_CAPTURE: i32 = 2;
+pub const DENER_TERM_DISTANCE: i32 = 3;
+pub const DENER_TERM_NETWORK: i32 = 4;
+pub const DENER_TERM_COUNT: i32 = 5;
+/// `DENER_TERM_COUNT` as an array length.
+pub const DENER_TERM_COUNT_USIZE: usize = DENER_TERM_COUNT as usize;
+
+pub type dener_critic_input = i32;
+pub const DENER_CRITIC_STATE: dener_critic_input = 0;
+pub const DENER_CRITIC_OBS: dener_critic_input = 1;
+
+pub type dener_deploy_mode = i32;
+pub const DENER_DEPLOY_WAITING: dener_deploy_mode = 0;
+pub const DENER_DEPLOY_TAKEOFF: dener_deploy_mode = 1;
+pub const DENER_DEPLOY_CHASE: dener_deploy_mode = 2;
+pub const DENER_DEPLOY_HOLD: dener_deploy_mode = 3;
+pub const DENER_DEPLOY_LAND: dener_deploy_mode = 4;
+pub const DENER_DEPLOY_LANDED: dener_deploy_mode = 5;
+pub const DENER_DEPLOY_ESTOP: dener_deploy_mode = 6;
+pub const DENER_DEPLOY_MODE_COUNT: i32 = 7;
+/// `DENER_DEPLOY_MODE_COUNT` as an array length.
+pub const DENER_DEPLOY_MODE_COUNT_USIZE: usize = DENER_DEPLOY_MODE_COUNT as usize;
+
+// ---------------------------------------------------------------------------------------------
+// Opaque handles
+// ---------------------------------------------------------------------------------------------
+
+macro_rules! opaque {
+    ($($(#[$doc:meta])* $name:ident;)*) => {$(
+        $(#[$doc])*
+        // Zero-sized and unconstructible outside this crate; the raw-pointer marker makes it
+        // !Send and !Sync, PhantomPinned makes it !Unpin (the C side owns its address).
+        #[repr(C)]
+        pub struct $name {
+            _data: [u8; 0],
+            _marker: PhantomData<(*mut u8, PhantomPinned)>,
+        }
+    )*};
+}
+
+opaque! {
+    /// One simulated arena.
+    dener_world;
+    /// B worlds stepped in parallel.
+    dener_vecenv;
+    /// MADDPG trainer.
+    dener_trainer;
+    /// Exported actors.
+    dener_policy;
+    /// Deployment controller (borrows a dener_policy).
+    dener_deploy;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Structs
+// ---------------------------------------------------------------------------------------------
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct dener_world_config {
+    pub struct_size: u32,
+    pub n_pursuers: i32,
+    pub n_evaders: i32,
+    pub n_obstacles: i32,
+    pub arena_half_size: f64,
+    pub pursuer_radius: f64,
+    pub pursuer_accel: f64,
+    pub pursuer_max_speed: f64,
+    pub evader_radius: f64,
+    pub evader_accel: f64,
+    pub evader_max_speed: f64,
+    pub obstacle_radius: f64,
+    pub dt: f64,
+    pub damping: f64,
+    pub mass: f64,
+    pub contact_force: f64,
+    pub contact_margin: f64,
+    pub episode_length: i32,
+    pub obs_mode: i32,
+    pub local_k_obstacles: i32,
+    pub local_k_agents: i32,
+    pub sensing_range: f64,
+    pub seed: u64,
+    pub reward_mode: i32,
+    pub protocol: i32,
+    pub d_cr: f64,
+    pub knn_k: i32,
+    pub hops: i32,
+    pub np_semantics: i32,
+    pub np_weights: [f64; 3],
+    pub bound_form: i32,
+    pub bound_cap: f64,
+    pub w_collision: f64,
+    pub w_capture: f64,
+    pub capture_mode: i32,
+    pub w_distance: f64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct dener_world_info {
+    pub struct_size: u32,
+    pub n_agents: i32,
+    pub n_pursuers: i32,
+    pub n_evaders: i32,
+    pub n_obstacles: i32,
+    pub action_dim: i32,
+    pub obs_stride: i32,
+    pub obs_dim_pursuer: i32,
+    pub obs_dim_evader: i32,
+    pub n_reward_terms: i32,
+    pub episode_length: i32,
+    pub steps: i64,
+    pub episode: i64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_network_stats {
+    pub struct_size: u32,
+    pub n_edges: i64,
+    pub mean_degree: f64,
+    pub reach_share: f64,
+    pub mean_r_np: f64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_step_metrics {
+    pub struct_size: u32,
+    pub dist_min: f64,
+    pub dist_mean: f64,
+    pub dist_max: f64,
+    pub captures: i64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct dener_vecenv_config {
+    pub struct_size: u32,
+    pub n_worlds: i32,
+    pub n_threads: i32,
+    pub auto_reset: i32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct dener_trainer_config {
+    pub struct_size: u32,
+    pub hidden: i32,
+    pub layers: i32,
+    pub actor_lr: f64,
+    pub critic_lr: f64,
+    pub gamma: f64,
+    pub tau: f64,
+    pub batch_size: i32,
+    pub update_every: i32,
+    pub learning_starts: i64,
+    pub replay_capacity: i64,
+    pub grad_clip: f64,
+    pub actor_reg: f64,
+    pub noise_start: f64,
+    pub noise_end: f64,
+    pub noise_decay_episodes: i64,
+    pub critic_input: i32,
+    pub share_pursuers: i32,
+    pub twin_critics: i32,
+    pub target_noise: f64,
+    pub target_noise_clip: f64,
+    pub policy_delay: i32,
+    pub n_worlds: i32,
+    pub n_threads: i32,
+    pub seed: u64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_episode_metrics {
+    pub struct_size: u32,
+    pub episode: i64,
+    pub env_steps: i64,
+    pub update_rounds: i64,
+    pub pursuer_reward: f64,
+    pub evader_reward: f64,
+    pub pursuer_terms: [f64; DENER_TERM_COUNT_USIZE],
+    pub evader_terms: [f64; DENER_TERM_COUNT_USIZE],
+    pub dist_min: f64,
+    pub dist_mean: f64,
+    pub dist_max: f64,
+    pub captures: f64,
+    pub mean_degree: f64,
+    pub reach_share: f64,
+    pub critic_loss: f64,
+    pub actor_loss: f64,
+    pub noise_std: f64,
+    pub elapsed_seconds: f64,
+}
+
+/// Return 0 to go on, non-zero to stop. Must not unwind (a Rust panic must be caught first).
+pub type dener_episode_callback =
+    Option<unsafe extern "C" fn(metrics: *const dener_episode_metrics, user: *mut c_void) -> i32>;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct dener_deploy_config {
+    pub struct_size: u32,
+    pub rate_hz: f64,
+    pub altitude: f64,
+    pub world_scale: f64,
+    pub fence_min: [f64; 3],
+    pub fence_max: [f64; 3],
+    pub max_step: f64,
+    pub stale_hold_s: f64,
+    pub stale_land_s: f64,
+    pub takeoff_speed: f64,
+    pub land_speed: f64,
+    pub pose_margin: f64,
+    pub horizon_steps: i32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_deploy_pose {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub yaw: f64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_deploy_setpoint {
+    pub drone: i32,
+    pub mode: i32,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub yaw: f64,
+    pub vx: f64,
+    pub vy: f64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct dener_deploy_status {
+    pub struct_size: u32,
+    pub ticks: i64,
+    pub poses_accepted: i64,
+    pub poses_rejected: i64,
+    pub estop: i32,
+    pub n_mode: [i32; DENER_DEPLOY_MODE_COUNT_USIZE],
+}
+
+// ---------------------------------------------------------------------------------------------
+// Functions of libdener (dener.h)
+// ---------------------------------------------------------------------------------------------
+
+extern "C" {
+    pub fn dener_version() -> *const c_char;
+    pub fn dener_abi_version() -> i32;
+
+    pub fn dener_last_error() -> *const c_char;
+    pub fn dener_status_name(status: dener_status) -> *const c_char;
+
+    pub fn dener_world_config_default(cfg: *mut dener_world_config, struct_size: usize) -> dener_status;
+    pub fn dener_world_config_validate(cfg: *const dener_world_config) -> dener_status;
+
+    pub fn dener_world_create(cfg: *const dener_world_config, out: *mut *mut dener_world) -> dener_status;
+    pub fn dener_world_destroy(world: *mut dener_world);
+    pub fn dener_world_get_config(world: *const dener_world, cfg: *mut dener_world_config) -> dener_status;
+    pub fn dener_world_info_get(world: *const dener_world, info: *mut dener_world_info) -> dener_status;
+    pub fn dener_world_reset(world: *mut dener_world) -> dener_status;
+    pub fn dener_world_reset_seeded(world: *mut dener_world, seed: u64) -> dener_status;
+    pub fn dener_world_step(world: *mut dener_world, actions: *const f64, n_actions: usize) -> dener_status;
+    pub fn dener_world_observe(world: *const dener_world, obs: *mut f64, n_obs: usize) -> dener_status;
+    pub fn dener_world_obs_dim(world: *const dener_world, agent: i32, dim: *mut i32) -> dener_status;
+    pub fn dener_world_rewards(world: *const dener_world, rewards: *mut f64, n_rewards: usize) -> dener_status;
+    pub fn dener_world_reward_terms(world: *const dener_world, terms: *mut f64, n_terms: usize) -> dener_status;
+    pub fn dener_world_get_state(
+        world: *const dener_world,
+        agent_pos: *mut f64,
+        n_agent_pos: usize,
+        agent_vel: *mut f64,
+        n_agent_vel: usize,
+        obstacle_pos: *mut f64,
+        n_obstacle_pos: usize,
+    ) -> dener_status;
+    pub fn dener_world_set_state(
+        world: *mut dener_world,
+        agent_pos: *const f64,
+        n_agent_pos: usize,
+        agent_vel: *const f64,
+        n_agent_vel: usize,
+        obstacle_pos: *const f64,
+        n_obstacle_pos: usize,
+    ) -> dener_status;
+
+    pub fn dener_world_neighbours(
+        world: *const dener_world,
+        offsets: *mut i32,
+        n_offsets: usize,
+        indices: *mut i32,
+        n_indices: usize,
+        n_edges: *mut usize,
+    ) -> dener_status;
+    pub fn dener_world_network_stats(world: *const dener_world, stats: *mut dener_network_stats) -> dener_status;
+    pub fn dener_world_metrics(world: *const dener_world, metrics: *mut dener_step_metrics) -> dener_status;
+
+    pub fn dener_vecenv_config_default(cfg: *mut dener_vecenv_config, struct_size: usize) -> dener_status;
+    pub fn dener_vecenv_create(
+        world_cfg: *const dener_world_config,
+        vec_cfg: *const dener_vecenv_config,
+        out: *mut *mut dener_vecenv,
+    ) -> dener_status;
+    pub fn dener_vecenv_destroy(env: *mut dener_vecenv);
+    pub fn dener_vecenv_info_get(env: *const dener_vecenv, info: *mut dener_world_info, n_worlds: *mut i32)
+        -> dener_status;
+    pub fn dener_vecenv_reset(env: *mut dener_vecenv, seed: u64, obs: *mut f64, n_obs: usize) -> dener_status;
+    pub fn dener_vecenv_step(
+        env: *mut dener_vecenv,
+        actions: *const f64,
+        n_actions: usize,
+        obs: *mut f64,
+        n_obs: usize,
+        rewards: *mut f64,
+        n_rewards: usize,
+        terms: *mut f64,
+        n_terms: usize,
+        done: *mut u8,
+        n_done: usize,
+        final_obs: *mut f64,
+        n_final_obs: usize,
+    ) -> dener_status;
+    pub fn dener_vecenv_world(env: *mut dener_vecenv, b: i32, world: *mut *mut dener_world) -> dener_status;
+
+    pub fn dener_trainer_config_default(cfg: *mut dener_trainer_config, struct_size: usize) -> dener_status;
+    pub fn dener_trainer_config_validate(cfg: *const dener_trainer_config) -> dener_status;
+    pub fn dener_trainer_create(
+        world_cfg: *const dener_world_config,
+        trainer_cfg: *const dener_trainer_config,
+        out: *mut *mut dener_trainer,
+    ) -> dener_status;
+    pub fn dener_trainer_destroy(trainer: *mut dener_trainer);
+    pub fn dener_trainer_train(
+        trainer: *mut dener_trainer,
+        episodes: i64,
+        callback: dener_episode_callback,
+        user: *mut c_void,
+    ) -> dener_status;
+    pub fn dener_trainer_progress(
+        trainer: *const dener_trainer,
+        episodes: *mut i64,
+        env_steps: *mut i64,
+        update_rounds: *mut i64,
+    ) -> dener_status;
+    pub fn dener_trainer_act(
+        trainer: *mut dener_trainer,
+        obs: *const f64,
+        n_obs: usize,
+        actions: *mut f64,
+        n_actions: usize,
+        explore: i32,
+    ) -> dener_status;
+    pub fn dener_trainer_get_config(
+        trainer: *const dener_trainer,
+        world_cfg: *mut dener_world_config,
+        trainer_cfg: *mut dener_trainer_config,
+    ) -> dener_status;
+    pub fn dener_trainer_save(trainer: *const dener_trainer, path: *const c_char, include_replay: i32)
+        -> dener_status;
+    pub fn dener_trainer_load(path: *const c_char, out: *mut *mut dener_trainer) -> dener_status;
+    pub fn dener_trainer_export_policy(trainer: *const dener_trainer, path: *const c_char) -> dener_status;
+
+    pub fn dener_policy_load(path: *const c_char, out: *mut *mut dener_policy) -> dener_status;
+    pub fn dener_policy_destroy(policy: *mut dener_policy);
+    pub fn dener_policy_world_config(policy: *const dener_policy, cfg: *mut dener_world_config) -> dener_status;
+    pub fn dener_policy_act(
+        policy: *mut dener_policy,
+        agent: i32,
+        obs: *const f64,
+        n_obs: usize,
+        action: *mut f64,
+        n_action: usize,
+    ) -> dener_status;
+
+    pub fn dener_deploy_config_default(
+        cfg: *mut dener_deploy_config,
+        struct_size: usize,
+        policy: *const dener_policy,
+    ) -> dener_status;
+    pub fn dener_deploy_create(
+        policy: *mut dener_policy,
+        cfg: *const dener_deploy_config,
+        out: *mut *mut dener_deploy,
+    ) -> dener_status;
+    pub fn dener_deploy_destroy(deploy: *mut dener_deploy);
+    pub fn dener_deploy_counts(
+        deploy: *const dener_deploy,
+        n_pursuers: *mut i32,
+        n_evaders: *mut i32,
+        n_obstacles: *mut i32,
+    ) -> dener_status;
+    pub fn dener_deploy_set_pose(deploy: *mut dener_deploy, drone: i32, pose: *const dener_deploy_pose)
+        -> dener_status;
+    pub fn dener_deploy_set_obstacles(deploy: *mut dener_deploy, xy: *const f64, n: usize) -> dener_status;
+    pub fn dener_deploy_takeoff(deploy: *mut dener_deploy) -> dener_status;
+    pub fn dener_deploy_land(deploy: *mut dener_deploy) -> dener_status;
+    pub fn dener_deploy_estop(deploy: *mut dener_deploy, engaged: i32) -> dener_status;
+    pub fn dener_deploy_tick(
+        deploy: *mut dener_deploy,
+        now: f64,
+        setpoints: *mut dener_deploy_setpoint,
+        n_setpoints: usize,
+    ) -> dener_status;
+    pub fn dener_deploy_status_get(deploy: *const dener_deploy, status: *mut dener_deploy_status) -> dener_status;
+}
+
+// ---------------------------------------------------------------------------------------------
+// libdener_render (render.h)
+// ---------------------------------------------------------------------------------------------
+
+#[cfg(feature = "render")]
+mod render;
+#[cfg(feature = "render")]
+pub use render::*;
