@@ -1,130 +1,174 @@
 /*
- * examples/c/main.c - one episode of dener from C.
+ * examples/c/main.c - train, evaluate and draw a tiny swarm with dener from C99.
  *
- * 10 pursuers chase 1 evader among 3 obstacles for 25 steps (one MPE episode). Each pursuer
- * steers straight at the evader; the evader steers straight away from the nearest pursuer.
- * Prints the mean pursuer-evader distance at the start and the end, the mean of every reward
- * term, and the network statistics of the final state.
+ * 3 pursuers chase 1 evader (30% faster, learning too) among 2 obstacles in a 2 m x 2 m arena
+ * under kNN-DeNeR (k = 2). MADDPG trains on 4 worlds for 200 episodes (seconds; far too few to
+ * learn a good chase: the point is the workflow). Then the exported policy is loaded and
+ * evaluated for 5 episodes with deterministic actors, each agent on its own observation, and
+ * the mean over episodes of the per-step min / average / max pursuer-evader distance is printed
+ * (the paper's Table II quantities). The last evaluation state is drawn to a PNG.
+ *
+ * Usage: dener_example_c [out_dir]     (default "."; writes policy.safetensors, snapshot.png)
  *
  * Build against an installed dener:
  *   cmake -S . -B build -DCMAKE_PREFIX_PATH=<prefix> && cmake --build build
- *   cc -std=c99 main.c $(pkg-config --cflags --libs dener) -lm -o dener_example_c
+ *   cc -std=c99 main.c $(pkg-config --cflags --libs dener) -ldener_render -o dener_example_c
  */
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
 #include "dener/dener.h"
+#include "dener/render.h"
 
-/* Every dener call returns a status; on failure print its name and message, and stop. */
-#define TRY(call)                                                                             \
-  do {                                                                                        \
-    dener_status st_ = (call);                                                                \
-    if (st_ != DENER_OK) {                                                                    \
-      fprintf(stderr, "%s failed: %s: %s\n", #call, dener_status_name(st_), dener_last_error()); \
-      exit(EXIT_FAILURE);                                                                     \
-    }                                                                                         \
-  } while (0)
+/* Every dener call returns a status; on failure print its name and message, and stop.
+ * libdener_render keeps its own message (dener_render_last_error). */
+#define TRY(call) try_impl((call), #call, dener_last_error)
+#define TRY_RENDER(call) try_impl((call), #call, dener_render_last_error)
 
-static double clip(double x) { return x < -1.0 ? -1.0 : (x > 1.0 ? 1.0 : x); }
-
-/* u = the unit vector along (dx, dy), each component clipped to [-1, 1]. */
-static void steer(double dx, double dy, double* u) {
-  const double norm = sqrt(dx * dx + dy * dy);
-  u[0] = norm > 0.0 ? clip(dx / norm) : 0.0;
-  u[1] = norm > 0.0 ? clip(dy / norm) : 0.0;
+static void try_impl(dener_status st, const char* what, const char* (*message)(void)) {
+  if (st == DENER_OK) return;
+  fprintf(stderr, "%s failed: %s: %s\n", what, dener_status_name(st), message());
+  exit(EXIT_FAILURE);
 }
 
-/* The mean distance of the pursuers to the evader (the last agent). */
-static double mean_distance(const double* pos, int n_pursuers) {
-  const double* e = pos + 2 * n_pursuers;
-  double sum = 0.0;
-  int i;
-  for (i = 0; i < n_pursuers; ++i) sum += hypot(e[0] - pos[2 * i], e[1] - pos[2 * i + 1]);
-  return sum / n_pursuers;
+enum { TRAIN_EPISODES = 200, EVAL_EPISODES = 5, IMAGE_WIDTH = 480, IMAGE_HEIGHT = 360 };
+
+/* The train callback: a progress line every 50 episodes. Returning non-zero would stop. */
+static int32_t on_episode(const dener_episode_metrics* m, void* user) {
+  (void)user;
+  if ((m->episode + 1) % 50 == 0)
+    printf("  episode %4lld: pursuer reward %8.2f, mean distance %.3f m, %lld update rounds\n",
+           (long long)m->episode + 1, m->pursuer_reward, m->dist_mean, (long long)m->update_rounds);
+  return 0;
 }
 
-int main(void) {
-  static const char* term_names[DENER_TERM_COUNT] = {"bound", "collision", "capture", "distance", "network"};
-  dener_world_config cfg;
-  dener_world_info info;
-  dener_network_stats stats;
+/* Centre the view on the agents' bounding box, at least the arena, with a 15% border. */
+static void fit_view(const dener_world* world, const dener_world_info* info, double arena, dener_render_options* opts) {
+  double pos[2 * 64], lo[2], hi[2], half = 1.1 * arena;
+  int a, d;
+  if (info->n_agents > 64) return;
+  TRY(dener_world_get_state(world, pos, 2 * (size_t)info->n_agents, NULL, 0, NULL, 0));
+  for (d = 0; d < 2; ++d) lo[d] = hi[d] = pos[d];
+  for (a = 1; a < info->n_agents; ++a)
+    for (d = 0; d < 2; ++d) {
+      if (pos[2 * a + d] < lo[d]) lo[d] = pos[2 * a + d];
+      if (pos[2 * a + d] > hi[d]) hi[d] = pos[2 * a + d];
+    }
+  for (d = 0; d < 2; ++d) {
+    lo[d] = lo[d] < -arena ? lo[d] : -arena;
+    hi[d] = hi[d] > arena ? hi[d] : arena;
+    opts->view_center[d] = 0.5 * (lo[d] + hi[d]);
+    if (1.15 * 0.5 * (hi[d] - lo[d]) > half) half = 1.15 * 0.5 * (hi[d] - lo[d]);
+  }
+  opts->view_half_size = half;
+}
+
+int main(int argc, char** argv) {
+  const char* out_dir = argc > 1 ? argv[1] : ".";
+  char policy_path[4096], png_path[4096];
+  dener_world_config world_cfg;
+  dener_trainer_config train_cfg;
+  dener_trainer* trainer = NULL;
+  dener_policy* policy = NULL;
   dener_world* world = NULL;
-  double *pos, *actions, *terms;
-  double pursuer_terms[DENER_TERM_COUNT] = {0}, evader_terms[DENER_TERM_COUNT] = {0};
-  double start_distance;
-  int n, np, step, i, k;
+  dener_world_info info;
+  dener_render_options opts;
+  double *obs, *actions, dmin = 0.0, dmean = 0.0, dmax = 0.0;
+  int captured = 0, k, t, a;
 
-  printf("dener %s (ABI %d)\n", dener_version(), (int)dener_abi_version());
-  if (dener_abi_version() != DENER_ABI_VERSION) {
-    fprintf(stderr, "libdener has ABI %d, this program was built for %d\n", (int)dener_abi_version(),
-            DENER_ABI_VERSION);
+  if (dener_abi_version() != DENER_ABI_VERSION || dener_render_abi_version() != DENER_RENDER_ABI_VERSION) {
+    fprintf(stderr, "libdener / libdener_render have ABI %d / %d, this program was built for %d / %d\n",
+            (int)dener_abi_version(), (int)dener_render_abi_version(), DENER_ABI_VERSION, DENER_RENDER_ABI_VERSION);
     return EXIT_FAILURE;
   }
+  snprintf(policy_path, sizeof policy_path, "%s/policy.safetensors", out_dir);
+  snprintf(png_path, sizeof png_path, "%s/snapshot.png", out_dir);
 
-  TRY(dener_world_config_default(&cfg, sizeof cfg));
-  cfg.n_pursuers = 10;
-  cfg.n_evaders = 1;
-  cfg.n_obstacles = 3;
-  cfg.seed = 1;
-  TRY(dener_world_create(&cfg, &world));
+  /* The world: dener_world_config_default, then change what differs from the defaults. */
+  TRY(dener_world_config_default(&world_cfg, sizeof world_cfg));
+  world_cfg.n_pursuers = 3;
+  world_cfg.n_evaders = 1;
+  world_cfg.n_obstacles = 2;
+  world_cfg.protocol = DENER_PROTOCOL_KNN;
+  world_cfg.knn_k = 2;
+  world_cfg.seed = 1;
 
+  /* A small learner: updates start after 40 episodes' worth of transitions. */
+  TRY(dener_trainer_config_default(&train_cfg, sizeof train_cfg));
+  train_cfg.hidden = 32;
+  train_cfg.batch_size = 256;
+  train_cfg.learning_starts = 1000;
+  train_cfg.replay_capacity = 50000;
+  train_cfg.update_every = 25;
+  train_cfg.noise_decay_episodes = TRAIN_EPISODES;
+  train_cfg.n_worlds = 4;
+  train_cfg.n_threads = 1;
+  train_cfg.seed = 1;
+
+  printf("dener %s: training %d episodes of %d pursuers, %d evader, %d obstacles\n", dener_version(),
+         TRAIN_EPISODES, world_cfg.n_pursuers, world_cfg.n_evaders, world_cfg.n_obstacles);
+  TRY(dener_trainer_create(&world_cfg, &train_cfg, &trainer));
+  TRY(dener_trainer_train(trainer, TRAIN_EPISODES, on_episode, NULL));
+  TRY(dener_trainer_export_policy(trainer, policy_path));
+  dener_trainer_destroy(trainer);
+
+  /* Evaluate the exported policy in a world made from the config it was trained in. */
+  TRY(dener_policy_load(policy_path, &policy));
+  world_cfg.struct_size = sizeof world_cfg;
+  TRY(dener_policy_world_config(policy, &world_cfg));
+  TRY(dener_world_create(&world_cfg, &world));
   info.struct_size = sizeof info;
   TRY(dener_world_info_get(world, &info));
-  n = info.n_agents;
-  np = info.n_pursuers;
-  pos = malloc(sizeof(double) * 2 * (size_t)n);
-  actions = malloc(sizeof(double) * 2 * (size_t)n);
-  terms = malloc(sizeof(double) * DENER_TERM_COUNT * (size_t)n);
-  if (!pos || !actions || !terms) {
+  obs = malloc(sizeof(double) * (size_t)info.n_agents * (size_t)info.obs_stride);
+  actions = malloc(sizeof(double) * 2 * (size_t)info.n_agents);
+  if (!obs || !actions) {
     fprintf(stderr, "out of memory\n");
     return EXIT_FAILURE;
   }
 
-  TRY(dener_world_get_state(world, pos, 2 * (size_t)n, NULL, 0, NULL, 0));
-  start_distance = mean_distance(pos, np);
-
-  for (step = 0; step < info.episode_length; ++step) {
-    const double* e = pos + 2 * np;
-    int nearest = 0;
-    double nearest_d2 = HUGE_VAL;
-    for (i = 0; i < np; ++i) { /* pursuers: toward the evader */
-      const double dx = e[0] - pos[2 * i], dy = e[1] - pos[2 * i + 1];
-      steer(dx, dy, actions + 2 * i);
-      if (dx * dx + dy * dy < nearest_d2) {
-        nearest_d2 = dx * dx + dy * dy;
-        nearest = i;
+  for (k = 0; k < EVAL_EPISODES; ++k) {
+    double emin = 0.0, emean = 0.0, emax = 0.0;
+    int64_t caps = 0;
+    TRY(dener_world_reset_seeded(world, 1000 + (uint64_t)k));
+    for (t = 0; t < info.episode_length; ++t) {
+      dener_step_metrics m;
+      TRY(dener_world_observe(world, obs, (size_t)info.n_agents * (size_t)info.obs_stride));
+      for (a = 0; a < info.n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
+        int32_t dim;
+        TRY(dener_world_obs_dim(world, a, &dim));
+        TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info.obs_stride, (size_t)dim, actions + 2 * a, 2));
       }
+      TRY(dener_world_step(world, actions, 2 * (size_t)info.n_agents));
+      m.struct_size = sizeof m;
+      TRY(dener_world_metrics(world, &m));
+      emin += m.dist_min / info.episode_length;
+      emean += m.dist_mean / info.episode_length;
+      emax += m.dist_max / info.episode_length;
+      caps += m.captures;
     }
-    /* the evader: away from the nearest pursuer */
-    steer(e[0] - pos[2 * nearest], e[1] - pos[2 * nearest + 1], actions + 2 * np);
-
-    TRY(dener_world_step(world, actions, 2 * (size_t)n));
-    TRY(dener_world_reward_terms(world, terms, DENER_TERM_COUNT * (size_t)n));
-    for (i = 0; i < n; ++i)
-      for (k = 0; k < DENER_TERM_COUNT; ++k) {
-        if (i < np)
-          pursuer_terms[k] += terms[i * DENER_TERM_COUNT + k] / (np * info.episode_length);
-        else
-          evader_terms[k] += terms[i * DENER_TERM_COUNT + k] / ((n - np) * info.episode_length);
-      }
-    TRY(dener_world_get_state(world, pos, 2 * (size_t)n, NULL, 0, NULL, 0));
+    dmin += emin / EVAL_EPISODES;
+    dmean += emean / EVAL_EPISODES;
+    dmax += emax / EVAL_EPISODES;
+    captured += caps > 0;
   }
+  printf("evaluation, %d episodes (deterministic actors): distance to the evader min=%.4f avg=%.4f max=%.4f m, "
+         "captured in %d\n",
+         EVAL_EPISODES, dmin, dmean, dmax, captured);
 
-  printf("%d pursuers, %d evader, %d obstacles, %d steps\n", np, n - np, info.n_obstacles, info.episode_length);
-  printf("mean pursuer-evader distance: start %.3f m, end %.3f m\n", start_distance, mean_distance(pos, np));
-  printf("mean reward per step:   %10s %10s\n", "pursuer", "evader");
-  for (k = 0; k < DENER_TERM_COUNT; ++k)
-    printf("  %-20s %10.4f %10.4f\n", term_names[k], pursuer_terms[k], evader_terms[k]);
+  /* The final state of the last evaluation episode, with its kNN network, in a view that holds
+   * every agent (barely trained agents drift out of the arena: no walls, only a reward). */
+  TRY_RENDER(dener_render_options_default(&opts, sizeof opts));
+  opts.width = IMAGE_WIDTH;
+  opts.height = IMAGE_HEIGHT;
+  opts.margin = 26; /* about 7% of the shorter side (render.h) */
+  fit_view(world, &info, world_cfg.arena_half_size, &opts);
+  opts.title = "dener example (C): after 200 episodes";
+  TRY_RENDER(dener_render_snapshot_png(world, &opts, png_path));
+  printf("wrote %s (%dx%d) and %s\n", png_path, IMAGE_WIDTH, IMAGE_HEIGHT, policy_path);
 
-  stats.struct_size = sizeof stats;
-  TRY(dener_world_network_stats(world, &stats));
-  printf("network (kNN, k = %d): %lld edges, mean degree %.2f, reach share %.2f, mean R^NP %.3f\n", cfg.knn_k,
-         (long long)stats.n_edges, stats.mean_degree, stats.reach_share, stats.mean_r_np);
-
-  free(terms);
   free(actions);
-  free(pos);
+  free(obs);
   dener_world_destroy(world);
+  dener_policy_destroy(policy);
   return EXIT_SUCCESS;
 }

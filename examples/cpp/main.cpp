@@ -1,99 +1,137 @@
-// dener C++ example: 64 worlds of 10 pursuers, 1 evader and 3 obstacles, stepped for one
-// episode with a hand-written chase heuristic (pursuers head for the evader, the evader runs
-// from its nearest pursuer). Prints the mean reward per term and the mean pursuer-evader
-// distance. Uses only dener.hpp, the C++ wrapper over libdener's C ABI.
-#include <array>
-#include <cmath>
+// examples/cpp/main.cpp - train, evaluate and draw a tiny swarm with dener from C++20.
+//
+// The scalable set-up of the paper's larger arenas, in miniature: 4 pursuers with the `local`
+// observation (only what lies within 1 m, a fixed size whatever N is) and one shared actor and
+// critic (parameter sharing), chasing 1 learning evader among 2 obstacles under kNN-DeNeR.
+// MADDPG trains on 4 worlds for 200 episodes (seconds; the point is the workflow), a C++
+// callback prints progress; the exported policy is evaluated for 5 episodes with deterministic
+// actors, each pursuer on its own observation, printing the mean per-step min / average / max
+// pursuer-evader distance; the last evaluation episode is drawn as a snapshot and a trajectory.
+//
+// Usage: dener_example_cpp [out_dir]   (default "."; writes policy.safetensors, snapshot.png,
+//                                       trajectory.png)
+// Uses only dener.hpp and render.hpp, the C++ wrappers over the C ABIs.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <span>
 #include <vector>
 
 #include <dener/dener.hpp>
+#include <dener/render.hpp>
 
 namespace {
 
-// The actions of every agent of every world from their MPE observations, [B][A][2].
-// In the MPE layout an agent sees its velocity (2), position (2), the obstacles (2 each),
-// then every other agent relative to itself (2 each, in agent order, skipping itself).
-void chase(const dener_world_info& info, size_t n_worlds, const std::vector<double>& obs, std::vector<double>& u) {
-  const auto A = static_cast<size_t>(info.n_agents), P = static_cast<size_t>(info.n_pursuers);
+constexpr int64_t kTrainEpisodes = 200;
+constexpr int kEvalEpisodes = 5;
+
+struct Distances {
+  double min = 0.0, avg = 0.0, max = 0.0;
+  int captured = 0;  // episodes with at least one capture
+};
+
+// One step of the world with every agent acting on its own observation (decentralised: the
+// policy sees row a of the observations and nothing else).
+void policy_step(dener::Policy& policy, dener::World& world) {
+  const dener_world_info info = world.info();
   const auto stride = static_cast<size_t>(info.obs_stride);
-  const size_t others = 4 + 2 * static_cast<size_t>(info.n_obstacles);
-  for (size_t row = 0; row < n_worlds * A; ++row) {
-    const double* o = &obs[row * stride];
-    const bool pursuer = row % A < P;
-    double dx = 0.0, dy = 0.0;
-    if (pursuer) {  // the evader is the last agent, so the last "other" entry
-      dx = o[others + 2 * (A - 2)];
-      dy = o[others + 2 * (A - 2) + 1];
-    } else {  // flee from the nearest pursuer
-      double best = INFINITY;
-      for (size_t j = 0; j < P; ++j) {
-        const double d = std::hypot(o[others + 2 * j], o[others + 2 * j + 1]);
-        if (d < best) {
-          best = d;
-          dx = -o[others + 2 * j];
-          dy = -o[others + 2 * j + 1];
-        }
-      }
-    }
-    const double len = std::hypot(dx, dy) + 1e-9;
-    u[2 * row] = dx / len;  // |u| = 1: full thrust, as tanh actors can give
-    u[2 * row + 1] = dy / len;
+  const std::vector<double> obs = world.observe();
+  std::vector<double> actions(2 * static_cast<size_t>(info.n_agents));
+  for (int32_t a = 0; a < info.n_agents; ++a) {
+    const auto row = std::span<const double>(obs).subspan(static_cast<size_t>(a) * stride,
+                                                          static_cast<size_t>(world.obs_dim(a)));
+    policy.act(a, row, std::span<double>(actions).subspan(2 * static_cast<size_t>(a), 2));
   }
+  world.step(actions);
 }
 
-int run() {
-  dener::check_abi();  // refuse a libdener of another ABI than the headers
-
-  dener::WorldConfig cfg;
-  cfg->n_pursuers = 10;
-  cfg->n_evaders = 1;
-  cfg->n_obstacles = 3;
-  cfg->seed = 1;
-  dener::VecEnvConfig vec;
-  vec->n_worlds = 64;
-  vec->auto_reset = 0;  // one episode only: keep the last observation of it
-
-  dener::VecEnv env(cfg, vec);
-  const dener_world_info info = env.info();
-  const auto B = static_cast<size_t>(env.n_worlds()), A = static_cast<size_t>(info.n_agents);
-  const auto P = static_cast<size_t>(info.n_pursuers), T = static_cast<size_t>(DENER_TERM_COUNT);
-  const size_t stride = static_cast<size_t>(info.obs_stride);
-  const size_t evader_rel = 4 + 2 * static_cast<size_t>(info.n_obstacles) + 2 * (A - 2);
-
-  std::vector<double> obs(B * A * stride), actions(B * A * 2), rewards(B * A), terms(B * A * T);
-  env.reset(cfg->seed, obs);
-
-  std::array<double, DENER_TERM_COUNT> pursuer_terms{}, evader_terms{};
-  double distance = 0.0;
-  for (int32_t t = 0; t < info.episode_length; ++t) {
-    chase(info, B, obs, actions);
-    env.step(actions, {.obs = obs, .rewards = rewards, .terms = terms});
-    for (size_t row = 0; row < B * A; ++row) {
-      auto& sum = row % A < P ? pursuer_terms : evader_terms;
-      for (size_t k = 0; k < T; ++k) sum[k] += terms[row * T + k];
-      if (row % A < P) distance += std::hypot(obs[row * stride + evader_rel], obs[row * stride + evader_rel + 1]);
-    }
+// One evaluation episode from `seed`, added to the means over kEvalEpisodes episodes.
+void run_episode(dener::Policy& policy, dener::World& world, uint64_t seed, Distances& d) {
+  world.reset(seed);
+  const int32_t steps = world.info().episode_length;
+  const double per_step = 1.0 / (steps * kEvalEpisodes);
+  bool captured = false;
+  for (int32_t t = 0; t < steps; ++t) {
+    policy_step(policy, world);
+    dener_step_metrics m{};
+    m.struct_size = sizeof m;
+    dener::check(dener_world_metrics(world.get(), &m));  // no wrapper for it: the C call is fine
+    d.min += m.dist_min * per_step;
+    d.avg += m.dist_mean * per_step;
+    d.max += m.dist_max * per_step;
+    captured = captured || m.captures > 0;
   }
+  d.captured += captured ? 1 : 0;
+}
 
-  const double steps = info.episode_length * static_cast<double>(B);
-  const char* names[DENER_TERM_COUNT] = {"bound", "collision", "capture", "distance", "network"};
-  std::printf("dener %s: %zu worlds x %d steps, %zu pursuers, 1 evader, %d obstacles\n",
-              dener::version().data(), B, info.episode_length, P, info.n_obstacles);
-  std::printf("%-10s %12s %12s\n", "term", "pursuer", "evader");
-  for (size_t k = 0; k < T; ++k)
-    std::printf("%-10s %12.4f %12.4f\n", names[k], pursuer_terms[k] / (steps * static_cast<double>(P)),
-                evader_terms[k] / (steps * static_cast<double>(A - P)));
-  std::printf("mean pursuer-evader distance: %.4f m\n", distance / (steps * static_cast<double>(P)));
+int run(const std::filesystem::path& out_dir) {
+  dener::check_abi();  // refuse libraries of another ABI than the headers
+  dener::render::check_abi();
+
+  const auto world_cfg = dener::WorldConfig{}
+                             .set(&dener_world_config::n_pursuers, 4)
+                             .set(&dener_world_config::n_obstacles, 2)
+                             .set(&dener_world_config::obs_mode, DENER_OBS_LOCAL)
+                             .set(&dener_world_config::sensing_range, 1.0)
+                             .set(&dener_world_config::seed, 2);
+  const auto train_cfg = dener::TrainerConfig{}
+                             .set(&dener_trainer_config::hidden, 32)
+                             .set(&dener_trainer_config::batch_size, 256)
+                             .set(&dener_trainer_config::learning_starts, 1000)
+                             .set(&dener_trainer_config::replay_capacity, 50000)
+                             .set(&dener_trainer_config::update_every, 25)
+                             .set(&dener_trainer_config::noise_decay_episodes, kTrainEpisodes)
+                             .set(&dener_trainer_config::share_pursuers, 1)
+                             .set(&dener_trainer_config::n_worlds, 4)
+                             .set(&dener_trainer_config::n_threads, 1)
+                             .set(&dener_trainer_config::seed, 2);
+
+  std::printf("dener %s: training %lld episodes, 4 pursuers (local observation, one shared actor)\n",
+              dener::version().data(), static_cast<long long>(kTrainEpisodes));
+  dener::Trainer trainer(world_cfg, train_cfg);
+  trainer.train(kTrainEpisodes, [](const dener_episode_metrics& m) {
+    if ((m.episode + 1) % 50 == 0)
+      std::printf("  episode %4lld: pursuer reward %8.2f, mean distance %.3f m\n",
+                  static_cast<long long>(m.episode + 1), m.pursuer_reward, m.dist_mean);
+    return dener::TrainControl::proceed;  // TrainControl::stop would end training here
+  });
+  const auto policy_path = out_dir / "policy.safetensors";
+  trainer.export_policy(policy_path);
+
+  dener::Policy policy(policy_path);
+  dener::World world(policy.world_config());  // the observation layout the actors expect
+  Distances d;
+  for (int k = 0; k < kEvalEpisodes; ++k) run_episode(policy, world, 2000 + static_cast<uint64_t>(k), d);
+  std::printf("evaluation, %d episodes (deterministic actors): distance to the evader min=%.4f avg=%.4f max=%.4f m, "
+              "captured in %d\n",
+              kEvalEpisodes, d.min, d.avg, d.max, d.captured);
+
+  // The last episode again, recorded: its final state as a snapshot, its paths as a trajectory.
+  auto opts = dener::render::Options{}
+                  .set(&dener_render_options::width, 480)
+                  .set(&dener_render_options::height, 360)
+                  .set(&dener_render_options::margin, 26)  // about 7% of the shorter side
+                  .set(&dener_render_options::view_half_size, 2.5)
+                  .title("dener example (C++): after 200 episodes");
+  dener::render::Recorder recorder(world, opts);
+  world.reset(2000 + kEvalEpisodes - 1);
+  recorder.capture(world);
+  for (int32_t t = 0; t < world.info().episode_length; ++t) {
+    policy_step(policy, world);
+    recorder.capture(world);
+  }
+  dener::render::snapshot_png(world, out_dir / "snapshot.png", opts);
+  recorder.trajectory_png(out_dir / "trajectory.png");
+  std::printf("wrote %s, %s (480x360) and %s\n", (out_dir / "snapshot.png").string().c_str(),
+              (out_dir / "trajectory.png").string().c_str(), policy_path.string().c_str());
   return 0;
 }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   try {
-    return run();
+    return run(argc > 1 ? argv[1] : ".");
   } catch (const dener::Error& e) {
     std::fprintf(stderr, "dener error %s: %s\n", e.status_name(), e.what());
   } catch (const std::exception& e) {

@@ -1,9 +1,14 @@
-# cmake --install into a fresh prefix under the build tree, then build examples/c against the
-# installed copy twice: with CMake (find_package(dener)) and with cc + pkg-config. Both programs
-# must run and exit 0.
+# cmake --install into a fresh prefix under the build tree, then build examples/c and
+# examples/cpp against the installed copy, each twice: with CMake (find_package(dener)) and with
+# the compiler + pkg-config. All four programs must run, print finite evaluation distances and
+# write a valid snapshot PNG (checked by check_png.py).
 find_program(DENER_PKG_CONFIG NAMES pkg-config pkgconf)
 if(NOT DENER_PKG_CONFIG)
   set(DENER_PKG_CONFIG pkg-config)  # the script reports that it is missing
+endif()
+find_program(DENER_PYTHON3 NAMES python3)
+if(NOT DENER_PYTHON3)
+  set(DENER_PYTHON3 python3)
 endif()
 
 # Where DenerInstall.cmake puts the package files. It is include()d after the tests, so on a
@@ -26,26 +31,28 @@ if(DENER_SANITIZE)
   set(_dener_example_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
 endif()
 
-add_test(NAME install_and_build_examples_c
+add_test(NAME install_and_build_examples
   COMMAND ${CMAKE_COMMAND} -E env
     "CMAKE=${CMAKE_COMMAND}"
     "GENERATOR=${CMAKE_GENERATOR}"
     "MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
     "BUILD_DIR=${PROJECT_BINARY_DIR}"
     "CONFIG=$<CONFIG>"
-    "WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_build_examples_c"
-    "EXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/c"
+    "WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_and_build_examples"
     "SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     "CC=${CMAKE_C_COMPILER}"
+    "CXX=${CMAKE_CXX_COMPILER}"
     "PKG_CONFIG=${DENER_PKG_CONFIG}"
+    "PYTHON=${DENER_PYTHON3}"
     "LIBDIR=${CMAKE_INSTALL_LIBDIR}"
     "INCLUDEDIR=${CMAKE_INSTALL_INCLUDEDIR}"
     "PKGCONFIGDIR=${_dener_pkgconfigdir}"
     "CMAKEDIR=${_dener_cmakedir}"
     "VERSION=${PROJECT_VERSION}"
     "ABI=${DENER_ABI_VERSION}"
+    "RENDER_ABI=$<TARGET_PROPERTY:dener_render,SOVERSION>"
     "EXTRA_FLAGS=${_dener_example_flags}"
-    sh ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_examples_c.sh)
-set_tests_properties(install_and_build_examples_c PROPERTIES
+    sh ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_examples.sh)
+set_tests_properties(install_and_build_examples PROPERTIES
   LABELS install
   TIMEOUT 600)
