@@ -16,6 +16,7 @@ packages=(
   libopencv-dev cyclonedds-dev cyclonedds-tools
   # bindings and plots
   python3 python3-numpy python3-pytest python3-matplotlib
+  cargo rustc  # bindings/rust: Debian 12 has rustc 1.63, which the crates are written for
   # ABI check
   abigail-tools
 )
