@@ -19,3 +19,12 @@ add_test(NAME capi_exported_symbols
     -DMIN_SYMBOLS=25
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 set_tests_properties(capi_exported_symbols PROPERTIES LABELS capi)
+
+# The learner's entry points (dener_trainer_*, dener_policy_*) from plain C99: every error path,
+# with files written to (and removed from) a scratch directory in the build tree.
+add_executable(dener_trainer_c_test test_trainer_c.c)
+target_link_libraries(dener_trainer_c_test PRIVATE dener m)
+set_target_properties(dener_trainer_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_trainer_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_trainer_c99 COMMAND dener_trainer_c_test ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(capi_trainer_c99 PROPERTIES LABELS capi)
