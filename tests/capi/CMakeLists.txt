@@ -20,6 +20,15 @@ add_test(NAME capi_exported_symbols
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 set_tests_properties(capi_exported_symbols PROPERTIES LABELS capi)
 
+# The deployment controller's C ABI from C99: every dener_deploy_* error path, rejected poses
+# leave the controller unchanged, and tick allocates nothing (this program's malloc counter).
+add_executable(dener_deploy_c_test test_deploy_c.c)
+target_link_libraries(dener_deploy_c_test PRIVATE dener m)
+set_target_properties(dener_deploy_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_deploy_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_deploy_c99 COMMAND dener_deploy_c_test)
+set_tests_properties(capi_deploy_c99 PROPERTIES LABELS capi)
+
 # The learner's entry points (dener_trainer_*, dener_policy_*) from plain C99: every error path,
 # with files written to (and removed from) a scratch directory in the build tree.
 add_executable(dener_trainer_c_test test_trainer_c.c)
