@@ -51,6 +51,7 @@ add_subdirectory(frontends)
 if(DENER_BUILD_DDS)
   add_subdirectory(frontends/dds)
 endif()
+add_subdirectory(bindings/python)  # install rules of the Python package (nothing to build)
 
 if(DENER_BUILD_TESTS)
   enable_testing()

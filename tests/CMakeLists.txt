@@ -9,6 +9,7 @@ add_subdirectory(capi)   # the C ABI from plain C99, and the exported-symbol che
 add_subdirectory(cpp)    # dener.hpp
 add_subdirectory(cli)    # the dener program
 add_subdirectory(render) # libdener_render: pixel-level checks, offscreen (DISPLAY unset)
+add_subdirectory(python) # the Python binding under pytest, with /usr/bin/python3
 if(DENER_BUILD_DDS)
   add_subdirectory(dds)  # libdener_dds, dener deploy + simproxy on loopback
 endif()

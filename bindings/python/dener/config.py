@@ -1,0 +1,241 @@
+"""Config objects: a ctypes struct filled by the library's *_config_default, with keyword
+overrides, enums by name and bounds checks on integer fields (ctypes would silently wrap an
+out-of-range integer).
+
+    cfg = WorldConfig(n_pursuers=10, protocol="knn", knn_k=2)
+    cfg.obs_mode = "local"
+    cfg.validate()              # the library's own checks; the message names the field
+
+Reading an enum field gives its name ("knn"), a flag field a bool, an array field a tuple.
+`cfg.c` is the underlying ctypes struct, for passing to C.
+"""
+import ctypes as C
+import difflib
+import numbers
+
+from . import _lib
+from . import _structs as S
+from .errors import InvalidArgument
+
+# Enum names, as in the `dener` program's TOML files.
+WORLD_ENUMS = {
+    "obs_mode": {"mpe": 0, "local": 1},
+    "reward_mode": {"mpe": 0, "dener": 1},
+    "protocol": {"none": 0, "cr": 1, "knn": 2},
+    "np_semantics": {"walks": 0, "shortest": 1},
+    "bound_form": {"exp": 0, "mpe_scaled": 1},
+    "capture_mode": {"shared": 0, "individual": 1},
+}
+TRAINER_ENUMS = {"critic_input": {"state": 0, "obs": 1}}
+
+_INT_RANGES = {
+    C.c_int32: (-2**31, 2**31 - 1),
+    C.c_int64: (-2**63, 2**63 - 1),
+    C.c_uint32: (0, 2**32 - 1),
+    C.c_uint64: (0, 2**64 - 1),
+    C.c_uint8: (0, 255),
+}
+
+
+def _suggest(name, names):
+    close = difflib.get_close_matches(name, names, n=1)
+    return " (did you mean %r?)" % close[0] if close else ""
+
+
+def _to_int(field, value, ctype):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError("%s must be an integer, not %s" % (field, type(value).__name__))
+    lo, hi = _INT_RANGES[ctype]
+    if not lo <= int(value) <= hi:
+        raise InvalidArgument("%s = %d does not fit a%s %d-bit integer (the C field's type)"
+                              % (field, value, "n unsigned" if lo == 0 else " signed", C.sizeof(ctype) * 8))
+    return int(value)
+
+
+def _to_float(field, value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError("%s must be a number, not %s" % (field, type(value).__name__))
+    return float(value)  # NaN and Inf pass: the library rejects them with its own message
+
+
+class _Config:
+    """Base of the config wrappers. Subclasses set _struct, _default (the C function),
+    _enums, _flags, _strings and _render (which library)."""
+
+    _struct = None
+    _default = None
+    _validate = None
+    _enums = {}
+    _flags = frozenset()
+    _strings = frozenset()
+    _render = False
+
+    def __init__(self, _c=None, **overrides):
+        object.__setattr__(self, "_keep", {})
+        if _c is None:
+            c = self._struct()
+            lib = _lib.render_lib() if self._render else _lib.dener_lib()
+            getattr(lib, self._default)(C.byref(c), C.sizeof(c))
+        else:
+            c = self._struct()
+            C.memmove(C.byref(c), C.byref(_c), C.sizeof(c))
+        object.__setattr__(self, "_c", c)
+        self.update(**overrides)
+
+    @classmethod
+    def fields(cls):
+        """The field names, in the C struct's order (struct_size excluded)."""
+        return [f for f, _ in cls._struct._fields_ if f != "struct_size"]
+
+    @property
+    def c(self):
+        """The ctypes struct (struct_size set), to pass to C functions."""
+        return self._c
+
+    def _ctype(self, name):
+        for f, t in self._struct._fields_:
+            if f == name and f != "struct_size":
+                return t
+        raise AttributeError("%s has no field %r%s" % (type(self).__name__, name, _suggest(name, self.fields())))
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        self._ctype(name)
+        raw = getattr(self._c, name)
+        if name in self._enums:
+            for k, v in self._enums[name].items():
+                if v == raw:
+                    return k
+            return raw  # a value this package has no name for: keep it visible
+        if name in self._flags:
+            return bool(raw)
+        if name in self._strings:
+            return None if raw is None else raw.decode("utf-8", "replace")
+        if isinstance(raw, C.Array):
+            return tuple(raw)
+        return raw
+
+    def __setattr__(self, name, value):
+        if name.startswith("_"):
+            raise AttributeError("cannot set %r" % name)
+        ctype = self._ctype(name)
+        if name in self._enums:
+            choices = self._enums[name]
+            if isinstance(value, str):
+                if value not in choices:
+                    raise InvalidArgument("%s = %r is not one of %s"
+                                          % (name, value, ", ".join(repr(k) for k in choices)))
+                value = choices[value]
+            else:
+                value = _to_int(name, value, ctype)  # an unknown number is the library's to reject
+        elif name in self._flags:
+            if not isinstance(value, (bool, numbers.Integral)) or value not in (0, 1):
+                raise InvalidArgument("%s = %r must be True or False" % (name, value))
+            value = int(value)
+        elif name in self._strings:
+            if value is None:
+                self._keep.pop(name, None)
+            else:
+                if not isinstance(value, str):
+                    raise TypeError("%s must be a str or None, not %s" % (name, type(value).__name__))
+                if "\0" in value:
+                    raise InvalidArgument("%s contains a NUL character" % name)
+                value = value.encode("utf-8")
+                self._keep[name] = value  # the struct holds a pointer to these bytes
+        elif issubclass(ctype, C.Array):
+            try:
+                items = list(value)
+            except TypeError:
+                raise TypeError("%s must be a sequence of %d values" % (name, ctype._length_)) from None
+            if len(items) != ctype._length_:
+                raise InvalidArgument("%s must have %d values, not %d" % (name, ctype._length_, len(items)))
+            conv = (lambda v: _to_float(name, v)) if ctype._type_ is C.c_double else \
+                (lambda v: _to_int(name, v, ctype._type_))
+            value = ctype(*[conv(v) for v in items])
+        elif ctype is C.c_double:
+            value = _to_float(name, value)
+        else:
+            value = _to_int(name, value, ctype)
+        setattr(self._c, name, value)
+
+    def update(self, **overrides):
+        """Set several fields; returns self. An unknown name is a TypeError, as for a function's
+        unexpected keyword argument."""
+        for k, v in overrides.items():
+            if k.startswith("_") or k not in self.fields():
+                raise TypeError("unexpected keyword argument %r: %s has no field of that name%s"
+                                % (k, type(self).__name__, _suggest(k, self.fields())))
+            setattr(self, k, v)
+        return self
+
+    def copy(self, **overrides):
+        """An independent copy, with overrides applied."""
+        other = type(self)(_c=self._c)
+        for name, value in self._keep.items():
+            setattr(other, name, value.decode("utf-8"))
+        return other.update(**overrides)
+
+    def as_dict(self):
+        return {f: getattr(self, f) for f in self.fields()}
+
+    def validate(self):
+        """The library's checks without making anything; raises InvalidArgument naming the first
+        offending field. Returns self."""
+        if self._validate is None:
+            raise NotImplementedError("%s has no validate function in the C ABI" % type(self).__name__)
+        lib = _lib.render_lib() if self._render else _lib.dener_lib()
+        getattr(lib, self._validate)(C.byref(self._c))
+        return self
+
+    def __eq__(self, other):
+        return type(other) is type(self) and self.as_dict() == other.as_dict()
+
+    def __repr__(self):
+        return "%s(%s)" % (type(self).__name__, ", ".join("%s=%r" % kv for kv in self.as_dict().items()))
+
+    @classmethod
+    def _coerce(cls, value, overrides):
+        """cls from None, an instance (copied) or a dict, with overrides applied."""
+        if value is None:
+            return cls(**overrides)
+        if isinstance(value, cls):
+            return value.copy(**overrides)
+        if isinstance(value, dict):
+            return cls(**{**value, **overrides})
+        raise TypeError("expected a %s or a dict, not %s" % (cls.__name__, type(value).__name__))
+
+
+class WorldConfig(_Config):
+    """dener_world_config (see dener.h for every field and its default)."""
+    _struct = S.WorldConfig
+    _default = "dener_world_config_default"
+    _validate = "dener_world_config_validate"
+    _enums = WORLD_ENUMS
+
+
+class VecEnvConfig(_Config):
+    """dener_vecenv_config: n_worlds, n_threads, auto_reset (checked when a VecEnv is made)."""
+    _struct = S.VecEnvConfig
+    _default = "dener_vecenv_config_default"
+    _flags = frozenset({"auto_reset"})
+
+
+class TrainerConfig(_Config):
+    """dener_trainer_config (see dener.h for every field and its default)."""
+    _struct = S.TrainerConfig
+    _default = "dener_trainer_config_default"
+    _validate = "dener_trainer_config_validate"
+    _enums = TRAINER_ENUMS
+    _flags = frozenset({"share_pursuers", "twin_critics"})
+
+
+class RenderOptions(_Config):
+    """dener_render_options (see render.h); colours are (r, g, b) tuples, title a str."""
+    _struct = S.RenderOptions
+    _default = "dener_render_options_default"
+    _validate = "dener_render_options_validate"
+    _flags = frozenset({"show_edges", "show_cr_circles", "show_scale_bar", "show_legend", "show_arena",
+                        "show_time", "highlight_evader"})
+    _strings = frozenset({"title"})
+    _render = True

@@ -1,0 +1,116 @@
+"""Deployment: exported pursuer actors flying real drones through any control stack
+(dener_deploy, without DDS). Feed poses, tick at a fixed rate, send each pursuer's setpoint:
+
+    dep = dener.Deployment(dener.Policy("policy.safetensors"), rate_hz=20, altitude=0.5)
+    dep.set_pose(0, t, x, y, z)            # every drone: pursuers, then evaders
+    dep.takeoff()
+    sp = dep.tick(now)                     # structured array [n_pursuers]: drone, mode, x, y, z, ...
+
+The safety rules (geofence, max step, stale-pose hold / land, e-stop) are the library's; see
+dener.h. tick() writes into the Deployment's own setpoint array and returns a read-only view of
+it (overwritten by the next tick).
+"""
+import ctypes as C
+
+import numpy as np
+
+from . import _lib
+from . import _records as R
+from . import _structs as S
+from ._arrays import address, as_input, readonly
+from .config import _Config
+from .errors import StateError
+
+MODE_NAMES = ("waiting", "takeoff", "chase", "hold", "land", "landed", "estop")  # dener_deploy_mode
+SETPOINT_DTYPE = np.dtype(S.DeploySetpoint)  # the C struct's layout, field for field
+
+
+class DeployConfig(_Config):
+    """dener_deploy_config. ``DeployConfig(policy=None, **overrides)``: the default geofence
+    follows the policy's arena (L = 1 without one)."""
+    _struct = S.DeployConfig
+
+    def __init__(self, policy=None, _c=None, **overrides):
+        if _c is None:
+            c = S.DeployConfig()
+            _lib.dener_lib().dener_deploy_config_default(C.byref(c), C.sizeof(c),
+                                                         None if policy is None else policy.handle)
+            _c = c
+        super().__init__(_c=_c, **overrides)
+
+
+class Deployment:
+    """A controller for `policy` (a dener.Policy, kept alive and borrowed by the controller)."""
+
+    def __init__(self, policy, config=None, **overrides):
+        self._h = None
+        cfg = DeployConfig(policy, **overrides) if config is None else config.copy(**overrides)
+        lib = _lib.dener_lib()
+        h = C.c_void_p()
+        lib.dener_deploy_create(policy.handle, C.byref(cfg.c), C.byref(h))
+        self._lib, self._h, self.policy, self.config = lib, h.value, policy, cfg
+        policy._borrowers.add(self)
+        p, e, m = C.c_int32(), C.c_int32(), C.c_int32()
+        lib.dener_deploy_counts(self._h, C.byref(p), C.byref(e), C.byref(m))
+        self.n_pursuers, self.n_evaders, self.n_obstacles = p.value, e.value, m.value
+        self._setpoints = np.zeros(self.n_pursuers, dtype=SETPOINT_DTYPE)
+        self._setpoints_view = readonly(self._setpoints)
+        self._pose = S.DeployPose()
+
+    @property
+    def handle(self):
+        if self._h is None:
+            raise StateError("this Deployment is closed")
+        return self._h
+
+    def close(self):
+        h, self._h = getattr(self, "_h", None), None
+        if h is not None:
+            self._lib.dener_deploy_destroy(h)
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def set_pose(self, drone, t, x, y, z=0.0, yaw=0.0):
+        """The latest pose of drone `drone` (pursuers first, then evaders) at time t (seconds).
+        A bad one raises InvalidArgument and is counted in status().poses_rejected."""
+        p = self._pose
+        p.t, p.x, p.y, p.z, p.yaw = float(t), float(x), float(y), float(z), float(yaw)
+        self._lib.dener_deploy_set_pose(self.handle, int(drone), C.byref(p))
+
+    def set_obstacles(self, xy):
+        """Obstacle positions [n_obstacles][2] in metres."""
+        a = as_input(xy, (self.n_obstacles, 2), "xy")
+        self._lib.dener_deploy_set_obstacles(self.handle, address(a), a.size)
+
+    def takeoff(self):
+        self._lib.dener_deploy_takeoff(self.handle)
+
+    def land(self):
+        self._lib.dener_deploy_land(self.handle)
+
+    def estop(self, engaged=True):
+        self._lib.dener_deploy_estop(self.handle, 1 if engaged else 0)
+
+    def tick(self, now):
+        """One control tick at time `now`: the setpoints of every pursuer, a structured array
+        [n_pursuers] with fields drone, mode (index into MODE_NAMES), x, y, z, yaw, vx, vy."""
+        self._lib.dener_deploy_tick(self.handle, float(now), address(self._setpoints), self._setpoints.size)
+        return self._setpoints_view
+
+    def status(self):
+        """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode) with n_mode the
+        number of pursuers per mode, in MODE_NAMES order."""
+        s = S.sized(S.DeployStatus)
+        self._lib.dener_deploy_status_get(self.handle, C.byref(s))
+        return R.to_record(R.DeployStatus, s)
+
+    def modes(self):
+        """Each pursuer's mode name after the last tick."""
+        return [MODE_NAMES[m] for m in self._setpoints["mode"]]

@@ -1,0 +1,258 @@
+"""Trainer (MADDPG with a learning evader, dener_trainer) and Policy (exported actors).
+
+Training runs inside one C call. The Python callback is called after every finished episode
+with its EpisodeMetrics; returning True stops training once every world's episode of that step
+has been reported (the C ABI's rule: all worlds end their episodes together).
+
+Exceptions never unwind through C: an exception raised by the callback is caught, training is
+asked to stop, and the exception is raised again after the C call has returned. Ctrl-C is the
+same: while train() runs in the main thread, SIGINT only sets a flag (so no KeyboardInterrupt
+can fire inside the ctypes callback); the trainer stops after the current episode, and
+KeyboardInterrupt is raised once train has returned. A C call cannot be interrupted from
+Python, so Ctrl-C takes effect at the next episode end. If train() was given a `checkpoint`
+path, the checkpoint is written after the C call returns, whether training ended, was stopped
+by the callback, by Ctrl-C or by an exception, so an interrupted run can be resumed with
+Trainer.load.
+"""
+import ctypes as C
+import signal
+import threading
+import weakref
+
+import numpy as np
+
+from . import _lib
+from . import _records as R
+from ._arrays import address, as_input, readonly
+from .config import TrainerConfig, WorldConfig
+from .errors import InvalidArgument, StateError
+from .world import World
+
+
+def _world_config(world):
+    if isinstance(world, World):
+        return world.config
+    return WorldConfig._coerce(world, {})
+
+
+class _SigintFlag:
+    """Replaces the default SIGINT handler by one that only records the signal, while a C call
+    that calls back into Python runs. Only in the main thread, and only when the handler is
+    Python's default one (a program's own handler is left alone)."""
+
+    def __init__(self):
+        self.caught = False
+        self._old = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._old = signal.signal(signal.SIGINT, self._on_sigint)
+        return self
+
+    def _on_sigint(self, signum, frame):
+        self.caught = True
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+            self._old = None
+
+
+class Trainer:
+    """``Trainer(world=None, config=None, **trainer_overrides)``: world is a WorldConfig, a
+    dict or a World (its config is used); config a TrainerConfig or a dict; keyword overrides
+    apply to the trainer config, e.g. ``Trainer(WorldConfig(n_pursuers=2), batch_size=64)``."""
+
+    def __init__(self, world=None, config=None, **overrides):
+        wcfg = _world_config(world)
+        tcfg = TrainerConfig._coerce(config, overrides)
+        lib = _lib.dener_lib()
+        h = C.c_void_p()
+        lib.dener_trainer_create(C.byref(wcfg.c), C.byref(tcfg.c), C.byref(h))
+        self._setup(lib, h.value)
+
+    @classmethod
+    def load(cls, path):
+        """A trainer from a checkpoint: training continues exactly where it stopped."""
+        lib = _lib.dener_lib()
+        h = C.c_void_p()
+        lib.dener_trainer_load(_lib.path_arg(path), C.byref(h))
+        t = cls.__new__(cls)
+        t._setup(lib, h.value)
+        return t
+
+    def _setup(self, lib, handle):
+        self._lib, self._h = lib, handle
+        wcfg, _ = self.get_config()
+        w = World(wcfg)  # only to learn the sizes the trainer's observations have
+        self.n_agents, self.obs_stride = w.n_agents, w.obs_stride
+        w.close()
+        self._actions = np.zeros((self.n_agents, 2))
+        self._actions_view = readonly(self._actions)
+
+    @property
+    def handle(self):
+        if self._h is None:
+            raise StateError("this Trainer is closed")
+        return self._h
+
+    def close(self):
+        h, self._h = getattr(self, "_h", None), None
+        if h is not None:
+            self._lib.dener_trainer_destroy(h)
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- training ------------------------------------------------------------------------------
+    def train(self, episodes, callback=None, checkpoint=None, include_replay=True):
+        """Train until at least `episodes` more episodes have finished (counted over all worlds:
+        the count can overshoot to the next multiple of n_worlds). callback(metrics) is called
+        per finished episode; a true return value stops training. With `checkpoint` (a path),
+        a checkpoint is saved when the C call returns, however training ended. Returns the
+        number of episodes finished by this call."""
+        if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes <= 0:
+            raise InvalidArgument("episodes = %r must be an integer > 0" % (episodes,))
+        before = self.progress().episodes
+        raised = []
+
+        def on_episode(metrics_p, user):
+            # Nothing may escape into C: a ctypes callback would only print it and return 0.
+            try:
+                if raised or sigint.caught:
+                    return 1
+                if callback is None:
+                    return 0
+                return 1 if callback(R.to_record(R.EpisodeMetrics, metrics_p.contents)) else 0
+            except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
+                raised.append(e)
+                return 1
+
+        c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
+        with _SigintFlag() as sigint:
+            self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None)
+        if checkpoint is not None:
+            try:
+                self.save(checkpoint, include_replay=include_replay)
+            except BaseException as e:
+                # A failed save is reported; what stopped training stays attached to it.
+                if raised:
+                    raise e from raised[0]
+                if sigint.caught:
+                    raise e from KeyboardInterrupt()
+                raise
+        if raised:
+            raise raised[0]
+        if sigint.caught:
+            raise KeyboardInterrupt
+        return self.progress().episodes - before
+
+    def progress(self):
+        """Progress(episodes, env_steps, update_rounds)."""
+        e, s, u = C.c_int64(), C.c_int64(), C.c_int64()
+        self._lib.dener_trainer_progress(self.handle, C.byref(e), C.byref(s), C.byref(u))
+        return R.Progress(e.value, s.value, u.value)
+
+    def act(self, observations, explore=False):
+        """Actions [n_agents][2] for one world's observations [n_agents][obs_stride] (as
+        World.observations() gives them). explore=False: deterministic actors. Returns a
+        read-only view of the trainer's own buffer (overwritten by the next act)."""
+        obs = as_input(observations, (self.n_agents, self.obs_stride), "observations")
+        self._lib.dener_trainer_act(self.handle, address(obs), obs.size, address(self._actions),
+                                    self._actions.size, 1 if explore else 0)
+        return self._actions_view
+
+    def get_config(self):
+        """(WorldConfig, TrainerConfig) the trainer runs with."""
+        w, t = WorldConfig(), TrainerConfig()
+        self._lib.dener_trainer_get_config(self.handle, C.byref(w.c), C.byref(t.c))
+        return w, t
+
+    @property
+    def world_config(self):
+        return self.get_config()[0]
+
+    @property
+    def config(self):
+        return self.get_config()[1]
+
+    def save(self, path, include_replay=True):
+        """Write a checkpoint (atomically: the old file or the new one, never a torn one)."""
+        self._lib.dener_trainer_save(self.handle, _lib.path_arg(path), 1 if include_replay else 0)
+
+    def export_policy(self, path):
+        """Write the actors and the world config as a policy file (safetensors)."""
+        self._lib.dener_trainer_export_policy(self.handle, _lib.path_arg(path))
+
+
+class Policy:
+    """Exported actors: ``Policy(path)`` (a policy file or a checkpoint). act(agent, obs) runs
+    agent's deterministic actor on its own observation alone."""
+
+    def __init__(self, path):
+        self._h = None
+        self._borrowers = weakref.WeakSet()  # Deployments that use this policy's handle
+        lib = _lib.dener_lib()
+        h = C.c_void_p()
+        lib.dener_policy_load(_lib.path_arg(path), C.byref(h))
+        self._lib, self._h = lib, h.value
+        cfg = self.world_config()
+        self.n_agents = cfg.n_pursuers + cfg.n_evaders
+        self._action = np.zeros(2)
+        self._action_view = readonly(self._action)
+
+    @classmethod
+    def load(cls, path):
+        """The same as Policy(path)."""
+        return cls(path)
+
+    @property
+    def handle(self):
+        if self._h is None:
+            raise StateError("this Policy is closed")
+        return self._h
+
+    def close(self):
+        if getattr(self, "_h", None) is not None and any(d._h is not None for d in self._borrowers):
+            raise StateError("this Policy is used by an open Deployment: close the Deployment first")
+        h, self._h = getattr(self, "_h", None), None
+        if h is not None:
+            self._lib.dener_policy_destroy(h)
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def world_config(self):
+        """The WorldConfig the policy was trained in (its observation layout must be reproduced)."""
+        cfg = WorldConfig()
+        self._lib.dener_policy_world_config(self.handle, C.byref(cfg.c))
+        return cfg
+
+    def act(self, agent, observation):
+        """Agent `agent`'s action (2 values) for its observation (at least obs_dim(agent)
+        values; a zero-padded row of World.observations() will do). A read-only view of the
+        policy's own buffer."""
+        obs = np.ascontiguousarray(observation, dtype=np.float64).ravel()
+        self._lib.dener_policy_act(self.handle, int(agent), address(obs), obs.size, address(self._action), 2)
+        return self._action_view
+
+    def act_all(self, observations):
+        """Actions [n_agents][2] (a new array) for observations [n_agents][...], each agent on its
+        own row."""
+        obs = np.asarray(observations, dtype=np.float64)
+        if obs.ndim != 2 or obs.shape[0] != self.n_agents:
+            raise InvalidArgument("observations has shape %s, expected (%d, obs_stride)" % (obs.shape, self.n_agents))
+        return np.stack([self.act(i, obs[i]).copy() for i in range(self.n_agents)])

@@ -1,0 +1,120 @@
+"""VecEnv: B worlds stepped in parallel threads into buffers this object owns (dener_vecenv).
+
+As for World, the arrays returned are read-only views of the VecEnv's own buffers, which the
+C calls write into: zero-copy, and overwritten by the next step or reset.
+"""
+import collections
+import ctypes as C
+
+import numpy as np
+
+from . import _lib
+from . import _records as R
+from . import _structs as S
+from ._arrays import address, as_input, readonly
+from .config import VecEnvConfig, WorldConfig
+from .errors import StateError
+from .world import World
+
+VecStep = collections.namedtuple("VecStep", ["obs", "rewards", "terms", "done", "final_obs"])
+VecStep.__doc__ = """One VecEnv step: obs [B][n_agents][obs_stride] after the step (after an
+auto-reset: the new episode's first), rewards [B][n_agents], terms [B][n_agents][n_reward_terms],
+done [B] (bool: the episode reached episode_length at this step), final_obs (the observation at
+the end of the step, before any auto-reset: what a replay buffer stores as the next one)."""
+
+
+class VecEnv:
+    """B copies of one world. ``VecEnv(config, n_worlds=8, n_threads=2, auto_reset=True,
+    **world_overrides)``; n_worlds / n_threads / auto_reset left None take the library's
+    defaults (1 world, one thread per core, auto-reset on). Results do not depend on n_threads.
+    """
+
+    def __init__(self, config=None, *, n_worlds=None, n_threads=None, auto_reset=None, **world_overrides):
+        wcfg = WorldConfig._coerce(config, world_overrides)
+        vcfg = VecEnvConfig(**{k: v for k, v in (("n_worlds", n_worlds), ("n_threads", n_threads),
+                                                 ("auto_reset", auto_reset)) if v is not None})
+        lib = _lib.dener_lib()
+        h = C.c_void_p()
+        lib.dener_vecenv_create(C.byref(wcfg.c), C.byref(vcfg.c), C.byref(h))
+        self._lib, self._h = lib, h.value
+        self._worlds = {}
+        self.world_config, self.vec_config = wcfg, vcfg
+        info, self.n_worlds = self.info()
+        self.n_agents, self.n_pursuers, self.n_evaders = info.n_agents, info.n_pursuers, info.n_evaders
+        self.n_obstacles, self.obs_stride, self.action_dim = info.n_obstacles, info.obs_stride, info.action_dim
+        self.n_reward_terms, self.episode_length = info.n_reward_terms, info.episode_length
+        b, a, s, t = self.n_worlds, self.n_agents, self.obs_stride, self.n_reward_terms
+        self._obs, self._final_obs = np.zeros((b, a, s)), np.zeros((b, a, s))
+        self._rewards, self._terms = np.zeros((b, a)), np.zeros((b, a, t))
+        self._done = np.zeros(b, dtype=np.uint8)
+        # done is uint8 0/1 in C; a bool view of the same bytes reads it without a copy.
+        self._step_views = VecStep(readonly(self._obs), readonly(self._rewards), readonly(self._terms),
+                                   readonly(self._done.view(np.bool_)), readonly(self._final_obs))
+        self._out_args = (address(self._obs), self._obs.size, address(self._rewards), self._rewards.size,
+                          address(self._terms), self._terms.size, address(self._done), self._done.size,
+                          address(self._final_obs), self._final_obs.size)
+
+    @property
+    def handle(self):
+        """The dener_vecenv* (an int), for calling the C ABI directly."""
+        if self._h is None:
+            raise StateError("this VecEnv is closed")
+        return self._h
+
+    def close(self):
+        """Destroy the worlds now; Worlds borrowed with world() become unusable. Idempotent."""
+        h, self._h = getattr(self, "_h", None), None
+        if h is None:
+            return
+        for w in self._worlds.values():
+            w._h = None
+        self._lib.dener_vecenv_destroy(h)
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def info(self):
+        """(WorldInfo of world 0, n_worlds)."""
+        s = S.sized(S.WorldInfo)
+        n = C.c_int32()
+        self._lib.dener_vecenv_info_get(self.handle, C.byref(s), C.byref(n))
+        return R.to_record(R.WorldInfo, s), n.value
+
+    def reset(self, seed=None):
+        """Reset every world; world b's seed stream restarts from (seed, b). seed None means the
+        world config's seed. Returns the first observations, [B][n_agents][obs_stride]."""
+        if seed is None:
+            seed = self.world_config.seed
+        self._lib.dener_vecenv_reset(self.handle, int(seed), address(self._obs), self._obs.size)
+        return self._step_views.obs
+
+    def step(self, actions):
+        """Step every world with actions [B][n_agents][2]; returns a VecStep of views."""
+        a = as_input(actions, (self.n_worlds, self.n_agents, 2), "actions")
+        self._lib.dener_vecenv_step(self.handle, address(a), a.size, *self._out_args)
+        return self._step_views
+
+    @property
+    def observations(self):
+        """The observations of the last reset or step (no C call)."""
+        return self._step_views.obs
+
+    def world(self, b):
+        """World b as a World (borrowed: valid while this VecEnv is open; do not use it while
+        step runs). Read its state, network, metrics; set_state works on it too."""
+        b = int(b)
+        w = self._worlds.get(b)
+        if w is None:
+            h = C.c_void_p()
+            self._lib.dener_vecenv_world(self.handle, b, C.byref(h))
+            w = self._worlds[b] = World._borrow(self._lib, h.value, self)
+        return w
+
+    def __repr__(self):
+        return "<dener.VecEnv %d worlds of %d agents>" % (self.n_worlds, self.n_agents)

@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Train a tiny swarm with dener from Python, evaluate it, save a snapshot PNG.
+
+    PYTHONPATH=bindings/python DENER_LIBRARY=build/default/capi/libdener.so.1 \
+    DENER_RENDER_LIBRARY=build/default/frontends/render/libdener_render.so.1 \
+    /usr/bin/python3 examples/python/train_and_render.py out/
+
+(With an installed dener, PYTHONPATH=<prefix>/share/dener/python is enough.) It trains for a
+few seconds only: the point is the calls, not a good policy; see examples/configs for runs
+that learn.
+"""
+import os
+import sys
+
+import numpy as np
+
+import dener
+
+
+def evaluate(policy, episodes, seed):
+    """Mean over episodes of the pursuers' mean distance to the evader, deterministic actors,
+    each agent acting on its own observation."""
+    world = dener.World(policy.world_config())
+    means = []
+    for e in range(episodes):
+        obs = world.reset(seed=seed + e)
+        dists = []
+        for _ in range(world.episode_length):
+            obs, _ = world.step(policy.act_all(obs))
+            dists.append(world.metrics().dist_mean)
+        means.append(np.mean(dists))
+    return float(np.mean(means)), world
+
+
+def main(out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    world_cfg = dener.WorldConfig(n_pursuers=3, n_obstacles=2, protocol="knn", knn_k=2)
+    trainer = dener.Trainer(world_cfg, n_worlds=2, n_threads=1, hidden=32, batch_size=256,
+                            learning_starts=1000, update_every=50, seed=1)
+
+    def report(m):
+        if (m.episode + 1) % 50 == 0:
+            print("episode %4d  pursuer reward %8.2f  mean distance %.3f m  updates %d"
+                  % (m.episode + 1, m.pursuer_reward, m.dist_mean, m.update_rounds))
+
+    # Ctrl-C stops after the current episode and still writes the checkpoint.
+    trainer.train(200, callback=report, checkpoint=os.path.join(out_dir, "checkpoint.safetensors"))
+    policy_path = os.path.join(out_dir, "policy.safetensors")
+    trainer.export_policy(policy_path)
+
+    policy = dener.Policy(policy_path)
+    mean_dist, world = evaluate(policy, episodes=10, seed=12345)
+    print("evaluation: mean distance of the pursuers to the evader %.3f m over 10 episodes" % mean_dist)
+
+    # A snapshot ten steps into an evaluation episode, with a view that holds every agent.
+    obs = world.reset(seed=12345)
+    for _ in range(10):
+        obs, _ = world.step(policy.act_all(obs))
+    half = max(1.1 * world.config.arena_half_size, 1.1 * np.abs(world.get_state().agent_pos).max())
+    image = dener.render_snapshot(world, view_half_size=half)  # (800, 800, 3) uint8, RGB
+    print("snapshot: %s pixels, %.1f %% of them not background"
+          % (image.shape, 100.0 * np.mean(np.any(image != 255, axis=2))))
+    png = os.path.join(out_dir, "snapshot.png")
+    dener.render_snapshot_png(world, png, view_half_size=half, title="dener: pursuers (red), evader (green)")
+    print("wrote %s" % png)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else ".")

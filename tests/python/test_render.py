@@ -1,0 +1,162 @@
+"""Rendering through libdener_render: pixels at the places render.h's geometry puts bodies,
+PNG files that decode to the RGB buffer, recorder frames, and the renderer's error messages."""
+import gc
+import struct
+import zlib
+
+import numpy as np
+import pytest
+
+import dener
+
+pytestmark = pytest.mark.usefixtures("render_lib")
+
+PLAIN = dict(width=200, height=160, margin=10, show_edges=False, show_cr_circles=False, show_scale_bar=False,
+             show_legend=False, show_arena=False, show_time=False, highlight_evader=False)
+
+
+def placed_world():
+    w = dener.World(n_pursuers=2, n_obstacles=1)
+    w.set_state(agent_pos=[[-0.5, 0.4], [0.5, 0.4], [0.0, -0.5]], obstacle_pos=[[0.5, -0.5]])
+    return w
+
+
+def pixel(x, y, W, H, m, half):
+    # render.h: s = (min(W, H) - 2m) / (2h); u = (W - 1)/2 + s x, v = (H - 1)/2 - s y.
+    s = (min(W, H) - 2 * m) / (2 * half)
+    return int(round((H - 1) / 2 - s * y)), int(round((W - 1) / 2 + s * x))
+
+
+def test_bodies_are_drawn_where_the_geometry_says():
+    w = placed_world()
+    img = dener.render_snapshot(w, **PLAIN)
+    assert img.shape == (160, 200, 3) and img.dtype == np.uint8
+    opts = dener.RenderOptions()
+    half = 1.1 * w.config.arena_half_size  # view_half_size 0: 1.1 L
+    layout = dener.render_layout(w, **PLAIN)
+    assert layout.pixels_per_metre == pytest.approx((160 - 20) / (2 * half))
+    assert (layout.width, layout.height) == (200, 160)
+    expect = {(-0.5, 0.4): opts.pursuer_rgb, (0.5, 0.4): opts.pursuer_rgb, (0.0, -0.5): opts.evader_rgb,
+              (0.5, -0.5): opts.obstacle_rgb}
+    for (x, y), rgb in expect.items():
+        r, c = pixel(x, y, 200, 160, 10, half)
+        assert tuple(img[r, c]) == rgb, (x, y)
+    assert tuple(img[2, 2]) == opts.background_rgb  # the margin is background
+    assert tuple(img[80, 100]) == opts.background_rgb  # nothing at the centre
+    # Colours are options.
+    blue = dener.render_snapshot(w, pursuer_rgb=(0, 0, 255), background_rgb=(10, 20, 30), **PLAIN)
+    assert tuple(blue[pixel(-0.5, 0.4, 200, 160, 10, half)]) == (0, 0, 255)
+    assert tuple(blue[2, 2]) == (10, 20, 30)
+
+
+def test_out_buffer_is_drawn_into_without_a_new_array():
+    w = placed_world()
+    out = np.zeros((160, 200, 3), dtype=np.uint8)
+    got = dener.render_snapshot(w, out=out, **PLAIN)
+    assert got is out and out.any()
+    np.testing.assert_array_equal(out, dener.render_snapshot(w, **PLAIN))
+    with pytest.raises(dener.InvalidArgument, match=r"out must be .* shape \(160, 200, 3\)"):
+        dener.render_snapshot(w, out=np.zeros((10, 10, 3), dtype=np.uint8), **PLAIN)
+
+
+def decode_png(data):
+    """A minimal PNG reader (8-bit RGB, no interlace), independent of the renderer."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, ihdr = 8, b"", None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            ihdr = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    width, height, depth, color, _, _, interlace = ihdr
+    assert (depth, color, interlace) == (8, 2, 0)
+    raw = zlib.decompress(idat)
+    stride = width * 3
+    out = np.zeros((height, stride), dtype=np.int32)
+    prev = np.zeros(stride, dtype=np.int32)
+    for y in range(height):
+        f, line = raw[y * (stride + 1)], np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int32)
+        row = np.zeros(stride, dtype=np.int32)
+        for i in range(stride):
+            a = row[i - 3] if i >= 3 else 0
+            b, c = prev[i], (prev[i - 3] if i >= 3 else 0)
+            if f == 0:
+                pred = 0
+            elif f == 1:
+                pred = a
+            elif f == 2:
+                pred = b
+            elif f == 3:
+                pred = (a + b) // 2
+            else:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            row[i] = (line[i] + pred) & 0xFF
+        out[y], prev = row, row
+    return out.reshape(height, width, 3).astype(np.uint8)
+
+
+def test_png_file_holds_the_same_pixels(tmp_path):
+    w = placed_world()
+    small = dict(PLAIN, width=48, height=40, margin=4)
+    dener.render_snapshot_png(w, tmp_path / "snap.png", **small)
+    np.testing.assert_array_equal(decode_png((tmp_path / "snap.png").read_bytes()),
+                                  dener.render_snapshot(w, **small))
+    with pytest.raises(dener.IoError, match="no_such_dir"):
+        dener.render_snapshot_png(w, tmp_path / "no_such_dir" / "x.png")
+
+
+def test_options_errors_carry_the_renderers_message():
+    w = placed_world()
+    with pytest.raises(dener.InvalidArgument, match=r"dener_render_snapshot_rgb: opts->width = 3 is outside"):
+        dener.render_snapshot(w, width=3)
+    with pytest.raises(dener.InvalidArgument, match="width"):
+        dener.RenderOptions(width=3).validate()
+    with pytest.raises(dener.InvalidArgument, match="pursuer_rgb must have 3 values"):
+        dener.RenderOptions(pursuer_rgb=(1, 2))
+    with pytest.raises(dener.InvalidArgument, match=r"pursuer_rgb = 300 does not fit"):
+        dener.RenderOptions(pursuer_rgb=(300, 0, 0))
+    with pytest.raises(dener.InvalidArgument, match="show_edges = 2 must be True or False"):
+        dener.RenderOptions(show_edges=2)
+    with pytest.raises(TypeError, match="did you mean 'width'"):
+        dener.render_snapshot(w, widht=100)
+
+
+def test_title_outlives_the_string_it_came_from():
+    w = placed_world()
+    opts = dener.RenderOptions(**PLAIN)
+    opts.title = "".join(["pursuit ", "at t = 0"])  # a string nothing else refers to
+    gc.collect()
+    assert opts.title == "pursuit at t = 0"
+    titled = dener.render_snapshot(w, options=opts)
+    plain = dener.render_snapshot(w, **PLAIN)
+    assert not np.array_equal(titled[:10], plain[:10])  # the top band has the text
+    assert opts.copy().title == "pursuit at t = 0"
+
+
+def test_recorder_frames_trajectory_and_video(tmp_path):
+    w = placed_world()
+    rec = dener.Recorder(w, **PLAIN)
+    with pytest.raises(dener.StateError, match="frame"):
+        rec.trajectory()
+    snaps = []
+    for _ in range(3):
+        rec.capture(w)
+        snaps.append(dener.render_snapshot(w, **PLAIN))
+        w.step(np.ones((3, 2)))
+    assert len(rec) == 3
+    for i, s in enumerate(snaps):
+        np.testing.assert_array_equal(rec.frame(i), s)  # a frame is drawn as its snapshot
+    traj = rec.trajectory()
+    assert traj.shape == (160, 200, 3) and not np.array_equal(traj, snaps[-1])
+    assert rec.video(tmp_path / "run.avi", fps=5) == "avi"
+    assert (tmp_path / "run.avi").read_bytes()[:4] == b"RIFF"
+    rec.clear()
+    assert len(rec) == 0
+    rec.close()
+    with pytest.raises(dener.StateError):
+        len(rec)
