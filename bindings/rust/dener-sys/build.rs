@@ -55,9 +55,12 @@ fn main() {
                 dirs.push(dir);
             }
         } else if let Some(dir) = non_empty_var("DENER_LIB_DIR") {
-            require_library(Path::new(&dir), "dener_render",
-                            "DENER_LIB_DIR (set DENER_RENDER_LIB_DIR if libdener_render is elsewhere, \
-                             or turn off the \"render\" feature)");
+            require_library(
+                Path::new(&dir),
+                "dener_render",
+                "DENER_LIB_DIR (set DENER_RENDER_LIB_DIR if libdener_render is elsewhere, \
+                             or turn off the \"render\" feature)",
+            );
         }
         add_unique(&mut libs, "dener_render");
     }

@@ -78,7 +78,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     for (k, name) in ["Min", "Ave", "Max"].iter().enumerate() {
         println!("  {:<27} {:8.3}   {:9.3}", name, trained.dist[k], untrained.dist[k]);
     }
-    println!("  {:<27} {:7.0} %   {:7.0} %", "capture rate", 100.0 * trained.capture_rate, 100.0 * untrained.capture_rate);
+    println!(
+        "  {:<27} {:7.0} %   {:7.0} %",
+        "capture rate",
+        100.0 * trained.capture_rate,
+        100.0 * untrained.capture_rate
+    );
 
     if let Some(path) = snapshot {
         let opts = RenderOptions::new()?.title("examples/rust: the last evaluation episode");

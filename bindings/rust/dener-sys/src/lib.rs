@@ -356,8 +356,16 @@ extern "C" {
     pub fn dener_world_step(world: *mut dener_world, actions: *const f64, n_actions: usize) -> dener_status;
     pub fn dener_world_observe(world: *const dener_world, obs: *mut f64, n_obs: usize) -> dener_status;
     pub fn dener_world_obs_dim(world: *const dener_world, agent: i32, dim: *mut i32) -> dener_status;
-    pub fn dener_world_rewards(world: *const dener_world, rewards: *mut f64, n_rewards: usize) -> dener_status;
-    pub fn dener_world_reward_terms(world: *const dener_world, terms: *mut f64, n_terms: usize) -> dener_status;
+    pub fn dener_world_rewards(
+        world: *const dener_world,
+        rewards: *mut f64,
+        n_rewards: usize,
+    ) -> dener_status;
+    pub fn dener_world_reward_terms(
+        world: *const dener_world,
+        terms: *mut f64,
+        n_terms: usize,
+    ) -> dener_status;
     pub fn dener_world_get_state(
         world: *const dener_world,
         agent_pos: *mut f64,
@@ -385,7 +393,10 @@ extern "C" {
         n_indices: usize,
         n_edges: *mut usize,
     ) -> dener_status;
-    pub fn dener_world_network_stats(world: *const dener_world, stats: *mut dener_network_stats) -> dener_status;
+    pub fn dener_world_network_stats(
+        world: *const dener_world,
+        stats: *mut dener_network_stats,
+    ) -> dener_status;
     pub fn dener_world_metrics(world: *const dener_world, metrics: *mut dener_step_metrics) -> dener_status;
 
     pub fn dener_vecenv_config_default(cfg: *mut dener_vecenv_config, struct_size: usize) -> dener_status;
@@ -395,9 +406,13 @@ extern "C" {
         out: *mut *mut dener_vecenv,
     ) -> dener_status;
     pub fn dener_vecenv_destroy(env: *mut dener_vecenv);
-    pub fn dener_vecenv_info_get(env: *const dener_vecenv, info: *mut dener_world_info, n_worlds: *mut i32)
+    pub fn dener_vecenv_info_get(
+        env: *const dener_vecenv,
+        info: *mut dener_world_info,
+        n_worlds: *mut i32,
+    ) -> dener_status;
+    pub fn dener_vecenv_reset(env: *mut dener_vecenv, seed: u64, obs: *mut f64, n_obs: usize)
         -> dener_status;
-    pub fn dener_vecenv_reset(env: *mut dener_vecenv, seed: u64, obs: *mut f64, n_obs: usize) -> dener_status;
     pub fn dener_vecenv_step(
         env: *mut dener_vecenv,
         actions: *const f64,
@@ -448,14 +463,20 @@ extern "C" {
         world_cfg: *mut dener_world_config,
         trainer_cfg: *mut dener_trainer_config,
     ) -> dener_status;
-    pub fn dener_trainer_save(trainer: *const dener_trainer, path: *const c_char, include_replay: i32)
-        -> dener_status;
+    pub fn dener_trainer_save(
+        trainer: *const dener_trainer,
+        path: *const c_char,
+        include_replay: i32,
+    ) -> dener_status;
     pub fn dener_trainer_load(path: *const c_char, out: *mut *mut dener_trainer) -> dener_status;
     pub fn dener_trainer_export_policy(trainer: *const dener_trainer, path: *const c_char) -> dener_status;
 
     pub fn dener_policy_load(path: *const c_char, out: *mut *mut dener_policy) -> dener_status;
     pub fn dener_policy_destroy(policy: *mut dener_policy);
-    pub fn dener_policy_world_config(policy: *const dener_policy, cfg: *mut dener_world_config) -> dener_status;
+    pub fn dener_policy_world_config(
+        policy: *const dener_policy,
+        cfg: *mut dener_world_config,
+    ) -> dener_status;
     pub fn dener_policy_act(
         policy: *mut dener_policy,
         agent: i32,
@@ -482,8 +503,11 @@ extern "C" {
         n_evaders: *mut i32,
         n_obstacles: *mut i32,
     ) -> dener_status;
-    pub fn dener_deploy_set_pose(deploy: *mut dener_deploy, drone: i32, pose: *const dener_deploy_pose)
-        -> dener_status;
+    pub fn dener_deploy_set_pose(
+        deploy: *mut dener_deploy,
+        drone: i32,
+        pose: *const dener_deploy_pose,
+    ) -> dener_status;
     pub fn dener_deploy_set_obstacles(deploy: *mut dener_deploy, xy: *const f64, n: usize) -> dener_status;
     pub fn dener_deploy_takeoff(deploy: *mut dener_deploy) -> dener_status;
     pub fn dener_deploy_land(deploy: *mut dener_deploy) -> dener_status;
@@ -494,7 +518,10 @@ extern "C" {
         setpoints: *mut dener_deploy_setpoint,
         n_setpoints: usize,
     ) -> dener_status;
-    pub fn dener_deploy_status_get(deploy: *const dener_deploy, status: *mut dener_deploy_status) -> dener_status;
+    pub fn dener_deploy_status_get(
+        deploy: *const dener_deploy,
+        status: *mut dener_deploy_status,
+    ) -> dener_status;
 }
 
 // ---------------------------------------------------------------------------------------------

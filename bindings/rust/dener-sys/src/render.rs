@@ -91,9 +91,14 @@ extern "C" {
         out: *mut *mut dener_render_recorder,
     ) -> dener_status;
     pub fn dener_render_recorder_destroy(rec: *mut dener_render_recorder);
-    pub fn dener_render_recorder_capture(rec: *mut dener_render_recorder, world: *const dener_world)
-        -> dener_status;
-    pub fn dener_render_recorder_frame_count(rec: *const dener_render_recorder, n_frames: *mut i64) -> dener_status;
+    pub fn dener_render_recorder_capture(
+        rec: *mut dener_render_recorder,
+        world: *const dener_world,
+    ) -> dener_status;
+    pub fn dener_render_recorder_frame_count(
+        rec: *const dener_render_recorder,
+        n_frames: *mut i64,
+    ) -> dener_status;
     pub fn dener_render_recorder_clear(rec: *mut dener_render_recorder) -> dener_status;
     pub fn dener_render_recorder_frame_rgb(
         rec: *const dener_render_recorder,
@@ -101,8 +106,10 @@ extern "C" {
         rgb: *mut u8,
         n_bytes: usize,
     ) -> dener_status;
-    pub fn dener_render_recorder_trajectory_png(rec: *const dener_render_recorder, path: *const c_char)
-        -> dener_status;
+    pub fn dener_render_recorder_trajectory_png(
+        rec: *const dener_render_recorder,
+        path: *const c_char,
+    ) -> dener_status;
     pub fn dener_render_recorder_trajectory_rgb(
         rec: *const dener_render_recorder,
         rgb: *mut u8,

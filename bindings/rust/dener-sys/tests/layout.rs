@@ -38,6 +38,8 @@ macro_rules! layout {
     }};
 }
 
+// A table: one line per C item would bury it.
+#[rustfmt::skip]
 fn rust_layouts() -> Vec<Layout> {
     #[allow(unused_mut)]
     let mut v = vec![
@@ -95,6 +97,8 @@ macro_rules! constants {
     ($($c:ident),* $(,)?) => { vec![$((stringify!($c), $c as i64)),*] };
 }
 
+// A table: one line per C item would bury it.
+#[rustfmt::skip]
 fn rust_constants() -> Vec<(&'static str, i64)> {
     #[allow(unused_mut)]
     let mut v = constants![
@@ -146,7 +150,8 @@ fn run_probe() -> String {
 
 fn compile_probe() -> PathBuf {
     let source = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/layout_probe.c");
-    let program = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("dener_layout_probe.{}", std::process::id()));
+    let program =
+        PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("dener_layout_probe.{}", std::process::id()));
     let cc = std::env::var_os("CC").filter(|c| !c.is_empty()).unwrap_or_else(|| "cc".into());
     let mut cmd = Command::new(&cc);
     cmd.arg("-std=c99").arg("-Wall").arg("-Werror");
@@ -154,7 +159,8 @@ fn compile_probe() -> PathBuf {
         cmd.arg("-I").arg(dir);
     }
     cmd.arg(&source).arg("-o").arg(&program);
-    let status = cmd.status().unwrap_or_else(|e| panic!("cannot run {:?} (set CC or DENER_LAYOUT_PROBE): {}", cc, e));
+    let status =
+        cmd.status().unwrap_or_else(|e| panic!("cannot run {:?} (set CC or DENER_LAYOUT_PROBE): {}", cc, e));
     assert!(status.success(), "compiling {} failed", source.display());
     program
 }
@@ -255,7 +261,8 @@ fn nothing_in_the_headers_is_left_out() {
         missing.is_empty() && extra.is_empty(),
         "the headers define {:?}, which dener-sys lacks (and this test's list); dener-sys has {:?}, \
          which the headers do not",
-        missing, extra
+        missing,
+        extra
     );
 
     let version = version.expect("#define DENER_VERSION not found");

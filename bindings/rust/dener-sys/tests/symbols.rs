@@ -9,6 +9,8 @@ macro_rules! functions {
     ($($f:ident),* $(,)?) => { vec![$((stringify!($f), $f as *const ())),*] };
 }
 
+// A table: one line per C item would bury it.
+#[rustfmt::skip]
 fn declared() -> Vec<(&'static str, *const ())> {
     #[allow(unused_mut)]
     let mut v = functions![
@@ -61,7 +63,8 @@ fn every_header_function_is_declared_and_links() {
         missing.is_empty() && extra.is_empty(),
         "the headers declare {:?}, which dener-sys lacks (declare them in src/ and list them here); \
          dener-sys declares {:?}, which the headers do not",
-        missing, extra
+        missing,
+        extra
     );
     assert_eq!(rust.len(), header.len(), "a function is declared twice");
 }

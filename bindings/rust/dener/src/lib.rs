@@ -77,14 +77,14 @@ mod world;
 pub mod render;
 
 pub use config::{
-    BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig, VecEnvConfig,
-    WorldConfig,
+    BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig,
+    VecEnvConfig, WorldConfig,
 };
 pub use error::{Error, Result};
 pub use policy::Policy;
 pub use trainer::{EpisodeMetrics, Progress, Trainer};
 pub use vecenv::{StepOutputs, VecEnv};
-pub use world::{Dims, NetworkStats, Neighbours, State, StepMetrics, World, WorldInfo, WorldMut, WorldView};
+pub use world::{Dims, Neighbours, NetworkStats, State, StepMetrics, World, WorldInfo, WorldMut, WorldView};
 
 /// The raw C declarations this crate is built on.
 pub use dener_sys as sys;
@@ -94,7 +94,8 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Per-agent reward terms, in the order of the reward-term buffers (`DENER_TERM_*`).
-pub const TERM_NAMES: [&str; sys::DENER_TERM_COUNT_USIZE] = ["bound", "collision", "capture", "distance", "network"];
+pub const TERM_NAMES: [&str; sys::DENER_TERM_COUNT_USIZE] =
+    ["bound", "collision", "capture", "distance", "network"];
 
 /// The loaded libdener's version, e.g. "0.1.0".
 pub fn version() -> String {

@@ -39,7 +39,14 @@ impl Policy {
     pub fn act(&mut self, agent: usize, obs: &[f64]) -> Result<[f64; 2]> {
         let mut u = [0.0; 2];
         check(unsafe {
-            sys::dener_policy_act(self.raw.as_ptr(), index(agent), obs.as_ptr(), obs.len(), u.as_mut_ptr(), u.len())
+            sys::dener_policy_act(
+                self.raw.as_ptr(),
+                index(agent),
+                obs.as_ptr(),
+                obs.len(),
+                u.as_mut_ptr(),
+                u.len(),
+            )
         })?;
         Ok(u)
     }

@@ -88,7 +88,9 @@ impl RenderOptions {
         check_render_abi()?;
         // Zeroed (numbers, and a NULL title), then filled by the library.
         let mut raw: sys::dener_render_options = unsafe { std::mem::zeroed() };
-        check_render(unsafe { sys::dener_render_options_default(&mut raw, size_of::<sys::dener_render_options>()) })?;
+        check_render(unsafe {
+            sys::dener_render_options_default(&mut raw, size_of::<sys::dener_render_options>())
+        })?;
         raw.title = std::ptr::null();
         Ok(RenderOptions { raw, title: None })
     }
@@ -156,7 +158,10 @@ impl Deref for RenderOptions {
 }
 
 /// Runs `f` with the options' C pointer, or NULL (the library's defaults) for `None`.
-fn with_opts<R>(opts: Option<&RenderOptions>, f: impl FnOnce(*const sys::dener_render_options) -> Result<R>) -> Result<R> {
+fn with_opts<R>(
+    opts: Option<&RenderOptions>,
+    f: impl FnOnce(*const sys::dener_render_options) -> Result<R>,
+) -> Result<R> {
     check_render_abi()?;
     match opts {
         Some(o) => o.with_raw(f),
@@ -188,7 +193,14 @@ impl Image {
 
     /// The (r, g, b) of pixel (column `x`, row `y`). Panics outside the image.
     pub fn pixel(&self, x: usize, y: usize) -> [u8; 3] {
-        assert!(x < self.width && y < self.height, "pixel ({}, {}) outside {}x{}", x, y, self.width, self.height);
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({}, {}) outside {}x{}",
+            x,
+            y,
+            self.width,
+            self.height
+        );
         let i = 3 * (y * self.width + x);
         [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
     }
@@ -212,14 +224,22 @@ pub fn snapshot_png<'a>(
 ) -> Result<()> {
     let world = world.into();
     let path = c_path(path.as_ref())?;
-    with_opts(opts, |o| check_render(unsafe { sys::dener_render_snapshot_png(world.as_ptr(), o, path.as_ptr()) }))
+    with_opts(opts, |o| {
+        check_render(unsafe { sys::dener_render_snapshot_png(world.as_ptr(), o, path.as_ptr()) })
+    })
 }
 
 /// Draws the world's current state into `rgb` (at least width * height * 3 bytes).
-pub fn snapshot_rgb<'a>(world: impl Into<WorldView<'a>>, opts: Option<&RenderOptions>, rgb: &mut [u8]) -> Result<()> {
+pub fn snapshot_rgb<'a>(
+    world: impl Into<WorldView<'a>>,
+    opts: Option<&RenderOptions>,
+    rgb: &mut [u8],
+) -> Result<()> {
     let world = world.into();
     with_opts(opts, |o| {
-        check_render(unsafe { sys::dener_render_snapshot_rgb(world.as_ptr(), o, rgb.as_mut_ptr(), rgb.len()) })
+        check_render(unsafe {
+            sys::dener_render_snapshot_rgb(world.as_ptr(), o, rgb.as_mut_ptr(), rgb.len())
+        })
     })
 }
 
@@ -292,7 +312,12 @@ impl Recorder {
         let mut image = self.blank();
         let index = if index > i64::MAX as usize { i64::MAX } else { index as i64 };
         check_render(unsafe {
-            sys::dener_render_recorder_frame_rgb(self.raw.as_ptr(), index, image.rgb.as_mut_ptr(), image.rgb.len())
+            sys::dener_render_recorder_frame_rgb(
+                self.raw.as_ptr(),
+                index,
+                image.rgb.as_mut_ptr(),
+                image.rgb.len(),
+            )
         })?;
         Ok(image)
     }
@@ -301,7 +326,11 @@ impl Recorder {
     pub fn trajectory_image(&self) -> Result<Image> {
         let mut image = self.blank();
         check_render(unsafe {
-            sys::dener_render_recorder_trajectory_rgb(self.raw.as_ptr(), image.rgb.as_mut_ptr(), image.rgb.len())
+            sys::dener_render_recorder_trajectory_rgb(
+                self.raw.as_ptr(),
+                image.rgb.as_mut_ptr(),
+                image.rgb.len(),
+            )
         })?;
         Ok(image)
     }
@@ -317,11 +346,15 @@ impl Recorder {
     pub fn video(&self, path: impl AsRef<Path>, fps: f64) -> Result<VideoFormat> {
         let path = c_path(path.as_ref())?;
         let mut used = 0i32;
-        check_render(unsafe { sys::dener_render_recorder_video(self.raw.as_ptr(), path.as_ptr(), fps, &mut used) })?;
+        check_render(unsafe {
+            sys::dener_render_recorder_video(self.raw.as_ptr(), path.as_ptr(), fps, &mut used)
+        })?;
         match used {
             sys::DENER_VIDEO_MP4 => Ok(VideoFormat::Mp4),
             sys::DENER_VIDEO_AVI_MJPG => Ok(VideoFormat::AviMjpg),
-            other => Err(Error::new(sys::DENER_ERR_INTERNAL, format!("unknown video format {} reported", other))),
+            other => {
+                Err(Error::new(sys::DENER_ERR_INTERNAL, format!("unknown video format {} reported", other)))
+            }
         }
     }
 }

@@ -102,7 +102,12 @@ impl Trainer {
     pub fn progress(&self) -> Result<Progress> {
         let mut p = Progress::default();
         check(unsafe {
-            sys::dener_trainer_progress(self.raw.as_ptr(), &mut p.episodes, &mut p.env_steps, &mut p.update_rounds)
+            sys::dener_trainer_progress(
+                self.raw.as_ptr(),
+                &mut p.episodes,
+                &mut p.env_steps,
+                &mut p.update_rounds,
+            )
         })?;
         Ok(p)
     }

@@ -30,8 +30,10 @@ fn main() -> Result<(), dener::Error> {
         world.step(&actions)?;
     }
     let m = world.metrics()?;
-    println!("distance to the evader: min {:.3}, mean {:.3}, max {:.3} m",
-             m.dist_min, m.dist_mean, m.dist_max);
+    println!(
+        "distance to the evader: min {:.3}, mean {:.3}, max {:.3} m",
+        m.dist_min, m.dist_mean, m.dist_max
+    );
     Ok(())
 }
 // README snippet: end
@@ -50,7 +52,8 @@ fn the_readme_shows_this_code() {
 
     let readme_path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../README.md");
     let readme = std::fs::read_to_string(readme_path).expect("README.md of the source tree");
-    let section = readme.find("\n## Using it from Rust").expect("README has no \"## Using it from Rust\" section");
+    let section =
+        readme.find("\n## Using it from Rust").expect("README has no \"## Using it from Rust\" section");
     let rest = &readme[section + 1..];
     let rest = &rest[..rest[3..].find("\n## ").map_or(rest.len(), |i| i + 3)];
     let open = rest.find("```rust\n").expect("no ```rust block in the Rust section") + "```rust\n".len();

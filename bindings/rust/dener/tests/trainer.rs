@@ -24,7 +24,8 @@ fn trainer_cfg(n_worlds: i32) -> TrainerConfig {
 
 /// A fresh directory under cargo's per-target temporary directory.
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("dener-{}-{}", name, std::process::id()));
+    let dir =
+        PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("dener-{}-{}", name, std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -133,7 +134,13 @@ fn checkpoint_policy_and_act_agree() {
         let row = &obs[a * d.obs_stride..(a + 1) * d.obs_stride];
         let u = p.act(a, row).unwrap();
         for k in 0..2 {
-            assert!((u[k] - actions[2 * a + k]).abs() < 1e-6, "agent {}: {:?} vs {:?}", a, u, &actions[2 * a..]);
+            assert!(
+                (u[k] - actions[2 * a + k]).abs() < 1e-6,
+                "agent {}: {:?} vs {:?}",
+                a,
+                u,
+                &actions[2 * a..]
+            );
         }
     }
     assert_eq!(p.act(d.n_agents, &obs).unwrap_err().status(), sys::DENER_ERR_INVALID_ARGUMENT);

@@ -59,7 +59,8 @@ fn results_do_not_depend_on_the_thread_count() {
         let d = *e.dims();
         let mut o = vec![0.0; 3 * d.n_agents * d.obs_stride];
         e.reset(1, None).unwrap();
-        e.step(&vec![0.4; 3 * d.n_agents * 2], StepOutputs { obs: Some(&mut o), ..Default::default() }).unwrap();
+        e.step(&vec![0.4; 3 * d.n_agents * 2], StepOutputs { obs: Some(&mut o), ..Default::default() })
+            .unwrap();
         obs.push(o);
     }
     assert_eq!(obs[0], obs[1]);

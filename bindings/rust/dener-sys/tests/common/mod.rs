@@ -103,7 +103,8 @@ pub fn parse(text: &str) -> Header {
         while let Some(at) = find_word(rest, api) {
             rest = &rest[at + api.len()..];
             let paren = rest.find('(').expect("declaration without (");
-            let name = rest[..paren].split(|c: char| !c.is_alphanumeric() && c != '_').filter(|w| !w.is_empty()).last();
+            let name =
+                rest[..paren].split(|c: char| !c.is_alphanumeric() && c != '_').rfind(|w| !w.is_empty());
             h.functions.push(name.expect("declaration without a name").to_string());
         }
     }
