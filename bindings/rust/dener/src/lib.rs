@@ -4,8 +4,8 @@
 //! of MPE's simple_tag), builds the pursuers' communication network (coverage range or k nearest
 //! neighbours), computes the DeNeR networking reward, and trains pursuers and evader with MADDPG.
 //!
-//! - [`World`], [`VecEnv`], [`Trainer`], [`Policy`] (and, with the `render` feature, the
-//!   [`render`] module) own their C handles and free them on drop.
+//! - [`World`], [`VecEnv`], [`Trainer`], [`Policy`], [`Deploy`] (and, with the `render`
+//!   feature, the [`render`] module) own their C handles and free them on drop.
 //! - Every failing call returns [`Error`], which carries the C status and dener_last_error()'s
 //!   message.
 //! - Configs start from the library's defaults (`*_config_default`): `WorldConfig::new()?` or
@@ -65,8 +65,18 @@
 //!     view.info().unwrap();
 //! }
 //! ```
+//!
+//! ```compile_fail,E0499
+//! // A deployment controller holds its policy exclusively while it exists.
+//! fn twice(policy: &mut dener::Policy, cfg: &dener::DeployConfig, obs: &[f64]) {
+//!     let mut deploy = dener::Deploy::new(policy, cfg).unwrap();
+//!     policy.act(0, obs).unwrap();
+//!     deploy.takeoff().unwrap();
+//! }
+//! ```
 
 mod config;
+mod deploy;
 mod error;
 mod policy;
 mod trainer;
@@ -80,6 +90,7 @@ pub use config::{
     BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig,
     VecEnvConfig, WorldConfig,
 };
+pub use deploy::{Deploy, DeployConfig, DeployMode, DeployStatus, Pose, Setpoint};
 pub use error::{Error, Result};
 pub use policy::Policy;
 pub use trainer::{EpisodeMetrics, Progress, Trainer};
