@@ -4,7 +4,6 @@ import json
 import os
 import pathlib
 
-import numpy as np
 import pytest
 
 import dener
@@ -32,7 +31,3 @@ def render_lib():
     if not os.environ.get("DENER_RENDER_LIBRARY") and not dener.render.available():
         pytest.skip("libdener_render not found (set DENER_RENDER_LIBRARY)")
     return _lib.render_lib()
-
-
-def rng(seed=0):
-    return np.random.default_rng(seed)

@@ -1,7 +1,6 @@
 """dener.Trainer and dener.Policy on tiny trainings: the per-episode callback and its stop,
 exceptions and Ctrl-C (raised in the callback and a real SIGINT), checkpoints, policies."""
 import os
-import pathlib
 import signal
 import subprocess
 import sys

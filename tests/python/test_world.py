@@ -1,6 +1,5 @@
 """dener.World against independent expectations: the MPE reference trajectories, the physics
 and reward formulas of the README, brute-force networks, and the C ABI called directly."""
-import ctypes as C
 
 import numpy as np
 import pytest

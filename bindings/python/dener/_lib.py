@@ -23,7 +23,7 @@ import os
 import sys
 
 from . import _structs as S
-from .errors import AbiVersionError, LibraryError, RenderUnavailable, error_for_status
+from .errors import AbiVersionError, InvalidArgument, LibraryError, RenderUnavailable, error_for_status
 
 # The ABI majors this package was written for (DENER_ABI_VERSION, DENER_RENDER_ABI_VERSION).
 ABI_VERSION = 1
@@ -268,6 +268,5 @@ def path_arg(path):
     """A file path argument as the C functions take it (bytes, no NUL)."""
     b = os.fsencode(path)
     if b"\0" in b:
-        from .errors import InvalidArgument
         raise InvalidArgument("path contains a NUL byte: %r" % (path,))
     return b
