@@ -16,6 +16,12 @@ set_target_properties(dener_cli PROPERTIES
   OUTPUT_NAME dener
   # The installed program finds libdener next to it in any prefix.
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# deploy and simproxy: only with libdener_dds (DENER_BUILD_DDS).
+if(DENER_BUILD_DDS)
+  target_sources(dener_cli PRIVATE dds_commands.cpp deploy.cpp simproxy.cpp)
+  target_link_libraries(dener_cli PRIVATE dener_dds)
+  target_compile_definitions(dener_cli PRIVATE DENER_CLI_WITH_DDS)
+endif()
 dener_warnings(dener_cli)
 # GCC 12's -Wrestrict misfires inside libstdc++'s std::string concatenation at -O3 (GCC bugs
 # 105329, 105651): a false positive, not a bug here.

@@ -3,9 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace CLI {
+class App;
+}
 
 namespace dener_cli {
 
@@ -43,5 +48,60 @@ struct BenchOptions {
 int run_bench(const BenchOptions& opt);
 
 int run_version();
+
+// `dener deploy` (frontends/cli/deploy.cpp) and `dener simproxy` (simproxy.cpp), built with
+// libdener_dds only (DENER_BUILD_DDS); their options are defined in dds_commands.cpp.
+struct DeployOptions {
+  std::string policy;                  // a policy file or a run directory
+  std::vector<std::string> pursuers;   // drone names, the policy's pursuer order
+  std::vector<std::string> evaders;    // the evader(s)
+  double rate = 20.0;                  // Hz
+  double z = 0.5;                      // flight altitude, metres
+  double scale = 1.0;                  // metres per world unit
+  std::vector<double> fence;           // xmin,ymin,zmin,xmax,ymax,zmax; empty: the arena, z 0 .. 1.5
+  std::optional<double> max_step, stale_hold, stale_land, takeoff_speed, land_speed;
+  std::optional<int32_t> horizon;
+  std::vector<double> obstacles;       // x,y per obstacle, metres
+  std::string mode = "native";         // native | ros2
+  std::string setpoint = "position";   // position | full_state (ros2 topic)
+  std::string dds_config;              // Cyclone XML file; empty: CYCLONEDDS_URI / defaults
+  int64_t domain = -1;                 // -1: ROS_DOMAIN_ID, else 0
+  std::string pose_time = "source";    // source | receive: which time a pose is stamped with
+  double duration = 0.0;               // seconds, then land and exit 0; 0: until a signal
+  std::string log_path, summary_path;
+};
+int run_deploy(const DeployOptions& opt);
+
+struct SimproxyOptions {
+  std::vector<std::string> drones;     // every simulated drone (pursuers and evaders)
+  std::vector<std::string> evaders;    // which of them are evaders (simulated here)
+  std::string mode = "native";
+  std::string dds_config;
+  int64_t domain = -1;
+  double rate = 50.0;                  // Hz of the simulation and of the poses
+  double duration = 0.0;
+  std::string evader_policy;           // an exported policy for the evader, or empty: scripted
+  std::string evader_script = "flee";
+  double evader_speed = 0.5;           // m/s of the scripted evader
+  double evader_z = 0.5;
+  double scale = 1.0;                  // metres per world unit of the evader's policy
+  double arena = 1.0;                  // half size (m) of the square the evader flees in
+  double max_speed = 1.0;              // pursuers, m/s (a Crazyflie-like limit)
+  double max_accel = 4.0;              // m/s^2
+  double tau = 0.1;                    // s, time constant of the setpoint tracking
+  std::vector<double> start;           // x,y per drone; empty: drawn from seed
+  uint64_t seed = 1;
+  std::vector<double> obstacles;
+  std::string stale_drone, nan_drone;
+  double stale_after = -1, nan_after = -1, estop_after = -1;
+  double estop_grace = 0.25;           // s: setpoints in flight when the stop went out
+  bool verbose = false;                // distances on stderr too
+  std::string log_path, summary_path;
+};
+int run_simproxy(const SimproxyOptions& opt);
+
+// Adds the deploy and simproxy subcommands to app. After app.parse, the returned function runs
+// the one chosen and returns its exit status, or nullopt if neither was.
+std::function<std::optional<int>()> add_dds_commands(CLI::App& app);
 
 }  // namespace dener_cli

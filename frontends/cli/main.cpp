@@ -3,6 +3,8 @@
 //   dener train [CONFIG.toml] [--set key=value]... [--out DIR] [--resume] [--episodes N]
 //   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
 //   dener bench [--quick]
+//   dener deploy --policy FILE --pursuers cf1,.. --evader cf6 [--mode native|ros2] ...   (with DDS)
+//   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
 //   dener version
 // Errors print "dener: error: <message>" to stderr; the exit status is 2 for usage errors
 // (bad options, config files, --set) and 1 for failures at run time. No exception escapes.
@@ -123,6 +125,9 @@ int run(int argc, char** argv) {
   bench->add_flag("--quick", bench_opt.quick, "Short runs (0.2 s per figure)");
 
   CLI::App* version = app.add_subcommand("version", "Print the library and ABI versions");
+#ifdef DENER_CLI_WITH_DDS
+  const auto run_dds_command = add_dds_commands(app);  // deploy, simproxy (dds_commands.cpp)
+#endif
 
   try {
     app.parse(argc, argv);
@@ -148,6 +153,9 @@ int run(int argc, char** argv) {
   }
   if (*bench) return run_bench(bench_opt);
   if (*version) return run_version();
+#ifdef DENER_CLI_WITH_DDS
+  if (const std::optional<int> rc = run_dds_command()) return *rc;
+#endif
   return error("no subcommand", 2);  // unreachable: require_subcommand(1)
 }
 

@@ -28,3 +28,24 @@ add_test(NAME dds_exported_symbols
     -DAPI_MACRO=DENER_DDS_API
     -P ${PROJECT_SOURCE_DIR}/tests/capi/check_exports.cmake)
 set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
+
+# dener deploy + dener simproxy as two processes on loopback (deploy_loop.py): a policy trained
+# once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop) and the
+# ros2 wire, each with signal exits. About 15 s each, in real time.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
+  foreach(phase train chase faults ros2)
+    add_test(NAME dds.loop.${phase}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
+              ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase})
+    set_tests_properties(dds.loop.${phase} PROPERTIES LABELS dds TIMEOUT 300)
+    if(phase STREQUAL "train")
+      set_tests_properties(dds.loop.${phase} PROPERTIES FIXTURES_SETUP dds_policy)
+    else()
+      set_tests_properties(dds.loop.${phase} PROPERTIES FIXTURES_REQUIRED dds_policy)
+    endif()
+  endforeach()
+else()
+  message(WARNING "python3 not found: the deploy + simproxy loop tests (dds.loop.*) are skipped")
+endif()

@@ -1,0 +1,177 @@
+// The command-line options of `dener deploy` and `dener simproxy` (built with libdener_dds).
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "capi.hpp"
+#include "commands.hpp"
+
+namespace dener_cli {
+
+namespace {
+
+struct DdsCommandState {
+  DeployOptions deploy;
+  SimproxyOptions sim;
+  CLI::App* deploy_cmd = nullptr;
+  CLI::App* sim_cmd = nullptr;
+  // Optional numbers of deploy (CLI11 fills plain values; counted options become optionals).
+  double max_step = 0, stale_hold = 0, stale_land = 0, takeoff_speed = 0, land_speed = 0;
+  int32_t horizon = 0;
+  CLI::Option *max_step_opt = nullptr, *stale_hold_opt = nullptr, *stale_land_opt = nullptr,
+              *takeoff_opt = nullptr, *land_opt = nullptr, *horizon_opt = nullptr;
+};
+
+const auto kPositive = CLI::PositiveNumber;
+
+void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain) {
+  c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
+                                "Crazyswarm2) (default native)")
+      ->check(CLI::IsMember({"native", "ros2"}));
+  c->add_option("--dds-config", config,
+                "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else Cyclone's defaults); "
+                "frontends/dds/config/loopback.xml keeps everything on this machine")
+      ->type_name("FILE");
+  c->add_option("--domain", domain, "DDS domain id 0 .. 232 (default: ROS_DOMAIN_ID, else 0)")
+      ->type_name("ID")
+      ->check(CLI::Range(int64_t{0}, int64_t{232}));
+}
+
+}  // namespace
+
+std::function<std::optional<int>()> add_dds_commands(CLI::App& app) {
+  auto s = std::make_shared<DdsCommandState>();
+  DeployOptions& d = s->deploy;
+  CLI::App* dc = app.add_subcommand(
+      "deploy", "Fly exported pursuers on drones over Cyclone DDS: poses in, one setpoint per pursuer out");
+  s->deploy_cmd = dc;
+  dc->footer(
+      "Each pursuer's setpoint comes from its own local observation and actor (dener.h's deployment controller), "
+      "clamped to the geofence and to --max-step per tick; a drone whose pose is older than --stale-hold is held, "
+      "older than --stale-land landed; NaN/Inf or out-of-range poses are rejected and logged; an emergency-stop "
+      "message stops every chase setpoint. Takeoff and landing are streamed (z ramps). SIGINT/SIGTERM land "
+      "every pursuer, then exit 130/143.");
+  dc->add_option("--policy", d.policy, "The exported policy (policy.safetensors) or a run directory")
+      ->type_name("FILE")
+      ->required();
+  dc->add_option("--pursuers", d.pursuers, "The pursuers' drone names in the policy's order, e.g. cf1,cf2,cf3")
+      ->type_name("NAMES")
+      ->delimiter(',')
+      ->required();
+  dc->add_option("--evader", d.evaders, "The evader's drone name (comma-separated if the policy has several)")
+      ->type_name("NAME")
+      ->delimiter(',')
+      ->required();
+  dc->add_option("--rate", d.rate, "Setpoint rate in Hz (default 20; stream at >= 10 Hz)")->check(CLI::Range(1.0, 1000.0));
+  dc->add_option("--z", d.z, "Flight altitude in metres (default 0.5)")->type_name("METRES")->check(kPositive);
+  dc->add_option("--scale", d.scale, "Metres per unit of the policy's world (default 1)")->check(kPositive);
+  dc->add_option("--fence", d.fence,
+                 "Geofence in metres: xmin,ymin,zmin,xmax,ymax,zmax (default: the policy's arena, z 0 .. 1.5)")
+      ->type_name("BOX")
+      ->delimiter(',')
+      ->expected(6);
+  s->max_step_opt = dc->add_option("--max-step", s->max_step, "Largest setpoint change per tick, metres (default 0.1)")
+                        ->check(kPositive);
+  s->stale_hold_opt =
+      dc->add_option("--stale-hold", s->stale_hold, "Hold a drone whose pose is older than this, seconds (default 0.3)")
+          ->check(kPositive);
+  s->stale_land_opt =
+      dc->add_option("--stale-land", s->stale_land, "Land a drone whose pose is older than this, seconds (default 1.5)")
+          ->check(kPositive);
+  s->takeoff_opt = dc->add_option("--takeoff-speed", s->takeoff_speed, "z ramp up, m/s (default 0.3)")->check(kPositive);
+  s->land_opt = dc->add_option("--land-speed", s->land_speed, "z ramp down, m/s (default 0.3)")->check(kPositive);
+  s->horizon_opt =
+      dc->add_option("--horizon", s->horizon, "World steps the setpoint looks ahead, 1 .. 1000 (default 1)")
+          ->check(CLI::Range(1, 1000));
+  dc->add_option("--obstacles", d.obstacles, "Obstacle positions in metres: x1,y1,x2,y2,...")
+      ->type_name("XY")
+      ->delimiter(',');
+  add_dds_options(dc, d.mode, d.dds_config, d.domain);
+  dc->add_option("--setpoint", d.setpoint,
+                 "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
+                 "(cmd_full_state, its sim backend) (default position)")
+      ->check(CLI::IsMember({"position", "full_state"}));
+  dc->add_option("--pose-time", d.pose_time,
+                 "Time a pose counts from: source (the sender's stamp; clocks must agree) or receive (default source)")
+      ->check(CLI::IsMember({"source", "receive"}));
+  dc->add_option("--duration", d.duration, "Fly this many seconds, then land and exit 0 (default: until SIGINT/SIGTERM)")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  dc->add_option("--log", d.log_path, "Write a timestamped event log")->type_name("FILE");
+  dc->add_option("--summary", d.summary_path, "Write a JSON summary on exit")->type_name("FILE");
+
+  SimproxyOptions& p = s->sim;
+  CLI::App* sc = app.add_subcommand(
+      "simproxy", "A simulated radio proxy and fleet: takes setpoints over DDS, flies simulated drones, publishes poses");
+  s->sim_cmd = sc;
+  sc->footer(
+      "Pursuers track their setpoints (first order, --tau) within --max-speed and --max-accel; without setpoints "
+      "for 0.5 s they hover and after 2 s their motors stop, as a Crazyflie's commander watchdog does. The evader "
+      "flees or acts with --evader-policy. Faults for tests: --stale-drone/--stale-after, --nan-drone/--nan-after, "
+      "--estop-after. SIGINT/SIGTERM exit 130/143 after writing --summary.");
+  sc->add_option("--drones", p.drones, "Every simulated drone, e.g. cf1,cf2,cf3,cf4 (evaders last for a policy)")
+      ->type_name("NAMES")
+      ->delimiter(',')
+      ->required();
+  sc->add_option("--evader", p.evaders, "Which drone(s) the evader is")->type_name("NAME")->delimiter(',')->required();
+  add_dds_options(sc, p.mode, p.dds_config, p.domain);
+  sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
+  sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  auto* pol = sc->add_option("--evader-policy", p.evader_policy, "Drive the evader with this exported policy")
+                  ->type_name("FILE");
+  sc->add_option("--evader-script", p.evader_script, "Scripted evader: flee (default)")
+      ->check(CLI::IsMember({"flee"}))
+      ->excludes(pol);
+  sc->add_option("--evader-speed", p.evader_speed, "Speed of the scripted evader, m/s (default 0.5)")->check(kPositive);
+  sc->add_option("--evader-z", p.evader_z, "The evader's altitude, metres (default 0.5)")->check(CLI::NonNegativeNumber);
+  sc->add_option("--scale", p.scale, "Metres per unit of the evader policy's world (default 1)")->check(kPositive);
+  sc->add_option("--arena", p.arena, "Half size of the square the evader flees in and starts are drawn from, m (default 1)")
+      ->check(kPositive);
+  sc->add_option("--max-speed", p.max_speed, "Pursuers' speed limit, m/s (default 1)")->check(kPositive);
+  sc->add_option("--max-accel", p.max_accel, "Acceleration limit, m/s^2 (default 4)")->check(kPositive);
+  sc->add_option("--tau", p.tau, "Time constant of the setpoint tracking, s (default 0.1)")->check(kPositive);
+  sc->add_option("--start", p.start, "Start positions x1,y1,x2,y2,... in metres (default: drawn from --seed)")
+      ->type_name("XY")
+      ->delimiter(',');
+  sc->add_option("--seed", p.seed, "Seed of the drawn start positions (default 1)");
+  sc->add_option("--obstacles", p.obstacles, "Obstacle positions x1,y1,... in metres (for the evader's policy)")
+      ->type_name("XY")
+      ->delimiter(',');
+  sc->add_option("--stale-drone", p.stale_drone, "Fault: stop publishing this drone's pose ...")->type_name("NAME");
+  sc->add_option("--stale-after", p.stale_after, "... after S seconds")->type_name("S")->check(CLI::NonNegativeNumber);
+  sc->add_option("--nan-drone", p.nan_drone, "Fault: publish NaN poses of this drone ...")->type_name("NAME");
+  sc->add_option("--nan-after", p.nan_after, "... after S seconds")->type_name("S")->check(CLI::NonNegativeNumber);
+  sc->add_option("--estop-after", p.estop_after, "Fault: publish an emergency stop after S seconds")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  sc->add_flag("--verbose", p.verbose, "Print the per-second distances on stderr too");
+  sc->add_option("--log", p.log_path, "Write a timestamped event log (with the per-second distances)")->type_name("FILE");
+  sc->add_option("--summary", p.summary_path, "Write a JSON summary on exit")->type_name("FILE");
+
+  return [s]() -> std::optional<int> {
+    if (*s->deploy_cmd) {
+      DeployOptions o = s->deploy;
+      if (s->max_step_opt->count()) o.max_step = s->max_step;
+      if (s->stale_hold_opt->count()) o.stale_hold = s->stale_hold;
+      if (s->stale_land_opt->count()) o.stale_land = s->stale_land;
+      if (s->takeoff_opt->count()) o.takeoff_speed = s->takeoff_speed;
+      if (s->land_opt->count()) o.land_speed = s->land_speed;
+      if (s->horizon_opt->count()) o.horizon = s->horizon;
+      return run_deploy(o);
+    }
+    if (*s->sim_cmd) {
+      const SimproxyOptions& o = s->sim;
+      if (o.stale_drone.empty() != (o.stale_after < 0))
+        throw UsageError("--stale-drone and --stale-after go together");
+      if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
+      return run_simproxy(o);
+    }
+    return std::nullopt;
+  };
+}
+
+}  // namespace dener_cli

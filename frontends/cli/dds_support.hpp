@@ -1,0 +1,204 @@
+// What `dener deploy` and `dener simproxy` share: RAII over dds.h's node, status checks that
+// throw with dener_dds_last_error(), SIGINT/SIGTERM handling, a fixed-rate loop clock and a
+// timestamped log. Both commands use libdener_dds and libdener through their C ABIs only.
+#pragma once
+
+#include <dener/dds.h>
+#include <dener/dener.h>
+
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "capi.hpp"
+
+namespace dener_cli {
+
+// Throws RuntimeError("<what>: <dener_dds_last_error()>") unless status is DENER_OK.
+inline void check_dds(dener_status status, const std::string& what) {
+  if (status == DENER_OK) return;
+  std::string msg = dener_dds_last_error();
+  if (msg.empty()) msg = dener_status_name(status);
+  throw RuntimeError(what + ": " + msg);
+}
+
+struct DdsNodeDeleter {
+  void operator()(dener_dds_node* n) const { dener_dds_node_destroy(n); }
+};
+using DdsNodePtr = std::unique_ptr<dener_dds_node, DdsNodeDeleter>;
+
+// dener_dds_mode from "native" / "ros2" (CLI11 has checked the spelling).
+inline int32_t dds_mode(const std::string& s) { return s == "ros2" ? DENER_DDS_ROS2 : DENER_DDS_NATIVE; }
+
+// The Cyclone configuration for --dds-config FILE: a file:// URI of its absolute path; empty
+// (no option): nullptr, Cyclone's own rule (CYCLONEDDS_URI, else its defaults).
+inline std::string dds_config_uri(const std::string& path) {
+  if (path.empty()) return {};
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw UsageError("--dds-config: '" + path + "' is not a file");
+  return "file://" + std::filesystem::absolute(path, ec).string();
+}
+
+// --domain, else ROS_DOMAIN_ID (as a ROS 2 node would), else 0.
+inline uint32_t dds_domain(int64_t option) {
+  if (option >= 0) return static_cast<uint32_t>(option);
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) throw UsageError(std::string("ROS_DOMAIN_ID='") + env + "' is not in 0 .. 232");
+  return static_cast<uint32_t>(v);
+}
+
+inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
+                                const std::string& config_uri, const std::vector<std::string>& names) {
+  std::vector<const char*> ptrs;
+  for (const std::string& n : names) ptrs.push_back(n.c_str());
+  dener_dds_options o;
+  check_dds(dener_dds_options_default(&o, sizeof o), "dener_dds_options_default");
+  o.mode = mode;
+  o.role = role;
+  o.setpoint_type = setpoint_type;
+  o.domain_id = domain;
+  o.config = config_uri.empty() ? nullptr : config_uri.c_str();
+  o.drone_names = ptrs.data();
+  o.n_drones = static_cast<int32_t>(ptrs.size());
+  dener_dds_node* n = nullptr;
+  const dener_status st = dener_dds_node_create(&o, &n);
+  if (st == DENER_ERR_INVALID_ARGUMENT) throw UsageError(std::string("drone names: ") + dener_dds_last_error());
+  check_dds(st, "cannot start DDS");
+  return DdsNodePtr(n);
+}
+
+inline std::string topic_name(const dener_dds_node* node, int32_t topic, int32_t drone) {
+  char buf[256];
+  check_dds(dener_dds_topic_name(node, topic, drone, buf, sizeof buf, nullptr), "dener_dds_topic_name");
+  return buf;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Signals: SIGINT/SIGTERM set a flag the loop polls; the loop then winds down (the drones land)
+// and the program exits 128 + signal, as `dener train` does. SA_RESETHAND: a second Ctrl-C
+// ends the program at once.
+
+inline volatile std::sig_atomic_t g_dds_signal = 0;
+
+extern "C" inline void dds_on_signal(int sig) { g_dds_signal = sig; }
+
+class DdsSignalGuard {
+ public:
+  DdsSignalGuard() {
+    g_dds_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = dds_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~DdsSignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  DdsSignalGuard(const DdsSignalGuard&) = delete;
+  DdsSignalGuard& operator=(const DdsSignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+inline const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal"; }
+
+// ---------------------------------------------------------------------------------------------
+// A fixed-rate loop on CLOCK_MONOTONIC (the clock of dener_dds_monotonic): wait() sleeps until
+// the next period boundary; a loop that fell more than a period behind starts counting again
+// from now instead of rushing through the missed ticks.
+class RateClock {
+ public:
+  explicit RateClock(double hz) : period_ns_(static_cast<int64_t>(std::llround(1e9 / hz))) {
+    next_ = now_ns() + period_ns_;
+  }
+  void wait() {
+    const int64_t now = now_ns();
+    if (now > next_ + period_ns_) next_ = now;
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(next_ / 1000000000);
+    ts.tv_nsec = static_cast<long>(next_ % 1000000000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      if (g_dds_signal != 0) break;  // a signal: let the loop see it now
+    }
+    next_ += period_ns_;
+  }
+
+ private:
+  static int64_t now_ns() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+  }
+  int64_t period_ns_;
+  int64_t next_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// A log of timestamped lines ("[  12.345] text"; seconds since the command started) to a file
+// (--log) and, for lines marked loud, to stderr too.
+class EventLog {
+ public:
+  EventLog(const std::string& path, const char* prog, double t0) : prog_(prog), t0_(t0) {
+    if (path.empty()) return;
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_) throw RuntimeError("cannot open '" + path + "' for writing: " + std::strerror(errno));
+  }
+  ~EventLog() {
+    if (f_) std::fclose(f_);
+  }
+  EventLog(const EventLog&) = delete;
+  EventLog& operator=(const EventLog&) = delete;
+
+  double elapsed() const { return dener_dds_monotonic() - t0_; }
+
+  // printf-style; loud: also on stderr (prefixed with the program's name).
+  __attribute__((format(printf, 3, 4))) void line(bool loud, const char* fmt, ...) {
+    char buf[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    std::vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    const double t = elapsed();
+    if (f_) {
+      std::fprintf(f_, "[%9.3f] %s\n", t, buf);
+      std::fflush(f_);
+    }
+    if (loud) std::fprintf(stderr, "%s: [%7.2f] %s\n", prog_, t, buf);
+  }
+
+ private:
+  std::FILE* f_ = nullptr;
+  const char* prog_;
+  double t0_;
+};
+
+// The index of name in names, or -1.
+inline int32_t index_of(const std::vector<std::string>& names, const std::string& name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int32_t>(i);
+  return -1;
+}
+
+inline const char* deploy_mode_name(int32_t m) {
+  static const char* const names[] = {"WAITING", "TAKEOFF", "CHASE", "HOLD", "LAND", "LANDED", "ESTOP"};
+  return m >= 0 && m < DENER_DEPLOY_MODE_COUNT ? names[m] : "?";
+}
+
+}  // namespace dener_cli

@@ -1,0 +1,370 @@
+// `dener deploy`: the ground station. It holds every drone's latest pose (from DDS), runs the
+// deployment controller of dener.h (dener_deploy_*) at a fixed rate, and streams each pursuer's
+// setpoint over DDS to the radio proxy (Crazyswarm2's server in ros2 mode, `dener simproxy` or
+// any native proxy). Every safety rule (geofence, max step, stale pose -> hold -> land, NaN /
+// out-of-range rejection, emergency stop, z ramps) is the controller's; this file only moves
+// data between it and DDS and reports what happened.
+//
+// Per tick: emergency-stop messages, then every drone's newest pose (dener_deploy_set_pose; a
+// rejected one is logged), then dener_deploy_tick, then one setpoint per pursuer in TAKEOFF,
+// CHASE, HOLD or LAND. In native mode a LANDED or ESTOP pursuer gets a stop setpoint (its mode
+// tells the proxy to cut the motors); in ros2 mode nothing is sent for it (Crazyswarm2 has no
+// stop topic; without setpoints the Crazyflie's commander watchdog levels it out after 0.5 s
+// and stops the motors after 2 s).
+//
+// Takeoff and landing are streamed (the controller ramps z), because Crazyswarm2's takeoff and
+// land are ROS services. SIGINT/SIGTERM or --duration: every pursuer lands (streamed), then the
+// program exits 0 (duration) or 130/143 (signal); a second signal ends it at once.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "capi.hpp"
+#include "commands.hpp"
+#include "dds_support.hpp"
+#include "evaluate.hpp"
+
+namespace dener_cli {
+
+namespace {
+
+struct DeployDeleter {
+  void operator()(dener_deploy* d) const { dener_deploy_destroy(d); }
+};
+using DeployPtr = std::unique_ptr<dener_deploy, DeployDeleter>;
+
+struct ModeChange {
+  double t;
+  int32_t mode;
+};
+
+// What the summary reports of one drone.
+struct DroneRecord {
+  std::string name;
+  bool pursuer = true;
+  int64_t poses_accepted = 0;
+  int64_t poses_rejected = 0;
+  std::string first_rejection;
+  double last_rejection_log = -1e9;
+  int64_t rejections_since_log = 0;
+  std::vector<ModeChange> modes;  // pursuers: every change of dener_deploy_mode
+  int64_t sent[DENER_DEPLOY_MODE_COUNT] = {};
+  bool have_pose = false;
+  double x = 0, y = 0, z = 0;  // the latest accepted pose
+  double prev_sp_z = NAN;      // for vz of full-state setpoints
+};
+
+struct DistanceSample {
+  double t, min, mean;
+};
+
+dener_deploy_config make_config(const DeployOptions& opt, const dener_policy* policy, double arena) {
+  dener_deploy_config cfg{};
+  check(dener_deploy_config_default(&cfg, sizeof cfg, policy), "dener_deploy_config_default");
+  cfg.rate_hz = opt.rate;
+  cfg.altitude = opt.z;
+  cfg.world_scale = opt.scale;
+  if (opt.fence.size() == 6) {
+    for (int k = 0; k < 3; ++k) {
+      cfg.fence_min[k] = opt.fence[static_cast<size_t>(k)];
+      cfg.fence_max[k] = opt.fence[static_cast<size_t>(k) + 3];
+    }
+  } else {
+    // The default fence is the arena at scale 1: scale it with the arena.
+    cfg.fence_min[0] = cfg.fence_min[1] = -arena * opt.scale;
+    cfg.fence_max[0] = cfg.fence_max[1] = arena * opt.scale;
+  }
+  if (opt.max_step) cfg.max_step = *opt.max_step;
+  if (opt.stale_hold) cfg.stale_hold_s = *opt.stale_hold;
+  if (opt.stale_land) cfg.stale_land_s = *opt.stale_land;
+  if (opt.takeoff_speed) cfg.takeoff_speed = *opt.takeoff_speed;
+  if (opt.land_speed) cfg.land_speed = *opt.land_speed;
+  if (opt.horizon) cfg.horizon_steps = *opt.horizon;
+  return cfg;
+}
+
+nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<DroneRecord>& drones,
+                                    const std::vector<DistanceSample>& dist, const dener_deploy_status& st,
+                                    double estop_t, const std::string& end, double elapsed) {
+  nlohmann::ordered_json j;
+  j["command"] = "deploy";
+  j["mode"] = opt.mode;
+  j["setpoint"] = opt.setpoint;
+  j["rate_hz"] = opt.rate;
+  j["elapsed_s"] = elapsed;
+  j["end"] = end;
+  j["ticks"] = st.ticks;
+  j["poses_accepted"] = st.poses_accepted;
+  j["poses_rejected"] = st.poses_rejected;
+  j["estop"] = {{"engaged", st.estop != 0},
+                {"t", estop_t >= 0 ? nlohmann::ordered_json(estop_t) : nlohmann::ordered_json(nullptr)}};
+  nlohmann::ordered_json ds = nlohmann::ordered_json::array();
+  for (const DroneRecord& d : drones) {
+    nlohmann::ordered_json r;
+    r["name"] = d.name;
+    r["role"] = d.pursuer ? "pursuer" : "evader";
+    r["poses_accepted"] = d.poses_accepted;
+    r["poses_rejected"] = d.poses_rejected;
+    r["first_rejection"] = d.first_rejection;
+    if (d.pursuer) {
+      r["final_mode"] = deploy_mode_name(d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode);
+      nlohmann::ordered_json m = nlohmann::ordered_json::array();
+      for (const ModeChange& c : d.modes) m.push_back({{"t", c.t}, {"mode", deploy_mode_name(c.mode)}});
+      r["modes"] = m;
+      nlohmann::ordered_json sent = nlohmann::ordered_json::object();
+      for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k) sent[deploy_mode_name(k)] = d.sent[k];
+      r["setpoints_sent"] = sent;
+    }
+    ds.push_back(r);
+  }
+  j["drones"] = ds;
+  nlohmann::ordered_json dj = nlohmann::ordered_json::array();
+  for (const DistanceSample& s : dist) dj.push_back({{"t", s.t}, {"min", s.min}, {"mean", s.mean}});
+  j["distance"] = dj;
+  return j;
+}
+
+}  // namespace
+
+int run_deploy(const DeployOptions& opt) {
+  const double t0 = dener_dds_monotonic();
+
+  // 1. The policy and the controller.
+  const std::string policy_path = resolve_policy_path(opt.policy);
+  dener_policy* raw_policy = nullptr;
+  check(dener_policy_load(policy_path.c_str(), &raw_policy), ("cannot load the policy '" + policy_path + "'").c_str());
+  const PolicyPtr policy(raw_policy);
+  dener_world_config wcfg{};
+  wcfg.struct_size = sizeof wcfg;
+  check(dener_policy_world_config(policy.get(), &wcfg), "dener_policy_world_config");
+  if (static_cast<int32_t>(opt.pursuers.size()) != wcfg.n_pursuers)
+    throw UsageError("--pursuers names " + std::to_string(opt.pursuers.size()) + " drones; the policy flies " +
+                     std::to_string(wcfg.n_pursuers) + " pursuers");
+  if (static_cast<int32_t>(opt.evaders.size()) != wcfg.n_evaders)
+    throw UsageError("--evader names " + std::to_string(opt.evaders.size()) + " drones; the policy's world has " +
+                     std::to_string(wcfg.n_evaders) + " evader(s)");
+  std::vector<std::string> names = opt.pursuers;
+  names.insert(names.end(), opt.evaders.begin(), opt.evaders.end());
+  for (size_t i = 0; i < names.size(); ++i)
+    if (index_of(names, names[i]) != static_cast<int32_t>(i)) throw UsageError("drone '" + names[i] + "' is named twice");
+  if (!opt.obstacles.empty() && opt.obstacles.size() != 2 * static_cast<size_t>(wcfg.n_obstacles))
+    throw UsageError("--obstacles gives " + std::to_string(opt.obstacles.size()) + " numbers; the policy's world has " +
+                     std::to_string(wcfg.n_obstacles) + " obstacles (x,y each)");
+
+  const dener_deploy_config cfg = make_config(opt, policy.get(), wcfg.arena_half_size);
+  dener_deploy* raw_deploy = nullptr;
+  if (dener_deploy_create(policy.get(), &cfg, &raw_deploy) != DENER_OK) {
+    const std::string msg = dener_last_error();
+    throw UsageError("the controller rejects the options: " + msg);
+  }
+  const DeployPtr deploy(raw_deploy);
+  const size_t n_pursuers = opt.pursuers.size();
+  if (!opt.obstacles.empty())
+    check(dener_deploy_set_obstacles(deploy.get(), opt.obstacles.data(), opt.obstacles.size()),
+          "dener_deploy_set_obstacles");
+
+  // 2. DDS.
+  const int32_t sp_type = opt.setpoint == "full_state" ? DENER_DDS_SETPOINT_FULL_STATE : DENER_DDS_SETPOINT_POSITION;
+  const DdsNodePtr node = make_dds_node(dds_mode(opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
+                                        dds_config_uri(opt.dds_config), names);
+  EventLog log(opt.log_path, "dener deploy", t0);
+  log.line(true, "policy %s: %zu pursuers (%s .. %s), evader %s; %.3g Hz, z %.2f m, fence [%.2f, %.2f] x [%.2f, %.2f] x "
+                 "[%.2f, %.2f] m, max step %.2f m",
+           policy_path.c_str(), n_pursuers, opt.pursuers.front().c_str(), opt.pursuers.back().c_str(),
+           opt.evaders.front().c_str(), cfg.rate_hz, cfg.altitude, cfg.fence_min[0], cfg.fence_max[0], cfg.fence_min[1],
+           cfg.fence_max[1], cfg.fence_min[2], cfg.fence_max[2], cfg.max_step);
+  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s .., emergency stop on %s", opt.mode.c_str(),
+           dds_domain(opt.domain), topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
+           topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
+           topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
+  if (wcfg.n_obstacles > 0 && opt.obstacles.empty())
+    log.line(true, "warning: the policy's world has %d obstacles and --obstacles gives none: the pursuers do not see any",
+             wcfg.n_obstacles);
+
+  std::vector<DroneRecord> drones(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    drones[i].name = names[i];
+    drones[i].pursuer = i < n_pursuers;
+  }
+  std::vector<dener_deploy_setpoint> sps(n_pursuers);
+  std::vector<DistanceSample> distances;
+  check(dener_deploy_takeoff(deploy.get()), "dener_deploy_takeoff");
+
+  // 3. The loop.
+  const DdsSignalGuard signals;
+  RateClock clock(cfg.rate_hz);
+  bool estop = false, landing = false;
+  double estop_t = -1, landing_t = 0, next_report = 1.0;
+  // Landing from the fence's top at land_speed, plus slack for poses that come back late.
+  const double land_timeout = (cfg.fence_max[2] - cfg.fence_min[2]) / cfg.land_speed + 3.0;
+  std::string end = "duration";
+  int exit_status = 0;
+  for (;;) {
+    const double now = dener_dds_monotonic();
+    const double t = now - t0;
+
+    // Emergency stop: an engage stops every chase setpoint now; a release leaves the drones
+    // landed (flying again needs a new `dener deploy`).
+    int32_t engaged = 0, released = 0;
+    check_dds(dener_dds_take_estop(node.get(), &engaged, &released), "dener_dds_take_estop");
+    if (engaged && !estop) {
+      check(dener_deploy_estop(deploy.get(), 1), "dener_deploy_estop");
+      estop = true;
+      estop_t = t;
+      log.line(true, "EMERGENCY STOP received on %s: no chase setpoint from now on",
+               topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
+    } else if (released && !engaged && estop) {
+      check(dener_deploy_estop(deploy.get(), 0), "dener_deploy_estop");
+      estop = false;
+      log.line(true, "emergency stop released: the drones stay landed (start dener deploy again to fly)");
+    }
+
+    // Poses.
+    for (size_t i = 0; i < names.size(); ++i) {
+      dener_dds_pose p{};
+      int32_t fresh = 0;
+      check_dds(dener_dds_take_pose(node.get(), static_cast<int32_t>(i), &p, &fresh), "dener_dds_take_pose");
+      if (!fresh) continue;
+      DroneRecord& d = drones[i];
+      dener_deploy_pose dp{};
+      // The measurement time on this process's clock: the receive time minus the age the stamp
+      // gives (never in the future: a sender's clock ahead of ours counts as age 0).
+      dp.t = opt.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? std::max(p.age, 0.0) : 0.0);
+      dp.t = std::min(dp.t, now);
+      dp.x = p.x;
+      dp.y = p.y;
+      dp.z = p.z;
+      dp.yaw = p.yaw;
+      if (dener_deploy_set_pose(deploy.get(), static_cast<int32_t>(i), &dp) == DENER_OK) {
+        ++d.poses_accepted;
+        d.have_pose = true;
+        d.x = p.x;
+        d.y = p.y;
+        d.z = p.z;
+        continue;
+      }
+      // Rejected (NaN/Inf, outside the fence + margin, time going backwards): logged at once
+      // the first time, then at most once a second with a count.
+      ++d.poses_rejected;
+      ++d.rejections_since_log;
+      const std::string why = dener_last_error();
+      if (d.first_rejection.empty()) d.first_rejection = why;
+      if (t - d.last_rejection_log >= 1.0) {
+        log.line(true, "%s: pose rejected (%" PRId64 " since the last report): %s", d.name.c_str(),
+                 d.rejections_since_log, why.c_str());
+        d.last_rejection_log = t;
+        d.rejections_since_log = 0;
+      }
+    }
+
+    // The controller, then the setpoints.
+    check(dener_deploy_tick(deploy.get(), now, sps.data(), sps.size()), "dener_deploy_tick");
+    for (size_t i = 0; i < n_pursuers; ++i) {
+      const dener_deploy_setpoint& s = sps[i];
+      DroneRecord& d = drones[i];
+      const int32_t was = d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode;
+      if (d.modes.empty() || was != s.mode) {
+        d.modes.push_back({t, s.mode});
+        if (was != s.mode)
+          log.line(s.mode != DENER_DEPLOY_CHASE && s.mode != DENER_DEPLOY_TAKEOFF, "%s: %s -> %s at (%.2f, %.2f, %.2f)",
+                   d.name.c_str(), deploy_mode_name(was), deploy_mode_name(s.mode), s.x, s.y, s.z);
+      }
+      const bool fly = s.mode == DENER_DEPLOY_TAKEOFF || s.mode == DENER_DEPLOY_CHASE || s.mode == DENER_DEPLOY_HOLD ||
+                       s.mode == DENER_DEPLOY_LAND;
+      const bool stop = s.mode == DENER_DEPLOY_LANDED || s.mode == DENER_DEPLOY_ESTOP;
+      if (!fly && !(stop && opt.mode == "native")) {
+        d.prev_sp_z = NAN;
+        continue;
+      }
+      dener_dds_setpoint out{};
+      out.x = s.x;
+      out.y = s.y;
+      out.z = s.z;
+      out.yaw = s.yaw;
+      out.vx = fly ? s.vx : 0.0;
+      out.vy = fly ? s.vy : 0.0;
+      out.vz = fly && std::isfinite(d.prev_sp_z) ? (s.z - d.prev_sp_z) * cfg.rate_hz : 0.0;
+      out.mode = s.mode;
+      d.prev_sp_z = fly ? s.z : NAN;
+      check_dds(dener_dds_publish_setpoint(node.get(), static_cast<int32_t>(i), &out), "dener_dds_publish_setpoint");
+      ++d.sent[s.mode];
+    }
+
+    // Once a second: the fleet status (native) and a line of distances to the evader(s).
+    if (t >= next_report) {
+      next_report += 1.0;
+      if (opt.mode == "native") {
+        std::vector<int32_t> modes(names.size(), DENER_DEPLOY_WAITING);
+        for (size_t i = 0; i < n_pursuers; ++i) modes[i] = sps[i].mode;
+        check_dds(dener_dds_publish_status(node.get(), estop ? 1 : 0, modes.data(), modes.size()),
+                  "dener_dds_publish_status");
+      }
+      double dmin = INFINITY, dsum = 0;
+      int n = 0;
+      for (size_t e = n_pursuers; e < names.size(); ++e)
+        for (size_t i = 0; i < n_pursuers; ++i)
+          if (drones[e].have_pose && drones[i].have_pose) {
+            const double dd = std::hypot(drones[i].x - drones[e].x, drones[i].y - drones[e].y);
+            dmin = std::min(dmin, dd);
+            dsum += dd;
+            ++n;
+          }
+      dener_deploy_status st{};
+      st.struct_size = sizeof st;
+      check(dener_deploy_status_get(deploy.get(), &st), "dener_deploy_status_get");
+      std::string counts;
+      for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k)
+        if (st.n_mode[k] > 0) counts += std::string(counts.empty() ? "" : " ") + deploy_mode_name(k) + " " + std::to_string(st.n_mode[k]);
+      if (n > 0) {
+        distances.push_back({t, dmin, dsum / n});
+        log.line(false, "distance to the evader: min %.3f m, mean %.3f m; %s; poses %" PRId64 " ok, %" PRId64 " rejected",
+                 dmin, dsum / n, counts.c_str(), st.poses_accepted, st.poses_rejected);
+      } else {
+        log.line(false, "waiting for poses; %s", counts.c_str());
+      }
+    }
+
+    // Winding down: a signal or the end of --duration lands everyone (streamed), then exit.
+    if (!landing && (g_dds_signal != 0 || (opt.duration > 0 && t >= opt.duration))) {
+      landing = true;
+      landing_t = t;
+      if (g_dds_signal != 0) {
+        end = signal_name(g_dds_signal);
+        exit_status = 128 + g_dds_signal;
+      }
+      check(dener_deploy_land(deploy.get()), "dener_deploy_land");
+      log.line(true, "%s: landing every pursuer", end == "duration" ? "--duration reached" : end.c_str());
+    }
+    if (landing) {
+      bool down = true;
+      for (size_t i = 0; i < n_pursuers; ++i)
+        if (sps[i].mode != DENER_DEPLOY_LANDED && sps[i].mode != DENER_DEPLOY_WAITING && sps[i].mode != DENER_DEPLOY_ESTOP)
+          down = false;
+      if (down) {
+        log.line(true, "all pursuers down after %.2f s", t - landing_t);
+        break;
+      }
+      if (t - landing_t > land_timeout) {
+        log.line(true, "warning: not every pursuer reported landed %.1f s after the land command; exiting", land_timeout);
+        break;
+      }
+    }
+    clock.wait();
+  }
+
+  dener_deploy_status st{};
+  st.struct_size = sizeof st;
+  check(dener_deploy_status_get(deploy.get(), &st), "dener_deploy_status_get");
+  log.line(true, "%" PRId64 " ticks, poses %" PRId64 " accepted, %" PRId64 " rejected%s", st.ticks, st.poses_accepted,
+           st.poses_rejected, estop_t >= 0 ? ", emergency stop engaged" : "");
+  if (!opt.summary_path.empty())
+    write_text_file(opt.summary_path, summary_json(opt, drones, distances, st, estop_t, end, log.elapsed()).dump(2) + "\n");
+  return exit_status;
+}
+
+}  // namespace dener_cli

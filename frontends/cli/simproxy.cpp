@@ -1,0 +1,411 @@
+// `dener simproxy`: a simulated radio proxy and fleet, so that `dener deploy` can fly on one
+// machine. It takes the setpoints of every pursuer from DDS, moves simulated drones toward them
+// and publishes every drone's pose, in either wire mode.
+//
+// Pursuers follow their setpoints with first-order tracking (velocity (target - p) / tau) under
+// a Crazyflie-like speed limit and an acceleration limit, in 3-D; z never goes below 0. Like a
+// Crazyflie's commander watchdog, a drone without a new setpoint for 0.5 s levels out (here:
+// hovers where it is) and after 2 s stops its motors; a native stop setpoint (mode LANDED or
+// ESTOP) stops them at once. A drone with its motors off falls to the ground.
+//
+// The evader is simulated here (it takes no setpoints): it flees (--evader-script flee: away
+// from the pursuers, weighted by 1/distance^2, and away from the arena's edges) or acts with
+// an exported policy (--evader-policy: dener_policy_act on its own observation, built by a
+// dener_world set to the simulated state; its force command u becomes a velocity by one step
+// of the world's physics).
+//
+// Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
+// pose; --nan-drone NAME --nan-after S publishes NaN for its x; --estop-after S publishes an
+// emergency stop. Once a second it logs the pursuers' distances to the evader; --summary FILE
+// writes what happened as JSON on exit (distances, setpoints received per drone and mode, mode
+// changes, what arrived after the emergency stop).
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "capi.hpp"
+#include "commands.hpp"
+#include "dds_support.hpp"
+#include "evaluate.hpp"
+
+namespace dener_cli {
+
+namespace {
+
+using Vec3 = std::array<double, 3>;
+
+double norm(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// Scales v down to length at most m.
+Vec3 clamp_norm(Vec3 v, double m) {
+  const double n = norm(v);
+  if (n > m && n > 0)
+    for (double& c : v) c *= m / n;
+  return v;
+}
+
+struct SimDrone {
+  std::string name;
+  bool evader = false;
+  Vec3 p{}, v{};
+  Vec3 target{};
+  bool motors = false;
+  double last_setpoint = -1e9;  // elapsed seconds of the last setpoint taken
+  // Summary.
+  int64_t setpoints = 0;
+  int64_t by_mode[DENER_DEPLOY_MODE_COUNT] = {};
+  int64_t after_estop = 0;                                // setpoints taken after estop + grace
+  int64_t after_estop_moving[DENER_DEPLOY_MODE_COUNT] = {};  // ... by the mode they carried
+  std::vector<std::pair<double, int32_t>> mode_changes;   // native: the setpoints' modes
+  double max_speed_seen = 0;
+};
+
+// The evader's policy: a world that mirrors the simulation, for the observation alone.
+class EvaderPolicy {
+ public:
+  EvaderPolicy(const std::string& path, size_t n_drones, size_t n_evaders, double scale) : scale_(scale) {
+    const std::string p = resolve_policy_path(path);
+    dener_policy* raw = nullptr;
+    check(dener_policy_load(p.c_str(), &raw), ("cannot load the evader policy '" + p + "'").c_str());
+    policy_.reset(raw);
+    cfg_.struct_size = sizeof cfg_;
+    check(dener_policy_world_config(policy_.get(), &cfg_), "dener_policy_world_config");
+    if (static_cast<size_t>(cfg_.n_pursuers + cfg_.n_evaders) != n_drones ||
+        static_cast<size_t>(cfg_.n_evaders) != n_evaders)
+      throw UsageError("--evader-policy: the policy's world has " + std::to_string(cfg_.n_pursuers) + " pursuers and " +
+                       std::to_string(cfg_.n_evaders) + " evader(s); --drones names " + std::to_string(n_drones) +
+                       " drones, " + std::to_string(n_evaders) + " of them evaders");
+    world_ = make_world(cfg_);
+    info_ = world_info(world_.get());
+    obs_.assign(static_cast<size_t>(info_.n_agents * info_.obs_stride), 0.0);
+    pos_.assign(static_cast<size_t>(2 * info_.n_agents), 0.0);
+    vel_.assign(pos_.size(), 0.0);
+    // Obstacles the simulation does not have are put far away (out of any sensing range; an
+    // MPE observation still lists them, far off).
+    obstacles_.assign(static_cast<size_t>(2 * info_.n_obstacles), 1e3);
+  }
+
+  void set_obstacles(const std::vector<double>& xy_m) {
+    for (size_t i = 0; i < xy_m.size() && i < obstacles_.size(); ++i) obstacles_[i] = xy_m[i] / scale_;
+  }
+
+  // The desired velocity (m/s) of agent `agent` (an evader: n_pursuers + k), drones in agent
+  // order (pursuers first).
+  Vec3 velocity(const std::vector<SimDrone*>& agents, int32_t agent) {
+    for (size_t i = 0; i < agents.size(); ++i) {
+      for (int k = 0; k < 2; ++k) {
+        pos_[2 * i + static_cast<size_t>(k)] = agents[i]->p[static_cast<size_t>(k)] / scale_;
+        vel_[2 * i + static_cast<size_t>(k)] = agents[i]->v[static_cast<size_t>(k)] / scale_;
+      }
+    }
+    check(dener_world_set_state(world_.get(), pos_.data(), pos_.size(), vel_.data(), vel_.size(),
+                                obstacles_.empty() ? nullptr : obstacles_.data(), obstacles_.size()),
+          "dener_world_set_state");
+    check(dener_world_observe(world_.get(), obs_.data(), obs_.size()), "dener_world_observe");
+    double u[2] = {0, 0};
+    const size_t row = static_cast<size_t>(agent) * static_cast<size_t>(info_.obs_stride);
+    check(dener_policy_act(policy_.get(), agent, obs_.data() + row, static_cast<size_t>(info_.obs_stride), u, 2),
+          "dener_policy_act");
+    // One step of the world's physics from the current velocity: v' = v (1 - damping) + a u dt / m.
+    const size_t a = static_cast<size_t>(agent);
+    Vec3 v{};
+    for (size_t k = 0; k < 2; ++k)
+      v[k] = vel_[2 * a + k] * (1 - cfg_.damping) + cfg_.evader_accel * u[k] / cfg_.mass * cfg_.dt;
+    v = clamp_norm(v, cfg_.evader_max_speed);
+    for (double& c : v) c *= scale_;
+    return v;
+  }
+
+ private:
+  double scale_;
+  PolicyPtr policy_;
+  dener_world_config cfg_{};
+  WorldPtr world_;
+  dener_world_info info_{};
+  std::vector<double> obs_, pos_, vel_, obstacles_;
+};
+
+// Scripted flight away from the pursuers (repulsion 1/d^2 each) and from the edges of the
+// square [-L, L]^2 (repulsion growing as the edge nears), at `speed`.
+Vec3 flee_velocity(const SimDrone& e, const std::vector<SimDrone>& drones, double arena, double speed) {
+  Vec3 dir{};
+  for (const SimDrone& d : drones) {
+    if (d.evader) continue;
+    const double dx = e.p[0] - d.p[0], dy = e.p[1] - d.p[1];
+    const double d2 = std::max(dx * dx + dy * dy, 1e-4);
+    dir[0] += dx / d2;
+    dir[1] += dy / d2;
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    const double lo = e.p[k] + arena, hi = arena - e.p[k];  // distances to the two edges
+    dir[k] += 1.0 / std::max(lo * lo, 1e-3) - 1.0 / std::max(hi * hi, 1e-3);
+  }
+  const double n = std::hypot(dir[0], dir[1]);
+  if (n < 1e-9) return {0, 0, 0};
+  return {speed * dir[0] / n, speed * dir[1] / n, 0.0};
+}
+
+nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vector<SimDrone>& drones,
+                                    const std::vector<std::array<double, 3>>& dist, double estop_t,
+                                    const std::string& end, double elapsed) {
+  nlohmann::ordered_json j;
+  j["command"] = "simproxy";
+  j["mode"] = opt.mode;
+  j["rate_hz"] = opt.rate;
+  j["elapsed_s"] = elapsed;
+  j["end"] = end;
+  j["estop_t"] = estop_t >= 0 ? nlohmann::ordered_json(estop_t) : nlohmann::ordered_json(nullptr);
+  j["estop_grace_s"] = opt.estop_grace;
+  j["faults"] = {{"stale_drone", opt.stale_drone}, {"stale_after", opt.stale_after},
+                 {"nan_drone", opt.nan_drone}, {"nan_after", opt.nan_after}, {"estop_after", opt.estop_after}};
+  nlohmann::ordered_json ds = nlohmann::ordered_json::array();
+  for (const SimDrone& d : drones) {
+    nlohmann::ordered_json r;
+    r["name"] = d.name;
+    r["role"] = d.evader ? "evader" : "pursuer";
+    r["final"] = {{"x", d.p[0]}, {"y", d.p[1]}, {"z", d.p[2]}, {"motors", d.motors}};
+    r["max_speed"] = d.max_speed_seen;
+    if (!d.evader) {
+      r["setpoints"] = d.setpoints;
+      nlohmann::ordered_json bm = nlohmann::ordered_json::object();
+      nlohmann::ordered_json am = nlohmann::ordered_json::object();
+      for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k) {
+        bm[deploy_mode_name(k)] = d.by_mode[k];
+        am[deploy_mode_name(k)] = d.after_estop_moving[k];
+      }
+      r["setpoints_by_mode"] = bm;  // native only (ros2 setpoints carry no mode: all WAITING)
+      r["after_estop"] = d.after_estop;
+      r["after_estop_by_mode"] = am;
+      nlohmann::ordered_json mc = nlohmann::ordered_json::array();
+      for (const auto& [t, m] : d.mode_changes) mc.push_back({{"t", t}, {"mode", deploy_mode_name(m)}});
+      r["mode_changes"] = mc;
+    }
+    ds.push_back(r);
+  }
+  j["drones"] = ds;
+  nlohmann::ordered_json dj = nlohmann::ordered_json::array();
+  for (const auto& s : dist) dj.push_back({{"t", s[0]}, {"min", s[1]}, {"mean", s[2]}});
+  j["distance"] = dj;
+  return j;
+}
+
+}  // namespace
+
+int run_simproxy(const SimproxyOptions& opt) {
+  const double t0 = dener_dds_monotonic();
+  const size_t n = opt.drones.size();
+  for (size_t i = 0; i < n; ++i)
+    if (index_of(opt.drones, opt.drones[i]) != static_cast<int32_t>(i))
+      throw UsageError("drone '" + opt.drones[i] + "' is named twice");
+  std::vector<SimDrone> drones(n);
+  std::vector<std::string> evaders = opt.evaders;
+  for (const std::string& e : evaders)
+    if (index_of(opt.drones, e) < 0) throw UsageError("--evader '" + e + "' is not one of --drones");
+  for (size_t i = 0; i < n; ++i) {
+    drones[i].name = opt.drones[i];
+    drones[i].evader = index_of(evaders, opt.drones[i]) >= 0;
+  }
+  for (const auto& [flag, name] : {std::pair<const char*, const std::string&>{"--stale-drone", opt.stale_drone},
+                                   std::pair<const char*, const std::string&>{"--nan-drone", opt.nan_drone}})
+    if (!name.empty() && index_of(opt.drones, name) < 0)
+      throw UsageError(std::string(flag) + " '" + name + "' is not one of --drones");
+  const int32_t stale_idx = opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone);
+  const int32_t nan_idx = opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone);
+
+  // Start positions: given, or drawn (seeded) in [-0.8 L, 0.8 L]^2 at least 0.3 m apart. The
+  // pursuers stand on the ground; the evader hovers at --evader-z from the start.
+  if (!opt.start.empty() && opt.start.size() != 2 * n)
+    throw UsageError("--start gives " + std::to_string(opt.start.size()) + " numbers; " + std::to_string(n) +
+                     " drones need " + std::to_string(2 * n) + " (x,y each)");
+  SplitMix64 rng(opt.seed);
+  for (size_t i = 0; i < n; ++i) {
+    SimDrone& d = drones[i];
+    if (!opt.start.empty()) {
+      d.p = {opt.start[2 * i], opt.start[2 * i + 1], 0.0};
+    } else {
+      for (int tries = 0; tries < 1000; ++tries) {
+        d.p = {rng.uniform(-0.8 * opt.arena, 0.8 * opt.arena), rng.uniform(-0.8 * opt.arena, 0.8 * opt.arena), 0.0};
+        bool ok = true;
+        for (size_t k = 0; k < i; ++k)
+          if (std::hypot(d.p[0] - drones[k].p[0], d.p[1] - drones[k].p[1]) < 0.3) ok = false;
+        if (ok) break;
+      }
+    }
+    if (d.evader) {
+      d.p[2] = opt.evader_z;
+      d.motors = true;
+    }
+    d.target = d.p;
+  }
+
+  std::unique_ptr<EvaderPolicy> evader_policy;
+  if (!opt.evader_policy.empty()) {
+    evader_policy = std::make_unique<EvaderPolicy>(opt.evader_policy, n, evaders.size(), opt.scale);
+    if (!opt.obstacles.empty()) evader_policy->set_obstacles(opt.obstacles);
+    // The policy's agent order is pursuers first, then evaders: --drones must list them so.
+    for (size_t i = 0; i + evaders.size() < n; ++i)
+      if (drones[i].evader) throw UsageError("--evader-policy: list the evader(s) last in --drones (the policy's order)");
+  }
+
+  const DdsNodePtr node = make_dds_node(dds_mode(opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
+                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones);
+  EventLog log(opt.log_path, "dener simproxy", t0);
+  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s .., setpoints from %s ..", n,
+           evaders.size(), evaders.size() == 1 ? "" : "s", evader_policy ? "policy" : "scripted flee", opt.mode.c_str(),
+           dds_domain(opt.domain), opt.rate, topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
+           topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str());
+
+  std::vector<SimDrone*> agents;  // the policy's order: pursuers, then evaders
+  for (SimDrone& d : drones)
+    if (!d.evader) agents.push_back(&d);
+  for (SimDrone& d : drones)
+    if (d.evader) agents.push_back(&d);
+
+  const DdsSignalGuard signals;
+  RateClock clock(opt.rate);
+  const double dt = 1.0 / opt.rate;
+  double estop_t = -1, next_report = 1.0;
+  int estop_sent = 0;
+  bool stale_logged = false, nan_logged = false;
+  std::vector<std::array<double, 3>> distances;
+  std::string end = "duration";
+  int exit_status = 0;
+  for (;;) {
+    const double t = dener_dds_monotonic() - t0;
+    if (g_dds_signal != 0) {
+      end = signal_name(g_dds_signal);
+      exit_status = 128 + g_dds_signal;
+      log.line(true, "%s: stopping", end.c_str());
+      break;
+    }
+    if (opt.duration > 0 && t >= opt.duration) break;
+
+    // Fault: the emergency stop (sent three times, a tick apart: a lost one must not pass
+    // unnoticed by the test).
+    if (opt.estop_after >= 0 && t >= opt.estop_after && estop_sent < 3) {
+      check_dds(dener_dds_publish_estop(node.get(), 1, "dener simproxy --estop-after"), "dener_dds_publish_estop");
+      if (estop_sent++ == 0) {
+        estop_t = t;
+        log.line(true, "EMERGENCY STOP published on %s", topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
+      }
+    }
+
+    // Setpoints.
+    for (size_t i = 0; i < n; ++i) {
+      SimDrone& d = drones[i];
+      dener_dds_setpoint sp{};
+      int32_t fresh = 0;
+      check_dds(dener_dds_take_setpoint(node.get(), static_cast<int32_t>(i), &sp, &fresh), "dener_dds_take_setpoint");
+      if (!fresh || d.evader) continue;
+      const int32_t m = sp.mode >= 0 && sp.mode < DENER_DEPLOY_MODE_COUNT ? sp.mode : 0;
+      ++d.setpoints;
+      ++d.by_mode[m];
+      if (d.mode_changes.empty() || d.mode_changes.back().second != m) d.mode_changes.emplace_back(t, m);
+      if (estop_t >= 0 && t > estop_t + opt.estop_grace) {
+        ++d.after_estop;
+        ++d.after_estop_moving[m];
+      }
+      d.last_setpoint = t;
+      if (opt.mode == "native" && (m == DENER_DEPLOY_LANDED || m == DENER_DEPLOY_ESTOP)) {
+        if (d.motors) log.line(false, "%s: stop setpoint (%s): motors off", d.name.c_str(), deploy_mode_name(m));
+        d.motors = false;
+        continue;
+      }
+      if (!d.motors) log.line(false, "%s: motors on", d.name.c_str());
+      d.motors = true;
+      d.target = {sp.x, sp.y, sp.z};
+    }
+
+    // Physics.
+    for (size_t i = 0; i < n; ++i) {
+      SimDrone& d = drones[i];
+      Vec3 v_des{};
+      if (d.evader) {
+        if (evader_policy) {
+          const auto it = std::find(agents.begin(), agents.end(), &d);
+          v_des = evader_policy->velocity(agents, static_cast<int32_t>(it - agents.begin()));
+        } else {
+          v_des = flee_velocity(d, drones, opt.arena, opt.evader_speed);
+        }
+        v_des[2] = (opt.evader_z - d.p[2]) / opt.tau;
+        v_des = clamp_norm(v_des, opt.evader_policy.empty() ? opt.evader_speed : 1e9);
+      } else if (d.motors && t - d.last_setpoint > 2.0) {
+        log.line(false, "%s: no setpoint for 2 s: motors off", d.name.c_str());
+        d.motors = false;
+      } else if (d.motors && t - d.last_setpoint > 0.5) {
+        v_des = {0, 0, 0};  // levelled out: hover
+      } else if (d.motors) {
+        for (size_t k = 0; k < 3; ++k) v_des[k] = (d.target[k] - d.p[k]) / opt.tau;
+        v_des = clamp_norm(v_des, opt.max_speed);
+      }
+      if (!d.motors && !d.evader) {
+        // Falling (or standing) on the ground.
+        d.v = {0, 0, d.p[2] > 0 ? -1.0 : 0.0};
+      } else {
+        Vec3 dv{};
+        for (size_t k = 0; k < 3; ++k) dv[k] = v_des[k] - d.v[k];
+        dv = clamp_norm(dv, opt.max_accel * dt);
+        for (size_t k = 0; k < 3; ++k) d.v[k] += dv[k];
+      }
+      for (size_t k = 0; k < 3; ++k) d.p[k] += d.v[k] * dt;
+      if (d.p[2] < 0) {
+        d.p[2] = 0;
+        d.v[2] = std::max(d.v[2], 0.0);
+      }
+      d.max_speed_seen = std::max(d.max_speed_seen, std::hypot(d.v[0], d.v[1]));
+    }
+
+    // Poses, with the faults.
+    for (size_t i = 0; i < n; ++i) {
+      const SimDrone& d = drones[i];
+      if (static_cast<int32_t>(i) == stale_idx && opt.stale_after >= 0 && t >= opt.stale_after) {
+        if (!stale_logged) log.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
+        stale_logged = true;
+        continue;
+      }
+      dener_dds_pose p{};
+      p.x = d.p[0];
+      p.y = d.p[1];
+      p.z = d.p[2];
+      p.yaw = 0.0;
+      if (static_cast<int32_t>(i) == nan_idx && opt.nan_after >= 0 && t >= opt.nan_after) {
+        if (!nan_logged) log.line(true, "%s: publishing NaN poses (--nan-after)", d.name.c_str());
+        nan_logged = true;
+        p.x = NAN;
+      }
+      check_dds(dener_dds_publish_pose(node.get(), static_cast<int32_t>(i), &p), "dener_dds_publish_pose");
+    }
+
+    if (t >= next_report) {
+      next_report += 1.0;
+      double dmin = INFINITY, dsum = 0;
+      int cnt = 0;
+      for (const SimDrone& e : drones)
+        if (e.evader)
+          for (const SimDrone& d : drones)
+            if (!d.evader) {
+              const double dd = std::hypot(d.p[0] - e.p[0], d.p[1] - e.p[1]);
+              dmin = std::min(dmin, dd);
+              dsum += dd;
+              ++cnt;
+            }
+      if (cnt > 0) {
+        distances.push_back({t, dmin, dsum / cnt});
+        log.line(opt.verbose, "distance of the pursuers to the evader: min %.3f m, mean %.3f m", dmin, dsum / cnt);
+      }
+    }
+    clock.wait();
+  }
+
+  if (!opt.summary_path.empty())
+    write_text_file(opt.summary_path, summary_json(opt, drones, distances, estop_t, end, log.elapsed()).dump(2) + "\n");
+  return exit_status;
+}
+
+}  // namespace dener_cli

@@ -1,0 +1,264 @@
+#!/usr/bin/env python3
+"""`dener deploy` and `dener simproxy` as two processes talking Cyclone DDS on loopback only.
+
+usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE
+  train   (fixture) trains the pursuers' policy once: CONFIG with 5 pursuers, no obstacles,
+          local observations, a few thousand episodes (seconds in Release)
+  chase   native mode: the pursuers take off, chase a fleeing evader, and their mean distance
+          to it falls; SIGINT makes deploy land every pursuer and exit 130, SIGTERM makes
+          simproxy exit 143. Both take the loopback config through CYCLONEDDS_URI, with
+          Cyclone's trace on, and the traces must show the loopback interface alone selected,
+          multicast off and peers on 127.0.0.1 only.
+  faults  native mode: cf2's poses stop (stale), cf3's turn NaN, then an emergency stop:
+          cf3's poses are rejected and logged; cf2 and cf3 go CHASE -> HOLD -> LAND -> LANDED
+          while the others keep chasing; the emergency stop turns every pursuer to ESTOP in the
+          same tick and no chase setpoint reaches the proxy after it. --dds-config this time.
+  ros2    ros2 mode (rt/<name>/cmd_full_state, rt/<name>/pose): the distance falls; SIGTERM
+          lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
+Every run uses a DDS domain and drone names derived from this process's PID and the phase, so
+concurrent test runs (and the phases) never see each other's topics.
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+PHASES = ["train", "chase", "faults", "ros2"]
+
+
+def fail(msg):
+    sys.exit(f"FAIL: {msg}")
+
+
+def expect(cond, msg):
+    if not cond:
+        fail(msg)
+
+
+def main():
+    if len(sys.argv) != 6 or sys.argv[5] not in PHASES:
+        sys.exit(__doc__)
+    dener, config, loopback, work, phase = sys.argv[1:]
+    os.makedirs(work, exist_ok=True)
+    policy_dir = os.path.join(work, "policy")
+    if phase == "train":
+        return train(dener, config, policy_dir)
+    policy = os.path.join(policy_dir, "policy.safetensors")
+    expect(os.path.exists(policy), f"{policy} missing: the train phase (fixture) must run first")
+    out = os.path.join(work, phase)
+    os.makedirs(out, exist_ok=True)
+    Loop(dener, loopback, policy, out, phase).run()
+
+
+def train(dener, config, out_dir):
+    # 5 pursuers and 1 evader as in the deployment; no obstacles (the loop has none); local
+    # observations (decentralised: each pursuer sees only what is near it). 2,500 episodes: the
+    # learning starts after 512 (quick_knn's learning_starts) and the pursuers have learnt to
+    # close in well before 2,500 (their evaluation distance falls from 1.15 m to about 0.7 m).
+    if os.path.exists(out_dir):
+        import shutil
+        shutil.rmtree(out_dir)
+    cmd = [dener, "train", config, "--set", "world.n_pursuers=5", "--set", "world.n_obstacles=0",
+           "--set", 'world.obs_mode="local"', "--set", "eval.episodes=0", "--set", "train.checkpoint_every=0",
+           "--episodes", "2500", "--out", out_dir]
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    print(f"$ {' '.join(cmd)} -> {p.returncode} ({time.monotonic() - t0:.1f} s)")
+    if p.returncode != 0:
+        print(p.stdout + p.stderr)
+        fail("dener train failed")
+    expect(os.path.exists(os.path.join(out_dir, "policy.safetensors")), "no policy.safetensors")
+
+
+class Loop:
+    # Pursuers in a column at x = -0.8 on the ground, the evader hovering at (0.6, 0.1): the
+    # starting distances are 1.4 .. 1.55 m.
+    START = [-0.8, -0.6, -0.8, -0.3, -0.8, 0.0, -0.8, 0.3, -0.8, 0.6, 0.6, 0.1]
+
+    def __init__(self, dener, loopback, policy, out, phase):
+        self.dener, self.loopback, self.policy, self.out, self.phase = dener, loopback, policy, out, phase
+        pid = os.getpid()
+        self.domain = 1 + (pid * 4 + PHASES.index(phase)) % 230
+        tag = f"t{pid}{phase[0]}"
+        self.names = [f"{tag}cf{i}" for i in range(1, 7)]
+        self.pursuers, self.evader = self.names[:5], self.names[5]
+
+    def path(self, name):
+        return os.path.join(self.out, name)
+
+    def env(self, trace=None):
+        e = dict(os.environ)
+        uri = "file://" + self.loopback
+        if trace:
+            uri += f",<Tracing><Verbosity>config</Verbosity><OutputFile>{trace}</OutputFile></Tracing>"
+        e["CYCLONEDDS_URI"] = uri
+        e.pop("ROS_DOMAIN_ID", None)
+        return e
+
+    def start(self, args, env, name):
+        cmd = [self.dener] + args
+        print("$ " + " ".join(cmd), flush=True)
+        err = open(self.path(name + ".stderr"), "w")
+        return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env), cmd
+
+    def finish(self, proc, sig, rc, name, timeout=30):
+        if sig is not None:
+            proc.send_signal(sig)
+        try:
+            got = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+            fail(f"{name} did not exit within {timeout} s after {sig!r}")
+        if got != rc:
+            print(open(self.path(name + ".stderr")).read())
+            fail(f"{name} exited {got}, expected {rc}")
+        print(f"{name}: exit {got} as expected", flush=True)
+
+    def simproxy_args(self, extra):
+        return (["simproxy", "--drones", ",".join(self.names), "--evader", self.evader, "--domain", str(self.domain),
+                 "--start=" + ",".join(str(v) for v in self.START), "--summary", self.path("simproxy.json"),
+                 "--log", self.path("simproxy.log")] + extra)
+
+    def deploy_args(self, extra):
+        return (["deploy", "--policy", self.policy, "--pursuers", ",".join(self.pursuers), "--evader", self.evader,
+                 "--domain", str(self.domain), "--summary", self.path("deploy.json"), "--log", self.path("deploy.log")]
+                + extra)
+
+    def run(self):
+        getattr(self, "run_" + self.phase)()
+        print(f"PASS: {self.phase}")
+
+    # -----------------------------------------------------------------------------------------
+
+    def check_distance_falls(self, sim):
+        d = sim["distance"]
+        expect(len(d) >= 8, f"only {len(d)} per-second distance samples")
+        first = d[0]["mean"]  # before the pursuers have taken off
+        best_late = min(s["mean"] for s in d[-4:])
+        means = ", ".join("%.2f" % s["mean"] for s in d)
+        print(f"mean distance to the evader each second: {means} m")
+        expect(first > 1.2, f"the start is {first:.3f} m from the evader, expected > 1.2 (the --start layout)")
+        expect(best_late < 0.75 * first,
+               f"the pursuers did not close in: mean distance {first:.3f} m -> {best_late:.3f} m (want < 75%)")
+
+    def check_landed(self, dep, sim, end):
+        expect(dep["end"] == end, f"deploy ended by {dep['end']}, expected {end}")
+        for dr in dep["drones"]:
+            if dr["role"] == "pursuer":
+                expect(dr["final_mode"] == "LANDED", f"{dr['name']} ended {dr['final_mode']}, expected LANDED")
+                modes = [m["mode"] for m in dr["modes"]]
+                expect(modes[-2:] == ["LAND", "LANDED"], f"{dr['name']}: modes {modes} do not end LAND, LANDED")
+        for dr in sim["drones"]:
+            if dr["role"] == "pursuer":
+                expect(dr["final"]["z"] < 0.05, f"{dr['name']} is still at z = {dr['final']['z']:.2f} m")
+
+    def check_trace(self, trace):
+        text = open(trace).read()
+        sel = [ln for ln in text.splitlines() if "selected interfaces:" in ln]
+        expect(sel, f"{trace}: no 'selected interfaces' line")
+        for ln in sel:
+            chosen = ln.split("selected interfaces:", 1)[1].strip()
+            expect(chosen.startswith("lo ") and chosen.count("(index") == 1,
+                   f"{trace}: Cyclone selected '{chosen}', expected the loopback interface lo alone")
+        expect("AllowMulticast/#text: false" in text, f"{trace}: multicast is not off")
+        peers = [ln for ln in text.splitlines() if "add_peer_addresses" in ln]
+        expect(peers, f"{trace}: no peer addresses")
+        for ln in peers:
+            addrs = [a for a in ln.split("add ", 1)[1].replace(",", " ").split() if a.startswith("udp/")]
+            expect(addrs and all(a.startswith("udp/127.0.0.1:") for a in addrs), f"{trace}: peers {addrs}")
+
+    def run_chase(self):
+        sim_trace, dep_trace = self.path("simproxy.trace"), self.path("deploy.trace")
+        sim, _ = self.start(self.simproxy_args([]), self.env(sim_trace), "simproxy")
+        dep, _ = self.start(self.deploy_args([]), self.env(dep_trace), "deploy")
+        time.sleep(11.0)
+        self.finish(dep, signal.SIGINT, 130, "deploy")  # lands first, then exits
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        self.check_distance_falls(s)
+        self.check_landed(d, s, "SIGINT")
+        expect(s["end"] == "SIGTERM", f"simproxy ended by {s['end']}")
+        expect(d["poses_rejected"] == 0, f"{d['poses_rejected']} poses rejected in a clean run")
+        self.check_trace(sim_trace)
+        self.check_trace(dep_trace)
+
+    def run_ros2(self):
+        sim, _ = self.start(self.simproxy_args(["--mode", "ros2"]), self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(["--mode", "ros2", "--setpoint", "full_state"]), self.env(), "deploy")
+        time.sleep(11.0)
+        self.finish(dep, signal.SIGTERM, 143, "deploy")
+        self.finish(sim, signal.SIGINT, 130, "simproxy")
+        d, s = self.load()
+        self.check_distance_falls(s)
+        self.check_landed(d, s, "SIGTERM")
+        # ros2 setpoints carry no mode: the proxy saw them all as mode 0.
+        for dr in s["drones"]:
+            if dr["role"] == "pursuer":
+                expect(dr["setpoints"] > 50, f"{dr['name']}: only {dr['setpoints']} setpoints arrived")
+
+    def run_faults(self):
+        stale, nan = self.names[1], self.names[2]
+        cfg = ["--dds-config", self.loopback]
+        sim, _ = self.start(self.simproxy_args(cfg + ["--stale-drone", stale, "--stale-after", "4", "--nan-drone", nan,
+                                                      "--nan-after", "4", "--estop-after", "9"]), self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(cfg + ["--duration", "12"]), self.env(), "deploy")
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        dd = {x["name"]: x for x in d["drones"]}
+        sd = {x["name"]: x for x in s["drones"]}
+
+        # NaN poses: rejected, counted, logged with the reason.
+        expect(dd[nan]["poses_rejected"] > 0, f"{nan}: no pose rejected")
+        expect("not finite" in dd[nan]["first_rejection"], f"{nan}: rejection '{dd[nan]['first_rejection']}'")
+        log = open(self.path("deploy.log")).read()
+        expect(f"{nan}: pose rejected" in log, "deploy.log does not log the rejected poses")
+        for n in self.pursuers:
+            if n != nan:
+                expect(dd[n]["poses_rejected"] == 0, f"{n}: {dd[n]['poses_rejected']} poses rejected")
+
+        # Stale and NaN drones: hold, then land; never chase again. The others chase on until
+        # the emergency stop (each pursuer acts on its own).
+        estop_t = d["estop"]["t"]
+        expect(d["estop"]["engaged"] and estop_t is not None, "deploy never saw the emergency stop")
+        expect(s["estop_t"] is not None, "simproxy did not publish the emergency stop")
+        for n in self.pursuers:
+            modes = [m["mode"] for m in dd[n]["modes"]]
+            if n in (stale, nan):
+                # LANDED before the stop unless the landing ramp is still running (a slow machine).
+                after = [m for m in modes[modes.index("CHASE"):] if m != "LANDED"]
+                expect(after == ["CHASE", "HOLD", "LAND", "ESTOP"],
+                       f"{n}: modes {modes}, expected ... CHASE, HOLD, LAND, LANDED, ESTOP")
+                hold_t = [m["t"] for m in dd[n]["modes"] if m["mode"] == "HOLD"][0]
+                expect(hold_t > 4.0, f"{n} held at {hold_t:.2f} s, before its fault began")
+                got = [m["mode"] for m in sd[n]["mode_changes"]]
+                expect("CHASE" not in got[got.index("HOLD"):], f"{n}: the proxy got setpoint modes {got}")
+            else:
+                expect(modes[-2:] == ["CHASE", "ESTOP"], f"{n}: modes {modes}, expected to chase until the stop")
+
+        # The emergency stop: every pursuer ESTOP in the same tick; after the first ESTOP
+        # setpoint of a drone the proxy got nothing but ESTOP for it.
+        stop_ts = {n: [m["t"] for m in dd[n]["modes"] if m["mode"] == "ESTOP"] for n in self.pursuers}
+        expect(all(len(v) == 1 for v in stop_ts.values()), f"ESTOP changes {stop_ts}")
+        expect(len({v[0] for v in stop_ts.values()}) == 1, f"the pursuers stopped in different ticks: {stop_ts}")
+        for n in self.pursuers:
+            got = [m["mode"] for m in sd[n]["mode_changes"]]
+            expect("ESTOP" in got and set(got[got.index("ESTOP"):]) == {"ESTOP"},
+                   f"{n}: the proxy got setpoint modes {got}")
+            sent = dd[n]["setpoints_sent"]
+            expect(sent["ESTOP"] > 0, f"{n}: no stop setpoint sent")
+        self.check_distance_falls(s)
+
+    def load(self):
+        with open(self.path("deploy.json")) as f:
+            d = json.load(f)
+        with open(self.path("simproxy.json")) as f:
+            s = json.load(f)
+        return d, s
+
+
+if __name__ == "__main__":
+    main()
