@@ -57,8 +57,8 @@ void validate(const WorldConfig& c) {
   require_positive("contact_margin", c.contact_margin);
   require_int("episode_length", c.episode_length, 1, 100000000);
   require_int("obs_mode", static_cast<int32_t>(c.obs_mode), 0, 1);
-  require_int("local_k_obstacles", c.local_k_obstacles, 0, 64);
-  require_int("local_k_agents", c.local_k_agents, 0, 64);
+  require_int("local_k_obstacles", c.local_k_obstacles, 0, kMaxLocalK);
+  require_int("local_k_agents", c.local_k_agents, 0, kMaxLocalK);
   require_positive("sensing_range", c.sensing_range);
   require_int("reward_mode", static_cast<int32_t>(c.reward_mode), 0, 1);
   require_int("protocol", static_cast<int32_t>(c.protocol), 0, 2);

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 
+#include "nearest_lanes.hpp"
+
 namespace dener::core {
 namespace {
 
@@ -185,50 +187,41 @@ void knn_row_exact(const Vec2* pos, int32_t n, int32_t i, int32_t k, std::vector
   best.write(out);
 }
 
-// The K nearest others of every agent by all pairs, K <= 4 fixed, for small worlds (n <= 64).
-//
-// Each candidate j becomes one 64-bit key: the bits of d2 = dist2 (a non-negative double, so
-// its bits order like its value) with the low 6 bits replaced by j; keys are distinct and order
-// like (d2 rounded down to 64 ulps, index). The K + 1 smallest keys come from K + 1 passes of
-// "smallest key above the previous one": loops without branches (conditional moves) or square
-// roots, since a small world's distances are coin flips for a branch predictor. When
-// the (K+1)-th key's d2 bucket is more than one bucket above the K-th's, every selected d2 is at
-// least 64 ulps below every other, so their rounded distances sqrt(d2) are strictly smaller too:
-// the K are exactly the K nearest and only need ordering by (distance, index). Otherwise (near
-// ties, duplicates, overflowing distances) the row is redone exactly.
+// The K nearest others of every agent by all pairs, K <= 4 fixed, for small worlds (n <= 64),
+// kLanes agents at a time through nearest_lanes.hpp's insertion network, which yields the
+// K + 1 nearest in exact (d2, index) order. The network's order is (distance, index), distance
+// = sqrt(d2): the two agree unless two of the K + 1 have d2 within a relative 1e-12 (then their
+// square roots might round together and the index decide). Such rows, and rows with
+// duplicates or overflowing distances, are redone exactly.
 template <int K>
-void knn_all_pairs_fixed(const Vec2* pos, int32_t n, int32_t* out, std::vector<Candidate>& buf) {
-  static_assert(kSmallN <= 64, "the index must fit in 6 bits");
-  constexpr uint64_t kLow = 63, kNone = ~uint64_t{0};
-  uint64_t keys[kSmallN];
-  for (int32_t i = 0; i < n; ++i) {
-    const Vec2 p = pos[i];
-    for (int32_t j = 0; j < n; ++j)
-      keys[j] = (std::bit_cast<uint64_t>(dist2(p, pos[j])) & ~kLow) | static_cast<uint64_t>(j);
-    keys[i] = kNone;  // not its own neighbour
-    uint64_t b[K + 1];
-    uint64_t m = kNone;
-    for (int32_t j = 0; j < n; ++j) m = std::min(m, keys[j]);
-    b[0] = m;
-    for (int r = 1; r <= K; ++r) {
-      const uint64_t prev = b[r - 1];
-      m = kNone;
-      for (int32_t j = 0; j < n; ++j) m = std::min(m, keys[j] > prev ? keys[j] : kNone);
-      b[r] = m;
+void knn_all_pairs_lanes(const Vec2* pos, int32_t n, int32_t* out, std::vector<Candidate>& buf) {
+  using lanes::kLanes;
+  for (int32_t i0 = 0; i0 < n; i0 += kLanes) {
+    const int32_t count = std::min<int32_t>(kLanes, n - i0);
+    lanes::Queries q;
+    for (int l = 0; l < kLanes; ++l) {
+      const int32_t i = i0 + std::min(l, count - 1);  // a short last group repeats its last agent
+      q.x[l] = pos[i].x;
+      q.y[l] = pos[i].y;
+      q.self[l] = static_cast<double>(i);
+      q.role[l] = 0.0;
     }
-    int32_t* row = out + static_cast<size_t>(i) * K;
-    if ((b[K] >> 6) <= (b[K - 1] >> 6) + 1) {  // too close to call on truncated keys
-      knn_row_exact(pos, n, i, K, buf, row);
-      continue;
+    lanes::Nearest<K + 1> near;
+    lanes::nearest<K + 1>(pos, n, q, lanes::kFar, false, 0, near);
+    for (int l = 0; l < count; ++l) {
+      const int32_t i = i0 + l;
+      int32_t* row = out + static_cast<size_t>(i) * K;
+      bool exact = near.d2[K - 1][l] < lanes::kFar;  // the K nearest are finite and distinct
+      for (int r = 0; exact && r < K; ++r) {
+        const double a = near.d2[r][l], b = near.d2[r + 1][l];
+        exact = b > a * (1.0 + 1e-12) && b > 0.0;
+      }
+      if (!exact) {
+        knn_row_exact(pos, n, i, K, buf, row);
+        continue;
+      }
+      for (int r = 0; r < K; ++r) row[r] = static_cast<int32_t>(near.index[r][l]);
     }
-    Candidate c[K];
-    for (int r = 0; r < K; ++r) {
-      const auto j = static_cast<int32_t>(b[r] & kLow);
-      c[r] = {dist(p, pos[j]), j};
-    }
-    for (int r = 1; r < K; ++r)  // insertion sort of K <= 4 by (distance, index)
-      for (int q = r; q > 0 && c[q] < c[q - 1]; --q) std::swap(c[q], c[q - 1]);
-    for (int r = 0; r < K; ++r) row[r] = c[r].second;
   }
 }
 
@@ -261,10 +254,10 @@ void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScrat
   if (k_eff == n - 1 || n <= kSmallN || !std::isfinite(cell) || !std::isfinite(w + h)) {
     if (n <= kSmallN && k_eff < n - 1 && k_eff <= 4) {
       switch (k_eff) {
-        case 1: knn_all_pairs_fixed<1>(pos, n, out_of(0), cand); break;
-        case 2: knn_all_pairs_fixed<2>(pos, n, out_of(0), cand); break;
-        case 3: knn_all_pairs_fixed<3>(pos, n, out_of(0), cand); break;
-        default: knn_all_pairs_fixed<4>(pos, n, out_of(0), cand); break;
+        case 1: knn_all_pairs_lanes<1>(pos, n, out_of(0), cand); break;
+        case 2: knn_all_pairs_lanes<2>(pos, n, out_of(0), cand); break;
+        case 3: knn_all_pairs_lanes<3>(pos, n, out_of(0), cand); break;
+        default: knn_all_pairs_lanes<4>(pos, n, out_of(0), cand); break;
       }
     } else if (insert && k_eff < n - 1) {
       TopK best(cand, k_eff);

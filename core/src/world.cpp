@@ -1,11 +1,14 @@
 #include "dener/core/world.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "dener/core/error.hpp"
+#include "nearest_lanes.hpp"
 
 namespace dener::core {
 namespace {
@@ -308,6 +311,10 @@ int32_t World::obs_dim(int32_t agent) const {
 int32_t World::obs_stride() const { return obs_dim(0); }  // pursuers' rows are the longest
 
 void World::observe(double* out, int32_t stride) const {
+  if (cfg_.obs_mode == ObsMode::local && !use_grid()) {
+    observe_local_all(out, stride);
+    return;
+  }
   for (int32_t a = 0; a < n_agents_; ++a) {
     double* row = out + static_cast<size_t>(a) * stride;
     const int32_t d = obs_dim(a);
@@ -345,25 +352,164 @@ void World::observe_mpe(int32_t a, double* out) const {
   }
 }
 
-void World::observe_local(int32_t a, double* out) const {
+namespace {
+
+// (d2, index) order of the local observation's slots: nearer first, ties by lower index.
+bool nearer(double da, int32_t ia, double db, int32_t ib) { return da < db || (da == db && ia < ib); }
+
+// The k nearest (d2, index) offered so far, ascending. A fixed array with insertion: k <= 64
+// (validated) and typically 2-3. Candidates may arrive in any order (the grid visits cells).
+struct Nearest {
+  double d2[kMaxLocalK];  // left uninitialised: only [0, count) is ever read
+  int32_t index[kMaxLocalK];
+  int32_t k, count = 0;
+  explicit Nearest(int32_t k_ = 0) : k(k_) {}
+  void offer(double d, int32_t j) {
+    if (k == 0 || (count == k && !nearer(d, j, d2[k - 1], index[k - 1]))) return;
+    int32_t r = count < k ? count++ : k - 1;
+    for (; r > 0 && nearer(d, j, d2[r - 1], index[r - 1]); --r) {
+      d2[r] = d2[r - 1];
+      index[r] = index[r - 1];
+    }
+    d2[r] = d;
+    index[r] = j;
+  }
+};
+
+// Small worlds: all-pairs, kLanes agents at a time (nearest_lanes.hpp).
+using lanes::kFar;
+using lanes::kLanes;
+
+// Lane l's list into near (k <= K).
+template <int K>
+void lane_to_nearest(const lanes::Nearest<K>& ln, int l, int32_t index_base, Nearest& near) {
+  near.count = 0;
+  for (int r = 0; r < near.k && ln.d2[r][l] < kFar; ++r) {
+    near.d2[r] = ln.d2[r][l];
+    near.index[r] = index_base + static_cast<int32_t>(ln.index[r][l]);
+    near.count = r + 1;
+  }
+}
+
+// For every lane of q, the k nearest of pts[0..n) (lanes::nearest's filters): fixed K up to 4,
+// the insertion lists beyond.
+void nearest_group(const Vec2* pts, int32_t n, const lanes::Queries& q, double s2, bool by_role,
+                   int32_t first_of_role1, Nearest* const* near /* [kLanes]; repeats allowed */) {
+  auto fixed = [&](auto k_tag) {
+    constexpr int K = decltype(k_tag)::value;
+    lanes::Nearest<K> ln;
+    lanes::nearest<K>(pts, n, q, s2, by_role, first_of_role1, ln);
+    for (int l = 0; l < kLanes; ++l) lane_to_nearest(ln, l, 0, *near[l]);
+  };
+  switch (near[0]->k) {
+    case 0: for (int l = 0; l < kLanes; ++l) near[l]->count = 0; return;
+    case 1: fixed(std::integral_constant<int, 1>{}); return;
+    case 2: fixed(std::integral_constant<int, 2>{}); return;
+    case 3: fixed(std::integral_constant<int, 3>{}); return;
+    case 4: fixed(std::integral_constant<int, 4>{}); return;
+    default:
+      for (int l = 0; l < kLanes; ++l) {
+        Nearest& nl = *near[l];
+        nl.count = 0;
+        for (int32_t j = 0; j < n; ++j) {
+          const double d2 = dist2(Vec2{q.x[l], q.y[l]}, pts[j]);
+          const bool other_role = (j >= first_of_role1 ? 1.0 : 0.0) != q.role[l];
+          if (d2 <= s2 && j != q.self[l] && (!by_role || other_role)) nl.offer(d2, j);
+        }
+      }
+  }
+}
+
+}  // namespace
+
+// The slots of a local observation: the nearest obstacles, the nearest pursuers other than the
+// agent (a pursuer's teammates, an evader's threats) and the target, the nearest agent of the
+// other role (-1: none), all within sensing range.
+struct World::ObsSlots {
+  Nearest obstacles, pursuers;
+  int32_t target = -1;
+  ObsSlots() = default;
+  ObsSlots(int32_t k_obstacles, int32_t k_agents) : obstacles(k_obstacles), pursuers(k_agents) {}
+};
+
+// The slots of agents[0..kLanes) in a small world, into *slots[l]. Repeats are allowed (one
+// agent alone: all lanes the same agent and the same slots).
+void World::observe_local_group(const int32_t* agents, ObsSlots* const* slots) const {
+  const double s2 = cfg_.sensing_range * cfg_.sensing_range;
+  const int32_t np = cfg_.n_pursuers;
+  lanes::Queries q, no_self;
+  Nearest* obstacles[kLanes];
+  Nearest* pursuers[kLanes];
+  Nearest targets[kLanes];
+  Nearest* target[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const Vec2 p = pos_[static_cast<size_t>(agents[l])];
+    q.x[l] = no_self.x[l] = p.x;
+    q.y[l] = no_self.y[l] = p.y;
+    q.self[l] = static_cast<double>(agents[l]);
+    no_self.self[l] = -1.0;
+    q.role[l] = no_self.role[l] = is_evader(agents[l]) ? 1.0 : 0.0;
+    obstacles[l] = &slots[l]->obstacles;
+    pursuers[l] = &slots[l]->pursuers;
+    targets[l].k = 1;
+    target[l] = &targets[l];
+  }
+  nearest_group(obstacles_.data(), cfg_.n_obstacles, no_self, s2, false, 0, obstacles);
+  // Pursuers other than the lane's agent: a pursuer's teammates, an evader's threats.
+  nearest_group(pos_.data(), np, q, s2, false, 0, pursuers);
+  // The target: the nearest agent of the other role (never the agent itself).
+  nearest_group(pos_.data(), n_agents_, q, s2, true, np, target);
+  for (int l = 0; l < kLanes; ++l) slots[l]->target = targets[l].count > 0 ? targets[l].index[0] : -1;
+}
+
+// Large worlds: the grid's candidates, in cell order, into the insertion lists.
+void World::observe_local_grid(int32_t a, ObsSlots& slots) const {
+  ensure_grids();
   const Vec2 p = pos_[a];
   const double s = cfg_.sensing_range, s2 = s * s;
-  const bool grid = use_grid();
-  if (grid) ensure_grids();
-  auto& cand = obs_candidates_;
+  const bool evader = is_evader(a);
+  double target_d2 = 0.0;
+  obstacle_grid_.for_each_candidate(p, s, [&](int32_t o) {
+    const double d2 = dist2(p, obstacles_[o]);
+    if (d2 <= s2) slots.obstacles.offer(d2, o);
+  });
+  agent_grid_.for_each_candidate(p, s, [&](int32_t j) {
+    if (j == a) return;
+    const double d2 = dist2(p, pos_[j]);
+    if (d2 > s2) return;
+    if (is_evader(j) != evader && (slots.target < 0 || nearer(d2, j, target_d2, slots.target))) {
+      slots.target = j;
+      target_d2 = d2;
+    }
+    if (!is_evader(j)) slots.pursuers.offer(d2, j);  // teammates of a pursuer; threats of an evader
+  });
+}
 
+void World::observe_local(int32_t a, double* out) const {
+  ObsSlots slots(cfg_.local_k_obstacles, cfg_.local_k_agents);
+  if (use_grid()) {
+    observe_local_grid(a, slots);
+  } else {
+    int32_t agents[kLanes];
+    ObsSlots* all[kLanes];
+    std::fill(agents, agents + kLanes, a);
+    std::fill(all, all + kLanes, &slots);
+    observe_local_group(agents, all);
+  }
+  write_local(a, slots, out);
+}
+
+void World::write_local(int32_t a, const ObsSlots& slots, double* out) const {
+  const Vec2 p = pos_[a];
   *out++ = vel_[a].x;
   *out++ = vel_[a].y;
   *out++ = p.x;
   *out++ = p.y;
-
-  // Writes the nearest `k` candidates as (dx, dy, 1) rows, nearest first, ties by index.
-  auto emit_nearest = [&](int32_t k, const std::vector<Vec2>& pts) {
-    const int32_t take = std::min<int32_t>(k, static_cast<int32_t>(cand.size()));
-    std::partial_sort(cand.begin(), cand.begin() + take, cand.end());
-    for (int32_t r = 0; r < k; ++r) {
-      if (r < take) {
-        const Vec2 q = pts[cand[r].second];
+  // Each slot list as (dx, dy, 1) rows, nearest first, then (0, 0, 0) rows up to k.
+  auto emit = [&](const Nearest& near, const std::vector<Vec2>& pts) {
+    for (int32_t r = 0; r < near.k; ++r) {
+      if (r < near.count) {
+        const Vec2 q = pts[static_cast<size_t>(near.index[r])];
         *out++ = q.x - p.x;
         *out++ = q.y - p.y;
         *out++ = 1.0;
@@ -374,49 +520,39 @@ void World::observe_local(int32_t a, double* out) const {
       }
     }
   };
-
-  cand.clear();
-  auto see_obstacle = [&](int32_t o) {
-    const double d2 = dist2(p, obstacles_[o]);
-    if (d2 <= s2) cand.emplace_back(d2, o);
-  };
-  if (grid)
-    obstacle_grid_.for_each_candidate(p, s, see_obstacle);
-  else
-    for (int32_t o = 0; o < cfg_.n_obstacles; ++o) see_obstacle(o);
-  emit_nearest(cfg_.local_k_obstacles, obstacles_);
-
-  // Pursuers list their teammates; an evader lists the pursuers. The target slot holds the
-  // nearest agent of the other role.
-  const bool evader = is_evader(a);
-  int32_t target = -1;
-  double target_d2 = 0.0;
-  cand.clear();
-  auto see_agent = [&](int32_t j) {
-    if (j == a) return;
-    const double d2 = dist2(p, pos_[j]);
-    if (d2 > s2) return;
-    const bool other_role = is_evader(j) != evader;
-    if (other_role && (target < 0 || d2 < target_d2 || (d2 == target_d2 && j < target))) {
-      target = j;
-      target_d2 = d2;
-    }
-    if (!is_evader(j)) cand.emplace_back(d2, j);  // teammates of a pursuer; threats of an evader
-  };
-  if (grid)
-    agent_grid_.for_each_candidate(p, s, see_agent);
-  else
-    for (int32_t j = 0; j < n_agents_; ++j) see_agent(j);
-  emit_nearest(cfg_.local_k_agents, pos_);
-
-  if (target >= 0) {
-    *out++ = pos_[target].x - p.x;
-    *out++ = pos_[target].y - p.y;
-    *out++ = vel_[target].x;
-    *out++ = vel_[target].y;
+  emit(slots.obstacles, obstacles_);
+  emit(slots.pursuers, pos_);
+  if (slots.target >= 0) {
+    const int32_t t = slots.target;
+    *out++ = pos_[t].x - p.x;
+    *out++ = pos_[t].y - p.y;
+    *out++ = vel_[t].x;
+    *out++ = vel_[t].y;
     *out++ = 1.0;
   } else {
     for (int r = 0; r < 5; ++r) *out++ = 0.0;
+  }
+}
+
+// Every agent's local observation of a small world, kLanes agents at a time.
+void World::observe_local_all(double* out, int32_t stride) const {
+  for (int32_t a0 = 0; a0 < n_agents_; a0 += kLanes) {
+    const int32_t lanes = std::min<int32_t>(kLanes, n_agents_ - a0);
+    int32_t agents[kLanes];
+    ObsSlots slots[kLanes];
+    ObsSlots* ptrs[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      slots[l].obstacles.k = cfg_.local_k_obstacles;
+      slots[l].pursuers.k = cfg_.local_k_agents;
+      agents[l] = a0 + std::min(l, lanes - 1);  // a short last group repeats its last agent
+      ptrs[l] = &slots[std::min(l, lanes - 1)];
+    }
+    observe_local_group(agents, ptrs);
+    for (int l = 0; l < lanes; ++l) {
+      double* row = out + static_cast<size_t>(a0 + l) * static_cast<size_t>(stride);
+      write_local(a0 + l, slots[l], row);
+      std::fill(row + obs_dim(a0 + l), row + stride, 0.0);
+    }
   }
 }
 

@@ -247,4 +247,91 @@ TEST(LocalObservation, ListsNearestFirstWithinRangeAndZerosTheRest) {
   EXPECT_DOUBLE_EQ(o[4 + 9 + 6 + 4], 1.0);
 }
 
+
+// The local observation by the definition, slowly: sort every candidate list by (d2, index).
+std::vector<double> local_obs_by_sorting(const World& w, int32_t a) {
+  const WorldConfig& c = w.config();
+  const auto& pos = w.positions();
+  const auto& vel = w.velocities();
+  const auto& obs = w.obstacles();
+  const Vec2 p = pos[static_cast<size_t>(a)];
+  const double s2 = c.sensing_range * c.sensing_range;
+  auto d2 = [&](Vec2 q) { return (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y); };
+  using Cand = std::pair<double, int32_t>;
+  auto rows = [&](std::vector<Cand> cand, int32_t k, const std::vector<Vec2>& pts, std::vector<double>& out) {
+    std::sort(cand.begin(), cand.end());
+    for (int32_t r = 0; r < k; ++r) {
+      if (r < static_cast<int32_t>(cand.size())) {
+        const Vec2 q = pts[static_cast<size_t>(cand[static_cast<size_t>(r)].second)];
+        out.insert(out.end(), {q.x - p.x, q.y - p.y, 1.0});
+      } else {
+        out.insert(out.end(), {0.0, 0.0, 0.0});
+      }
+    }
+  };
+  std::vector<double> out = {vel[static_cast<size_t>(a)].x, vel[static_cast<size_t>(a)].y, p.x, p.y};
+  std::vector<Cand> co, cp, ct;
+  for (int32_t o = 0; o < c.n_obstacles; ++o)
+    if (d2(obs[static_cast<size_t>(o)]) <= s2) co.emplace_back(d2(obs[static_cast<size_t>(o)]), o);
+  const bool a_evader = a >= c.n_pursuers;
+  for (int32_t j = 0; j < c.n_agents(); ++j) {
+    const double d = d2(pos[static_cast<size_t>(j)]);
+    if (j == a || d > s2) continue;
+    const bool j_evader = j >= c.n_pursuers;
+    if (!j_evader) cp.emplace_back(d, j);
+    if (j_evader != a_evader) ct.emplace_back(d, j);
+  }
+  rows(co, c.local_k_obstacles, obs, out);
+  rows(cp, c.local_k_agents, pos, out);
+  std::sort(ct.begin(), ct.end());
+  if (ct.empty()) {
+    out.insert(out.end(), {0.0, 0.0, 0.0, 0.0, 0.0});
+  } else {
+    const auto t = static_cast<size_t>(ct[0].second);
+    out.insert(out.end(), {pos[t].x - p.x, pos[t].y - p.y, vel[t].x, vel[t].y, 1.0});
+  }
+  return out;
+}
+
+// Small worlds take a vectorised all-pairs path (four agents at a time, fixed insertion
+// networks for k <= 4, insertion lists above). Against the definition, for every k of the
+// fixed and the general code, on random worlds and on a lattice full of exact distance ties,
+// through both observe() and observe_agent().
+TEST(LocalObservation, SmallWorldPathMatchesTheDefinition) {
+  for (int32_t k : {0, 1, 2, 3, 4, 5, 9}) {
+    for (int32_t n_pursuers : {1, 3, 10, 13}) {
+      for (bool lattice : {false, true}) {
+        WorldConfig cfg;
+        cfg.obs_mode = ObsMode::local;
+        cfg.n_pursuers = n_pursuers;
+        cfg.n_evaders = 2;
+        cfg.n_obstacles = 5;
+        cfg.local_k_agents = k;
+        cfg.local_k_obstacles = std::min(k, 6);
+        cfg.sensing_range = 0.9;
+        cfg.seed = static_cast<uint64_t>(100 * k + n_pursuers);
+        World w(cfg);
+        if (lattice) {  // every body on a 0.25 m lattice: many equal distances
+          std::vector<Vec2> pos, vel(static_cast<size_t>(cfg.n_agents())), obs;
+          for (int32_t i = 0; i < cfg.n_agents(); ++i) pos.push_back({0.25 * (i % 4) - 0.5, 0.25 * (i / 4) - 0.5});
+          for (int32_t o = 0; o < cfg.n_obstacles; ++o) obs.push_back({0.25 * (o % 3), -0.25 * (o / 3)});
+          w.set_state(pos.data(), vel.data(), obs.data());
+        }
+        const auto all = observe(w);
+        std::vector<double> one(static_cast<size_t>(w.obs_stride()));
+        for (int32_t a = 0; a < cfg.n_agents(); ++a) {
+          const auto want = local_obs_by_sorting(w, a);
+          ASSERT_EQ(static_cast<int32_t>(want.size()), w.obs_dim(a));
+          w.observe_agent(a, one.data());
+          for (size_t i = 0; i < want.size(); ++i) {
+            ASSERT_EQ(all[static_cast<size_t>(a) * w.obs_stride() + i], want[i])
+                << "k " << k << " pursuers " << n_pursuers << " lattice " << lattice << " agent " << a << " slot " << i;
+            ASSERT_EQ(one[i], want[i]) << "observe_agent, agent " << a << " slot " << i;
+          }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace

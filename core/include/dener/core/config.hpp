@@ -17,6 +17,7 @@ enum class CaptureMode : int32_t { shared = 0, individual = 1 };
 
 inline constexpr int32_t kMaxAgents = 10000;   // per team
 inline constexpr int32_t kMaxObstacles = 10000;
+inline constexpr int32_t kMaxLocalK = 64;       // local_k_obstacles / local_k_agents
 
 struct WorldConfig {
   int32_t n_pursuers = 3;

@@ -86,6 +86,11 @@ class World {
   void compute_rewards_dener();
   void observe_mpe(int32_t agent, double* out) const;
   void observe_local(int32_t agent, double* out) const;
+  struct ObsSlots;  // world.cpp: the nearest obstacles / pursuers and the target of one agent
+  void observe_local_grid(int32_t agent, ObsSlots& slots) const;
+  void observe_local_group(const int32_t* agents, ObsSlots* const* slots) const;
+  void observe_local_all(double* out, int32_t stride) const;
+  void write_local(int32_t agent, const ObsSlots& slots, double* out) const;
   void clear_rewards();
   bool use_grid() const;
 
@@ -110,7 +115,6 @@ class World {
   mutable bool network_valid_ = false;
   std::vector<double> r_np_;
   std::vector<int32_t> contacts_;  // per-agent pursuer-evader contacts of the last step
-  mutable std::vector<std::pair<double, int32_t>> obs_candidates_;
 
   void ensure_grids() const;
   void invalidate_caches() {
