@@ -35,7 +35,7 @@ set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
-  foreach(phase train chase faults ros2)
+  foreach(phase train chase faults ros2 evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase})
@@ -49,3 +49,41 @@ if(Python3_Interpreter_FOUND)
 else()
   message(WARNING "python3 not found: the deploy + simproxy loop tests (dds.loop.*) are skipped")
 endif()
+
+# Usage errors of deploy and simproxy: exit 2 and a message naming the problem (run_cli.cmake of
+# the CLI tests). Those that need a policy use the fixture's; every run stays on loopback.
+set(dds_policy ${dds_loop_work}/policy/policy.safetensors)
+set(dds_cli_tests)
+function(dds_cli_test name rc regex)
+  add_test(NAME dds.cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=${rc} "-DEXPECT_REGEX=${regex}" -P ${PROJECT_SOURCE_DIR}/tests/cli/run_cli.cmake
+            -- $<TARGET_FILE:dener_cli> ${ARGN})
+  set(dds_cli_tests ${dds_cli_tests} dds.cli.${name} PARENT_SCOPE)
+endfunction()
+dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--setpoint" deploy --help)
+dds_cli_test(simproxy_help 0 "--drones.*--evader-policy.*--stale-drone.*--nan-drone.*--estop-after" simproxy --help)
+dds_cli_test(deploy_needs_policy 2 "--policy is required" deploy --pursuers cf1 --evader cf2)
+dds_cli_test(deploy_bad_mode 2 "--mode: .*dds" deploy --policy x --pursuers cf1 --evader cf2 --mode dds)
+dds_cli_test(deploy_fence_count 2 "--fence" deploy --policy x --pursuers cf1 --evader cf2 --fence 1,2,3)
+dds_cli_test(deploy_no_such_policy 1 "cannot load the policy '.*no_such\\.safetensors'"
+  deploy --policy ${CMAKE_CURRENT_BINARY_DIR}/no_such.safetensors --pursuers cf1 --evader cf2)
+dds_cli_test(deploy_count 2 "--pursuers names 2 drones; the policy flies 5 pursuers"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2 --evader cf6)
+dds_cli_test(deploy_twice 2 "drone 'cf1' is named twice"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf1 --evader cf6)
+dds_cli_test(deploy_bad_name 2 "drone names: .*drone_names\\[4\\] = \"cf-5\" may hold only letters, digits and '_'"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf-5 --evader cf6 --dds-config ${DENER_DDS_LOOPBACK_XML})
+dds_cli_test(deploy_bad_fence 2 "the controller rejects the options: .*fence"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --fence 1,-1,0,-1,1,1.5)
+dds_cli_test(deploy_no_config 2 "--dds-config: '.*no_such\\.xml' is not a file"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --dds-config ${CMAKE_CURRENT_BINARY_DIR}/no_such.xml)
+dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
+dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
+  simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)
+dds_cli_test(simproxy_start_count 2 "--start gives 3 numbers; 2 drones need 4" simproxy --drones cf1,cf2 --evader cf2 --start=1,2,3)
+dds_cli_test(simproxy_policy_count 2 "--evader-policy: the policy's world has 5 pursuers and 1 evader"
+  simproxy --drones cf1,cf2 --evader cf2 --evader-policy ${dds_policy})
+set_tests_properties(${dds_cli_tests} PROPERTIES LABELS dds TIMEOUT 60
+  ENVIRONMENT "CYCLONEDDS_URI=file://${DENER_DDS_LOOPBACK_XML}")
+set_tests_properties(dds.cli.deploy_count dds.cli.deploy_twice dds.cli.deploy_bad_name dds.cli.deploy_bad_fence
+  dds.cli.deploy_no_config dds.cli.simproxy_policy_count PROPERTIES FIXTURES_REQUIRED dds_policy)

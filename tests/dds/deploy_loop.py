@@ -15,6 +15,8 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE
           same tick and no chase setpoint reaches the proxy after it. --dds-config this time.
   ros2    ros2 mode (rt/<name>/cmd_full_state, rt/<name>/pose): the distance falls; SIGTERM
           lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
+  evader_policy  simproxy alone with the evader driven by the trained policy (its own
+          observation, through a dener_world): the evader moves, within its world's max speed.
 Every run uses a DDS domain and drone names derived from this process's PID and the phase, so
 concurrent test runs (and the phases) never see each other's topics.
 """
@@ -25,7 +27,7 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "ros2"]
+PHASES = ["train", "chase", "faults", "ros2", "evader_policy"]
 
 
 def fail(msg):
@@ -251,6 +253,21 @@ class Loop:
             sent = dd[n]["setpoints_sent"]
             expect(sent["ESTOP"] > 0, f"{n}: no stop setpoint sent")
         self.check_distance_falls(s)
+
+    def run_evader_policy(self):
+        sim, _ = self.start(self.simproxy_args(["--evader-policy", self.policy, "--duration", "3"]), self.env(),
+                            "simproxy")
+        self.finish(sim, None, 0, "simproxy", timeout=30)
+        with open(self.path("simproxy.json")) as f:
+            s = json.load(f)
+        e = [d for d in s["drones"] if d["role"] == "evader"][0]
+        moved = ((e["final"]["x"] - self.START[10]) ** 2 + (e["final"]["y"] - self.START[11]) ** 2) ** 0.5
+        print(f"the policy's evader moved {moved:.2f} m, top speed {e['max_speed']:.2f} m/s")
+        expect(moved > 0.3, f"the policy's evader moved only {moved:.2f} m in 3 s")
+        expect(e["max_speed"] <= 1.3 + 1e-9, f"the evader flew at {e['max_speed']:.3f} m/s > its 1.3 m/s")
+        for d in s["drones"]:
+            if d["role"] == "pursuer":
+                expect(d["final"]["z"] == 0.0 and not d["final"]["motors"], f"{d['name']} flew without setpoints")
 
     def load(self):
         with open(self.path("deploy.json")) as f:
