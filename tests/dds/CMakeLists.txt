@@ -15,6 +15,15 @@ get_target_property(_dener_dds_idl_sources dener_dds_idl INTERFACE_SOURCES)
 set_source_files_properties(${_dener_dds_idl_sources} PROPERTIES COMPILE_OPTIONS "-w")
 gtest_discover_tests(dener_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 60)
 
+# dds.h from plain C99 (-pedantic, no extensions), linking the two shared libraries only.
+add_executable(dener_dds_c99_test test_dds_c99.c)
+target_link_libraries(dener_dds_c99_test PRIVATE dener_dds dener)
+target_compile_definitions(dener_dds_c99_test PRIVATE DENER_DDS_LOOPBACK_XML="${DENER_DDS_LOOPBACK_XML}")
+set_target_properties(dener_dds_c99_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_dds_c99_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME dds_c99 COMMAND dener_dds_c99_test)
+set_tests_properties(dds_c99 PROPERTIES LABELS dds TIMEOUT 60)
+
 # libdener_dds exports dener_dds_* symbols only (plus the version node DENER_DDS_1), and every
 # function dds.h declares.
 add_test(NAME dds_exported_symbols

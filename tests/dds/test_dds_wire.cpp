@@ -312,7 +312,7 @@ TEST(DdsWire, NativeSetpointBytes) {
   sp.vx = 0.125;
   sp.vy = -0.5;
   sp.vz = 0.0;
-  sp.mode = 2;  // DENER_DEPLOY_CHASE
+  sp.mode = DENER_DEPLOY_CHASE;
   sp.stamp = kStamp;
   ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
   const std::vector<uint8_t> got = raw.take_bytes();
@@ -323,7 +323,7 @@ TEST(DdsWire, NativeSetpointBytes) {
                                             .i64(stamp_ns)
                                             .f64(1.0).f64(2.0).f64(0.5).f64(0.25)
                                             .f64(0.125).f64(-0.5).f64(0.0)
-                                            .i32(2)
+                                            .i32(DENER_DEPLOY_CHASE)
                                             .bytes();
   EXPECT_EQ(got, expected) << "got      " << hex(got) << "\nexpected " << hex(expected);
   expect_writer_qos(raw.writer_qos("dener/cf2/setpoint"));
