@@ -1,4 +1,4 @@
-# The `dener` program. A front end: it uses only the C ABI (dener.h), never core/.
+# The `dener` program. A front end: it uses only the C ABIs (dener.h, render.h, dds.h), never core/.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)   # Debian: libtomlplusplus-dev, a shared library
 find_package(nlohmann_json 3 REQUIRED)
@@ -9,9 +9,11 @@ add_executable(dener_cli
   sim.cpp
   train.cpp
   evaluate.cpp
+  render.cpp
+  render_episode.cpp
   bench.cpp
 )
-target_link_libraries(dener_cli PRIVATE dener CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(dener_cli PRIVATE dener dener_render CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 set_target_properties(dener_cli PROPERTIES
   OUTPUT_NAME dener
   # The installed program finds libdener next to it in any prefix.

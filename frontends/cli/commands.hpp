@@ -42,6 +42,16 @@ struct EvalOptions {
 };
 int run_eval(const EvalOptions& opt);
 
+struct RenderOptions {
+  std::string path;               // a run directory, a policy file or a checkpoint
+  std::optional<uint64_t> seed;   // default: the run's eval.seed, else 12345
+  std::string out;                // default: <run dir>/render-<what>-seed<S>.png|.mp4
+  std::string what;               // "snapshot" | "trajectory" | "video"; default from --out
+  int32_t size_px = 800;          // square images
+  double fps = 10.0;              // video frames per second
+};
+int run_render(const RenderOptions& opt);
+
 struct BenchOptions {
   bool quick = false;
 };

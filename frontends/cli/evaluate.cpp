@@ -14,6 +14,7 @@
 #include "capi.hpp"
 #include "commands.hpp"
 #include "config_file.hpp"
+#include "render_episode.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
@@ -223,7 +224,9 @@ int run_eval(const EvalOptions& opt) {
   std::string json_path = opt.json_path;
   if (json_path.empty()) json_path = (fs::path(policy_path).parent_path() / "eval.json").string();
   write_text_file(json_path, eval_json(r).dump(2) + "\n");
-  if (json_path != "-") out << "\nwrote " << json_path << "\n";
+  if (json_path != "-") out << "\nwrote " << json_path << "\n" << std::flush;
+  // The pictures of evaluation episode 0 go next to the policy (the run folder).
+  leave_episode_images(policy_path, seed, fs::path(policy_path).parent_path().string());
   return 0;
 }
 

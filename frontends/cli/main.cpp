@@ -2,6 +2,7 @@
 //   dener sim [CONFIG.toml] [--set key=value]... [--episodes N] [--seed S] [--policy P] [--json FILE]
 //   dener train [CONFIG.toml] [--set key=value]... [--out DIR] [--resume] [--episodes N]
 //   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
+//   dener render RUN_DIR|POLICY [--seed S] [--out FILE.png|FILE.mp4] [--what snapshot|trajectory|video]
 //   dener bench [--quick]
 //   dener deploy --policy FILE --pursuers cf1,.. --evader cf6 [--mode native|ros2] ...   (with DDS)
 //   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
@@ -120,6 +121,32 @@ int run(int argc, char** argv) {
   eval->add_option("--json", eval_opt.json_path, "Where to write the JSON report (default: eval.json next to the policy; '-': stdout)")
       ->type_name("FILE");
 
+  RenderOptions render_opt;
+  uint64_t render_seed = 0;
+  std::string render_seed_text;
+  CLI::App* render = app.add_subcommand(
+      "render", "Roll out one evaluation episode of a policy and draw it: final-state snapshot, trajectories or video");
+  render->add_option("policy", render_opt.path, "A run directory (its policy.safetensors), a policy or a checkpoint file")
+      ->type_name("RUN_DIR|POLICY")
+      ->required();
+  render->add_option("--seed", render_seed_text,
+                     "The episode's reset seed (default: the run's eval.seed, i.e. its evaluation episode 0, else 12345)")
+      ->type_name("S")
+      ->check(seed_validator(render_seed));
+  render->add_option("--out", render_opt.out,
+                     "Output file: .png for a snapshot or trajectory, .mp4 or .avi for a video (default "
+                     "RUN_DIR/render-<what>-seed<S>.png|.mp4)")
+      ->type_name("FILE");
+  render->add_option("--what", render_opt.what,
+                     "snapshot: the final state with network edges; trajectory: every agent's path; video: one frame "
+                     "per step (MP4 where OpenCV's FFmpeg backend can, else Motion-JPEG AVI). Default: from --out's "
+                     "extension, else snapshot")
+      ->check(CLI::IsMember({"snapshot", "trajectory", "video"}));
+  render->add_option("--size", render_opt.size_px, "Image size in pixels, square (default 800)")
+      ->check(CLI::Range(int32_t{16}, int32_t{8192}));
+  render->add_option("--fps", render_opt.fps, "Video frames per second (default 10: the world's real time at dt = 0.1 s)")
+      ->check(CLI::Range(0.1, 1000.0));
+
   BenchOptions bench_opt;
   CLI::App* bench = app.add_subcommand("bench", "Time env steps per second through the C ABI (printed, not asserted)");
   bench->add_flag("--quick", bench_opt.quick, "Short runs (0.2 s per figure)");
@@ -150,6 +177,10 @@ int run(int argc, char** argv) {
     if (eval_episodes_opt->count() > 0) eval_opt.episodes = eval_episodes;
     if (!eval_seed_text.empty()) eval_opt.seed = eval_seed;
     return run_eval(eval_opt);
+  }
+  if (*render) {
+    if (!render_seed_text.empty()) render_opt.seed = render_seed;
+    return run_render(render_opt);
   }
   if (*bench) return run_bench(bench_opt);
   if (*version) return run_version();

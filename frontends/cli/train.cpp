@@ -6,6 +6,8 @@
 //   checkpoint.safetensors   every checkpoint_every episodes and at the end (dener_trainer_save)
 //   policy.safetensors       the actors at the end (dener_trainer_export_policy)
 //   eval.json                the evaluation after training (as `dener eval` writes it)
+//   snapshot.png             the final state of evaluation episode 0 (network edges drawn)
+//   trajectory.png           every agent's path in evaluation episode 0
 //
 // Training runs as a sequence of dener_trainer_train calls, one per checkpoint interval, so a
 // checkpoint is always written between episodes (never from inside the callback, where the
@@ -42,6 +44,7 @@
 #include "commands.hpp"
 #include "config_file.hpp"
 #include "evaluate.hpp"
+#include "render_episode.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
@@ -660,6 +663,7 @@ int run_train(const TrainOptions& opt) {
     print_eval_table(std::cout, r);
     write_text_file((dir / "eval.json").string(), eval_json(r).dump(2) + "\n");
     std::cout << "\nwrote " << (dir / "eval.json").string() << "\n" << std::flush;
+    leave_episode_images(policy_path.string(), cfg.eval.seed, dir.string());
   }
   return 0;
 }

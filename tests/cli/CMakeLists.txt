@@ -16,7 +16,8 @@ function(dener_cli_test name rc regex)
 endfunction()
 
 dener_cli_test(version 0 "dener [0-9]+\\.[0-9]+\\.[0-9]+.*ABI version [0-9]+" version)
-dener_cli_test(help 0 "sim.*train.*eval.*bench.*version" --help)
+dener_cli_test(help 0 "sim.*train.*eval.*render.*bench.*version" --help)
+dener_cli_test(render_help 0 "RUN_DIR\\|POLICY.*--seed.*--out.*--what.*snapshot.*trajectory.*video" render --help)
 dener_cli_test(train_help 0 "--set KEY=VALUE.*--out DIR.*--resume.*--episodes" train --help)
 dener_cli_test(eval_help 0 "RUN_DIR\\|POLICY.*--episodes.*--seed.*--json" eval --help)
 dener_cli_test(sim_help 0 "--set KEY=VALUE.*--episodes.*--policy.*--json" sim --help)
@@ -130,6 +131,11 @@ if(Python3_Interpreter_FOUND)
               ${DENER_CONFIGS}/quick_knn.toml ${train_work} ${phase})
     list(APPEND dener_cli_tests cli.train.${phase})
   endforeach()
+  # dener render and the run folder's pictures, decoded and checked pixel by pixel.
+  add_test(NAME cli.render
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render_cli.py $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/quick_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/render_cli)
+  list(APPEND dener_cli_tests cli.render)
   set_tests_properties(cli.train.run PROPERTIES FIXTURES_SETUP dener_cli_run)
   set_tests_properties(cli.train.resume PROPERTIES FIXTURES_REQUIRED dener_cli_run FIXTURES_SETUP dener_cli_resumed)
   set_tests_properties(cli.train.eval PROPERTIES FIXTURES_REQUIRED "dener_cli_run;dener_cli_resumed")
