@@ -53,9 +53,7 @@ void run_episode(dener::Policy& policy, dener::World& world, uint64_t seed, Dist
   bool captured = false;
   for (int32_t t = 0; t < steps; ++t) {
     policy_step(policy, world);
-    dener_step_metrics m{};
-    m.struct_size = sizeof m;
-    dener::check(dener_world_metrics(world.get(), &m));  // no wrapper for it: the C call is fine
+    const dener_step_metrics m = world.metrics();
     d.min += m.dist_min * per_step;
     d.avg += m.dist_mean * per_step;
     d.max += m.dist_max * per_step;

@@ -1,6 +1,7 @@
 // dener.hpp: versions, errors, RAII of World, and the World/WorldView calls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -525,6 +526,30 @@ TEST(CppWorldView, AViewOfAWorldActsOnThatWorld) {
   const dener::WorldView empty;
   EXPECT_FALSE(empty);
   EXPECT_EQ(expect_error([&] { (void)empty.observe(); }).status(), DENER_ERR_NULL_POINTER);
+}
+
+// metrics(): the distance of every pursuer to its nearest evader, from the positions.
+TEST(CppWorld, MetricsAreThePursuitDistancesOfTheState) {
+  dener::World w{dener::WorldConfig{}.set(&dener_world_config::n_pursuers, 4).set(&dener_world_config::n_evaders, 2)};
+  const dener_world_info info = w.info();
+  const dener::State s = w.get_state();
+  double lo = INFINITY, hi = 0.0, sum = 0.0;
+  for (size_t p = 0; p < static_cast<size_t>(info.n_pursuers); ++p) {
+    double nearest = INFINITY;
+    for (size_t e = static_cast<size_t>(info.n_pursuers); e < static_cast<size_t>(info.n_agents); ++e)
+      nearest = std::min(nearest, std::hypot(s.agent_pos[2 * e] - s.agent_pos[2 * p],
+                                             s.agent_pos[2 * e + 1] - s.agent_pos[2 * p + 1]));
+    lo = std::min(lo, nearest);
+    hi = std::max(hi, nearest);
+    sum += nearest;
+  }
+  const dener_step_metrics m = w.metrics();
+  EXPECT_EQ(m.struct_size, sizeof m);
+  EXPECT_NEAR(m.dist_min, lo, 1e-12);
+  EXPECT_NEAR(m.dist_mean, sum / info.n_pursuers, 1e-12);
+  EXPECT_NEAR(m.dist_max, hi, 1e-12);
+  EXPECT_GE(m.captures, 0);
+  EXPECT_EQ(expect_error([] { (void)dener::WorldView{}.metrics(); }).status(), DENER_ERR_NULL_POINTER);
 }
 
 }  // namespace

@@ -331,6 +331,15 @@ class WorldOps {
     return s;
   }
 
+  // Pursuit statistics of the current state: distances of the pursuers to the nearest evader
+  // (min / mean / max) and contacts, as evaluation and training report them per step.
+  dener_step_metrics metrics() const {
+    dener_step_metrics m{};
+    m.struct_size = sizeof m;
+    check(dener_world_metrics(w_, &m));
+    return m;
+  }
+
  protected:
   explicit WorldOps(dener_world* w) noexcept : w_(w) {}
   WorldOps(const WorldOps&) = default;
