@@ -17,8 +17,8 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE
           lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
-Every run uses a DDS domain and drone names derived from this process's PID and the phase, so
-concurrent test runs (and the phases) never see each other's topics.
+Every run locks a DDS domain of its own (1 .. 99) and tags its drone names with the PID and the
+phase, so concurrent test runs never see each other's topics.
 """
 import json
 import os
@@ -74,6 +74,28 @@ def train(dener, config, out_dir):
     expect(os.path.exists(os.path.join(out_dir, "policy.safetensors")), "no policy.safetensors")
 
 
+def own_domain(lo, hi):
+    # The first domain in lo .. hi (from one picked by the PID) whose lock file this process can
+    # lock; held until it exits, so concurrent runs (other phases, other build directories, the
+    # C++ tests in 100 .. 199 with the same scheme) never share a domain or an emergency stop.
+    import fcntl
+    n = hi - lo + 1
+    for k in range(n):
+        d = lo + (os.getpid() + k) % n
+        f = open(f"/tmp/dener-dds-test-domain-{d}.lock", "a")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _held_locks.append(f)
+        return d
+    return lo + os.getpid() % n
+
+
+_held_locks = []
+
+
 class Loop:
     # Pursuers in a column at x = -0.8 on the ground, the evader hovering at (0.6, 0.1): the
     # starting distances are 1.4 .. 1.55 m.
@@ -82,7 +104,7 @@ class Loop:
     def __init__(self, dener, loopback, policy, out, phase):
         self.dener, self.loopback, self.policy, self.out, self.phase = dener, loopback, policy, out, phase
         pid = os.getpid()
-        self.domain = 1 + (pid * 4 + PHASES.index(phase)) % 230
+        self.domain = own_domain(1, 99)
         tag = f"t{pid}{phase[0]}"
         self.names = [f"{tag}cf{i}" for i in range(1, 7)]
         self.pursuers, self.evader = self.names[:5], self.names[5]

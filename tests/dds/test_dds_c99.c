@@ -9,6 +9,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "test_domain.h"
+
 static int failures = 0;
 
 #define CHECK(cond)                                                     \
@@ -47,7 +49,7 @@ int main(void) {
   CHECK(strstr(dener_dds_last_error(), "n_drones") != NULL);
 
   snprintf(config, sizeof config, "file://%s", DENER_DDS_LOOPBACK_XML);
-  o.domain_id = 100u + (uint32_t)getpid() % 100u;
+  o.domain_id = dener_test_domain(100, 199);
   o.config = config;
   o.drone_names = names;
   o.n_drones = 2;

@@ -14,9 +14,12 @@
 
 #include <unistd.h>
 
+#include "test_domain.h"
+
 namespace {
 
-uint32_t test_domain() { return 100u + static_cast<uint32_t>(getpid()) % 100u; }
+// 100 .. 199 (the loop tests' drivers take 1 .. 99).
+uint32_t test_domain() { return dener_test_domain(100, 199); }
 
 const char* const kNames[] = {"cf1", "cf2", "cf3"};
 

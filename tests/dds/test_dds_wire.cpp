@@ -26,13 +26,15 @@
 
 #include <unistd.h>
 
+#include "test_domain.h"
+
 #include "dener_native.h"
 #include "dener_ros2.h"
 
 namespace {
 
-// A different domain per test process keeps concurrent test runs apart.
-uint32_t test_domain() { return 100u + static_cast<uint32_t>(getpid()) % 100u; }
+// 100 .. 199 (the loop tests' drivers take 1 .. 99).
+uint32_t test_domain() { return dener_test_domain(100, 199); }
 
 std::string loopback_config() { return std::string("file://") + DENER_DDS_LOOPBACK_XML; }
 
