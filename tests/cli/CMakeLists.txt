@@ -143,4 +143,18 @@ else()
   message(WARNING "python3 not found: the JSON tests of the dener program (cli.sim_json, cli.chase_beats_random, cli.train.*) are skipped")
 endif()
 
+# examples/plots/plot_runs.py needs Debian's matplotlib, which /usr/bin/python3 has (the first
+# python3 on PATH may be another interpreter).
+execute_process(COMMAND /usr/bin/python3 -c "import matplotlib" RESULT_VARIABLE dener_no_matplotlib
+                OUTPUT_QUIET ERROR_QUIET)
+if(dener_no_matplotlib EQUAL 0)
+  add_test(NAME cli.plot_runs
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_runs_cli.py /usr/bin/python3 $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/quick_knn.toml ${PROJECT_SOURCE_DIR}/examples/plots/plot_runs.py
+            ${CMAKE_CURRENT_BINARY_DIR}/plot_runs_cli)
+  list(APPEND dener_cli_tests cli.plot_runs)
+else()
+  message(WARNING "/usr/bin/python3 has no matplotlib (Debian: python3-matplotlib): cli.plot_runs is skipped")
+endif()
+
 set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)
