@@ -9,6 +9,12 @@
  * Conventions (MuJoCo / Box2D v3 / libgit2 style):
  *  - Every function returns a dener_status: DENER_OK (0) or a negative error code. On error,
  *    dener_last_error() holds a message for the calling thread, and no state was changed.
+ *  - Errors any function may return, not repeated at each one: DENER_ERR_NULL_POINTER for a
+ *    NULL handle or a NULL pointer it needs (the message names the argument),
+ *    DENER_ERR_OUT_OF_MEMORY, and DENER_ERR_INTERNAL (a bug in dener: please report it). Each
+ *    function's comment lists the other statuses it returns.
+ *  - Strings (paths) are NUL-terminated and only read during the call; strings the library
+ *    returns are owned by it.
  *  - Handles are opaque, made by dener_<noun>_create and freed by dener_<noun>_destroy;
  *    destroy(NULL) does nothing.
  *  - Config structs begin with uint32_t struct_size. Fill them with dener_<noun>_config_default
@@ -56,7 +62,8 @@ extern "C" {
  * change. A binding compares dener_abi_version() with the value it was written for. */
 #define DENER_ABI_VERSION 1
 
-/* The library's version string, e.g. "0.1.0". Never NULL. */
+/* The library's version string, e.g. "0.1.0" (DENER_VERSION of the library that was built).
+ * Static storage; never NULL. */
 DENER_API const char* dener_version(void);
 
 /* The library's ABI major (DENER_ABI_VERSION of the library that was built). */
@@ -81,11 +88,14 @@ enum {
   DENER_ERR_INTERNAL = -9  /* a bug in dener; please report it with the message */
 };
 
-/* The message of the last failed call on this thread ("" if none). Valid until the next
- * dener call on this thread. Never NULL. */
+/* The message of the calling thread's last call that returned a dener_status: why it failed
+ * (naming the function and the offending argument or field), or "" if it succeeded. Owned by
+ * the library, valid until the next dener call on this thread; never NULL. libdener_render
+ * keeps its own (dener_render_last_error). */
 DENER_API const char* dener_last_error(void);
 
-/* A short constant name for a status, e.g. "DENER_ERR_NULL_POINTER". Never NULL. */
+/* The constant's name for a status, e.g. "DENER_ERR_NULL_POINTER"; "DENER_ERR_UNKNOWN" for a
+ * value that is not a dener_status. Static storage; never NULL. */
 DENER_API const char* dener_status_name(dener_status status);
 
 /* ---------------------------------------------------------------------------------------------
@@ -227,11 +237,16 @@ typedef struct dener_world_config {
   double w_distance;    /* DR_P = w_distance * distance to the nearest evader; default 0.1 */
 } dener_world_config;
 
-/* Fill *cfg with the defaults. struct_size must be sizeof(dener_world_config) as the caller
- * compiled it; cfg->struct_size is set to it. */
+/* Fill *cfg with the defaults (the values listed at each field above). struct_size must be
+ * sizeof(dener_world_config) as the caller compiled it; cfg->struct_size is set to it.
+ * Errors: DENER_ERR_STRUCT_SIZE if struct_size is not a size of dener_world_config this
+ * library knows (*cfg is not written). */
 DENER_API dener_status dener_world_config_default(dener_world_config* cfg, size_t struct_size);
 
-/* Check a config without making a world. The message names the first offending field. */
+/* Check a config without making a world; *cfg is not changed. Errors: DENER_ERR_INVALID_ARGUMENT
+ * for a value outside the range documented at its field, NaN/Inf or an unknown enum value (the
+ * message names the first offending field), DENER_ERR_STRUCT_SIZE for an unknown
+ * cfg->struct_size. */
 DENER_API dener_status dener_world_config_validate(const dener_world_config* cfg);
 
 /* ---------------------------------------------------------------------------------------------
@@ -244,56 +259,73 @@ typedef struct dener_world dener_world;
 typedef struct dener_world_info {
   uint32_t struct_size; /* set by the caller to sizeof(dener_world_info) */
   int32_t n_agents;     /* n_pursuers + n_evaders */
-  int32_t n_pursuers;
-  int32_t n_evaders;
-  int32_t n_obstacles;
+  int32_t n_pursuers;   /* agents 0 .. n_pursuers-1 */
+  int32_t n_evaders;    /* agents n_pursuers .. n_agents-1 */
+  int32_t n_obstacles;  /* rows of obstacle_pos in get_state / set_state */
   int32_t action_dim;      /* 2: the force command u per agent */
   int32_t obs_stride;      /* the largest observation size: the row length of obs buffers */
   int32_t obs_dim_pursuer; /* a pursuer's observation size (<= obs_stride) */
   int32_t obs_dim_evader;  /* an evader's observation size (<= obs_stride); rows are zero-padded */
   int32_t n_reward_terms;  /* DENER_TERM_COUNT */
-  int32_t episode_length; /* 1 .. 1e8 */
+  int32_t episode_length; /* the config's episode_length (1 .. 1e8) */
   int64_t steps;   /* steps since the last reset */
   int64_t episode; /* episodes started since create or the last reset_seeded (which starts
                    * episode 0 again); create starts episode 0 */
 } dener_world_info;
 
-/* Make a world and reset it (episode 0 from cfg->seed). On error *out is set to NULL. */
+/* Make a world from *cfg (copied: cfg need not outlive the call) and reset it (episode 0 from
+ * cfg->seed). *out receives the handle; free it with dener_world_destroy. Errors: those of
+ * dener_world_config_validate; on error *out is set to NULL. */
 DENER_API dener_status dener_world_create(const dener_world_config* cfg, dener_world** out);
+
+/* Free a world made by dener_world_create. NULL, and worlds borrowed from a vecenv
+ * (dener_vecenv_world), are ignored. */
 DENER_API void dener_world_destroy(dener_world* world);
 
-/* Copy the world's config (with the caller's struct_size) into *cfg. */
+/* Copy the world's config into *cfg. The caller sets cfg->struct_size (sizeof as it compiled
+ * dener_world_config); only that many bytes are written. Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_world_get_config(const dener_world* world, dener_world_config* cfg);
 
-/* info->struct_size must be set by the caller. */
+/* Fill *info with the world's sizes and counters; the caller sets info->struct_size.
+ * Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_world_info_get(const dener_world* world, dener_world_info* info);
 
-/* Start the next episode from the world's own seed stream. */
+/* Start the next episode from the world's own seed stream: new positions (see
+ * arena_half_size), zero velocities, steps = 0, zero rewards, episode + 1. */
 DENER_API dener_status dener_world_reset(dener_world* world);
 
-/* Restart the seed stream at `seed`, then reset: the same seed always gives the same episode. */
+/* Restart the seed stream at `seed`, then reset: the same seed always gives the same episode.
+ * The episode counter restarts at 0. */
 DENER_API dener_status dener_world_reset_seeded(dener_world* world, uint64_t seed);
 
 /* Advance one step. actions holds u for every agent, [n_agents][2], finite (MPE does not clip
- * u; the trainer's actors give u in [-1, 1]). n_actions = 2 * n_agents. After the call the
- * rewards and reward terms of this step are available. */
+ * u; the trainer's actors give u in [-1, 1]). n_actions >= 2 * n_agents. After the call the
+ * rewards and reward terms of this step are available. Errors: DENER_ERR_BUFFER_TOO_SMALL,
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index); the world is
+ * not stepped then. */
 DENER_API dener_status dener_world_step(dener_world* world, const double* actions, size_t n_actions);
 
-/* Write every agent's observation into obs, [n_agents][obs_stride] (rows zero-padded).
- * n_obs >= n_agents * obs_stride. */
+/* Write every agent's observation into obs, [n_agents][obs_stride] (rows zero-padded; the
+ * layout is that of the config's obs_mode, see dener_obs_mode). n_obs >= n_agents * obs_stride.
+ * Errors: DENER_ERR_BUFFER_TOO_SMALL. */
 DENER_API dener_status dener_world_observe(const dener_world* world, double* obs, size_t n_obs);
 
-/* The size of agent `agent`'s observation. */
+/* *dim receives the size of agent `agent`'s observation (0 <= agent < n_agents).
+ * Errors: DENER_ERR_INVALID_ARGUMENT for an agent out of range. */
 DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t agent, int32_t* dim);
 
-/* The last step's reward per agent, [n_agents]; zeros after a reset or set_state. */
+/* The last step's reward per agent, [n_agents] (n_rewards >= n_agents); zeros after a reset or
+ * set_state. Errors: DENER_ERR_BUFFER_TOO_SMALL. */
 DENER_API dener_status dener_world_rewards(const dener_world* world, double* rewards, size_t n_rewards);
 
-/* The last step's reward terms, [n_agents][DENER_TERM_COUNT]; each row sums to the reward. */
+/* The last step's reward terms, [n_agents][DENER_TERM_COUNT] in DENER_TERM_* order
+ * (n_terms >= n_agents * DENER_TERM_COUNT); each row sums to the agent's reward.
+ * Errors: DENER_ERR_BUFFER_TOO_SMALL. */
 DENER_API dener_status dener_world_reward_terms(const dener_world* world, double* terms, size_t n_terms);
 
-/* Copy the state out. Each pointer may be NULL to skip it; otherwise its count must cover it:
- * agent_pos and agent_vel [n_agents][2], obstacle_pos [n_obstacles][2]. */
+/* Copy the state out: positions in metres, velocities in m/s. Each pointer may be NULL to skip
+ * it; otherwise its count must cover it: agent_pos and agent_vel [n_agents][2], obstacle_pos
+ * [n_obstacles][2]. Errors: DENER_ERR_BUFFER_TOO_SMALL (nothing is written then). */
 DENER_API dener_status dener_world_get_state(const dener_world* world,
                                              double* agent_pos, size_t n_agent_pos,
                                              double* agent_vel, size_t n_agent_vel,
@@ -301,7 +333,8 @@ DENER_API dener_status dener_world_get_state(const dener_world* world,
 
 /* Inject a state (tests, deployment, replays). Each pointer may be NULL to keep that part.
  * Every value must be finite; |velocity| is not clamped here (the next step clamps it).
- * The step counter is kept; rewards become zero. On error nothing changes. */
+ * The step counter is kept; rewards become zero. Errors: DENER_ERR_BUFFER_TOO_SMALL,
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf value; on error nothing changes. */
 DENER_API dener_status dener_world_set_state(dener_world* world,
                                              const double* agent_pos, size_t n_agent_pos,
                                              const double* agent_vel, size_t n_agent_vel,
@@ -315,7 +348,10 @@ DENER_API dener_status dener_world_set_state(dener_world* world,
  * indices[offsets[i] .. offsets[i+1]) in increasing distance (ties by index) for kNN and in
  * increasing index for CR. offsets has n_agents + 1 entries. *n_edges (if not NULL) receives
  * the number of indices; call with indices = NULL and n_indices = 0 to learn it. The network
- * is the world's configured protocol evaluated on the current positions. */
+ * is the world's configured protocol evaluated on the current positions. Any of the three
+ * pointers may be NULL, not all. Errors: DENER_ERR_NULL_POINTER if all are NULL,
+ * DENER_ERR_BUFFER_TOO_SMALL if n_offsets < n_agents + 1 or n_indices < the number of edges
+ * (nothing is written then). */
 DENER_API dener_status dener_world_neighbours(const dener_world* world,
                                               int32_t* offsets, size_t n_offsets,
                                               int32_t* indices, size_t n_indices,
@@ -329,17 +365,21 @@ typedef struct dener_network_stats {
   double mean_r_np;       /* mean R^NP over pursuers (in the configured semantics) */
 } dener_network_stats;
 
+/* Statistics of the network of the current positions into *stats (the caller sets
+ * stats->struct_size). Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats);
 
 /* Pursuit statistics of the current state: what evaluation and training report per step. */
 typedef struct dener_step_metrics {
   uint32_t struct_size; /* set by the caller to sizeof(dener_step_metrics) */
-  double dist_min;      /* over pursuers, of the distance to the nearest evader */
-  double dist_mean;
-  double dist_max;
+  double dist_min;      /* over pursuers, of the distance to the nearest evader, metres */
+  double dist_mean;     /* the mean over pursuers of the same distance */
+  double dist_max;      /* the largest */
   int64_t captures;     /* pursuer-evader pairs in contact (dist <= r_p + r_e) */
 } dener_step_metrics;
 
+/* The pursuit statistics of the current state into *metrics (the caller sets
+ * metrics->struct_size). Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_world_metrics(const dener_world* world, dener_step_metrics* metrics);
 
 /* ---------------------------------------------------------------------------------------------
@@ -358,20 +398,29 @@ typedef struct dener_vecenv_config {
                          * Default 1. */
 } dener_vecenv_config;
 
+/* Fill *cfg with the defaults (1 world, one thread per core, auto-reset), as
+ * dener_world_config_default does. Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_vecenv_config_default(dener_vecenv_config* cfg, size_t struct_size);
 
-/* Make B worlds from one world config. World b's seed stream is derived from (cfg->seed, b). */
+/* Make B worlds from one world config (both configs are copied). World b's seed stream is
+ * derived from (cfg->seed, b). Errors: those of dener_world_config_validate,
+ * DENER_ERR_INVALID_ARGUMENT for n_worlds or n_threads out of range, DENER_ERR_STRUCT_SIZE;
+ * on error *out is set to NULL. */
 DENER_API dener_status dener_vecenv_create(const dener_world_config* world_cfg,
                                            const dener_vecenv_config* vec_cfg,
                                            dener_vecenv** out);
+/* Free a vecenv and its worlds (pointers from dener_vecenv_world become invalid). NULL is
+ * ignored. */
 DENER_API void dener_vecenv_destroy(dener_vecenv* env);
 
-/* The sizes of one world (steps and episode of world 0) and the number of worlds. */
+/* The sizes of one world into *info (steps and episode of world 0; the caller sets
+ * info->struct_size) and the number of worlds B into *n_worlds. Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_vecenv_info_get(const dener_vecenv* env, dener_world_info* info,
                                              int32_t* n_worlds);
 
 /* Reset every world; seed stream b restarts from (seed, b). Writes the first observations
- * into obs ([B][n_agents][obs_stride]) unless obs is NULL. */
+ * into obs ([B][n_agents][obs_stride]) unless obs is NULL. Errors: DENER_ERR_BUFFER_TOO_SMALL
+ * (nothing is reset then). */
 DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, double* obs, size_t n_obs);
 
 /* Step every world. actions [B][n_agents][2] (finite). Outputs (any may be NULL):
@@ -382,7 +431,9 @@ DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, doub
  *   done      [B]: 1 where the episode reached episode_length at this step, else 0
  *   final_obs [B][n_agents][obs_stride]: the observation at the end of the step, before any
  *             auto-reset (what a replay buffer stores as the next observation)
- * On an invalid action nothing is stepped. */
+ * Errors: DENER_ERR_BUFFER_TOO_SMALL for actions or a given output whose count is short,
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index and world); no
+ * world is stepped then. */
 DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
                                          const double* actions, size_t n_actions,
                                          double* obs, size_t n_obs,
@@ -393,7 +444,7 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
 
 /* Borrow world b (0 <= b < B) to read its state, network or info. The pointer stays valid
  * until the vecenv is destroyed; dener_world_destroy on it does nothing; do not use it while
- * vecenv_step runs. */
+ * vecenv_step runs. Errors: DENER_ERR_INVALID_ARGUMENT for b out of range (*world is NULL). */
 DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world);
 
 /* ---------------------------------------------------------------------------------------------
@@ -411,26 +462,27 @@ typedef struct dener_trainer_config {
 
   /* Networks: `layers` hidden layers of `hidden` ReLU units; actors end in tanh (u in [-1,1]^2),
    * critics in one linear unit. float32. */
-  int32_t hidden; /* default 64 */
+  int32_t hidden; /* units per hidden layer, 1 .. 4096; default 64 */
   int32_t layers; /* 1 .. 4; default 2 */
 
   /* Optimisation (openai/maddpg's defaults). */
-  double actor_lr;          /* Adam learning rate; default 1e-2 */
-  double critic_lr;         /* default 1e-2 */
+  double actor_lr;          /* Adam learning rate of the actors (finite, >= 0); default 1e-2 */
+  double critic_lr;         /* of the critics (finite, >= 0); default 1e-2 */
   double gamma;             /* discount in [0, 1]; default 0.95 */
   double tau;               /* Polyak rate of the target networks in (0, 1]; default 0.01 */
-  int32_t batch_size;       /* default 1024 */
-  int32_t update_every;     /* one update round per this many env steps; default 100 */
-  int64_t learning_starts;  /* transitions stored before the first update; default 25600 */
-  int64_t replay_capacity;  /* transitions kept (ring); default 1000000 */
-  double grad_clip;         /* per-tensor gradient-norm clip, <= 0 disables; default 0.5 */
-  double actor_reg;         /* weight of mean(pre-tanh^2) in the actor loss; default 1e-3 */
+  int32_t batch_size;       /* transitions per update, 1 .. 2^20; default 1024 */
+  int32_t update_every;     /* one update round per this many env steps (>= 1); default 100 */
+  int64_t learning_starts;  /* transitions stored before the first update, 0 .. replay_capacity;
+                             * default 25600 */
+  int64_t replay_capacity;  /* transitions kept (ring), >= batch_size; default 1000000 */
+  double grad_clip;         /* per-tensor gradient-norm clip (finite), <= 0 disables; default 0.5 */
+  double actor_reg;         /* weight (>= 0) of mean(pre-tanh^2) in the actor loss; default 1e-3 */
 
   /* Exploration: Gaussian noise on u (then clipped to [-1,1]) with a standard deviation that
    * decays linearly from noise_start to noise_end over noise_decay_episodes episodes. */
-  double noise_start;           /* default 0.3 */
-  double noise_end;             /* default 0.05 */
-  int64_t noise_decay_episodes; /* default 20000 */
+  double noise_start;           /* std at episode 0 (finite, >= 0); default 0.3 */
+  double noise_end;             /* std from noise_decay_episodes on (finite, >= 0); default 0.05 */
+  int64_t noise_decay_episodes; /* >= 0 (0: noise_end from the start); default 20000 */
 
   /* Variants. */
   int32_t critic_input;   /* dener_critic_input; default DENER_CRITIC_STATE */
@@ -438,75 +490,97 @@ typedef struct dener_trainer_config {
                            * sharing; the critic also sees the agent's own observation);
                            * default 0 */
   int32_t twin_critics;   /* non-zero: TD3's clipped double-Q; default 0 */
-  double target_noise;    /* TD3 target smoothing std (0 = off); default 0 */
-  double target_noise_clip; /* default 0.5 */
-  int32_t policy_delay;   /* actors and targets update every this many rounds; default 1 */
+  double target_noise;    /* TD3 target smoothing std (>= 0, 0 = off); default 0 */
+  double target_noise_clip; /* the smoothing noise is clipped to +-this (>= 0); default 0.5 */
+  int32_t policy_delay;   /* actors and targets update every this many rounds, 1 .. 1000;
+                           * default 1 */
 
   /* Parallel worlds feeding one replay buffer, and the threads stepping them. Results are
    * bit-identical for the same seed and config whatever n_threads is. */
-  int32_t n_worlds;  /* default 1 */
-  int32_t n_threads; /* 0 = one per core; default 1 */
+  int32_t n_worlds;  /* 1 .. 65536; default 1 */
+  int32_t n_threads; /* 0 .. 1024, 0 = one per core; default 1 */
 
   uint64_t seed; /* network initialisation, noise and replay sampling; default 0 */
 } dener_trainer_config;
 
+/* Fill *cfg with the defaults (openai/maddpg's, listed at each field), as
+ * dener_world_config_default does. Errors: DENER_ERR_STRUCT_SIZE (*cfg is not written). */
 DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, size_t struct_size);
 
-/* Check a trainer config without making a trainer. The message names the first offending field. */
+/* Check a trainer config without making a trainer; *cfg is not changed. Errors:
+ * DENER_ERR_INVALID_ARGUMENT for a value outside its documented range, NaN/Inf or an unknown
+ * critic_input (the message names the first offending field), DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_trainer_config_validate(const dener_trainer_config* cfg);
 
 /* Per-episode metrics of one world's finished episode, given to the train callback. */
 typedef struct dener_episode_metrics {
-  uint32_t struct_size;
+  uint32_t struct_size;     /* set by the library to the size it filled: a caller built against
+                             * a newer dener.h reads only the fields below it */
   int64_t episode;          /* 0-based count of finished episodes (all worlds) */
   int64_t env_steps;        /* transitions stored so far */
   int64_t update_rounds;    /* update rounds so far */
   double pursuer_reward;    /* the episode's summed reward, averaged over pursuers */
   double evader_reward;     /* summed reward, averaged over evaders */
-  double pursuer_terms[DENER_TERM_COUNT]; /* the same, per term */
-  double evader_terms[DENER_TERM_COUNT];
+  double pursuer_terms[DENER_TERM_COUNT]; /* the same, per term (DENER_TERM_* order) */
+  double evader_terms[DENER_TERM_COUNT];  /* the evaders' summed reward per term */
   double dist_min;          /* per step min/mean/max over pursuers of the distance to the */
-  double dist_mean;         /* nearest evader, averaged over the episode's steps */
-  double dist_max;
+  double dist_mean;         /* nearest evader (metres), averaged over the episode's steps */
+  double dist_max;          /* (dener_step_metrics per step) */
   double captures;          /* pursuer-evader contacts summed over the episode */
-  double mean_degree;       /* network statistics averaged over the episode's steps */
-  double reach_share;
-  double critic_loss;       /* the latest update round's mean losses (0 before the first) */
-  double actor_loss;
+  double mean_degree;       /* network statistics (dener_network_stats) averaged over the */
+  double reach_share;       /* episode's steps */
+  double critic_loss;       /* the latest update round's mean critic loss (0 before the first) */
+  double actor_loss;        /* and mean actor loss */
   double noise_std;         /* exploration noise used in this episode */
   double elapsed_seconds;   /* wall time since this train call began */
 } dener_episode_metrics;
 
 /* Called after every finished episode. Return 0 to go on, non-zero to stop. All worlds finish
  * their episodes at the same step, so training stops once every episode of that step has been
- * reported (dener_trainer_train then returns DENER_OK). Do not save or export from inside the
- * callback: the trainer is between worlds there; save after dener_trainer_train returns. */
+ * reported (dener_trainer_train then returns DENER_OK). It runs on the thread that called
+ * dener_trainer_train; *metrics is valid during the call only; user is train's `user`. Do not
+ * use the trainer being trained from inside the callback (no save or export: it is between
+ * worlds there); save after dener_trainer_train returns. It must not unwind (longjmp or a C++
+ * exception) through the library: dener.hpp catches and rethrows after the call. */
 typedef int32_t (*dener_episode_callback)(const dener_episode_metrics* metrics, void* user);
 
 typedef struct dener_trainer dener_trainer;
 
+/* Make a MADDPG trainer for n_worlds worlds of *world_cfg with *trainer_cfg (both copied): an
+ * actor and a critic per agent (one pair for all pursuers with share_pursuers), randomly
+ * initialised from trainer_cfg->seed; nothing is trained yet. Errors: those of
+ * dener_world_config_validate and dener_trainer_config_validate (the message names the field);
+ * on error *out is set to NULL. */
 DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
                                             const dener_trainer_config* trainer_cfg,
                                             dener_trainer** out);
+
+/* Free a trainer (NULL is ignored). Files it wrote are kept. */
 DENER_API void dener_trainer_destroy(dener_trainer* trainer);
 
 /* Train until at least `episodes` (> 0) more episodes have finished, counted over all worlds:
  * episodes finish n_worlds at a time, so the count can overshoot to the next multiple of
- * n_worlds. callback may be NULL. */
+ * n_worlds. Blocks until then, or until the callback (may be NULL) asks to stop; user is passed
+ * to it unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs). */
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
                                            dener_episode_callback callback, void* user);
 
-/* Counters: finished episodes, stored transitions, update rounds (any pointer may be NULL). */
+/* Counters: finished episodes, stored transitions, update rounds (any pointer may be NULL).
+ * Only a NULL trainer is an error. */
 DENER_API dener_status dener_trainer_progress(const dener_trainer* trainer, int64_t* episodes,
                                               int64_t* env_steps, int64_t* update_rounds);
 
 /* Actions of every agent for the observations of one world: obs [n_agents][obs_stride],
  * actions [n_agents][2]. explore = 0: deterministic actors; non-zero: with the current
- * exploration noise (drawn from a stream separate from training's). */
+ * exploration noise (drawn from a stream separate from training's). n_obs >= n_agents *
+ * obs_stride, n_actions >= 2 * n_agents; obs must be finite. Errors: DENER_ERR_BUFFER_TOO_SMALL,
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf observation; actions is not written then. */
 DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* obs, size_t n_obs,
                                          double* actions, size_t n_actions, int32_t explore);
 
-/* Copies of the configs the trainer runs with (struct_size set by the caller). */
+/* Copies of the configs the trainer runs with (struct_size set by the caller). Either pointer
+ * may be NULL, not both. Errors: DENER_ERR_NULL_POINTER if both are NULL,
+ * DENER_ERR_STRUCT_SIZE for either (then neither is written). */
 DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer,
                                                 dener_world_config* world_cfg,
                                                 dener_trainer_config* trainer_cfg);
@@ -514,14 +588,22 @@ DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer,
 /* Checkpoint: every network, optimiser state, counter, RNG state and both configs, as a
  * safetensors file. The write is atomic (temp file, fsync, rename): a crash leaves the old
  * file or the new one, never a torn one. The replay buffer is saved too unless
- * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). */
+ * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). The
+ * directory must exist. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO
+ * when the file cannot be written (the message has the system's reason; an existing file is
+ * kept as it was). */
 DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const char* path,
                                           int32_t include_replay);
 
-/* Make a trainer from a checkpoint: training continues exactly where it stopped. */
+/* Make a trainer from a checkpoint (dener_trainer_save): training continues exactly where it
+ * stopped. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO for a missing or
+ * unreadable file or one that is not a regular file, DENER_ERR_FORMAT for a truncated or
+ * corrupt file, a policy file or another format version (the message says which); on error
+ * *out is set to NULL. */
 DENER_API dener_status dener_trainer_load(const char* path, dener_trainer** out);
 
-/* Write the actors (and the world config) as a policy file, safetensors, atomically. */
+/* Write the actors (and the world config) as a policy file, safetensors, atomically (see
+ * dener_policy_load). Errors: as dener_trainer_save. */
 DENER_API dener_status dener_trainer_export_policy(const dener_trainer* trainer, const char* path);
 
 /* ---------------------------------------------------------------------------------------------
@@ -531,16 +613,24 @@ DENER_API dener_status dener_trainer_export_policy(const dener_trainer* trainer,
 typedef struct dener_policy dener_policy;
 
 /* Load a policy file (or the actors of a checkpoint). Truncated, corrupt, wrong-version or
- * wrong-shape files are DENER_ERR_FORMAT with a message saying what is wrong. */
+ * wrong-shape files are DENER_ERR_FORMAT with a message saying what is wrong; a missing or
+ * unreadable file is DENER_ERR_IO, an empty path DENER_ERR_INVALID_ARGUMENT. On error *out is
+ * set to NULL. */
 DENER_API dener_status dener_policy_load(const char* path, dener_policy** out);
+
+/* Free a policy (NULL is ignored). Destroy the deployment controllers borrowing it first. */
 DENER_API void dener_policy_destroy(dener_policy* policy);
 
-/* The world config the policy was trained in (its observation layout must be reproduced). */
+/* The world config the policy was trained in (its observation layout must be reproduced: make
+ * the world that feeds dener_policy_act from it). The caller sets cfg->struct_size.
+ * Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_policy_world_config(const dener_policy* policy, dener_world_config* cfg);
 
 /* The deterministic action of agent `agent` (0 .. n_agents-1) for its own observation alone:
- * obs has obs_dim(agent) values (n_obs >= that), action receives 2. Allocates nothing: safe in
- * a real-time control loop (one handle per thread). */
+ * obs has obs_dim(agent) values (n_obs >= that; a whole obs_stride row may be passed), finite;
+ * action receives u in [-1, 1]^2 (n_action >= 2). Allocates nothing: safe in a real-time control
+ * loop (one handle per thread). Errors: DENER_ERR_INVALID_ARGUMENT for an agent out of range or
+ * a NaN/Inf observation, DENER_ERR_BUFFER_TOO_SMALL; action is not written then. */
 DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, const double* obs,
                                         size_t n_obs, double* action, size_t n_action);
 
@@ -631,7 +721,7 @@ typedef struct dener_deploy_setpoint {
 typedef struct dener_deploy_status {
   uint32_t struct_size;   /* set by the caller to sizeof(dener_deploy_status) */
   int64_t ticks;          /* successful dener_deploy_tick calls so far */
-  int64_t poses_accepted;
+  int64_t poses_accepted; /* dener_deploy_set_pose calls that succeeded */
   int64_t poses_rejected; /* bad drone index, NaN/Inf, out of range, time going backwards */
   int32_t estop;          /* non-zero while engaged */
   int32_t n_mode[DENER_DEPLOY_MODE_COUNT]; /* pursuers in each dener_deploy_mode now (after
@@ -650,6 +740,7 @@ DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, siz
  * configs are DENER_ERR_INVALID_ARGUMENT naming the field; on error *out is NULL. */
 DENER_API dener_status dener_deploy_create(dener_policy* policy, const dener_deploy_config* cfg,
                                            dener_deploy** out);
+/* Free a controller (NULL is ignored); the policy it borrows is not freed. */
 DENER_API void dener_deploy_destroy(dener_deploy* deploy);
 
 /* Number of drones the controller expects (n_pursuers + n_evaders, from the policy's world)
@@ -689,7 +780,8 @@ DENER_API dener_status dener_deploy_estop(dener_deploy* deploy, int32_t engaged)
 DENER_API dener_status dener_deploy_tick(dener_deploy* deploy, double now,
                                          dener_deploy_setpoint* setpoints, size_t n_setpoints);
 
-/* status->struct_size must be set by the caller. */
+/* The controller's counters and the pursuers' modes into *status; status->struct_size must be
+ * set by the caller. Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_deploy_status_get(const dener_deploy* deploy, dener_deploy_status* status);
 
 #ifdef __cplusplus

@@ -21,6 +21,10 @@
  *    dener_render_options_default (which sets struct_size), then change fields. Fields are only
  *    ever appended; the library reads only the bytes struct_size covers.
  *  - Every pointer, size and enum is checked; nothing throws or aborts across the boundary.
+ *    As in dener.h, DENER_ERR_NULL_POINTER (a NULL handle, world or required pointer),
+ *    DENER_ERR_OUT_OF_MEMORY and DENER_ERR_INTERNAL are not repeated at each function; an
+ *    `opts` argument that is not NULL is checked as dener_render_options_validate does
+ *    (DENER_ERR_INVALID_ARGUMENT naming the field, DENER_ERR_STRUCT_SIZE).
  *  - Thread safety: distinct handles (and distinct worlds) may be used from distinct threads
  *    at once; one handle must be used by one thread at a time.
  *  - Output is deterministic: the same state and options give byte-identical pixels and PNG
@@ -83,6 +87,7 @@ extern "C" {
  * dener_render_abi_version() with the value it was written for. */
 #define DENER_RENDER_ABI_VERSION 1
 
+/* The loaded library's ABI major (DENER_RENDER_ABI_VERSION of the library that was built). */
 DENER_RENDER_API int32_t dener_render_abi_version(void);
 
 /* The message of the last failed dener_render_* call on this thread ("" if none). Valid until
@@ -136,10 +141,13 @@ typedef struct dener_render_options {
 } dener_render_options;
 
 /* Fill *opts with the defaults. struct_size must be sizeof(dener_render_options) as the caller
- * compiled it; opts->struct_size is set to it. */
+ * compiled it; opts->struct_size is set to it. Errors: DENER_ERR_STRUCT_SIZE (*opts is not
+ * written). */
 DENER_RENDER_API dener_status dener_render_options_default(dener_render_options* opts, size_t struct_size);
 
-/* Check options without drawing. The message names the first offending field. */
+/* Check options without drawing. Errors: DENER_ERR_INVALID_ARGUMENT for a value outside its
+ * documented range, a non-finite number, a flag other than 0 / 1 or a bad title (the message
+ * names the first offending field), DENER_ERR_STRUCT_SIZE. */
 DENER_RENDER_API dener_status dener_render_options_validate(const dener_render_options* opts);
 
 /* The pixel geometry the options give for a world (see "Geometry" above). */
@@ -157,6 +165,8 @@ typedef struct dener_render_layout {
   int32_t scale_bar_row;    /* v0: its centre row */
 } dener_render_layout;
 
+/* The geometry `opts` (NULL: the defaults) gives for `world` into *layout; the caller sets
+ * layout->struct_size. Draws nothing. Errors: DENER_ERR_STRUCT_SIZE. */
 DENER_RENDER_API dener_status dener_render_layout_get(const dener_world* world, const dener_render_options* opts,
                                                       dener_render_layout* layout);
 
@@ -166,7 +176,8 @@ DENER_RENDER_API dener_status dener_render_layout_get(const dener_world* world, 
 
 /* Draw the current state into a PNG file at `path` (always PNG, whatever the extension). The
  * file is written whole or not at all (DENER_ERR_IO with the system's reason, e.g. a missing
- * directory). opts may be NULL for the defaults. */
+ * directory). opts may be NULL for the defaults. Errors: DENER_ERR_IO, DENER_ERR_INVALID_ARGUMENT
+ * for an empty path. */
 DENER_RENDER_API dener_status dener_render_snapshot_png(const dener_world* world, const dener_render_options* opts,
                                                         const char* path);
 
@@ -186,6 +197,7 @@ typedef struct dener_render_recorder dener_render_recorder;
  * defaults). It holds no frames yet. On error *out is set to NULL. */
 DENER_RENDER_API dener_status dener_render_recorder_create(const dener_world* world, const dener_render_options* opts,
                                                            dener_render_recorder** out);
+/* Free a recorder and its frames (NULL is ignored). */
 DENER_RENDER_API void dener_render_recorder_destroy(dener_render_recorder* rec);
 
 /* Store the world's current state as the next frame: agent and obstacle positions, the step
@@ -200,16 +212,21 @@ DENER_RENDER_API dener_status dener_render_recorder_frame_count(const dener_rend
 /* Forget every stored frame (the options stay). */
 DENER_RENDER_API dener_status dener_render_recorder_clear(dener_render_recorder* rec);
 
-/* Frame `index` (0 .. n_frames-1) drawn as a snapshot into rgb (as dener_render_snapshot_rgb). */
+/* Frame `index` (0 .. n_frames-1) drawn as a snapshot into rgb (as dener_render_snapshot_rgb).
+ * Errors: DENER_ERR_INVALID_ARGUMENT for an index out of range, DENER_ERR_BUFFER_TOO_SMALL. */
 DENER_RENDER_API dener_status dener_render_recorder_frame_rgb(const dener_render_recorder* rec, int64_t index,
                                                               uint8_t* rgb, size_t n_bytes);
 
 /* The trajectory image of the stored frames: every agent's path as a tail that fades from
  * light and thin (oldest) to full colour and thick (newest), a hollow ring of the body's
  * radius at its first position, a filled disc at its last, and the obstacles of the last
- * frame. No edges or CR circles. At least one frame is needed (else DENER_ERR_STATE). */
+ * frame. No edges or CR circles. At least one frame is needed (else DENER_ERR_STATE). The PNG
+ * is written whole or not at all. Errors: DENER_ERR_STATE, DENER_ERR_IO. */
 DENER_RENDER_API dener_status dener_render_recorder_trajectory_png(const dener_render_recorder* rec,
                                                                    const char* path);
+
+/* The same trajectory image into rgb, as dener_render_snapshot_rgb lays it out.
+ * Errors: DENER_ERR_STATE (no frames), DENER_ERR_BUFFER_TOO_SMALL. */
 DENER_RENDER_API dener_status dener_render_recorder_trajectory_rgb(const dener_render_recorder* rec, uint8_t* rgb,
                                                                    size_t n_bytes);
 
