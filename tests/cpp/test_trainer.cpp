@@ -151,7 +151,7 @@ TEST(CppTrainer, TrainCallsTheCallbackOncePerEpisodeInOrder) {
   const dener::TrainerProgress p = t.progress();
   EXPECT_EQ(p.episodes, 12);
   EXPECT_EQ(p.env_steps, 12 * 10);  // 12 episodes of 10 steps, one transition per world-step
-  // Rounds start at 80 transitions and run every 10 env steps of both worlds (20 transitions).
+  // learning_starts (80 transitions) is passed after 8 of the 12 episodes: some rounds ran.
   EXPECT_GT(p.update_rounds, 0);
 
   // No callback at all.
