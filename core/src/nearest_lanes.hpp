@@ -35,18 +35,16 @@ struct Nearest {
   Lanes d2[K], index[K];
 };
 
-// The query points of one call: kLanes positions, each with the index it must not list itself
-// as (-1: none) and, for role-filtered calls, its role (0 or 1).
+// The query points of one call: kLanes positions, each with the index of pts it must not list
+// (itself; -1: none).
 struct Queries {
-  Lanes x, y, self, role;
+  Lanes x, y, self;
 };
 
-// The K nearest pts[j], j in [0, n), with d2 <= s2 and j != self, per lane. by_role: only
-// points of the other role, where points j < first_of_role1 have role 0 and the rest role 1.
-// (Vectors pass by reference only: by value they would change the psABI without AVX.)
+// The K nearest pts[j], j in [0, n), with d2 <= s2 and j != self, per lane. (Vectors pass by
+// reference only: by value they would change the psABI without AVX.)
 template <int K>
-void nearest(const Vec2* pts, int32_t n, const Queries& q, double s2, bool by_role, int32_t first_of_role1,
-             Nearest<K>& out) {
+void nearest(const Vec2* pts, int32_t n, const Queries& q, double s2, Nearest<K>& out) {
   for (int r = 0; r < K; ++r) {
     out.d2[r] = Lanes{} + kFar;
     out.index[r] = Lanes{} - 1.0;
@@ -55,8 +53,7 @@ void nearest(const Vec2* pts, int32_t n, const Queries& q, double s2, bool by_ro
     const auto jd = static_cast<double>(j);
     const Lanes dx = q.x - pts[j].x, dy = q.y - pts[j].y;
     const Lanes d = dx * dx + dy * dy;
-    LaneMask in = (d <= s2) & (q.self != jd);
-    if (by_role) in &= q.role != (j >= first_of_role1 ? 1.0 : 0.0);
+    const LaneMask in = (d <= s2) & (q.self != jd);
     Lanes xk = in ? d : Lanes{} + kFar;
     Lanes xi = Lanes{} + jd;
     // Once the new point has taken a slot, the entry it displaced moves down every later slot

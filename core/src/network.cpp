@@ -204,10 +204,9 @@ void knn_all_pairs_lanes(const Vec2* pos, int32_t n, int32_t* out, std::vector<C
       q.x[l] = pos[i].x;
       q.y[l] = pos[i].y;
       q.self[l] = static_cast<double>(i);
-      q.role[l] = 0.0;
     }
     lanes::Nearest<K + 1> near;
-    lanes::nearest<K + 1>(pos, n, q, lanes::kFar, false, 0, near);
+    lanes::nearest<K + 1>(pos, n, q, lanes::kFar, near);
     for (int l = 0; l < count; ++l) {
       const int32_t i = i0 + l;
       int32_t* row = out + static_cast<size_t>(i) * K;

@@ -391,15 +391,15 @@ void lane_to_nearest(const lanes::Nearest<K>& ln, int l, int32_t index_base, Nea
   }
 }
 
-// For every lane of q, the k nearest of pts[0..n) (lanes::nearest's filters): fixed K up to 4,
-// the insertion lists beyond.
-void nearest_group(const Vec2* pts, int32_t n, const lanes::Queries& q, double s2, bool by_role,
-                   int32_t first_of_role1, Nearest* const* near /* [kLanes]; repeats allowed */) {
+// For every lane of q, the k nearest of pts[0..n) within range, not the lane's self (stored as
+// index_base + j): fixed K up to 4, the insertion lists beyond.
+void nearest_group(const Vec2* pts, int32_t n, int32_t index_base, const lanes::Queries& q, double s2,
+                   Nearest* const* near /* [kLanes]; repeats allowed */) {
   auto fixed = [&](auto k_tag) {
     constexpr int K = decltype(k_tag)::value;
     lanes::Nearest<K> ln;
-    lanes::nearest<K>(pts, n, q, s2, by_role, first_of_role1, ln);
-    for (int l = 0; l < kLanes; ++l) lane_to_nearest(ln, l, 0, *near[l]);
+    lanes::nearest<K>(pts, n, q, s2, ln);
+    for (int l = 0; l < kLanes; ++l) lane_to_nearest(ln, l, index_base, *near[l]);
   };
   switch (near[0]->k) {
     case 0: for (int l = 0; l < kLanes; ++l) near[l]->count = 0; return;
@@ -413,8 +413,7 @@ void nearest_group(const Vec2* pts, int32_t n, const lanes::Queries& q, double s
         nl.count = 0;
         for (int32_t j = 0; j < n; ++j) {
           const double d2 = dist2(Vec2{q.x[l], q.y[l]}, pts[j]);
-          const bool other_role = (j >= first_of_role1 ? 1.0 : 0.0) != q.role[l];
-          if (d2 <= s2 && j != q.self[l] && (!by_role || other_role)) nl.offer(d2, j);
+          if (d2 <= s2 && j != q.self[l]) nl.offer(d2, index_base + j);
         }
       }
   }
@@ -448,18 +447,29 @@ void World::observe_local_group(const int32_t* agents, ObsSlots* const* slots) c
     q.y[l] = no_self.y[l] = p.y;
     q.self[l] = static_cast<double>(agents[l]);
     no_self.self[l] = -1.0;
-    q.role[l] = no_self.role[l] = is_evader(agents[l]) ? 1.0 : 0.0;
     obstacles[l] = &slots[l]->obstacles;
     pursuers[l] = &slots[l]->pursuers;
     targets[l].k = 1;
     target[l] = &targets[l];
   }
-  nearest_group(obstacles_.data(), cfg_.n_obstacles, no_self, s2, false, 0, obstacles);
+  nearest_group(obstacles_.data(), cfg_.n_obstacles, 0, no_self, s2, obstacles);
   // Pursuers other than the lane's agent: a pursuer's teammates, an evader's threats.
-  nearest_group(pos_.data(), np, q, s2, false, 0, pursuers);
-  // The target: the nearest agent of the other role (never the agent itself).
-  nearest_group(pos_.data(), n_agents_, q, s2, true, np, target);
+  nearest_group(pos_.data(), np, 0, q, s2, pursuers);
+  // The target, the nearest agent of the other role: for a pursuer the nearest evader (a
+  // search over the evaders alone), for an evader the nearest pursuer, which is its first
+  // pursuer slot when it has one.
+  bool any_evader = false;
+  for (int l = 0; l < kLanes; ++l) any_evader = any_evader || is_evader(agents[l]);
+  nearest_group(pos_.data() + np, n_agents_ - np, np, no_self, s2, target);
   for (int l = 0; l < kLanes; ++l) slots[l]->target = targets[l].count > 0 ? targets[l].index[0] : -1;
+  if (any_evader) {
+    if (cfg_.local_k_agents == 0) nearest_group(pos_.data(), np, 0, no_self, s2, target);
+    for (int l = 0; l < kLanes; ++l) {
+      if (!is_evader(agents[l])) continue;
+      const Nearest& near = cfg_.local_k_agents == 0 ? targets[l] : slots[l]->pursuers;
+      slots[l]->target = near.count > 0 ? near.index[0] : -1;
+    }
+  }
 }
 
 // Large worlds: the grid's candidates, in cell order, into the insertion lists.
