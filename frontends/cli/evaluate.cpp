@@ -226,7 +226,8 @@ int run_eval(const EvalOptions& opt) {
   write_text_file(json_path, eval_json(r).dump(2) + "\n");
   if (json_path != "-") out << "\nwrote " << json_path << "\n" << std::flush;
   // The pictures of evaluation episode 0 go next to the policy (the run folder).
-  leave_episode_images(policy_path, seed, fs::path(policy_path).parent_path().string());
+  leave_episode_images(policy_path, seed, fs::path(policy_path).parent_path().string(),
+                       opt.json_path == "-" ? stderr : stdout);
   return 0;
 }
 

@@ -140,18 +140,19 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
   return out;
 }
 
-void leave_episode_images(const std::string& policy_path, uint64_t seed, const std::string& dir) {
+void leave_episode_images(const std::string& policy_path, uint64_t seed, const std::string& dir,
+                          std::FILE* messages) {
   EpisodeDrawing what;
   what.snapshot_png = (fs::path(dir) / "snapshot.png").string();
   what.trajectory_png = (fs::path(dir) / "trajectory.png").string();
   try {
     draw_episode(policy_path, seed, what);
-    std::printf("wrote %s and %s (evaluation episode 0, seed %llu)\n", what.snapshot_png.c_str(),
-                what.trajectory_png.c_str(), static_cast<unsigned long long>(seed));
+    std::fprintf(messages, "wrote %s and %s (evaluation episode 0, seed %llu)\n", what.snapshot_png.c_str(),
+                 what.trajectory_png.c_str(), static_cast<unsigned long long>(seed));
   } catch (const RuntimeError& e) {
     std::fprintf(stderr, "dener: warning: no images of the evaluation episode: %s\n", e.what());
   }
-  std::fflush(stdout);
+  std::fflush(messages);
 }
 
 }  // namespace dener_cli

@@ -6,6 +6,7 @@
 #include <dener/render.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 namespace dener_cli {
@@ -33,7 +34,9 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
 
 // The images a run folder gets (snapshot.png, trajectory.png) for evaluation episode 0 from
 // `seed`. A failure to draw is reported as a warning on stderr, not an error: the run's data
-// (checkpoint, policy, eval.json) matters more than its pictures.
-void leave_episode_images(const std::string& policy_path, uint64_t seed, const std::string& dir);
+// (checkpoint, policy, eval.json) matters more than its pictures. The "wrote" line goes to
+// `messages` (stderr when stdout carries JSON).
+void leave_episode_images(const std::string& policy_path, uint64_t seed, const std::string& dir,
+                          std::FILE* messages = stdout);
 
 }  // namespace dener_cli
