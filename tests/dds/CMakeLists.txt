@@ -40,14 +40,20 @@ set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
 
 # dener deploy + dener simproxy as two processes on loopback (deploy_loop.py): a policy trained
 # once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop) and the
-# ros2 wire, each with signal exits. About 15 s each, in real time.
+# ros2 wire, each with signal exits. About 15 s each, in real time (the training: 5 s of CPU).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
+  # Under the sanitizers the training would take minutes: a barely trained policy, and the
+  # checks that need a learnt chase are left out (deploy_loop.py --sanitizers).
+  set(dds_loop_flags)
+  if(DENER_SANITIZE)
+    set(dds_loop_flags --sanitizers)
+  endif()
   foreach(phase train chase faults ros2 evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
-              ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase})
+              ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
     set_tests_properties(dds.loop.${phase} PROPERTIES LABELS dds TIMEOUT 300)
     if(phase STREQUAL "train")
       set_tests_properties(dds.loop.${phase} PROPERTIES FIXTURES_SETUP dds_policy)

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """`dener deploy` and `dener simproxy` as two processes talking Cyclone DDS on loopback only.
 
-usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE
+usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
   train   (fixture) trains the pursuers' policy once: CONFIG with 5 pursuers, no obstacles,
-          local observations, a few thousand episodes (seconds in Release)
+          local observations, 2,500 episodes (5 s of CPU in Release)
   chase   native mode: the pursuers take off, chase a fleeing evader, and their mean distance
           to it falls; SIGINT makes deploy land every pursuer and exit 130, SIGTERM makes
           simproxy exit 143. Both take the loopback config through CYCLONEDDS_URI, with
@@ -17,6 +17,10 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE
           lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
+--sanitizers (ASan/UBSan builds, where the training takes minutes): the fixture trains 100
+episodes (a few seconds) only, so the pursuers do not chase, and the checks that need a trained policy (the
+distance falls) are left out; everything else - the modes, the faults, the emergency stop, the
+signal exits, loopback only - is checked as in Release, under the sanitizers.
 Every run locks a DDS domain of its own (1 .. 99) and tags its drone names with the PID and the
 phase, so concurrent test runs never see each other's topics.
 """
@@ -40,31 +44,35 @@ def expect(cond, msg):
 
 
 def main():
-    if len(sys.argv) != 6 or sys.argv[5] not in PHASES:
+    args = [a for a in sys.argv[1:] if a != "--sanitizers"]
+    sanitizers = len(args) != len(sys.argv) - 1
+    if len(args) != 5 or args[4] not in PHASES:
         sys.exit(__doc__)
-    dener, config, loopback, work, phase = sys.argv[1:]
+    dener, config, loopback, work, phase = args
     os.makedirs(work, exist_ok=True)
     policy_dir = os.path.join(work, "policy")
     if phase == "train":
-        return train(dener, config, policy_dir)
+        return train(dener, config, policy_dir, 100 if sanitizers else 2500)
     policy = os.path.join(policy_dir, "policy.safetensors")
     expect(os.path.exists(policy), f"{policy} missing: the train phase (fixture) must run first")
     out = os.path.join(work, phase)
     os.makedirs(out, exist_ok=True)
-    Loop(dener, loopback, policy, out, phase).run()
+    Loop(dener, loopback, policy, out, phase, learned=not sanitizers).run()
 
 
-def train(dener, config, out_dir):
+def train(dener, config, out_dir, episodes):
     # 5 pursuers and 1 evader as in the deployment; no obstacles (the loop has none); local
-    # observations (decentralised: each pursuer sees only what is near it). 2,500 episodes: the
-    # learning starts after 512 (quick_knn's learning_starts) and the pursuers have learnt to
-    # close in well before 2,500 (their evaluation distance falls from 1.15 m to about 0.7 m).
+    # observations (decentralised: each pursuer sees only what is near it); quick_knn's learner
+    # (learning starts after 512 episodes). After 2,500 episodes the loop's mean distance falls
+    # to 0.59 / 0.54 / 0.48 / 0.39 of its start with train.seed 0 / 1 / 2 / 3 (the check wants
+    # < 0.75; an untrained policy stays at 1.03). Cheaper learners (batch 256) evaluate as well
+    # in the world but chase worse in the loop (0.78 with seed 1).
     if os.path.exists(out_dir):
         import shutil
         shutil.rmtree(out_dir)
     cmd = [dener, "train", config, "--set", "world.n_pursuers=5", "--set", "world.n_obstacles=0",
            "--set", 'world.obs_mode="local"', "--set", "eval.episodes=0", "--set", "train.checkpoint_every=0",
-           "--episodes", "2500", "--out", out_dir]
+           "--episodes", str(episodes), "--out", out_dir]
     t0 = time.monotonic()
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     print(f"$ {' '.join(cmd)} -> {p.returncode} ({time.monotonic() - t0:.1f} s)")
@@ -101,8 +109,9 @@ class Loop:
     # starting distances are 1.4 .. 1.55 m.
     START = [-0.8, -0.6, -0.8, -0.3, -0.8, 0.0, -0.8, 0.3, -0.8, 0.6, 0.6, 0.1]
 
-    def __init__(self, dener, loopback, policy, out, phase):
+    def __init__(self, dener, loopback, policy, out, phase, learned):
         self.dener, self.loopback, self.policy, self.out, self.phase = dener, loopback, policy, out, phase
+        self.learned = learned
         pid = os.getpid()
         self.domain = own_domain(1, 99)
         tag = f"t{pid}{phase[0]}"
@@ -159,6 +168,9 @@ class Loop:
 
     def check_distance_falls(self, sim):
         d = sim["distance"]
+        if not self.learned:
+            print("(sanitizer build: an untrained policy, the distance is not checked)")
+            return
         expect(len(d) >= 8, f"only {len(d)} per-second distance samples")
         first = d[0]["mean"]  # before the pursuers have taken off
         best_late = min(s["mean"] for s in d[-4:])
@@ -285,7 +297,8 @@ class Loop:
         e = [d for d in s["drones"] if d["role"] == "evader"][0]
         moved = ((e["final"]["x"] - self.START[10]) ** 2 + (e["final"]["y"] - self.START[11]) ** 2) ** 0.5
         print(f"the policy's evader moved {moved:.2f} m, top speed {e['max_speed']:.2f} m/s")
-        expect(moved > 0.3, f"the policy's evader moved only {moved:.2f} m in 3 s")
+        if self.learned:  # an untrained actor's force commands are tiny
+            expect(moved > 0.3, f"the policy's evader moved only {moved:.2f} m in 3 s")
         expect(e["max_speed"] <= 1.3 + 1e-9, f"the evader flew at {e['max_speed']:.3f} m/s > its 1.3 m/s")
         for d in s["drones"]:
             if d["role"] == "pursuer":
