@@ -1,5 +1,5 @@
 # Install rules: libdener (with its SOVERSION symlinks), the C and C++ headers, a relocatable
-# CMake package (find_package(dener) -> dener::dener, dener::cpp) and dener.pc.
+# CMake package (find_package(dener) -> dener::dener, dener::cpp, ...) and dener.pc, dener-render.pc.
 #
 # dener_core is a private static library linked into libdener through $<BUILD_INTERFACE:...>;
 # it is never installed and never appears in the exported targets.
@@ -72,6 +72,8 @@ foreach(_dener_dir LIBDIR INCLUDEDIR)
   endif()
 endforeach()
 configure_file("${PROJECT_SOURCE_DIR}/cmake/dener.pc.in" "${PROJECT_BINARY_DIR}/dener.pc" @ONLY)
-install(FILES "${PROJECT_BINARY_DIR}/dener.pc"
+# dener-render.pc: the renderer (it requires dener, so --libs dener-render gives both).
+configure_file("${PROJECT_SOURCE_DIR}/cmake/dener-render.pc.in" "${PROJECT_BINARY_DIR}/dener-render.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/dener.pc" "${PROJECT_BINARY_DIR}/dener-render.pc"
   DESTINATION "${DENER_INSTALL_PKGCONFIGDIR}"
   COMPONENT development)

@@ -14,7 +14,7 @@ if(DENER_BUILD_DDS)
   add_subdirectory(dds)  # libdener_dds, dener deploy + simproxy on loopback
 endif()
 add_subdirectory(abi)    # libdener and libdener_render against the ABI baselines in abi/
-add_subdirectory(install) # cmake --install, then build examples/c with CMake and pkg-config
+add_subdirectory(install) # cmake --install, then build examples/c and examples/cpp with CMake and pkg-config
 add_subdirectory(rust)   # bindings/rust and examples/rust with cargo (when cargo is found)
 if(DENER_BUILD_BENCHMARKS)
   add_subdirectory(bench)

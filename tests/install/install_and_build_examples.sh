@@ -152,17 +152,20 @@ PKG_CONFIG_PATH="$PCDIR"
 export PKG_CONFIG_PATH
 got=$("$PKG_CONFIG" --modversion dener) || fail "pkg-config does not find dener in $PCDIR"
 [ "$got" = "$VERSION" ] || fail "pkg-config says dener $got, want $VERSION"
-flags=$("$PKG_CONFIG" --cflags --libs dener)
-echo "pkg-config --cflags --libs dener: $flags"
-# dener.pc describes libdener; libdener_render lies in the same libdir, so -ldener_render is
-# all the renderer needs. $EXTRA_FLAGS and $flags are word-split on purpose.
+# dener-render.pc requires dener.pc: its flags are both libraries'.
+flags=$("$PKG_CONFIG" --cflags --libs dener-render) || fail "pkg-config does not find dener-render in $PCDIR"
+echo "pkg-config --cflags --libs dener-render: $flags"
+for lib in -ldener_render -ldener; do
+  case " $flags " in *" $lib "*) ;; *) fail "dener-render's flags lack $lib: $flags" ;; esac
+done
+# $EXTRA_FLAGS and $flags are word-split on purpose.
 # shellcheck disable=SC2086
 "$CC" -std=c99 -Wall -Wextra -pedantic -Werror $EXTRA_FLAGS "$SOURCE_DIR/examples/c/main.c" \
-  -o "$WORK_DIR/example_pc_c" $flags -ldener_render
+  -o "$WORK_DIR/example_pc_c" $flags
 run pkg-config-c "$WORK_DIR/example_pc_c" "$LIB"
 # shellcheck disable=SC2086
 "$CXX" -std=c++20 -Wall -Wextra -pedantic -Wconversion -Werror $EXTRA_FLAGS "$SOURCE_DIR/examples/cpp/main.cpp" \
-  -o "$WORK_DIR/example_pc_cpp" $flags -ldener_render
+  -o "$WORK_DIR/example_pc_cpp" $flags
 run pkg-config-cpp "$WORK_DIR/example_pc_cpp" "$LIB"
 
 step "PASS: installed dener builds and runs examples/c and examples/cpp with CMake and pkg-config"
