@@ -4,19 +4,12 @@
 #include <string>
 
 #include "dener/core/deploy.hpp"
-#include "dener/core/learn/policy.hpp"
 #include "guard.hpp"
+#include "handles.hpp"
 
 using dener::capi::guard;
 using dener::capi::require_not_null;
 namespace core = dener::core;
-namespace learn = dener::core::learn;
-
-// The policy handle is defined in trainer_api.cpp; this definition must stay token-identical
-// to that one (one definition rule).
-struct dener_policy {
-  learn::Policy p;
-};
 
 struct dener_deploy {
   std::unique_ptr<core::Deployment> d;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "dener/core/learn/policy.hpp"
 #include "dener/core/vecenv.hpp"
 #include "dener/core/world.hpp"
 #include "dener/dener.h"
@@ -28,6 +29,11 @@ struct dener_vecenv {
   }
   std::unique_ptr<dener::core::VecEnv> env;
   std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world
+};
+
+// Exported actors (trainer_api.cpp loads them, deploy_api.cpp borrows them).
+struct dener_policy {
+  dener::core::learn::Policy p;
 };
 
 namespace dener::capi {

@@ -8,6 +8,7 @@
 #include "dener/core/learn/policy.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "guard.hpp"
+#include "handles.hpp"
 
 using dener::capi::guard;
 using dener::capi::require_capacity;
@@ -16,9 +17,6 @@ namespace learn = dener::core::learn;
 
 struct dener_trainer {
   std::unique_ptr<learn::Trainer> t;
-};
-struct dener_policy {
-  learn::Policy p;
 };
 
 namespace {
