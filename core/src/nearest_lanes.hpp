@@ -4,8 +4,8 @@
 // world, so per-query insertion branches mispredict. Here every point goes, for all lanes at
 // once, through a fixed insertion network of K compare-and-swap steps: blends, no data-dependent
 // branch, the lists in registers. Points come in index order and a new point only goes before
-// strictly farther ones, so equal d2 stay in index order: the exact (d2, index) order. Indices travel as doubles (exact
-// below 2^53).
+// strictly farther ones, so equal d2 stay in index order: the exact (d2, index) order. Indices
+// travel as doubles (exact below 2^53).
 //
 // GCC/Clang vector extensions: AVX2 registers under -march=native, SSE2 pairs otherwise (the
 // auto-vectoriser does not manage the insertion network).
