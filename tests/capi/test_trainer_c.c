@@ -23,76 +23,10 @@
 #include "dener/dener.h"
 
 /* =============================================================================================
- * Harness (the same checks as test_capi.c)
+ * Harness: tests/capi/check.h
  * =========================================================================================== */
 
-static int g_passed = 0;
-static int g_failed = 0;
-
-static int check_impl(int ok, const char* what, const char* file, int line) {
-  if (ok) {
-    ++g_passed;
-  } else {
-    ++g_failed;
-    fprintf(stderr, "%s:%d: FAILED: %s\n", file, line, what);
-  }
-  return ok;
-}
-
-#define CHECK(cond) check_impl((cond) ? 1 : 0, #cond, __FILE__, __LINE__)
-
-static int is_word_char(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-}
-
-/* Does msg mention `field` as a whole word ("obs" is not found in "n_obs")? */
-static int names_field(const char* msg, const char* field) {
-  const size_t n = strlen(field);
-  const char* p = msg;
-  while ((p = strstr(p, field)) != NULL) {
-    const int starts = (p == msg) || !is_word_char(p[-1]);
-    const int ends = !is_word_char(p[n]);
-    if (starts && ends) return 1;
-    ++p;
-  }
-  return 0;
-}
-
-/* The call returned `want`, and dener_last_error() is non-empty and names `field`. */
-static int check_error_impl(dener_status got, dener_status want, const char* field, const char* what,
-                            const char* file, int line) {
-  const char* msg = dener_last_error();
-  const char* problem = NULL;
-  if (got != want)
-    problem = "wrong status";
-  else if (msg == NULL || msg[0] == '\0')
-    problem = "dener_last_error() is empty";
-  else if (!names_field(msg, field))
-    problem = "dener_last_error() does not name the field";
-  if (problem == NULL) {
-    ++g_passed;
-    return 1;
-  }
-  ++g_failed;
-  fprintf(stderr, "%s:%d: FAILED: %s\n    %s: got %s (%d), want %s (%d), field \"%s\", message \"%s\"\n", file,
-          line, what, problem, dener_status_name(got), (int)got, dener_status_name(want), (int)want, field,
-          msg ? msg : "(null)");
-  return 0;
-}
-
-#define CHECK_ERROR(call, code, field) check_error_impl((call), (code), (field), #call, __FILE__, __LINE__)
-#define CHECK_OK(call) check_ok_impl((call), #call, __FILE__, __LINE__)
-
-static int check_ok_impl(dener_status st, const char* what, const char* file, int line) {
-  if (st == DENER_OK) {
-    ++g_passed;
-    return 1;
-  }
-  ++g_failed;
-  fprintf(stderr, "%s:%d: FAILED: %s\n    returned %s (%d): %s\n", file, line, what, dener_status_name(st), (int)st,
-          dener_last_error());
-  return 0;
-}
+#include "check.h"
 
 static int all_bytes(const void* p, size_t n, unsigned char value) {
   const unsigned char* b = (const unsigned char*)p;
