@@ -18,8 +18,9 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._arrays import address, as_input, readonly
+from ._handle import OwnedHandle
 from .config import _Config
-from .errors import StateError
+
 
 MODE_NAMES = ("waiting", "takeoff", "chase", "hold", "land", "landed", "estop")  # dener_deploy_mode
 SETPOINT_DTYPE = np.dtype(S.DeploySetpoint)  # the C struct's layout, field for field
@@ -39,8 +40,10 @@ class DeployConfig(_Config):
         super().__init__(_c=_c, **overrides)
 
 
-class Deployment:
+class Deployment(OwnedHandle):
     """A controller for `policy` (a dener.Policy, kept alive and borrowed by the controller)."""
+
+    _kind, _destroy = "Deployment", "dener_deploy_destroy"
 
     def __init__(self, policy, config=None, **overrides):
         self._h = None
@@ -56,26 +59,6 @@ class Deployment:
         self._setpoints = np.zeros(self.n_pursuers, dtype=SETPOINT_DTYPE)
         self._setpoints_view = readonly(self._setpoints)
         self._pose = S.DeployPose()
-
-    @property
-    def handle(self):
-        if self._h is None:
-            raise StateError("this Deployment is closed")
-        return self._h
-
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h is not None:
-            self._lib.dener_deploy_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def set_pose(self, drone, t, x, y, z=0.0, yaw=0.0):
         """The latest pose of drone `drone` (pursuers first, then evaders) at time t (seconds).

@@ -15,8 +15,9 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._arrays import address
+from ._handle import OwnedHandle
 from .config import RenderOptions
-from .errors import InvalidArgument, StateError
+from .errors import InvalidArgument
 from .world import World
 
 
@@ -86,9 +87,11 @@ def mp4_supported():
     return bool(s.value)
 
 
-class Recorder:
+class Recorder(OwnedHandle):
     """An episode's frames, drawn as a trajectory image or a video:
     ``rec = Recorder(world, width=400); rec.capture(world) ...; rec.video("run.mp4", fps=10)``."""
+
+    _kind, _destroy = "Recorder", "dener_render_recorder_destroy"
 
     def __init__(self, world, options=None, **overrides):
         self._h = None
@@ -97,26 +100,6 @@ class Recorder:
         h = C.c_void_p()
         lib.dener_render_recorder_create(_world_handle(world), C.byref(self._opts.c), C.byref(h))
         self._lib, self._h = lib, h.value
-
-    @property
-    def handle(self):
-        if self._h is None:
-            raise StateError("this Recorder is closed")
-        return self._h
-
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h is not None:
-            self._lib.dener_render_recorder_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def capture(self, world):
         """Store the world's current state as the next frame."""

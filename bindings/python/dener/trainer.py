@@ -24,6 +24,7 @@ import numpy as np
 from . import _lib
 from . import _records as R
 from ._arrays import address, as_input, readonly
+from ._handle import OwnedHandle
 from .config import TrainerConfig, WorldConfig
 from .errors import InvalidArgument, StateError
 from .world import World
@@ -59,10 +60,12 @@ class _SigintFlag:
             self._old = None
 
 
-class Trainer:
+class Trainer(OwnedHandle):
     """``Trainer(world=None, config=None, **trainer_overrides)``: world is a WorldConfig, a
     dict or a World (its config is used); config a TrainerConfig or a dict; keyword overrides
     apply to the trainer config, e.g. ``Trainer(WorldConfig(n_pursuers=2), batch_size=64)``."""
+
+    _kind, _destroy = "Trainer", "dener_trainer_destroy"
 
     def __init__(self, world=None, config=None, **overrides):
         wcfg = _world_config(world)
@@ -90,26 +93,6 @@ class Trainer:
         w.close()
         self._actions = np.zeros((self.n_agents, 2))
         self._actions_view = readonly(self._actions)
-
-    @property
-    def handle(self):
-        if self._h is None:
-            raise StateError("this Trainer is closed")
-        return self._h
-
-    def close(self):
-        h, self._h = getattr(self, "_h", None), None
-        if h is not None:
-            self._lib.dener_trainer_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     # -- training ------------------------------------------------------------------------------
     def train(self, episodes, callback=None, checkpoint=None, include_replay=True):
@@ -192,9 +175,11 @@ class Trainer:
         self._lib.dener_trainer_export_policy(self.handle, _lib.path_arg(path))
 
 
-class Policy:
+class Policy(OwnedHandle):
     """Exported actors: ``Policy(path)`` (a policy file or a checkpoint). act(agent, obs) runs
     agent's deterministic actor on its own observation alone."""
+
+    _kind, _destroy = "Policy", "dener_policy_destroy"
 
     def __init__(self, path):
         self._h = None
@@ -213,27 +198,11 @@ class Policy:
         """The same as Policy(path)."""
         return cls(path)
 
-    @property
-    def handle(self):
-        if self._h is None:
-            raise StateError("this Policy is closed")
-        return self._h
-
     def close(self):
+        """Destroy the C policy now (not while a Deployment borrows it). Idempotent."""
         if getattr(self, "_h", None) is not None and any(d._h is not None for d in self._borrowers):
             raise StateError("this Policy is used by an open Deployment: close the Deployment first")
-        h, self._h = getattr(self, "_h", None), None
-        if h is not None:
-            self._lib.dener_policy_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
+        super().close()
 
     def world_config(self):
         """The WorldConfig the policy was trained in (its observation layout must be reproduced)."""

@@ -12,8 +12,9 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._arrays import address, as_input, readonly
+from ._handle import OwnedHandle
 from .config import VecEnvConfig, WorldConfig
-from .errors import StateError
+
 from .world import World
 
 VecStep = collections.namedtuple("VecStep", ["obs", "rewards", "terms", "done", "final_obs"])
@@ -23,11 +24,13 @@ done [B] (bool: the episode reached episode_length at this step), final_obs (the
 the end of the step, before any auto-reset: what a replay buffer stores as the next one)."""
 
 
-class VecEnv:
+class VecEnv(OwnedHandle):
     """B copies of one world. ``VecEnv(config, n_worlds=8, n_threads=2, auto_reset=True,
     **world_overrides)``; n_worlds / n_threads / auto_reset left None take the library's
     defaults (1 world, one thread per core, auto-reset on). Results do not depend on n_threads.
     """
+
+    _kind, _destroy = "VecEnv", "dener_vecenv_destroy"
 
     def __init__(self, config=None, *, n_worlds=None, n_threads=None, auto_reset=None, **world_overrides):
         wcfg = WorldConfig._coerce(config, world_overrides)
@@ -54,30 +57,11 @@ class VecEnv:
                           address(self._terms), self._terms.size, address(self._done), self._done.size,
                           address(self._final_obs), self._final_obs.size)
 
-    @property
-    def handle(self):
-        """The dener_vecenv* (an int), for calling the C ABI directly."""
-        if self._h is None:
-            raise StateError("this VecEnv is closed")
-        return self._h
-
-    def close(self):
-        """Destroy the worlds now; Worlds borrowed with world() become unusable. Idempotent."""
-        h, self._h = getattr(self, "_h", None), None
-        if h is None:
-            return
+    def _release(self, h):
+        # Worlds borrowed with world() become unusable with their vecenv.
         for w in self._worlds.values():
             w._h = None
         self._lib.dener_vecenv_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def info(self):
         """(WorldInfo of world 0, n_worlds)."""

@@ -13,14 +13,16 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._arrays import address, as_input, readonly
+from ._handle import OwnedHandle
 from .config import WorldConfig
-from .errors import StateError
 
 
-class World:
+class World(OwnedHandle):
     """A world made from a WorldConfig (or a dict) and keyword overrides, e.g.
     ``World(n_pursuers=10, protocol="knn")``. Created reset (episode 0 from the config's seed).
     """
+
+    _kind, _destroy = "World", "dener_world_destroy"
 
     def __init__(self, config=None, **overrides):
         cfg = WorldConfig._coerce(config, overrides)
@@ -62,28 +64,12 @@ class World:
                                                               "_offsets")}
 
     # -- lifetime ------------------------------------------------------------------------------
-    @property
-    def handle(self):
-        """The dener_world* (an int), for calling the C ABI directly."""
-        if self._h is None:
-            raise StateError("this World is closed" if self._owner is None else
-                             "this World belongs to a VecEnv that is closed")
-        return self._h
+    def _closed_message(self):
+        return "this World is closed" if self._owner is None else "this World belongs to a VecEnv that is closed"
 
-    def close(self):
-        """Destroy the C world now (a borrowed world is only forgotten). Idempotent."""
-        h, self._h = getattr(self, "_h", None), None
-        if h is not None and self._owner is None:
+    def _release(self, h):
+        if self._owner is None:  # a world borrowed from a VecEnv is only forgotten
             self._lib.dener_world_destroy(h)
-
-    def __del__(self):
-        self.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     # -- queries -------------------------------------------------------------------------------
     def info(self):
