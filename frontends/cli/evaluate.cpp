@@ -58,6 +58,43 @@ std::string resolve_policy_path(const std::string& path) {
   throw RuntimeError("'" + path + "' is a directory without policy.safetensors or checkpoint.safetensors");
 }
 
+void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
+                  const std::function<void(int32_t)>& after_step) {
+  const dener_world_info info = world_info(world);
+  const int32_t na = info.n_agents, stride = info.obs_stride;
+  std::vector<int32_t> dims(static_cast<size_t>(na));
+  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world, a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
+  std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
+  check(dener_world_reset_seeded(world, seed), "dener_world_reset_seeded");
+  after_step(0);
+  for (int32_t t = 0; t < info.episode_length; ++t) {
+    check(dener_world_observe(world, obs.data(), obs.size()), "dener_world_observe");
+    for (int32_t a = 0; a < na; ++a) {
+      const size_t ua = static_cast<size_t>(a);
+      check(dener_policy_act(policy, a, obs.data() + ua * static_cast<size_t>(stride), static_cast<size_t>(dims[ua]),
+                             act.data() + 2 * ua, 2),
+            "dener_policy_act");
+    }
+    check(dener_world_step(world, act.data(), act.size()), "dener_world_step");
+    after_step(t + 1);
+  }
+}
+
+EvalSettings run_eval_settings(const std::string& path) {
+  Config cfg = default_config();
+  std::error_code ec;
+  if (fs::is_directory(path, ec) && fs::exists(fs::path(path) / "config.toml", ec)) {
+    try {
+      load_config_file((fs::path(path) / "config.toml").string(), cfg);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dener: warning: ignoring the run's config.toml (%s); using the default [eval] settings\n",
+                   e.what());
+      cfg = default_config();
+    }
+  }
+  return cfg.eval;
+}
+
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
                            const std::function<bool()>& interrupted) {
   if (episodes < 1) throw UsageError("evaluation needs at least 1 episode, not " + std::to_string(episodes));
@@ -76,25 +113,12 @@ EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uin
   const dener_world_info info = world_info(world.get());
   r.steps_per_episode = info.episode_length;
 
-  const int32_t na = info.n_agents, stride = info.obs_stride;
-  std::vector<int32_t> dims(static_cast<size_t>(na));
-  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world.get(), a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
-  std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
   const double inv_t = 1.0 / static_cast<double>(info.episode_length);
-
   for (int64_t k = 0; k < episodes; ++k) {
     if (interrupted && interrupted()) throw RuntimeError("evaluation interrupted");
-    check(dener_world_reset_seeded(world.get(), seed + static_cast<uint64_t>(k)), "dener_world_reset_seeded");
     double dmin = 0.0, dmean = 0.0, dmax = 0.0, caps = 0.0, degree = 0.0, reach = 0.0;
-    for (int32_t t = 0; t < info.episode_length; ++t) {
-      check(dener_world_observe(world.get(), obs.data(), obs.size()), "dener_world_observe");
-      for (int32_t a = 0; a < na; ++a) {
-        const size_t ua = static_cast<size_t>(a);
-        check(dener_policy_act(policy.get(), a, obs.data() + ua * static_cast<size_t>(stride),
-                               static_cast<size_t>(dims[ua]), act.data() + 2 * ua, 2),
-              "dener_policy_act");
-      }
-      check(dener_world_step(world.get(), act.data(), act.size()), "dener_world_step");
+    play_episode(policy.get(), world.get(), seed + static_cast<uint64_t>(k), [&](int32_t t) {
+      if (t == 0) return;
       dener_step_metrics m{};
       m.struct_size = sizeof m;
       check(dener_world_metrics(world.get(), &m), "dener_world_metrics");
@@ -107,7 +131,7 @@ EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uin
       caps += static_cast<double>(m.captures);
       degree += ns.mean_degree;
       reach += ns.reach_share;
-    }
+    });
     r.dist_min.push_back(dmin * inv_t);
     r.dist_mean.push_back(dmean * inv_t);
     r.dist_max.push_back(dmax * inv_t);
@@ -201,20 +225,10 @@ void write_text_file(const std::string& path, const std::string& text) {
 int run_eval(const EvalOptions& opt) {
   const std::string policy_path = resolve_policy_path(opt.path);
   // Defaults: the run's [eval] table when given a run directory, else the CLI's.
-  Config cfg = default_config();
-  std::error_code ec;
-  if (fs::is_directory(opt.path, ec) && fs::exists(fs::path(opt.path) / "config.toml", ec)) {
-    try {
-      load_config_file((fs::path(opt.path) / "config.toml").string(), cfg);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "dener: warning: ignoring the run's config.toml (%s); using the default [eval] settings\n",
-                   e.what());
-      cfg = default_config();
-    }
-  }
+  const EvalSettings settings = run_eval_settings(opt.path);
   // A run trained with eval.episodes = 0 (no evaluation after training) still evaluates here.
-  const int64_t episodes = opt.episodes.value_or(cfg.eval.episodes > 0 ? cfg.eval.episodes : 100);
-  const uint64_t seed = opt.seed.value_or(cfg.eval.seed);
+  const int64_t episodes = opt.episodes.value_or(settings.episodes > 0 ? settings.episodes : 100);
+  const uint64_t seed = opt.seed.value_or(settings.seed);
   if (episodes < 1) throw UsageError("--episodes must be >= 1");
 
   const EvalReport r = evaluate_policy(policy_path, episodes, seed);

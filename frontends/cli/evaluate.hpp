@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "config_file.hpp"
+
 namespace dener_cli {
 
 struct EvalReport {
@@ -33,6 +35,18 @@ struct EvalReport {
 // RuntimeError is thrown.
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
                            const std::function<bool()>& interrupted = {});
+
+// One episode of a policy in `world` (made from the policy's world config): reset with
+// dener_world_reset_seeded(seed), then every agent acts with dener_policy_act on its own
+// observation (decentralised execution) for episode_length steps. after_step(t) runs after the
+// reset (t = 0) and after every step (t = 1 .. episode_length).
+void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
+                  const std::function<void(int32_t)>& after_step);
+
+// The [eval] settings of the run a path names: its config.toml when the path is a run directory
+// with one (a config that no longer loads is a warning, and the defaults are used), else the
+// defaults.
+EvalSettings run_eval_settings(const std::string& path);
 
 // The Table II summary: Min / Ave / Max distance, capture rate, captures per episode, network.
 void print_eval_table(std::ostream& out, const EvalReport& r);

@@ -6,7 +6,6 @@
 
 #include "capi.hpp"
 #include "commands.hpp"
-#include "config_file.hpp"
 #include "evaluate.hpp"
 #include "render_episode.hpp"
 
@@ -28,17 +27,7 @@ int run_render(const RenderOptions& opt) {
   const fs::path run_dir = fs::path(policy_path).parent_path();
 
   // The seed: --seed, else the run's eval.seed (episode 0 of its evaluation), else the default.
-  Config cfg = default_config();
-  std::error_code ec;
-  if (fs::is_directory(opt.path, ec) && fs::exists(fs::path(opt.path) / "config.toml", ec)) {
-    try {
-      load_config_file((fs::path(opt.path) / "config.toml").string(), cfg);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "dener: warning: ignoring the run's config.toml (%s)\n", e.what());
-      cfg = default_config();
-    }
-  }
-  const uint64_t seed = opt.seed.value_or(cfg.eval.seed);
+  const uint64_t seed = opt.seed.value_or(run_eval_settings(opt.path).seed);
 
   // What: --what, else from --out's extension, else a snapshot.
   std::string what = opt.what;

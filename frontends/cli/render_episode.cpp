@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "capi.hpp"
+#include "evaluate.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
@@ -60,33 +61,11 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
   const WorldPtr world = make_world(wcfg);
   const dener_world_info info = world_info(world.get());
 
-  const int32_t na = info.n_agents, stride = info.obs_stride;
-  std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
-  std::vector<int32_t> dims(static_cast<size_t>(na));
-  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world.get(), a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
-  // The episode from `seed`, deterministic actors; after_step(t) runs after reset (t = 0) and
-  // after every step.
-  auto rollout = [&](auto&& after_step) {
-    check(dener_world_reset_seeded(world.get(), seed), "dener_world_reset_seeded");
-    after_step(0);
-    for (int32_t t = 0; t < info.episode_length; ++t) {
-      check(dener_world_observe(world.get(), obs.data(), obs.size()), "dener_world_observe");
-      for (int32_t a = 0; a < na; ++a) {
-        const size_t ua = static_cast<size_t>(a);
-        check(dener_policy_act(policy.get(), a, obs.data() + ua * static_cast<size_t>(stride),
-                               static_cast<size_t>(dims[ua]), act.data() + 2 * ua, 2),
-              "dener_policy_act");
-      }
-      check(dener_world_step(world.get(), act.data(), act.size()), "dener_world_step");
-      after_step(t + 1);
-    }
-  };
-
   // First pass: where the agents go, so that the view holds the arena and every agent all the
   // episode long (a trained evader can leave the arena; MPE does not wall it in).
   double lo[2] = {-wcfg.arena_half_size, -wcfg.arena_half_size}, hi[2] = {wcfg.arena_half_size, wcfg.arena_half_size};
-  std::vector<double> pos(static_cast<size_t>(na) * 2);
-  rollout([&](int32_t) {
+  std::vector<double> pos(static_cast<size_t>(info.n_agents) * 2);
+  play_episode(policy.get(), world.get(), seed, [&](int32_t) {
     check(dener_world_get_state(world.get(), pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_get_state");
     for (size_t i = 0; i < pos.size(); ++i) {
       lo[i % 2] = std::min(lo[i % 2], pos[i]);
@@ -109,7 +88,7 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
   RecorderPtr rec;
   dener_step_metrics m{};
   m.struct_size = sizeof m;
-  rollout([&](int32_t t) {
+  play_episode(policy.get(), world.get(), seed, [&](int32_t t) {
     if (t == 0) {
       check_render(dener_render_recorder_create(world.get(), &opts, &rec_raw), "dener_render_recorder_create");
       rec.reset(rec_raw);
