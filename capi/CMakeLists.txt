@@ -2,6 +2,7 @@
 # linker version script), and SOVERSION is the ABI major.
 add_library(dener SHARED
   src/convert.cpp
+  src/reflect_api.cpp
   src/status.cpp
   src/vecenv_api.cpp
   src/trainer_api.cpp

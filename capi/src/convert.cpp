@@ -1,90 +1,112 @@
 #include "convert.hpp"
 
-#include "guard.hpp"
+#include <algorithm>
+#include <array>
+#include <type_traits>
 
 namespace dener::capi {
+namespace {
+using namespace ::dener::core::learn;  // the trainer table's enum names
 
-dener_world_config to_c(const WorldConfig& c) {
-  dener_world_config o{};
-  o.struct_size = sizeof(o);
-  o.n_pursuers = c.n_pursuers;
-  o.n_evaders = c.n_evaders;
-  o.n_obstacles = c.n_obstacles;
-  o.arena_half_size = c.arena_half_size;
-  o.pursuer_radius = c.pursuer_radius;
-  o.pursuer_accel = c.pursuer_accel;
-  o.pursuer_max_speed = c.pursuer_max_speed;
-  o.evader_radius = c.evader_radius;
-  o.evader_accel = c.evader_accel;
-  o.evader_max_speed = c.evader_max_speed;
-  o.obstacle_radius = c.obstacle_radius;
-  o.dt = c.dt;
-  o.damping = c.damping;
-  o.mass = c.mass;
-  o.contact_force = c.contact_force;
-  o.contact_margin = c.contact_margin;
-  o.episode_length = c.episode_length;
-  o.obs_mode = static_cast<int32_t>(c.obs_mode);
-  o.local_k_obstacles = c.local_k_obstacles;
-  o.local_k_agents = c.local_k_agents;
-  o.sensing_range = c.sensing_range;
-  o.seed = c.seed;
-  o.reward_mode = static_cast<int32_t>(c.reward_mode);
-  o.protocol = static_cast<int32_t>(c.protocol);
-  o.d_cr = c.d_cr;
-  o.knn_k = c.knn_k;
-  o.hops = c.hops;
-  o.np_semantics = static_cast<int32_t>(c.np_semantics);
-  for (int i = 0; i < 3; ++i) o.np_weights[i] = c.np_weights[static_cast<size_t>(i)];
-  o.bound_form = static_cast<int32_t>(c.bound_form);
-  o.bound_cap = c.bound_cap;
-  o.w_collision = c.w_collision;
-  o.w_capture = c.w_capture;
-  o.capture_mode = static_cast<int32_t>(c.capture_mode);
-  o.w_distance = c.w_distance;
-  return o;
+// ----- one member at a time ----------------------------------------------------------------
+
+// The C member type of a table's core type: bool and enums are int32_t, Real3 is double[3].
+template <class T>
+struct c_type {
+  using type = std::conditional_t<std::is_same_v<T, bool> || std::is_enum_v<T>, int32_t, T>;
+};
+template <>
+struct c_type<Real3> {
+  using type = double[3];
+};
+template <class T>
+using c_type_t = typename c_type<T>::type;
+
+template <class D, class S>
+void assign(D& d, const S& s) {
+  if constexpr (std::is_same_v<S, bool>)
+    d = s ? 1 : 0;
+  else if constexpr (std::is_same_v<D, bool>)
+    d = s != 0;
+  else
+    d = static_cast<D>(s);
 }
+inline void assign(double (&d)[3], const Real3& s) { std::copy(s.begin(), s.end(), d); }
+inline void assign(Real3& d, const double (&s)[3]) { std::copy(s, s + 3, d.begin()); }
 
-WorldConfig from_c(const dener_world_config* user) {
-  const dener_world_config o = read_sized(user, kWorldConfigV1Size, to_c(WorldConfig{}), "world config");
-  WorldConfig c;
-  c.n_pursuers = o.n_pursuers;
-  c.n_evaders = o.n_evaders;
-  c.n_obstacles = o.n_obstacles;
-  c.arena_half_size = o.arena_half_size;
-  c.pursuer_radius = o.pursuer_radius;
-  c.pursuer_accel = o.pursuer_accel;
-  c.pursuer_max_speed = o.pursuer_max_speed;
-  c.evader_radius = o.evader_radius;
-  c.evader_accel = o.evader_accel;
-  c.evader_max_speed = o.evader_max_speed;
-  c.obstacle_radius = o.obstacle_radius;
-  c.dt = o.dt;
-  c.damping = o.damping;
-  c.mass = o.mass;
-  c.contact_force = o.contact_force;
-  c.contact_margin = o.contact_margin;
-  c.episode_length = o.episode_length;
-  c.obs_mode = static_cast<ObsMode>(o.obs_mode);
-  c.local_k_obstacles = o.local_k_obstacles;
-  c.local_k_agents = o.local_k_agents;
-  c.sensing_range = o.sensing_range;
-  c.seed = o.seed;
-  c.reward_mode = static_cast<RewardMode>(o.reward_mode);
-  c.protocol = static_cast<Protocol>(o.protocol);
-  c.d_cr = o.d_cr;
-  c.knn_k = o.knn_k;
-  c.hops = o.hops;
-  c.np_semantics = static_cast<NpSemantics>(o.np_semantics);
-  for (int i = 0; i < 3; ++i) c.np_weights[static_cast<size_t>(i)] = o.np_weights[i];
-  c.bound_form = static_cast<BoundForm>(o.bound_form);
-  c.bound_cap = o.bound_cap;
-  c.w_collision = o.w_collision;
-  c.w_capture = o.w_capture;
-  c.capture_mode = static_cast<CaptureMode>(o.capture_mode);
-  c.w_distance = o.w_distance;
+#define DENER_FIELD_TO_C(type, name, def, lo, hi, range, names, doc) assign(o.name, c.name);
+#define DENER_FIELD_FROM_C(type, name, def, lo, hi, range, names, doc) assign(c.name, o.name);
+
+// ----- the compile-time tie between each table and dener.h ------------------------------------
+// Inside a function with `using CStruct = <the C struct>;`:
+//  - every row names a member of CStruct of the C type its core type maps to;
+//  - the rows are in the members' order (increasing offsets);
+//  - a structured binding with exactly struct_size plus one name per row compiles only if the
+//    struct has no member the table lacks.
+#define DENER_FIELD_SAME_TYPE(type, name, def, lo, hi, range, names, doc)                   \
+  static_assert(std::is_same_v<decltype(CStruct::name), c_type_t<type>>, \
+                "the C member " #name " has another type than its config table row");
+#define DENER_FIELD_OFFSET(type, name, def, lo, hi, range, names, doc) offsetof(CStruct, name),
+#define DENER_FIELD_BIND(type, name, def, lo, hi, range, names, doc) , name
+#define DENER_TABLE_MATCHES(TABLE, STRUCT)                                                       \
+  [[maybe_unused]] void table_matches_##STRUCT(STRUCT& s) {                                      \
+    using CStruct = STRUCT;                                                                      \
+    TABLE(DENER_FIELD_SAME_TYPE)                                                                 \
+    constexpr size_t offsets[] = {TABLE(DENER_FIELD_OFFSET)};                                    \
+    static_assert(std::is_sorted(std::begin(offsets), std::end(offsets)),                        \
+                  "the rows of a config table are not in the order of the C struct's members");  \
+    [[maybe_unused]] auto& [struct_size TABLE(DENER_FIELD_BIND)] = s;                            \
+  }
+
+DENER_TABLE_MATCHES(DENER_WORLD_FIELDS, dener_world_config)
+DENER_TABLE_MATCHES(DENER_VECENV_FIELDS, dener_vecenv_config)
+DENER_TABLE_MATCHES(DENER_TRAINER_FIELDS, dener_trainer_config)
+DENER_TABLE_MATCHES(DENER_DEPLOY_FIELDS, dener_deploy_config)
+
+// Conversions of one struct, both ways.
+#define DENER_CONVERSIONS(TABLE, CORE, CSTRUCT)   \
+  CSTRUCT to_c_fields(const CORE& c) {            \
+    CSTRUCT o{};                                  \
+    o.struct_size = sizeof(o);                    \
+    TABLE(DENER_FIELD_TO_C)                       \
+    return o;                                     \
+  }                                               \
+  CORE from_c_fields(const CSTRUCT& o) {          \
+    CORE c;                                       \
+    TABLE(DENER_FIELD_FROM_C)                     \
+    return c;                                     \
+  }
+
+DENER_CONVERSIONS(DENER_WORLD_FIELDS, WorldConfig, dener_world_config)
+DENER_CONVERSIONS(DENER_VECENV_FIELDS, VecEnvOptions, dener_vecenv_config)
+DENER_CONVERSIONS(DENER_TRAINER_FIELDS, learn::TrainerConfig, dener_trainer_config)
+DENER_CONVERSIONS(DENER_DEPLOY_FIELDS, DeployConfig, dener_deploy_config)
+
+template <class Core>
+Core validated(const Core& c) {
   validate(c);
   return c;
+}
+
+}  // namespace
+
+dener_world_config to_c(const WorldConfig& c) { return to_c_fields(c); }
+dener_vecenv_config to_c(const VecEnvOptions& c) { return to_c_fields(c); }
+dener_trainer_config to_c(const learn::TrainerConfig& c) { return to_c_fields(c); }
+dener_deploy_config to_c(const DeployConfig& c) { return to_c_fields(c); }
+
+WorldConfig from_c(const dener_world_config* user) {
+  return validated(from_c_fields(read_sized(user, kWorldConfigV1Size, to_c(WorldConfig{}), "world config")));
+}
+VecEnvOptions from_c(const dener_vecenv_config* user) {
+  return validated(from_c_fields(read_sized(user, kVecenvConfigV1Size, to_c(VecEnvOptions{}), "vecenv config")));
+}
+learn::TrainerConfig from_c(const dener_trainer_config* user) {
+  return validated(
+      from_c_fields(read_sized(user, kTrainerConfigV1Size, to_c(learn::TrainerConfig{}), "trainer config")));
+}
+DeployConfig from_c(const dener_deploy_config* user, const DeployConfig& base) {
+  return validated(from_c_fields(read_sized(user, kDeployConfigV1Size, to_c(base), "cfg")));
 }
 
 }  // namespace dener::capi

@@ -1,20 +1,49 @@
-// Conversions between the C ABI's structs and core's types.
+// Conversions between the C ABI's config structs and core's, field by field from the config
+// tables (dener/core/field.hpp), and the reflection of those tables (dener_config_field_*).
+// convert.cpp checks at compile time that each table and its struct in dener.h agree member by
+// member: a member missing from a table, a different type or another order fails the build.
 #pragma once
 
+#include <cstddef>
+
 #include "dener/core/config.hpp"
-#include "guard.hpp"
+#include "dener/core/deploy.hpp"
+#include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/vecenv.hpp"
 #include "dener/dener.h"
+#include "guard.hpp"
 
 namespace dener::capi {
 
-// sizeof(dener_world_config) in ABI 1.0: the smallest struct_size accepted.
+// The sizes of the structs in ABI 1.0: the smallest struct_size accepted.
 inline constexpr size_t kWorldConfigV1Size = sizeof(dener_world_config);
+inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
+inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
+inline constexpr size_t kDeployConfigV1Size = sizeof(dener_deploy_config);
 inline constexpr size_t kWorldInfoV1Size = sizeof(dener_world_info);
 inline constexpr size_t kNetworkStatsV1Size = sizeof(dener_network_stats);
-inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
 
 dener_world_config to_c(const WorldConfig& cfg);
-// Reads the caller's struct (struct_size checked) and validates it; throws on error.
+dener_vecenv_config to_c(const VecEnvOptions& opts);
+dener_trainer_config to_c(const learn::TrainerConfig& cfg);
+dener_deploy_config to_c(const DeployConfig& cfg);
+
+// Read the caller's struct (struct_size checked; fields past the caller's size keep their
+// defaults, or base's) and validate it; throw on error.
 WorldConfig from_c(const dener_world_config* cfg);
+VecEnvOptions from_c(const dener_vecenv_config* cfg);
+learn::TrainerConfig from_c(const dener_trainer_config* cfg);
+DeployConfig from_c(const dener_deploy_config* cfg, const DeployConfig& base);
+
+// Fill a caller's config struct with defaults (the *_config_default calls): struct_size must be
+// a size of T this library knows.
+template <class T>
+void write_default(T* cfg, size_t struct_size, size_t min_size, const T& defaults) {
+  require_not_null(cfg, "cfg");
+  if (!known_size<T>(struct_size, min_size))
+    fail(Errc::struct_size, "struct_size = " + std::to_string(struct_size) + " is not a size this library knows (expected " +
+                                std::to_string(sizeof(T)) + ")");
+  write_sized(cfg, defaults, struct_size);
+}
 
 }  // namespace dener::capi

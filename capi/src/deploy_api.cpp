@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "convert.hpp"
 #include "dener/core/deploy.hpp"
 #include "guard.hpp"
 #include "handles.hpp"
@@ -17,54 +18,12 @@ struct dener_deploy {
 
 namespace {
 
-constexpr size_t kDeployConfigV1Size = sizeof(dener_deploy_config);
 constexpr size_t kDeployStatusV1Size = sizeof(dener_deploy_status);
 
 static_assert(DENER_DEPLOY_MODE_COUNT == core::kDeployModes, "deploy mode count differs between C ABI and core");
 static_assert(DENER_DEPLOY_ESTOP == static_cast<int>(core::DeployMode::estop), "deploy modes differ");
 static_assert(DENER_DEPLOY_LANDED == static_cast<int>(core::DeployMode::landed), "deploy modes differ");
 
-dener_deploy_config to_c(const core::DeployConfig& c) {
-  dener_deploy_config o{};
-  o.struct_size = sizeof(o);
-  o.rate_hz = c.rate_hz;
-  o.altitude = c.altitude;
-  o.world_scale = c.world_scale;
-  for (int k = 0; k < 3; ++k) {
-    o.fence_min[k] = c.fence_min[static_cast<size_t>(k)];
-    o.fence_max[k] = c.fence_max[static_cast<size_t>(k)];
-  }
-  o.max_step = c.max_step;
-  o.stale_hold_s = c.stale_hold_s;
-  o.stale_land_s = c.stale_land_s;
-  o.takeoff_speed = c.takeoff_speed;
-  o.land_speed = c.land_speed;
-  o.pose_margin = c.pose_margin;
-  o.horizon_steps = c.horizon_steps;
-  return o;
-}
-
-core::DeployConfig from_c(const dener_deploy_config* user, double arena_half_size) {
-  const dener_deploy_config o =
-      dener::capi::read_sized(user, kDeployConfigV1Size, to_c(core::default_deploy_config(arena_half_size)), "cfg");
-  core::DeployConfig c;
-  c.rate_hz = o.rate_hz;
-  c.altitude = o.altitude;
-  c.world_scale = o.world_scale;
-  for (int k = 0; k < 3; ++k) {
-    c.fence_min[static_cast<size_t>(k)] = o.fence_min[k];
-    c.fence_max[static_cast<size_t>(k)] = o.fence_max[k];
-  }
-  c.max_step = o.max_step;
-  c.stale_hold_s = o.stale_hold_s;
-  c.stale_land_s = o.stale_land_s;
-  c.takeoff_speed = o.takeoff_speed;
-  c.land_speed = o.land_speed;
-  c.pose_margin = o.pose_margin;
-  c.horizon_steps = o.horizon_steps;
-  core::validate(c);
-  return c;
-}
 
 core::Deployment& deploy_of(dener_deploy* d) {
   require_not_null(d, "deploy");
@@ -82,13 +41,9 @@ extern "C" {
 DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size,
                                                    const dener_policy* policy) {
   return guard(__func__, [&] {
-    require_not_null(cfg, "cfg");
-    if (struct_size < kDeployConfigV1Size || struct_size > sizeof(dener_deploy_config))
-      core::fail(core::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
-                                              " is not a size this library knows (expected " +
-                                              std::to_string(sizeof(dener_deploy_config)) + ")");
     const double l = policy ? policy->p.world_config().arena_half_size : 1.0;
-    dener::capi::write_sized(cfg, to_c(core::default_deploy_config(l)), struct_size);
+    dener::capi::write_default(cfg, struct_size, dener::capi::kDeployConfigV1Size,
+                               dener::capi::to_c(core::default_deploy_config(l)));
   });
 }
 
@@ -97,7 +52,8 @@ DENER_API dener_status dener_deploy_create(dener_policy* policy, const dener_dep
   return guard(__func__, [&] {
     require_not_null(out, "out");
     require_not_null(policy, "policy");
-    const core::DeployConfig c = from_c(cfg, policy->p.world_config().arena_half_size);
+    const core::DeployConfig c =
+        dener::capi::from_c(cfg, core::default_deploy_config(policy->p.world_config().arena_half_size));
     *out = new dener_deploy{std::make_unique<core::Deployment>(policy->p, c)};
   });
 }

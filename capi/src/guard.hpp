@@ -48,14 +48,20 @@ inline void require_capacity(size_t have, size_t needed, const char* name) {
                                                    " elements, needs " + std::to_string(needed));
 }
 
-// Reads a struct_size-first struct the caller filled. Sizes from `min_size` (the first
-// published version) to sizeof(T) are accepted; fields past the caller's size keep the
-// values `base` has (the defaults).
+// The struct sizes this library knows: the first published one (`min_size`) and today's. A
+// struct that grows a second time will need the sizes in between listed here.
+template <class T>
+bool known_size(size_t size, size_t min_size) {
+  return size == min_size || size == sizeof(T);
+}
+
+// Reads a struct_size-first struct the caller filled. The sizes of known_size are accepted;
+// fields past the caller's size keep the values `base` has (the defaults).
 template <class T>
 T read_sized(const T* user, size_t min_size, const T& base, const char* name) {
   require_not_null(user, name);
   const uint32_t size = user->struct_size;
-  if (size < min_size || size > sizeof(T))
+  if (!known_size<T>(size, min_size))
     dener::core::fail(dener::core::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
                                               " is not a size this library knows (expected " +
                                               std::to_string(sizeof(T)) +
@@ -70,7 +76,7 @@ template <class T>
 size_t output_size(const T* user, size_t min_size, const char* name) {
   require_not_null(user, name);
   const uint32_t size = user->struct_size;
-  if (size < min_size || size > sizeof(T))
+  if (!known_size<T>(size, min_size))
     dener::core::fail(dener::core::Errc::struct_size, std::string(name) + "->struct_size = " + std::to_string(size) +
                                               " is not a size this library knows (expected " +
                                               std::to_string(sizeof(T)) + ")");

@@ -21,70 +21,7 @@ struct dener_trainer {
 
 namespace {
 
-constexpr size_t kTrainerConfigV1Size = sizeof(dener_trainer_config);
 constexpr size_t kEpisodeMetricsV1Size = sizeof(dener_episode_metrics);
-
-dener_trainer_config to_c(const learn::TrainerConfig& c) {
-  dener_trainer_config o{};
-  o.struct_size = sizeof(o);
-  o.hidden = c.hidden;
-  o.layers = c.layers;
-  o.actor_lr = c.actor_lr;
-  o.critic_lr = c.critic_lr;
-  o.gamma = c.gamma;
-  o.tau = c.tau;
-  o.batch_size = c.batch_size;
-  o.update_every = c.update_every;
-  o.learning_starts = c.learning_starts;
-  o.replay_capacity = c.replay_capacity;
-  o.grad_clip = c.grad_clip;
-  o.actor_reg = c.actor_reg;
-  o.noise_start = c.noise_start;
-  o.noise_end = c.noise_end;
-  o.noise_decay_episodes = c.noise_decay_episodes;
-  o.critic_input = static_cast<int32_t>(c.critic_input);
-  o.share_pursuers = c.share_pursuers ? 1 : 0;
-  o.twin_critics = c.twin_critics ? 1 : 0;
-  o.target_noise = c.target_noise;
-  o.target_noise_clip = c.target_noise_clip;
-  o.policy_delay = c.policy_delay;
-  o.n_worlds = c.n_worlds;
-  o.n_threads = c.n_threads;
-  o.seed = c.seed;
-  return o;
-}
-
-learn::TrainerConfig from_c(const dener_trainer_config* user) {
-  const dener_trainer_config o =
-      dener::capi::read_sized(user, kTrainerConfigV1Size, to_c(learn::TrainerConfig{}), "trainer config");
-  learn::TrainerConfig c;
-  c.hidden = o.hidden;
-  c.layers = o.layers;
-  c.actor_lr = o.actor_lr;
-  c.critic_lr = o.critic_lr;
-  c.gamma = o.gamma;
-  c.tau = o.tau;
-  c.batch_size = o.batch_size;
-  c.update_every = o.update_every;
-  c.learning_starts = o.learning_starts;
-  c.replay_capacity = o.replay_capacity;
-  c.grad_clip = o.grad_clip;
-  c.actor_reg = o.actor_reg;
-  c.noise_start = o.noise_start;
-  c.noise_end = o.noise_end;
-  c.noise_decay_episodes = o.noise_decay_episodes;
-  c.critic_input = static_cast<learn::CriticInput>(o.critic_input);
-  c.share_pursuers = o.share_pursuers != 0;
-  c.twin_critics = o.twin_critics != 0;
-  c.target_noise = o.target_noise;
-  c.target_noise_clip = o.target_noise_clip;
-  c.policy_delay = o.policy_delay;
-  c.n_worlds = o.n_worlds;
-  c.n_threads = o.n_threads;
-  c.seed = o.seed;
-  learn::validate(c);
-  return c;
-}
 
 dener_episode_metrics to_c(const learn::EpisodeMetrics& m) {
   dener_episode_metrics o{};
@@ -139,17 +76,13 @@ extern "C" {
 
 DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    require_not_null(cfg, "cfg");
-    if (struct_size < kTrainerConfigV1Size || struct_size > sizeof(dener_trainer_config))
-      dener::core::fail(dener::core::Errc::struct_size,
-                        "struct_size = " + std::to_string(struct_size) + " is not a size this library knows (expected " +
-                            std::to_string(sizeof(dener_trainer_config)) + ")");
-    dener::capi::write_sized(cfg, to_c(learn::TrainerConfig{}), struct_size);
+    dener::capi::write_default(cfg, struct_size, dener::capi::kTrainerConfigV1Size,
+                               dener::capi::to_c(learn::TrainerConfig{}));
   });
 }
 
 DENER_API dener_status dener_trainer_config_validate(const dener_trainer_config* cfg) {
-  return guard(__func__, [&] { (void)from_c(cfg); });
+  return guard(__func__, [&] { (void)dener::capi::from_c(cfg); });
 }
 
 DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg, const dener_trainer_config* trainer_cfg,
@@ -158,7 +91,7 @@ DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
   return guard(__func__, [&] {
     require_not_null(out, "out");
     const dener::core::WorldConfig wc = dener::capi::from_c(world_cfg);
-    const learn::TrainerConfig tc = from_c(trainer_cfg);
+    const learn::TrainerConfig tc = dener::capi::from_c(trainer_cfg);
     *out = new dener_trainer{std::make_unique<learn::Trainer>(wc, tc)};
   });
 }
@@ -214,9 +147,9 @@ DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer, de
     if (!world_cfg && !trainer_cfg) dener::core::fail(dener::core::Errc::null_pointer, "world_cfg and trainer_cfg are both NULL");
     size_t ws = 0, ts = 0;
     if (world_cfg) ws = dener::capi::output_size(world_cfg, dener::capi::kWorldConfigV1Size, "world_cfg");
-    if (trainer_cfg) ts = dener::capi::output_size(trainer_cfg, kTrainerConfigV1Size, "trainer_cfg");
+    if (trainer_cfg) ts = dener::capi::output_size(trainer_cfg, dener::capi::kTrainerConfigV1Size, "trainer_cfg");
     if (world_cfg) dener::capi::write_sized(world_cfg, dener::capi::to_c(t.world_config()), ws);
-    if (trainer_cfg) dener::capi::write_sized(trainer_cfg, to_c(t.config()), ts);
+    if (trainer_cfg) dener::capi::write_sized(trainer_cfg, dener::capi::to_c(t.config()), ts);
   });
 }
 

@@ -20,24 +20,6 @@ const dener::core::VecEnv& env_of(const dener_vecenv* e) {
   return *e->env;
 }
 
-dener::core::VecEnvOptions options_from_c(const dener_vecenv_config* user) {
-  dener_vecenv_config base{};
-  base.struct_size = sizeof(base);
-  base.n_worlds = 1;
-  base.n_threads = 0;
-  base.auto_reset = 1;
-  const dener_vecenv_config c =
-      dener::capi::read_sized(user, dener::capi::kVecenvConfigV1Size, base, "vecenv config");
-  if (c.n_worlds < 1 || c.n_worlds > 65536)
-    dener::core::invalid("vecenv config: n_worlds = " + std::to_string(c.n_worlds) + " is outside [1, 65536]");
-  if (c.n_threads < 0 || c.n_threads > 1024)
-    dener::core::invalid("vecenv config: n_threads = " + std::to_string(c.n_threads) + " is outside [0, 1024]");
-  dener::core::VecEnvOptions o;
-  o.n_worlds = c.n_worlds;
-  o.n_threads = c.n_threads;
-  o.auto_reset = c.auto_reset != 0;
-  return o;
-}
 
 }  // namespace
 
@@ -45,16 +27,8 @@ extern "C" {
 
 DENER_API dener_status dener_vecenv_config_default(dener_vecenv_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    require_not_null(cfg, "cfg");
-    if (struct_size < dener::capi::kVecenvConfigV1Size || struct_size > sizeof(dener_vecenv_config))
-      dener::core::fail(dener::core::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
-                                                " is not a size this library knows (expected " +
-                                                std::to_string(sizeof(dener_vecenv_config)) + ")");
-    dener_vecenv_config d{};
-    d.n_worlds = 1;
-    d.n_threads = 0;
-    d.auto_reset = 1;
-    dener::capi::write_sized(cfg, d, struct_size);
+    dener::capi::write_default(cfg, struct_size, dener::capi::kVecenvConfigV1Size,
+                               dener::capi::to_c(dener::core::VecEnvOptions{}));
   });
 }
 
@@ -64,7 +38,7 @@ DENER_API dener_status dener_vecenv_create(const dener_world_config* world_cfg, 
   return guard(__func__, [&] {
     require_not_null(out, "out");
     const dener::core::WorldConfig wc = dener::capi::from_c(world_cfg);
-    const dener::core::VecEnvOptions opts = options_from_c(vec_cfg);
+    const dener::core::VecEnvOptions opts = dener::capi::from_c(vec_cfg);
     *out = new dener_vecenv(std::make_unique<dener::core::VecEnv>(wc, opts));
   });
 }

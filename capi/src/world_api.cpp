@@ -55,12 +55,8 @@ extern "C" {
 
 DENER_API dener_status dener_world_config_default(dener_world_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    require_not_null(cfg, "cfg");
-    if (struct_size < dener::capi::kWorldConfigV1Size || struct_size > sizeof(dener_world_config))
-      dener::core::fail(dener::core::Errc::struct_size, "struct_size = " + std::to_string(struct_size) +
-                                                " is not a size this library knows (expected " +
-                                                std::to_string(sizeof(dener_world_config)) + ")");
-    dener::capi::write_sized(cfg, dener::capi::to_c(dener::core::WorldConfig{}), struct_size);
+    dener::capi::write_default(cfg, struct_size, dener::capi::kWorldConfigV1Size,
+                               dener::capi::to_c(dener::core::WorldConfig{}));
   });
 }
 

@@ -42,30 +42,18 @@ DeployConfig default_deploy_config(double arena_half_size) {
 }
 
 void validate(const DeployConfig& c) {
-  require(std::isfinite(c.rate_hz) && c.rate_hz > 0.0 && c.rate_hz <= 1000.0, "rate_hz", c.rate_hz,
-          "must be in (0, 1000] (stream at >= 10 Hz for a Crazyflie)");
-  require(std::isfinite(c.world_scale) && c.world_scale > 0.0, "world_scale", c.world_scale, "must be finite and > 0");
+  static constexpr const char* kWhat = "deploy config";
+  DENER_DEPLOY_FIELDS(DENER_FIELD_CHECK)
+  // Rules between fields.
   static const char* axis[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
     const std::string i = "[" + std::to_string(k) + "]";
-    require(std::isfinite(c.fence_min[k]), "fence_min" + i, c.fence_min[k], "must be finite");
-    require(std::isfinite(c.fence_max[k]), "fence_max" + i, c.fence_max[k], "must be finite");
     require(c.fence_max[k] > c.fence_min[k], "fence_max" + i, c.fence_max[k],
             (std::string("must be > fence_min") + i + " (" + axis[k] + ")").c_str());
   }
-  require(std::isfinite(c.altitude) && c.altitude > c.fence_min[2] && c.altitude <= c.fence_max[2], "altitude",
-          c.altitude, "must lie above fence_min[2] (the ground) and at most fence_max[2]");
-  require(std::isfinite(c.max_step) && c.max_step > 0.0, "max_step", c.max_step, "must be finite and > 0");
-  require(std::isfinite(c.stale_hold_s) && c.stale_hold_s > 0.0, "stale_hold_s", c.stale_hold_s,
-          "must be finite and > 0");
-  require(std::isfinite(c.stale_land_s) && c.stale_land_s >= c.stale_hold_s, "stale_land_s", c.stale_land_s,
-          "must be finite and >= stale_hold_s");
-  require(std::isfinite(c.takeoff_speed) && c.takeoff_speed > 0.0, "takeoff_speed", c.takeoff_speed,
-          "must be finite and > 0");
-  require(std::isfinite(c.land_speed) && c.land_speed > 0.0, "land_speed", c.land_speed, "must be finite and > 0");
-  require(std::isfinite(c.pose_margin) && c.pose_margin >= 0.0, "pose_margin", c.pose_margin,
-          "must be finite and >= 0");
-  require(c.horizon_steps >= 1 && c.horizon_steps <= 1000, "horizon_steps", c.horizon_steps, "must be in 1 .. 1000");
+  require(c.altitude > c.fence_min[2] && c.altitude <= c.fence_max[2], "altitude", c.altitude,
+          "must lie above fence_min[2] (the ground) and at most fence_max[2]");
+  require(c.stale_land_s >= c.stale_hold_s, "stale_land_s", c.stale_land_s, "must be finite and >= stale_hold_s");
 }
 
 Vec2 predict_position(const WorldConfig& w, bool evader, Vec2 p, Vec2 v, const double* u, int32_t steps) {

@@ -8,10 +8,20 @@
 
 namespace dener::core {
 
-VecEnv::VecEnv(const WorldConfig& cfg, const VecEnvOptions& opts) : opts_(opts), pool_(opts.n_threads) {
+namespace {
+const VecEnvOptions& validated(const VecEnvOptions& opts) {
+  validate(opts);
+  return opts;
+}
+}  // namespace
+
+void validate(const VecEnvOptions& c) {
+  static constexpr const char* kWhat = "vecenv config";
+  DENER_VECENV_FIELDS(DENER_FIELD_CHECK)
+}
+
+VecEnv::VecEnv(const WorldConfig& cfg, const VecEnvOptions& opts) : opts_(validated(opts)), pool_(opts.n_threads) {
   validate(cfg);
-  if (opts.n_worlds < 1 || opts.n_worlds > 65536)
-    invalid("vecenv config: n_worlds = " + std::to_string(opts.n_worlds) + " is outside [1, 65536]");
   worlds_.reserve(static_cast<size_t>(opts.n_worlds));
   for (int32_t b = 0; b < opts.n_worlds; ++b) {
     WorldConfig c = cfg;

@@ -18,140 +18,79 @@ namespace dener_cli {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// The mapping: one row per config field. Adding a field to dener_world_config means adding a
-// row here (the static_assert below is the tripwire).
+// The mapping: the [world] and [train] keys are the library's config fields, read from its
+// reflection (dener_config_field_info_get), so a field added to dener.h and its table is a key
+// here with no change to this file. The CLI's own keys (the training loop, [eval]) are listed
+// below.
 
-enum class Kind { i32, i64, u64, f64, f64x3, boolean, enumeration };
+enum class Kind { i32, i64, u64, f64, f64_array, boolean, enumeration };
 
 struct Choice {
-  const char* name;
+  std::string name;
   int32_t value;
 };
 
 struct Field {
-  const char* name;
+  std::string name;
   Kind kind;
-  size_t offset;                         // from the start of Config
-  std::span<const Choice> choices = {};  // Kind::enumeration only
-  bool cli_only = false;                 // handled by the CLI, not a field of a C ABI struct
+  size_t offset;                 // from the start of Config
+  int32_t count = 1;             // Kind::f64_array: elements
+  std::vector<Choice> choices;   // Kind::enumeration only
+  bool cli_only = false;         // handled by the CLI, not a field of a C ABI struct
 };
-
-constexpr Choice kObsModes[] = {{"mpe", DENER_OBS_MPE}, {"local", DENER_OBS_LOCAL}};
-constexpr Choice kRewardModes[] = {{"mpe", DENER_REWARD_MPE}, {"dener", DENER_REWARD_DENER}};
-constexpr Choice kProtocols[] = {
-    {"none", DENER_PROTOCOL_NONE}, {"cr", DENER_PROTOCOL_CR}, {"knn", DENER_PROTOCOL_KNN}};
-constexpr Choice kNpSemantics[] = {{"walks", DENER_NP_WALKS}, {"shortest", DENER_NP_SHORTEST}};
-constexpr Choice kBoundForms[] = {{"exp", DENER_BOUND_EXP}, {"mpe_scaled", DENER_BOUND_MPE_SCALED}};
-constexpr Choice kCaptureModes[] = {
-    {"shared", DENER_CAPTURE_SHARED}, {"individual", DENER_CAPTURE_INDIVIDUAL}};
-constexpr Choice kCriticInputs[] = {{"state", DENER_CRITIC_STATE}, {"obs", DENER_CRITIC_OBS}};
-
-#define DENER_AT(member, name) (offsetof(Config, member) + offsetof(decltype(Config::member), name))
-#define DENER_FIELD(member, name, kind) Field{#name, Kind::kind, DENER_AT(member, name)}
-#define DENER_ENUM(member, name, choices) \
-  Field{#name, Kind::enumeration, DENER_AT(member, name), std::span<const Choice>(choices)}
-#define DENER_CLI_FIELD(member, key, name, kind) Field{#key, Kind::kind, DENER_AT(member, name), {}, true}
-
-const Field kWorldFields[] = {
-    DENER_FIELD(world, n_pursuers, i32),
-    DENER_FIELD(world, n_evaders, i32),
-    DENER_FIELD(world, n_obstacles, i32),
-    DENER_FIELD(world, arena_half_size, f64),
-    DENER_FIELD(world, pursuer_radius, f64),
-    DENER_FIELD(world, pursuer_accel, f64),
-    DENER_FIELD(world, pursuer_max_speed, f64),
-    DENER_FIELD(world, evader_radius, f64),
-    DENER_FIELD(world, evader_accel, f64),
-    DENER_FIELD(world, evader_max_speed, f64),
-    DENER_FIELD(world, obstacle_radius, f64),
-    DENER_FIELD(world, dt, f64),
-    DENER_FIELD(world, damping, f64),
-    DENER_FIELD(world, mass, f64),
-    DENER_FIELD(world, contact_force, f64),
-    DENER_FIELD(world, contact_margin, f64),
-    DENER_FIELD(world, episode_length, i32),
-    DENER_ENUM(world, obs_mode, kObsModes),
-    DENER_FIELD(world, local_k_obstacles, i32),
-    DENER_FIELD(world, local_k_agents, i32),
-    DENER_FIELD(world, sensing_range, f64),
-    DENER_FIELD(world, seed, u64),
-    DENER_ENUM(world, reward_mode, kRewardModes),
-    DENER_ENUM(world, protocol, kProtocols),
-    DENER_FIELD(world, d_cr, f64),
-    DENER_FIELD(world, knn_k, i32),
-    DENER_FIELD(world, hops, i32),
-    DENER_ENUM(world, np_semantics, kNpSemantics),
-    DENER_FIELD(world, np_weights, f64x3),
-    DENER_ENUM(world, bound_form, kBoundForms),
-    DENER_FIELD(world, bound_cap, f64),
-    DENER_FIELD(world, w_collision, f64),
-    DENER_FIELD(world, w_capture, f64),
-    DENER_ENUM(world, capture_mode, kCaptureModes),
-    DENER_FIELD(world, w_distance, f64),
-};
-
-const Field kTrainFields[] = {
-    // The training loop (the CLI's).
-    DENER_CLI_FIELD(loop, episodes, episodes, i64),
-    DENER_CLI_FIELD(loop, checkpoint_every, checkpoint_every, i64),
-    // dener_trainer_config, in order.
-    DENER_FIELD(trainer, hidden, i32),
-    DENER_FIELD(trainer, layers, i32),
-    DENER_FIELD(trainer, actor_lr, f64),
-    DENER_FIELD(trainer, critic_lr, f64),
-    DENER_FIELD(trainer, gamma, f64),
-    DENER_FIELD(trainer, tau, f64),
-    DENER_FIELD(trainer, batch_size, i32),
-    DENER_FIELD(trainer, update_every, i32),
-    DENER_FIELD(trainer, learning_starts, i64),
-    DENER_FIELD(trainer, replay_capacity, i64),
-    DENER_FIELD(trainer, grad_clip, f64),
-    DENER_FIELD(trainer, actor_reg, f64),
-    DENER_FIELD(trainer, noise_start, f64),
-    DENER_FIELD(trainer, noise_end, f64),
-    DENER_FIELD(trainer, noise_decay_episodes, i64),
-    DENER_ENUM(trainer, critic_input, kCriticInputs),
-    DENER_FIELD(trainer, share_pursuers, boolean),
-    DENER_FIELD(trainer, twin_critics, boolean),
-    DENER_FIELD(trainer, target_noise, f64),
-    DENER_FIELD(trainer, target_noise_clip, f64),
-    DENER_FIELD(trainer, policy_delay, i32),
-    DENER_FIELD(trainer, n_worlds, i32),
-    DENER_FIELD(trainer, n_threads, i32),
-    DENER_FIELD(trainer, seed, u64),
-};
-
-const Field kEvalFields[] = {
-    DENER_CLI_FIELD(eval, episodes, episodes, i64),
-    DENER_CLI_FIELD(eval, seed, seed, u64),
-};
-
-#undef DENER_AT
-#undef DENER_FIELD
-#undef DENER_ENUM
-#undef DENER_CLI_FIELD
-
-// The last fields of the C structs these tables know. If dener.h appends a field, this fails:
-// add a row above (and move the check to the new last field).
-static_assert(sizeof(dener_world_config) == offsetof(dener_world_config, w_distance) + sizeof(double),
-              "dener_world_config grew: add the new field to kWorldFields in config_file.cpp");
-static_assert(sizeof(dener_trainer_config) == offsetof(dener_trainer_config, seed) + sizeof(uint64_t),
-              "dener_trainer_config grew: add the new field to kTrainFields in config_file.cpp");
-static_assert(sizeof(dener_trainer_config::share_pursuers) == sizeof(int32_t) &&
-                  sizeof(dener_trainer_config::twin_critics) == sizeof(int32_t),
-              "boolean fields are int32_t in the C ABI");
 
 // A section is a top-level table; its fields point into Config.
 struct Section {
-  const char* name;
-  std::span<const Field> fields;
+  std::string name;
+  std::vector<Field> fields;
 };
 
-const Section kSections[] = {
-    {"world", std::span<const Field>(kWorldFields)},
-    {"train", std::span<const Field>(kTrainFields)},
-    {"eval", std::span<const Field>(kEvalFields)},
-};
+Kind kind_of(const dener_config_field_info& i) {
+  switch (i.value_type) {
+    case DENER_FIELD_INT32: return Kind::i32;
+    case DENER_FIELD_INT64: return Kind::i64;
+    case DENER_FIELD_UINT64: return Kind::u64;
+    case DENER_FIELD_DOUBLE: return i.count == 1 ? Kind::f64 : Kind::f64_array;
+    case DENER_FIELD_BOOL: return Kind::boolean;
+    case DENER_FIELD_ENUM: return Kind::enumeration;
+    default: throw RuntimeError("the library reports field '" + std::string(i.name) + "' of unknown type " + std::to_string(i.value_type));
+  }
+}
+
+// The fields of one library struct that starts at `base` bytes into Config.
+void add_library_fields(std::vector<Field>& out, int32_t kind, size_t base) {
+  int32_t n = 0;
+  check(dener_config_field_count(kind, &n), "dener_config_field_count");
+  for (int32_t k = 0; k < n; ++k) {
+    dener_config_field_info i{};
+    i.struct_size = sizeof i;
+    check(dener_config_field_info_get(kind, k, &i), "dener_config_field_info_get");
+    Field f{i.name, kind_of(i), base + i.offset, i.count, {}, false};
+    for (int32_t v = 0; v < i.n_names; ++v) f.choices.push_back({i.names[v], v});
+    out.push_back(std::move(f));
+  }
+}
+
+#define DENER_AT(member, name) (offsetof(Config, member) + offsetof(decltype(Config::member), name))
+#define DENER_CLI_FIELD(member, key, name, kind) Field{#key, Kind::kind, DENER_AT(member, name), 1, {}, true}
+
+const std::vector<Section>& sections() {
+  static const std::vector<Section> all = [] {
+    std::vector<Section> s{{"world", {}}, {"train", {}}, {"eval", {}}};
+    add_library_fields(s[0].fields, DENER_CONFIG_WORLD, offsetof(Config, world));
+    // The training loop (the CLI's), then dener_trainer_config in order.
+    s[1].fields.push_back(DENER_CLI_FIELD(loop, episodes, episodes, i64));
+    s[1].fields.push_back(DENER_CLI_FIELD(loop, checkpoint_every, checkpoint_every, i64));
+    add_library_fields(s[1].fields, DENER_CONFIG_TRAINER, offsetof(Config, trainer));
+    s[2].fields.push_back(DENER_CLI_FIELD(eval, episodes, episodes, i64));
+    s[2].fields.push_back(DENER_CLI_FIELD(eval, seed, seed, u64));
+    return s;
+  }();
+  return all;
+}
+
+#undef DENER_AT
+#undef DENER_CLI_FIELD
 
 // Keys that moved or that people are likely to guess, with the key they mean.
 struct Hint {
@@ -169,7 +108,7 @@ constexpr Hint kHints[] = {
 // Helpers
 
 const Section* find_section(std::string_view name) {
-  for (const Section& s : kSections)
+  for (const Section& s : sections())
     if (name == s.name) return &s;
   return nullptr;
 }
@@ -222,7 +161,7 @@ std::string suggest_key(std::string_view key) {
 std::string suggest_table(std::string_view name) {
   std::string best;
   size_t best_d = std::numeric_limits<size_t>::max();
-  for (const Section& s : kSections) {
+  for (const Section& s : sections()) {
     const size_t d = edit_distance(name, s.name);
     if (d < best_d) {
       best_d = d;
@@ -235,7 +174,7 @@ std::string suggest_table(std::string_view name) {
 
 std::string known_tables() {
   std::string out;
-  for (const Section& s : kSections) {
+  for (const Section& s : sections()) {
     if (!out.empty()) out += ", ";
     out.append("[").append(s.name).append("]");
   }
@@ -329,11 +268,13 @@ void set_field(const Field& f, void* base, const toml::node& n, const std::strin
       if (!is_number(n)) fail(at, k + " must be a number, not " + type_name(n));
       store(base, f.offset, number_of(n));
       return;
-    case Kind::f64x3: {
+    case Kind::f64_array: {
+      const size_t count = static_cast<size_t>(f.count);
       const toml::array* a = n.as_array();
-      if (!a) fail(at, k + " must be an array of 3 numbers, not " + type_name(n));
-      if (a->size() != 3) fail(at, k + " must have 3 numbers, not " + std::to_string(a->size()));
-      for (size_t i = 0; i < 3; ++i) {
+      if (!a) fail(at, k + " must be an array of " + std::to_string(count) + " numbers, not " + type_name(n));
+      if (a->size() != count)
+        fail(at, k + " must have " + std::to_string(count) + " numbers, not " + std::to_string(a->size()));
+      for (size_t i = 0; i < count; ++i) {
         const toml::node& e = *a->get(i);
         if (!is_number(e))
           fail(at, k + "[" + std::to_string(i) + "] must be a number, not " + type_name(e));
@@ -382,16 +323,16 @@ FieldValue value_of(const Config& cfg, const Field& f) {
     case Kind::i64: return FieldValue{load<int64_t>(&cfg, f.offset)};
     case Kind::u64: return FieldValue{load<uint64_t>(&cfg, f.offset)};
     case Kind::f64: return FieldValue{load<double>(&cfg, f.offset)};
-    case Kind::f64x3: {
-      std::vector<double> v(3);
-      for (size_t i = 0; i < 3; ++i) v[i] = load<double>(&cfg, f.offset + i * sizeof(double));
+    case Kind::f64_array: {
+      std::vector<double> v(static_cast<size_t>(f.count));
+      for (size_t i = 0; i < v.size(); ++i) v[i] = load<double>(&cfg, f.offset + i * sizeof(double));
       return FieldValue{std::move(v)};
     }
     case Kind::boolean: return FieldValue{load<int32_t>(&cfg, f.offset) != 0};
     case Kind::enumeration: {
       const int32_t v = load<int32_t>(&cfg, f.offset);
       for (const Choice& c : f.choices)
-        if (c.value == v) return FieldValue{std::string(c.name)};
+        if (c.value == v) return FieldValue{c.name};
       return FieldValue{std::string("?")};
     }
   }
@@ -425,8 +366,8 @@ Config default_config() {
 
 std::vector<std::string> known_keys() {
   std::vector<std::string> keys;
-  for (const Section& s : kSections)
-    for (const Field& f : s.fields) keys.push_back(std::string(s.name) + "." + f.name);
+  for (const Section& s : sections())
+    for (const Field& f : s.fields) keys.push_back(s.name + "." + f.name);
   return keys;
 }
 
@@ -542,11 +483,11 @@ void for_each_world_field(const dener_world_config& cfg,
                           const std::function<void(std::string_view, const FieldValue&)>& fn) {
   Config c{};
   c.world = cfg;
-  for (const Field& f : kWorldFields) fn(f.name, value_of(c, f));
+  for (const Field& f : find_section("world")->fields) fn(f.name, value_of(c, f));
 }
 
 std::string world_enum_name(std::string_view key, int32_t value) {
-  for (const Field& f : kWorldFields) {
+  for (const Field& f : find_section("world")->fields) {
     if (key != f.name) continue;
     for (const Choice& c : f.choices)
       if (c.value == value) return c.name;
@@ -576,20 +517,20 @@ std::string toml_text(const FieldValue& v) {
 std::string to_toml(const Config& cfg, const std::vector<std::string>& comment) {
   std::string out;
   for (const std::string& line : comment) out += "# " + line + "\n";
-  for (const Section& s : kSections) {
+  for (const Section& s : sections()) {
     out += std::string(out.empty() ? "" : "\n") + "[" + s.name + "]\n";
-    for (const Field& f : s.fields) out += std::string(f.name) + " = " + toml_text(value_of(cfg, f)) + "\n";
+    for (const Field& f : s.fields) out += f.name + " = " + toml_text(value_of(cfg, f)) + "\n";
   }
   return out;
 }
 
 std::string first_library_difference(const Config& a, const Config& b, const std::string& b_name) {
-  for (const Section& s : kSections) {
+  for (const Section& s : sections()) {
     for (const Field& f : s.fields) {
       if (f.cli_only) continue;
       const FieldValue va = value_of(a, f), vb = value_of(b, f);
       if (va != vb)
-        return std::string(s.name) + "." + f.name + " = " + toml_text(va) + " (" + b_name + " has " + toml_text(vb) + ")";
+        return s.name + "." + f.name + " = " + toml_text(va) + " (" + b_name + " has " + toml_text(vb) + ")";
     }
   }
   return "";

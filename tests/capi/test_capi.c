@@ -11,6 +11,7 @@
  * The last line of the output is "N passed, M failed"; the exit status is non-zero on failure.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -169,49 +170,19 @@ static dener_world* make_stepped_world(uint64_t seed, int steps) {
   return w;
 }
 
-/* The name of the first field where a and b differ, or NULL if they are equal. */
+/* The name of the first field where a and b differ (byte for byte), or NULL if they are equal.
+ * The fields come from the library's reflection, so a field added to dener.h is compared too. */
 static const char* config_diff(const dener_world_config* a, const dener_world_config* b) {
-#define SAME_FIELD(f) \
-  if (!(a->f == b->f)) return #f
-  SAME_FIELD(struct_size);
-  SAME_FIELD(n_pursuers);
-  SAME_FIELD(n_evaders);
-  SAME_FIELD(n_obstacles);
-  SAME_FIELD(arena_half_size);
-  SAME_FIELD(pursuer_radius);
-  SAME_FIELD(pursuer_accel);
-  SAME_FIELD(pursuer_max_speed);
-  SAME_FIELD(evader_radius);
-  SAME_FIELD(evader_accel);
-  SAME_FIELD(evader_max_speed);
-  SAME_FIELD(obstacle_radius);
-  SAME_FIELD(dt);
-  SAME_FIELD(damping);
-  SAME_FIELD(mass);
-  SAME_FIELD(contact_force);
-  SAME_FIELD(contact_margin);
-  SAME_FIELD(episode_length);
-  SAME_FIELD(obs_mode);
-  SAME_FIELD(local_k_obstacles);
-  SAME_FIELD(local_k_agents);
-  SAME_FIELD(sensing_range);
-  SAME_FIELD(seed);
-  SAME_FIELD(reward_mode);
-  SAME_FIELD(protocol);
-  SAME_FIELD(d_cr);
-  SAME_FIELD(knn_k);
-  SAME_FIELD(hops);
-  SAME_FIELD(np_semantics);
-  SAME_FIELD(np_weights[0]);
-  SAME_FIELD(np_weights[1]);
-  SAME_FIELD(np_weights[2]);
-  SAME_FIELD(bound_form);
-  SAME_FIELD(bound_cap);
-  SAME_FIELD(w_collision);
-  SAME_FIELD(w_capture);
-  SAME_FIELD(capture_mode);
-  SAME_FIELD(w_distance);
-#undef SAME_FIELD
+  int32_t n = 0, i;
+  if (a->struct_size != b->struct_size) return "struct_size";
+  if (dener_config_field_count(DENER_CONFIG_WORLD, &n) != DENER_OK || n < 30) return "(reflection failed)";
+  for (i = 0; i < n; ++i) {
+    dener_config_field_info f;
+    f.struct_size = sizeof f;
+    if (dener_config_field_info_get(DENER_CONFIG_WORLD, i, &f) != DENER_OK) return "(reflection failed)";
+    if (f.offset + f.size > sizeof *a) return "(a field beyond the struct)";
+    if (memcmp((const char*)a + f.offset, (const char*)b + f.offset, f.size) != 0) return f.name;
+  }
   return NULL;
 }
 
@@ -1493,6 +1464,82 @@ static void test_destroy_null(void) {
   dener_vecenv_destroy(NULL);
 }
 
+/* =============================================================================================
+ * Config reflection
+ * =========================================================================================== */
+
+static const dener_config_field_info* find_field(int32_t kind, const char* name, dener_config_field_info* f) {
+  int32_t n = 0, i;
+  CHECK_OK(dener_config_field_count(kind, &n));
+  for (i = 0; i < n; ++i) {
+    f->struct_size = sizeof *f;
+    CHECK_OK(dener_config_field_info_get(kind, i, f));
+    if (strcmp(f->name, name) == 0) return f;
+  }
+  return NULL;
+}
+
+static void test_config_reflection(void) {
+  static const size_t sizes[DENER_CONFIG_KIND_COUNT] = {sizeof(dener_world_config), sizeof(dener_vecenv_config),
+                                                        sizeof(dener_trainer_config), sizeof(dener_deploy_config)};
+  static const char* const names[DENER_CONFIG_KIND_COUNT] = {"world", "vecenv", "trainer", "deploy"};
+  dener_config_field_info f;
+  dener_world_config w;
+  int32_t kind, n = -1;
+  const char* name = NULL;
+  size_t size = 0;
+
+  for (kind = 0; kind < DENER_CONFIG_KIND_COUNT; ++kind) {
+    int32_t i;
+    uint32_t end = 4; /* struct_size */
+    CHECK_OK(dener_config_kind_get(kind, &name, &size));
+    CHECK(strcmp(name, names[kind]) == 0 && size == sizes[kind]);
+    CHECK_OK(dener_config_field_count(kind, &n));
+    CHECK(n >= 3);
+    /* The fields tile the struct in order: each starts at or after the previous one's end (only
+     * padding between), and the last ends inside it. */
+    for (i = 0; i < n; ++i) {
+      f.struct_size = sizeof f;
+      CHECK_OK(dener_config_field_info_get(kind, i, &f));
+      CHECK(f.offset >= end && f.offset - end < 8);
+      CHECK(f.count >= 1 && f.size % (uint32_t)f.count == 0);
+      CHECK(f.name[0] != '\0' && f.doc[0] != '\0' && f.default_value != NULL);
+      end = f.offset + f.size;
+    }
+    CHECK(end <= size && size - end < 8);
+  }
+  /* What the C compiler says of a few members. */
+  CHECK(find_field(DENER_CONFIG_WORLD, "n_pursuers", &f) && f.offset == offsetof(dener_world_config, n_pursuers) &&
+        f.value_type == DENER_FIELD_INT32 && f.range == DENER_RANGE_CLOSED && f.min == 1 && f.max == 10000);
+  CHECK(find_field(DENER_CONFIG_WORLD, "np_weights", &f) && f.offset == offsetof(dener_world_config, np_weights) &&
+        f.count == 3 && f.size == sizeof w.np_weights && f.default_value[1] == 0.7);
+  CHECK(find_field(DENER_CONFIG_WORLD, "protocol", &f) && f.value_type == DENER_FIELD_ENUM && f.n_names == 3 &&
+        strcmp(f.names[DENER_PROTOCOL_KNN], "knn") == 0 && f.max == 2);
+  CHECK(find_field(DENER_CONFIG_WORLD, "dt", &f) && f.range == DENER_RANGE_ABOVE && f.min == 0 && f.max > 1e308);
+  CHECK(find_field(DENER_CONFIG_TRAINER, "share_pursuers", &f) && f.value_type == DENER_FIELD_BOOL);
+  CHECK(find_field(DENER_CONFIG_TRAINER, "algorithm", &f) && f.offset == offsetof(dener_trainer_config, algorithm) &&
+        strcmp(f.names[DENER_ALGORITHM_MADDPG], "maddpg") == 0);
+  CHECK(find_field(DENER_CONFIG_VECENV, "auto_reset", &f) && f.default_value[0] == 1.0);
+  /* The defaults it reports are the ones dener_world_config_default writes. */
+  CHECK_OK(dener_world_config_default(&w, sizeof w));
+  CHECK(find_field(DENER_CONFIG_WORLD, "w_distance", &f) && f.default_value[0] == w.w_distance);
+  CHECK(find_field(DENER_CONFIG_WORLD, "knn_k", &f) && f.default_value[0] == (double)w.knn_k);
+
+  /* Errors. */
+  CHECK_ERROR(dener_config_field_count(-1, &n), DENER_ERR_INVALID_ARGUMENT, "kind");
+  CHECK_ERROR(dener_config_field_count(DENER_CONFIG_KIND_COUNT, &n), DENER_ERR_INVALID_ARGUMENT, "kind");
+  CHECK_ERROR(dener_config_field_count(0, NULL), DENER_ERR_NULL_POINTER, "count");
+  CHECK_ERROR(dener_config_kind_get(7, &name, &size), DENER_ERR_INVALID_ARGUMENT, "kind");
+  CHECK_OK(dener_config_kind_get(0, NULL, NULL));
+  CHECK_OK(dener_config_field_count(0, &n));
+  f.struct_size = sizeof f;
+  CHECK_ERROR(dener_config_field_info_get(0, n, &f), DENER_ERR_INVALID_ARGUMENT, "index");
+  CHECK_ERROR(dener_config_field_info_get(0, -1, &f), DENER_ERR_INVALID_ARGUMENT, "index");
+  CHECK_ERROR(dener_config_field_info_get(0, 0, NULL), DENER_ERR_NULL_POINTER, "info");
+  f.struct_size = 3;
+  CHECK_ERROR(dener_config_field_info_get(0, 0, &f), DENER_ERR_STRUCT_SIZE, "struct_size");
+}
+
 int main(void) {
   test_versions(); /* first: checks that dener_last_error() starts empty */
   test_status_names();
@@ -1515,6 +1562,7 @@ int main(void) {
   test_vecenv_no_auto_reset();
   test_vecenv_errors();
   test_destroy_null();
+  test_config_reflection();
   printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed == 0 ? 0 : 1;
 }

@@ -1,5 +1,6 @@
-/* Prints sizeof and offsetof of every field of every struct in dener.h and render.h as JSON,
- * for test_layout.py to compare with the Python binding's ctypes mirrors. */
+/* Prints sizeof and offsetof of every field of the structs in dener.h and render.h that the
+ * Python binding writes out as ctypes mirrors, as JSON, for test_layout.py to compare. (The
+ * config structs are built from the library's reflection and checked against it instead.) */
 #include <stddef.h>
 #include <stdio.h>
 
@@ -19,21 +20,12 @@ static int n_fields = 0;
 
 int main(void) {
   printf("{");
-  BEGIN(dener_world_config);
-  F(dener_world_config, struct_size); F(dener_world_config, n_pursuers); F(dener_world_config, n_evaders);
-  F(dener_world_config, n_obstacles); F(dener_world_config, arena_half_size);
-  F(dener_world_config, pursuer_radius); F(dener_world_config, pursuer_accel);
-  F(dener_world_config, pursuer_max_speed); F(dener_world_config, evader_radius);
-  F(dener_world_config, evader_accel); F(dener_world_config, evader_max_speed);
-  F(dener_world_config, obstacle_radius); F(dener_world_config, dt); F(dener_world_config, damping);
-  F(dener_world_config, mass); F(dener_world_config, contact_force); F(dener_world_config, contact_margin);
-  F(dener_world_config, episode_length); F(dener_world_config, obs_mode);
-  F(dener_world_config, local_k_obstacles); F(dener_world_config, local_k_agents);
-  F(dener_world_config, sensing_range); F(dener_world_config, seed); F(dener_world_config, reward_mode);
-  F(dener_world_config, protocol); F(dener_world_config, d_cr); F(dener_world_config, knn_k);
-  F(dener_world_config, hops); F(dener_world_config, np_semantics); F(dener_world_config, np_weights);
-  F(dener_world_config, bound_form); F(dener_world_config, bound_cap); F(dener_world_config, w_collision);
-  F(dener_world_config, w_capture); F(dener_world_config, capture_mode); F(dener_world_config, w_distance);
+  BEGIN(dener_config_field_info);
+  F(dener_config_field_info, struct_size); F(dener_config_field_info, name); F(dener_config_field_info, doc);
+  F(dener_config_field_info, value_type); F(dener_config_field_info, count); F(dener_config_field_info, offset);
+  F(dener_config_field_info, size); F(dener_config_field_info, range); F(dener_config_field_info, min);
+  F(dener_config_field_info, max); F(dener_config_field_info, default_value); F(dener_config_field_info, n_names);
+  F(dener_config_field_info, names);
   END();
   BEGIN(dener_world_info);
   F(dener_world_info, struct_size); F(dener_world_info, n_agents); F(dener_world_info, n_pursuers);
@@ -50,22 +42,6 @@ int main(void) {
   F(dener_step_metrics, struct_size); F(dener_step_metrics, dist_min); F(dener_step_metrics, dist_mean);
   F(dener_step_metrics, dist_max); F(dener_step_metrics, captures);
   END();
-  BEGIN(dener_vecenv_config);
-  F(dener_vecenv_config, struct_size); F(dener_vecenv_config, n_worlds); F(dener_vecenv_config, n_threads);
-  F(dener_vecenv_config, auto_reset);
-  END();
-  BEGIN(dener_trainer_config);
-  F(dener_trainer_config, struct_size); F(dener_trainer_config, hidden); F(dener_trainer_config, layers);
-  F(dener_trainer_config, actor_lr); F(dener_trainer_config, critic_lr); F(dener_trainer_config, gamma);
-  F(dener_trainer_config, tau); F(dener_trainer_config, batch_size); F(dener_trainer_config, update_every);
-  F(dener_trainer_config, learning_starts); F(dener_trainer_config, replay_capacity);
-  F(dener_trainer_config, grad_clip); F(dener_trainer_config, actor_reg); F(dener_trainer_config, noise_start);
-  F(dener_trainer_config, noise_end); F(dener_trainer_config, noise_decay_episodes);
-  F(dener_trainer_config, critic_input); F(dener_trainer_config, share_pursuers);
-  F(dener_trainer_config, twin_critics); F(dener_trainer_config, target_noise);
-  F(dener_trainer_config, target_noise_clip); F(dener_trainer_config, policy_delay);
-  F(dener_trainer_config, n_worlds); F(dener_trainer_config, n_threads); F(dener_trainer_config, seed);
-  END();
   BEGIN(dener_episode_metrics);
   F(dener_episode_metrics, struct_size); F(dener_episode_metrics, episode); F(dener_episode_metrics, env_steps);
   F(dener_episode_metrics, update_rounds); F(dener_episode_metrics, pursuer_reward);
@@ -75,13 +51,6 @@ int main(void) {
   F(dener_episode_metrics, reach_share); F(dener_episode_metrics, critic_loss);
   F(dener_episode_metrics, actor_loss); F(dener_episode_metrics, noise_std);
   F(dener_episode_metrics, elapsed_seconds);
-  END();
-  BEGIN(dener_deploy_config);
-  F(dener_deploy_config, struct_size); F(dener_deploy_config, rate_hz); F(dener_deploy_config, altitude);
-  F(dener_deploy_config, world_scale); F(dener_deploy_config, fence_min); F(dener_deploy_config, fence_max);
-  F(dener_deploy_config, max_step); F(dener_deploy_config, stale_hold_s); F(dener_deploy_config, stale_land_s);
-  F(dener_deploy_config, takeoff_speed); F(dener_deploy_config, land_speed); F(dener_deploy_config, pose_margin);
-  F(dener_deploy_config, horizon_steps);
   END();
   BEGIN(dener_deploy_pose);
   F(dener_deploy_pose, t); F(dener_deploy_pose, x); F(dener_deploy_pose, y); F(dener_deploy_pose, z);

@@ -30,12 +30,12 @@ def header_structs(name):
     for m in re.finditer(r"typedef\s+struct\s+(\w+)\s*\{(.*?)\}\s*\1\s*;", header_text(name), flags=re.S):
         fields = []
         for decl in m.group(2).split(";"):
-            decl = " ".join(decl.split())
+            decl = " ".join(re.sub(r"\bconst\b", " ", decl).split())  # const char* const* names
             if not decl:
                 continue
-            t = re.match(r"^(?:const\s+)?\w+\s*(.*)$", decl)
+            t = re.match(r"^\w+\s*(.*)$", decl)
             for part in t.group(1).split(","):
-                fields.append(re.match(r"^\**\s*(\w+)", part.strip()).group(1))
+                fields.append(re.match(r"^[*\s]*(\w+)", part.strip()).group(1))
         out[m.group(1)] = fields
     return out
 
@@ -46,7 +46,9 @@ def header_functions(name):
 
 
 def test_every_struct_of_the_headers_is_mirrored_field_for_field():
-    by_c_name = {v: k for k, v in S.C_NAMES.items()}
+    # The config structs are built from the library's reflection: this also checks that the
+    # library describes every member dener.h has, in order.
+    by_c_name = {v: k for k, v in S.c_names().items()}
     structs = {**header_structs("dener"), **header_structs("render")}
     assert len(structs) >= 13
     assert set(structs) == set(by_c_name), "structs in the headers without a mirror, or the reverse"
@@ -67,6 +69,9 @@ def test_offsets_and_sizes_match_the_c_compiler():
     if not program:
         pytest.skip("DENER_TEST_LAYOUT_PROGRAM is not set (ctest sets it)")
     layout = json.loads(subprocess.check_output([program]))
+    # The probe prints the written-out mirrors; the config structs are checked against the
+    # library's own offsets and sizes when they are built (_structs.config_struct), and those
+    # are tied to dener.h at compile time (capi/src/convert.cpp).
     assert set(layout) == set(S.C_NAMES.values())
     for struct, c_name in S.C_NAMES.items():
         c = layout[c_name]

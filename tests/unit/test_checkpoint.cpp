@@ -536,12 +536,17 @@ TEST(CheckpointFile, RejectsTamperedCheckpoints) {
   const std::string moment = tamper("moment", [](Parts& p) { p.tensors.erase("adam.critic.1.0.v.w1"); });
   expect_rejected([&] { (void)load_checkpoint(moment); }, Errc::format, {moment, "no tensor 'adam.critic.1.0.v.w1'"},
                   "missing Adam moment");
+  // A key this library does not know: a file from a newer dener, refused naming the key and both
+  // versions. (A missing key is the opposite case, a file from an older dener: it loads with the
+  // default; see MissingConfigKeysTakeTheirDefaults.)
   const std::string key = tamper("key", [](Parts& p) {
     json c = json::parse(p.meta["trainer_config"]);
-    c.erase("gamma");
+    c["gamma_schedule"] = "cosine";
     p.meta["trainer_config"] = c.dump();
+    p.meta["dener_version"] = "9.9.0";
   });
-  expect_rejected([&] { (void)load_checkpoint(key); }, Errc::format, {key, "'gamma'"}, "missing config key");
+  expect_rejected([&] { (void)load_checkpoint(key); }, Errc::format,
+                  {key, "'gamma_schedule'", "not known to dener", "written by dener 9.9.0"}, "unknown config key");
   const std::string cursor = tamper("cursor", [](Parts& p) {
     auto& c = p.tensors.at("replay.cursor");
     int64_t v[2];
@@ -569,6 +574,39 @@ TEST(CheckpointFile, RejectsTamperedCheckpoints) {
 // Policy::act allocates nothing (the C ABI's dener_policy_act wraps it; libdener.so is not part
 // of this binary, so the core call is what is measured here). Counting is at the malloc level
 // (see the top of the file), so Eigen temporaries and operator new are both caught.
+
+// A file written before a field existed loads with that field at its default.
+TEST(CheckpointFile, MissingConfigKeysTakeTheirDefaults) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, true);
+  auto rewritten = [&](const std::string& name, const std::function<void(json& world, json& trainer)>& edit) {
+    Parts p = Parts::read(ckpt);
+    json wc = json::parse(p.meta["world_config"]), tc = json::parse(p.meta["trainer_config"]);
+    edit(wc, tc);
+    p.meta["world_config"] = wc.dump();
+    p.meta["trainer_config"] = tc.dump();
+    const std::string path = dir.file(name);
+    p.write(path);
+    return path;
+  };
+  ASSERT_NE(t->config().update_every, 100) << "the fixture must not use the default, or this proves nothing";
+  const std::string old = rewritten("old.safetensors", [](json& wc, json& tc) {
+    tc.erase("update_every");
+    tc.erase("algorithm");
+    wc.erase("w_distance");
+  });
+  const auto loaded = load_checkpoint(old);
+  EXPECT_EQ(loaded->config().update_every, 100);
+  EXPECT_EQ(loaded->config().algorithm, Algorithm::maddpg);
+  EXPECT_EQ(loaded->world_config().w_distance, 0.1);
+  EXPECT_EQ(loaded->config().hidden, t->config().hidden);  // the keys it has are read
+  EXPECT_EQ(Policy::load(old).world_config().w_distance, 0.1);
+  // The control: the same key present is read, not defaulted.
+  const std::string present = rewritten("present.safetensors", [](json& wc, json&) { wc["w_distance"] = 0.25; });
+  EXPECT_EQ(load_checkpoint(present)->world_config().w_distance, 0.25);
+}
 
 TEST(PolicyAct, AllocatesNothing) {
   if (!install_counter()) GTEST_SKIP() << "no allocation counter on this platform";

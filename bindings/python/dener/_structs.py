@@ -1,5 +1,10 @@
 """ctypes mirrors of every struct in dener.h and render.h, field for field and in order.
 
+The config structs of libdener (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig) are not
+written here: the library describes them (dener_config_field_info_get), and config_struct()
+builds each from that description the first time it is used, so a field added to dener.h needs
+no change to this package. The others are written out below.
+
 struct_size is always set from ctypes.sizeof, and the library rejects a size it does not
 know, so a mirror that is too short or too long fails loudly; tests/python/test_layout.py
 compares every field's offset with a C program compiled against the headers.
@@ -9,45 +14,87 @@ import ctypes as C
 TERM_COUNT = 5  # DENER_TERM_COUNT
 
 
-class WorldConfig(C.Structure):
+class FieldInfo(C.Structure):  # dener_config_field_info
     _fields_ = [
         ("struct_size", C.c_uint32),
-        ("n_pursuers", C.c_int32),
-        ("n_evaders", C.c_int32),
-        ("n_obstacles", C.c_int32),
-        ("arena_half_size", C.c_double),
-        ("pursuer_radius", C.c_double),
-        ("pursuer_accel", C.c_double),
-        ("pursuer_max_speed", C.c_double),
-        ("evader_radius", C.c_double),
-        ("evader_accel", C.c_double),
-        ("evader_max_speed", C.c_double),
-        ("obstacle_radius", C.c_double),
-        ("dt", C.c_double),
-        ("damping", C.c_double),
-        ("mass", C.c_double),
-        ("contact_force", C.c_double),
-        ("contact_margin", C.c_double),
-        ("episode_length", C.c_int32),
-        ("obs_mode", C.c_int32),
-        ("local_k_obstacles", C.c_int32),
-        ("local_k_agents", C.c_int32),
-        ("sensing_range", C.c_double),
-        ("seed", C.c_uint64),
-        ("reward_mode", C.c_int32),
-        ("protocol", C.c_int32),
-        ("d_cr", C.c_double),
-        ("knn_k", C.c_int32),
-        ("hops", C.c_int32),
-        ("np_semantics", C.c_int32),
-        ("np_weights", C.c_double * 3),
-        ("bound_form", C.c_int32),
-        ("bound_cap", C.c_double),
-        ("w_collision", C.c_double),
-        ("w_capture", C.c_double),
-        ("capture_mode", C.c_int32),
-        ("w_distance", C.c_double),
+        ("name", C.c_char_p),
+        ("doc", C.c_char_p),
+        ("value_type", C.c_int32),
+        ("count", C.c_int32),
+        ("offset", C.c_uint32),
+        ("size", C.c_uint32),
+        ("range", C.c_int32),
+        ("min", C.c_double),
+        ("max", C.c_double),
+        ("default_value", C.POINTER(C.c_double)),
+        ("n_names", C.c_int32),
+        ("names", C.POINTER(C.c_char_p)),
     ]
+
+
+# dener_config_kind, and the name this package gives each config struct.
+CONFIG_KINDS = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3}
+# dener_field_type -> the ctypes type of one element.
+FIELD_CTYPES = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32}
+FIELD_BOOL, FIELD_ENUM = 4, 5
+
+
+def field_infos(kind):
+    """The library's description of config struct `kind` (dener_config_kind): one dict per
+    field, in the struct's order: name, doc, type, count, offset, size, range, min, max,
+    default (a number, or a tuple for arrays), names (enums: the name of each value)."""
+    from . import _lib  # the library is loaded on first use, not at import
+    lib = _lib.dener_lib()
+    n = C.c_int32()
+    lib.dener_config_field_count(kind, C.byref(n))
+    out = []
+    for i in range(n.value):
+        f = FieldInfo()
+        f.struct_size = C.sizeof(f)
+        lib.dener_config_field_info_get(kind, i, C.byref(f))
+        default = tuple(f.default_value[k] for k in range(f.count))
+        out.append({
+            "name": f.name.decode(), "doc": f.doc.decode(), "type": f.value_type, "count": f.count,
+            "offset": f.offset, "size": f.size, "range": f.range, "min": f.min, "max": f.max,
+            "default": default[0] if f.count == 1 else default,
+            "names": tuple(f.names[k].decode() for k in range(f.n_names)),
+        })
+    return out
+
+
+_config_structs = {}
+
+
+def config_struct(name):
+    """The ctypes struct of a libdener config struct ("WorldConfig", ...), built from the
+    library's own description and checked against it (every offset and the size)."""
+    if name in _config_structs:
+        return _config_structs[name]
+    from . import _lib
+    from .errors import LibraryError
+    kind = CONFIG_KINDS[name]
+    infos = field_infos(kind)
+    fields = [("struct_size", C.c_uint32)]
+    for f in infos:
+        t = FIELD_CTYPES[f["type"]]
+        fields.append((f["name"], t * f["count"] if f["count"] > 1 else t))
+    cls = type(name, (C.Structure,), {"_fields_": fields})
+    size = C.c_size_t()
+    _lib.dener_lib().dener_config_kind_get(kind, None, C.byref(size))
+    for f in infos:
+        if getattr(cls, f["name"]).offset != f["offset"]:
+            raise LibraryError("%s.%s: ctypes puts it at offset %d, the library at %d"
+                               % (name, f["name"], getattr(cls, f["name"]).offset, f["offset"]))
+    if C.sizeof(cls) != size.value:
+        raise LibraryError("%s: ctypes size %d, the library's %d" % (name, C.sizeof(cls), size.value))
+    _config_structs[name] = cls
+    return cls
+
+
+def __getattr__(name):  # S.WorldConfig etc., built on first use
+    if name in CONFIG_KINDS:
+        return config_struct(name)
+    raise AttributeError("module %r has no attribute %r" % (__name__, name))
 
 
 class WorldInfo(C.Structure):
@@ -88,45 +135,6 @@ class StepMetrics(C.Structure):
     ]
 
 
-class VecEnvConfig(C.Structure):
-    _fields_ = [
-        ("struct_size", C.c_uint32),
-        ("n_worlds", C.c_int32),
-        ("n_threads", C.c_int32),
-        ("auto_reset", C.c_int32),
-    ]
-
-
-class TrainerConfig(C.Structure):
-    _fields_ = [
-        ("struct_size", C.c_uint32),
-        ("hidden", C.c_int32),
-        ("layers", C.c_int32),
-        ("actor_lr", C.c_double),
-        ("critic_lr", C.c_double),
-        ("gamma", C.c_double),
-        ("tau", C.c_double),
-        ("batch_size", C.c_int32),
-        ("update_every", C.c_int32),
-        ("learning_starts", C.c_int64),
-        ("replay_capacity", C.c_int64),
-        ("grad_clip", C.c_double),
-        ("actor_reg", C.c_double),
-        ("noise_start", C.c_double),
-        ("noise_end", C.c_double),
-        ("noise_decay_episodes", C.c_int64),
-        ("critic_input", C.c_int32),
-        ("share_pursuers", C.c_int32),
-        ("twin_critics", C.c_int32),
-        ("target_noise", C.c_double),
-        ("target_noise_clip", C.c_double),
-        ("policy_delay", C.c_int32),
-        ("n_worlds", C.c_int32),
-        ("n_threads", C.c_int32),
-        ("seed", C.c_uint64),
-    ]
-
-
 class EpisodeMetrics(C.Structure):
     _fields_ = [
         ("struct_size", C.c_uint32),
@@ -151,24 +159,6 @@ class EpisodeMetrics(C.Structure):
 
 
 DEPLOY_MODE_COUNT = 7  # DENER_DEPLOY_MODE_COUNT
-
-
-class DeployConfig(C.Structure):
-    _fields_ = [
-        ("struct_size", C.c_uint32),
-        ("rate_hz", C.c_double),
-        ("altitude", C.c_double),
-        ("world_scale", C.c_double),
-        ("fence_min", C.c_double * 3),
-        ("fence_max", C.c_double * 3),
-        ("max_step", C.c_double),
-        ("stale_hold_s", C.c_double),
-        ("stale_land_s", C.c_double),
-        ("takeoff_speed", C.c_double),
-        ("land_speed", C.c_double),
-        ("pose_margin", C.c_double),
-        ("horizon_steps", C.c_int32),
-    ]
 
 
 class DeployPose(C.Structure):  # no struct_size: a plain value type
@@ -248,22 +238,30 @@ class RenderLayout(C.Structure):
     ]
 
 
-# The C name of each mirror, for messages and the layout test.
+# The C name of each written-out mirror, for messages and the layout test (c_names() adds the
+# config structs built from the library's reflection).
 C_NAMES = {
-    WorldConfig: "dener_world_config",
+    FieldInfo: "dener_config_field_info",
     WorldInfo: "dener_world_info",
     NetworkStats: "dener_network_stats",
     StepMetrics: "dener_step_metrics",
-    VecEnvConfig: "dener_vecenv_config",
-    TrainerConfig: "dener_trainer_config",
     EpisodeMetrics: "dener_episode_metrics",
-    DeployConfig: "dener_deploy_config",
     DeployPose: "dener_deploy_pose",
     DeploySetpoint: "dener_deploy_setpoint",
     DeployStatus: "dener_deploy_status",
     RenderOptions: "dener_render_options",
     RenderLayout: "dener_render_layout",
 }
+
+
+CONFIG_C_NAMES = {"WorldConfig": "dener_world_config", "VecEnvConfig": "dener_vecenv_config",
+                  "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config"}
+
+
+def c_names():
+    """Every mirror with its C name: the written-out ones and the config structs (loads the
+    library)."""
+    return {**{config_struct(k): v for k, v in CONFIG_C_NAMES.items()}, **C_NAMES}
 
 
 def sized(struct_type):

@@ -8,6 +8,10 @@ out-of-range integer).
 
 Reading an enum field gives its name ("knn"), a flag field a bool, an array field a tuple.
 `cfg.c` is the underlying ctypes struct, for passing to C.
+
+The libdener configs (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig) take their fields,
+enum names, flags and docs from the library's reflection (dener_config_field_info_get), so they
+always match the loaded library; `WorldConfig.describe()` lists them.
 """
 import ctypes as C
 import difflib
@@ -16,17 +20,6 @@ import numbers
 from . import _lib
 from . import _structs as S
 from .errors import InvalidArgument
-
-# Enum names, as in the `dener` program's TOML files.
-WORLD_ENUMS = {
-    "obs_mode": {"mpe": 0, "local": 1},
-    "reward_mode": {"mpe": 0, "dener": 1},
-    "protocol": {"none": 0, "cr": 1, "knn": 2},
-    "np_semantics": {"walks": 0, "shortest": 1},
-    "bound_form": {"exp": 0, "mpe_scaled": 1},
-    "capture_mode": {"shared": 0, "individual": 1},
-}
-TRAINER_ENUMS = {"critic_input": {"state": 0, "obs": 1}}
 
 _INT_RANGES = {
     C.c_int32: (-2**31, 2**31 - 1),
@@ -58,9 +51,32 @@ def _to_float(field, value):
     return float(value)  # NaN and Inf pass: the library rejects them with its own message
 
 
+class _LibraryStruct:
+    """The class attributes _struct, _enums and _flags of a libdener config, read from the
+    library's reflection on first use (the library is loaded then, not at import)."""
+
+    def __set_name__(self, owner, name):
+        self.attr = name
+
+    def __get__(self, obj, owner):
+        meta = owner.__dict__.get("_meta_cache")
+        if meta is None:
+            infos = S.field_infos(S.CONFIG_KINDS[owner._struct_name])
+            meta = {
+                "_struct": S.config_struct(owner._struct_name),
+                "_enums": {f["name"]: {n: v for v, n in enumerate(f["names"])}
+                           for f in infos if f["type"] == S.FIELD_ENUM},
+                "_flags": frozenset(f["name"] for f in infos if f["type"] == S.FIELD_BOOL),
+                "_docs": {f["name"]: f for f in infos},
+            }
+            setattr(owner, "_meta_cache", meta)
+        return meta[self.attr]
+
+
 class _Config:
     """Base of the config wrappers. Subclasses set _struct, _default (the C function),
-    _enums, _flags, _strings and _render (which library)."""
+    _enums, _flags, _strings and _render (which library); libdener's configs set _struct_name
+    and take the rest from the library (_LibraryStruct)."""
 
     _struct = None
     _default = None
@@ -86,6 +102,14 @@ class _Config:
     def fields(cls):
         """The field names, in the C struct's order (struct_size excluded)."""
         return [f for f, _ in cls._struct._fields_ if f != "struct_size"]
+
+    @classmethod
+    def describe(cls):
+        """The library's description of every field (name, doc, type, range, default, enum
+        names), as dicts in the struct's order; libdener's configs only."""
+        if "_struct_name" not in cls.__dict__:
+            raise NotImplementedError("%s is not described by libdener's reflection" % cls.__name__)
+        return [dict(cls._docs[f]) for f in cls.fields()]
 
     @property
     def c(self):
@@ -206,28 +230,32 @@ class _Config:
         raise TypeError("expected a %s or a dict, not %s" % (cls.__name__, type(value).__name__))
 
 
-class WorldConfig(_Config):
+class _LibraryConfig(_Config):
+    """A libdener config: its struct, enums, flags and docs come from the library."""
+    _struct = _LibraryStruct()
+    _enums = _LibraryStruct()
+    _flags = _LibraryStruct()
+    _docs = _LibraryStruct()
+
+
+class WorldConfig(_LibraryConfig):
     """dener_world_config (see dener.h for every field and its default)."""
-    _struct = S.WorldConfig
+    _struct_name = "WorldConfig"
     _default = "dener_world_config_default"
     _validate = "dener_world_config_validate"
-    _enums = WORLD_ENUMS
 
 
-class VecEnvConfig(_Config):
+class VecEnvConfig(_LibraryConfig):
     """dener_vecenv_config: n_worlds, n_threads, auto_reset (checked when a VecEnv is made)."""
-    _struct = S.VecEnvConfig
+    _struct_name = "VecEnvConfig"
     _default = "dener_vecenv_config_default"
-    _flags = frozenset({"auto_reset"})
 
 
-class TrainerConfig(_Config):
+class TrainerConfig(_LibraryConfig):
     """dener_trainer_config (see dener.h for every field and its default)."""
-    _struct = S.TrainerConfig
+    _struct_name = "TrainerConfig"
     _default = "dener_trainer_config_default"
     _validate = "dener_trainer_config_validate"
-    _enums = TRAINER_ENUMS
-    _flags = frozenset({"share_pursuers", "twin_critics"})
 
 
 class RenderOptions(_Config):

@@ -19,17 +19,17 @@ from . import _records as R
 from . import _structs as S
 from ._arrays import address, as_input, readonly
 from ._handle import OwnedHandle
-from .config import _Config
+from .config import _LibraryConfig
 
 
 MODE_NAMES = ("waiting", "takeoff", "chase", "hold", "land", "landed", "estop")  # dener_deploy_mode
 SETPOINT_DTYPE = np.dtype(S.DeploySetpoint)  # the C struct's layout, field for field
 
 
-class DeployConfig(_Config):
+class DeployConfig(_LibraryConfig):
     """dener_deploy_config. ``DeployConfig(policy=None, **overrides)``: the default geofence
     follows the policy's arena (L = 1 without one)."""
-    _struct = S.DeployConfig
+    _struct_name = "DeployConfig"
 
     def __init__(self, policy=None, _c=None, **overrides):
         if _c is None:

@@ -99,6 +99,69 @@ DENER_API const char* dener_last_error(void);
 DENER_API const char* dener_status_name(dener_status status);
 
 /* ---------------------------------------------------------------------------------------------
+ * Config reflection: every field of every config struct, described by the library itself
+ *
+ * The library keeps one table per config struct (name, type, offset, default, range, enum names
+ * and a one-line doc of every field, in the struct's order). Bindings build their config classes
+ * from it, config files and `--set` name fields by it, and a program can list or check fields
+ * without knowing this header's version. Strings and arrays it returns are static.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_config_kind {
+  DENER_CONFIG_WORLD = 0,   /* dener_world_config */
+  DENER_CONFIG_VECENV = 1,  /* dener_vecenv_config */
+  DENER_CONFIG_TRAINER = 2, /* dener_trainer_config */
+  DENER_CONFIG_DEPLOY = 3   /* dener_deploy_config (defaults for an arena half size of 1) */
+} dener_config_kind;
+
+#define DENER_CONFIG_KIND_COUNT 4
+
+typedef enum dener_field_type {
+  DENER_FIELD_INT32 = 0,
+  DENER_FIELD_INT64 = 1,
+  DENER_FIELD_UINT64 = 2,
+  DENER_FIELD_DOUBLE = 3,
+  DENER_FIELD_BOOL = 4, /* an int32_t member: 0 or non-zero */
+  DENER_FIELD_ENUM = 5  /* an int32_t member taking 0 .. n_names-1 */
+} dener_field_type;
+
+typedef enum dener_field_range {
+  DENER_RANGE_ANY = 0,    /* any value (reals: any finite value) */
+  DENER_RANGE_CLOSED = 1, /* min <= value <= max (reals also finite) */
+  DENER_RANGE_ABOVE = 2   /* min < value <= max, finite */
+} dener_field_range;
+
+typedef struct dener_config_field_info {
+  uint32_t struct_size; /* set by the caller to sizeof(dener_config_field_info) */
+  const char* name;     /* the member's name, e.g. "n_pursuers": also the key of config files */
+  const char* doc;      /* one line: what the field is */
+  int32_t value_type;   /* dener_field_type of one element */
+  int32_t count;        /* elements: 1, or the length of an array member (np_weights: 3) */
+  uint32_t offset;      /* offsetof(struct, member) */
+  uint32_t size;        /* sizeof the member (all its elements) */
+  int32_t range;        /* dener_field_range; ENUM and BOOL fields: DENER_RANGE_CLOSED / ANY */
+  double min, max;      /* the range's bounds (max may be +Inf); ENUM: 0 and n_names - 1 */
+  const double* default_value; /* count values: the default of each element (a UINT64 or INT64
+                                * default is exact up to 2^53) */
+  int32_t n_names;            /* ENUM: the number of values; else 0 */
+  const char* const* names;   /* ENUM: names[value], e.g. "mpe", "local"; else NULL */
+} dener_config_field_info;
+
+/* *count receives the number of fields of a config struct (struct_size not counted).
+ * Errors: DENER_ERR_INVALID_ARGUMENT for an unknown kind. */
+DENER_API dener_status dener_config_field_count(int32_t kind, int32_t* count);
+
+/* Field `index` (0 .. count-1, in the struct's order) of config struct `kind` into *info; the
+ * caller sets info->struct_size. Errors: DENER_ERR_INVALID_ARGUMENT for an unknown kind or an
+ * index out of range, DENER_ERR_STRUCT_SIZE. */
+DENER_API dener_status dener_config_field_info_get(int32_t kind, int32_t index, dener_config_field_info* info);
+
+/* *name receives the struct's name ("world", "vecenv", "trainer", "deploy") and *struct_size
+ * its size in this library (either pointer may be NULL). Errors: DENER_ERR_INVALID_ARGUMENT for
+ * an unknown kind. */
+DENER_API dener_status dener_config_kind_get(int32_t kind, const char** name, size_t* struct_size);
+
+/* ---------------------------------------------------------------------------------------------
  * World configuration
  * ------------------------------------------------------------------------------------------- */
 
@@ -457,6 +520,10 @@ typedef enum dener_critic_input {
   DENER_CRITIC_OBS = 1    /* every agent's observation, concatenated (as openai/maddpg) */
 } dener_critic_input;
 
+typedef enum dener_algorithm {
+  DENER_ALGORITHM_MADDPG = 0 /* MADDPG with the sharing and TD3 options below */
+} dener_algorithm;
+
 typedef struct dener_trainer_config {
   uint32_t struct_size; /* set by dener_trainer_config_default */
 
@@ -501,6 +568,10 @@ typedef struct dener_trainer_config {
   int32_t n_threads; /* 0 .. 1024, 0 = one per core; default 1 */
 
   uint64_t seed; /* network initialisation, noise and replay sampling; default 0 */
+
+  /* The learning algorithm (dener_algorithm); default DENER_ALGORITHM_MADDPG. Appended in 0.2:
+   * a caller compiled against 0.1's dener.h gets the default. */
+  int32_t algorithm;
 } dener_trainer_config;
 
 /* Fill *cfg with the defaults (openai/maddpg's, listed at each field), as

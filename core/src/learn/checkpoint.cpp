@@ -101,6 +101,11 @@ void require_format(const SafetensorsFile& f, std::initializer_list<const char*>
                          " (a file from another dener version?)");
 }
 
+// The dener version that wrote a file, for messages about keys it has and this one does not.
+std::string written_by(const SafetensorsFile& f) {
+  return f.metadata().count("dener_version") ? f.metadata_value("dener_version") : "";
+}
+
 json parse_units(const SafetensorsFile& f) {
   try {
     json j = json::parse(f.metadata_value("units"));
@@ -206,8 +211,9 @@ void save_checkpoint(const Trainer& t, const std::string& path, bool include_rep
 std::unique_ptr<Trainer> load_checkpoint(const std::string& path) {
   const SafetensorsFile f = load_safetensors(path);
   require_format(f, {kCheckpointFormat});
-  const WorldConfig wc = world_config_from_json(f.metadata_value("world_config"), path);
-  const TrainerConfig tc = trainer_config_from_json(f.metadata_value("trainer_config"), path);
+  const std::string by = written_by(f);
+  const WorldConfig wc = world_config_from_json(f.metadata_value("world_config"), path, by);
+  const TrainerConfig tc = trainer_config_from_json(f.metadata_value("trainer_config"), path, by);
   auto t = std::make_unique<Trainer>(wc, tc);
   Maddpg& m = t->learner();
   check_units(f, m);
@@ -303,7 +309,7 @@ Policy Policy::load(const std::string& path) {
   const SafetensorsFile f = load_safetensors(path);
   require_format(f, {kPolicyFormat, kCheckpointFormat});
   Policy p;
-  p.world_cfg_ = world_config_from_json(f.metadata_value("world_config"), path);
+  p.world_cfg_ = world_config_from_json(f.metadata_value("world_config"), path, written_by(f));
   const World probe(p.world_cfg_);
   const json units = parse_units(f);
   p.unit_of_agent_.assign(static_cast<size_t>(probe.n_agents()), -1);

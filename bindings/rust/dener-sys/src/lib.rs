@@ -90,6 +90,29 @@ pub type dener_critic_input = i32;
 pub const DENER_CRITIC_STATE: dener_critic_input = 0;
 pub const DENER_CRITIC_OBS: dener_critic_input = 1;
 
+pub type dener_algorithm = i32;
+pub const DENER_ALGORITHM_MADDPG: dener_algorithm = 0;
+
+pub type dener_config_kind = i32;
+pub const DENER_CONFIG_WORLD: dener_config_kind = 0;
+pub const DENER_CONFIG_VECENV: dener_config_kind = 1;
+pub const DENER_CONFIG_TRAINER: dener_config_kind = 2;
+pub const DENER_CONFIG_DEPLOY: dener_config_kind = 3;
+pub const DENER_CONFIG_KIND_COUNT: i32 = 4;
+
+pub type dener_field_type = i32;
+pub const DENER_FIELD_INT32: dener_field_type = 0;
+pub const DENER_FIELD_INT64: dener_field_type = 1;
+pub const DENER_FIELD_UINT64: dener_field_type = 2;
+pub const DENER_FIELD_DOUBLE: dener_field_type = 3;
+pub const DENER_FIELD_BOOL: dener_field_type = 4;
+pub const DENER_FIELD_ENUM: dener_field_type = 5;
+
+pub type dener_field_range = i32;
+pub const DENER_RANGE_ANY: dener_field_range = 0;
+pub const DENER_RANGE_CLOSED: dener_field_range = 1;
+pub const DENER_RANGE_ABOVE: dener_field_range = 2;
+
 pub type dener_deploy_mode = i32;
 pub const DENER_DEPLOY_WAITING: dener_deploy_mode = 0;
 pub const DENER_DEPLOY_TAKEOFF: dener_deploy_mode = 1;
@@ -136,45 +159,95 @@ opaque! {
 // Structs
 // ---------------------------------------------------------------------------------------------
 
+/// A config struct (one the library describes by reflection): the `#[repr(C)]` mirror, its
+/// `dener_config_kind`, and `field_layout()` listing its members, so that tests/layout.rs
+/// checks it against the library's own description (dener_config_field_info_get) with no
+/// second list of fields to keep.
+macro_rules! config_struct {
+    ($(#[$attr:meta])* $name:ident = $kind:expr => { $(pub $field:ident: $ty:ty,)* }) => {
+        $(#[$attr])*
+        #[repr(C)]
+        pub struct $name {
+            pub struct_size: u32,
+            $(pub $field: $ty,)*
+        }
+
+        impl $name {
+            /// Its `dener_config_kind`.
+            pub const CONFIG_KIND: dener_config_kind = $kind;
+
+            /// (name, offset, size) of every member after struct_size, in order.
+            pub fn field_layout() -> Vec<(&'static str, usize, usize)> {
+                let value = std::mem::MaybeUninit::<$name>::uninit();
+                let base = value.as_ptr();
+                vec![$({
+                    // addr_of! makes no reference: nothing uninitialised is read.
+                    let field = unsafe { std::ptr::addr_of!((*base).$field) };
+                    (stringify!($field), field as usize - base as usize, std::mem::size_of::<$ty>())
+                }),*]
+            }
+        }
+    };
+}
+
+/// `dener_config_field_info`: one field of a config struct, as the library describes it.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct dener_world_config {
+#[derive(Clone, Copy, Debug)]
+pub struct dener_config_field_info {
     pub struct_size: u32,
-    pub n_pursuers: i32,
-    pub n_evaders: i32,
-    pub n_obstacles: i32,
-    pub arena_half_size: f64,
-    pub pursuer_radius: f64,
-    pub pursuer_accel: f64,
-    pub pursuer_max_speed: f64,
-    pub evader_radius: f64,
-    pub evader_accel: f64,
-    pub evader_max_speed: f64,
-    pub obstacle_radius: f64,
-    pub dt: f64,
-    pub damping: f64,
-    pub mass: f64,
-    pub contact_force: f64,
-    pub contact_margin: f64,
-    pub episode_length: i32,
-    pub obs_mode: i32,
-    pub local_k_obstacles: i32,
-    pub local_k_agents: i32,
-    pub sensing_range: f64,
-    pub seed: u64,
-    pub reward_mode: i32,
-    pub protocol: i32,
-    pub d_cr: f64,
-    pub knn_k: i32,
-    pub hops: i32,
-    pub np_semantics: i32,
-    pub np_weights: [f64; 3],
-    pub bound_form: i32,
-    pub bound_cap: f64,
-    pub w_collision: f64,
-    pub w_capture: f64,
-    pub capture_mode: i32,
-    pub w_distance: f64,
+    pub name: *const c_char,
+    pub doc: *const c_char,
+    pub value_type: i32,
+    pub count: i32,
+    pub offset: u32,
+    pub size: u32,
+    pub range: i32,
+    pub min: f64,
+    pub max: f64,
+    pub default_value: *const f64,
+    pub n_names: i32,
+    pub names: *const *const c_char,
+}
+
+config_struct! {
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    dener_world_config = DENER_CONFIG_WORLD => {
+        pub n_pursuers: i32,
+        pub n_evaders: i32,
+        pub n_obstacles: i32,
+        pub arena_half_size: f64,
+        pub pursuer_radius: f64,
+        pub pursuer_accel: f64,
+        pub pursuer_max_speed: f64,
+        pub evader_radius: f64,
+        pub evader_accel: f64,
+        pub evader_max_speed: f64,
+        pub obstacle_radius: f64,
+        pub dt: f64,
+        pub damping: f64,
+        pub mass: f64,
+        pub contact_force: f64,
+        pub contact_margin: f64,
+        pub episode_length: i32,
+        pub obs_mode: i32,
+        pub local_k_obstacles: i32,
+        pub local_k_agents: i32,
+        pub sensing_range: f64,
+        pub seed: u64,
+        pub reward_mode: i32,
+        pub protocol: i32,
+        pub d_cr: f64,
+        pub knn_k: i32,
+        pub hops: i32,
+        pub np_semantics: i32,
+        pub np_weights: [f64; 3],
+        pub bound_form: i32,
+        pub bound_cap: f64,
+        pub w_collision: f64,
+        pub w_capture: f64,
+        pub capture_mode: i32,
+        pub w_distance: f64,
+    }
 }
 
 #[repr(C)]
@@ -215,43 +288,44 @@ pub struct dener_step_metrics {
     pub captures: i64,
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct dener_vecenv_config {
-    pub struct_size: u32,
-    pub n_worlds: i32,
-    pub n_threads: i32,
-    pub auto_reset: i32,
+config_struct! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    dener_vecenv_config = DENER_CONFIG_VECENV => {
+        pub n_worlds: i32,
+        pub n_threads: i32,
+        pub auto_reset: i32,
+    }
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct dener_trainer_config {
-    pub struct_size: u32,
-    pub hidden: i32,
-    pub layers: i32,
-    pub actor_lr: f64,
-    pub critic_lr: f64,
-    pub gamma: f64,
-    pub tau: f64,
-    pub batch_size: i32,
-    pub update_every: i32,
-    pub learning_starts: i64,
-    pub replay_capacity: i64,
-    pub grad_clip: f64,
-    pub actor_reg: f64,
-    pub noise_start: f64,
-    pub noise_end: f64,
-    pub noise_decay_episodes: i64,
-    pub critic_input: i32,
-    pub share_pursuers: i32,
-    pub twin_critics: i32,
-    pub target_noise: f64,
-    pub target_noise_clip: f64,
-    pub policy_delay: i32,
-    pub n_worlds: i32,
-    pub n_threads: i32,
-    pub seed: u64,
+config_struct! {
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    dener_trainer_config = DENER_CONFIG_TRAINER => {
+        pub hidden: i32,
+        pub layers: i32,
+        pub actor_lr: f64,
+        pub critic_lr: f64,
+        pub gamma: f64,
+        pub tau: f64,
+        pub batch_size: i32,
+        pub update_every: i32,
+        pub learning_starts: i64,
+        pub replay_capacity: i64,
+        pub grad_clip: f64,
+        pub actor_reg: f64,
+        pub noise_start: f64,
+        pub noise_end: f64,
+        pub noise_decay_episodes: i64,
+        pub critic_input: i32,
+        pub share_pursuers: i32,
+        pub twin_critics: i32,
+        pub target_noise: f64,
+        pub target_noise_clip: f64,
+        pub policy_delay: i32,
+        pub n_worlds: i32,
+        pub n_threads: i32,
+        pub seed: u64,
+        pub algorithm: i32,
+    }
 }
 
 #[repr(C)]
@@ -281,22 +355,22 @@ pub struct dener_episode_metrics {
 pub type dener_episode_callback =
     Option<unsafe extern "C" fn(metrics: *const dener_episode_metrics, user: *mut c_void) -> i32>;
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct dener_deploy_config {
-    pub struct_size: u32,
-    pub rate_hz: f64,
-    pub altitude: f64,
-    pub world_scale: f64,
-    pub fence_min: [f64; 3],
-    pub fence_max: [f64; 3],
-    pub max_step: f64,
-    pub stale_hold_s: f64,
-    pub stale_land_s: f64,
-    pub takeoff_speed: f64,
-    pub land_speed: f64,
-    pub pose_margin: f64,
-    pub horizon_steps: i32,
+config_struct! {
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    dener_deploy_config = DENER_CONFIG_DEPLOY => {
+        pub rate_hz: f64,
+        pub altitude: f64,
+        pub world_scale: f64,
+        pub fence_min: [f64; 3],
+        pub fence_max: [f64; 3],
+        pub max_step: f64,
+        pub stale_hold_s: f64,
+        pub stale_land_s: f64,
+        pub takeoff_speed: f64,
+        pub land_speed: f64,
+        pub pose_margin: f64,
+        pub horizon_steps: i32,
+    }
 }
 
 #[repr(C)]
@@ -430,6 +504,17 @@ extern "C" {
     ) -> dener_status;
     pub fn dener_vecenv_world(env: *mut dener_vecenv, b: i32, world: *mut *mut dener_world) -> dener_status;
 
+    pub fn dener_config_field_count(kind: dener_config_kind, count: *mut i32) -> dener_status;
+    pub fn dener_config_field_info_get(
+        kind: dener_config_kind,
+        index: i32,
+        info: *mut dener_config_field_info,
+    ) -> dener_status;
+    pub fn dener_config_kind_get(
+        kind: dener_config_kind,
+        name: *mut *const c_char,
+        struct_size: *mut usize,
+    ) -> dener_status;
     pub fn dener_trainer_config_default(cfg: *mut dener_trainer_config, struct_size: usize) -> dener_status;
     pub fn dener_trainer_config_validate(cfg: *const dener_trainer_config) -> dener_status;
     pub fn dener_trainer_create(

@@ -38,18 +38,30 @@ macro_rules! layout {
     }};
 }
 
+// A config struct's layout from the member list its config_struct! definition keeps.
+macro_rules! config_layout {
+    ($t:ident) => {{
+        let mut fields = vec![("struct_size", 0, size_of::<u32>())];
+        fields.extend($t::field_layout());
+        Layout { name: stringify!($t), size: size_of::<$t>(), align: align_of::<$t>(), fields }
+    }};
+}
+
+/// The config structs: the probe leaves them out, config_structs_match_the_library checks them.
+const CONFIG_STRUCTS: [&str; 4] = ["dener_world_config", "dener_vecenv_config", "dener_trainer_config", "dener_deploy_config"];
+
 // A table: one line per C item would bury it.
 #[rustfmt::skip]
 fn rust_layouts() -> Vec<Layout> {
     #[allow(unused_mut)]
     let mut v = vec![
-        layout!(dener_world_config {
-            struct_size, n_pursuers, n_evaders, n_obstacles, arena_half_size, pursuer_radius,
-            pursuer_accel, pursuer_max_speed, evader_radius, evader_accel, evader_max_speed,
-            obstacle_radius, dt, damping, mass, contact_force, contact_margin, episode_length,
-            obs_mode, local_k_obstacles, local_k_agents, sensing_range, seed, reward_mode,
-            protocol, d_cr, knn_k, hops, np_semantics, np_weights, bound_form, bound_cap,
-            w_collision, w_capture, capture_mode, w_distance,
+        config_layout!(dener_world_config),
+        config_layout!(dener_vecenv_config),
+        config_layout!(dener_trainer_config),
+        config_layout!(dener_deploy_config),
+        layout!(dener_config_field_info {
+            struct_size, name, doc, value_type, count, offset, size, range, min, max, default_value,
+            n_names, names,
         }),
         layout!(dener_world_info {
             struct_size, n_agents, n_pursuers, n_evaders, n_obstacles, action_dim, obs_stride,
@@ -57,21 +69,10 @@ fn rust_layouts() -> Vec<Layout> {
         }),
         layout!(dener_network_stats { struct_size, n_edges, mean_degree, reach_share, mean_r_np }),
         layout!(dener_step_metrics { struct_size, dist_min, dist_mean, dist_max, captures }),
-        layout!(dener_vecenv_config { struct_size, n_worlds, n_threads, auto_reset }),
-        layout!(dener_trainer_config {
-            struct_size, hidden, layers, actor_lr, critic_lr, gamma, tau, batch_size,
-            update_every, learning_starts, replay_capacity, grad_clip, actor_reg, noise_start,
-            noise_end, noise_decay_episodes, critic_input, share_pursuers, twin_critics,
-            target_noise, target_noise_clip, policy_delay, n_worlds, n_threads, seed,
-        }),
         layout!(dener_episode_metrics {
             struct_size, episode, env_steps, update_rounds, pursuer_reward, evader_reward,
             pursuer_terms, evader_terms, dist_min, dist_mean, dist_max, captures, mean_degree,
             reach_share, critic_loss, actor_loss, noise_std, elapsed_seconds,
-        }),
-        layout!(dener_deploy_config {
-            struct_size, rate_hz, altitude, world_scale, fence_min, fence_max, max_step,
-            stale_hold_s, stale_land_s, takeoff_speed, land_speed, pose_margin, horizon_steps,
         }),
         layout!(dener_deploy_pose { t, x, y, z, yaw }),
         layout!(dener_deploy_setpoint { drone, mode, x, y, z, yaw, vx, vy }),
@@ -112,7 +113,11 @@ fn rust_constants() -> Vec<(&'static str, i64)> {
         DENER_CAPTURE_SHARED, DENER_CAPTURE_INDIVIDUAL,
         DENER_TERM_BOUND, DENER_TERM_COLLISION, DENER_TERM_CAPTURE, DENER_TERM_DISTANCE,
         DENER_TERM_NETWORK, DENER_TERM_COUNT,
-        DENER_CRITIC_STATE, DENER_CRITIC_OBS,
+        DENER_CRITIC_STATE, DENER_CRITIC_OBS, DENER_ALGORITHM_MADDPG,
+        DENER_CONFIG_WORLD, DENER_CONFIG_VECENV, DENER_CONFIG_TRAINER, DENER_CONFIG_DEPLOY,
+        DENER_CONFIG_KIND_COUNT, DENER_FIELD_INT32, DENER_FIELD_INT64, DENER_FIELD_UINT64,
+        DENER_FIELD_DOUBLE, DENER_FIELD_BOOL, DENER_FIELD_ENUM,
+        DENER_RANGE_ANY, DENER_RANGE_CLOSED, DENER_RANGE_ABOVE,
         DENER_DEPLOY_WAITING, DENER_DEPLOY_TAKEOFF, DENER_DEPLOY_CHASE, DENER_DEPLOY_HOLD,
         DENER_DEPLOY_LAND, DENER_DEPLOY_LANDED, DENER_DEPLOY_ESTOP, DENER_DEPLOY_MODE_COUNT,
     ];
@@ -201,7 +206,7 @@ fn probe() -> Probe {
 #[test]
 fn struct_layouts_match_the_c_compiler() {
     let p = probe();
-    let rust = rust_layouts();
+    let rust: Vec<Layout> = rust_layouts().into_iter().filter(|l| !CONFIG_STRUCTS.contains(&l.name)).collect();
     let rust_names: Vec<&str> = rust.iter().map(|l| l.name).collect();
     let c_names: Vec<&str> = p.structs.keys().map(String::as_str).collect();
     let mut sorted = rust_names.clone();
@@ -213,6 +218,37 @@ fn struct_layouts_match_the_c_compiler() {
         let rust_fields: Vec<(String, usize, usize)> =
             l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
         assert_eq!(&rust_fields, c_fields, "{}: (field, offset, size) Rust vs C", l.name);
+    }
+}
+
+/// Every config struct has the library's layout: its size, and each member's name, offset and
+/// size as dener_config_field_info_get reports them, in order.
+#[test]
+fn config_structs_match_the_library() {
+    let rust = rust_layouts();
+    let kinds = [
+        dener_world_config::CONFIG_KIND,
+        dener_vecenv_config::CONFIG_KIND,
+        dener_trainer_config::CONFIG_KIND,
+        dener_deploy_config::CONFIG_KIND,
+    ];
+    for (name, kind) in CONFIG_STRUCTS.iter().zip(kinds) {
+        let l = rust.iter().find(|l| l.name == *name).expect("a config struct missing from rust_layouts");
+        let mut size = 0usize;
+        assert_eq!(unsafe { dener_config_kind_get(kind, std::ptr::null_mut(), &mut size) }, DENER_OK);
+        assert_eq!(l.size, size, "{}: size Rust vs the library", name);
+        let mut n = 0i32;
+        assert_eq!(unsafe { dener_config_field_count(kind, &mut n) }, DENER_OK);
+        let mut library = vec![("struct_size".to_string(), 0usize, 4usize)];
+        for i in 0..n {
+            let mut info: dener_config_field_info = unsafe { std::mem::zeroed() };
+            info.struct_size = size_of::<dener_config_field_info>() as u32;
+            assert_eq!(unsafe { dener_config_field_info_get(kind, i, &mut info) }, DENER_OK);
+            let field = unsafe { std::ffi::CStr::from_ptr(info.name) }.to_str().unwrap().to_string();
+            library.push((field, info.offset as usize, info.size as usize));
+        }
+        let rust_fields: Vec<(String, usize, usize)> = l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
+        assert_eq!(rust_fields, library, "{}: (field, offset, size) Rust vs the library", name);
     }
 }
 

@@ -19,43 +19,22 @@
 #define CONST(c) printf("const %s %ld\n", #c, (long)(c))
 
 int main(void) {
-  STRUCT(dener_world_config);
-  FIELD(dener_world_config, struct_size);
-  FIELD(dener_world_config, n_pursuers);
-  FIELD(dener_world_config, n_evaders);
-  FIELD(dener_world_config, n_obstacles);
-  FIELD(dener_world_config, arena_half_size);
-  FIELD(dener_world_config, pursuer_radius);
-  FIELD(dener_world_config, pursuer_accel);
-  FIELD(dener_world_config, pursuer_max_speed);
-  FIELD(dener_world_config, evader_radius);
-  FIELD(dener_world_config, evader_accel);
-  FIELD(dener_world_config, evader_max_speed);
-  FIELD(dener_world_config, obstacle_radius);
-  FIELD(dener_world_config, dt);
-  FIELD(dener_world_config, damping);
-  FIELD(dener_world_config, mass);
-  FIELD(dener_world_config, contact_force);
-  FIELD(dener_world_config, contact_margin);
-  FIELD(dener_world_config, episode_length);
-  FIELD(dener_world_config, obs_mode);
-  FIELD(dener_world_config, local_k_obstacles);
-  FIELD(dener_world_config, local_k_agents);
-  FIELD(dener_world_config, sensing_range);
-  FIELD(dener_world_config, seed);
-  FIELD(dener_world_config, reward_mode);
-  FIELD(dener_world_config, protocol);
-  FIELD(dener_world_config, d_cr);
-  FIELD(dener_world_config, knn_k);
-  FIELD(dener_world_config, hops);
-  FIELD(dener_world_config, np_semantics);
-  FIELD(dener_world_config, np_weights);
-  FIELD(dener_world_config, bound_form);
-  FIELD(dener_world_config, bound_cap);
-  FIELD(dener_world_config, w_collision);
-  FIELD(dener_world_config, w_capture);
-  FIELD(dener_world_config, capture_mode);
-  FIELD(dener_world_config, w_distance);
+  /* The config structs (world, vecenv, trainer, deploy) are not printed: layout.rs checks them
+   * against the library's reflection, which convert.cpp ties to dener.h at compile time. */
+  STRUCT(dener_config_field_info);
+  FIELD(dener_config_field_info, struct_size);
+  FIELD(dener_config_field_info, name);
+  FIELD(dener_config_field_info, doc);
+  FIELD(dener_config_field_info, value_type);
+  FIELD(dener_config_field_info, count);
+  FIELD(dener_config_field_info, offset);
+  FIELD(dener_config_field_info, size);
+  FIELD(dener_config_field_info, range);
+  FIELD(dener_config_field_info, min);
+  FIELD(dener_config_field_info, max);
+  FIELD(dener_config_field_info, default_value);
+  FIELD(dener_config_field_info, n_names);
+  FIELD(dener_config_field_info, names);
 
   STRUCT(dener_world_info);
   FIELD(dener_world_info, struct_size);
@@ -86,39 +65,6 @@ int main(void) {
   FIELD(dener_step_metrics, dist_max);
   FIELD(dener_step_metrics, captures);
 
-  STRUCT(dener_vecenv_config);
-  FIELD(dener_vecenv_config, struct_size);
-  FIELD(dener_vecenv_config, n_worlds);
-  FIELD(dener_vecenv_config, n_threads);
-  FIELD(dener_vecenv_config, auto_reset);
-
-  STRUCT(dener_trainer_config);
-  FIELD(dener_trainer_config, struct_size);
-  FIELD(dener_trainer_config, hidden);
-  FIELD(dener_trainer_config, layers);
-  FIELD(dener_trainer_config, actor_lr);
-  FIELD(dener_trainer_config, critic_lr);
-  FIELD(dener_trainer_config, gamma);
-  FIELD(dener_trainer_config, tau);
-  FIELD(dener_trainer_config, batch_size);
-  FIELD(dener_trainer_config, update_every);
-  FIELD(dener_trainer_config, learning_starts);
-  FIELD(dener_trainer_config, replay_capacity);
-  FIELD(dener_trainer_config, grad_clip);
-  FIELD(dener_trainer_config, actor_reg);
-  FIELD(dener_trainer_config, noise_start);
-  FIELD(dener_trainer_config, noise_end);
-  FIELD(dener_trainer_config, noise_decay_episodes);
-  FIELD(dener_trainer_config, critic_input);
-  FIELD(dener_trainer_config, share_pursuers);
-  FIELD(dener_trainer_config, twin_critics);
-  FIELD(dener_trainer_config, target_noise);
-  FIELD(dener_trainer_config, target_noise_clip);
-  FIELD(dener_trainer_config, policy_delay);
-  FIELD(dener_trainer_config, n_worlds);
-  FIELD(dener_trainer_config, n_threads);
-  FIELD(dener_trainer_config, seed);
-
   STRUCT(dener_episode_metrics);
   FIELD(dener_episode_metrics, struct_size);
   FIELD(dener_episode_metrics, episode);
@@ -138,21 +84,6 @@ int main(void) {
   FIELD(dener_episode_metrics, actor_loss);
   FIELD(dener_episode_metrics, noise_std);
   FIELD(dener_episode_metrics, elapsed_seconds);
-
-  STRUCT(dener_deploy_config);
-  FIELD(dener_deploy_config, struct_size);
-  FIELD(dener_deploy_config, rate_hz);
-  FIELD(dener_deploy_config, altitude);
-  FIELD(dener_deploy_config, world_scale);
-  FIELD(dener_deploy_config, fence_min);
-  FIELD(dener_deploy_config, fence_max);
-  FIELD(dener_deploy_config, max_step);
-  FIELD(dener_deploy_config, stale_hold_s);
-  FIELD(dener_deploy_config, stale_land_s);
-  FIELD(dener_deploy_config, takeoff_speed);
-  FIELD(dener_deploy_config, land_speed);
-  FIELD(dener_deploy_config, pose_margin);
-  FIELD(dener_deploy_config, horizon_steps);
 
   STRUCT(dener_deploy_pose);
   FIELD(dener_deploy_pose, t);
@@ -251,6 +182,21 @@ int main(void) {
   CONST(DENER_TERM_COUNT);
   CONST(DENER_CRITIC_STATE);
   CONST(DENER_CRITIC_OBS);
+  CONST(DENER_ALGORITHM_MADDPG);
+  CONST(DENER_CONFIG_WORLD);
+  CONST(DENER_CONFIG_VECENV);
+  CONST(DENER_CONFIG_TRAINER);
+  CONST(DENER_CONFIG_DEPLOY);
+  CONST(DENER_CONFIG_KIND_COUNT);
+  CONST(DENER_FIELD_INT32);
+  CONST(DENER_FIELD_INT64);
+  CONST(DENER_FIELD_UINT64);
+  CONST(DENER_FIELD_DOUBLE);
+  CONST(DENER_FIELD_BOOL);
+  CONST(DENER_FIELD_ENUM);
+  CONST(DENER_RANGE_ANY);
+  CONST(DENER_RANGE_CLOSED);
+  CONST(DENER_RANGE_ABOVE);
   CONST(DENER_DEPLOY_WAITING);
   CONST(DENER_DEPLOY_TAKEOFF);
   CONST(DENER_DEPLOY_CHASE);

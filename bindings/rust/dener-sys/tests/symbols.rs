@@ -15,6 +15,7 @@ fn declared() -> Vec<(&'static str, *const ())> {
     #[allow(unused_mut)]
     let mut v = functions![
         dener_version, dener_abi_version, dener_last_error, dener_status_name,
+        dener_config_field_count, dener_config_field_info_get, dener_config_kind_get,
         dener_world_config_default, dener_world_config_validate,
         dener_world_create, dener_world_destroy, dener_world_get_config, dener_world_info_get,
         dener_world_reset, dener_world_reset_seeded, dener_world_step, dener_world_observe,

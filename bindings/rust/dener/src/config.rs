@@ -1,6 +1,8 @@
 //! Configs filled by the library's `*_config_default` (so struct_size and every default are the
 //! library's), with builder methods. Each also dereferences to its C struct, so every field of
-//! dener.h can be read and set by its C name; the library validates them all.
+//! dener.h can be read and set by its C name, including fields newer than these builders; the
+//! library validates them all. (dener-sys's tests check the C structs against the library's own
+//! description of them, dener_config_field_info_get.)
 use crate::error::{check, Result};
 use crate::sys;
 use std::mem::size_of;
@@ -66,6 +68,13 @@ enum_i32! {
     CaptureMode {
         Shared = sys::DENER_CAPTURE_SHARED,
         Individual = sys::DENER_CAPTURE_INDIVIDUAL,
+    }
+}
+enum_i32! {
+    /// `dener_algorithm`: the learner.
+    Algorithm {
+        /// MADDPG, with the sharing and TD3 options of the config.
+        Maddpg = sys::DENER_ALGORITHM_MADDPG,
     }
 }
 enum_i32! {
@@ -222,6 +231,7 @@ impl TrainerConfig {
 
     typed_setters! {
         critic_input: CriticInput => |v| v as i32,
+        algorithm: Algorithm => |v| v as i32,
         share_pursuers: bool => |v| v as i32,
         twin_critics: bool => |v| v as i32,
     }

@@ -87,7 +87,7 @@ mod world;
 pub mod render;
 
 pub use config::{
-    BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig,
+    Algorithm, BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig,
     VecEnvConfig, WorldConfig,
 };
 pub use deploy::{Deploy, DeployConfig, DeployMode, DeployStatus, Pose, Setpoint};

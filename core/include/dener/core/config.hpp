@@ -1,10 +1,13 @@
 // The world's configuration: simple_tag's physics, the observation, the network and Table I.
-// Defaults are the ones documented in capi/include/dener/dener.h (dener_world_config).
+// DENER_WORLD_FIELDS is the one description of every field (see field.hpp for its columns):
+// WorldConfig, its defaults and validation, the JSON of policy files, the C struct
+// dener_world_config (checked against it at compile time) and the C ABI's reflection all come
+// from it. The fields' meaning is documented at dener_world_config in dener.h.
 #pragma once
 
-#include <array>
 #include <cstdint>
-#include <string>
+
+#include "dener/core/field.hpp"
 
 namespace dener::core {
 
@@ -15,54 +18,59 @@ enum class NpSemantics : int32_t { walks = 0, shortest = 1 };
 enum class BoundForm : int32_t { exp = 0, mpe_scaled = 1 };
 enum class CaptureMode : int32_t { shared = 0, individual = 1 };
 
+// The enums' names by value, as config files write them.
+inline constexpr const char* kObsModeNames[] = {"mpe", "local"};
+inline constexpr const char* kRewardModeNames[] = {"mpe", "dener"};
+inline constexpr const char* kProtocolNames[] = {"none", "cr", "knn"};
+inline constexpr const char* kNpSemanticsNames[] = {"walks", "shortest"};
+inline constexpr const char* kBoundFormNames[] = {"exp", "mpe_scaled"};
+inline constexpr const char* kCaptureModeNames[] = {"shared", "individual"};
+
 inline constexpr int32_t kMaxAgents = 10000;   // per team
 inline constexpr int32_t kMaxObstacles = 10000;
 inline constexpr int32_t kMaxLocalK = 64;       // local_k_obstacles / local_k_agents
 
+// clang-format off
+#define DENER_WORLD_FIELDS(X) \
+  X(int32_t, n_pursuers, 3, 1, kMaxAgents, closed, kNoNames, "pursuers (agents 0 .. n_pursuers-1); simple_tag has 3") \
+  X(int32_t, n_evaders, 1, 1, kMaxAgents, closed, kNoNames, "evaders (agents after the pursuers)") \
+  X(int32_t, n_obstacles, 2, 0, kMaxObstacles, closed, kNoNames, "immovable discs") \
+  X(double, arena_half_size, 1.0, 0, kInf, above, kNoNames, "L in metres: reset draws agents in [-L, L]^2, obstacles in [-0.9L, 0.9L]^2") \
+  X(double, pursuer_radius, 0.075, 0, kInf, above, kNoNames, "metres") \
+  X(double, pursuer_accel, 3.0, 0, kInf, closed, kNoNames, "force = accel * u") \
+  X(double, pursuer_max_speed, 1.0, 0, kInf, above, kNoNames, "m/s") \
+  X(double, evader_radius, 0.05, 0, kInf, above, kNoNames, "metres") \
+  X(double, evader_accel, 4.0, 0, kInf, closed, kNoNames, "force = accel * u") \
+  X(double, evader_max_speed, 1.3, 0, kInf, above, kNoNames, "m/s: 30% faster than a pursuer, as in the paper") \
+  X(double, obstacle_radius, 0.2, 0, kInf, above, kNoNames, "metres") \
+  X(double, dt, 0.1, 0, kInf, above, kNoNames, "seconds per step") \
+  X(double, damping, 0.25, 0, 1, closed, kNoNames, "velocity damping per step") \
+  X(double, mass, 1.0, 0, kInf, above, kNoNames, "of every agent") \
+  X(double, contact_force, 100.0, 0, kInf, closed, kNoNames, "stiffness of the contact force") \
+  X(double, contact_margin, 1e-3, 0, kInf, above, kNoNames, "softness k of the contact force k*softplus(-gap/k)") \
+  X(int32_t, episode_length, 25, 1, 100000000, closed, kNoNames, "steps per episode (scale it with L, about 25 L)") \
+  X(ObsMode, obs_mode, ObsMode::mpe, 0, 0, closed, kObsModeNames, "mpe: simple_tag's layout; local: fixed size, within sensing range") \
+  X(int32_t, local_k_obstacles, 3, 0, kMaxLocalK, closed, kNoNames, "local observation: nearest obstacles seen") \
+  X(int32_t, local_k_agents, 2, 0, kMaxLocalK, closed, kNoNames, "local observation: nearest agents of the other role set seen") \
+  X(double, sensing_range, 1.0, 0, kInf, above, kNoNames, "local observation: sensing radius, metres") \
+  X(uint64_t, seed, 0, 0, 0, any, kNoNames, "seed of the reset stream") \
+  X(RewardMode, reward_mode, RewardMode::dener, 0, 0, closed, kRewardModeNames, "mpe: simple_tag's reward; dener: Table I plus eq. 1") \
+  X(Protocol, protocol, Protocol::knn, 0, 0, closed, kProtocolNames, "the network: none, coverage range or k nearest neighbours") \
+  X(double, d_cr, 1.0, 0, kInf, above, kNoNames, "CR range, metres") \
+  X(int32_t, knn_k, 2, 1, 2 * kMaxAgents, closed, kNoNames, "kNN: neighbours per agent (>= the other agents: all of them)") \
+  X(int32_t, hops, 3, 1, 3, closed, kNoNames, "terms of eq. 1 used") \
+  X(NpSemantics, np_semantics, NpSemantics::walks, 0, 0, closed, kNpSemanticsNames, "walks: eq. 1 literally; shortest: c_h of the fewest hops") \
+  X(Real3, np_weights, (Real3{1.0, 0.7, 0.4}), 0, 0, any, kNoNames, "c1, c2, c3 of eq. 1") \
+  X(BoundForm, bound_form, BoundForm::exp, 0, 0, closed, kBoundFormNames, "exp: min(exp(5(|x| - L)), cap); mpe_scaled: bound(|x| / L)") \
+  X(double, bound_cap, 10.0, 0, kInf, closed, kNoNames, "per-axis cap of the exp bound") \
+  X(double, w_collision, 1.0, 0, 0, any, kNoNames, "C = -w_collision per overlapping teammate or obstacle") \
+  X(double, w_capture, 10.0, 0, 0, any, kNoNames, "CR per pursuer-evader contact") \
+  X(CaptureMode, capture_mode, CaptureMode::shared, 0, 0, closed, kCaptureModeNames, "shared: the team's contacts; individual: one's own") \
+  X(double, w_distance, 0.1, 0, 0, any, kNoNames, "DR_P = w_distance * distance to the nearest evader")
+// clang-format on
+
 struct WorldConfig {
-  int32_t n_pursuers = 3;
-  int32_t n_evaders = 1;
-  int32_t n_obstacles = 2;
-  double arena_half_size = 1.0;
-
-  double pursuer_radius = 0.075;
-  double pursuer_accel = 3.0;
-  double pursuer_max_speed = 1.0;
-  double evader_radius = 0.05;
-  double evader_accel = 4.0;
-  double evader_max_speed = 1.3;
-  double obstacle_radius = 0.2;
-
-  double dt = 0.1;
-  double damping = 0.25;
-  double mass = 1.0;
-  double contact_force = 100.0;
-  double contact_margin = 1e-3;
-
-  int32_t episode_length = 25;
-
-  ObsMode obs_mode = ObsMode::mpe;
-  int32_t local_k_obstacles = 3;
-  int32_t local_k_agents = 2;
-  double sensing_range = 1.0;
-
-  uint64_t seed = 0;
-
-  RewardMode reward_mode = RewardMode::dener;
-
-  Protocol protocol = Protocol::knn;
-  double d_cr = 1.0;
-  int32_t knn_k = 2;
-  int32_t hops = 3;
-  NpSemantics np_semantics = NpSemantics::walks;
-  std::array<double, 3> np_weights = {1.0, 0.7, 0.4};
-
-  BoundForm bound_form = BoundForm::exp;
-  double bound_cap = 10.0;
-  double w_collision = 1.0;
-  double w_capture = 10.0;
-  CaptureMode capture_mode = CaptureMode::shared;
-  double w_distance = 0.1;
+  DENER_WORLD_FIELDS(DENER_FIELD_MEMBER)
 
   int32_t n_agents() const { return n_pursuers + n_evaders; }
 };

@@ -32,19 +32,28 @@ namespace dener::core {
 enum class DeployMode : int32_t { waiting = 0, takeoff = 1, chase = 2, hold = 3, land = 4, landed = 5, estop = 6 };
 inline constexpr int32_t kDeployModes = 7;
 
+// One row per field of dener_deploy_config (field.hpp). The fence defaults are for an arena
+// half size of 1: default_deploy_config(L) fits them to the policy's arena. The rules between
+// fields (fence_max > fence_min, altitude inside the fence, stale_land_s >= stale_hold_s) are
+// checked by validate().
+// clang-format off
+#define DENER_DEPLOY_FIELDS(X) \
+  X(double, rate_hz, 20.0, 0, 1000, above, kNoNames, "ticks per second (stream at >= 10 Hz for a Crazyflie)") \
+  X(double, altitude, 0.5, 0, 0, any, kNoNames, "CHASE flight z, metres (above fence_min[2], at most fence_max[2])") \
+  X(double, world_scale, 1.0, 0, kInf, above, kNoNames, "metres per world unit") \
+  X(Real3, fence_min, (Real3{-1.0, -1.0, 0.0}), 0, 0, any, kNoNames, "geofence corner, metres; fence_min[2] is the ground") \
+  X(Real3, fence_max, (Real3{1.0, 1.0, 1.5}), 0, 0, any, kNoNames, "geofence corner, metres (each > fence_min)") \
+  X(double, max_step, 0.1, 0, kInf, above, kNoNames, "largest setpoint change per tick (3-D), metres") \
+  X(double, stale_hold_s, 0.3, 0, kInf, above, kNoNames, "pose older than this: HOLD") \
+  X(double, stale_land_s, 1.5, 0, 0, any, kNoNames, "pose older than this: LAND (>= stale_hold_s)") \
+  X(double, takeoff_speed, 0.3, 0, kInf, above, kNoNames, "m/s of the z ramp up") \
+  X(double, land_speed, 0.3, 0, kInf, above, kNoNames, "m/s of the z ramp down") \
+  X(double, pose_margin, 1.0, 0, kInf, closed, kNoNames, "poses farther outside the fence are rejected, metres") \
+  X(int32_t, horizon_steps, 1, 1, 1000, closed, kNoNames, "world steps of the prediction")
+// clang-format on
+
 struct DeployConfig {
-  double rate_hz = 20.0;      // ticks per second: ramps advance speed / rate_hz per tick
-  double altitude = 0.5;      // CHASE flight z, metres
-  double world_scale = 1.0;   // metres per world unit
-  std::array<double, 3> fence_min{-1.0, -1.0, 0.0};  // metres; fence_min[2] is the ground
-  std::array<double, 3> fence_max{1.0, 1.0, 1.5};
-  double max_step = 0.1;      // largest setpoint change per tick (3-D distance), metres
-  double stale_hold_s = 0.3;  // pose older than this: HOLD
-  double stale_land_s = 1.5;  // pose older than this: LAND
-  double takeoff_speed = 0.3; // m/s
-  double land_speed = 0.3;    // m/s
-  double pose_margin = 1.0;   // poses farther outside the fence than this are rejected, metres
-  int32_t horizon_steps = 1;  // world steps of the prediction, 1 .. 1000
+  DENER_DEPLOY_FIELDS(DENER_FIELD_MEMBER)
 };
 
 // The defaults for a policy whose world has arena half size `arena_half_size` (world units):

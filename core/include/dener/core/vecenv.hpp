@@ -12,11 +12,20 @@
 
 namespace dener::core {
 
+// The options of a vector environment, one row per field of dener_vecenv_config (field.hpp).
+// clang-format off
+#define DENER_VECENV_FIELDS(X) \
+  X(int32_t, n_worlds, 1, 1, 65536, closed, kNoNames, "B: worlds stepped together") \
+  X(int32_t, n_threads, 0, 0, 1024, closed, kNoNames, "worker threads (0 = one per core); results do not depend on it") \
+  X(bool, auto_reset, true, 0, 0, any, kNoNames, "reset a world inside step when its episode ends")
+// clang-format on
+
 struct VecEnvOptions {
-  int32_t n_worlds = 1;
-  int32_t n_threads = 0;  // 0: one per core
-  bool auto_reset = true;
+  DENER_VECENV_FIELDS(DENER_FIELD_MEMBER)
 };
+
+// Throws dener::Error(invalid_argument) naming the first offending field.
+void validate(const VecEnvOptions& opts);
 
 // Output buffers of one step; any pointer may be null. Row layouts as in dener.h.
 struct VecStepOutput {
