@@ -12,11 +12,11 @@ add_library(dener_core STATIC
   src/learn/safetensors.cpp
   src/learn/checkpoint.cpp
   src/learn/config_json.cpp
-  src/learn/maddpg.cpp
   src/learn/mlp.cpp
-  src/learn/replay.cpp
   src/learn/trainer.cpp
   src/learn/trainer_config.cpp
+  src/learn/maddpg/maddpg.cpp
+  src/learn/maddpg/replay.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)

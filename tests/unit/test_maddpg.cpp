@@ -1,4 +1,4 @@
-// MADDPG's update (core/learn/maddpg.hpp) and the replay buffer (replay.hpp), checked against
+// MADDPG's update (core/learn/maddpg/maddpg.hpp) and the replay buffer (maddpg/replay.hpp), checked against
 // an independent double-precision evaluation written here of what the update is documented to
 // compute: the TD loss of every critic (global state or concatenated observations, plus all
 // actions, plus the own observation with parameter sharing; min of twin targets), and the actor
@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "dener/core/error.hpp"
-#include "dener/core/learn/maddpg.hpp"
-#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/maddpg/maddpg.hpp"
+#include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/rng.hpp"
 
 namespace {

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "dener/core/config.hpp"
-#include "dener/core/learn/maddpg.hpp"
-#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/maddpg/maddpg.hpp"
+#include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/trainer_config.hpp"
 #include "dener/core/vecenv.hpp"
 

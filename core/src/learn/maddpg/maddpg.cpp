@@ -1,4 +1,4 @@
-#include "dener/core/learn/maddpg.hpp"
+#include "dener/core/learn/maddpg/maddpg.hpp"
 
 #include <algorithm>
 #include <cmath>

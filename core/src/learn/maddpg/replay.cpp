@@ -1,4 +1,4 @@
-#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/maddpg/replay.hpp"
 
 #include <string>
 

@@ -15,8 +15,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/mlp.hpp"
-#include "dener/core/learn/replay.hpp"
 #include "dener/core/learn/trainer_config.hpp"
 #include "dener/core/rng.hpp"
 
