@@ -1,10 +1,10 @@
-// MADDPG's update (core/learn/maddpg/maddpg.hpp) and the replay buffer (maddpg/replay.hpp), checked against
-// an independent double-precision evaluation written here of what the update is documented to
-// compute: the TD loss of every critic (global state or concatenated observations, plus all
-// actions, plus the own observation with parameter sharing; min of twin targets), and the actor
-// loss -mean Q(s, a_1 .. mu(o_i) .. a_n) + reg mean(pre^2), whose finite-difference gradient
-// the first Adam step must follow. Also: policy_delay, target smoothing, and that an update
-// reads only the sampled rows of the buffer.
+// MADDPG's update (core/learn/maddpg/maddpg.hpp) and the replay buffer (maddpg/replay.hpp),
+// checked against an independent double-precision evaluation written here of what the update is
+// documented to compute: the TD loss of every critic (global state or concatenated observations,
+// plus all actions, plus the own observation with parameter sharing; min of twin targets), and
+// the actor loss -mean Q(s, a_1 .. mu(o_i) .. a_n) + reg mean(pre^2), whose finite-difference
+// gradient the first Adam step must follow. Also: policy_delay, target smoothing, and that an
+// update reads only the sampled rows of the buffer.
 #include <gtest/gtest.h>
 
 #include <algorithm>
