@@ -1,6 +1,5 @@
 #include "dener/core/learn/checkpoint.hpp"
 
-#include <deque>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -8,67 +7,13 @@
 #include "dener/core/learn/config_json.hpp"
 #include "dener/core/learn/policy.hpp"
 #include "dener/core/learn/safetensors.hpp"
+#include "dener/core/learn/tensor_io.hpp"
 #include "dener/core/version.hpp"
 
 namespace dener::core::learn {
 namespace {
 
 using nlohmann::json;
-using Shape = std::vector<int64_t>;
-
-// Tensors to write, with the row-major copies they point into kept alive.
-class Writer {
- public:
-  template <class T>
-  void add(std::string name, Shape shape, std::vector<T> data) {
-    auto& kept = keep<T>().emplace_back(std::move(data));
-    views_.push_back(tensor_view(std::move(name), std::move(shape), std::span<const T>(kept)));
-  }
-  template <class T>
-  void add_view(std::string name, Shape shape, const T* data, size_t n) {
-    views_.push_back(tensor_view(std::move(name), std::move(shape), std::span<const T>(data, n)));
-  }
-  void add_mlp(const std::string& prefix, const MlpParams& p) {
-    for (int32_t l = 0; l < p.n_layers(); ++l) {
-      const Mat& w = p.w[static_cast<size_t>(l)];
-      std::vector<float> rm(static_cast<size_t>(w.size()));
-      Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(rm.data(), w.rows(), w.cols()) = w;
-      add(prefix + ".w" + std::to_string(l), {w.rows(), w.cols()}, std::move(rm));
-      const Vec& b = p.b[static_cast<size_t>(l)];
-      add(prefix + ".b" + std::to_string(l), {b.size()}, std::vector<float>(b.data(), b.data() + b.size()));
-    }
-  }
-  void save(const std::string& path, const std::map<std::string, std::string>& meta) const {
-    save_safetensors(path, views_, meta);
-  }
-
- private:
-  template <class T>
-  std::deque<std::vector<T>>& keep() {
-    if constexpr (std::is_same_v<T, float>) return f32_;
-    else if constexpr (std::is_same_v<T, double>) return f64_;
-    else if constexpr (std::is_same_v<T, int64_t>) return i64_;
-    else return u64_;
-  }
-  std::vector<TensorView> views_;
-  std::deque<std::vector<float>> f32_;
-  std::deque<std::vector<double>> f64_;
-  std::deque<std::vector<int64_t>> i64_;
-  std::deque<std::vector<uint64_t>> u64_;
-};
-
-// Reads a row-major tensor into an MLP whose shapes are already known.
-void read_mlp(const SafetensorsFile& f, const std::string& prefix, MlpParams& p) {
-  for (int32_t l = 0; l < p.n_layers(); ++l) {
-    Mat& w = p.w[static_cast<size_t>(l)];
-    const std::vector<float> rm = f.f32(prefix + ".w" + std::to_string(l), {w.rows(), w.cols()});
-    w = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(rm.data(), w.rows(),
-                                                                                                 w.cols());
-    Vec& b = p.b[static_cast<size_t>(l)];
-    const std::vector<float> bv = f.f32(prefix + ".b" + std::to_string(l), {b.size()});
-    b = Eigen::Map<const Vec>(bv.data(), b.size());
-  }
-}
 
 std::vector<int32_t> layer_sizes(const MlpParams& p) {
   std::vector<int32_t> s{p.in_dim()};
@@ -85,7 +30,7 @@ std::string units_json(const Maddpg& m) {
 
 std::string unit_name(size_t u) { return std::to_string(u); }
 
-void write_actors(Writer& w, const Maddpg& m) {
+void write_actors(TensorWriter& w, const Maddpg& m) {
   for (size_t u = 0; u < m.units().size(); ++u) w.add_mlp("actor." + unit_name(u), m.units()[u].actor);
 }
 
@@ -136,7 +81,7 @@ void check_units(const SafetensorsFile& f, const Maddpg& m) {
 
 void save_checkpoint(const Trainer& t, const std::string& path, bool include_replay) {
   const Maddpg& m = t.learner();
-  Writer w;
+  TensorWriter w;
   for (size_t u = 0; u < m.units().size(); ++u) {
     const Unit& unit = m.units()[u];
     const std::string n = unit_name(u);
@@ -183,19 +128,18 @@ void save_checkpoint(const Trainer& t, const std::string& path, bool include_rep
     const ReplayShape& s = r.shape();
     const int64_t n = r.size();
     w.add<int64_t>("replay.cursor", {2}, {r.size(), r.next()});
-    w.add_view<float>("replay.obs", {n, s.obs_len}, r.raw_obs(), static_cast<size_t>(n * s.obs_len));
-    w.add_view<float>("replay.next_obs", {n, s.obs_len}, r.raw_next_obs(), static_cast<size_t>(n * s.obs_len));
-    w.add_view<float>("replay.act", {n, s.act_len}, r.raw_act(), static_cast<size_t>(n * s.act_len));
-    w.add_view<float>("replay.rew", {n, s.rew_len}, r.raw_rew(), static_cast<size_t>(n * s.rew_len));
+    w.add_view<float>("replay.obs", {n, s.obs_len}, std::span<const float>(r.raw_obs(), static_cast<size_t>(n * s.obs_len)));
+    w.add_view<float>("replay.next_obs", {n, s.obs_len}, std::span<const float>(r.raw_next_obs(), static_cast<size_t>(n * s.obs_len)));
+    w.add_view<float>("replay.act", {n, s.act_len}, std::span<const float>(r.raw_act(), static_cast<size_t>(n * s.act_len)));
+    w.add_view<float>("replay.rew", {n, s.rew_len}, std::span<const float>(r.raw_rew(), static_cast<size_t>(n * s.rew_len)));
     if (s.state_len > 0) {
-      w.add_view<float>("replay.state", {n, s.state_len}, r.raw_state(), static_cast<size_t>(n * s.state_len));
-      w.add_view<float>("replay.next_state", {n, s.state_len}, r.raw_next_state(),
-                        static_cast<size_t>(n * s.state_len));
+      w.add_view<float>("replay.state", {n, s.state_len}, std::span<const float>(r.raw_state(), static_cast<size_t>(n * s.state_len)));
+      w.add_view<float>("replay.next_state", {n, s.state_len}, std::span<const float>(r.raw_next_state(), static_cast<size_t>(n * s.state_len)));
     }
-    w.add_view<float>("replay.done", {n}, r.raw_done(), static_cast<size_t>(n));
+    w.add_view<float>("replay.done", {n}, std::span<const float>(r.raw_done(), static_cast<size_t>(n)));
   }
 
-  w.save(path, {{"format", kCheckpointFormat},
+  save_safetensors(path, w.views(), {{"format", kCheckpointFormat},
                 {"dener_version", kVersion},
                 {"world_config", to_json(t.world_config())},
                 {"trainer_config", to_json(t.config())},
@@ -211,20 +155,21 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path) {
   auto t = std::make_unique<Trainer>(wc, tc);
   Maddpg& m = t->learner();
   check_units(f, m);
+  const TensorReader reader(f);
   for (size_t u = 0; u < m.units().size(); ++u) {
     Unit& unit = m.units()[u];
     const std::string n = unit_name(u);
-    read_mlp(f, "actor." + n, unit.actor);
-    read_mlp(f, "actor_target." + n, unit.actor_target);
-    read_mlp(f, "adam.actor." + n + ".m", unit.actor_opt[0].m);
-    read_mlp(f, "adam.actor." + n + ".v", unit.actor_opt[0].v);
+    reader.read_mlp("actor." + n, unit.actor);
+    reader.read_mlp("actor_target." + n, unit.actor_target);
+    reader.read_mlp("adam.actor." + n + ".m", unit.actor_opt[0].m);
+    reader.read_mlp("adam.actor." + n + ".v", unit.actor_opt[0].v);
     unit.actor_opt[0].t = f.i64("adam.actor." + n + ".t", {})[0];
     for (size_t c = 0; c < unit.critic.size(); ++c) {
       const std::string nc = n + "." + std::to_string(c);
-      read_mlp(f, "critic." + nc, unit.critic[c]);
-      read_mlp(f, "critic_target." + nc, unit.critic_target[c]);
-      read_mlp(f, "adam.critic." + nc + ".m", unit.critic_opt[c].m);
-      read_mlp(f, "adam.critic." + nc + ".v", unit.critic_opt[c].v);
+      reader.read_mlp("critic." + nc, unit.critic[c]);
+      reader.read_mlp("critic_target." + nc, unit.critic_target[c]);
+      reader.read_mlp("adam.critic." + nc + ".m", unit.critic_opt[c].m);
+      reader.read_mlp("adam.critic." + nc + ".v", unit.critic_opt[c].v);
       unit.critic_opt[c].t = f.i64("adam.critic." + nc + ".t", {})[0];
     }
   }
@@ -289,9 +234,9 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path) {
 }
 
 void export_policy(const Trainer& t, const std::string& path) {
-  Writer w;
+  TensorWriter w;
   write_actors(w, t.learner());
-  w.save(path, {{"format", kPolicyFormat},
+  save_safetensors(path, w.views(), {{"format", kPolicyFormat},
                 {"dener_version", kVersion},
                 {"world_config", to_json(t.world_config())},
                 {"units", units_json(t.learner())}});
@@ -306,6 +251,7 @@ Policy Policy::load(const std::string& path) {
   p.world_cfg_ = world_config_from_json(f.metadata_value("world_config"), path);
   const World probe(p.world_cfg_);
   const json units = parse_units(f);
+  const TensorReader reader(f);
   p.unit_of_agent_.assign(static_cast<size_t>(probe.n_agents()), -1);
   for (size_t u = 0; u < units.size(); ++u) {
     Unit unit;
@@ -335,7 +281,7 @@ Policy Policy::load(const std::string& path) {
       unit.actor.w.emplace_back(Mat::Zero(sizes[l + 1], sizes[l]));
       unit.actor.b.emplace_back(Vec::Zero(sizes[l + 1]));
     }
-    read_mlp(f, "actor." + unit_name(u), unit.actor);
+    reader.read_mlp("actor." + unit_name(u), unit.actor);
     for (size_t l = 1; l < sizes.size(); ++l) unit.act.emplace_back(Vec::Zero(sizes[l]));
     unit.act.insert(unit.act.begin(), Vec::Zero(sizes[0]));
     p.units_.push_back(std::move(unit));
