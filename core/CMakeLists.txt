@@ -13,10 +13,12 @@ add_library(dener_core STATIC
   src/learn/tensor_io.cpp
   src/learn/checkpoint.cpp
   src/learn/config_json.cpp
+  src/learn/make_learner.cpp
   src/learn/mlp.cpp
   src/learn/trainer.cpp
   src/learn/trainer_config.cpp
   src/learn/maddpg/maddpg.cpp
+  src/learn/maddpg/maddpg_learner.cpp
   src/learn/maddpg/replay.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

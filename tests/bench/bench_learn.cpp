@@ -44,6 +44,7 @@ using dener::core::Rng;
 using dener::core::World;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
+using namespace dener::core::learn::maddpg;
 
 constexpr int32_t kBatch = 1024;
 

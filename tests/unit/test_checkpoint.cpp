@@ -27,6 +27,7 @@
 
 #include "dener/core/error.hpp"
 #include "dener/core/learn/checkpoint.hpp"
+#include "dener/core/learn/maddpg/maddpg_learner.hpp"
 #include "dener/core/learn/policy.hpp"
 #include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/trainer.hpp"
@@ -105,6 +106,8 @@ using dener::core::Rng;
 using dener::core::World;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
+using dener::core::learn::maddpg::MaddpgLearner;
+using dener::core::learn::maddpg::Unit;
 using nlohmann::json;
 
 using dener::test::TempDir;
@@ -233,13 +236,14 @@ TEST(PolicyFile, IsAPlainSafetensorsFileWithTheActorsRowMajor) {
   EXPECT_EQ(wc.at("n_pursuers"), 3);
   EXPECT_EQ(wc.at("n_obstacles"), 2);
   const json units = json::parse(meta.at("units").get<std::string>());
-  ASSERT_EQ(units.size(), t->learner().units().size());
+  const auto& learner_units = dynamic_cast<const MaddpgLearner&>(t->learner()).maddpg().units();
+  ASSERT_EQ(units.size(), learner_units.size());
 
   const uint64_t data_len = bytes.size() - 8 - n;
   uint64_t covered = 0;
   size_t n_tensors = 0;
   for (size_t u = 0; u < units.size(); ++u) {
-    const Unit& unit = t->learner().units()[u];
+    const Unit& unit = learner_units[u];
     EXPECT_EQ(units[u].at("agents").get<std::vector<int32_t>>(), unit.agents);
     EXPECT_EQ(units[u].at("obs_dim"), unit.obs_dim);
     for (int32_t l = 0; l < unit.actor.n_layers(); ++l) {

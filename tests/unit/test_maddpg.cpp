@@ -27,6 +27,7 @@ using dener::core::Errc;
 using dener::core::Error;
 using dener::core::Rng;
 using namespace dener::core::learn;
+using namespace dener::core::learn::maddpg;
 
 using MatD = Eigen::MatrixXd;
 using VecD = Eigen::VectorXd;

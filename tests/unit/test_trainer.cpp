@@ -20,6 +20,7 @@
 
 #include "dener/core/error.hpp"
 #include "dener/core/learn/checkpoint.hpp"
+#include "dener/core/learn/maddpg/maddpg_learner.hpp"
 #include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
@@ -42,6 +43,9 @@ using dener::core::RewardMode;
 using dener::core::World;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
+using dener::core::learn::maddpg::MaddpgLearner;
+using dener::core::learn::maddpg::ReplayBuffer;
+using dener::core::learn::maddpg::ReplayShape;
 
 using dener::test::TempDir;
 
@@ -73,6 +77,10 @@ TrainerConfig small_trainer() {
   c.seed = 12345;
   return c;
 }
+
+// The trainer's MADDPG learner (the default algorithm), to look at its networks and replay.
+const MaddpgLearner& maddpg_of(const Trainer& t) { return dynamic_cast<const MaddpgLearner&>(t.learner()); }
+const ReplayBuffer& replay_of(const Trainer& t) { return maddpg_of(t).replay(); }
 
 std::vector<EpisodeMetrics> train_collect(Trainer& t, int64_t episodes) {
   std::vector<EpisodeMetrics> out;
@@ -114,8 +122,8 @@ bool same(const MlpParams& a, const MlpParams& b) {
 
 // Networks, targets, Adam moments and step counts, bit for bit.
 void expect_same_learner(const Trainer& a, const Trainer& b) {
-  const auto& ua = a.learner().units();
-  const auto& ub = b.learner().units();
+  const auto& ua = maddpg_of(a).maddpg().units();
+  const auto& ub = maddpg_of(b).maddpg().units();
   ASSERT_EQ(ua.size(), ub.size());
   EXPECT_EQ(a.update_rounds(), b.update_rounds());
   for (size_t u = 0; u < ua.size(); ++u) {
@@ -196,7 +204,7 @@ TEST(TrainerDeterminism, SameResultsWithOneAndTwoThreads) {
   ASSERT_GT(t1.update_rounds(), 100) << "the comparison must cover many update rounds";
   expect_same_metrics(m1, m2);
   expect_same_learner(t1, t2);
-  expect_same_replay(t1.replay(), t2.replay());
+  expect_same_replay(replay_of(t1), replay_of(t2));
   expect_same_worlds(t1, t2);
   save_checkpoint(t1, dir.file("a.safetensors"), true);
   save_checkpoint(t2, dir.file("b.safetensors"), true);
@@ -251,8 +259,8 @@ TEST_P(TrainerResume, BitIdenticalToAnUninterruptedRun) {
     Trainer first(small_world(), cfg);
     m_parts = train_collect(first, e1);
     ASSERT_EQ(first.env_steps(), e1 * 25);
-    ASSERT_EQ(first.replay().size(), cfg.replay_capacity);
-    ASSERT_NE(first.replay().next(), 0) << "the checkpoint should fall mid-ring";
+    ASSERT_EQ(replay_of(first).size(), cfg.replay_capacity);
+    ASSERT_NE(replay_of(first).next(), 0) << "the checkpoint should fall mid-ring";
     ASSERT_GT(first.update_rounds(), 0);
     if (cfg.policy_delay > 1) {
       ASSERT_NE(first.update_rounds() % cfg.policy_delay, 0);
@@ -267,7 +275,7 @@ TEST_P(TrainerResume, BitIdenticalToAnUninterruptedRun) {
 
   expect_same_metrics(m_whole, m_parts);
   expect_same_learner(whole, *resumed);
-  expect_same_replay(whole.replay(), resumed->replay());
+  expect_same_replay(replay_of(whole), replay_of(*resumed));
   expect_same_worlds(whole, *resumed);
   const Trainer::Counters a = whole.counters(), b = resumed->counters();
   EXPECT_EQ(a.episodes, b.episodes);
@@ -295,7 +303,7 @@ TEST(TrainerResumeNoReplay, TheBufferStartsEmptyAndTrainingGoesOn) {
   train_collect(t, 40);
   save_checkpoint(t, dir.file("c.safetensors"), false);
   const auto r = load_checkpoint(dir.file("c.safetensors"));
-  EXPECT_EQ(r->replay().size(), 0);
+  EXPECT_EQ(replay_of(*r).size(), 0);
   EXPECT_EQ(r->episodes(), 40);
   expect_same_learner(t, *r);
   train_collect(*r, 4);  // and it trains on
@@ -510,10 +518,10 @@ TEST(TrainerTrain, ReportedNoiseIsTheNoiseUsed) {
     int n = 0;
     for (int s = 0; s < 25; ++s) {
       const int64_t row = static_cast<int64_t>(s) * nw + b;  // rows are added step by step, world by world
-      for (size_t k = 0; k < obs.size(); ++k) obs[k] = t.replay().obs(row)[k];
+      for (size_t k = 0; k < obs.size(); ++k) obs[k] = replay_of(t).obs(row)[k];
       t.act(obs.data(), det.data(), false);
       for (int32_t k = 0; k < 2 * na; ++k) {
-        const double a = t.replay().act(row)[k];
+        const double a = replay_of(t).act(row)[k];
         if (std::abs(a) >= 1.0) continue;  // clipped: not a noise sample
         sq += (a - det[static_cast<size_t>(k)]) * (a - det[static_cast<size_t>(k)]);
         ++n;

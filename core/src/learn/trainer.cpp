@@ -58,11 +58,11 @@ void keep_freed_memory_in_heap() {
 #endif
 }
 
-Maddpg make_learner(const WorldConfig& world_cfg, const TrainerConfig& cfg) {
+// The layout of the worlds (validating the world config), before any learner is made.
+AgentLayout probe_layout(const WorldConfig& world_cfg, const TrainerConfig& cfg) {
   keep_freed_memory_in_heap();
-  const World probe(world_cfg);  // validates the world config and gives the layout
-  Rng init(derive_seed(cfg.seed, 1));
-  return Maddpg(layout_of(probe, cfg), cfg, init);
+  const World probe(world_cfg);
+  return layout_of(probe, cfg);
 }
 
 }  // namespace
@@ -108,73 +108,61 @@ Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg)
     : world_cfg_(world_cfg),
       cfg_(validated(cfg)),
       env_(seeded(world_cfg, cfg), env_options(cfg)),
-      learner_(make_learner(world_cfg, cfg)),
-      replay_(cfg.replay_capacity,
-              ReplayShape{learner_.layout().n_agents * learner_.layout().obs_stride, 2 * learner_.layout().n_agents,
-                          learner_.layout().n_agents,
-                          cfg.critic_input == CriticInput::state ? learner_.layout().state_len : 0}),
+      layout_(probe_layout(world_cfg, cfg)),
+      learner_(make_learner(layout_, cfg)),
       rng_(derive_seed(cfg.seed, 2)),
       act_rng_(derive_seed(cfg.seed, 3)) {
-  const AgentLayout& l = learner_.layout();
-  const size_t w = static_cast<size_t>(cfg.n_worlds), a = static_cast<size_t>(l.n_agents);
-  obs_.assign(w * a * l.obs_stride, 0.0);
+  const size_t w = static_cast<size_t>(cfg.n_worlds), a = static_cast<size_t>(layout_.n_agents);
+  obs_.assign(w * a * layout_.obs_stride, 0.0);
   next_obs_.assign(obs_.size(), 0.0);
   actions_.assign(w * a * 2, 0.0);
   rewards_.assign(w * a, 0.0);
   terms_.assign(w * a * kRewardTerms, 0.0);
-  const size_t sl = static_cast<size_t>(state_len(world_cfg));
-  if (cfg.critic_input == CriticInput::state) {
+  if (learner_->needs_state()) {
+    const size_t sl = static_cast<size_t>(state_len(world_cfg));
     state_.assign(w * sl, 0.0);
     next_state_.assign(w * sl, 0.0);
   }
   done_.assign(w, 0);
+  terminated_.assign(w, 0);
   reward_sum_.assign(w * a, 0.0);
   term_sum_.assign(w * a * kRewardTerms, 0.0);
   for (auto* v : {&dist_min_, &dist_mean_, &dist_max_, &captures_, &degree_, &reach_}) v->assign(w, 0.0);
   steps_in_episode_.assign(w, 0);
   for (int32_t b = 0; b < env_.n_worlds(); ++b)
-    env_.world(b).observe(obs_.data() + static_cast<size_t>(b) * a * l.obs_stride, l.obs_stride);
+    env_.world(b).observe(obs_.data() + static_cast<size_t>(b) * a * layout_.obs_stride, layout_.obs_stride);
 }
 
 void Trainer::act(const double* obs, double* actions, bool explore) {
-  learner_.act(obs, 1, explore ? cfg_.noise_std(episodes_) : 0.0, act_rng_, actions);
+  learner_->act(obs, 1, explore ? ActMode::explore : ActMode::deterministic, episodes_, act_rng_, actions);
 }
 
 void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
   if (episodes <= 0) invalid("episodes = " + std::to_string(episodes) + " must be > 0");
   const auto start = std::chrono::steady_clock::now();
-  const AgentLayout& l = learner_.layout();
-  const int32_t nw = env_.n_worlds(), na = l.n_agents, stride = l.obs_stride;
-  const size_t obs_w = static_cast<size_t>(na) * stride;
+  const int32_t nw = env_.n_worlds();
+  const size_t obs_w = static_cast<size_t>(layout_.n_agents) * layout_.obs_stride;
   const size_t sl = state_.empty() ? 0 : state_.size() / static_cast<size_t>(nw);
   // Saturate: train(INT64_MAX) means "until the callback stops it".
   const int64_t target =
       episodes > std::numeric_limits<int64_t>::max() - episodes_ ? std::numeric_limits<int64_t>::max() : episodes_ + episodes;
   bool stop = false;
   while (!stop && episodes_ < target) {
-    if (steps_in_episode_[0] == 0) batch_sigma_ = cfg_.noise_std(episodes_);  // fixed per episode
-    learner_.act(obs_.data(), nw, batch_sigma_, rng_, actions_.data());
+    if (steps_in_episode_[0] == 0) batch_episode_ = episodes_;  // exploration is fixed per episode
+    learner_->act(obs_.data(), nw, ActMode::rollout, batch_episode_, rng_, actions_.data());
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
     env_.step(actions_.data(),
               VecStepOutput{nullptr, rewards_.data(), terms_.data(), done_.data(), next_obs_.data()});
-    for (int32_t b = 0; b < nw; ++b) {
-      if (sl > 0) write_state(env_.world(b), next_state_.data() + b * sl);
-      // Time-limit ends are truncations, not terminal states: done stays 0 (as openai/maddpg).
-      replay_.add(obs_.data() + b * obs_w, actions_.data() + static_cast<size_t>(b) * na * 2,
-                  rewards_.data() + static_cast<size_t>(b) * na, next_obs_.data() + b * obs_w,
-                  sl ? state_.data() + b * sl : nullptr, sl ? next_state_.data() + b * sl : nullptr, false);
-    }
+    if (sl > 0)
+      for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), next_state_.data() + b * sl);
+    // Every episode ends by the time limit: a truncation (done_), never a terminal state.
+    learner_->store(VecTransition{nw, obs_.data(), actions_.data(), rewards_.data(), next_obs_.data(),
+                                  sl ? state_.data() : nullptr, sl ? next_state_.data() : nullptr,
+                                  terminated_.data(), done_.data()});
     env_steps_ += nw;
-    since_update_ += nw;
     record_step();
-
-    while (since_update_ >= cfg_.update_every) {
-      since_update_ -= cfg_.update_every;
-      if (replay_.size() < std::max<int64_t>(cfg_.learning_starts, 1)) continue;
-      replay_.sample(rng_, cfg_.batch_size, batch_);
-      losses_ = learner_.update(replay_, batch_, rng_);
-    }
+    while (learner_->update_ready()) learner_->update(rng_);
 
     std::swap(obs_, next_obs_);
     for (int32_t b = 0; b < nw; ++b) {
@@ -186,13 +174,13 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
       if (callback && callback(m)) stop = true;
       World& w = env_.world(b);
       w.reset();
-      w.observe(obs_.data() + b * obs_w, stride);
+      w.observe(obs_.data() + b * obs_w, layout_.obs_stride);
     }
   }
 }
 
 void Trainer::record_step() {
-  const int32_t nw = env_.n_worlds(), na = learner_.layout().n_agents;
+  const int32_t nw = env_.n_worlds(), na = layout_.n_agents;
   const bool network = world_cfg_.protocol != Protocol::none;
   for (int32_t b = 0; b < nw; ++b) {
     const World& w = env_.world(b);
@@ -214,13 +202,13 @@ void Trainer::record_step() {
 }
 
 EpisodeMetrics Trainer::finish_episode(int32_t b, double seconds) {
-  const AgentLayout& l = learner_.layout();
-  const int32_t na = l.n_agents, np = l.n_pursuers, ne = na - np;
+  const int32_t na = layout_.n_agents, np = layout_.n_pursuers, ne = na - np;
   const double steps = static_cast<double>(std::max<int64_t>(steps_in_episode_[b], 1));
   EpisodeMetrics m;
   m.episode = episodes_;
   m.env_steps = env_steps_;
-  m.update_rounds = learner_.rounds();
+  const LearnerProgress progress = learner_->progress();
+  m.update_rounds = progress.rounds;
   for (int32_t i = 0; i < na; ++i) {
     const bool evader = i >= np;
     (evader ? m.evader_reward : m.pursuer_reward) += reward_sum_[b * na + i] / (evader ? ne : np);
@@ -234,9 +222,9 @@ EpisodeMetrics Trainer::finish_episode(int32_t b, double seconds) {
   m.captures = captures_[b];
   m.mean_degree = degree_[b] / steps;
   m.reach_share = reach_[b] / steps;
-  m.critic_loss = losses_.critic;
-  m.actor_loss = losses_.actor;
-  m.noise_std = batch_sigma_;
+  m.critic_loss = progress.losses.critic;
+  m.actor_loss = progress.losses.actor;
+  m.noise_std = learner_->noise_std(batch_episode_);
   m.elapsed_seconds = seconds;
 
   std::fill_n(reward_sum_.begin() + static_cast<size_t>(b) * na, na, 0.0);
@@ -248,31 +236,27 @@ EpisodeMetrics Trainer::finish_episode(int32_t b, double seconds) {
 }
 
 Trainer::Counters Trainer::counters() const {
+  const LearnerProgress p = learner_->progress();
   Counters c;
   c.episodes = episodes_;
   c.env_steps = env_steps_;
-  c.since_update = since_update_;
-  c.update_rounds = learner_.rounds();
+  c.since_update = p.since_update;
+  c.update_rounds = p.rounds;
   c.rng = rng_.state();
   c.act_rng = act_rng_.state();
-  c.critic_loss = losses_.critic;
-  c.actor_loss = losses_.actor;
+  c.critic_loss = p.losses.critic;
+  c.actor_loss = p.losses.actor;
   return c;
 }
 
 void Trainer::restore(const Counters& c) {
   episodes_ = c.episodes;
   env_steps_ = c.env_steps;
-  since_update_ = c.since_update;
-  learner_.set_rounds(c.update_rounds);
+  learner_->restore_progress(LearnerProgress{c.since_update, c.update_rounds, Losses{c.critic_loss, c.actor_loss}});
   rng_.set_state(c.rng);
   act_rng_.set_state(c.act_rng);
-  losses_.critic = c.critic_loss;
-  losses_.actor = c.actor_loss;
-  learner_.set_last_losses(losses_);
-  const AgentLayout& l = learner_.layout();
-  const size_t obs_w = static_cast<size_t>(l.n_agents) * l.obs_stride;
-  for (int32_t b = 0; b < env_.n_worlds(); ++b) env_.world(b).observe(obs_.data() + b * obs_w, l.obs_stride);
+  const size_t obs_w = static_cast<size_t>(layout_.n_agents) * layout_.obs_stride;
+  for (int32_t b = 0; b < env_.n_worlds(); ++b) env_.world(b).observe(obs_.data() + b * obs_w, layout_.obs_stride);
 }
 
 }  // namespace dener::core::learn

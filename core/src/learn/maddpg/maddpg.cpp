@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace dener::core::learn {
+namespace dener::core::learn::maddpg {
 namespace {
 
 std::vector<int32_t> sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out) {
@@ -204,4 +204,4 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   return losses;
 }
 
-}  // namespace dener::core::learn
+}  // namespace dener::core::learn::maddpg

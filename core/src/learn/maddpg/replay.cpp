@@ -4,7 +4,7 @@
 
 #include "dener/core/error.hpp"
 
-namespace dener::core::learn {
+namespace dener::core::learn::maddpg {
 namespace {
 
 std::unique_ptr<float[]> rows(int64_t capacity, int32_t len) {
@@ -59,4 +59,4 @@ void ReplayBuffer::restore_cursor(int64_t size, int64_t next) {
   next_ = next;
 }
 
-}  // namespace dener::core::learn
+}  // namespace dener::core::learn::maddpg

@@ -6,7 +6,9 @@
 // "format", "dener_version", "world_config" (JSON) and "units" (JSON: agents, obs_dim, sizes).
 // Checkpoint ("dener-checkpoint-v1"): the same actors plus targets, critics, Adam moments,
 // counters, RNG states, the worlds' states and (optionally) the replay buffer, and
-// "trainer_config". Writes are atomic.
+// "trainer_config". Writes are atomic. The learner writes and reads its own tensors (networks,
+// optimiser state, storage: Learner::save / load through tensor_io.hpp); the counters
+// ("trainer.*"), RNG states and worlds ("worlds.*") are the trainer's, written here.
 #pragma once
 
 #include <memory>

@@ -1,8 +1,9 @@
-// The training loop: B worlds step in parallel into one replay buffer; every update_every
-// transitions one MADDPG round runs; every finished episode reports its metrics.
+// The training loop: B worlds step in parallel, every vector step goes to the learner (the
+// algorithm TrainerConfig::algorithm names, behind learner.hpp's seam), which updates when its
+// schedule says; every finished episode reports its metrics.
 //
 // Same world config, trainer config and seed give bit-identical results whatever n_threads
-// is: worlds draw from their own seed streams, and acting, sampling and updating are serial.
+// is: worlds draw from their own seed streams, and acting, storing and updating are serial.
 #pragma once
 
 #include <array>
@@ -13,9 +14,9 @@
 #include <vector>
 
 #include "dener/core/config.hpp"
-#include "dener/core/learn/maddpg/maddpg.hpp"
-#include "dener/core/learn/maddpg/replay.hpp"
+#include "dener/core/learn/learner.hpp"
 #include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/rng.hpp"
 #include "dener/core/vecenv.hpp"
 
 namespace dener::core::learn {
@@ -56,7 +57,7 @@ class Trainer {
 
   const WorldConfig& world_config() const { return world_cfg_; }
   const TrainerConfig& config() const { return cfg_; }
-  const AgentLayout& layout() const { return learner_.layout(); }
+  const AgentLayout& layout() const { return layout_; }
 
   // Runs whole episodes (all worlds finish together) until at least `episodes` more have
   // finished, or the callback asks to stop.
@@ -67,23 +68,23 @@ class Trainer {
 
   int64_t episodes() const { return episodes_; }
   int64_t env_steps() const { return env_steps_; }
-  int64_t update_rounds() const { return learner_.rounds(); }
+  int64_t update_rounds() const { return learner_->progress().rounds; }
 
-  Maddpg& learner() { return learner_; }
-  const Maddpg& learner() const { return learner_; }
-  ReplayBuffer& replay() { return replay_; }
-  const ReplayBuffer& replay() const { return replay_; }
+  Learner& learner() { return *learner_; }
+  const Learner& learner() const { return *learner_; }
   VecEnv& env() { return env_; }
   const VecEnv& env() const { return env_; }
 
-  // Everything a checkpoint holds beyond networks, replay and worlds.
+  // Everything a checkpoint holds beyond the learner's tensors and the worlds (the learner's
+  // schedule counters and losses among them, as LearnerProgress).
   struct Counters {
     int64_t episodes = 0, env_steps = 0, since_update = 0, update_rounds = 0;
     uint64_t rng = 0, act_rng = 0;
     double critic_loss = 0.0, actor_loss = 0.0;
   };
   Counters counters() const;
-  void restore(const Counters& c);  // worlds' and replay's state are restored by the caller
+  // The worlds' state and the learner's tensors are restored by the caller (checkpoint.cpp).
+  void restore(const Counters& c);
 
  private:
   void begin_episodes();
@@ -93,18 +94,16 @@ class Trainer {
   WorldConfig world_cfg_;
   TrainerConfig cfg_;
   VecEnv env_;
-  Maddpg learner_;
-  ReplayBuffer replay_;
-  Rng rng_;      // exploration noise and replay sampling
+  AgentLayout layout_;
+  std::unique_ptr<Learner> learner_;
+  Rng rng_;      // training's draws: exploration, batch sampling, the learner's update
   Rng act_rng_;  // noise of act(explore = true), kept apart so that it does not shift training
-  int64_t episodes_ = 0, env_steps_ = 0, since_update_ = 0;
-  Maddpg::Losses losses_;
-  double batch_sigma_ = 0.0;  // exploration noise of the episodes now running
+  int64_t episodes_ = 0, env_steps_ = 0;
+  int64_t batch_episode_ = 0;  // episodes_ when the episodes now running began (their exploration)
 
-  // Rollout buffers, [W][A][...].
+  // Step buffers, [W][A][...].
   std::vector<double> obs_, next_obs_, actions_, rewards_, terms_, state_, next_state_;
-  std::vector<uint8_t> done_;
-  std::vector<int64_t> batch_;
+  std::vector<uint8_t> done_, terminated_;  // terminated_ stays 0: episodes end by time limit
   // Per-world episode accumulators.
   std::vector<double> reward_sum_, term_sum_;  // [W][A], [W][A][T]
   std::vector<double> dist_min_, dist_mean_, dist_max_, captures_, degree_, reach_;

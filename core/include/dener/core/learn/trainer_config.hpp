@@ -7,8 +7,10 @@
 namespace dener::core::learn {
 
 enum class CriticInput : int32_t { state = 0, obs = 1 };
+enum class Algorithm : int32_t { maddpg = 0 };
 
 struct TrainerConfig {
+  Algorithm algorithm = Algorithm::maddpg;
   int32_t hidden = 64;
   int32_t layers = 2;
   double actor_lr = 1e-2;

@@ -15,21 +15,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "dener/core/learn/learner.hpp"
 #include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/mlp.hpp"
 #include "dener/core/learn/trainer_config.hpp"
 #include "dener/core/rng.hpp"
 
-namespace dener::core::learn {
-
-// What the learner needs to know of the world's layout.
-struct AgentLayout {
-  int32_t n_agents = 0;
-  int32_t n_pursuers = 0;
-  int32_t obs_stride = 0;
-  std::vector<int32_t> obs_dim;  // per agent
-  int32_t state_len = 0;         // critic base: 4A + 2M (state) or A * obs_stride (obs)
-};
+namespace dener::core::learn::maddpg {
 
 struct Unit {
   std::vector<int32_t> agents;
@@ -61,10 +53,9 @@ class Maddpg {
   // noise_std > 0, Gaussian noise from rng is added before clipping to [-1, 1].
   void act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng, double* actions);
 
-  struct Losses {
-    double critic = 0.0;  // mean over units of the (first) critic's TD loss
-    double actor = 0.0;   // mean over units of the actor loss (of the last actor update)
-  };
+  // critic: mean over units of the (first) critic's TD loss; actor: mean over units of the
+  // actor loss (of the last actor update).
+  using Losses = learn::Losses;
   // One update round on the transitions idx of buf. rng draws TD3 target-smoothing noise.
   Losses update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng);
 
@@ -87,4 +78,4 @@ class Maddpg {
   Losses last_;
 };
 
-}  // namespace dener::core::learn
+}  // namespace dener::core::learn::maddpg

@@ -10,7 +10,7 @@
 
 #include "dener/core/rng.hpp"
 
-namespace dener::core::learn {
+namespace dener::core::learn::maddpg {
 
 struct ReplayShape {
   int32_t obs_len = 0;    // n_agents * obs_stride
@@ -69,4 +69,4 @@ class ReplayBuffer {
   std::unique_ptr<float[]> obs_, next_obs_, act_, rew_, state_, next_state_, done_;
 };
 
-}  // namespace dener::core::learn
+}  // namespace dener::core::learn::maddpg

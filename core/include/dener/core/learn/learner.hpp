@@ -1,0 +1,140 @@
+// The learner seam: what the training loop (trainer.hpp), checkpoints (checkpoint.hpp) and the
+// C ABI need from a multi-agent learning algorithm, and nothing more. The Trainer steps W
+// worlds, keeps the episode metrics, the RNG streams and the worlds' state; the Learner owns its
+// networks, its optimisers, its storage (replay ring or rollout) and its update schedule.
+//
+// One vector step of training, as Trainer::train drives it:
+//   act(obs, W, ActMode::rollout, episode, rng, actions)   actions of every agent of every world
+//   env.step(actions)                                       rewards, next obs, episode ends
+//   store({obs, actions, rewards, next_obs, state, next_state, terminated, truncated})
+//   while (update_ready()) update(rng)
+// then the worlds whose episode ended are reset and the next step's obs are the reset ones.
+// Act and store are called once per vector step, in that order, with the same W.
+//
+// MADDPG (maddpg/maddpg_learner.hpp) keeps every transition in a replay ring; update_ready is
+// true once per update_every stored transitions once learning_starts are stored, and update
+// samples a batch from the ring.
+//
+// How MAPPO (next through this seam) implements it, so that nothing here assumes a replay ring:
+//   act(rollout): samples z ~ N(mu(o), sigma) per agent, u = tanh(z), and keeps, at the
+//     rollout's row t for every world, log pi(u|o) (with the tanh correction) and the
+//     centralised value V(s) (s from obs, or the global state; act has no state, so V is
+//     evaluated in store(), which has it, when needs_state() is true). explore samples without
+//     keeping anything; deterministic returns tanh(mu(o)), what Policy::act computes from the
+//     exported mean network. noise_std reports the policy's mean sigma.
+//   store: writes obs, actions, rewards and the done flags at row t of its rollout [T][W] and
+//     advances t; a terminated world gets no bootstrap, a truncated one bootstraps from
+//     V(next_obs / next_state) of that step (the final observation, before the reset), which
+//     store evaluates or keeps. It keeps the last next_obs for the bootstrap of the rollout's end.
+//   update_ready: t == T (the rollout is full). update: V of the last next obs, GAE(gamma,
+//     lambda) backwards over the T rows, then several epochs of minibatches (indices shuffled
+//     with the rng it is given) of the clipped surrogate and value losses; clears the rollout
+//     (t = 0). progress(): since_update = t * W, rounds, the mean losses of the last update.
+//   save / load: networks, Adam moments, and with include_storage the rollout rows 0 .. t and
+//     its cursor (tensors "rollout.*"), so that a resumed run is bit-identical; without them
+//     the rollout restarts at t = 0. save_actors / actor_units: the mean networks, as the
+//     policy file's "actor.<u>.*" tensors with "units" metadata, for Policy to load.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dener/core/learn/tensor_io.hpp"
+#include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/rng.hpp"
+
+namespace dener::core::learn {
+
+// What a learner needs to know of the world's layout.
+struct AgentLayout {
+  int32_t n_agents = 0;
+  int32_t n_pursuers = 0;
+  int32_t obs_stride = 0;
+  std::vector<int32_t> obs_dim;  // per agent
+  int32_t state_len = 0;         // critic base: 4A + 2M (state) or A * obs_stride (obs)
+};
+
+// One actor network of an exported policy and the agents that use it (the policy file's
+// "units" metadata, checkpoint.hpp): layer sizes from obs_dim to 2.
+struct ActorUnit {
+  std::vector<int32_t> agents;
+  int32_t obs_dim = 0;
+  std::vector<int32_t> sizes;
+};
+
+enum class ActMode {
+  deterministic,  // the actors' own actions (evaluation, deployment)
+  explore,        // with exploration; the learner keeps nothing (Trainer::act(explore = true))
+  rollout,        // as explore, for the training step whose store() follows: the learner may
+                  // keep what it needs of this call (log-probabilities, value estimates)
+};
+
+// One vector step of W worlds, after the environment stepped. Arrays are row-major per world:
+// obs and next_obs [W][A][obs_stride], actions [W][A][2], rewards [W][A], state and next_state
+// [W][4A + 2M] (trainer.hpp's write_state; null unless needs_state()), terminated and truncated
+// [W] (0 or 1).
+struct VecTransition {
+  int32_t n_worlds = 0;
+  const double* obs = nullptr;         // the observations act() was given
+  const double* actions = nullptr;     // the actions act() returned
+  const double* rewards = nullptr;
+  const double* next_obs = nullptr;    // after the step; a finished episode's final observation
+  const double* state = nullptr;       // global state before the step
+  const double* next_state = nullptr;  // and after it
+  const uint8_t* terminated = nullptr; // a terminal state: no value beyond next_obs
+  const uint8_t* truncated = nullptr;  // the episode was cut (time limit): next_obs has a value
+};
+
+struct Losses {
+  double critic = 0.0;  // value side (MADDPG: mean TD loss over units)
+  double actor = 0.0;   // policy side (MADDPG: mean actor loss of the last actor update)
+};
+
+// The learner's counters, kept by the Trainer's checkpoint tensors ("trainer.counters",
+// "trainer.losses"), which predate the seam.
+struct LearnerProgress {
+  int64_t since_update = 0;  // transitions stored towards the next update round
+  int64_t rounds = 0;        // update rounds done
+  Losses losses;             // of the latest round (0 before the first)
+};
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+
+  // Actions for n_worlds worlds, obs [W][A][obs_stride] -> actions [W][A][2] in [-1, 1].
+  // `episode` is the episode count that exploration schedules follow; random draws come from
+  // rng (the Trainer's stream: training's for rollout, a separate one for explore).
+  virtual void act(const double* obs, int32_t n_worlds, ActMode mode, int64_t episode, Rng& rng,
+                   double* actions) = 0;
+  // The exploration noise act() uses at `episode`, reported in the episode metrics.
+  virtual double noise_std(int64_t episode) const = 0;
+
+  // Whether store() needs the global state (the Trainer only computes it then).
+  virtual bool needs_state() const = 0;
+  // Keeps one vector step (see VecTransition); copies what it needs, keeps no pointer.
+  virtual void store(const VecTransition& step) = 0;
+  // True while an update round is due; each true answer is followed by one update().
+  virtual bool update_ready() const = 0;
+  // One update round; rng is the Trainer's training stream.
+  virtual void update(Rng& rng) = 0;
+
+  virtual LearnerProgress progress() const = 0;
+  virtual void restore_progress(const LearnerProgress& p) = 0;
+
+  // Checkpoint: networks, optimiser state and, with include_storage, the stored transitions.
+  // load reads what save wrote (the storage only if the file has it; it starts empty
+  // otherwise) into a learner made from the same layout and config. Errc::format on mismatch.
+  virtual void save(TensorWriter& w, bool include_storage) const = 0;
+  virtual void load(const TensorReader& r) = 0;
+
+  // Policy file: the actors as "actor.<u>.w<l>" / "actor.<u>.b<l>", unit u of actor_units().
+  virtual void save_actors(TensorWriter& w) const = 0;
+  virtual std::vector<ActorUnit> actor_units() const = 0;
+};
+
+// The learner cfg.algorithm names, for worlds of this layout, initialised from cfg.seed.
+std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerConfig& cfg);
+
+}  // namespace dener::core::learn

@@ -1,0 +1,18 @@
+// The one place that knows every learner: TrainerConfig::algorithm picks the implementation.
+#include <string>
+
+#include "dener/core/error.hpp"
+#include "dener/core/learn/learner.hpp"
+#include "dener/core/learn/maddpg/maddpg_learner.hpp"
+
+namespace dener::core::learn {
+
+std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerConfig& cfg) {
+  switch (cfg.algorithm) {
+    case Algorithm::maddpg:
+      return std::make_unique<maddpg::MaddpgLearner>(layout, cfg);
+  }
+  invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
+}
+
+}  // namespace dener::core::learn
