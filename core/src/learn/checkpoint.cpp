@@ -147,12 +147,12 @@ void save_checkpoint(const Trainer& t, const std::string& path, bool include_rep
                     {"replay", include_replay ? "included" : "omitted"}});
 }
 
-std::unique_ptr<Trainer> load_checkpoint(const std::string& path) {
+std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerFactory& make) {
   const SafetensorsFile f = load_safetensors(path);
   require_format(f, {kCheckpointFormat});
   const WorldConfig wc = world_config_from_json(f.metadata_value("world_config"), path);
   const TrainerConfig tc = trainer_config_from_json(f.metadata_value("trainer_config"), path);
-  auto t = std::make_unique<Trainer>(wc, tc);
+  auto t = std::make_unique<Trainer>(wc, tc, make);
   check_units(f, t->learner().actor_units());
   const TensorReader reader(f);
   t->learner().load(reader);

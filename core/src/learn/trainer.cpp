@@ -104,12 +104,12 @@ void write_state(const World& w, double* out) {
   }
 }
 
-Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg)
+Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const LearnerFactory& make)
     : world_cfg_(world_cfg),
       cfg_(validated(cfg)),
       env_(seeded(world_cfg, cfg), env_options(cfg)),
       layout_(probe_layout(world_cfg, cfg)),
-      learner_(make_learner(layout_, cfg)),
+      learner_(make(layout_, cfg)),
       rng_(derive_seed(cfg.seed, 2)),
       act_rng_(derive_seed(cfg.seed, 3)) {
   const size_t w = static_cast<size_t>(cfg.n_worlds), a = static_cast<size_t>(layout_.n_agents);

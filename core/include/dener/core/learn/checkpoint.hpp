@@ -22,7 +22,9 @@ inline constexpr const char* kPolicyFormat = "dener-policy-v1";
 inline constexpr const char* kCheckpointFormat = "dener-checkpoint-v1";
 
 void save_checkpoint(const Trainer& trainer, const std::string& path, bool include_replay);
-std::unique_ptr<Trainer> load_checkpoint(const std::string& path);
+// `make` builds the learner the file's configs ask for (as Trainer's constructor); the learner
+// then reads its own tensors.
+std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerFactory& make = make_learner);
 
 void export_policy(const Trainer& trainer, const std::string& path);
 

@@ -51,9 +51,13 @@ StepStats step_stats(const World& w);
 int32_t state_len(const WorldConfig& cfg);
 void write_state(const World& w, double* out);
 
+// Makes the learner for the worlds' layout: make_learner (cfg.algorithm) unless a caller, such
+// as a test of the seam, brings its own.
+using LearnerFactory = std::function<std::unique_ptr<Learner>(const AgentLayout&, const TrainerConfig&)>;
+
 class Trainer {
  public:
-  Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg);
+  Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const LearnerFactory& make = make_learner);
 
   const WorldConfig& world_config() const { return world_cfg_; }
   const TrainerConfig& config() const { return cfg_; }
