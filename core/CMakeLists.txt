@@ -10,13 +10,16 @@ add_library(dener_core STATIC
   src/vecenv.cpp
   src/atomic_file.cpp
   src/learn/safetensors.cpp
+  src/learn/tensor_io.cpp
   src/learn/checkpoint.cpp
   src/learn/config_json.cpp
-  src/learn/maddpg.cpp
+  src/learn/make_learner.cpp
   src/learn/mlp.cpp
-  src/learn/replay.cpp
   src/learn/trainer.cpp
   src/learn/trainer_config.cpp
+  src/learn/maddpg/maddpg.cpp
+  src/learn/maddpg/maddpg_learner.cpp
+  src/learn/maddpg/replay.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)

@@ -32,8 +32,8 @@
 #include <vector>
 
 #include "dener/core/config.hpp"
-#include "dener/core/learn/maddpg.hpp"
-#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/maddpg/maddpg.hpp"
+#include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/rng.hpp"
 #include "dener/core/world.hpp"
@@ -44,6 +44,7 @@ using dener::core::Rng;
 using dener::core::World;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
+using namespace dener::core::learn::maddpg;
 
 constexpr int32_t kBatch = 1024;
 

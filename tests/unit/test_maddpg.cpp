@@ -1,10 +1,10 @@
-// MADDPG's update (core/learn/maddpg.hpp) and the replay buffer (replay.hpp), checked against
-// an independent double-precision evaluation written here of what the update is documented to
-// compute: the TD loss of every critic (global state or concatenated observations, plus all
-// actions, plus the own observation with parameter sharing; min of twin targets), and the actor
-// loss -mean Q(s, a_1 .. mu(o_i) .. a_n) + reg mean(pre^2), whose finite-difference gradient
-// the first Adam step must follow. Also: policy_delay, target smoothing, and that an update
-// reads only the sampled rows of the buffer.
+// MADDPG's update (core/learn/maddpg/maddpg.hpp) and the replay buffer (maddpg/replay.hpp),
+// checked against an independent double-precision evaluation written here of what the update is
+// documented to compute: the TD loss of every critic (global state or concatenated observations,
+// plus all actions, plus the own observation with parameter sharing; min of twin targets), and
+// the actor loss -mean Q(s, a_1 .. mu(o_i) .. a_n) + reg mean(pre^2), whose finite-difference
+// gradient the first Adam step must follow. Also: policy_delay, target smoothing, and that an
+// update reads only the sampled rows of the buffer.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "dener/core/error.hpp"
-#include "dener/core/learn/maddpg.hpp"
-#include "dener/core/learn/replay.hpp"
+#include "dener/core/learn/maddpg/maddpg.hpp"
+#include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/rng.hpp"
 
 namespace {
@@ -27,6 +27,7 @@ using dener::core::Errc;
 using dener::core::Error;
 using dener::core::Rng;
 using namespace dener::core::learn;
+using namespace dener::core::learn::maddpg;
 
 using MatD = Eigen::MatrixXd;
 using VecD = Eigen::VectorXd;
