@@ -17,6 +17,7 @@ add_library(dener_core STATIC
   src/learn/replay.cpp
   src/learn/trainer.cpp
   src/learn/trainer_config.cpp
+  src/eval/evaluate.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)
