@@ -7,6 +7,7 @@ add_library(dener SHARED
   src/trainer_api.cpp
   src/world_api.cpp
   src/deploy_api.cpp
+  src/eval_api.cpp
 )
 add_library(dener::dener ALIAS dener)
 target_include_directories(dener PUBLIC

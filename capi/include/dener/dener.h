@@ -84,7 +84,8 @@ enum {
   DENER_ERR_OUT_OF_MEMORY = -5,
   DENER_ERR_IO = -6,       /* a file could not be read or written */
   DENER_ERR_FORMAT = -7,   /* a file is truncated, corrupt, or of the wrong version or shape */
-  DENER_ERR_STATE = -8,    /* the call is not valid in the handle's current state */
+  DENER_ERR_STATE = -8,    /* the call is not valid in the handle's current state, or a
+                            * callback asked a long call to stop (dener_policy_evaluate) */
   DENER_ERR_INTERNAL = -9  /* a bug in dener; please report it with the message */
 };
 
@@ -633,6 +634,92 @@ DENER_API dener_status dener_policy_world_config(const dener_policy* policy, den
  * a NaN/Inf observation, DENER_ERR_BUFFER_TOO_SMALL; action is not written then. */
 DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, const double* obs,
                                         size_t n_obs, double* action, size_t n_action);
+
+/* ---------------------------------------------------------------------------------------------
+ * Evaluation: the paper's Table II measure of a policy
+ *
+ * Episode k (k = 0 .. episodes-1) starts from dener_world_reset_seeded(seed + k) and runs
+ * episode_length steps in which every agent acts with its deterministic actor on its own
+ * observation alone (dener_policy_act on its row of dener_world_observe: decentralised
+ * execution). After every step (not after the reset) the library takes dener_world_metrics and
+ * dener_world_network_stats; an episode's row averages them over its steps (the contacts are
+ * summed). The summary is the mean and the standard deviation over episodes of every column
+ * (population form: sqrt(sum (x - mean)^2 / episodes); 0 for a single episode) and the capture
+ * rate. The same policy, world config, episodes and seed give bit-identical numbers: this is
+ * what `dener eval` and the evaluation at the end of `dener train` print and write to eval.json.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_eval_config {
+  uint32_t struct_size; /* set by dener_eval_config_default */
+  int64_t episodes;     /* 1 .. 100000000; default 100 */
+  uint64_t seed;        /* episode k starts from seed + k (modulo 2^64); default 12345 */
+} dener_eval_config;
+
+/* One evaluation episode: a row of the per-episode output of dener_policy_evaluate. Rows form
+ * an array, so this layout is fixed (no struct_size): new columns would come in a new struct. */
+typedef struct dener_eval_episode {
+  double dist_min;    /* per step: the smallest distance of a pursuer to its nearest evader, */
+  double dist_mean;   /* the mean over pursuers of that distance, and the largest (metres, as */
+  double dist_max;    /* dener_step_metrics), each averaged over the episode's steps */
+  double captures;    /* pursuer-evader contacts summed over the steps (a whole number) */
+  double mean_degree; /* dener_network_stats averaged over the steps */
+  double reach_share; /* (in [0, 1]) */
+} dener_eval_episode;
+
+/* The summary of an evaluation: *_mean and *_std are the mean and standard deviation over
+ * episodes of the dener_eval_episode column of the same name. */
+typedef struct dener_eval_report {
+  uint32_t struct_size;      /* set by the caller to sizeof(dener_eval_report) */
+  int64_t episodes;          /* episodes run (cfg->episodes) */
+  uint64_t seed;             /* cfg->seed: episode k ran from seed + k */
+  int64_t steps_per_episode; /* the world config's episode_length */
+  double dist_min_mean, dist_min_std;   /* metres: Table II's "Min" */
+  double dist_mean_mean, dist_mean_std; /* "Ave" */
+  double dist_max_mean, dist_max_std;   /* "Max" */
+  double capture_rate;                  /* share of episodes with at least one contact, [0, 1] */
+  double captures_mean, captures_std;   /* contacts per episode */
+  double mean_degree_mean, mean_degree_std;
+  double reach_share_mean, reach_share_std;
+  double seconds; /* wall time of the call (making the world included) */
+} dener_eval_report;
+
+/* Polled once per episode, before episode `episode` (0 .. episodes-1) starts, so `episode`
+ * episodes have finished. Return 0 to go on, non-zero to stop: dener_policy_evaluate then
+ * returns DENER_ERR_STATE and writes no report. It runs on the calling thread; user is
+ * dener_policy_evaluate's `user`. Do not use the policy from inside it, and do not unwind
+ * (longjmp or a C++ exception) through the library. */
+typedef int32_t (*dener_eval_callback)(int64_t episode, int64_t episodes, void* user);
+
+/* Fill *cfg with the defaults (100 episodes from seed 12345), as dener_world_config_default
+ * does. Errors: DENER_ERR_STRUCT_SIZE (*cfg is not written). */
+DENER_API dener_status dener_eval_config_default(dener_eval_config* cfg, size_t struct_size);
+
+/* Evaluate `policy` for cfg->episodes episodes (see the section's comment) in a world made from
+ * *world_cfg, or, when world_cfg is NULL, from the config the policy was trained in
+ * (dener_policy_world_config). A given world_cfg may change the arena, the physics, the
+ * protocol, the sensing range, the episode length or the rewards, but not what the actors read:
+ * it must have the policy's n_pursuers, n_evaders and obs_mode, and every agent's observation
+ * size must be the policy's.
+ *
+ * Writes the summary into *report (the caller sets report->struct_size; only that many bytes
+ * are written) and, unless `episodes` is NULL, one row per episode into
+ * episodes[0 .. cfg->episodes) (n_episodes >= cfg->episodes; row k is the episode from
+ * seed + k). `callback` (may be NULL) is polled before every episode. The policy is used
+ * throughout: it must not be used elsewhere, nor by a deployment controller, during the call.
+ * Allocates one world and its buffers; runs on the calling thread.
+ *
+ * Errors (all found before any episode runs, except the callback's stop):
+ *   DENER_ERR_STRUCT_SIZE for cfg, report or world_cfg;
+ *   DENER_ERR_INVALID_ARGUMENT for cfg->episodes out of range, a world_cfg that
+ *     dener_world_config_validate rejects, or one whose observation layout differs from the
+ *     policy's (the message says what differs);
+ *   DENER_ERR_BUFFER_TOO_SMALL if episodes is not NULL and n_episodes < cfg->episodes;
+ *   DENER_ERR_STATE if the callback asked to stop (the message says before which episode).
+ * On error *report and episodes are not written. */
+DENER_API dener_status dener_policy_evaluate(dener_policy* policy, const dener_world_config* world_cfg,
+                                             const dener_eval_config* cfg, dener_eval_report* report,
+                                             dener_eval_episode* episodes, size_t n_episodes,
+                                             dener_eval_callback callback, void* user);
 
 /* ---------------------------------------------------------------------------------------------
  * Deployment controller: exported pursuers flying real drones, without DDS
