@@ -2,14 +2,11 @@
 // agent on its own observation; the paper's Table II (min / ave / max distance to the target).
 #include "evaluate.hpp"
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <numeric>
 
 #include "capi.hpp"
 #include "commands.hpp"
@@ -21,24 +18,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double mean_of(const std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+// The per-episode values of one column, for eval.json.
+std::vector<double> column(const std::vector<dener_eval_episode>& rows, double dener_eval_episode::*field) {
+  std::vector<double> v;
+  v.reserve(rows.size());
+  for (const dener_eval_episode& e : rows) v.push_back(e.*field);
+  return v;
 }
 
-// The standard deviation over episodes (population form; 0 for fewer than 2 episodes).
-double std_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
-
-double capture_rate(const EvalReport& r) {
-  if (r.captures.empty()) return 0.0;
-  const auto hit = std::count_if(r.captures.begin(), r.captures.end(), [](double c) { return c > 0.0; });
-  return static_cast<double>(hit) / static_cast<double>(r.captures.size());
+// Polled by dener_policy_evaluate before every episode; user is the CLI's interrupt flag.
+int32_t poll_interrupt(int64_t, int64_t, void* user) noexcept {
+  try {
+    return (*static_cast<std::function<bool()>*>(user))() ? 1 : 0;
+  } catch (...) {
+    return 1;  // nothing may unwind through the library
+  }
 }
 
 std::string fmt(const char* f, double v) {
@@ -56,28 +50,6 @@ std::string resolve_policy_path(const std::string& path) {
   if (fs::exists(dir / "policy.safetensors", ec)) return (dir / "policy.safetensors").string();
   if (fs::exists(dir / "checkpoint.safetensors", ec)) return (dir / "checkpoint.safetensors").string();
   throw RuntimeError("'" + path + "' is a directory without policy.safetensors or checkpoint.safetensors");
-}
-
-void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
-                  const std::function<void(int32_t)>& after_step) {
-  const dener_world_info info = world_info(world);
-  const int32_t na = info.n_agents, stride = info.obs_stride;
-  std::vector<int32_t> dims(static_cast<size_t>(na));
-  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world, a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
-  std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
-  check(dener_world_reset_seeded(world, seed), "dener_world_reset_seeded");
-  after_step(0);
-  for (int32_t t = 0; t < info.episode_length; ++t) {
-    check(dener_world_observe(world, obs.data(), obs.size()), "dener_world_observe");
-    for (int32_t a = 0; a < na; ++a) {
-      const size_t ua = static_cast<size_t>(a);
-      check(dener_policy_act(policy, a, obs.data() + ua * static_cast<size_t>(stride), static_cast<size_t>(dims[ua]),
-                             act.data() + 2 * ua, 2),
-            "dener_policy_act");
-    }
-    check(dener_world_step(world, act.data(), act.size()), "dener_world_step");
-    after_step(t + 1);
-  }
 }
 
 EvalSettings run_eval_settings(const std::string& path) {
@@ -105,46 +77,27 @@ EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uin
 
   EvalReport r;
   r.policy_path = policy_path;
-  r.episodes = episodes;
-  r.seed = seed;
   r.world.struct_size = sizeof r.world;
   check(dener_policy_world_config(policy.get(), &r.world), "dener_policy_world_config");
-  const WorldPtr world = make_world(r.world);
-  const dener_world_info info = world_info(world.get());
-  r.steps_per_episode = info.episode_length;
-
-  const double inv_t = 1.0 / static_cast<double>(info.episode_length);
-  for (int64_t k = 0; k < episodes; ++k) {
-    if (interrupted && interrupted()) throw RuntimeError("evaluation interrupted");
-    double dmin = 0.0, dmean = 0.0, dmax = 0.0, caps = 0.0, degree = 0.0, reach = 0.0;
-    play_episode(policy.get(), world.get(), seed + static_cast<uint64_t>(k), [&](int32_t t) {
-      if (t == 0) return;
-      dener_step_metrics m{};
-      m.struct_size = sizeof m;
-      check(dener_world_metrics(world.get(), &m), "dener_world_metrics");
-      dener_network_stats ns{};
-      ns.struct_size = sizeof ns;
-      check(dener_world_network_stats(world.get(), &ns), "dener_world_network_stats");
-      dmin += m.dist_min;
-      dmean += m.dist_mean;
-      dmax += m.dist_max;
-      caps += static_cast<double>(m.captures);
-      degree += ns.mean_degree;
-      reach += ns.reach_share;
-    });
-    r.dist_min.push_back(dmin * inv_t);
-    r.dist_mean.push_back(dmean * inv_t);
-    r.dist_max.push_back(dmax * inv_t);
-    r.captures.push_back(caps);
-    r.mean_degree.push_back(degree * inv_t);
-    r.reach_share.push_back(reach * inv_t);
-  }
+  dener_eval_config cfg{};
+  check(dener_eval_config_default(&cfg, sizeof cfg), "dener_eval_config_default");
+  cfg.episodes = episodes;
+  cfg.seed = seed;
+  r.summary.struct_size = sizeof r.summary;
+  r.rows.resize(static_cast<size_t>(episodes));
+  std::function<bool()> poll = interrupted;  // the callback's user pointer
+  // The policy's own world (NULL): its observation layout is the one the actors were trained on.
+  const dener_status st = dener_policy_evaluate(policy.get(), nullptr, &cfg, &r.summary, r.rows.data(), r.rows.size(),
+                                                poll ? &poll_interrupt : nullptr, &poll);
+  if (st == DENER_ERR_STATE && interrupted && interrupted()) throw RuntimeError("evaluation interrupted");
+  check(st, "dener_policy_evaluate");
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
 void print_eval_table(std::ostream& out, const EvalReport& r) {
   const dener_world_config& w = r.world;
+  const dener_eval_report& s = r.summary;
   std::string proto = world_enum_name("protocol", w.protocol);
   if (w.protocol == DENER_PROTOCOL_KNN) proto += " (k = " + std::to_string(w.knn_k) + ")";
   if (w.protocol == DENER_PROTOCOL_CR) proto += " (d_cr = " + fmt("%g", w.d_cr) + " m)";
@@ -152,55 +105,57 @@ void print_eval_table(std::ostream& out, const EvalReport& r) {
   char line[160];
   out << "dener eval: " << r.policy_path << "\n"
       << "  " << w.n_pursuers << " pursuers, " << w.n_evaders << (w.n_evaders == 1 ? " evader, " : " evaders, ")
-      << w.n_obstacles << " obstacles; arena " << side << " m x " << side << " m; " << r.steps_per_episode
+      << w.n_obstacles << " obstacles; arena " << side << " m x " << side << " m; " << r.summary.steps_per_episode
       << " steps per episode; protocol " << proto << "; obs " << world_enum_name("obs_mode", w.obs_mode) << "\n"
-      << "  " << r.episodes << (r.episodes == 1 ? " episode" : " episodes") << ", seeds " << r.seed << " .. "
-      << r.seed + static_cast<uint64_t>(r.episodes - 1)
+      << "  " << s.episodes << (s.episodes == 1 ? " episode" : " episodes") << ", seeds " << s.seed << " .. "
+      << s.seed + static_cast<uint64_t>(s.episodes - 1)
       << "; deterministic actors, each agent on its own observation\n\n";
   std::snprintf(line, sizeof line, "  %-28s %10s %10s\n", "distance to target (m)", "mean", "std");
   out << line;
-  auto row = [&](const char* name, const std::vector<double>& v, const char* f) {
-    std::snprintf(line, sizeof line, "  %-28s %10s %10s\n", name, fmt(f, mean_of(v)).c_str(), fmt(f, std_of(v)).c_str());
+  auto row = [&](const char* name, double mean, double std, const char* f) {
+    std::snprintf(line, sizeof line, "  %-28s %10s %10s\n", name, fmt(f, mean).c_str(), fmt(f, std).c_str());
     out << line;
   };
-  row("Min", r.dist_min, "%.4f");
-  row("Ave", r.dist_mean, "%.4f");
-  row("Max", r.dist_max, "%.4f");
+  row("Min", s.dist_min_mean, s.dist_min_std, "%.4f");
+  row("Ave", s.dist_mean_mean, s.dist_mean_std, "%.4f");
+  row("Max", s.dist_max_mean, s.dist_max_std, "%.4f");
   out << "\n";
-  std::snprintf(line, sizeof line, "  %-28s %9.1f%%\n", "capture rate (episodes)", 100.0 * capture_rate(r));
+  std::snprintf(line, sizeof line, "  %-28s %9.1f%%\n", "capture rate (episodes)", 100.0 * s.capture_rate);
   out << line;
-  row("captures per episode", r.captures, "%.3f");
-  row("network mean degree", r.mean_degree, "%.3f");
-  row("reach share", r.reach_share, "%.3f");
+  row("captures per episode", s.captures_mean, s.captures_std, "%.3f");
+  row("network mean degree", s.mean_degree_mean, s.mean_degree_std, "%.3f");
+  row("reach share", s.reach_share_mean, s.reach_share_std, "%.3f");
   out << std::flush;
 }
 
 nlohmann::ordered_json eval_json(const EvalReport& r) {
+  const dener_eval_report& s = r.summary;
   nlohmann::ordered_json j;
   j["command"] = "eval";
   j["dener_version"] = dener_version();
   j["abi_version"] = dener_abi_version();
   j["policy"] = r.policy_path;
-  j["episodes"] = r.episodes;
-  j["seed"] = r.seed;
-  j["steps_per_episode"] = r.steps_per_episode;
+  j["episodes"] = s.episodes;
+  j["seed"] = s.seed;
+  j["steps_per_episode"] = s.steps_per_episode;
   j["seconds"] = r.seconds;
   nlohmann::ordered_json world = nlohmann::ordered_json::object();
   for_each_world_field(r.world, [&](std::string_view key, const FieldValue& v) {
     std::visit([&](const auto& x) { world[std::string(key)] = x; }, v);
   });
   j["world"] = std::move(world);
-  auto stat = [](const std::vector<double>& v) {
-    return nlohmann::ordered_json{{"mean", mean_of(v)}, {"std", std_of(v)}};
-  };
-  j["distance"] = {{"min", stat(r.dist_min)}, {"ave", stat(r.dist_mean)}, {"max", stat(r.dist_max)}};
-  j["capture_rate"] = capture_rate(r);
-  j["captures_per_episode"] = stat(r.captures);
-  j["mean_degree"] = stat(r.mean_degree);
-  j["reach_share"] = stat(r.reach_share);
-  j["per_episode"] = {{"dist_min", r.dist_min},       {"dist_mean", r.dist_mean},
-                      {"dist_max", r.dist_max},       {"captures", r.captures},
-                      {"mean_degree", r.mean_degree}, {"reach_share", r.reach_share}};
+  auto stat = [](double mean, double std) { return nlohmann::ordered_json{{"mean", mean}, {"std", std}}; };
+  j["distance"] = {{"min", stat(s.dist_min_mean, s.dist_min_std)},
+                   {"ave", stat(s.dist_mean_mean, s.dist_mean_std)},
+                   {"max", stat(s.dist_max_mean, s.dist_max_std)}};
+  j["capture_rate"] = s.capture_rate;
+  j["captures_per_episode"] = stat(s.captures_mean, s.captures_std);
+  j["mean_degree"] = stat(s.mean_degree_mean, s.mean_degree_std);
+  j["reach_share"] = stat(s.reach_share_mean, s.reach_share_std);
+  using E = dener_eval_episode;
+  j["per_episode"] = {{"dist_min", column(r.rows, &E::dist_min)},       {"dist_mean", column(r.rows, &E::dist_mean)},
+                      {"dist_max", column(r.rows, &E::dist_max)},       {"captures", column(r.rows, &E::captures)},
+                      {"mean_degree", column(r.rows, &E::mean_degree)}, {"reach_share", column(r.rows, &E::reach_share)}};
   return j;
 }
 

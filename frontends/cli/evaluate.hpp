@@ -18,30 +18,22 @@ namespace dener_cli {
 struct EvalReport {
   std::string policy_path;
   dener_world_config world{};
-  int64_t episodes = 0;
-  uint64_t seed = 0;
-  int64_t steps_per_episode = 0;
-  // Per episode: distance of the pursuers to the nearest evader, min / mean / max over
-  // pursuers per step, averaged over the episode's steps; pursuer-evader contacts summed over
-  // steps; network statistics averaged over steps.
-  std::vector<double> dist_min, dist_mean, dist_max, captures, mean_degree, reach_share;
-  double seconds = 0.0;
+  // dener_policy_evaluate's summary (episodes, seed, steps per episode, means and standard
+  // deviations over episodes, capture rate) and its per-episode rows: distance of the pursuers
+  // to the nearest evader, min / mean / max over pursuers per step, averaged over the episode's
+  // steps; pursuer-evader contacts summed over steps; network statistics averaged over steps.
+  dener_eval_report summary{};
+  std::vector<dener_eval_episode> rows;
+  double seconds = 0.0;  // loading the policy and evaluating it
 };
 
-// Loads the policy (or a checkpoint's actors), makes a world from the policy's world config and
-// runs `episodes` episodes, episode k from dener_world_reset_seeded(seed + k), every agent
-// acting with dener_policy_act on its own observation (decentralised execution). `interrupted`
-// (may be empty) is polled once per episode; when it returns true, evaluation stops and
-// RuntimeError is thrown.
+// Loads the policy (or a checkpoint's actors) and evaluates it with dener_policy_evaluate in
+// its own world config: episode k from dener_world_reset_seeded(seed + k), every agent acting
+// with its deterministic actor on its own observation (decentralised execution).
+// `interrupted` (may be empty) is polled once per episode; when it returns true, evaluation
+// stops and RuntimeError("evaluation interrupted") is thrown.
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
                            const std::function<bool()>& interrupted = {});
-
-// One episode of a policy in `world` (made from the policy's world config): reset with
-// dener_world_reset_seeded(seed), then every agent acts with dener_policy_act on its own
-// observation (decentralised execution) for episode_length steps. after_step(t) runs after the
-// reset (t = 0) and after every step (t = 1 .. episode_length).
-void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
-                  const std::function<void(int32_t)>& after_step);
 
 // The [eval] settings of the run a path names: its config.toml when the path is a run directory
 // with one (a config that no longer loads is a warning, and the defaults are used), else the

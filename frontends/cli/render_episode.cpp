@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -47,6 +48,33 @@ std::string title_of(const dener_world_config& w, uint64_t seed, const char* wha
     std::snprintf(buf, sizeof buf, "%s, seed %llu: %s", protocol_name(w.protocol),
                   static_cast<unsigned long long>(seed), what);
   return buf;
+}
+
+// One episode of a policy in `world` (made from the policy's world config), for drawing: reset
+// with dener_world_reset_seeded(seed), then every agent acts with dener_policy_act on its own
+// observation for episode_length steps, as dener_policy_evaluate plays them. after_step(t) runs
+// after the reset (t = 0) and after every step (t = 1 .. episode_length), so the frames can be
+// taken; evaluation itself is the library's (dener_policy_evaluate).
+void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
+                  const std::function<void(int32_t)>& after_step) {
+  const dener_world_info info = world_info(world);
+  const int32_t na = info.n_agents, stride = info.obs_stride;
+  std::vector<int32_t> dims(static_cast<size_t>(na));
+  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world, a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
+  std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
+  check(dener_world_reset_seeded(world, seed), "dener_world_reset_seeded");
+  after_step(0);
+  for (int32_t t = 0; t < info.episode_length; ++t) {
+    check(dener_world_observe(world, obs.data(), obs.size()), "dener_world_observe");
+    for (int32_t a = 0; a < na; ++a) {
+      const size_t ua = static_cast<size_t>(a);
+      check(dener_policy_act(policy, a, obs.data() + ua * static_cast<size_t>(stride), static_cast<size_t>(dims[ua]),
+                             act.data() + 2 * ua, 2),
+            "dener_policy_act");
+    }
+    check(dener_world_step(world, act.data(), act.size()), "dener_world_step");
+    after_step(t + 1);
+  }
 }
 
 }  // namespace

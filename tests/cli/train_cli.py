@@ -10,6 +10,8 @@ usage: train_cli.py DENER CONFIG WORKDIR PHASE
   corrupt  a truncated and a garbage policy file: exit 1 and a message naming the file
   signal   SIGINT after ~2 s: exit 130, a checkpoint at the last logged episode, no eval.json;
            then --resume continues the rows; SIGTERM: exit 143
+  eval_signal  SIGINT during the evaluation after training: exit 130 within seconds, the
+           message to evaluate the run later, no eval.json
   tty      on a terminal the progress is one redrawn bar line
   learns   2,000 episodes of the config (a few seconds): the evaluation distance is clearly
            below the untrained policy's on the same seeds
@@ -268,6 +270,30 @@ def phase_signal(dener, config, work):
     expect(ep == n, f"the checkpoint is at episode {ep}, metrics.csv has {n} rows")
 
 
+def phase_eval_signal(dener, config, work):
+    # SIGINT during the evaluation after training (the library's dener_policy_evaluate, whose
+    # callback polls the CLI's interrupt flag): exit 130, the run complete, no eval.json.
+    d = os.path.join(work, "eval_sigint")
+    shutil.rmtree(d, ignore_errors=True)
+    cmd = [dener, "train", config] + TINY + ["--set", "train.episodes=8", "--set", "eval.episodes=2000000",
+                                            "--out", d]
+    print("$", " ".join(cmd), "&")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()  # "dener train: ...", printed once training is done
+    expect(line.startswith("dener train:"), f"unexpected first line {line!r}")
+    time.sleep(0.5)
+    expect(proc.poll() is None, "2,000,000 evaluation episodes ended within 0.5 s")
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    print(f"  SIGINT during the evaluation -> {proc.returncode} after {time.monotonic() - t0:.2f} s\n{err[-400:]}")
+    expect(proc.returncode == 130, f"exit status {proc.returncode}, expected 130")
+    expect("evaluation interrupted; the run is complete, evaluate it with: dener eval" in err, "no message")
+    expect(time.monotonic() - t0 < 5, "the evaluation did not stop at the next episode")
+    expect(os.path.isfile(os.path.join(d, "policy.safetensors")), "no policy")
+    expect(not os.path.exists(os.path.join(d, "eval.json")), "eval.json after an interrupted evaluation")
+
+
 def phase_tty(dener, config, work):
     import pty
     d = os.path.join(work, "tty")
@@ -320,7 +346,7 @@ def main():
     dener, config, work, phase = sys.argv[1:]
     os.makedirs(work, exist_ok=True)
     {"run": phase_run, "resume": phase_resume, "eval": phase_eval, "corrupt": phase_corrupt,
-     "signal": phase_signal, "tty": phase_tty,
+     "signal": phase_signal, "eval_signal": phase_eval_signal, "tty": phase_tty,
      "learns": phase_learns}[phase](dener, config, work)
     print("OK")
 
