@@ -4,9 +4,11 @@
  * 3 pursuers chase 1 evader (30% faster, learning too) among 2 obstacles in a 2 m x 2 m arena
  * under kNN-DeNeR (k = 2). MADDPG trains on 4 worlds for 200 episodes (seconds; far too few to
  * learn a good chase: the point is the workflow). Then the exported policy is loaded and
- * evaluated for 5 episodes with deterministic actors, each agent on its own observation, and
- * the mean over episodes of the per-step min / average / max pursuer-evader distance is printed
- * (the paper's Table II quantities). The last evaluation state is drawn to a PNG.
+ * evaluated by the library (dener_policy_evaluate) for 5 episodes with deterministic actors,
+ * each agent on its own observation: the mean over episodes of the per-step min / average / max
+ * pursuer-evader distance (the paper's Table II quantities) and each episode's row are printed.
+ * The last evaluation episode is played once more, step by step, and its final state is drawn
+ * to a PNG.
  *
  * Usage: dener_example_c [out_dir]     (default "."; writes policy.safetensors, snapshot.png)
  *
@@ -73,7 +75,10 @@ int main(int argc, char** argv) {
   dener_world* world = NULL;
   dener_world_info info;
   dener_render_options opts;
-  double *obs, *actions, dmin = 0.0, dmean = 0.0, dmax = 0.0;
+  dener_eval_config eval_cfg;
+  dener_eval_report report;
+  dener_eval_episode rows[EVAL_EPISODES];
+  double *obs, *actions;
   int captured = 0, k, t, a;
 
   if (dener_abi_version() != DENER_ABI_VERSION || dener_render_abi_version() != DENER_RENDER_ABI_VERSION) {
@@ -112,8 +117,25 @@ int main(int argc, char** argv) {
   TRY(dener_trainer_export_policy(trainer, policy_path));
   dener_trainer_destroy(trainer);
 
-  /* Evaluate the exported policy in a world made from the config it was trained in. */
+  /* Evaluate the exported policy in the world config it was trained in (NULL): episode k from
+   * seed 1000 + k. The rows are optional (NULL, 0 skips them). */
   TRY(dener_policy_load(policy_path, &policy));
+  TRY(dener_eval_config_default(&eval_cfg, sizeof eval_cfg));
+  eval_cfg.episodes = EVAL_EPISODES;
+  eval_cfg.seed = 1000;
+  report.struct_size = sizeof report;
+  TRY(dener_policy_evaluate(policy, NULL, &eval_cfg, &report, rows, EVAL_EPISODES, NULL, NULL));
+  for (k = 0; k < EVAL_EPISODES; ++k) {
+    printf("  episode %d (seed %d): distance min %.3f avg %.3f max %.3f m, %.0f contacts\n", k, 1000 + k,
+           rows[k].dist_min, rows[k].dist_mean, rows[k].dist_max, rows[k].captures);
+    captured += rows[k].captures > 0.0;
+  }
+  printf("evaluation, %d episodes (deterministic actors): distance to the evader min=%.4f avg=%.4f max=%.4f m, "
+         "captured in %d\n",
+         EVAL_EPISODES, report.dist_min_mean, report.dist_mean_mean, report.dist_max_mean, captured);
+
+  /* For the picture, the last evaluation episode once more, step by step: what
+   * dener_policy_evaluate does inside (every agent on its own observation row). */
   world_cfg.struct_size = sizeof world_cfg;
   TRY(dener_policy_world_config(policy, &world_cfg));
   TRY(dener_world_create(&world_cfg, &world));
@@ -125,35 +147,16 @@ int main(int argc, char** argv) {
     fprintf(stderr, "out of memory\n");
     return EXIT_FAILURE;
   }
-
-  for (k = 0; k < EVAL_EPISODES; ++k) {
-    double emin = 0.0, emean = 0.0, emax = 0.0;
-    int64_t caps = 0;
-    TRY(dener_world_reset_seeded(world, 1000 + (uint64_t)k));
-    for (t = 0; t < info.episode_length; ++t) {
-      dener_step_metrics m;
-      TRY(dener_world_observe(world, obs, (size_t)info.n_agents * (size_t)info.obs_stride));
-      for (a = 0; a < info.n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
-        int32_t dim;
-        TRY(dener_world_obs_dim(world, a, &dim));
-        TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info.obs_stride, (size_t)dim, actions + 2 * a, 2));
-      }
-      TRY(dener_world_step(world, actions, 2 * (size_t)info.n_agents));
-      m.struct_size = sizeof m;
-      TRY(dener_world_metrics(world, &m));
-      emin += m.dist_min / info.episode_length;
-      emean += m.dist_mean / info.episode_length;
-      emax += m.dist_max / info.episode_length;
-      caps += m.captures;
+  TRY(dener_world_reset_seeded(world, eval_cfg.seed + EVAL_EPISODES - 1));
+  for (t = 0; t < info.episode_length; ++t) {
+    TRY(dener_world_observe(world, obs, (size_t)info.n_agents * (size_t)info.obs_stride));
+    for (a = 0; a < info.n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
+      int32_t dim;
+      TRY(dener_world_obs_dim(world, a, &dim));
+      TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info.obs_stride, (size_t)dim, actions + 2 * a, 2));
     }
-    dmin += emin / EVAL_EPISODES;
-    dmean += emean / EVAL_EPISODES;
-    dmax += emax / EVAL_EPISODES;
-    captured += caps > 0;
+    TRY(dener_world_step(world, actions, 2 * (size_t)info.n_agents));
   }
-  printf("evaluation, %d episodes (deterministic actors): distance to the evader min=%.4f avg=%.4f max=%.4f m, "
-         "captured in %d\n",
-         EVAL_EPISODES, dmin, dmean, dmax, captured);
 
   /* The final state of the last evaluation episode, with its kNN network, in a view that holds
    * every agent (barely trained agents drift out of the arena: no walls, only a reward). */

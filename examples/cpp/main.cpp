@@ -4,9 +4,11 @@
 // observation (only what lies within 1 m, a fixed size whatever N is) and one shared actor and
 // critic (parameter sharing), chasing 1 learning evader among 2 obstacles under kNN-DeNeR.
 // MADDPG trains on 4 worlds for 200 episodes (seconds; the point is the workflow), a C++
-// callback prints progress; the exported policy is evaluated for 5 episodes with deterministic
-// actors, each pursuer on its own observation, printing the mean per-step min / average / max
-// pursuer-evader distance; the last evaluation episode is drawn as a snapshot and a trajectory.
+// callback prints progress; the library evaluates the exported policy (Policy::evaluate, i.e.
+// dener_policy_evaluate) for 5 episodes with deterministic actors, each pursuer on its own
+// observation, and the mean per-step min / average / max pursuer-evader distance is printed;
+// the last evaluation episode is played again, recorded, and drawn as a snapshot and a
+// trajectory.
 //
 // Usage: dener_example_cpp [out_dir]   (default "."; writes policy.safetensors, snapshot.png,
 //                                       trajectory.png)
@@ -23,12 +25,7 @@
 namespace {
 
 constexpr int64_t kTrainEpisodes = 200;
-constexpr int kEvalEpisodes = 5;
-
-struct Distances {
-  double min = 0.0, avg = 0.0, max = 0.0;
-  int captured = 0;  // episodes with at least one capture
-};
+constexpr int64_t kEvalEpisodes = 5;
 
 // One step of the world with every agent acting on its own observation (decentralised: the
 // policy sees row a of the observations and nothing else).
@@ -43,23 +40,6 @@ void policy_step(dener::Policy& policy, dener::World& world) {
     policy.act(a, row, std::span<double>(actions).subspan(2 * static_cast<size_t>(a), 2));
   }
   world.step(actions);
-}
-
-// One evaluation episode from `seed`, added to the means over kEvalEpisodes episodes.
-void run_episode(dener::Policy& policy, dener::World& world, uint64_t seed, Distances& d) {
-  world.reset(seed);
-  const int32_t steps = world.info().episode_length;
-  const double per_step = 1.0 / (steps * kEvalEpisodes);
-  bool captured = false;
-  for (int32_t t = 0; t < steps; ++t) {
-    policy_step(policy, world);
-    const dener_step_metrics m = world.metrics();
-    d.min += m.dist_min * per_step;
-    d.avg += m.dist_mean * per_step;
-    d.max += m.dist_max * per_step;
-    captured = captured || m.captures > 0;
-  }
-  d.captured += captured ? 1 : 0;
 }
 
 int run(const std::filesystem::path& out_dir) {
@@ -96,13 +76,17 @@ int run(const std::filesystem::path& out_dir) {
   const auto policy_path = out_dir / "policy.safetensors";
   trainer.export_policy(policy_path);
 
+  // Episode k from seed 2000 + k, in the world config the policy was trained in; a callback
+  // could report progress or stop the evaluation (EvalControl::stop).
   dener::Policy policy(policy_path);
-  dener::World world(policy.world_config());  // the observation layout the actors expect
-  Distances d;
-  for (int k = 0; k < kEvalEpisodes; ++k) run_episode(policy, world, 2000 + static_cast<uint64_t>(k), d);
+  const dener::EvalReport report = policy.evaluate(dener::EvalConfig{}
+                                                       .set(&dener_eval_config::episodes, kEvalEpisodes)
+                                                       .set(&dener_eval_config::seed, 2000));
+  const dener_eval_report& s = report.summary;
   std::printf("evaluation, %d episodes (deterministic actors): distance to the evader min=%.4f avg=%.4f max=%.4f m, "
-              "captured in %d\n",
-              kEvalEpisodes, d.min, d.avg, d.max, d.captured);
+              "capture rate %.0f%% (%.2f +- %.2f contacts per episode)\n",
+              static_cast<int>(kEvalEpisodes), s.dist_min_mean, s.dist_mean_mean, s.dist_max_mean, 100.0 * s.capture_rate,
+              s.captures_mean, s.captures_std);
 
   // The last episode again, recorded: its final state as a snapshot, its paths as a trajectory.
   auto opts = dener::render::Options{}
@@ -111,8 +95,9 @@ int run(const std::filesystem::path& out_dir) {
                   .set(&dener_render_options::margin, 26)  // about 7% of the shorter side
                   .set(&dener_render_options::view_half_size, 2.5)
                   .title("dener example (C++): after 200 episodes");
+  dener::World world(policy.world_config());  // the observation layout the actors expect
   dener::render::Recorder recorder(world, opts);
-  world.reset(2000 + kEvalEpisodes - 1);
+  world.reset(static_cast<uint64_t>(2000 + kEvalEpisodes - 1));
   recorder.capture(world);
   for (int32_t t = 0; t < world.info().episode_length; ++t) {
     policy_step(policy, world);

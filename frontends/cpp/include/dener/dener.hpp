@@ -13,8 +13,9 @@
 //    NULL. Where it does not, an empty span is reported as too small (not as NULL).
 //  - Thread safety is the C API's: one handle (World, VecEnv, WorldView, Trainer, Policy) per
 //    thread at a time.
-//  - Callbacks (Trainer::train) may throw: the exception is caught before it reaches the C
-//    library, training is stopped, and the exception is rethrown once the C call has returned.
+//  - Callbacks (Trainer::train, Policy::evaluate) may throw: the exception is caught before it
+//    reaches the C library, the call is stopped, and the exception is rethrown once the C call
+//    has returned.
 #ifndef DENER_DENER_HPP
 #define DENER_DENER_HPP
 
@@ -196,6 +197,28 @@ class TrainerConfig {
 
  private:
   dener_trainer_config c_{};
+};
+
+// A dener_eval_config with the library's defaults (100 episodes from seed 12345), e.g.
+//   auto e = EvalConfig{}.set(&dener_eval_config::episodes, 20);
+class EvalConfig {
+ public:
+  EvalConfig() { check(dener_eval_config_default(&c_, sizeof c_)); }
+  explicit EvalConfig(const dener_eval_config& c) noexcept : c_(c) {}
+
+  dener_eval_config& c() noexcept { return c_; }
+  const dener_eval_config& c() const noexcept { return c_; }
+  dener_eval_config* operator->() noexcept { return &c_; }
+  const dener_eval_config* operator->() const noexcept { return &c_; }
+
+  template <detail::ScalarField T>
+  EvalConfig& set(T dener_eval_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
+ private:
+  dener_eval_config c_{};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -605,6 +628,43 @@ class Trainer {
   dener_trainer* t_ = nullptr;
 };
 
+// What an evaluation callback tells dener_policy_evaluate.
+enum class EvalControl { proceed, stop };
+
+// Called before episode `episode` (0 .. episodes-1) of an evaluation. Returning
+// EvalControl::stop ends it: Policy::evaluate then throws Error(DENER_ERR_STATE). It may throw:
+// the evaluation stops and Policy::evaluate rethrows the exception.
+using EvalCallback = std::function<EvalControl(int64_t episode, int64_t episodes)>;
+
+// The result of Policy::evaluate: the summary (means and standard deviations over episodes,
+// capture rate; see dener_eval_report in dener.h) and one row per episode (row k: the episode
+// from seed + k).
+struct EvalReport {
+  dener_eval_report summary{};
+  std::vector<dener_eval_episode> episodes;
+};
+
+namespace detail {
+
+// As TrainCall: the user's callback and the first exception it threw, never unwinding into C.
+struct EvalCall {
+  const EvalCallback* callback;
+  std::exception_ptr error;
+};
+
+inline int32_t eval_trampoline(int64_t episode, int64_t episodes, void* user) noexcept {
+  auto* call = static_cast<EvalCall*>(user);
+  if (call->error) return 1;
+  try {
+    return (*call->callback)(episode, episodes) == EvalControl::stop ? 1 : 0;
+  } catch (...) {
+    call->error = std::current_exception();
+    return 1;
+  }
+}
+
+}  // namespace detail
+
 // Owns a dener_policy: the exported actors, to act in an evaluation or a control loop. Move-only.
 class Policy {
  public:
@@ -648,7 +708,40 @@ class Policy {
     return u;
   }
 
+  // The paper's Table II evaluation (dener_policy_evaluate) in the world the policy was trained
+  // in: cfg->episodes episodes, episode k from seed + k, deterministic actors, each agent on its
+  // own observation. An empty callback is allowed.
+  EvalReport evaluate(const EvalConfig& cfg = EvalConfig{}, const EvalCallback& callback = {}) {
+    return run_evaluation(nullptr, cfg, callback);
+  }
+  // The same in another world whose observation layout is the policy's (same agents, obs_mode
+  // and observation sizes; the arena, physics, protocol or episode length may differ).
+  EvalReport evaluate(const WorldConfig& world, const EvalConfig& cfg = EvalConfig{},
+                      const EvalCallback& callback = {}) {
+    return run_evaluation(&world.c(), cfg, callback);
+  }
+
  private:
+  EvalReport run_evaluation(const dener_world_config* world, const EvalConfig& cfg, const EvalCallback& callback) {
+    EvalReport r;
+    r.summary.struct_size = sizeof r.summary;
+    // Rows for a count dener.h allows (1 .. 1e8); any other is left for the library to reject
+    // (DENER_ERR_INVALID_ARGUMENT) rather than allocated here.
+    constexpr int64_t kMaxEpisodes = 100000000;
+    if (cfg->episodes > 0 && cfg->episodes <= kMaxEpisodes) r.episodes.resize(detail::to_size(cfg->episodes));
+    dener_eval_episode* rows = r.episodes.empty() ? nullptr : r.episodes.data();
+    if (!callback) {
+      check(dener_policy_evaluate(p_, world, &cfg.c(), &r.summary, rows, r.episodes.size(), nullptr, nullptr));
+      return r;
+    }
+    detail::EvalCall call{&callback, nullptr};
+    const dener_status status =
+        dener_policy_evaluate(p_, world, &cfg.c(), &r.summary, rows, r.episodes.size(), &detail::eval_trampoline, &call);
+    if (call.error) std::rethrow_exception(call.error);
+    check(status);
+    return r;
+  }
+
   dener_policy* p_ = nullptr;
 };
 
