@@ -17,21 +17,6 @@ import numpy as np
 import dener
 
 
-def evaluate(policy, episodes, seed):
-    """Mean over episodes of the pursuers' mean distance to the evader, deterministic actors,
-    each agent acting on its own observation."""
-    world = dener.World(policy.world_config())
-    means = []
-    for e in range(episodes):
-        obs = world.reset(seed=seed + e)
-        dists = []
-        for _ in range(world.episode_length):
-            obs, _ = world.step(policy.act_all(obs))
-            dists.append(world.metrics().dist_mean)
-        means.append(np.mean(dists))
-    return float(np.mean(means)), world
-
-
 def main(out_dir):
     os.makedirs(out_dir, exist_ok=True)
     world_cfg = dener.WorldConfig(n_pursuers=3, n_obstacles=2, protocol="knn", knn_k=2)
@@ -48,11 +33,17 @@ def main(out_dir):
     policy_path = os.path.join(out_dir, "policy.safetensors")
     trainer.export_policy(policy_path)
 
+    # The paper's Table II evaluation, by the library: episode k from seed 12345 + k,
+    # deterministic actors, each agent on its own observation.
     policy = dener.Policy(policy_path)
-    mean_dist, world = evaluate(policy, episodes=10, seed=12345)
-    print("evaluation: mean distance of the pursuers to the evader %.3f m over 10 episodes" % mean_dist)
+    r = policy.evaluate(episodes=10, seed=12345, per_episode=True)
+    print("evaluation, %d episodes: distance of the pursuers to the evader min %.3f / ave %.3f +- %.3f / max %.3f m, "
+          "capture rate %.0f %%" % (r.episodes, r.dist_min_mean, r.dist_mean_mean, r.dist_mean_std, r.dist_max_mean,
+                                    100 * r.capture_rate))
+    print("  per episode, ave:", np.array2string(r.per_episode["dist_mean"], precision=3))
 
-    # A snapshot ten steps into an evaluation episode, with a view that holds every agent.
+    # A snapshot ten steps into evaluation episode 0, with a view that holds every agent.
+    world = dener.World(policy.world_config())
     obs = world.reset(seed=12345)
     for _ in range(10):
         obs, _ = world.step(policy.act_all(obs))

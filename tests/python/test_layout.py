@@ -81,6 +81,7 @@ def test_the_library_accepts_the_mirrors_sizes(raw, render_lib):
     for struct, fn, lib in ((S.WorldConfig, "dener_world_config_default", raw),
                             (S.VecEnvConfig, "dener_vecenv_config_default", raw),
                             (S.TrainerConfig, "dener_trainer_config_default", raw),
+                            (S.EvalConfig, "dener_eval_config_default", raw),
                             (S.RenderOptions, "dener_render_options_default", render_lib)):
         s = struct()
         getattr(lib, fn)(C.byref(s), C.sizeof(s))

@@ -21,6 +21,7 @@ from .errors import (AbiVersionError, BufferTooSmall, Error, FormatError, Intern
                      IoError, LibraryError, NullPointer, OutOfMemory, RenderUnavailable, StateError,
                      StructSizeError)
 from .deploy import MODE_NAMES, SETPOINT_DTYPE, DeployConfig, Deployment
+from .evaluate import EPISODE_DTYPE, EvalReport
 from .parallel_env import Box, ParallelEnv
 from .render import Recorder, render_layout, render_snapshot, render_snapshot_png
 from .trainer import Policy, Trainer
@@ -54,6 +55,6 @@ __all__ = [
     "NetworkStats", "StepMetrics", "EpisodeMetrics", "RenderLayout", "State", "Progress", "render_snapshot",
     "render_snapshot_png", "render_layout", "Recorder", "Error", "InvalidArgument", "NullPointer",
     "BufferTooSmall", "StructSizeError", "OutOfMemory", "IoError", "FormatError", "StateError", "InternalError",
-    "Deployment", "DeployConfig", "DeployStatus", "MODE_NAMES", "SETPOINT_DTYPE",
+    "Deployment", "DeployConfig", "DeployStatus", "MODE_NAMES", "SETPOINT_DTYPE", "EvalReport", "EPISODE_DTYPE",
     "LibraryError", "AbiVersionError", "RenderUnavailable", "errors", "version", "abi_version", "library_path",
 ]

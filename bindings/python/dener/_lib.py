@@ -54,6 +54,8 @@ _vp, _sz, _i32, _i64, _u64, _str = C.c_void_p, C.c_size_t, C.c_int32, C.c_int64,
 
 # int32_t (*)(const dener_episode_metrics*, void*)
 EPISODE_CALLBACK = C.CFUNCTYPE(C.c_int32, P(S.EpisodeMetrics), C.c_void_p)
+# int32_t (*)(int64_t episode, int64_t episodes, void*)
+EVAL_CALLBACK = C.CFUNCTYPE(C.c_int32, C.c_int64, C.c_int64, C.c_void_p)
 
 # name: (returns a dener_status?, restype, argtypes). Handles and bulk buffers are void*
 # (NumPy arrays pass their data address); sizes are element counts.
@@ -102,6 +104,9 @@ DENER_FUNCTIONS = {
     "dener_policy_destroy": (False, None, [_vp]),
     "dener_policy_world_config": (True, _status, [_vp, P(S.WorldConfig)]),
     "dener_policy_act": (True, _status, [_vp, _i32, _vp, _sz, _vp, _sz]),
+    "dener_eval_config_default": (True, _status, [P(S.EvalConfig), _sz]),
+    "dener_policy_evaluate": (True, _status, [_vp, P(S.WorldConfig), P(S.EvalConfig), P(S.EvalReport), _vp, _sz,
+                                              EVAL_CALLBACK, _vp]),
     "dener_deploy_config_default": (True, _status, [P(S.DeployConfig), _sz, _vp]),
     "dener_deploy_create": (True, _status, [_vp, P(S.DeployConfig), P(_vp)]),
     "dener_deploy_destroy": (False, None, [_vp]),

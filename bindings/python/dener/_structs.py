@@ -271,3 +271,54 @@ def sized(struct_type):
     s = struct_type()
     s.struct_size = C.sizeof(struct_type)
     return s
+
+
+# -- Evaluation (dener_policy_evaluate) ---------------------------------------------------------
+
+class EvalConfig(C.Structure):
+    _fields_ = [
+        ("struct_size", C.c_uint32),
+        ("episodes", C.c_int64),
+        ("seed", C.c_uint64),
+    ]
+
+
+class EvalEpisode(C.Structure):
+    _fields_ = [
+        ("dist_min", C.c_double),
+        ("dist_mean", C.c_double),
+        ("dist_max", C.c_double),
+        ("captures", C.c_double),
+        ("mean_degree", C.c_double),
+        ("reach_share", C.c_double),
+    ]
+
+
+class EvalReport(C.Structure):
+    _fields_ = [
+        ("struct_size", C.c_uint32),
+        ("episodes", C.c_int64),
+        ("seed", C.c_uint64),
+        ("steps_per_episode", C.c_int64),
+        ("dist_min_mean", C.c_double),
+        ("dist_min_std", C.c_double),
+        ("dist_mean_mean", C.c_double),
+        ("dist_mean_std", C.c_double),
+        ("dist_max_mean", C.c_double),
+        ("dist_max_std", C.c_double),
+        ("capture_rate", C.c_double),
+        ("captures_mean", C.c_double),
+        ("captures_std", C.c_double),
+        ("mean_degree_mean", C.c_double),
+        ("mean_degree_std", C.c_double),
+        ("reach_share_mean", C.c_double),
+        ("reach_share_std", C.c_double),
+        ("seconds", C.c_double),
+    ]
+
+
+C_NAMES.update({
+    EvalConfig: "dener_eval_config",
+    EvalEpisode: "dener_eval_episode",
+    EvalReport: "dener_eval_report",
+})

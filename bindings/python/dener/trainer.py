@@ -15,8 +15,6 @@ by the callback, by Ctrl-C or by an exception, so an interrupted run can be resu
 Trainer.load.
 """
 import ctypes as C
-import signal
-import threading
 import weakref
 
 import numpy as np
@@ -24,6 +22,8 @@ import numpy as np
 from . import _lib
 from . import _records as R
 from ._arrays import address, as_input, readonly
+from ._sigint import SigintFlag
+from .evaluate import evaluate as _evaluate
 from ._handle import OwnedHandle
 from .config import TrainerConfig, WorldConfig
 from .errors import InvalidArgument, StateError
@@ -34,30 +34,6 @@ def _world_config(world):
     if isinstance(world, World):
         return world.config
     return WorldConfig._coerce(world, {})
-
-
-class _SigintFlag:
-    """Replaces the default SIGINT handler by one that only records the signal, while a C call
-    that calls back into Python runs. Only in the main thread, and only when the handler is
-    Python's default one (a program's own handler is left alone)."""
-
-    def __init__(self):
-        self.caught = False
-        self._old = None
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread() and \
-                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-            self._old = signal.signal(signal.SIGINT, self._on_sigint)
-        return self
-
-    def _on_sigint(self, signum, frame):
-        self.caught = True
-
-    def __exit__(self, *exc):
-        if self._old is not None:
-            signal.signal(signal.SIGINT, self._old)
-            self._old = None
 
 
 class Trainer(OwnedHandle):
@@ -119,7 +95,7 @@ class Trainer(OwnedHandle):
                 return 1
 
         c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
-        with _SigintFlag() as sigint:
+        with SigintFlag() as sigint:
             self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None)
         if checkpoint is not None:
             try:
@@ -209,6 +185,16 @@ class Policy(OwnedHandle):
         cfg = WorldConfig()
         self._lib.dener_policy_world_config(self.handle, C.byref(cfg.c))
         return cfg
+
+    def evaluate(self, episodes=100, seed=12345, world=None, per_episode=False, progress=None):
+        """The paper's Table II evaluation by the library (dener_policy_evaluate): `episodes`
+        episodes, episode k from seed + k, every agent acting deterministically on its own
+        observation, in the world the policy was trained in, or in `world` (a WorldConfig, a dict
+        or a World whose observation layout is the policy's). Returns a dener.EvalReport; with
+        per_episode=True its per_episode is a structured NumPy array, one row per episode.
+        progress(episode, episodes), if given, is called before every episode; a true return
+        value stops the evaluation (StateError). Ctrl-C stops it too (KeyboardInterrupt)."""
+        return _evaluate(self, episodes=episodes, seed=seed, world=world, per_episode=per_episode, progress=progress)
 
     def act(self, agent, observation):
         """Agent `agent`'s action (2 values) for its observation (at least obs_dim(agent)

@@ -1,0 +1,114 @@
+"""Policy evaluation, the paper's Table II measure, by the library (dener_policy_evaluate):
+
+    report = dener.Policy("run/policy.safetensors").evaluate(episodes=100, seed=12345,
+                                                             per_episode=True)
+    report.dist_mean_mean, report.dist_mean_std, report.capture_rate
+    report.per_episode["dist_mean"]          # one value per episode (episode k: seed + k)
+
+Episode k starts from World.reset(seed + k); every agent acts with its deterministic actor on its
+own observation; per-step distances and network statistics are averaged over each episode's
+steps, then summarised over episodes (mean, population standard deviation). The numbers are
+those `dener eval` prints, to the last bit.
+
+Ctrl-C stops an evaluation between episodes (KeyboardInterrupt once the C call has returned),
+as in Trainer.train; so does a `progress(episode, episodes)` callback returning True
+(StateError), and an exception it raises is raised again after the C call.
+"""
+import ctypes as C
+import dataclasses
+import numbers
+
+import numpy as np
+
+from . import _lib
+from . import _structs as S
+from ._arrays import address
+from ._sigint import SigintFlag
+from .config import WorldConfig
+from .errors import InvalidArgument
+from .world import World
+
+EPISODE_DTYPE = np.dtype(S.EvalEpisode)  # dener_eval_episode, field for field
+_SUMMARY_FIELDS = [f for f, _ in S.EvalReport._fields_ if f != "struct_size"]
+
+
+@dataclasses.dataclass(frozen=True)
+class EvalReport:
+    """dener_eval_report's fields (see dener.h: *_mean and *_std over episodes, capture_rate in
+    [0, 1], seconds) and, when asked for, per_episode: a structured array [episodes] of
+    EPISODE_DTYPE (dist_min, dist_mean, dist_max, captures, mean_degree, reach_share), row k
+    the episode from seed + k; per_episode["dist_min"] is that column as a float64 array."""
+    episodes: int
+    seed: int
+    steps_per_episode: int
+    dist_min_mean: float
+    dist_min_std: float
+    dist_mean_mean: float
+    dist_mean_std: float
+    dist_max_mean: float
+    dist_max_std: float
+    capture_rate: float
+    captures_mean: float
+    captures_std: float
+    mean_degree_mean: float
+    mean_degree_std: float
+    reach_share_mean: float
+    reach_share_std: float
+    seconds: float
+    per_episode: object = None
+
+
+def _integer(value, name, lo, hi):
+    """value as an int in [lo, hi]: ctypes would wrap one outside its field's range silently."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InvalidArgument("%s = %r must be an integer" % (name, value))
+    if not lo <= int(value) <= hi:
+        raise InvalidArgument("%s = %d is outside [%d, %d]" % (name, value, lo, hi))
+    return int(value)
+
+
+def _world_arg(world):
+    if world is None:
+        return None
+    if isinstance(world, World):
+        return world.config
+    return WorldConfig._coerce(world, {})
+
+
+def evaluate(policy, episodes=100, seed=12345, world=None, per_episode=False, progress=None):
+    """See Policy.evaluate."""
+    lib = policy._lib
+    cfg = S.EvalConfig()
+    lib.dener_eval_config_default(C.byref(cfg), C.sizeof(cfg))
+    cfg.episodes = _integer(episodes, "episodes", -2**63, 2**63 - 1)  # the library checks 1 .. 1e8
+    cfg.seed = _integer(seed, "seed", 0, 2**64 - 1)
+    wcfg = _world_arg(world)
+    report = S.sized(S.EvalReport)
+    rows = np.zeros(max(cfg.episodes, 0) if per_episode and cfg.episodes <= 10**8 else 0, dtype=EPISODE_DTYPE)
+    raised = []
+
+    def poll(episode, total, user):
+        # Nothing may escape into C: a ctypes callback would only print it and return 0.
+        try:
+            if raised or sigint.caught:
+                return 1
+            return 1 if progress is not None and progress(episode, total) else 0
+        except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
+            raised.append(e)
+            return 1
+
+    c_poll = _lib.EVAL_CALLBACK(poll)  # kept alive for the whole call
+    with SigintFlag() as sigint:
+        try:
+            lib.dener_policy_evaluate(policy.handle, None if wcfg is None else C.byref(wcfg.c), C.byref(cfg),
+                                      C.byref(report), address(rows) if per_episode else None, rows.size, c_poll,
+                                      None)
+        except Exception:
+            if not raised and not sigint.caught:
+                raise
+    if raised:
+        raise raised[0]
+    if sigint.caught:
+        raise KeyboardInterrupt
+    values = {f: getattr(report, f) for f in _SUMMARY_FIELDS}
+    return EvalReport(**values, per_episode=rows if per_episode else None)
