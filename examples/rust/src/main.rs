@@ -5,12 +5,13 @@
 //! back, and the untrained and the trained actors are evaluated on the same episodes: every agent
 //! acts on its own observation alone, as a deployed drone would. Prints the paper's Table II
 //! distances (per step the min / mean / max over pursuers of the distance to the evader, averaged
-//! over the episode, then over the episodes) and the capture rate.
+//! over the episode, then over the episodes) and the capture rate, from the library's evaluation
+//! (`Policy::evaluate`, i.e. dener_policy_evaluate: the numbers `dener eval` prints).
 //!
 //! Usage:  dener-example [EPISODES] [--snapshot PATH]
 //! Run:    DENER_LIB_DIR=<directory of libdener.so> cargo run --offline -- 300
 use dener::render::{self, RenderOptions};
-use dener::{Policy, Protocol, Trainer, TrainerConfig, World, WorldConfig};
+use dener::{EvalOptions, Policy, Protocol, Trainer, TrainerConfig, World, WorldConfig};
 use std::error::Error;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -69,8 +70,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     let trained_path = dir.join("policy.safetensors");
     trainer.export_policy(&trained_path)?;
 
-    let (untrained, _) = evaluate(&mut Policy::load(&untrained_path)?)?;
-    let (trained, world) = evaluate(&mut Policy::load(&trained_path)?)?;
+    let untrained = evaluate(&mut Policy::load(&untrained_path)?)?;
+    let mut policy = Policy::load(&trained_path)?;
+    let trained = evaluate(&mut policy)?;
     std::fs::remove_dir_all(&dir)?;
 
     println!("{} evaluation episodes from seed {}, deterministic actors:", EVAL_EPISODES, EVAL_SEED);
@@ -86,6 +88,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     );
 
     if let Some(path) = snapshot {
+        let world = last_episode(&mut policy)?;
         let opts = RenderOptions::new()?.title("examples/rust: the last evaluation episode");
         render::snapshot_png(&world, Some(&opts), &path)?;
         println!("snapshot: {}", path.display());
@@ -93,33 +96,29 @@ fn main() -> Result<(), Box<dyn Error>> {
     Ok(())
 }
 
-/// Runs the policy's actors on EVAL_EPISODES episodes of the policy's own world config, each
-/// agent on its own observation row; returns the averages and the world at its last step.
-fn evaluate(policy: &mut Policy) -> Result<(Eval, World), dener::Error> {
+/// The library's Table II evaluation of EVAL_EPISODES episodes from EVAL_SEED in the policy's
+/// own world config.
+fn evaluate(policy: &mut Policy) -> Result<Eval, dener::Error> {
+    let r = policy.evaluate(&EvalOptions { episodes: EVAL_EPISODES, seed: EVAL_SEED, world: None })?;
+    let s = &r.summary;
+    Ok(Eval { dist: [s.dist_min_mean, s.dist_mean_mean, s.dist_max_mean], capture_rate: s.capture_rate })
+}
+
+/// The last evaluation episode played again, step by step, for the snapshot: every agent on its
+/// own observation row, as the evaluation plays it. Returns the world at its last step.
+fn last_episode(policy: &mut Policy) -> Result<World, dener::Error> {
     let mut world = World::new(&policy.world_config()?)?;
     let d = *world.dims();
     let mut obs = vec![0.0; d.n_agents * d.obs_stride];
     let mut actions = vec![0.0; 2 * d.n_agents];
-    let mut dist = [0.0; 3];
-    let mut captured = 0u64;
-    for e in 0..EVAL_EPISODES {
-        world.reset_seeded(EVAL_SEED + e)?;
-        let mut caught = false;
-        for _ in 0..d.episode_length {
-            world.observe(&mut obs)?;
-            for a in 0..d.n_agents {
-                let u = policy.act(a, &obs[a * d.obs_stride..(a + 1) * d.obs_stride])?;
-                actions[2 * a..2 * a + 2].copy_from_slice(&u);
-            }
-            world.step(&actions)?;
-            let m = world.metrics()?;
-            let scale = 1.0 / (d.episode_length as f64 * EVAL_EPISODES as f64);
-            dist[0] += m.dist_min * scale;
-            dist[1] += m.dist_mean * scale;
-            dist[2] += m.dist_max * scale;
-            caught |= m.captures > 0;
+    world.reset_seeded(EVAL_SEED + EVAL_EPISODES - 1)?;
+    for _ in 0..d.episode_length {
+        world.observe(&mut obs)?;
+        for a in 0..d.n_agents {
+            let u = policy.act(a, &obs[a * d.obs_stride..(a + 1) * d.obs_stride])?;
+            actions[2 * a..2 * a + 2].copy_from_slice(&u);
         }
-        captured += caught as u64;
+        world.step(&actions)?;
     }
-    Ok((Eval { dist, capture_rate: captured as f64 / EVAL_EPISODES as f64 }, world))
+    Ok(world)
 }

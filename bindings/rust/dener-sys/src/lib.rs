@@ -282,6 +282,54 @@ pub type dener_episode_callback =
     Option<unsafe extern "C" fn(metrics: *const dener_episode_metrics, user: *mut c_void) -> i32>;
 
 #[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct dener_eval_config {
+    pub struct_size: u32,
+    pub episodes: i64,
+    pub seed: u64,
+}
+
+/// One evaluation episode (a row of dener_policy_evaluate's output; a fixed layout, no
+/// struct_size).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_eval_episode {
+    pub dist_min: f64,
+    pub dist_mean: f64,
+    pub dist_max: f64,
+    pub captures: f64,
+    pub mean_degree: f64,
+    pub reach_share: f64,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dener_eval_report {
+    pub struct_size: u32,
+    pub episodes: i64,
+    pub seed: u64,
+    pub steps_per_episode: i64,
+    pub dist_min_mean: f64,
+    pub dist_min_std: f64,
+    pub dist_mean_mean: f64,
+    pub dist_mean_std: f64,
+    pub dist_max_mean: f64,
+    pub dist_max_std: f64,
+    pub capture_rate: f64,
+    pub captures_mean: f64,
+    pub captures_std: f64,
+    pub mean_degree_mean: f64,
+    pub mean_degree_std: f64,
+    pub reach_share_mean: f64,
+    pub reach_share_std: f64,
+    pub seconds: f64,
+}
+
+/// Polled before every evaluation episode; return 0 to go on, non-zero to stop. Must not unwind.
+pub type dener_eval_callback =
+    Option<unsafe extern "C" fn(episode: i64, episodes: i64, user: *mut c_void) -> i32>;
+
+#[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct dener_deploy_config {
     pub struct_size: u32,
@@ -484,6 +532,18 @@ extern "C" {
         n_obs: usize,
         action: *mut f64,
         n_action: usize,
+    ) -> dener_status;
+
+    pub fn dener_eval_config_default(cfg: *mut dener_eval_config, struct_size: usize) -> dener_status;
+    pub fn dener_policy_evaluate(
+        policy: *mut dener_policy,
+        world_cfg: *const dener_world_config,
+        cfg: *const dener_eval_config,
+        report: *mut dener_eval_report,
+        episodes: *mut dener_eval_episode,
+        n_episodes: usize,
+        callback: dener_eval_callback,
+        user: *mut c_void,
     ) -> dener_status;
 
     pub fn dener_deploy_config_default(

@@ -69,6 +69,14 @@ fn rust_layouts() -> Vec<Layout> {
             pursuer_terms, evader_terms, dist_min, dist_mean, dist_max, captures, mean_degree,
             reach_share, critic_loss, actor_loss, noise_std, elapsed_seconds,
         }),
+        layout!(dener_eval_config { struct_size, episodes, seed }),
+        layout!(dener_eval_episode { dist_min, dist_mean, dist_max, captures, mean_degree, reach_share }),
+        layout!(dener_eval_report {
+            struct_size, episodes, seed, steps_per_episode, dist_min_mean, dist_min_std,
+            dist_mean_mean, dist_mean_std, dist_max_mean, dist_max_std, capture_rate,
+            captures_mean, captures_std, mean_degree_mean, mean_degree_std, reach_share_mean,
+            reach_share_std, seconds,
+        }),
         layout!(dener_deploy_config {
             struct_size, rate_hz, altitude, world_scale, fence_min, fence_max, max_step,
             stale_hold_s, stale_land_s, takeoff_speed, land_speed, pose_margin, horizon_steps,

@@ -139,6 +139,39 @@ int main(void) {
   FIELD(dener_episode_metrics, noise_std);
   FIELD(dener_episode_metrics, elapsed_seconds);
 
+  STRUCT(dener_eval_config);
+  FIELD(dener_eval_config, struct_size);
+  FIELD(dener_eval_config, episodes);
+  FIELD(dener_eval_config, seed);
+
+  STRUCT(dener_eval_episode);
+  FIELD(dener_eval_episode, dist_min);
+  FIELD(dener_eval_episode, dist_mean);
+  FIELD(dener_eval_episode, dist_max);
+  FIELD(dener_eval_episode, captures);
+  FIELD(dener_eval_episode, mean_degree);
+  FIELD(dener_eval_episode, reach_share);
+
+  STRUCT(dener_eval_report);
+  FIELD(dener_eval_report, struct_size);
+  FIELD(dener_eval_report, episodes);
+  FIELD(dener_eval_report, seed);
+  FIELD(dener_eval_report, steps_per_episode);
+  FIELD(dener_eval_report, dist_min_mean);
+  FIELD(dener_eval_report, dist_min_std);
+  FIELD(dener_eval_report, dist_mean_mean);
+  FIELD(dener_eval_report, dist_mean_std);
+  FIELD(dener_eval_report, dist_max_mean);
+  FIELD(dener_eval_report, dist_max_std);
+  FIELD(dener_eval_report, capture_rate);
+  FIELD(dener_eval_report, captures_mean);
+  FIELD(dener_eval_report, captures_std);
+  FIELD(dener_eval_report, mean_degree_mean);
+  FIELD(dener_eval_report, mean_degree_std);
+  FIELD(dener_eval_report, reach_share_mean);
+  FIELD(dener_eval_report, reach_share_std);
+  FIELD(dener_eval_report, seconds);
+
   STRUCT(dener_deploy_config);
   FIELD(dener_deploy_config, struct_size);
   FIELD(dener_deploy_config, rate_hz);

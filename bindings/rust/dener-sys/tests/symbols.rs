@@ -28,6 +28,7 @@ fn declared() -> Vec<(&'static str, *const ())> {
         dener_trainer_get_config, dener_trainer_save, dener_trainer_load,
         dener_trainer_export_policy,
         dener_policy_load, dener_policy_destroy, dener_policy_world_config, dener_policy_act,
+        dener_eval_config_default, dener_policy_evaluate,
         dener_deploy_config_default, dener_deploy_create, dener_deploy_destroy,
         dener_deploy_counts, dener_deploy_set_pose, dener_deploy_set_obstacles,
         dener_deploy_takeoff, dener_deploy_land, dener_deploy_estop, dener_deploy_tick,

@@ -78,6 +78,7 @@
 mod config;
 mod deploy;
 mod error;
+mod eval;
 mod policy;
 mod trainer;
 mod vecenv;
@@ -92,6 +93,7 @@ pub use config::{
 };
 pub use deploy::{Deploy, DeployConfig, DeployMode, DeployStatus, Pose, Setpoint};
 pub use error::{Error, Result};
+pub use eval::{EvalEpisode, EvalOptions, EvalReport, EvalSummary};
 pub use policy::Policy;
 pub use trainer::{EpisodeMetrics, Progress, Trainer};
 pub use vecenv::{StepOutputs, VecEnv};
