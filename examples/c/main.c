@@ -65,6 +65,37 @@ static void fit_view(const dener_world* world, const dener_world_info* info, dou
   opts->view_half_size = half;
 }
 
+/* One episode from `seed` in a new world of *cfg, step by step, as dener_policy_evaluate plays
+ * it (every agent on its own observation row); returns the world at its last step. */
+static dener_world* replay_episode(dener_policy* policy, const dener_world_config* cfg, uint64_t seed,
+                                   dener_world_info* info) {
+  dener_world* world = NULL;
+  double *obs, *actions;
+  int t, a;
+  TRY(dener_world_create(cfg, &world));
+  info->struct_size = sizeof *info;
+  TRY(dener_world_info_get(world, info));
+  obs = malloc(sizeof(double) * (size_t)info->n_agents * (size_t)info->obs_stride);
+  actions = malloc(sizeof(double) * 2 * (size_t)info->n_agents);
+  if (!obs || !actions) {
+    fprintf(stderr, "out of memory\n");
+    exit(EXIT_FAILURE);
+  }
+  TRY(dener_world_reset_seeded(world, seed));
+  for (t = 0; t < info->episode_length; ++t) {
+    TRY(dener_world_observe(world, obs, (size_t)info->n_agents * (size_t)info->obs_stride));
+    for (a = 0; a < info->n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
+      int32_t dim;
+      TRY(dener_world_obs_dim(world, a, &dim));
+      TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info->obs_stride, (size_t)dim, actions + 2 * a, 2));
+    }
+    TRY(dener_world_step(world, actions, 2 * (size_t)info->n_agents));
+  }
+  free(actions);
+  free(obs);
+  return world;
+}
+
 int main(int argc, char** argv) {
   const char* out_dir = argc > 1 ? argv[1] : ".";
   char policy_path[4096], png_path[4096];
@@ -78,8 +109,7 @@ int main(int argc, char** argv) {
   dener_eval_config eval_cfg;
   dener_eval_report report;
   dener_eval_episode rows[EVAL_EPISODES];
-  double *obs, *actions;
-  int captured = 0, k, t, a;
+  int captured = 0, k;
 
   if (dener_abi_version() != DENER_ABI_VERSION || dener_render_abi_version() != DENER_RENDER_ABI_VERSION) {
     fprintf(stderr, "libdener / libdener_render have ABI %d / %d, this program was built for %d / %d\n",
@@ -134,29 +164,10 @@ int main(int argc, char** argv) {
          "captured in %d\n",
          EVAL_EPISODES, report.dist_min_mean, report.dist_mean_mean, report.dist_max_mean, captured);
 
-  /* For the picture, the last evaluation episode once more, step by step: what
-   * dener_policy_evaluate does inside (every agent on its own observation row). */
+  /* For the picture, the last evaluation episode once more. */
   world_cfg.struct_size = sizeof world_cfg;
   TRY(dener_policy_world_config(policy, &world_cfg));
-  TRY(dener_world_create(&world_cfg, &world));
-  info.struct_size = sizeof info;
-  TRY(dener_world_info_get(world, &info));
-  obs = malloc(sizeof(double) * (size_t)info.n_agents * (size_t)info.obs_stride);
-  actions = malloc(sizeof(double) * 2 * (size_t)info.n_agents);
-  if (!obs || !actions) {
-    fprintf(stderr, "out of memory\n");
-    return EXIT_FAILURE;
-  }
-  TRY(dener_world_reset_seeded(world, eval_cfg.seed + EVAL_EPISODES - 1));
-  for (t = 0; t < info.episode_length; ++t) {
-    TRY(dener_world_observe(world, obs, (size_t)info.n_agents * (size_t)info.obs_stride));
-    for (a = 0; a < info.n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
-      int32_t dim;
-      TRY(dener_world_obs_dim(world, a, &dim));
-      TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info.obs_stride, (size_t)dim, actions + 2 * a, 2));
-    }
-    TRY(dener_world_step(world, actions, 2 * (size_t)info.n_agents));
-  }
+  world = replay_episode(policy, &world_cfg, eval_cfg.seed + EVAL_EPISODES - 1, &info);
 
   /* The final state of the last evaluation episode, with its kNN network, in a view that holds
    * every agent (barely trained agents drift out of the arena: no walls, only a reward). */
@@ -169,8 +180,6 @@ int main(int argc, char** argv) {
   TRY_RENDER(dener_render_snapshot_png(world, &opts, png_path));
   printf("wrote %s (%dx%d) and %s\n", png_path, IMAGE_WIDTH, IMAGE_HEIGHT, policy_path);
 
-  free(actions);
-  free(obs);
   dener_world_destroy(world);
   dener_policy_destroy(policy);
   return EXIT_SUCCESS;
