@@ -20,6 +20,7 @@ add_library(dener_core STATIC
   src/learn/maddpg/maddpg.cpp
   src/learn/maddpg/maddpg_learner.cpp
   src/learn/maddpg/replay.cpp
+  src/eval/evaluate.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)
