@@ -19,7 +19,11 @@
  *    destroy(NULL) does nothing.
  *  - Config structs begin with uint32_t struct_size. Fill them with dener_<noun>_config_default
  *    (which sets struct_size), then change fields. Fields are only ever appended; the library
- *    reads only the bytes struct_size covers.
+ *    reads only the bytes struct_size covers. The library describes every config field itself
+ *    (name, type, offset, default, range, enum names, doc): dener_config_field_info_get.
+ *  - Files (policies, checkpoints) written by an older dener keep loading: a config field the
+ *    file lacks takes its default. A file from a newer dener that has fields this one does not
+ *    know is refused (DENER_ERR_FORMAT naming the field).
  *  - Bulk data passes through caller-owned contiguous buffers with explicit element counts
  *    (doubles, row-major). A buffer that is too small is an error, never an overrun.
  *  - Thread safety: distinct handles may be used from distinct threads at once; one handle
