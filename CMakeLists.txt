@@ -47,6 +47,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(capi)
+add_subdirectory(bindings/cpp)     # dener.hpp, render.hpp: the header-only C++ binding
 add_subdirectory(frontends)
 if(DENER_BUILD_DDS)
   add_subdirectory(frontends/dds)

@@ -30,7 +30,7 @@ install(DIRECTORY "${PROJECT_SOURCE_DIR}/capi/include/dener/"
   DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/dener"
   COMPONENT development
   FILES_MATCHING PATTERN "*.h")
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/frontends/cpp/include/dener/"
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/bindings/cpp/include/dener/"
   DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/dener"
   COMPONENT development
   FILES_MATCHING PATTERN "*.hpp")

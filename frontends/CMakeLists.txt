@@ -1,4 +1,3 @@
-# Front ends use only the C ABI (C++ ones through dener.hpp).
-add_subdirectory(cpp)
+# Front ends use only the C ABI (C++ ones through dener.hpp, bindings/cpp).
 add_subdirectory(cli)
 add_subdirectory(render)

@@ -1,6 +1,6 @@
 // A tiny local helper over the C ABI for the dener program: status checks that throw with
 // dener_last_error(), and RAII owners for the handles. The CLI uses only dener.h (front ends
-// use only the C ABI); when frontends/cpp's dener.hpp lands, this file can give way to it.
+// use only the C ABI); bindings/cpp's dener.hpp can take its place.
 #pragma once
 
 #include <dener/dener.h>

@@ -1,4 +1,5 @@
-# Header-only RAII C++ wrapper over the C ABI.
+# The C++ binding: header-only RAII wrappers over the C ABI (dener.hpp over dener.h, render.hpp
+# over render.h). Like the Python and Rust bindings it uses the C ABI only.
 add_library(dener_cpp INTERFACE)
 add_library(dener::cpp ALIAS dener_cpp)
 target_include_directories(dener_cpp INTERFACE
