@@ -1,4 +1,5 @@
-# dener_core: the world, the network, the reward, the learner. No I/O beyond checkpoints, no
+# dener_core: the world, the network, the reward, the learner, evaluation and run directories.
+# No I/O beyond checkpoints and run directories, no
 # OpenCV, no DDS. A static library linked into libdener (the C ABI) and into the unit tests.
 add_library(dener_core STATIC
   src/config.cpp
@@ -21,6 +22,12 @@ add_library(dener_core STATIC
   src/learn/maddpg/maddpg_learner.cpp
   src/learn/maddpg/replay.cpp
   src/eval/evaluate.cpp
+  src/eval/report_json.cpp
+  src/run/run_config.cpp
+  src/run/metrics_csv.cpp
+  src/run/run_files.cpp
+  src/run/run.cpp
+  src/run/run_train.cpp
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)

@@ -1,0 +1,123 @@
+// Making and opening run directories, and the files each session writes (run.hpp).
+#include "dener/core/run/run.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dener/core/atomic_file.hpp"
+#include "dener/core/error.hpp"
+#include "dener/core/learn/checkpoint.hpp"
+#include "dener/core/version.hpp"
+
+namespace dener::core::run {
+namespace fs = std::filesystem;
+
+namespace {
+
+void require_dir_name(const std::string& dir) {
+  if (dir.empty()) invalid("dir is empty");
+}
+
+// The text of a file, or "" if it does not exist or cannot be read.
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return "";
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Refuses a path that is a file, and a directory that already holds a run.
+void require_no_run(const std::string& dir) {
+  const fs::path d(dir);
+  std::error_code ec;
+  if (fs::exists(d, ec) && !fs::is_directory(d, ec)) fail(Errc::io, "dir: '" + dir + "' exists and is not a directory");
+  for (const char* f : {"checkpoint.safetensors", "metrics.csv"})
+    if (fs::exists(d / f, ec))
+      fail(Errc::state, "dir: '" + dir + "' already holds a run (it has " + f +
+                            "): continue it with dener_run_open, or choose another directory");
+}
+
+}  // namespace
+
+Run::Run(std::string dir, std::unique_ptr<learn::Trainer> trainer, const RunConfig& cfg)
+    : dir_(std::move(dir)), trainer_(std::move(trainer)), cfg_(cfg) {}
+
+std::unique_ptr<Run> Run::create(const std::string& dir, const WorldConfig& world, const learn::TrainerConfig& trainer,
+                                 const RunConfig& cfg, const std::string& note) {
+  require_dir_name(dir);
+  validate(world);
+  learn::validate(trainer);
+  validate(cfg);
+  check_note(note, kRunJsonKeys, "note_json");
+  require_no_run(dir);
+  std::unique_ptr<Run> r(new Run(dir, std::make_unique<learn::Trainer>(world, trainer), cfg));
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) fail(Errc::io, "cannot create the run directory '" + dir + "': " + ec.message());
+  // metrics.csv last: a directory without it (or a checkpoint) holds no run yet.
+  const Session s{dir, utc_now(), 0, note};
+  r->write_config_toml(s.start_time);
+  write_file_atomic(r->path("run.json"), new_run_json(s, r->configs()));
+  r->csv_.start(r->path("metrics.csv"), MetricsCsv::header() + "\n");
+  return r;
+}
+
+std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, const std::string& note) {
+  require_dir_name(dir);
+  if (cfg) validate(*cfg);
+  check_note(note, kResumeKeys, "note_json");
+  const fs::path d(dir);
+  const std::string ckpt = (d / "checkpoint.safetensors").string();
+  std::error_code ec;
+  if (!fs::exists(ckpt, ec)) fail(Errc::io, "dir: '" + ckpt + "' does not exist: there is no run to continue");
+  auto pending = std::make_unique<Pending>();
+  pending->run_json = read_text(d / "run.json");
+  if (!cfg && pending->run_json.empty())
+    fail(Errc::io, "dir: '" + (d / "run.json").string() + "' is missing or unreadable: pass the run config");
+  const RunConfig rc = cfg ? *cfg : run_config_from_run_json(pending->run_json, (d / "run.json").string());
+  std::unique_ptr<Run> r(new Run(dir, learn::load_checkpoint(ckpt), rc));
+  const MetricsCsv::Kept kept = MetricsCsv::read_kept(r->path("metrics.csv"), r->trainer_->episodes());
+  r->start_episode_ = r->checkpoint_episode_ = r->trainer_->episodes();
+  r->rows_ = kept.rows;
+  r->elapsed_ = kept.elapsed;
+  pending->metrics = kept.text;
+  pending->session = Session{dir, utc_now(), r->start_episode_, note};
+  r->pending_ = std::move(pending);
+  return r;
+}
+
+void Run::begin_session() {
+  if (!pending_) return;
+  write_config_toml(pending_->session.start_time);
+  write_file_atomic(path("run.json"), resumed_run_json(pending_->run_json, pending_->session, configs()));
+  csv_.start(path("metrics.csv"), pending_->metrics);
+  pending_.reset();
+}
+
+void Run::write_config_toml(const std::string& start_time) const {
+  const std::vector<std::string> comment = {
+      "The effective config of the run in " + dir_ + " (written by dener " + kVersion + ", " + start_time + ").",
+      "Every key is listed; `dener train --resume --out " + dir_ + "` reads this file again."};
+  write_file_atomic(path("config.toml"), config_toml(configs(), comment));
+}
+
+Configs Run::configs() const { return Configs{trainer_->world_config(), trainer_->config(), cfg_}; }
+
+std::string Run::path(const char* file) const { return (fs::path(dir_) / file).string(); }
+
+Info Run::info() const {
+  Info i;
+  i.episodes = trainer_->episodes();
+  i.start_episode = start_episode_;
+  i.metrics_rows = rows_;
+  i.checkpoint_episode = checkpoint_episode_;
+  i.checkpoint_replay = checkpoint_replay_;
+  i.stopped = stopped_;
+  i.elapsed_seconds = elapsed_;
+  i.checkpoint_seconds = checkpoint_seconds_;
+  return i;
+}
+
+}  // namespace dener::core::run

@@ -1,0 +1,103 @@
+// Training a run one checkpoint interval at a time, its checkpoints, and its evaluation.
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+
+#include "dener/core/atomic_file.hpp"
+#include "dener/core/error.hpp"
+#include "dener/core/eval/report_json.hpp"
+#include "dener/core/learn/checkpoint.hpp"
+#include "dener/core/learn/policy.hpp"
+#include "dener/core/run/run.hpp"
+
+namespace dener::core::run {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Bytes of the replay rows a checkpoint would hold: float32 observations and next observations,
+// actions, rewards, critic states and next states, and the done flags.
+double replay_bytes(const learn::Trainer& t) {
+  const learn::AgentLayout& l = t.layout();
+  const double agents = l.n_agents;
+  const double rows = static_cast<double>(std::min<int64_t>(t.env_steps(), t.config().replay_capacity));
+  const double obs = agents * l.obs_stride;
+  const double state =
+      t.config().critic_input == learn::CriticInput::state ? 4.0 * agents + 2.0 * t.world_config().n_obstacles : 0.0;
+  return rows * 4.0 * (2.0 * obs + 2.0 * agents + agents + 2.0 * state + 1.0);
+}
+
+}  // namespace
+
+void Run::train(int64_t until, const learn::EpisodeCallback& callback) {
+  const int64_t target = until > 0 ? until : cfg_.episodes;
+  if (target > cfg_.episodes)
+    invalid("until = " + std::to_string(until) + " is past the run config's episodes = " + std::to_string(cfg_.episodes));
+  begin_session();
+  stopped_ = false;
+  const int64_t every = cfg_.checkpoint_every;
+  while (trainer_->episodes() < target && !stopped_) {
+    const int64_t done = trainer_->episodes();
+    int64_t chunk = target - done;
+    if (every > 0) chunk = std::min(chunk, every - done % every);
+    train_interval(chunk, callback);
+    if (trainer_->episodes() < target && !stopped_) save_checkpoint();
+  }
+  if (checkpoint_episode_ != trainer_->episodes()) save_checkpoint();
+  learn::export_policy(*trainer_, path("policy.safetensors"));
+}
+
+// One dener trainer call: every finished episode becomes a row of metrics.csv (with the run's
+// elapsed time) before the caller's callback sees it.
+void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callback) {
+  const Clock::time_point t0 = Clock::now();
+  const double base = elapsed_;
+  std::exception_ptr error;
+  const learn::EpisodeCallback on_episode = [&](const learn::EpisodeMetrics& m) {
+    try {
+      learn::EpisodeMetrics row = m;
+      row.elapsed_seconds = base + seconds_since(t0);
+      csv_.append(row);
+      ++rows_;
+      if (callback && callback(row)) stopped_ = true;
+    } catch (...) {
+      // Stop at the end of the step (the trainer stays consistent), then throw.
+      error = std::current_exception();
+      return true;
+    }
+    return stopped_;
+  };
+  trainer_->train(episodes, on_episode);
+  elapsed_ = base + seconds_since(t0);
+  if (error) std::rethrow_exception(error);
+  // Rows reach the file before the checkpoint that counts them.
+  csv_.flush();
+}
+
+void Run::save_checkpoint() {
+  const bool replay = replay_bytes(*trainer_) <= kReplayLimitBytes;
+  const Clock::time_point t0 = Clock::now();
+  learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), replay);
+  checkpoint_seconds_ = seconds_since(t0);
+  elapsed_ += checkpoint_seconds_;
+  checkpoint_episode_ = trainer_->episodes();
+  checkpoint_replay_ = replay ? 1 : 0;
+}
+
+eval::Report Run::evaluate(const eval::Options& opt, const eval::StopRequest& stop) {
+  const std::string policy_path = path("policy.safetensors");
+  std::error_code ec;
+  if (!std::filesystem::exists(policy_path, ec))
+    fail(Errc::state, "'" + policy_path + "' does not exist: train the run first (its end writes the policy)");
+  const Clock::time_point t0 = Clock::now();
+  learn::Policy policy = learn::Policy::load(policy_path);
+  eval::Report r = eval::evaluate(policy, opt, stop);
+  r.seconds = seconds_since(t0);
+  write_file_atomic(path("eval.json"), eval::report_json(r, policy.world_config(), policy_path));
+  return r;
+}
+
+}  // namespace dener::core::run
