@@ -9,6 +9,8 @@ add_library(dener SHARED
   src/world_api.cpp
   src/deploy_api.cpp
   src/eval_api.cpp
+  src/records.cpp
+  src/run_api.cpp
 )
 add_library(dener::dener ALIAS dener)
 target_include_directories(dener PUBLIC

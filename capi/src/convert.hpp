@@ -9,6 +9,7 @@
 #include "dener/core/config.hpp"
 #include "dener/core/deploy.hpp"
 #include "dener/core/learn/trainer_config.hpp"
+#include "dener/core/run/run_config.hpp"
 #include "dener/core/vecenv.hpp"
 #include "dener/dener.h"
 #include "guard.hpp"
@@ -20,6 +21,9 @@ inline constexpr size_t kWorldConfigV1Size = sizeof(dener_world_config);
 inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
 inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
 inline constexpr size_t kDeployConfigV1Size = sizeof(dener_deploy_config);
+// Appended in 0.2: their first published sizes are today's.
+inline constexpr size_t kRunConfigV1Size = sizeof(dener_run_config);
+inline constexpr size_t kRunInfoV1Size = sizeof(dener_run_info);
 inline constexpr size_t kWorldInfoV1Size = sizeof(dener_world_info);
 inline constexpr size_t kNetworkStatsV1Size = sizeof(dener_network_stats);
 
@@ -27,6 +31,7 @@ dener_world_config to_c(const WorldConfig& cfg);
 dener_vecenv_config to_c(const VecEnvOptions& opts);
 dener_trainer_config to_c(const learn::TrainerConfig& cfg);
 dener_deploy_config to_c(const DeployConfig& cfg);
+dener_run_config to_c(const run::RunConfig& cfg);
 
 // Read the caller's struct (struct_size checked; fields past the caller's size keep their
 // defaults, or base's) and validate it; throw on error.
@@ -34,6 +39,7 @@ WorldConfig from_c(const dener_world_config* cfg);
 VecEnvOptions from_c(const dener_vecenv_config* cfg);
 learn::TrainerConfig from_c(const dener_trainer_config* cfg);
 DeployConfig from_c(const dener_deploy_config* cfg, const DeployConfig& base);
+run::RunConfig from_c(const dener_run_config* cfg);
 
 // Fill a caller's config struct with defaults (the *_config_default calls): struct_size must be
 // a size of T this library knows.

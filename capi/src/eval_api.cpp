@@ -1,79 +1,31 @@
 // The C ABI of Table II evaluation (dener::core::eval): every argument is checked here, before
 // any episode runs; then one call into core, and the results are copied out only on success.
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include "convert.hpp"
 #include "dener/core/eval/evaluate.hpp"
+#include "dener/core/eval/report_json.hpp"
 #include "guard.hpp"
 #include "handles.hpp"
+#include "records.hpp"
 
 using dener::capi::guard;
 using dener::capi::require_capacity;
 using dener::capi::require_not_null;
 namespace eval = dener::core::eval;
 
-namespace {
-
-constexpr size_t kEvalConfigV1Size = sizeof(dener_eval_config);
-constexpr size_t kEvalReportV1Size = sizeof(dener_eval_report);
-
-dener_eval_config to_c(const eval::Options& o) {
-  dener_eval_config c{};
-  c.struct_size = sizeof c;
-  c.episodes = o.episodes;
-  c.seed = o.seed;
-  return c;
-}
-
-eval::Options from_c(const dener_eval_config* user) {
-  const dener_eval_config c = dener::capi::read_sized(user, kEvalConfigV1Size, to_c(eval::Options{}), "cfg");
-  eval::Options o;
-  o.episodes = c.episodes;
-  o.seed = c.seed;
-  eval::validate(o);
-  return o;
-}
-
-dener_eval_report to_c(const eval::Report& r) {
-  dener_eval_report c{};
-  c.episodes = r.episodes;
-  c.seed = r.seed;
-  c.steps_per_episode = r.steps_per_episode;
-  const eval::Summary& s = r.summary;
-  c.dist_min_mean = s.dist_min.mean;
-  c.dist_min_std = s.dist_min.std;
-  c.dist_mean_mean = s.dist_mean.mean;
-  c.dist_mean_std = s.dist_mean.std;
-  c.dist_max_mean = s.dist_max.mean;
-  c.dist_max_std = s.dist_max.std;
-  c.capture_rate = s.capture_rate;
-  c.captures_mean = s.captures.mean;
-  c.captures_std = s.captures.std;
-  c.mean_degree_mean = s.mean_degree.mean;
-  c.mean_degree_std = s.mean_degree.std;
-  c.reach_share_mean = s.reach_share.mean;
-  c.reach_share_std = s.reach_share.std;
-  c.seconds = r.seconds;
-  return c;
-}
-
-dener_eval_episode to_c(const eval::EpisodeResult& e) {
-  return dener_eval_episode{e.dist_min, e.dist_mean, e.dist_max, e.captures, e.mean_degree, e.reach_share};
-}
-
-}  // namespace
-
 extern "C" {
 
 DENER_API dener_status dener_eval_config_default(dener_eval_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
     require_not_null(cfg, "cfg");
-    if (struct_size < kEvalConfigV1Size || struct_size > sizeof(dener_eval_config))
+    if (struct_size < dener::capi::kEvalConfigV1Size || struct_size > sizeof(dener_eval_config))
       dener::core::fail(dener::core::Errc::struct_size,
                         "struct_size = " + std::to_string(struct_size) + " is not a size this library knows (expected " +
                             std::to_string(sizeof(dener_eval_config)) + ")");
-    dener::capi::write_sized(cfg, to_c(eval::Options{}), struct_size);
+    dener::capi::write_sized(cfg, dener::capi::to_c(eval::Options{}), struct_size);
   });
 }
 
@@ -83,17 +35,38 @@ DENER_API dener_status dener_policy_evaluate(dener_policy* policy, const dener_w
                                              dener_eval_callback callback, void* user) {
   return guard(__func__, [&] {
     require_not_null(policy, "policy");
-    const eval::Options opt = from_c(cfg);
-    const size_t report_size = dener::capi::output_size(report, kEvalReportV1Size, "report");
+    const eval::Options opt = dener::capi::eval_from_c(cfg);
+    const size_t report_size = dener::capi::output_size(report, dener::capi::kEvalReportV1Size, "report");
     if (episodes) require_capacity(n_episodes, static_cast<size_t>(opt.episodes), "episodes");
     const dener::core::WorldConfig world = world_cfg ? dener::capi::from_c(world_cfg) : policy->p.world_config();
     eval::StopRequest stop;
     if (callback) stop = [&](int64_t done, int64_t total) { return callback(done, total, user) != 0; };
 
     const eval::Report r = eval::evaluate(policy->p, world, opt, stop);
-    dener::capi::write_sized(report, to_c(r), report_size);
+    dener::capi::write_sized(report, dener::capi::to_c(r), report_size);
     if (episodes)
-      for (size_t k = 0; k < r.rows.size(); ++k) episodes[k] = to_c(r.rows[k]);
+      for (size_t k = 0; k < r.rows.size(); ++k) episodes[k] = dener::capi::to_c(r.rows[k]);
+  });
+}
+
+DENER_API dener_status dener_eval_report_json(const char* policy_name, const dener_world_config* world_cfg,
+                                              const dener_eval_report* report, const dener_eval_episode* episodes,
+                                              size_t n_episodes, char* text, size_t capacity, size_t* length) {
+  return guard(__func__, [&] {
+    require_not_null(policy_name, "policy_name");
+    const dener::core::WorldConfig world = dener::capi::from_c(world_cfg);
+    const dener_eval_report r = dener::capi::read_sized(report, dener::capi::kEvalReportV1Size, dener_eval_report{}, "report");
+    if (r.episodes < 1 || r.episodes > eval::kMaxEpisodes)
+      dener::core::invalid("report->episodes = " + std::to_string(r.episodes) + " is outside [1, " +
+                           std::to_string(eval::kMaxEpisodes) + "]");
+    require_not_null(episodes, "episodes");
+    require_capacity(n_episodes, static_cast<size_t>(r.episodes), "episodes");
+    const std::string json = eval::report_json(dener::capi::report_from_c(r, episodes), world, policy_name);
+    if (text) {
+      require_capacity(capacity, json.size() + 1, "text");
+      std::memcpy(text, json.c_str(), json.size() + 1);
+    }
+    if (length) *length = json.size();
   });
 }
 

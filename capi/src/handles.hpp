@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "dener/core/learn/policy.hpp"
+#include "dener/core/learn/trainer.hpp"
+#include "dener/core/run/run.hpp"
 #include "dener/core/vecenv.hpp"
 #include "dener/core/world.hpp"
 #include "dener/dener.h"
@@ -29,6 +31,24 @@ struct dener_vecenv {
   }
   std::unique_ptr<dener::core::VecEnv> env;
   std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world
+};
+
+// A trainer the caller owns, or the one a run owns and lends (dener_run_trainer): destroying
+// that one does nothing, and training it is refused (the run trains it, keeping its files).
+struct dener_trainer {
+  explicit dener_trainer(std::unique_ptr<dener::core::learn::Trainer> t) : owned(std::move(t)), ptr(owned.get()) {}
+  explicit dener_trainer(dener::core::learn::Trainer* borrowed) : ptr(borrowed), is_borrowed(true) {}
+
+  std::unique_ptr<dener::core::learn::Trainer> owned;
+  dener::core::learn::Trainer* ptr;
+  bool is_borrowed = false;
+};
+
+// A run directory (run_api.cpp) and the view of its trainer it lends.
+struct dener_run {
+  explicit dener_run(std::unique_ptr<dener::core::run::Run> r) : run(std::move(r)), trainer(&run->trainer()) {}
+  std::unique_ptr<dener::core::run::Run> run;
+  dener_trainer trainer;
 };
 
 // Exported actors (trainer_api.cpp loads them, deploy_api.cpp borrows them).

@@ -72,12 +72,13 @@ const std::array<Table, DENER_CONFIG_KIND_COUNT>& tables() {
       DENER_TABLE(DENER_VECENV_FIELDS, "vecenv", core::VecEnvOptions, dener_vecenv_config),
       DENER_TABLE(DENER_TRAINER_FIELDS, "trainer", core::learn::TrainerConfig, dener_trainer_config),
       DENER_TABLE(DENER_DEPLOY_FIELDS, "deploy", core::DeployConfig, dener_deploy_config),
+      DENER_TABLE(DENER_RUN_FIELDS, "run", core::run::RunConfig, dener_run_config),
   };
   return all;
 }
 
 static_assert(DENER_CONFIG_WORLD == 0 && DENER_CONFIG_VECENV == 1 && DENER_CONFIG_TRAINER == 2 &&
-                  DENER_CONFIG_DEPLOY == 3,
+                  DENER_CONFIG_DEPLOY == 3 && DENER_CONFIG_RUN == 4,
               "tables() is indexed by dener_config_kind");
 static_assert(DENER_FIELD_INT32 == static_cast<int>(core::FieldType::i32) &&
                   DENER_FIELD_ENUM == static_cast<int>(core::FieldType::enumeration) &&

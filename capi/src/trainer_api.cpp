@@ -9,50 +9,22 @@
 #include "dener/core/learn/trainer.hpp"
 #include "guard.hpp"
 #include "handles.hpp"
+#include "records.hpp"
 
 using dener::capi::guard;
 using dener::capi::require_capacity;
 using dener::capi::require_not_null;
 namespace learn = dener::core::learn;
 
-struct dener_trainer {
-  std::unique_ptr<learn::Trainer> t;
-};
-
 namespace {
-
-constexpr size_t kEpisodeMetricsV1Size = sizeof(dener_episode_metrics);
-
-dener_episode_metrics to_c(const learn::EpisodeMetrics& m) {
-  dener_episode_metrics o{};
-  o.struct_size = sizeof(o);
-  o.episode = m.episode;
-  o.env_steps = m.env_steps;
-  o.update_rounds = m.update_rounds;
-  o.pursuer_reward = m.pursuer_reward;
-  o.evader_reward = m.evader_reward;
-  std::copy(m.pursuer_terms.begin(), m.pursuer_terms.end(), o.pursuer_terms);
-  std::copy(m.evader_terms.begin(), m.evader_terms.end(), o.evader_terms);
-  o.dist_min = m.dist_min;
-  o.dist_mean = m.dist_mean;
-  o.dist_max = m.dist_max;
-  o.captures = m.captures;
-  o.mean_degree = m.mean_degree;
-  o.reach_share = m.reach_share;
-  o.critic_loss = m.critic_loss;
-  o.actor_loss = m.actor_loss;
-  o.noise_std = m.noise_std;
-  o.elapsed_seconds = m.elapsed_seconds;
-  return o;
-}
 
 learn::Trainer& trainer_of(dener_trainer* t) {
   require_not_null(t, "trainer");
-  return *t->t;
+  return *t->ptr;
 }
 const learn::Trainer& trainer_of(const dener_trainer* t) {
   require_not_null(t, "trainer");
-  return *t->t;
+  return *t->ptr;
 }
 learn::Policy& policy_of(dener_policy* p) {
   require_not_null(p, "policy");
@@ -92,21 +64,27 @@ DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
     require_not_null(out, "out");
     const dener::core::WorldConfig wc = dener::capi::from_c(world_cfg);
     const learn::TrainerConfig tc = dener::capi::from_c(trainer_cfg);
-    *out = new dener_trainer{std::make_unique<learn::Trainer>(wc, tc)};
+    *out = new dener_trainer(std::make_unique<learn::Trainer>(wc, tc));
   });
 }
 
-DENER_API void dener_trainer_destroy(dener_trainer* trainer) { delete trainer; }
+DENER_API void dener_trainer_destroy(dener_trainer* trainer) {
+  if (trainer && !trainer->is_borrowed) delete trainer;
+}
 
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes, dener_episode_callback callback,
                                            void* user) {
   return guard(__func__, [&] {
     learn::Trainer& t = trainer_of(trainer);
+    if (trainer->is_borrowed)
+      dener::core::fail(dener::core::Errc::state,
+                        "trainer belongs to a run: train it with dener_run_train (which keeps metrics.csv and the "
+                        "checkpoints in step)");
     if (episodes <= 0) dener::core::invalid("episodes = " + std::to_string(episodes) + " must be > 0");
     learn::EpisodeCallback cb;
     if (callback) {
       cb = [&](const learn::EpisodeMetrics& m) {
-        const dener_episode_metrics c = to_c(m);
+        const dener_episode_metrics c = dener::capi::to_c(m);
         return callback(&c, user) != 0;
       };
     }
@@ -166,7 +144,7 @@ DENER_API dener_status dener_trainer_load(const char* path, dener_trainer** out)
   return guard(__func__, [&] {
     require_not_null(out, "out");
     require_path(path);
-    *out = new dener_trainer{learn::load_checkpoint(path)};
+    *out = new dener_trainer(learn::load_checkpoint(path));
   });
 }
 

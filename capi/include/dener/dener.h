@@ -112,10 +112,11 @@ typedef enum dener_config_kind {
   DENER_CONFIG_WORLD = 0,   /* dener_world_config */
   DENER_CONFIG_VECENV = 1,  /* dener_vecenv_config */
   DENER_CONFIG_TRAINER = 2, /* dener_trainer_config */
-  DENER_CONFIG_DEPLOY = 3   /* dener_deploy_config (defaults for an arena half size of 1) */
+  DENER_CONFIG_DEPLOY = 3,  /* dener_deploy_config (defaults for an arena half size of 1) */
+  DENER_CONFIG_RUN = 4      /* dener_run_config (appended in 0.2) */
 } dener_config_kind;
 
-#define DENER_CONFIG_KIND_COUNT 4
+#define DENER_CONFIG_KIND_COUNT 5
 
 typedef enum dener_field_type {
   DENER_FIELD_INT32 = 0,
@@ -157,7 +158,7 @@ DENER_API dener_status dener_config_field_count(int32_t kind, int32_t* count);
  * index out of range, DENER_ERR_STRUCT_SIZE. */
 DENER_API dener_status dener_config_field_info_get(int32_t kind, int32_t index, dener_config_field_info* info);
 
-/* *name receives the struct's name ("world", "vecenv", "trainer", "deploy") and *struct_size
+/* *name receives the struct's name ("world", "vecenv", "trainer", "deploy", "run") and *struct_size
  * its size in this library (either pointer may be NULL). Errors: DENER_ERR_INVALID_ARGUMENT for
  * an unknown kind. */
 DENER_API dener_status dener_config_kind_get(int32_t kind, const char** name, size_t* struct_size);
@@ -627,13 +628,15 @@ DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
                                             const dener_trainer_config* trainer_cfg,
                                             dener_trainer** out);
 
-/* Free a trainer (NULL is ignored). Files it wrote are kept. */
+/* Free a trainer (NULL, and the trainer borrowed from a run by dener_run_trainer, are ignored).
+ * Files it wrote are kept. */
 DENER_API void dener_trainer_destroy(dener_trainer* trainer);
 
 /* Train until at least `episodes` (> 0) more episodes have finished, counted over all worlds:
  * episodes finish n_worlds at a time, so the count can overshoot to the next multiple of
  * n_worlds. Blocks until then, or until the callback (may be NULL) asks to stop; user is passed
- * to it unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs). */
+ * to it unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs),
+ * DENER_ERR_STATE for a run's trainer (dener_run_trainer: train it with dener_run_train). */
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
                                            dener_episode_callback callback, void* user);
 
@@ -791,6 +794,185 @@ DENER_API dener_status dener_policy_evaluate(dener_policy* policy, const dener_w
                                              const dener_eval_config* cfg, dener_eval_report* report,
                                              dener_eval_episode* episodes, size_t n_episodes,
                                              dener_eval_callback callback, void* user);
+
+/* The JSON report of an evaluation, in the format of a run's eval.json and of `dener eval`:
+ * an indented object with "command", "dener_version", "abi_version", "policy" (policy_name),
+ * "episodes", "seed", "steps_per_episode", "seconds", "world" (every field of *world_cfg, the
+ * world evaluated in, by name, enums by their names), "distance" ({"min", "ave", "max"}, each
+ * {"mean", "std"}), "capture_rate", "captures_per_episode", "mean_degree", "reach_share" (each
+ * {"mean", "std"} but capture_rate) and "per_episode" (one array per dener_eval_episode column,
+ * episode k at index k), then a newline. report and episodes are what dener_policy_evaluate
+ * wrote (episodes holds n_episodes >= report->episodes rows; the first report->episodes are
+ * used). The text and its terminating NUL go into text[0 .. capacity); *length (may be NULL)
+ * receives the text's length without the NUL. Call with text = NULL and capacity = 0 to learn
+ * the length. Errors: DENER_ERR_STRUCT_SIZE for report or world_cfg, DENER_ERR_INVALID_ARGUMENT
+ * for report->episodes outside [1, 100000000] or a world_cfg that dener_world_config_validate
+ * rejects, DENER_ERR_BUFFER_TOO_SMALL for n_episodes < report->episodes or (text not NULL)
+ * capacity < length + 1; text is not written then. */
+DENER_API dener_status dener_eval_report_json(const char* policy_name, const dener_world_config* world_cfg,
+                                              const dener_eval_report* report, const dener_eval_episode* episodes,
+                                              size_t n_episodes, char* text, size_t capacity, size_t* length);
+
+/* ---------------------------------------------------------------------------------------------
+ * Runs: a training run in a directory, crash-safe and resumable
+ *
+ * A run directory holds what a training run leaves behind (the files `dener train` writes):
+ *   config.toml              the effective config: [world] (dener_world_config), [train]
+ *                            (dener_run_config's episodes and checkpoint_every, then
+ *                            dener_trainer_config) and [eval] (dener_run_config's eval_* fields
+ *                            without the prefix: eval.episodes, eval.seed). Every key is listed;
+ *                            `dener train` and `dener sim` load it.
+ *   run.json                 "dener_version", "abi_version", "run_dir", "start_time", the keys of
+ *                            dener_run_create's note, "resumes" (one object per dener_run_open
+ *                            session that trained: "dener_version", "start_time", "from_episode"
+ *                            and the keys of its note), "seed" ({"world", "train", "eval"}),
+ *                            "episodes" and "config" (config.toml's tables as JSON objects)
+ *   metrics.csv              a header line, then one row per finished episode, in order: the
+ *                            fields of dener_episode_metrics from episode to noise_std (the term
+ *                            arrays as pursuer_<term> and evader_<term> columns, terms bound,
+ *                            collision, capture, distance, network), then elapsed_seconds (the
+ *                            run's training time, over all sessions)
+ *   checkpoint.safetensors   dener_trainer_save's file, every checkpoint_every episodes and at
+ *                            the end of every dener_run_train (with the replay buffer while it
+ *                            is under 1 GiB)
+ *   policy.safetensors       dener_trainer_export_policy's file, at the end of dener_run_train
+ *   eval.json                dener_run_evaluate's report (dener_eval_report_json's format)
+ * Whole files are replaced atomically (temp file, fsync, rename). metrics.csv rows are appended
+ * and flushed every few rows and at least once a second, so a crash loses at most a few rows
+ * (and may leave a torn last line); every checkpoint is written after the rows it counts.
+ * dener_run_open continues from the checkpoint: with the replay buffer in it, the run goes on
+ * bit for bit as if it had never stopped (the same checkpoint, policy and metrics.csv rows but
+ * elapsed_seconds). A run's handle is used by one thread at a time.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef struct dener_run dener_run;
+
+/* How long a run trains, how often it checkpoints and how it is evaluated. A field named
+ * eval_<key> is the key <key> of config files' [eval] table; every other field is a [train]
+ * key of the same name. */
+typedef struct dener_run_config {
+  uint32_t struct_size;     /* set by dener_run_config_default */
+  int64_t episodes;         /* the run's total episodes over all worlds, 1 .. 2^40; default 60000 */
+  int64_t checkpoint_every; /* episodes between checkpoints, 0 .. 2^40 (0: only at the end of
+                             * dener_run_train); default 1000 */
+  int64_t eval_episodes;    /* episodes of dener_run_evaluate, 0 .. 100000000 (0: none);
+                             * default 100 */
+  uint64_t eval_seed;       /* evaluation episode k starts from eval_seed + k; default 12345 */
+} dener_run_config;
+
+/* The state of a run (dener_run_info_get). */
+typedef struct dener_run_info {
+  uint32_t struct_size;        /* set by the caller to sizeof(dener_run_info) */
+  const char* dir;             /* the directory as given to create/open (owned by the run) */
+  int64_t episodes;            /* finished episodes of the run */
+  int64_t start_episode;       /* episodes when the handle was made: 0 after dener_run_create,
+                                * the checkpoint's after dener_run_open */
+  int64_t metrics_rows;        /* rows metrics.csv holds; after dener_run_open the rows of the
+                                * checkpoint's episodes it keeps (fewer than start_episode if
+                                * the file was short or missing) */
+  int64_t checkpoint_episode;  /* episodes of checkpoint.safetensors (-1: none yet) */
+  int32_t checkpoint_replay;   /* the newest checkpoint this handle wrote: 1 with the replay
+                                * buffer, 0 without it (a resume is then no longer bit-identical);
+                                * -1 if it wrote none */
+  int32_t stopped;             /* 1 if the last dener_run_train ended because its callback asked
+                                * to stop, else 0 */
+  double elapsed_seconds;      /* the run's training wall time over all sessions */
+  double checkpoint_seconds;   /* wall time of writing the newest checkpoint this handle wrote */
+} dener_run_info;
+
+/* Fill *cfg with the defaults (60000 episodes, a checkpoint every 1000, 100 evaluation episodes
+ * from seed 12345), as dener_world_config_default does. Errors: DENER_ERR_STRUCT_SIZE. */
+DENER_API dener_status dener_run_config_default(dener_run_config* cfg, size_t struct_size);
+
+/* Check a run config; *cfg is not changed. Errors: DENER_ERR_INVALID_ARGUMENT naming the first
+ * field outside its range, DENER_ERR_STRUCT_SIZE. */
+DENER_API dener_status dener_run_config_validate(const dener_run_config* cfg);
+
+/* Start a new run in directory `dir` (made, with its parents, if it does not exist): a trainer
+ * made as dener_trainer_create makes it, config.toml, run.json and metrics.csv's header.
+ * note_json (may be NULL) is a JSON object whose keys are added to run.json's top level (a
+ * front end's command line and machine, say); it may not use the keys the library writes.
+ * Nothing is trained yet. Errors (found before anything is made or written):
+ *   those of dener_world_config_validate, dener_trainer_config_validate and
+ *   dener_run_config_validate (the message names the config and the field);
+ *   DENER_ERR_INVALID_ARGUMENT for an empty dir, or a note_json that is not a JSON object or
+ *     uses a key of the library's;
+ *   DENER_ERR_STATE if dir already holds a run (a checkpoint.safetensors or metrics.csv):
+ *     continue it with dener_run_open;
+ *   DENER_ERR_IO if dir is a file, or the directory or a file cannot be made.
+ * On error *out is set to NULL. */
+DENER_API dener_status dener_run_create(const char* dir, const dener_world_config* world_cfg,
+                                        const dener_trainer_config* trainer_cfg, const dener_run_config* cfg,
+                                        const char* note_json, dener_run** out);
+
+/* Open the run in `dir` to continue it: its trainer is loaded from checkpoint.safetensors (the
+ * world and trainer configs are the checkpoint's); cfg gives the run config (episodes may grow,
+ * checkpoint_every and the evaluation may change), or, when NULL, the one run.json records.
+ * Opening only reads: the caller may look at the run (dener_run_info_get, dener_run_trainer)
+ * and destroy it, leaving no trace. The first dener_run_train then cuts metrics.csv to the rows
+ * of the checkpoint's episodes 0, 1, ... (up to the first torn, malformed or out-of-order row),
+ * rewrites config.toml, and adds a resume entry (with note_json's keys, may be NULL) to
+ * run.json (a missing or unreadable run.json is started anew). Errors:
+ *   DENER_ERR_STRUCT_SIZE / DENER_ERR_INVALID_ARGUMENT for cfg (as dener_run_config_validate);
+ *   DENER_ERR_INVALID_ARGUMENT for an empty dir or a bad note_json (as dener_run_create);
+ *   DENER_ERR_IO if dir has no checkpoint.safetensors, or cfg is NULL and dir has no readable
+ *     run.json, or a file cannot be read;
+ *   DENER_ERR_FORMAT for a checkpoint dener_trainer_load refuses, a metrics.csv that does not
+ *     start with the header this library writes, or (cfg NULL) a run.json without a valid run
+ *     config (the message names the file).
+ * On error *out is set to NULL. */
+DENER_API dener_status dener_run_open(const char* dir, const dener_run_config* cfg, const char* note_json,
+                                      dener_run** out);
+
+/* Free a run (NULL is ignored): its files stay, the trainer borrowed from it becomes invalid.
+ * A run that was not trained to its end continues with dener_run_open. */
+DENER_API void dener_run_destroy(dener_run* run);
+
+/* Train until `until` episodes of the run have finished (the run config's episodes when
+ * until <= 0), one checkpoint interval at a time: a checkpoint whenever the count reaches a
+ * multiple of checkpoint_every, then, at the end, the final checkpoint (unless the newest is
+ * already at this count) and policy.safetensors. Every finished episode is appended to
+ * metrics.csv, then passed to `callback` (may be NULL) with elapsed_seconds set to the run's
+ * (metrics.csv's) value; returning non-zero stops training after that step's episodes (all
+ * worlds finish theirs together; each is written and reported), and the final checkpoint and
+ * policy are written all the same: the call returns DENER_OK and dener_run_info_get reports
+ * stopped = 1. Inside the callback only dener_run_info_get may be called on this run (to see a
+ * new checkpoint, say); it runs on the calling thread and must not unwind through the library.
+ * A run already at `until` trains nothing and writes the policy. Errors:
+ *   DENER_ERR_INVALID_ARGUMENT for until > the run config's episodes (nothing runs);
+ *   DENER_ERR_IO when a file cannot be written (training stops at the end of the step; the rows
+ *     and the checkpoint already written stay valid: dener_run_open continues from them). */
+DENER_API dener_status dener_run_train(dener_run* run, int64_t until, dener_episode_callback callback,
+                                       void* user);
+
+/* Evaluate the run's policy.safetensors (dener_policy_evaluate in the world it was trained in)
+ * and write eval.json (dener_eval_report_json's text, policy = DIR/policy.safetensors, seconds =
+ * loading the policy and evaluating it). cfg (may be NULL) gives the episodes and the seed;
+ * NULL: the run config's eval_episodes and eval_seed. The summary goes into *report unless it is
+ * NULL (the caller sets report->struct_size; seconds as in eval.json). callback and user as in
+ * dener_policy_evaluate. Errors:
+ *   DENER_ERR_STRUCT_SIZE for cfg or report; DENER_ERR_INVALID_ARGUMENT for cfg->episodes out of
+ *     range;
+ *   DENER_ERR_STATE if the run has no policy.safetensors yet (train it first), if cfg is NULL
+ *     and the run config's eval_episodes is 0, or if the callback asked to stop (eval.json and
+ *     *report are then not written);
+ *   DENER_ERR_FORMAT / DENER_ERR_IO for a policy file that cannot be loaded or an eval.json that
+ *     cannot be written. */
+DENER_API dener_status dener_run_evaluate(dener_run* run, const dener_eval_config* cfg, dener_eval_report* report,
+                                          dener_eval_callback callback, void* user);
+
+/* The run's state into *info; the caller sets info->struct_size. Errors: DENER_ERR_STRUCT_SIZE. */
+DENER_API dener_status dener_run_info_get(const dener_run* run, dener_run_info* info);
+
+/* Copy the run config into *cfg (the caller sets cfg->struct_size; only that many bytes are
+ * written). Errors: DENER_ERR_STRUCT_SIZE. */
+DENER_API dener_status dener_run_get_config(const dener_run* run, dener_run_config* cfg);
+
+/* Borrow the run's trainer, to read its configs and progress, act, save or export: *trainer
+ * stays valid until the run is destroyed; dener_trainer_destroy on it does nothing, and
+ * dener_trainer_train on it is DENER_ERR_STATE (a run trains with dener_run_train, which keeps
+ * metrics.csv and the checkpoints in step). */
+DENER_API dener_status dener_run_trainer(dener_run* run, dener_trainer** trainer);
 
 /* ---------------------------------------------------------------------------------------------
  * Deployment controller: exported pursuers flying real drones, without DDS
