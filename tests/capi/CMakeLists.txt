@@ -46,3 +46,16 @@ set_target_properties(dener_eval_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQU
 target_compile_options(dener_eval_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_eval_c99 COMMAND dener_eval_c_test ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(capi_eval_c99 PROPERTIES LABELS capi)
+
+# Run directories (dener_run_*, dener_eval_report_json) from plain C99: every error path and what
+# a rejected call leaves as it was; then that a run stopped and continued (destroy, open, train)
+# leaves byte-identical checkpoint and policy files and the same metrics.csv rows as a run trained
+# in one go, with a torn metrics.csv row cut on resume.
+foreach(name run run_resume)
+  add_executable(dener_${name}_c_test test_${name}_c.c)
+  target_link_libraries(dener_${name}_c_test PRIVATE dener m)
+  set_target_properties(dener_${name}_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_compile_options(dener_${name}_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+  add_test(NAME capi_${name}_c99 COMMAND dener_${name}_c_test ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(capi_${name}_c99 PROPERTIES LABELS capi)
+endforeach()
