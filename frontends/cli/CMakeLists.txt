@@ -8,6 +8,7 @@ add_executable(dener_cli
   config_file.cpp
   sim.cpp
   train.cpp
+  progress_view.cpp
   evaluate.cpp
   render.cpp
   render_episode.cpp

@@ -43,10 +43,14 @@ struct TrainerDeleter {
 struct PolicyDeleter {
   void operator()(dener_policy* p) const { dener_policy_destroy(p); }
 };
+struct RunDeleter {
+  void operator()(dener_run* r) const { dener_run_destroy(r); }
+};
 using WorldPtr = std::unique_ptr<dener_world, WorldDeleter>;
 using VecEnvPtr = std::unique_ptr<dener_vecenv, VecEnvDeleter>;
 using TrainerPtr = std::unique_ptr<dener_trainer, TrainerDeleter>;
 using PolicyPtr = std::unique_ptr<dener_policy, PolicyDeleter>;
+using RunPtr = std::unique_ptr<dener_run, RunDeleter>;
 
 inline dener_world_config default_world_config() {
   dener_world_config cfg{};

@@ -11,6 +11,8 @@
 #include <limits>
 #include <span>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "capi.hpp"
 
@@ -18,10 +20,10 @@ namespace dener_cli {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// The mapping: the [world] and [train] keys are the library's config fields, read from its
+// The mapping: every key is a field of one of the library's config structs, read from its
 // reflection (dener_config_field_info_get), so a field added to dener.h and its table is a key
-// here with no change to this file. The CLI's own keys (the training loop, [eval]) are listed
-// below.
+// here with no change to this file. dener_run_config's fields go to [train], or to [eval] when
+// their name is eval_<key> (the rule dener.h documents at dener_run_config).
 
 enum class Kind { i32, i64, u64, f64, f64_array, boolean, enumeration };
 
@@ -36,7 +38,7 @@ struct Field {
   size_t offset;                 // from the start of Config
   int32_t count = 1;             // Kind::f64_array: elements
   std::vector<Choice> choices;   // Kind::enumeration only
-  bool cli_only = false;         // handled by the CLI, not a field of a C ABI struct
+  bool run_field = false;        // of dener_run_config: a resumed run may change it
 };
 
 // A section is a top-level table; its fields point into Config.
@@ -57,40 +59,47 @@ Kind kind_of(const dener_config_field_info& i) {
   }
 }
 
-// The fields of one library struct that starts at `base` bytes into Config.
-void add_library_fields(std::vector<Field>& out, int32_t kind, size_t base) {
+constexpr std::string_view kEvalPrefix = "eval_";
+
+// The table of a dener_run_config field and its key there: ("eval", "seed") for eval_seed.
+std::pair<std::string_view, std::string_view> run_key(std::string_view field) {
+  if (field.substr(0, kEvalPrefix.size()) == kEvalPrefix) return {"eval", field.substr(kEvalPrefix.size())};
+  return {"train", field};
+}
+
+// The fields of one library struct that starts at `base` bytes into Config. For the run config
+// only those of table `table`, named by their key there.
+void add_library_fields(std::vector<Field>& out, int32_t kind, size_t base, std::string_view table = {}) {
   int32_t n = 0;
   check(dener_config_field_count(kind, &n), "dener_config_field_count");
   for (int32_t k = 0; k < n; ++k) {
     dener_config_field_info i{};
     i.struct_size = sizeof i;
     check(dener_config_field_info_get(kind, k, &i), "dener_config_field_info_get");
-    Field f{i.name, kind_of(i), base + i.offset, i.count, {}, false};
+    std::string name = i.name;
+    if (kind == DENER_CONFIG_RUN) {
+      const auto [t, key] = run_key(name);
+      if (t != table) continue;
+      name = std::string(key);
+    }
+    Field f{name, kind_of(i), base + i.offset, i.count, {}, kind == DENER_CONFIG_RUN};
     for (int32_t v = 0; v < i.n_names; ++v) f.choices.push_back({i.names[v], v});
     out.push_back(std::move(f));
   }
 }
 
-#define DENER_AT(member, name) (offsetof(Config, member) + offsetof(decltype(Config::member), name))
-#define DENER_CLI_FIELD(member, key, name, kind) Field{#key, Kind::kind, DENER_AT(member, name), 1, {}, true}
-
 const std::vector<Section>& sections() {
   static const std::vector<Section> all = [] {
     std::vector<Section> s{{"world", {}}, {"train", {}}, {"eval", {}}};
     add_library_fields(s[0].fields, DENER_CONFIG_WORLD, offsetof(Config, world));
-    // The training loop (the CLI's), then dener_trainer_config in order.
-    s[1].fields.push_back(DENER_CLI_FIELD(loop, episodes, episodes, i64));
-    s[1].fields.push_back(DENER_CLI_FIELD(loop, checkpoint_every, checkpoint_every, i64));
+    // The run's length and checkpoints, then dener_trainer_config in order.
+    add_library_fields(s[1].fields, DENER_CONFIG_RUN, offsetof(Config, run), "train");
     add_library_fields(s[1].fields, DENER_CONFIG_TRAINER, offsetof(Config, trainer));
-    s[2].fields.push_back(DENER_CLI_FIELD(eval, episodes, episodes, i64));
-    s[2].fields.push_back(DENER_CLI_FIELD(eval, seed, seed, u64));
+    add_library_fields(s[2].fields, DENER_CONFIG_RUN, offsetof(Config, run), "eval");
     return s;
   }();
   return all;
 }
-
-#undef DENER_AT
-#undef DENER_CLI_FIELD
 
 // Keys that moved or that people are likely to guess, with the key they mean.
 struct Hint {
@@ -357,10 +366,8 @@ Config default_config() {
   Config c{};
   c.world = default_world_config();
   c.trainer = default_trainer_config();
-  c.loop.episodes = 60000;
-  c.loop.checkpoint_every = 1000;
-  c.eval.episodes = 100;
-  c.eval.seed = 12345;
+  c.run.struct_size = sizeof c.run;
+  check(dener_run_config_default(&c.run, sizeof c.run), "dener_run_config_default");
   return c;
 }
 
@@ -435,48 +442,37 @@ void apply_override(const std::string& assignment, Config& cfg) {
 std::optional<std::string> config_error_from_library(const std::string& msg, const std::string& origin) {
   // The library's messages name the field: "dener_world_config_validate: world config:
   // n_pursuers = 0 is outside [1, 10000]", "dener_trainer_create: trainer config: batch_size = 0
-  // must be in [1, 1048576]". Say which key that is.
-  struct Marker {
-    const char* text;
-    const char* section;
-  };
-  for (const Marker m : {Marker{"world config: ", "world"}, Marker{"trainer config: ", "train"}}) {
-    const size_t at = msg.find(m.text);
+  // is outside [1, 1048576]", "run config: eval_episodes = -1 ...". Say which key that is (and
+  // call a run field by its key: "episodes = -1" for eval.episodes).
+  for (const char* marker : {"world config: ", "trainer config: ", "run config: "}) {
+    const size_t at = msg.find(marker);
     if (at == std::string::npos) continue;
-    const std::string detail = msg.substr(at + std::strlen(m.text));
+    std::string detail = msg.substr(at + std::strlen(marker));
     const std::string field = detail.substr(0, detail.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_"));
-    const Section* s = find_section(m.section);
-    const Field* f = s ? find_field(*s, field) : nullptr;
-    if (f && !f->cli_only)
-      return "config: " + origin + ": invalid value of key '" + m.section + "." + field + "': " + detail;
+    std::string_view table = marker[0] == 'w' ? "world" : "train";
+    std::string_view key = field;
+    if (marker[0] == 'r') {
+      std::tie(table, key) = run_key(field);
+      detail = std::string(key) + detail.substr(field.size());
+    }
+    const Section* s = find_section(table);
+    if (s && find_field(*s, key))
+      return "config: " + origin + ": invalid value of key '" + std::string(table) + "." + std::string(key) +
+             "': " + detail;
   }
   return std::nullopt;
 }
 
 void validate_config(const Config& cfg, const std::string& origin) {
-  if (dener_world_config_validate(&cfg.world) != DENER_OK) {
-    const std::string msg = dener_last_error();
+  auto require = [&](dener_status st) {
+    if (st == DENER_OK) return;
+    const std::string msg = dener_last_error();  // before any other call replaces it
     if (auto named = config_error_from_library(msg, origin)) throw UsageError(*named);
     throw UsageError("config: " + origin + ": " + msg);
-  }
-  auto bad = [&](const char* key, const std::string& detail) {
-    throw UsageError("config: " + origin + ": invalid value of key '" + key + "': " + detail);
   };
-  if (cfg.loop.episodes < 1)
-    bad("train.episodes", "episodes = " + std::to_string(cfg.loop.episodes) + " must be >= 1");
-  if (cfg.loop.checkpoint_every < 0)
-    bad("train.checkpoint_every",
-        "checkpoint_every = " + std::to_string(cfg.loop.checkpoint_every) + " must be >= 0 (0: only at the end)");
-  if (cfg.eval.episodes < 0 || cfg.eval.episodes > 100000000)
-    bad("eval.episodes", "episodes = " + std::to_string(cfg.eval.episodes) +
-                             " must be in [0, 100000000] (0: no evaluation after training)");
-}
-
-void for_each_field(const Config& cfg, std::string_view section,
-                    const std::function<void(std::string_view, const FieldValue&, bool)>& fn) {
-  const Section* s = find_section(section);
-  if (!s) return;
-  for (const Field& f : s->fields) fn(f.name, value_of(cfg, f), f.cli_only);
+  require(dener_world_config_validate(&cfg.world));
+  require(dener_trainer_config_validate(&cfg.trainer));
+  require(dener_run_config_validate(&cfg.run));
 }
 
 void for_each_world_field(const dener_world_config& cfg,
@@ -514,20 +510,10 @@ std::string toml_text(const FieldValue& v) {
   return std::visit(Visitor{}, v);
 }
 
-std::string to_toml(const Config& cfg, const std::vector<std::string>& comment) {
-  std::string out;
-  for (const std::string& line : comment) out += "# " + line + "\n";
-  for (const Section& s : sections()) {
-    out += std::string(out.empty() ? "" : "\n") + "[" + s.name + "]\n";
-    for (const Field& f : s.fields) out += f.name + " = " + toml_text(value_of(cfg, f)) + "\n";
-  }
-  return out;
-}
-
 std::string first_library_difference(const Config& a, const Config& b, const std::string& b_name) {
   for (const Section& s : sections()) {
     for (const Field& f : s.fields) {
-      if (f.cli_only) continue;
+      if (f.run_field) continue;
       const FieldValue va = value_of(a, f), vb = value_of(b, f);
       if (va != vb)
         return s.name + "." + f.name + " = " + toml_text(va) + " (" + b_name + " has " + toml_text(vb) + ")";

@@ -1,15 +1,16 @@
 // TOML experiment files for the dener program: the mapping from TOML keys to the C ABI's
-// config structs lives here, in one table per section, so the file loader, `--set`, the error
-// messages, the config.toml a run writes and the JSON echo of a run all agree.
+// config structs, built from the library's reflection of its config tables, so the file loader,
+// `--set`, the error messages and the config.toml a run writes (the library writes it from the
+// same tables) agree.
 //
 // Sections (top-level tables):
 //   [world]  the fields of dener_world_config (enums as strings: obs_mode = "local", ...)
-//   [train]  the fields of dener_trainer_config (critic_input = "state" | "obs"; share_pursuers
-//            and twin_critics are booleans), plus the training loop, which the CLI runs:
-//            episodes (total, default 60000) and checkpoint_every (episodes, default 1000;
-//            0 = only at the end)
-//   [eval]   the evaluation after training and the defaults of `dener eval`: episodes
-//            (default 100; 0 skips the evaluation after training) and seed (default 12345)
+//   [train]  the fields of dener_run_config that are not eval_* (episodes: the run's total,
+//            checkpoint_every), then those of dener_trainer_config (critic_input = "state" |
+//            "obs"; share_pursuers and twin_critics are booleans)
+//   [eval]   dener_run_config's eval_* fields without the prefix: the evaluation after training
+//            and the defaults of `dener eval`: episodes (0 skips the evaluation after training)
+//            and seed
 // Unknown tables, unknown keys, wrong types and bad enum strings are errors naming the key.
 #pragma once
 
@@ -25,26 +26,14 @@
 
 namespace dener_cli {
 
-// The [train] keys the CLI itself handles (not part of dener_trainer_config).
-struct TrainLoop {
-  int64_t episodes;          // total episodes of the run (over all worlds)
-  int64_t checkpoint_every;  // episodes between checkpoints; 0: only at the end
-};
-
-struct EvalSettings {
-  int64_t episodes;  // evaluation episodes; 0: no evaluation after training
-  uint64_t seed;     // episode k is reset with seed + k
-};
-
 // Everything a config file can set. Keys absent from the file keep the defaults.
 struct Config {
   dener_world_config world;
   dener_trainer_config trainer;
-  TrainLoop loop;
-  EvalSettings eval;
+  dener_run_config run;
 };
 
-// The library's defaults (dener_*_config_default) and the CLI's.
+// The library's defaults (dener_*_config_default).
 Config default_config();
 
 // Reads a TOML file over cfg. Throws UsageError ("config: FILE:LINE:COL: ...") naming the
@@ -56,26 +45,18 @@ void load_config_file(const std::string& path, Config& cfg);
 // as a bare string, so `--set world.protocol=knn` works. Same checks and messages as the file.
 void apply_override(const std::string& assignment, Config& cfg);
 
-// Checks the [world] config through the C ABI (dener_world_config_validate) and the CLI's own
-// [train] and [eval] keys. Throws UsageError naming the offending key; `origin` says where the
-// config came from. (The C ABI has no validator of dener_trainer_config: its fields are checked
-// by dener_trainer_create, whose message config_error_from_library turns into a key.)
+// Checks the config through the C ABI (dener_world_config_validate, _trainer_, _run_). Throws
+// UsageError naming the offending key; `origin` says where the config came from.
 void validate_config(const Config& cfg, const std::string& origin);
 
 // A library message about a config field ("... world config: n_pursuers = 0 ...", "... trainer
-// config: batch_size = 0 ...") as the CLI's message naming the key ("config: ORIGIN: invalid
-// value of key 'train.batch_size': ..."); nullopt if the message names no known field.
+// config: batch_size = 0 ...", "... run config: eval_episodes = -1 ...") as the CLI's message
+// naming the key ("config: ORIGIN: invalid value of key 'eval.episodes': episodes = -1 ...");
+// nullopt if the message names no known field.
 std::optional<std::string> config_error_from_library(const std::string& library_msg, const std::string& origin);
 
-// A field's value for display, JSON and TOML: integers, the seed, reals, enum names, arrays,
-// booleans.
+// A field's value for messages: integers, the seed, reals, enum names, arrays, booleans.
 using FieldValue = std::variant<int64_t, uint64_t, double, std::string, std::vector<double>, bool>;
-
-// Calls fn(key, value, cli_only) for every key of a section ("world", "train", "eval") in
-// table order. cli_only is true for keys the CLI handles itself (train.episodes, ...), false
-// for fields of the library's config structs.
-void for_each_field(const Config& cfg, std::string_view section,
-                    const std::function<void(std::string_view key, const FieldValue& value, bool cli_only)>& fn);
 
 // Calls fn(key, value) for every [world] key, in dener_world_config order.
 void for_each_world_field(const dener_world_config& cfg,
@@ -87,13 +68,9 @@ std::string world_enum_name(std::string_view key, int32_t value);
 // Every qualified key a config file accepts ("world.n_pursuers", ...).
 std::vector<std::string> known_keys();
 
-// The config as a TOML document with every key of every section (loadable by
-// load_config_file). `comment` lines are written first, each prefixed with "# ".
-std::string to_toml(const Config& cfg, const std::vector<std::string>& comment);
-
-// The first library field ([world] and [train] keys that are not cli_only) whose value differs
-// between a and b, as "train.batch_size = 64 (the checkpoint has 1024)", where `b_name` names b;
-// "" when they agree.
+// The first key of dener_world_config or dener_trainer_config (the configs a resumed run keeps
+// from its checkpoint) whose value differs between a and b, as "train.batch_size = 64 (the
+// checkpoint has 1024)", where `b_name` names b; "" when they agree.
 std::string first_library_difference(const Config& a, const Config& b, const std::string& b_name);
 
 // A value as TOML text (1.5, 3, "knn", [1.0, 0.7, 0.4], true).

@@ -18,14 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The per-episode values of one column, for eval.json.
-std::vector<double> column(const std::vector<dener_eval_episode>& rows, double dener_eval_episode::*field) {
-  std::vector<double> v;
-  v.reserve(rows.size());
-  for (const dener_eval_episode& e : rows) v.push_back(e.*field);
-  return v;
-}
-
 // Polled by dener_policy_evaluate before every episode; user is the CLI's interrupt flag.
 int32_t poll_interrupt(int64_t, int64_t, void* user) noexcept {
   try {
@@ -52,7 +44,7 @@ std::string resolve_policy_path(const std::string& path) {
   throw RuntimeError("'" + path + "' is a directory without policy.safetensors or checkpoint.safetensors");
 }
 
-EvalSettings run_eval_settings(const std::string& path) {
+dener_run_config run_eval_settings(const std::string& path) {
   Config cfg = default_config();
   std::error_code ec;
   if (fs::is_directory(path, ec) && fs::exists(fs::path(path) / "config.toml", ec)) {
@@ -64,7 +56,7 @@ EvalSettings run_eval_settings(const std::string& path) {
       cfg = default_config();
     }
   }
-  return cfg.eval;
+  return cfg.run;
 }
 
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
@@ -128,35 +120,19 @@ void print_eval_table(std::ostream& out, const EvalReport& r) {
   out << std::flush;
 }
 
-nlohmann::ordered_json eval_json(const EvalReport& r) {
-  const dener_eval_report& s = r.summary;
-  nlohmann::ordered_json j;
-  j["command"] = "eval";
-  j["dener_version"] = dener_version();
-  j["abi_version"] = dener_abi_version();
-  j["policy"] = r.policy_path;
-  j["episodes"] = s.episodes;
-  j["seed"] = s.seed;
-  j["steps_per_episode"] = s.steps_per_episode;
-  j["seconds"] = r.seconds;
-  nlohmann::ordered_json world = nlohmann::ordered_json::object();
-  for_each_world_field(r.world, [&](std::string_view key, const FieldValue& v) {
-    std::visit([&](const auto& x) { world[std::string(key)] = x; }, v);
-  });
-  j["world"] = std::move(world);
-  auto stat = [](double mean, double std) { return nlohmann::ordered_json{{"mean", mean}, {"std", std}}; };
-  j["distance"] = {{"min", stat(s.dist_min_mean, s.dist_min_std)},
-                   {"ave", stat(s.dist_mean_mean, s.dist_mean_std)},
-                   {"max", stat(s.dist_max_mean, s.dist_max_std)}};
-  j["capture_rate"] = s.capture_rate;
-  j["captures_per_episode"] = stat(s.captures_mean, s.captures_std);
-  j["mean_degree"] = stat(s.mean_degree_mean, s.mean_degree_std);
-  j["reach_share"] = stat(s.reach_share_mean, s.reach_share_std);
-  using E = dener_eval_episode;
-  j["per_episode"] = {{"dist_min", column(r.rows, &E::dist_min)},       {"dist_mean", column(r.rows, &E::dist_mean)},
-                      {"dist_max", column(r.rows, &E::dist_max)},       {"captures", column(r.rows, &E::captures)},
-                      {"mean_degree", column(r.rows, &E::mean_degree)}, {"reach_share", column(r.rows, &E::reach_share)}};
-  return j;
+std::string eval_json_text(const EvalReport& r) {
+  dener_eval_report summary = r.summary;
+  summary.seconds = r.seconds;  // loading the policy included, as `dener train`'s eval.json has it
+  size_t length = 0;
+  check(dener_eval_report_json(r.policy_path.c_str(), &r.world, &summary, r.rows.data(), r.rows.size(), nullptr, 0,
+                               &length),
+        "dener_eval_report_json");
+  std::string text(length + 1, '\0');
+  check(dener_eval_report_json(r.policy_path.c_str(), &r.world, &summary, r.rows.data(), r.rows.size(), text.data(),
+                               text.size(), nullptr),
+        "dener_eval_report_json");
+  text.resize(length);
+  return text;
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
@@ -180,10 +156,10 @@ void write_text_file(const std::string& path, const std::string& text) {
 int run_eval(const EvalOptions& opt) {
   const std::string policy_path = resolve_policy_path(opt.path);
   // Defaults: the run's [eval] table when given a run directory, else the CLI's.
-  const EvalSettings settings = run_eval_settings(opt.path);
+  const dener_run_config settings = run_eval_settings(opt.path);
   // A run trained with eval.episodes = 0 (no evaluation after training) still evaluates here.
-  const int64_t episodes = opt.episodes.value_or(settings.episodes > 0 ? settings.episodes : 100);
-  const uint64_t seed = opt.seed.value_or(settings.seed);
+  const int64_t episodes = opt.episodes.value_or(settings.eval_episodes > 0 ? settings.eval_episodes : 100);
+  const uint64_t seed = opt.seed.value_or(settings.eval_seed);
   if (episodes < 1) throw UsageError("--episodes must be >= 1");
 
   const EvalReport r = evaluate_policy(policy_path, episodes, seed);
@@ -192,7 +168,7 @@ int run_eval(const EvalOptions& opt) {
 
   std::string json_path = opt.json_path;
   if (json_path.empty()) json_path = (fs::path(policy_path).parent_path() / "eval.json").string();
-  write_text_file(json_path, eval_json(r).dump(2) + "\n");
+  write_text_file(json_path, eval_json_text(r));
   if (json_path != "-") out << "\nwrote " << json_path << "\n" << std::flush;
   // The pictures of evaluation episode 0 go next to the policy (the run folder).
   leave_episode_images(policy_path, seed, fs::path(policy_path).parent_path().string(),

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <dener/dener.h>
-#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <functional>
@@ -35,16 +34,17 @@ struct EvalReport {
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
                            const std::function<bool()>& interrupted = {});
 
-// The [eval] settings of the run a path names: its config.toml when the path is a run directory
-// with one (a config that no longer loads is a warning, and the defaults are used), else the
-// defaults.
-EvalSettings run_eval_settings(const std::string& path);
+// The run config of the run a path names (its [eval] settings: eval_episodes, eval_seed): its
+// config.toml when the path is a run directory with one (a config that no longer loads is a
+// warning, and the defaults are used), else the defaults.
+dener_run_config run_eval_settings(const std::string& path);
 
 // The Table II summary: Min / Ave / Max distance, capture rate, captures per episode, network.
 void print_eval_table(std::ostream& out, const EvalReport& r);
 
-// eval.json: the settings, the means (and standard deviations) and the per-episode arrays.
-nlohmann::ordered_json eval_json(const EvalReport& r);
+// eval.json's text (the library's dener_eval_report_json, the writer of every eval.json): the
+// settings, the means (and standard deviations), the per-episode arrays; seconds is r.seconds.
+std::string eval_json_text(const EvalReport& r);
 
 // Writes text to path atomically enough for reports (temp file, then rename); "-" is stdout.
 void write_text_file(const std::string& path, const std::string& text);

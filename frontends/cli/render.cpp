@@ -27,7 +27,7 @@ int run_render(const RenderOptions& opt) {
   const fs::path run_dir = fs::path(policy_path).parent_path();
 
   // The seed: --seed, else the run's eval.seed (episode 0 of its evaluation), else the default.
-  const uint64_t seed = opt.seed.value_or(run_eval_settings(opt.path).seed);
+  const uint64_t seed = opt.seed.value_or(run_eval_settings(opt.path).eval_seed);
 
   // What: --what, else from --out's extension, else a snapshot.
   std::string what = opt.what;
