@@ -113,9 +113,9 @@ static void test_resumed(void) {
   CHECK_OK(dener_run_train(r, 2 * EVERY, NULL, NULL));
   CHECK(run_info(r).checkpoint_episode == 2 * EVERY);
   dener_run_destroy(r);
-  /* A whole row past the checkpoint (40 columns), then a row torn in the middle. */
+  /* A whole row past the checkpoint (all 25 columns), then a row torn in the middle. */
   snprintf(row, sizeof row, "%d", 2 * EVERY);
-  for (k = 1; k < 40; ++k) strcat(row, ",0");
+  for (k = 1; k < 25; ++k) strcat(row, ",0");
   strcat(row, "\n");
   append_text(path_in(dir, "metrics.csv"), row);
   append_text(path_in(dir, "metrics.csv"), "9,1000,3,0.5");
