@@ -98,6 +98,12 @@ int main(void) {
   F(dener_render_layout, scale_bar_metres); F(dener_render_layout, scale_bar_pixels);
   F(dener_render_layout, scale_bar_col); F(dener_render_layout, scale_bar_row);
   END();
+  BEGIN(dener_run_info);
+  F(dener_run_info, struct_size); F(dener_run_info, dir); F(dener_run_info, episodes);
+  F(dener_run_info, start_episode); F(dener_run_info, metrics_rows); F(dener_run_info, checkpoint_episode);
+  F(dener_run_info, checkpoint_replay); F(dener_run_info, stopped); F(dener_run_info, elapsed_seconds);
+  F(dener_run_info, checkpoint_seconds);
+  END();
   printf("}\n");
   return 0;
 }

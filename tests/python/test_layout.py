@@ -87,6 +87,7 @@ def test_the_library_accepts_the_mirrors_sizes(raw, render_lib):
                             (S.VecEnvConfig, "dener_vecenv_config_default", raw),
                             (S.TrainerConfig, "dener_trainer_config_default", raw),
                             (S.EvalConfig, "dener_eval_config_default", raw),
+                            (S.RunConfig, "dener_run_config_default", raw),
                             (S.RenderOptions, "dener_render_options_default", render_lib)):
         s = struct()
         getattr(lib, fn)(C.byref(s), C.sizeof(s))

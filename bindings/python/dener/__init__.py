@@ -16,7 +16,7 @@ from . import errors
 from ._lib import ABI_VERSION, RENDER_ABI_VERSION
 from ._records import (TERM_NAMES, DeployStatus, EpisodeMetrics, NetworkStats, Progress, RenderLayout, State,
                        StepMetrics, WorldInfo)
-from .config import RenderOptions, TrainerConfig, VecEnvConfig, WorldConfig
+from .config import RenderOptions, RunConfig, TrainerConfig, VecEnvConfig, WorldConfig
 from .errors import (AbiVersionError, BufferTooSmall, Error, FormatError, InternalError, InvalidArgument,
                      IoError, LibraryError, NullPointer, OutOfMemory, RenderUnavailable, StateError,
                      StructSizeError)
@@ -24,6 +24,7 @@ from .deploy import MODE_NAMES, SETPOINT_DTYPE, DeployConfig, Deployment
 from .evaluate import EPISODE_DTYPE, EvalReport
 from .parallel_env import Box, ParallelEnv
 from .render import Recorder, render_layout, render_snapshot, render_snapshot_png
+from .run import Run, RunInfo, report_json
 from .trainer import Policy, Trainer
 from .vecenv import VecEnv, VecStep
 from .world import World
@@ -57,4 +58,5 @@ __all__ = [
     "BufferTooSmall", "StructSizeError", "OutOfMemory", "IoError", "FormatError", "StateError", "InternalError",
     "Deployment", "DeployConfig", "DeployStatus", "MODE_NAMES", "SETPOINT_DTYPE", "EvalReport", "EPISODE_DTYPE",
     "LibraryError", "AbiVersionError", "RenderUnavailable", "errors", "version", "abi_version", "library_path",
+    "Run", "RunConfig", "RunInfo", "report_json",
 ]

@@ -1,6 +1,6 @@
 """ctypes mirrors of every struct in dener.h and render.h, field for field and in order.
 
-The config structs of libdener (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig) are not
+The config structs of libdener (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig) are not
 written here: the library describes them (dener_config_field_info_get), and config_struct()
 builds each from that description the first time it is used, so a field added to dener.h needs
 no change to this package. The others are written out below.
@@ -33,7 +33,7 @@ class FieldInfo(C.Structure):  # dener_config_field_info
 
 
 # dener_config_kind, and the name this package gives each config struct.
-CONFIG_KINDS = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3}
+CONFIG_KINDS = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3, "RunConfig": 4}
 # dener_field_type -> the ctypes type of one element.
 FIELD_CTYPES = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32}
 FIELD_BOOL, FIELD_ENUM = 4, 5
@@ -255,7 +255,8 @@ C_NAMES = {
 
 
 CONFIG_C_NAMES = {"WorldConfig": "dener_world_config", "VecEnvConfig": "dener_vecenv_config",
-                  "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config"}
+                  "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config",
+                  "RunConfig": "dener_run_config"}
 
 
 def c_names():
@@ -320,3 +321,23 @@ C_NAMES.update({
     EvalEpisode: "dener_eval_episode",
     EvalReport: "dener_eval_report",
 })
+
+
+# -- Runs (dener_run_*) ---------------------------------------------------------------------------
+
+class RunInfo(C.Structure):
+    _fields_ = [
+        ("struct_size", C.c_uint32),
+        ("dir", C.c_char_p),
+        ("episodes", C.c_int64),
+        ("start_episode", C.c_int64),
+        ("metrics_rows", C.c_int64),
+        ("checkpoint_episode", C.c_int64),
+        ("checkpoint_replay", C.c_int32),
+        ("stopped", C.c_int32),
+        ("elapsed_seconds", C.c_double),
+        ("checkpoint_seconds", C.c_double),
+    ]
+
+
+C_NAMES.update({RunInfo: "dener_run_info"})

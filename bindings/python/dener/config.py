@@ -9,7 +9,7 @@ out-of-range integer).
 Reading an enum field gives its name ("knn"), a flag field a bool, an array field a tuple.
 `cfg.c` is the underlying ctypes struct, for passing to C.
 
-The libdener configs (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig) take their fields,
+The libdener configs (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig) take their fields,
 enum names, flags and docs from the library's reflection (dener_config_field_info_get), so they
 always match the loaded library; `WorldConfig.describe()` lists them.
 """
@@ -256,6 +256,14 @@ class TrainerConfig(_LibraryConfig):
     _struct_name = "TrainerConfig"
     _default = "dener_trainer_config_default"
     _validate = "dener_trainer_config_validate"
+
+
+class RunConfig(_LibraryConfig):
+    """dener_run_config: a run's episodes, checkpoint_every, eval_episodes and eval_seed (see
+    dener.h; config files call the eval_* fields eval.episodes and eval.seed)."""
+    _struct_name = "RunConfig"
+    _default = "dener_run_config_default"
+    _validate = "dener_run_config_validate"
 
 
 class RenderOptions(_Config):
