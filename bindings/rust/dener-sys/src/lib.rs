@@ -98,7 +98,8 @@ pub const DENER_CONFIG_WORLD: dener_config_kind = 0;
 pub const DENER_CONFIG_VECENV: dener_config_kind = 1;
 pub const DENER_CONFIG_TRAINER: dener_config_kind = 2;
 pub const DENER_CONFIG_DEPLOY: dener_config_kind = 3;
-pub const DENER_CONFIG_KIND_COUNT: i32 = 4;
+pub const DENER_CONFIG_RUN: dener_config_kind = 4;
+pub const DENER_CONFIG_KIND_COUNT: i32 = 5;
 
 pub type dener_field_type = i32;
 pub const DENER_FIELD_INT32: dener_field_type = 0;
@@ -153,6 +154,8 @@ opaque! {
     dener_policy;
     /// Deployment controller (borrows a dener_policy).
     dener_deploy;
+    /// A training run in a directory (owns its dener_trainer).
+    dener_run;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -404,6 +407,32 @@ pub type dener_eval_callback =
     Option<unsafe extern "C" fn(episode: i64, episodes: i64, user: *mut c_void) -> i32>;
 
 config_struct! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    dener_run_config = DENER_CONFIG_RUN => {
+        pub episodes: i64,
+        pub checkpoint_every: i64,
+        pub eval_episodes: i64,
+        pub eval_seed: u64,
+    }
+}
+
+/// `dener_run_info`: a run's state (`dir` is owned by the run).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct dener_run_info {
+    pub struct_size: u32,
+    pub dir: *const c_char,
+    pub episodes: i64,
+    pub start_episode: i64,
+    pub metrics_rows: i64,
+    pub checkpoint_episode: i64,
+    pub checkpoint_replay: i32,
+    pub stopped: i32,
+    pub elapsed_seconds: f64,
+    pub checkpoint_seconds: f64,
+}
+
+config_struct! {
     #[derive(Clone, Copy, Debug, PartialEq)]
     dener_deploy_config = DENER_CONFIG_DEPLOY => {
         pub rate_hz: f64,
@@ -630,6 +659,51 @@ extern "C" {
         callback: dener_eval_callback,
         user: *mut c_void,
     ) -> dener_status;
+
+    pub fn dener_eval_report_json(
+        policy_name: *const c_char,
+        world_cfg: *const dener_world_config,
+        report: *const dener_eval_report,
+        episodes: *const dener_eval_episode,
+        n_episodes: usize,
+        text: *mut c_char,
+        capacity: usize,
+        length: *mut usize,
+    ) -> dener_status;
+
+    pub fn dener_run_config_default(cfg: *mut dener_run_config, struct_size: usize) -> dener_status;
+    pub fn dener_run_config_validate(cfg: *const dener_run_config) -> dener_status;
+    pub fn dener_run_create(
+        dir: *const c_char,
+        world_cfg: *const dener_world_config,
+        trainer_cfg: *const dener_trainer_config,
+        cfg: *const dener_run_config,
+        note_json: *const c_char,
+        out: *mut *mut dener_run,
+    ) -> dener_status;
+    pub fn dener_run_open(
+        dir: *const c_char,
+        cfg: *const dener_run_config,
+        note_json: *const c_char,
+        out: *mut *mut dener_run,
+    ) -> dener_status;
+    pub fn dener_run_destroy(run: *mut dener_run);
+    pub fn dener_run_train(
+        run: *mut dener_run,
+        until: i64,
+        callback: dener_episode_callback,
+        user: *mut c_void,
+    ) -> dener_status;
+    pub fn dener_run_evaluate(
+        run: *mut dener_run,
+        cfg: *const dener_eval_config,
+        report: *mut dener_eval_report,
+        callback: dener_eval_callback,
+        user: *mut c_void,
+    ) -> dener_status;
+    pub fn dener_run_info_get(run: *const dener_run, info: *mut dener_run_info) -> dener_status;
+    pub fn dener_run_get_config(run: *const dener_run, cfg: *mut dener_run_config) -> dener_status;
+    pub fn dener_run_trainer(run: *mut dener_run, trainer: *mut *mut dener_trainer) -> dener_status;
 
     pub fn dener_deploy_config_default(
         cfg: *mut dener_deploy_config,

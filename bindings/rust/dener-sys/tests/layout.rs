@@ -48,7 +48,13 @@ macro_rules! config_layout {
 }
 
 /// The config structs: the probe leaves them out, config_structs_match_the_library checks them.
-const CONFIG_STRUCTS: [&str; 4] = ["dener_world_config", "dener_vecenv_config", "dener_trainer_config", "dener_deploy_config"];
+const CONFIG_STRUCTS: [&str; 5] = [
+    "dener_world_config",
+    "dener_vecenv_config",
+    "dener_trainer_config",
+    "dener_deploy_config",
+    "dener_run_config",
+];
 
 // A table: one line per C item would bury it.
 #[rustfmt::skip]
@@ -59,6 +65,7 @@ fn rust_layouts() -> Vec<Layout> {
         config_layout!(dener_vecenv_config),
         config_layout!(dener_trainer_config),
         config_layout!(dener_deploy_config),
+        config_layout!(dener_run_config),
         layout!(dener_config_field_info {
             struct_size, name, doc, value_type, count, offset, size, range, min, max, default_value,
             n_names, names,
@@ -85,6 +92,10 @@ fn rust_layouts() -> Vec<Layout> {
         layout!(dener_deploy_pose { t, x, y, z, yaw }),
         layout!(dener_deploy_setpoint { drone, mode, x, y, z, yaw, vx, vy }),
         layout!(dener_deploy_status { struct_size, ticks, poses_accepted, poses_rejected, estop, n_mode }),
+        layout!(dener_run_info {
+            struct_size, dir, episodes, start_episode, metrics_rows, checkpoint_episode,
+            checkpoint_replay, stopped, elapsed_seconds, checkpoint_seconds,
+        }),
     ];
     #[cfg(feature = "render")]
     v.extend(vec![
@@ -123,7 +134,7 @@ fn rust_constants() -> Vec<(&'static str, i64)> {
         DENER_TERM_NETWORK, DENER_TERM_COUNT,
         DENER_CRITIC_STATE, DENER_CRITIC_OBS, DENER_ALGORITHM_MADDPG,
         DENER_CONFIG_WORLD, DENER_CONFIG_VECENV, DENER_CONFIG_TRAINER, DENER_CONFIG_DEPLOY,
-        DENER_CONFIG_KIND_COUNT, DENER_FIELD_INT32, DENER_FIELD_INT64, DENER_FIELD_UINT64,
+        DENER_CONFIG_RUN, DENER_CONFIG_KIND_COUNT, DENER_FIELD_INT32, DENER_FIELD_INT64, DENER_FIELD_UINT64,
         DENER_FIELD_DOUBLE, DENER_FIELD_BOOL, DENER_FIELD_ENUM,
         DENER_RANGE_ANY, DENER_RANGE_CLOSED, DENER_RANGE_ABOVE,
         DENER_DEPLOY_WAITING, DENER_DEPLOY_TAKEOFF, DENER_DEPLOY_CHASE, DENER_DEPLOY_HOLD,
@@ -239,6 +250,7 @@ fn config_structs_match_the_library() {
         dener_vecenv_config::CONFIG_KIND,
         dener_trainer_config::CONFIG_KIND,
         dener_deploy_config::CONFIG_KIND,
+        dener_run_config::CONFIG_KIND,
     ];
     for (name, kind) in CONFIG_STRUCTS.iter().zip(kinds) {
         let l = rust.iter().find(|l| l.name == *name).expect("a config struct missing from rust_layouts");
@@ -255,7 +267,8 @@ fn config_structs_match_the_library() {
             let field = unsafe { std::ffi::CStr::from_ptr(info.name) }.to_str().unwrap().to_string();
             library.push((field, info.offset as usize, info.size as usize));
         }
-        let rust_fields: Vec<(String, usize, usize)> = l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
+        let rust_fields: Vec<(String, usize, usize)> =
+            l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
         assert_eq!(rust_fields, library, "{}: (field, offset, size) Rust vs the library", name);
     }
 }

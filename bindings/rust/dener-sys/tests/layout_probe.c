@@ -19,7 +19,7 @@
 #define CONST(c) printf("const %s %ld\n", #c, (long)(c))
 
 int main(void) {
-  /* The config structs (world, vecenv, trainer, deploy) are not printed: layout.rs checks them
+  /* The config structs (world, vecenv, trainer, deploy, run) are not printed: layout.rs checks them
    * against the library's reflection, which convert.cpp ties to dener.h at compile time. */
   STRUCT(dener_config_field_info);
   FIELD(dener_config_field_info, struct_size);
@@ -143,6 +143,18 @@ int main(void) {
   FIELD(dener_deploy_status, estop);
   FIELD(dener_deploy_status, n_mode);
 
+  STRUCT(dener_run_info);
+  FIELD(dener_run_info, struct_size);
+  FIELD(dener_run_info, dir);
+  FIELD(dener_run_info, episodes);
+  FIELD(dener_run_info, start_episode);
+  FIELD(dener_run_info, metrics_rows);
+  FIELD(dener_run_info, checkpoint_episode);
+  FIELD(dener_run_info, checkpoint_replay);
+  FIELD(dener_run_info, stopped);
+  FIELD(dener_run_info, elapsed_seconds);
+  FIELD(dener_run_info, checkpoint_seconds);
+
   STRUCT(dener_render_options);
   FIELD(dener_render_options, struct_size);
   FIELD(dener_render_options, width);
@@ -220,6 +232,7 @@ int main(void) {
   CONST(DENER_CONFIG_VECENV);
   CONST(DENER_CONFIG_TRAINER);
   CONST(DENER_CONFIG_DEPLOY);
+  CONST(DENER_CONFIG_RUN);
   CONST(DENER_CONFIG_KIND_COUNT);
   CONST(DENER_FIELD_INT32);
   CONST(DENER_FIELD_INT64);

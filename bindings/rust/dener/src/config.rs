@@ -236,3 +236,18 @@ impl TrainerConfig {
         twin_critics: bool => |v| v as i32,
     }
 }
+
+config_type! {
+    /// `dener_run_config`: a run's total episodes, checkpoint interval and evaluation (config
+    /// files call the eval_* fields eval.episodes and eval.seed).
+    RunConfig, sys::dener_run_config, sys::dener_run_config_default
+}
+
+impl RunConfig {
+    /// Checks the config; the error names the first offending field.
+    pub fn validate(&self) -> Result<()> {
+        check(unsafe { sys::dener_run_config_validate(&self.raw) })
+    }
+
+    setters! { episodes: i64, checkpoint_every: i64, eval_episodes: i64, eval_seed: u64 }
+}

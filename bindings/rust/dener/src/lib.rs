@@ -4,7 +4,7 @@
 //! of MPE's simple_tag), builds the pursuers' communication network (coverage range or k nearest
 //! neighbours), computes the DeNeR networking reward, and trains pursuers and evader with MADDPG.
 //!
-//! - [`World`], [`VecEnv`], [`Trainer`], [`Policy`], [`Deploy`] (and, with the `render`
+//! - [`World`], [`VecEnv`], [`Trainer`], [`Policy`], [`Deploy`], [`Run`] (and, with the `render`
 //!   feature, the [`render`] module) own their C handles and free them on drop.
 //! - Every failing call returns [`Error`], which carries the C status and dener_last_error()'s
 //!   message.
@@ -80,6 +80,7 @@ mod deploy;
 mod error;
 mod eval;
 mod policy;
+mod run;
 mod trainer;
 mod vecenv;
 mod world;
@@ -88,13 +89,14 @@ mod world;
 pub mod render;
 
 pub use config::{
-    Algorithm, BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, TrainerConfig,
-    VecEnvConfig, WorldConfig,
+    Algorithm, BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, RunConfig,
+    TrainerConfig, VecEnvConfig, WorldConfig,
 };
 pub use deploy::{Deploy, DeployConfig, DeployMode, DeployStatus, Pose, Setpoint};
 pub use error::{Error, Result};
 pub use eval::{EvalEpisode, EvalOptions, EvalReport, EvalSummary};
 pub use policy::Policy;
+pub use run::{Run, RunInfo};
 pub use trainer::{EpisodeMetrics, Progress, Trainer};
 pub use vecenv::{StepOutputs, VecEnv};
 pub use world::{Dims, Neighbours, NetworkStats, State, StepMetrics, World, WorldInfo, WorldMut, WorldView};

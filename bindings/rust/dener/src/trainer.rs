@@ -160,14 +160,18 @@ impl Drop for Trainer {
     }
 }
 
-struct CallbackState<F> {
-    on_episode: F,
-    stopped: bool,
-    panic: Option<Box<dyn Any + Send + 'static>>,
+/// What the episode callback's `user` points to (shared with `Run::train`).
+pub(crate) struct CallbackState<F> {
+    pub(crate) on_episode: F,
+    pub(crate) stopped: bool,
+    pub(crate) panic: Option<Box<dyn Any + Send + 'static>>,
 }
 
 /// The C callback: runs the closure, never lets a panic cross into C.
-unsafe extern "C" fn trampoline<F>(metrics: *const sys::dener_episode_metrics, user: *mut c_void) -> i32
+pub(crate) unsafe extern "C" fn trampoline<F>(
+    metrics: *const sys::dener_episode_metrics,
+    user: *mut c_void,
+) -> i32
 where
     F: FnMut(&EpisodeMetrics) -> ControlFlow<()>,
 {
