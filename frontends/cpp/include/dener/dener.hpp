@@ -221,6 +221,32 @@ class EvalConfig {
   dener_eval_config c_{};
 };
 
+// A dener_run_config with the library's defaults (60000 episodes, a checkpoint every 1000, 100
+// evaluation episodes from seed 12345), e.g.
+//   auto r = RunConfig{}.set(&dener_run_config::episodes, 2000);
+class RunConfig {
+ public:
+  RunConfig() { check(dener_run_config_default(&c_, sizeof c_)); }
+  explicit RunConfig(const dener_run_config& c) noexcept : c_(c) {}
+
+  dener_run_config& c() noexcept { return c_; }
+  const dener_run_config& c() const noexcept { return c_; }
+  dener_run_config* operator->() noexcept { return &c_; }
+  const dener_run_config* operator->() const noexcept { return &c_; }
+
+  template <detail::ScalarField T>
+  RunConfig& set(T dener_run_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
+  // Throws Error naming the first offending field.
+  void validate() const { check(dener_run_config_validate(&c_)); }
+
+ private:
+  dener_run_config c_{};
+};
+
 // ---------------------------------------------------------------------------------------------
 // World
 // ---------------------------------------------------------------------------------------------
@@ -743,6 +769,96 @@ class Policy {
   }
 
   dener_policy* p_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Runs
+// ---------------------------------------------------------------------------------------------
+
+// Owns a dener_run: a training run in a directory (config.toml, run.json, metrics.csv,
+// checkpoints, the policy, eval.json; see dener.h's "Runs"). Move-only; the files stay when it
+// is destroyed, and Run::open continues the run exactly where it stopped.
+class Run {
+ public:
+  // A new run in `dir`; note_json (may be empty) is a JSON object whose keys run.json gets.
+  static Run create(const std::filesystem::path& dir, const WorldConfig& world, const TrainerConfig& trainer = {},
+                    const RunConfig& cfg = {}, const std::string& note_json = {}) {
+    dener_run* r = nullptr;
+    check(dener_run_create(detail::path_string(dir).c_str(), &world.c(), &trainer.c(), &cfg.c(),
+                           note_json.empty() ? nullptr : note_json.c_str(), &r));
+    return Run(r);
+  }
+  // The run in `dir`, from its checkpoint; cfg null: the run config run.json records.
+  static Run open(const std::filesystem::path& dir, const RunConfig* cfg = nullptr, const std::string& note_json = {}) {
+    dener_run* r = nullptr;
+    check(dener_run_open(detail::path_string(dir).c_str(), cfg ? &cfg->c() : nullptr,
+                         note_json.empty() ? nullptr : note_json.c_str(), &r));
+    return Run(r);
+  }
+
+  ~Run() { dener_run_destroy(r_); }
+  Run(Run&& other) noexcept : r_(std::exchange(other.r_, nullptr)) {}
+  Run& operator=(Run&& other) noexcept {
+    if (this != &other) {
+      dener_run_destroy(r_);
+      r_ = std::exchange(other.r_, nullptr);
+    }
+    return *this;
+  }
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
+
+  dener_run* get() const noexcept { return r_; }
+  explicit operator bool() const noexcept { return r_ != nullptr; }
+
+  // Trains until `until` episodes of the run have finished (<= 0: the run config's episodes),
+  // then writes the final checkpoint and the policy, also when the callback stops it (see
+  // info().stopped) or throws (rethrown here).
+  dener_run_info train(int64_t until = 0, const EpisodeCallback& callback = {}) {
+    if (!callback) {
+      check(dener_run_train(r_, until, nullptr, nullptr));
+      return info();
+    }
+    detail::TrainCall call{&callback, nullptr};
+    const dener_status status = dener_run_train(r_, until, &detail::train_trampoline, &call);
+    if (call.error) std::rethrow_exception(call.error);
+    check(status);
+    return info();
+  }
+
+  // Evaluates the run's policy and writes eval.json; cfg null: the run config's eval_episodes
+  // and eval_seed.
+  dener_eval_report evaluate(const EvalConfig* cfg = nullptr) {
+    dener_eval_report r{};
+    r.struct_size = sizeof r;
+    check(dener_run_evaluate(r_, cfg ? &cfg->c() : nullptr, &r, nullptr, nullptr));
+    return r;
+  }
+
+  // The run's state; info().dir is valid while the run lives.
+  dener_run_info info() const {
+    dener_run_info i{};
+    i.struct_size = sizeof i;
+    check(dener_run_info_get(r_, &i));
+    return i;
+  }
+  RunConfig config() const {
+    dener_run_config c{};
+    c.struct_size = sizeof c;
+    check(dener_run_get_config(r_, &c));
+    return RunConfig(c);
+  }
+  // The run's trainer, borrowed (valid while the run lives; a run trains it with train()).
+  dener_trainer* trainer() const {
+    dener_trainer* t = nullptr;
+    check(dener_run_trainer(r_, &t));
+    return t;
+  }
+
+ private:
+  explicit Run(dener_run* owned) noexcept : r_(owned) {}
+
+  dener_run* r_ = nullptr;
 };
 
 }  // namespace dener
