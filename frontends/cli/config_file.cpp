@@ -110,6 +110,7 @@ constexpr Hint kHints[] = {
     {"train.eval_episodes", "eval.episodes"},
     {"train.eval_seed", "eval.seed"},
     {"eval.eval_episodes", "eval.episodes"},
+    {"eval.eval_seed", "eval.seed"},  // dener_run_config's C name of eval.seed
     {"train.n_episodes", "train.episodes"},
 };
 
