@@ -1481,8 +1481,9 @@ static const dener_config_field_info* find_field(int32_t kind, const char* name,
 
 static void test_config_reflection(void) {
   static const size_t sizes[DENER_CONFIG_KIND_COUNT] = {sizeof(dener_world_config), sizeof(dener_vecenv_config),
-                                                        sizeof(dener_trainer_config), sizeof(dener_deploy_config)};
-  static const char* const names[DENER_CONFIG_KIND_COUNT] = {"world", "vecenv", "trainer", "deploy"};
+                                                        sizeof(dener_trainer_config), sizeof(dener_deploy_config),
+                                                        sizeof(dener_run_config)};
+  static const char* const names[DENER_CONFIG_KIND_COUNT] = {"world", "vecenv", "trainer", "deploy", "run"};
   dener_config_field_info f;
   dener_world_config w;
   int32_t kind, n = -1;
@@ -1520,6 +1521,8 @@ static void test_config_reflection(void) {
   CHECK(find_field(DENER_CONFIG_TRAINER, "algorithm", &f) && f.offset == offsetof(dener_trainer_config, algorithm) &&
         strcmp(f.names[DENER_ALGORITHM_MADDPG], "maddpg") == 0);
   CHECK(find_field(DENER_CONFIG_VECENV, "auto_reset", &f) && f.default_value[0] == 1.0);
+  CHECK(find_field(DENER_CONFIG_RUN, "eval_seed", &f) && f.offset == offsetof(dener_run_config, eval_seed) &&
+        f.value_type == DENER_FIELD_UINT64 && f.default_value[0] == 12345.0);
   /* The defaults it reports are the ones dener_world_config_default writes. */
   CHECK_OK(dener_world_config_default(&w, sizeof w));
   CHECK(find_field(DENER_CONFIG_WORLD, "w_distance", &f) && f.default_value[0] == w.w_distance);
