@@ -1,3 +1,6 @@
+# The boundary machinery libdener, libdener_render and libdener_dds share (header-only).
+add_subdirectory(boundary)
+
 # libdener: the C ABI of core. Only dener_* symbols are exported (hidden visibility plus a
 # linker version script), and SOVERSION is the ABI major.
 add_library(dener SHARED
@@ -14,7 +17,7 @@ add_library(dener::dener ALIAS dener)
 target_include_directories(dener PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dener PRIVATE $<BUILD_INTERFACE:dener_core>)
+target_link_libraries(dener PRIVATE $<BUILD_INTERFACE:dener_core> $<BUILD_INTERFACE:dener_boundary>)
 target_compile_definitions(dener PRIVATE DENER_BUILDING_LIBRARY)
 set_target_properties(dener PROPERTIES
   VERSION ${PROJECT_VERSION}

@@ -68,12 +68,7 @@ extern "C" {
 
 DENER_API dener_status dener_eval_config_default(dener_eval_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    require_not_null(cfg, "cfg");
-    if (struct_size < kEvalConfigV1Size || struct_size > sizeof(dener_eval_config))
-      dener::core::fail(dener::core::Errc::struct_size,
-                        "struct_size = " + std::to_string(struct_size) + " is not a size this library knows (expected " +
-                            std::to_string(sizeof(dener_eval_config)) + ")");
-    dener::capi::write_sized(cfg, to_c(eval::Options{}), struct_size);
+    dener::capi::write_default(cfg, struct_size, kEvalConfigV1Size, to_c(eval::Options{}));
   });
 }
 

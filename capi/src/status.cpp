@@ -1,26 +1,4 @@
-#include <string>
-
 #include "guard.hpp"
-
-namespace dener::capi {
-namespace {
-thread_local std::string t_last_error;
-}
-
-dener_status set_error(dener_status status, const std::string& message) {
-  try {
-    t_last_error = message;
-  } catch (...) {
-    t_last_error.clear();  // out of memory while reporting: keep the status at least
-  }
-  return status;
-}
-
-void clear_error() { t_last_error.clear(); }
-
-const char* last_error_cstr() { return t_last_error.c_str(); }
-
-}  // namespace dener::capi
 
 extern "C" {
 
@@ -28,7 +6,7 @@ DENER_API const char* dener_version(void) { return DENER_VERSION; }
 
 DENER_API int32_t dener_abi_version(void) { return DENER_ABI_VERSION; }
 
-DENER_API const char* dener_last_error(void) { return dener::capi::last_error_cstr(); }
+DENER_API const char* dener_last_error(void) { return dener::capi::LastError::get(); }
 
 DENER_API const char* dener_status_name(dener_status status) {
   switch (status) {
