@@ -19,7 +19,7 @@ target_include_directories(dener_render PUBLIC
 # render.h includes dener.h, so libdener is part of the interface.
 target_link_libraries(dener_render
   PUBLIC dener
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+  PRIVATE $<BUILD_INTERFACE:dener_boundary> opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 target_compile_definitions(dener_render PRIVATE DENER_RENDER_BUILDING_LIBRARY)
 set_target_properties(dener_render PROPERTIES
   VERSION ${PROJECT_VERSION}

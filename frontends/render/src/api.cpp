@@ -22,17 +22,12 @@ extern "C" {
 
 DENER_RENDER_API int32_t dener_render_abi_version(void) { return DENER_RENDER_ABI_VERSION; }
 
-DENER_RENDER_API const char* dener_render_last_error(void) { return dener::render::last_error_cstr(); }
+DENER_RENDER_API const char* dener_render_last_error(void) { return dener::render::LastError::get(); }
 
 DENER_RENDER_API dener_status dener_render_options_default(dener_render_options* opts, size_t struct_size) {
   return guard(__func__, [&] {
-    require_not_null(opts, "opts");
-    if (struct_size != sizeof(dener_render_options))
-      fail(DENER_ERR_STRUCT_SIZE, "struct_size = " + std::to_string(struct_size) +
-                                      " is not a size this library knows (expected " +
-                                      std::to_string(sizeof(dener_render_options)) + ")");
-    const dener_render_options d = dener::render::default_options();
-    std::memcpy(static_cast<void*>(opts), &d, struct_size);
+    dener::boundary::write_default(opts, "opts", struct_size, dener::render::kOptionsV1Size,
+                                   dener::render::default_options());
   });
 }
 
@@ -47,16 +42,11 @@ DENER_RENDER_API dener_status dener_render_layout_get(const dener_world* world, 
                                                       dener_render_layout* layout) {
   return guard(__func__, [&] {
     require_not_null(world, "world");
-    require_not_null(layout, "layout");
-    if (layout->struct_size != sizeof(dener_render_layout))
-      fail(DENER_ERR_STRUCT_SIZE, "layout->struct_size = " + std::to_string(layout->struct_size) +
-                                      " is not a size this library knows (expected " +
-                                      std::to_string(sizeof(dener_render_layout)) + ")");
+    const size_t size = dener::boundary::output_size(layout, dener::render::kLayoutV1Size, "layout");
     const dener::render::Options o = dener::render::read_options(opts);
     const dener::render::Layout L = dener::render::make_layout(o, dener::render::read_scene_config(world));
     dener_render_layout out;
     std::memset(&out, 0, sizeof out);
-    out.struct_size = sizeof out;
     out.width = L.width;
     out.height = L.height;
     out.view_half_size = L.view_half;
@@ -67,7 +57,7 @@ DENER_RENDER_API dener_status dener_render_layout_get(const dener_world* world, 
     out.scale_bar_pixels = L.bar_pixels;
     out.scale_bar_col = L.bar_col;
     out.scale_bar_row = L.bar_row;
-    *layout = out;
+    dener::boundary::write_sized(layout, out, size);
   });
 }
 

@@ -1,4 +1,4 @@
-// Errors, options and reading a world through the C ABI.
+// Options and reading a world through the C ABI.
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -7,8 +7,6 @@
 
 namespace dener::render {
 namespace {
-thread_local std::string t_last_error;
-
 bool is_flag(int32_t v) { return v == 0 || v == 1; }
 
 void check_flag(int32_t v, const char* name) {
@@ -17,28 +15,9 @@ void check_flag(int32_t v, const char* name) {
 }
 }  // namespace
 
-void fail(dener_status code, const std::string& message) { throw Error(code, message); }
-
-void require_not_null(const void* p, const char* name) {
-  if (!p) fail(DENER_ERR_NULL_POINTER, std::string(name) + " is NULL");
-}
-
 void check_dener(dener_status status, const char* call) {
   if (status != DENER_OK) fail(status, std::string(call) + " failed: " + dener_last_error());
 }
-
-dener_status set_error(dener_status status, const std::string& message) noexcept {
-  try {
-    t_last_error = message;
-  } catch (...) {
-    t_last_error.clear();  // out of memory while reporting: keep the status at least
-  }
-  return status;
-}
-
-void clear_error() noexcept { t_last_error.clear(); }
-
-const char* last_error_cstr() noexcept { return t_last_error.c_str(); }
 
 // ----- options -------------------------------------------------------------------------------
 
@@ -79,15 +58,7 @@ dener_render_options default_options() {
 Options read_options(const dener_render_options* user) {
   Options out;
   out.c = default_options();
-  if (user) {
-    const uint32_t size = user->struct_size;
-    if (size != sizeof(dener_render_options))
-      fail(DENER_ERR_STRUCT_SIZE, "opts->struct_size = " + std::to_string(size) +
-                                      " is not a size this library knows (expected " +
-                                      std::to_string(sizeof(dener_render_options)) +
-                                      "); fill it with dener_render_options_default()");
-    std::memcpy(static_cast<void*>(&out.c), user, size);
-  }
+  if (user) out.c = boundary::read_sized(user, kOptionsV1Size, out.c, "opts");
   const dener_render_options& o = out.c;
   const auto range = [](int64_t v, int64_t lo, int64_t hi, const char* name) {
     if (v < lo || v > hi)

@@ -3,60 +3,52 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <exception>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "dener/boundary/boundary.hpp"
 #include "dener/dener.h"
 #include "dener/render.h"
 
 namespace dener::render {
 
 // ----- errors --------------------------------------------------------------------------------
+// The boundary is dener/boundary/boundary.hpp's; render adds its own last error and OpenCV's
+// exceptions.
 
-// What the C boundary turns into a status and the thread-local message.
-class Error : public std::exception {
- public:
-  Error(dener_status code, std::string message) : code_(code), message_(std::move(message)) {}
-  dener_status code() const noexcept { return code_; }
-  const char* what() const noexcept override { return message_.c_str(); }
+using boundary::Error;
+using boundary::fail;
+using boundary::require_not_null;
 
- private:
-  dener_status code_;
-  std::string message_;
-};
+struct LastErrorTag {};
+using LastError = boundary::LastError<LastErrorTag>;  // dener_render_last_error()
 
-[[noreturn]] void fail(dener_status code, const std::string& message);
-void require_not_null(const void* p, const char* name);
 // Throws with libdener's message when a dener.h call failed.
 void check_dener(dener_status status, const char* call);
 
-dener_status set_error(dener_status status, const std::string& message) noexcept;
-void clear_error() noexcept;
-const char* last_error_cstr() noexcept;
+// cv::Exception (a std::exception) would otherwise be an anonymous "internal error".
+struct OpenCvErrors {
+  boundary::Failure operator()() const {
+    try {
+      throw;
+    } catch (const cv::Exception& e) {
+      return {DENER_ERR_INTERNAL, std::string("OpenCV error: ") + e.what()};
+    }
+  }
+};
 
 // Runs body; any exception becomes a status and a message prefixed with the function name.
 template <class F>
 dener_status guard(const char* function, F&& body) noexcept {
-  try {
-    clear_error();
-    body();
-    return DENER_OK;
-  } catch (const Error& e) {
-    return set_error(e.code(), std::string(function) + ": " + e.what());
-  } catch (const std::bad_alloc&) {
-    return set_error(DENER_ERR_OUT_OF_MEMORY, std::string(function) + ": out of memory");
-  } catch (const cv::Exception& e) {
-    return set_error(DENER_ERR_INTERNAL, std::string(function) + ": OpenCV error: " + e.what());
-  } catch (const std::exception& e) {
-    return set_error(DENER_ERR_INTERNAL, std::string(function) + ": internal error: " + e.what());
-  } catch (...) {
-    return set_error(DENER_ERR_INTERNAL, std::string(function) + ": internal error (unknown exception)");
-  }
+  return boundary::guard<LastError>(function, std::forward<F>(body), OpenCvErrors{});
 }
+
+// The first published sizes of render.h's structs (the smallest struct_size accepted).
+inline constexpr size_t kOptionsV1Size = sizeof(dener_render_options);
+inline constexpr size_t kLayoutV1Size = sizeof(dener_render_layout);
 
 // ----- options -------------------------------------------------------------------------------
 

@@ -17,9 +17,12 @@
  *    When a libdener call fails inside a dener_render_* call, its message is included.
  *  - Handles are opaque, made by dener_render_<noun>_create and freed by
  *    dener_render_<noun>_destroy; destroy(NULL) does nothing.
- *  - The options struct begins with uint32_t struct_size; fill it with
+ *  - The options and layout structs begin with uint32_t struct_size; fill the options with
  *    dener_render_options_default (which sets struct_size), then change fields. Fields are only
- *    ever appended; the library reads only the bytes struct_size covers.
+ *    ever appended; the library reads and writes only the bytes struct_size covers. The rule
+ *    is dener.h's, for every struct of the three libraries: a struct_size is accepted if it is
+ *    a size this library has published for that struct (the first one or today's; so far each
+ *    struct has one, its sizeof in this header), anything else is DENER_ERR_STRUCT_SIZE.
  *  - Every pointer, size and enum is checked; nothing throws or aborts across the boundary.
  *    As in dener.h, DENER_ERR_NULL_POINTER (a NULL handle, world or required pointer),
  *    DENER_ERR_OUT_OF_MEMORY and DENER_ERR_INTERNAL are not repeated at each function; an
@@ -141,7 +144,7 @@ typedef struct dener_render_options {
 } dener_render_options;
 
 /* Fill *opts with the defaults. struct_size must be sizeof(dener_render_options) as the caller
- * compiled it; opts->struct_size is set to it. Errors: DENER_ERR_STRUCT_SIZE (*opts is not
+ * compiled it (a published size); opts->struct_size is set to it. Errors: DENER_ERR_STRUCT_SIZE (*opts is not
  * written). */
 DENER_RENDER_API dener_status dener_render_options_default(dener_render_options* opts, size_t struct_size);
 
