@@ -25,7 +25,7 @@ target_include_directories(dener_dds PUBLIC
 # dds.h includes dener.h (its status codes), so libdener is part of the interface.
 target_link_libraries(dener_dds
   PUBLIC dener
-  PRIVATE $<BUILD_INTERFACE:dener_dds_idl> CycloneDDS::ddsc)
+  PRIVATE $<BUILD_INTERFACE:dener_dds_idl> $<BUILD_INTERFACE:dener_boundary> CycloneDDS::ddsc)
 target_compile_definitions(dener_dds PRIVATE DENER_DDS_BUILDING_LIBRARY)
 set_target_properties(dener_dds PROPERTIES
   VERSION ${PROJECT_VERSION}

@@ -2,13 +2,11 @@
 // status and a message in dener_dds_last_error().
 #include <cmath>
 #include <cstring>
-#include <new>
 #include <set>
 #include <string>
 
 #include "internal.hpp"
 
-using dener_dds::Error;
 using dener_dds::Node;
 
 struct dener_dds_node {
@@ -18,43 +16,14 @@ struct dener_dds_node {
 
 namespace {
 
-thread_local std::string t_last_error;
+using dener_dds::fail;
+using dener_dds::guard;
+using dener_dds::require_not_null;
 
-dener_status fail(dener_status status, const std::string& msg) {
-  try {
-    t_last_error = msg;
-  } catch (...) {
-    t_last_error.clear();
-  }
-  return status;
-}
-
-// Runs f, mapping exceptions to statuses. Clears the message first (a success leaves "").
-template <class F>
-dener_status guarded(F&& f) noexcept {
-  t_last_error.clear();
-  try {
-    f();
-    return DENER_OK;
-  } catch (const Error& e) {
-    return fail(e.status(), e.what());
-  } catch (const std::bad_alloc&) {
-    return fail(DENER_ERR_OUT_OF_MEMORY, "out of memory");
-  } catch (const std::exception& e) {
-    return fail(DENER_ERR_INTERNAL, std::string("internal error: ") + e.what());
-  } catch (...) {
-    return fail(DENER_ERR_INTERNAL, "internal error: unknown exception");
-  }
-}
-
-[[noreturn]] void invalid(const std::string& msg) { throw Error(DENER_ERR_INVALID_ARGUMENT, msg); }
-
-void need(const void* p, const char* what) {
-  if (!p) throw Error(DENER_ERR_NULL_POINTER, std::string(what) + " is NULL");
-}
+[[noreturn]] void invalid(const std::string& msg) { fail(DENER_ERR_INVALID_ARGUMENT, msg); }
 
 const dener_dds_node* node_of(const dener_dds_node* node) {
-  need(node, "node");
+  require_not_null(node, "node");
   return node;
 }
 
@@ -73,7 +42,7 @@ void check_text(const char* s, size_t max, const char* what) {
 
 void check_name(const char* s, int32_t i) {
   const std::string where = "drone_names[" + std::to_string(i) + "]";
-  if (!s) throw Error(DENER_ERR_NULL_POINTER, where + " is NULL");
+  require_not_null(s, where.c_str());
   const size_t n = strnlen(s, 64);
   if (n == 0 || n > 63) invalid(where + " must have 1 .. 63 characters");
   const auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
@@ -83,18 +52,24 @@ void check_name(const char* s, int32_t i) {
       invalid(where + " = \"" + std::string(s, n) + "\" may hold only letters, digits and '_' (it becomes a topic name)");
 }
 
+dener_dds_options default_options() {
+  dener_dds_options o;
+  std::memset(&o, 0, sizeof o);
+  o.struct_size = static_cast<uint32_t>(sizeof o);
+  o.mode = DENER_DDS_NATIVE;
+  o.role = DENER_DDS_GROUND;
+  o.setpoint_type = DENER_DDS_SETPOINT_POSITION;
+  o.domain_id = 0;
+  o.config = nullptr;
+  o.drone_names = nullptr;
+  o.n_drones = 0;
+  o.frame_id = nullptr;
+  return o;
+}
+
 // The options the caller's struct_size covers, the rest from the defaults.
 dener_dds_options read_options(const dener_dds_options* in) {
-  need(in, "opts");
-  dener_dds_options o{};
-  if (dener_dds_options_default(&o, sizeof o) != DENER_OK) throw Error(DENER_ERR_INTERNAL, "defaults");
-  const size_t first = offsetof(dener_dds_options, mode);
-  if (in->struct_size < first || in->struct_size > sizeof o)
-    throw Error(DENER_ERR_STRUCT_SIZE, "opts->struct_size = " + std::to_string(in->struct_size) +
-                                           " is not one this library knows (fill it with dener_dds_options_default)");
-  std::memcpy(reinterpret_cast<char*>(&o) + first, reinterpret_cast<const char*>(in) + first, in->struct_size - first);
-  o.struct_size = sizeof o;
-  return o;
+  return dener::boundary::read_sized(in, dener_dds::kOptionsV1Size, default_options(), "opts");
 }
 
 void validate(const dener_dds_options& o) {
@@ -108,7 +83,7 @@ void validate(const dener_dds_options& o) {
   // 232: the largest domain whose ports fit Cyclone's default port mapping (7400 + 250 d).
   if (o.domain_id > 232) invalid("domain_id = " + std::to_string(o.domain_id) + " is not in 0 .. 232");
   if (o.n_drones < 1 || o.n_drones > 1024) invalid("n_drones = " + std::to_string(o.n_drones) + " is not in 1 .. 1024");
-  if (!o.drone_names) throw Error(DENER_ERR_NULL_POINTER, "drone_names is NULL");
+  require_not_null(o.drone_names, "drone_names");
   std::set<std::string> seen;
   for (int32_t i = 0; i < o.n_drones; ++i) {
     check_name(o.drone_names[i], i);
@@ -131,33 +106,20 @@ extern "C" {
 
 DENER_DDS_API int32_t dener_dds_abi_version(void) { return DENER_DDS_ABI_VERSION; }
 
-DENER_DDS_API const char* dener_dds_last_error(void) { return t_last_error.c_str(); }
+DENER_DDS_API const char* dener_dds_last_error(void) { return dener_dds::LastError::get(); }
 
 DENER_DDS_API double dener_dds_monotonic(void) { return dener_dds::monotonic_s(); }
 DENER_DDS_API double dener_dds_realtime(void) { return dener_dds::realtime_s(); }
 
 DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, size_t struct_size) {
-  t_last_error.clear();
-  if (!opts) return fail(DENER_ERR_NULL_POINTER, "opts is NULL");
-  if (struct_size != sizeof(dener_dds_options))
-    return fail(DENER_ERR_STRUCT_SIZE, "struct_size = " + std::to_string(struct_size) + ", this library's is " +
-                                           std::to_string(sizeof(dener_dds_options)));
-  std::memset(opts, 0, sizeof *opts);
-  opts->struct_size = static_cast<uint32_t>(sizeof *opts);
-  opts->mode = DENER_DDS_NATIVE;
-  opts->role = DENER_DDS_GROUND;
-  opts->setpoint_type = DENER_DDS_SETPOINT_POSITION;
-  opts->domain_id = 0;
-  opts->config = nullptr;
-  opts->drone_names = nullptr;
-  opts->n_drones = 0;
-  opts->frame_id = nullptr;
-  return DENER_OK;
+  return guard(__func__, [&] {
+    dener::boundary::write_default(opts, "opts", struct_size, dener_dds::kOptionsV1Size, default_options());
+  });
 }
 
 DENER_DDS_API dener_status dener_dds_node_create(const dener_dds_options* opts, dener_dds_node** out) {
-  return guarded([&] {
-    need(out, "out");
+  return guard(__func__, [&] {
+    require_not_null(out, "out");
     *out = nullptr;
     const dener_dds_options o = read_options(opts);
     validate(o);
@@ -175,7 +137,7 @@ DENER_DDS_API void dener_dds_node_destroy(dener_dds_node* node) {
 
 DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
                                                int32_t* role) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     if (n_drones) *n_drones = node->impl.n_drones();
     if (mode) *mode = node->impl.mode();
@@ -185,7 +147,7 @@ DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32
 
 DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
                                                 size_t cap, size_t* needed) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     const std::string* name = nullptr;
     switch (topic) {
@@ -202,16 +164,16 @@ DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int3
         break;
       case DENER_DDS_TOPIC_STATUS:
         if (node->impl.mode() != DENER_DDS_NATIVE)
-          throw Error(DENER_ERR_STATE, "the fleet status topic exists in native mode only");
+          fail(DENER_ERR_STATE, "the fleet status topic exists in native mode only");
         name = &node->impl.status_topic();
         break;
       default:
         invalid("topic = " + std::to_string(topic) + " is not a dener_dds_topic (0 .. 3)");
     }
     if (needed) *needed = name->size() + 1;
-    need(buf, "buf");
+    require_not_null(buf, "buf");
     if (cap < name->size() + 1)
-      throw Error(DENER_ERR_BUFFER_TOO_SMALL,
+      fail(DENER_ERR_BUFFER_TOO_SMALL,
                   "buf holds " + std::to_string(cap) + " bytes, the name needs " + std::to_string(name->size() + 1));
     std::memcpy(buf, name->c_str(), name->size() + 1);
   });
@@ -219,7 +181,7 @@ DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int3
 
 DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
                                              int32_t* pose_peers) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
     node->impl.matched(drone, setpoint_peers, pose_peers);
@@ -228,10 +190,10 @@ DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t
 
 DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int32_t drone,
                                                       const dener_dds_setpoint* sp) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
-    need(sp, "setpoint");
+    require_not_null(sp, "setpoint");
     if (!finite({sp->x, sp->y, sp->z, sp->yaw, sp->vx, sp->vy, sp->vz}))
       invalid("the setpoint of drone " + std::to_string(drone) + " is not finite: no NaN/Inf setpoint is sent");
     node->impl.publish_setpoint(drone, *sp);
@@ -240,37 +202,37 @@ DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int3
 
 DENER_DDS_API dener_status dener_dds_take_setpoint(dener_dds_node* node, int32_t drone, dener_dds_setpoint* sp,
                                                    int32_t* fresh) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
-    need(sp, "setpoint");
-    need(fresh, "fresh");
+    require_not_null(sp, "setpoint");
+    require_not_null(fresh, "fresh");
     *fresh = node->impl.take_setpoint(drone, sp) ? 1 : 0;
   });
 }
 
 DENER_DDS_API dener_status dener_dds_publish_pose(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
-    need(pose, "pose");
+    require_not_null(pose, "pose");
     node->impl.publish_pose(drone, *pose);
   });
 }
 
 DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
                                                int32_t* fresh) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
-    need(pose, "pose");
-    need(fresh, "fresh");
+    require_not_null(pose, "pose");
+    require_not_null(fresh, "fresh");
     *fresh = node->impl.take_pose(drone, pose) ? 1 : 0;
   });
 }
 
 DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t engaged, const char* reason) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     if (reason) check_text(reason, 255, "reason");
     node->impl.publish_estop(engaged != 0, reason);
@@ -278,7 +240,7 @@ DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t
 }
 
 DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* engaged, int32_t* released) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
     bool e = false, r = false;
     node->impl.take_estop(&e, &r);
@@ -289,11 +251,11 @@ DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* e
 
 DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_t estop, const int32_t* modes,
                                                     size_t n_modes) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
-    need(modes, "modes");
+    require_not_null(modes, "modes");
     if (n_modes < static_cast<size_t>(node->impl.n_drones()))
-      throw Error(DENER_ERR_BUFFER_TOO_SMALL, "modes holds " + std::to_string(n_modes) + " values, the node has " +
+      fail(DENER_ERR_BUFFER_TOO_SMALL, "modes holds " + std::to_string(n_modes) + " values, the node has " +
                                                   std::to_string(node->impl.n_drones()) + " drones");
     node->impl.publish_status(estop != 0, modes);
   });
@@ -301,13 +263,13 @@ DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_
 
 DENER_DDS_API dener_status dener_dds_take_status(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
                                                  int32_t* fresh) {
-  return guarded([&] {
+  return guard(__func__, [&] {
     node_of(node);
-    need(estop, "estop");
-    need(modes, "modes");
-    need(fresh, "fresh");
+    require_not_null(estop, "estop");
+    require_not_null(modes, "modes");
+    require_not_null(fresh, "fresh");
     if (n_modes < static_cast<size_t>(node->impl.n_drones()))
-      throw Error(DENER_ERR_BUFFER_TOO_SMALL, "modes holds " + std::to_string(n_modes) + " values, the node has " +
+      fail(DENER_ERR_BUFFER_TOO_SMALL, "modes holds " + std::to_string(n_modes) + " values, the node has " +
                                                   std::to_string(node->impl.n_drones()) + " drones");
     // Into scratch first: nothing changes for the caller when no status came.
     int32_t e = *estop;

@@ -1,4 +1,4 @@
-// Internals of libdener_dds: the error type the entry points turn into a status, the clocks,
+// Internals of libdener_dds: its side of the C boundary, the clocks,
 // the domain registry and the node. Nothing here is exported (hidden visibility plus the
 // version script); only api.cpp's extern "C" functions are.
 #pragma once
@@ -6,26 +6,53 @@
 #include <dds/dds.h>
 #include <dener/dds.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "dener/boundary/boundary.hpp"
 
 namespace dener_dds {
 
-// A failure with the status the C entry point returns and the message dener_dds_last_error()
-// then gives.
-class Error : public std::runtime_error {
+// The boundary is dener/boundary/boundary.hpp's: a failure is a boundary::Error with the status
+// the C entry point returns; dds adds its own last error and Cyclone's return codes.
+using dener::boundary::Error;
+using dener::boundary::fail;
+using dener::boundary::require_not_null;
+
+struct LastErrorTag {};
+using LastError = dener::boundary::LastError<LastErrorTag>;  // dener_dds_last_error()
+
+// A Cyclone DDS call that returned a negative code: what was called, and the code.
+class CycloneError : public std::runtime_error {
  public:
-  Error(dener_status status, const std::string& msg) : std::runtime_error(msg), status_(status) {}
-  dener_status status() const { return status_; }
+  CycloneError(int32_t rc, const std::string& what) : std::runtime_error(what), rc_(rc) {}
+  int32_t rc() const noexcept { return rc_; }
 
  private:
-  dener_status status_;
+  int32_t rc_;
 };
 
-// Throws Error(DENER_ERR_IO, "<what>: <Cyclone's message>") when rc is negative; returns rc.
+// Throws CycloneError when rc is negative; returns rc.
 int32_t check_dds(int32_t rc, const std::string& what);
+
+// guard()'s hook: a CycloneError is DENER_ERR_IO, "<what>: <Cyclone's message> (Cyclone DDS
+// return code <rc>)".
+struct CycloneErrors {
+  dener::boundary::Failure operator()() const;
+};
+
+// Runs an entry point's body (see dener::boundary::guard).
+template <class F>
+dener_status guard(const char* function, F&& body) noexcept {
+  return dener::boundary::guard<LastError>(function, std::forward<F>(body), CycloneErrors{});
+}
+
+// The first published size of dener_dds_options (the smallest struct_size accepted).
+inline constexpr size_t kOptionsV1Size = sizeof(dener_dds_options);
 
 int64_t realtime_ns();
 double realtime_s();

@@ -1,4 +1,5 @@
-// Clocks, Cyclone return codes, and the per-process registry of DDS domains.
+// Clocks, Cyclone return codes (and their messages at the boundary), and the per-process
+// registry of DDS domains.
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -9,7 +10,16 @@ namespace dener_dds {
 
 int32_t check_dds(int32_t rc, const std::string& what) {
   if (rc >= 0) return rc;
-  throw Error(DENER_ERR_IO, what + ": " + dds_strretcode(rc) + " (Cyclone DDS return code " + std::to_string(rc) + ")");
+  throw CycloneError(rc, what);
+}
+
+dener::boundary::Failure CycloneErrors::operator()() const {
+  try {
+    throw;
+  } catch (const CycloneError& e) {
+    return {DENER_ERR_IO, std::string(e.what()) + ": " + dds_strretcode(e.rc()) + " (Cyclone DDS return code " +
+                              std::to_string(e.rc()) + ")"};
+  }
 }
 
 namespace {

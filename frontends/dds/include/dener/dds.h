@@ -34,8 +34,13 @@
  *  - Handles are opaque, made by dener_dds_node_create and freed by dener_dds_node_destroy;
  *    destroy(NULL) does nothing.
  *  - The options struct begins with uint32_t struct_size; fill it with
- *    dener_dds_options_default (which sets struct_size), then change fields. Fields are only
- *    ever appended; the library reads only the bytes struct_size covers.
+ *    dener_dds_options_default(&opts, sizeof opts) (which sets struct_size), then change
+ *    fields. Fields are only ever appended; the library reads only the bytes struct_size
+ *    covers. The rule is dener.h's, for every struct of the three libraries: a struct_size
+ *    (the argument of dener_dds_options_default, opts->struct_size of dener_dds_node_create)
+ *    is accepted if it is a size this library has published for dener_dds_options (the first
+ *    one or today's; so far one, its sizeof in this header), anything else is
+ *    DENER_ERR_STRUCT_SIZE.
  *  - Every pointer, index, size and enum is checked; nothing throws or aborts across the
  *    boundary.
  *  - Thread safety: distinct nodes may be used from distinct threads at once; one node must
