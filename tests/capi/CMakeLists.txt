@@ -46,3 +46,20 @@ set_target_properties(dener_eval_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQU
 target_compile_options(dener_eval_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_eval_c99 COMMAND dener_eval_c_test ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(capi_eval_c99 PROPERTIES LABELS capi)
+
+# One boundary for the three libraries from plain C99: every *_default, output and input struct
+# of libdener, libdener_render and libdener_dds follows the same struct_size rule, and a failing
+# call of each sets only its own last error. libdener_dds only when it is built.
+add_executable(dener_boundary_c_test test_boundary_c.c)
+target_link_libraries(dener_boundary_c_test PRIVATE dener dener_render)
+set(_dener_boundary_labels capi render)
+if(DENER_BUILD_DDS)
+  target_link_libraries(dener_boundary_c_test PRIVATE dener_dds)
+  target_compile_definitions(dener_boundary_c_test PRIVATE DENER_TEST_DDS)
+  list(APPEND _dener_boundary_labels dds)
+endif()
+set_target_properties(dener_boundary_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_boundary_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_boundary_c99 COMMAND dener_boundary_c_test)
+set_tests_properties(capi_boundary_c99 PROPERTIES LABELS "${_dener_boundary_labels}"
+  ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
