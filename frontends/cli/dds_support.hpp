@@ -1,6 +1,7 @@
 // What `dener deploy` and `dener simproxy` share: RAII over dds.h's node, status checks that
-// throw with dener_dds_last_error(), SIGINT/SIGTERM handling, a fixed-rate loop clock and a
-// timestamped log. Both commands use libdener_dds and libdener through their C ABIs only.
+// throw with dener_dds_last_error(), a fixed-rate loop clock that wakes for a signal
+// (signals.hpp) and a timestamped log. Both commands use libdener_dds and libdener through
+// their C ABIs only.
 #pragma once
 
 #include <dener/dds.h>
@@ -8,7 +9,6 @@
 
 #include <cerrno>
 #include <cmath>
-#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "capi.hpp"
+#include "signals.hpp"
 
 namespace dener_cli {
 
@@ -86,40 +87,6 @@ inline std::string topic_name(const dener_dds_node* node, int32_t topic, int32_t
 }
 
 // ---------------------------------------------------------------------------------------------
-// Signals: SIGINT/SIGTERM set a flag the loop polls; the loop then winds down (the drones land)
-// and the program exits 128 + signal, as `dener train` does. SA_RESETHAND: a second Ctrl-C
-// ends the program at once.
-
-inline volatile std::sig_atomic_t g_dds_signal = 0;
-
-extern "C" inline void dds_on_signal(int sig) { g_dds_signal = sig; }
-
-class DdsSignalGuard {
- public:
-  DdsSignalGuard() {
-    g_dds_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = dds_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~DdsSignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  DdsSignalGuard(const DdsSignalGuard&) = delete;
-  DdsSignalGuard& operator=(const DdsSignalGuard&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
-
-inline const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal"; }
-
-// ---------------------------------------------------------------------------------------------
 // A fixed-rate loop on CLOCK_MONOTONIC (the clock of dener_dds_monotonic): wait() sleeps until
 // the next period boundary; a loop that fell more than a period behind starts counting again
 // from now instead of rushing through the missed ticks.
@@ -135,7 +102,7 @@ class RateClock {
     ts.tv_sec = static_cast<time_t>(next_ / 1000000000);
     ts.tv_nsec = static_cast<long>(next_ % 1000000000);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-      if (g_dds_signal != 0) break;  // a signal: let the loop see it now
+      if (g_signal != 0) break;  // a signal: let the loop see it now
     }
     next_ += period_ns_;
   }

@@ -196,7 +196,7 @@ int run_deploy(const DeployOptions& opt) {
   check(dener_deploy_takeoff(deploy.get()), "dener_deploy_takeoff");
 
   // 3. The loop.
-  const DdsSignalGuard signals;
+  const SignalGuard signals;
   RateClock clock(cfg.rate_hz);
   bool estop = false, landing = false;
   double estop_t = -1, landing_t = 0, next_report = 1.0;
@@ -330,12 +330,12 @@ int run_deploy(const DeployOptions& opt) {
     }
 
     // Winding down: a signal or the end of --duration lands everyone (streamed), then exit.
-    if (!landing && (g_dds_signal != 0 || (opt.duration > 0 && t >= opt.duration))) {
+    if (!landing && (g_signal != 0 || (opt.duration > 0 && t >= opt.duration))) {
       landing = true;
       landing_t = t;
-      if (g_dds_signal != 0) {
-        end = signal_name(g_dds_signal);
-        exit_status = 128 + g_dds_signal;
+      if (g_signal != 0) {
+        end = signal_name(g_signal);
+        exit_status = 128 + g_signal;
       }
       check(dener_deploy_land(deploy.get()), "dener_deploy_land");
       log.line(true, "%s: landing every pursuer", end == "duration" ? "--duration reached" : end.c_str());

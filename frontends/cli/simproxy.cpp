@@ -267,7 +267,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   for (SimDrone& d : drones)
     if (d.evader) agents.push_back(&d);
 
-  const DdsSignalGuard signals;
+  const SignalGuard signals;
   RateClock clock(opt.rate);
   const double dt = 1.0 / opt.rate;
   double estop_t = -1, next_report = 1.0;
@@ -278,9 +278,9 @@ int run_simproxy(const SimproxyOptions& opt) {
   int exit_status = 0;
   for (;;) {
     const double t = dener_dds_monotonic() - t0;
-    if (g_dds_signal != 0) {
-      end = signal_name(g_dds_signal);
-      exit_status = 128 + g_dds_signal;
+    if (g_signal != 0) {
+      end = signal_name(g_signal);
+      exit_status = 128 + g_signal;
       log.line(true, "%s: stopping", end.c_str());
       break;
     }

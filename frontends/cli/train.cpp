@@ -45,45 +45,13 @@
 #include "config_file.hpp"
 #include "evaluate.hpp"
 #include "render_episode.hpp"
+#include "signals.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// Signals
-
-volatile std::sig_atomic_t g_signal = 0;
-
-extern "C" void on_signal(int sig) { g_signal = sig; }
-
-// Installs the SIGINT/SIGTERM handlers for the lifetime of the object. SA_RESETHAND: a second
-// Ctrl-C gets the default action and ends the program at once (files are written atomically, so
-// that never leaves a torn checkpoint).
-class SignalGuard {
- public:
-  SignalGuard() {
-    g_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers
