@@ -58,24 +58,10 @@ void validate(const DeployConfig& c) {
 
 Vec2 predict_position(const WorldConfig& w, bool evader, Vec2 p, Vec2 v, const double* u, int32_t steps) {
   const double accel = evader ? w.evader_accel : w.pursuer_accel;
-  const double max_speed = evader ? w.evader_max_speed : w.pursuer_max_speed;
-  const double keep = 1.0 - w.damping;
+  // The force World::step gives an action u when no contact acts, integrated by the world's
+  // own step, so one step matches a World step bit for bit.
   const Vec2 f{u[0] * accel, u[1] * accel};
-  for (int32_t s = 0; s < steps; ++s) {
-    // World::integrate's operations, in its order, so one step matches a World step bit for bit
-    // when no contact force acts.
-    v.x = v.x * keep;
-    v.y = v.y * keep;
-    v.x += (f.x / w.mass) * w.dt;
-    v.y += (f.y / w.mass) * w.dt;
-    const double speed = std::sqrt(v.x * v.x + v.y * v.y);
-    if (speed > max_speed) {
-      v.x = v.x / speed * max_speed;
-      v.y = v.y / speed * max_speed;
-    }
-    p.x += v.x * w.dt;
-    p.y += v.y * w.dt;
-  }
+  for (int32_t s = 0; s < steps; ++s) World::integrate_agent(w, evader, f, p, v);
   return p;
 }
 

@@ -141,23 +141,24 @@ void World::apply_contact_forces() {
   }
 }
 
-void World::integrate() {
-  const double keep = 1.0 - cfg_.damping;
-  for (int32_t i = 0; i < n_agents_; ++i) {
-    Vec2& v = vel_[i];
-    v.x = v.x * keep;
-    v.y = v.y * keep;
-    v.x += (force_[i].x / cfg_.mass) * cfg_.dt;
-    v.y += (force_[i].y / cfg_.mass) * cfg_.dt;
-    const double max_speed = is_evader(i) ? cfg_.evader_max_speed : cfg_.pursuer_max_speed;
-    const double speed = std::sqrt(v.x * v.x + v.y * v.y);
-    if (speed > max_speed) {
-      v.x = v.x / speed * max_speed;
-      v.y = v.y / speed * max_speed;
-    }
-    pos_[i].x += v.x * cfg_.dt;
-    pos_[i].y += v.y * cfg_.dt;
+void World::integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec2& pos, Vec2& vel) {
+  const double keep = 1.0 - cfg.damping;
+  vel.x = vel.x * keep;
+  vel.y = vel.y * keep;
+  vel.x += (force.x / cfg.mass) * cfg.dt;
+  vel.y += (force.y / cfg.mass) * cfg.dt;
+  const double max_speed = evader ? cfg.evader_max_speed : cfg.pursuer_max_speed;
+  const double speed = std::sqrt(vel.x * vel.x + vel.y * vel.y);
+  if (speed > max_speed) {
+    vel.x = vel.x / speed * max_speed;
+    vel.y = vel.y / speed * max_speed;
   }
+  pos.x += vel.x * cfg.dt;
+  pos.y += vel.y * cfg.dt;
+}
+
+void World::integrate() {
+  for (int32_t i = 0; i < n_agents_; ++i) integrate_agent(cfg_, is_evader(i), force_[i], pos_[i], vel_[i]);
 }
 
 void World::ensure_grids() const {

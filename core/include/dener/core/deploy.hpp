@@ -85,8 +85,7 @@ struct DeployStatus {
 };
 
 // The free-flight prediction of the mapping above, in world units: `steps` world steps of
-// force accel * u from (p, v), with the world's damping, mass, max_speed and dt, in the same
-// floating-point order as World::integrate.
+// force accel * u from (p, v), each one World::integrate_agent (the world's own step).
 Vec2 predict_position(const WorldConfig& world, bool evader, Vec2 p, Vec2 v, const double* u, int32_t steps);
 
 class Deployment {

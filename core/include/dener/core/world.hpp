@@ -78,6 +78,12 @@ class World {
 
   double radius(int32_t agent) const { return is_evader(agent) ? cfg_.evader_radius : cfg_.pursuer_radius; }
 
+  // One agent's motion in one step under the total force on it: damping, force / mass, the
+  // speed cap, then the position (the header's formula). World::step runs it for every agent;
+  // the deployment's prediction runs the same function, so that its steps match World::step
+  // bit for bit when no contact force acts.
+  static void integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec2& pos, Vec2& vel);
+
  private:
   void apply_contact_forces();
   void integrate();
