@@ -41,15 +41,11 @@ learn::TrainerConfig from_c(const dener_trainer_config* cfg);
 DeployConfig from_c(const dener_deploy_config* cfg, const DeployConfig& base);
 run::RunConfig from_c(const dener_run_config* cfg);
 
-// Fill a caller's config struct with defaults (the *_config_default calls): struct_size must be
-// a size of T this library knows.
+// Fill a caller's config struct with defaults (the *_config_default calls): the boundary's rule,
+// with the argument named "cfg" as dener.h names it.
 template <class T>
-void write_default(T* cfg, size_t struct_size, size_t min_size, const T& defaults) {
-  require_not_null(cfg, "cfg");
-  if (!known_size<T>(struct_size, min_size))
-    fail(Errc::struct_size, "struct_size = " + std::to_string(struct_size) + " is not a size this library knows (expected " +
-                                std::to_string(sizeof(T)) + ")");
-  write_sized(cfg, defaults, struct_size);
+void write_default(T* cfg, size_t struct_size, size_t first_size, const T& defaults) {
+  boundary::write_default(cfg, "cfg", struct_size, first_size, defaults);
 }
 
 }  // namespace dener::capi
