@@ -232,87 +232,94 @@ void select_and_write(std::vector<Candidate>& cand, int32_t k, int32_t* out) {
   for (int32_t r = 0; r < k; ++r) out[r] = cand[static_cast<size_t>(r)].second;
 }
 
-// kNN: the k_eff = min(k, n - 1) nearest others of every agent, in increasing (dist, index).
-void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScratch& s) {
-  const int32_t k_eff = std::max<int32_t>(0, std::min<int32_t>(k, n - 1));
+// net's kNN shape: every set holds exactly k_eff agents, so the offsets are i * k_eff.
+void size_knn_network(int32_t n, int32_t k_eff, Network& net) {
   net.offsets.resize(static_cast<size_t>(n) + 1);
   for (int32_t i = 0; i <= n; ++i) net.offsets[i] = i * k_eff;  // n * k_eff < 2^31: n <= 2 * kMaxAgents
   net.indices.resize(static_cast<size_t>(n) * static_cast<size_t>(k_eff));
-  if (k_eff == 0) return;
-  auto out_of = [&](int32_t i) { return net.indices.data() + static_cast<size_t>(i) * static_cast<size_t>(k_eff); };
-  auto& cand = s.candidates;
-  const bool insert = k_eff <= kMaxInsertK;
+}
 
-  // Cells sized so that one holds about k agents at the mean density of the bounding box.
-  const Extent e = extent_of(pos, n);
+// Agent i's row of a kNN output with k entries per agent.
+int32_t* knn_row(int32_t* out, int32_t i, int32_t k) { return out + static_cast<size_t>(i) * static_cast<size_t>(k); }
+
+// Grid cells sized so that one holds about k agents at the mean density of the bounding box.
+double knn_cell_size(const Extent& e, int32_t n, int32_t k_eff) {
   const double w = e.width(), h = e.height();
   double cell = std::max(std::sqrt(w * h * k_eff / n), std::max(w, h) * k_eff / n);
   if (!(cell > 0.0)) cell = 1.0;  // all agents at one point
-  // All pairs for small worlds, for k_eff = n - 1 (the output is n (n - 1) anyway), and for
-  // coordinates so far apart that the grid's arithmetic would overflow.
-  if (k_eff == n - 1 || n <= kSmallN || !std::isfinite(cell) || !std::isfinite(w + h)) {
-    if (n <= kSmallN && k_eff < n - 1 && k_eff <= 4) {
-      switch (k_eff) {
-        case 1: knn_all_pairs_lanes<1>(pos, n, out_of(0), cand); break;
-        case 2: knn_all_pairs_lanes<2>(pos, n, out_of(0), cand); break;
-        case 3: knn_all_pairs_lanes<3>(pos, n, out_of(0), cand); break;
-        default: knn_all_pairs_lanes<4>(pos, n, out_of(0), cand); break;
-      }
-    } else if (insert && k_eff < n - 1) {
-      TopK best(cand, k_eff);
-      for (int32_t i = 0; i < n; ++i) {
-        best.clear();
-        for (int32_t j = 0; j < n; ++j)
-          if (j != i) best.offer(dist2(pos[i], pos[j]), j);
-        best.write(out_of(i));
-      }
-    } else {
-      for (int32_t i = 0; i < n; ++i) {
-        cand.clear();
-        for (int32_t j = 0; j < n; ++j)
-          if (j != i) cand.emplace_back(dist(pos[i], pos[j]), j);
-        select_and_write(cand, k_eff, out_of(i));
-      }
-    }
-    return;
-  }
+  return cell;
+}
 
-  order_by_cell(pos, n, cell, s);
-  const Vec2* op = s.ordered_pos.data();
-  const int32_t* order = s.order.data();
-  // ring_clearance and the cell assignment are computed in floating point, so an unvisited
-  // agent may sit a few ulps closer than the clearance; stop only with a margin far above that.
-  const double slack = 1e-10 * (e.max_abs() + w + h + cell);
-  // Rings 0, 1, ... around the agent's cell until the k-th best is strictly nearer than
-  // everything not visited yet: an unvisited agent can then neither be nearer nor tie.
-  auto search = [&](int32_t q, auto&& offer, auto&& kth_or_inf) {
-    const Vec2 p = op[q];
-    for (int32_t ring = 0;; ++ring) {
-      const bool inside = s.grid.for_each_in_ring(p, ring, [&](int32_t r) {
-        if (r != q) offer(dist2(p, op[r]), order[r]);
-      });
-      if (!inside) return;  // the earlier rings covered the whole grid
-      if (kth_or_inf() + slack < s.grid.ring_clearance(p, ring)) return;
+// The kNN of every agent by all pairs: small k through the lanes, up to kMaxInsertK by
+// insertion, else (and for k_eff = n - 1, where every other agent is kept) by selection.
+void knn_all_pairs(int32_t k_eff, const Vec2* pos, int32_t n, int32_t* out, std::vector<Candidate>& cand) {
+  if (n <= kSmallN && k_eff < n - 1 && k_eff <= 4) {
+    switch (k_eff) {
+      case 1: knn_all_pairs_lanes<1>(pos, n, out, cand); break;
+      case 2: knn_all_pairs_lanes<2>(pos, n, out, cand); break;
+      case 3: knn_all_pairs_lanes<3>(pos, n, out, cand); break;
+      default: knn_all_pairs_lanes<4>(pos, n, out, cand); break;
     }
-  };
-
-  if (insert) {
+  } else if (k_eff <= kMaxInsertK && k_eff < n - 1) {
     TopK best(cand, k_eff);
-    for (int32_t q = 0; q < n; ++q) {
+    for (int32_t i = 0; i < n; ++i) {
       best.clear();
-      search(
-          q, [&](double d2, int32_t j) { best.offer(d2, j); },
-          [&] { return best.full() ? best.kth() : kInf; });
-      best.write(out_of(order[q]));
+      for (int32_t j = 0; j < n; ++j)
+        if (j != i) best.offer(dist2(pos[i], pos[j]), j);
+      best.write(knn_row(out, i, k_eff));
     }
-    return;
+  } else {
+    for (int32_t i = 0; i < n; ++i) {
+      cand.clear();
+      for (int32_t j = 0; j < n; ++j)
+        if (j != i) cand.emplace_back(dist(pos[i], pos[j]), j);
+      select_and_write(cand, k_eff, knn_row(out, i, k_eff));
+    }
   }
+}
+
+// The agents reordered by grid cell (order_by_cell) and what the ring search needs of them.
+struct CellOrder {
+  const SpatialGrid& grid;
+  const Vec2* pos;       // pos[q]: the position of the agent in slot q
+  const int32_t* agent;  // agent[q]: its index
+  double slack;          // the stopping margin of the ring search
+};
+
+// Rings 0, 1, ... around slot q's cell until the k-th best is strictly nearer than everything
+// not visited yet: an unvisited agent can then neither be nearer nor tie. offer(d2, j) takes
+// each candidate, kth_or_inf() gives the k-th best distance so far (infinity while fewer).
+template <class Offer, class KthOrInf>
+void search_rings(const CellOrder& c, int32_t q, Offer&& offer, KthOrInf&& kth_or_inf) {
+  const Vec2 p = c.pos[q];
+  for (int32_t ring = 0;; ++ring) {
+    const bool inside = c.grid.for_each_in_ring(p, ring, [&](int32_t r) {
+      if (r != q) offer(dist2(p, c.pos[r]), c.agent[r]);
+    });
+    if (!inside) return;  // the earlier rings covered the whole grid
+    if (kth_or_inf() + c.slack < c.grid.ring_clearance(p, ring)) return;
+  }
+}
+
+// The kNN of every agent through the grid, the k best kept by insertion (k <= kMaxInsertK).
+void knn_grid_insert(const CellOrder& c, int32_t n, int32_t k_eff, int32_t* out, std::vector<Candidate>& cand) {
+  TopK best(cand, k_eff);
+  for (int32_t q = 0; q < n; ++q) {
+    best.clear();
+    search_rings(
+        c, q, [&](double d2, int32_t j) { best.offer(d2, j); }, [&] { return best.full() ? best.kth() : kInf; });
+    best.write(knn_row(out, c.agent[q], k_eff));
+  }
+}
+
+// The kNN of every agent through the grid, the k best kept by selection (large k).
+void knn_grid_select(const CellOrder& c, int32_t n, int32_t k_eff, int32_t* out, std::vector<Candidate>& cand) {
   const auto keep = static_cast<std::ptrdiff_t>(k_eff);
   for (int32_t q = 0; q < n; ++q) {
     cand.clear();
     double kth = kInf;
-    search(
-        q, [&](double d2, int32_t j) { cand.emplace_back(std::sqrt(d2), j); },
+    search_rings(
+        c, q, [&](double d2, int32_t j) { cand.emplace_back(std::sqrt(d2), j); },
         [&] {
           // Keep only the k_eff best so far; the k-th of them bounds what still matters.
           if (cand.size() < static_cast<size_t>(k_eff)) return kInf;
@@ -325,8 +332,35 @@ void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScrat
           }
           return kth;
         });
-    select_and_write(cand, k_eff, out_of(order[q]));
+    select_and_write(cand, k_eff, knn_row(out, c.agent[q], k_eff));
   }
+}
+
+// kNN: the k_eff = min(k, n - 1) nearest others of every agent, in increasing (dist, index).
+void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScratch& s) {
+  const int32_t k_eff = std::max<int32_t>(0, std::min<int32_t>(k, n - 1));
+  size_knn_network(n, k_eff, net);
+  if (k_eff == 0) return;
+  int32_t* out = net.indices.data();
+
+  const Extent e = extent_of(pos, n);
+  const double cell = knn_cell_size(e, n, k_eff);
+  // All pairs for small worlds, for k_eff = n - 1 (the output is n (n - 1) anyway), and for
+  // coordinates so far apart that the grid's arithmetic would overflow.
+  if (k_eff == n - 1 || n <= kSmallN || !std::isfinite(cell) || !std::isfinite(e.width() + e.height())) {
+    knn_all_pairs(k_eff, pos, n, out, s.candidates);
+    return;
+  }
+
+  order_by_cell(pos, n, cell, s);
+  // ring_clearance and the cell assignment are computed in floating point, so an unvisited
+  // agent may sit a few ulps closer than the clearance; stop only with a margin far above that.
+  const double slack = 1e-10 * (e.max_abs() + e.width() + e.height() + cell);
+  const CellOrder c{s.grid, s.ordered_pos.data(), s.order.data(), slack};
+  if (k_eff <= kMaxInsertK)
+    knn_grid_insert(c, n, k_eff, out, s.candidates);
+  else
+    knn_grid_select(c, n, k_eff, out, s.candidates);
 }
 
 // hops_to_target[i]: fewest hops from i along the directed N to a target (index >= n_pursuers),
