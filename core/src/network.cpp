@@ -387,6 +387,152 @@ void hops_to_targets(const Network& net, int32_t n_pursuers, int32_t max_hops, s
   }
 }
 
+// R^NP, `shortest`: c_h for the fewest hops h <= hops from pursuer i to a target, else 0.
+void shortest_reward(const Network& net, int32_t np, int32_t hops, const std::array<double, 3>& c, double* r_np,
+                     NetworkScratch& s) {
+  hops_to_targets(net, np, hops, s.hops_to_target);
+  for (int32_t i = 0; i < np; ++i) {
+    const int32_t h = s.hops_to_target[i];
+    r_np[i] = h <= hops ? c[static_cast<size_t>(h - 1)] : 0.0;
+  }
+}
+
+// term1 of every node: w1 = A t, the targets among its neighbours.
+void one_hop_walks(const Network& net, int32_t np, std::vector<int64_t>& w1) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  w1.resize(static_cast<size_t>(n));
+  for (int32_t j = 0; j < n; ++j) {
+    int64_t t = 0;
+    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += idx[e] >= np ? 1 : 0;
+    w1[j] = t;
+  }
+}
+
+// term2 of nodes [0, n_nodes): w2 = A w1 (the rest of w2 keeps its size, not its values).
+void two_hop_walks(const Network& net, int32_t n_nodes, const std::vector<int64_t>& w1, std::vector<int64_t>& w2) {
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  w2.resize(static_cast<size_t>(net.n_nodes()));
+  for (int32_t j = 0; j < n_nodes; ++j) {
+    int64_t t = 0;
+    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += w1[idx[e]];
+    w2[j] = t;
+  }
+}
+
+int32_t max_out_degree(const Network& net) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  int32_t max_degree = 0;
+  for (int32_t j = 0; j < n; ++j) max_degree = std::max(max_degree, off[j + 1] - off[j]);
+  return max_degree;
+}
+
+// term3 of the pursuers, w3 = A w2 - back * w1, for sparse sets: back_i only matters when
+// (A t)_i > 0; then look for i in each N_j directly: at most kMaxScanDegree checks per edge.
+void three_hop_walks_by_scan(const Network& net, int32_t np, NetworkScratch& s) {
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  auto& w3 = s.walk3;
+  for (int32_t i = 0; i < np; ++i) {
+    int64_t t = 0, back = 0;
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) t += w2[idx[e]];
+    if (w1[i] > 0) {
+      for (int32_t e = off[i]; e < off[i + 1]; ++e) {
+        const int32_t j = idx[e];
+        for (int32_t f = off[j]; f < off[j + 1]; ++f) back += idx[f] == i ? 1 : 0;
+      }
+    }
+    w3[i] = t - back * w1[i];
+  }
+}
+
+// The transposed graph into s.in_offsets / s.in_indices: the in-edges of every node, sources
+// ascending (a counting sort of the edges by target).
+void transpose(const Network& net, NetworkScratch& s) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  auto& in_off = s.in_offsets;
+  auto& in_idx = s.in_indices;
+  auto& cursor = s.queue;
+  in_off.assign(static_cast<size_t>(n) + 1, 0);
+  for (int64_t e = 0; e < net.n_edges(); ++e) ++in_off[static_cast<size_t>(idx[e]) + 1];
+  for (int32_t j = 0; j < n; ++j) in_off[j + 1] += in_off[j];
+  cursor.assign(in_off.begin(), in_off.end() - 1);
+  in_idx.resize(static_cast<size_t>(net.n_edges()));
+  for (int32_t i = 0; i < n; ++i)
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) in_idx[static_cast<size_t>(cursor[idx[e]]++)] = i;
+}
+
+// term3 of the pursuers for dense sets: back_i = |N_i intersect In_i|, by stamping N_i and
+// scanning the in-edges of i.
+void three_hop_walks_by_transpose(const Network& net, int32_t np, NetworkScratch& s) {
+  transpose(net, s);
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  const auto& in_off = s.in_offsets;
+  const auto& in_idx = s.in_indices;
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  auto& w3 = s.walk3;
+  auto& stamp = s.stamp;
+  stamp.assign(static_cast<size_t>(net.n_nodes()), -1);
+  for (int32_t i = 0; i < np; ++i) {
+    int64_t t = 0;
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) {
+      t += w2[idx[e]];
+      stamp[idx[e]] = i;
+    }
+    int64_t back = 0;
+    if (w1[i] > 0)
+      for (int32_t e = in_off[i]; e < in_off[i + 1]; ++e) back += stamp[in_idx[e]] == i ? 1 : 0;
+    w3[i] = t - back * w1[i];
+  }
+}
+
+// term3 of the pursuers into s.walk3 (needs walk1 and walk2 of every node).
+void three_hop_walks(const Network& net, int32_t np, NetworkScratch& s) {
+  s.walk3.resize(static_cast<size_t>(np));
+  if (max_out_degree(net) <= kMaxScanDegree)
+    three_hop_walks_by_scan(net, np, s);
+  else
+    three_hop_walks_by_transpose(net, np, s);
+}
+
+// r_np = c_1 term1 + c_2 term2 + c_3 term3, the terms up to `hops`.
+void weigh_walks(const std::array<double, 3>& c, int32_t hops, int32_t np, const NetworkScratch& s, double* r_np) {
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  const auto& w3 = s.walk3;
+  for (int32_t i = 0; i < np; ++i) {
+    double r = c[0] * static_cast<double>(w1[i]);
+    if (hops >= 2) r += c[1] * static_cast<double>(w2[i]);
+    if (hops >= 3) r += c[2] * static_cast<double>(w3[i]);
+    r_np[i] = r;
+  }
+}
+
+// R^NP, `walks`: with adjacency A and target indicator t (t_i = 0 for every pursuer i),
+//   term1 = (A t)_i, term2 = (A A t)_i (k = i would contribute t_i = 0),
+//   term3 = (A A A t)_i - back_i (A t)_i, back_i = #{j in N_i : i in N_j}: the walks
+//   i -> j -> i -> l that k != i removes; l = i contributes t_i = 0.
+void walks_reward(const Network& net, int32_t np, int32_t hops, const std::array<double, 3>& c, double* r_np,
+                  NetworkScratch& s) {
+  if (hops == 0) {
+    for (int32_t i = 0; i < np; ++i) r_np[i] = 0.0;
+    return;
+  }
+  one_hop_walks(net, np, s.walk1);
+  if (hops >= 2) two_hop_walks(net, hops >= 3 ? net.n_nodes() : np, s.walk1, s.walk2);  // term3 needs all of walk2
+  if (hops >= 3) three_hop_walks(net, np, s);
+  weigh_walks(c, hops, np, s, r_np);
+}
+
 }  // namespace
 
 void build_network(const NetworkParams& params, const Vec2* pos, int32_t n_agents, Network& net,
@@ -413,96 +559,10 @@ void network_reward(const NpParams& params, const Network& net, int32_t n_pursue
   const int32_t np = std::min(np_all, n);
   for (int32_t i = np; i < np_all; ++i) r_np[i] = 0.0;  // pursuers the network does not know
   const int32_t hops = std::clamp<int32_t>(params.hops, 0, 3);
-  const auto& c = params.weights;
-  const int32_t* off = net.offsets.data();
-  const int32_t* idx = net.indices.data();
-
-  if (params.semantics == NpSemantics::shortest) {
-    hops_to_targets(net, np, hops, s.hops_to_target);
-    for (int32_t i = 0; i < np; ++i) {
-      const int32_t h = s.hops_to_target[i];
-      r_np[i] = h <= hops ? c[static_cast<size_t>(h - 1)] : 0.0;
-    }
-    return;
-  }
-
-  // walks: with adjacency A and target indicator t (t_i = 0 for every pursuer i),
-  //   term1 = (A t)_i, term2 = (A A t)_i (k = i would contribute t_i = 0),
-  //   term3 = (A A A t)_i - back_i (A t)_i, back_i = #{j in N_i : i in N_j}: the walks
-  //   i -> j -> i -> l that k != i removes; l = i contributes t_i = 0.
-  if (hops == 0) {
-    for (int32_t i = 0; i < np; ++i) r_np[i] = 0.0;
-    return;
-  }
-  auto& w1 = s.walk1;
-  auto& w2 = s.walk2;
-  auto& w3 = s.walk3;
-  w1.resize(static_cast<size_t>(n));
-  for (int32_t j = 0; j < n; ++j) {
-    int64_t t = 0;
-    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += idx[e] >= np ? 1 : 0;
-    w1[j] = t;
-  }
-  const int32_t w2_nodes = hops >= 3 ? n : np;  // term3 needs walk2 of every node
-  if (hops >= 2) {
-    w2.resize(static_cast<size_t>(n));
-    for (int32_t j = 0; j < w2_nodes; ++j) {
-      int64_t t = 0;
-      for (int32_t e = off[j]; e < off[j + 1]; ++e) t += w1[idx[e]];
-      w2[j] = t;
-    }
-  }
-  if (hops >= 3) {
-    w3.resize(static_cast<size_t>(np));
-    int32_t max_degree = 0;
-    for (int32_t j = 0; j < n; ++j) max_degree = std::max(max_degree, off[j + 1] - off[j]);
-    if (max_degree <= kMaxScanDegree) {
-      // back_i only matters when (A t)_i > 0; then look for i in each N_j directly: at most
-      // kMaxScanDegree checks per edge.
-      for (int32_t i = 0; i < np; ++i) {
-        int64_t t = 0, back = 0;
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) t += w2[idx[e]];
-        if (w1[i] > 0) {
-          for (int32_t e = off[i]; e < off[i + 1]; ++e) {
-            const int32_t j = idx[e];
-            for (int32_t f = off[j]; f < off[j + 1]; ++f) back += idx[f] == i ? 1 : 0;
-          }
-        }
-        w3[i] = t - back * w1[i];
-      }
-    } else {
-      // Dense sets: in-edges by counting sort, then back_i = |N_i intersect In_i| by stamps.
-      auto& in_off = s.in_offsets;
-      auto& in_idx = s.in_indices;
-      auto& cursor = s.queue;
-      auto& stamp = s.stamp;
-      in_off.assign(static_cast<size_t>(n) + 1, 0);
-      for (int64_t e = 0; e < net.n_edges(); ++e) ++in_off[static_cast<size_t>(idx[e]) + 1];
-      for (int32_t j = 0; j < n; ++j) in_off[j + 1] += in_off[j];
-      cursor.assign(in_off.begin(), in_off.end() - 1);
-      in_idx.resize(static_cast<size_t>(net.n_edges()));
-      for (int32_t i = 0; i < n; ++i)
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) in_idx[static_cast<size_t>(cursor[idx[e]]++)] = i;
-      stamp.assign(static_cast<size_t>(n), -1);
-      for (int32_t i = 0; i < np; ++i) {
-        int64_t t = 0;
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) {
-          t += w2[idx[e]];
-          stamp[idx[e]] = i;
-        }
-        int64_t back = 0;
-        if (w1[i] > 0)
-          for (int32_t e = in_off[i]; e < in_off[i + 1]; ++e) back += stamp[in_idx[e]] == i ? 1 : 0;
-        w3[i] = t - back * w1[i];
-      }
-    }
-  }
-  for (int32_t i = 0; i < np; ++i) {
-    double r = c[0] * static_cast<double>(w1[i]);
-    if (hops >= 2) r += c[1] * static_cast<double>(w2[i]);
-    if (hops >= 3) r += c[2] * static_cast<double>(w3[i]);
-    r_np[i] = r;
-  }
+  if (params.semantics == NpSemantics::shortest)
+    shortest_reward(net, np, hops, params.weights, r_np, s);
+  else
+    walks_reward(net, np, hops, params.weights, r_np, s);
 }
 
 NetworkStats network_stats(const NpParams& params, const Network& net, int32_t n_pursuers,
