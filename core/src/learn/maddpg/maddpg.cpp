@@ -111,17 +111,16 @@ void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64
     }
 }
 
-Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+void Maddpg::gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx) {
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   const int32_t na = layout_.n_agents;
-  const float gamma = static_cast<float>(cfg_.gamma), tau = static_cast<float>(cfg_.tau);
-  const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
-  const bool update_actors = rounds_ % cfg_.policy_delay == 0;
-
-  // The stored joint actions, and every agent's target action on the next observations.
   act_buf_.resize(2 * na, n);
   for (Eigen::Index b = 0; b < n; ++b) std::copy(buf.act(idx[b]), buf.act(idx[b]) + 2 * na, &act_buf_(0, b));
-  next_act_.resize(2 * na, n);
+}
+
+void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  next_act_.resize(2 * layout_.n_agents, n);
   for (Unit& u : units_) {
     gather_obs(buf, idx, u, true, u.next_obs);
     const Mat& pre = mlp_forward(u.actor_target, u.next_obs, u.target_cache);
@@ -134,65 +133,93 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
           next_act_(2 * u.agents[k] + d, b) = clip1(a);
         }
   }
+}
+
+void Maddpg::td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  const float gamma = static_cast<float>(cfg_.gamma);
+  u.q_next = mlp_forward(u.critic_target[0], u.x_next, u.target_cache);
+  for (size_t c = 1; c < u.critic_target.size(); ++c)
+    u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], u.x_next, u.target_cache));
+  u.y.resize(1, static_cast<Eigen::Index>(u.agents.size()) * n);
+  for (size_t k = 0; k < u.agents.size(); ++k)
+    for (Eigen::Index b = 0; b < n; ++b) {
+      const Eigen::Index col = static_cast<Eigen::Index>(k) * n + b;
+      const float r = buf.rew(idx[b])[u.agents[k]];
+      u.y(0, col) = r + gamma * (1.0f - buf.done(idx[b])) * u.q_next(0, col);
+    }
+}
+
+double Maddpg::update_critics(Unit& u) {
+  const Eigen::Index cols = u.x.cols();
+  const float clip = static_cast<float>(cfg_.grad_clip);
+  double loss = 0.0;
+  for (size_t c = 0; c < u.critic.size(); ++c) {
+    const Mat& q = mlp_forward(u.critic[c], u.x, u.critic_cache);
+    u.dq = q - u.y;
+    if (c == 0) loss = u.dq.squaredNorm() / static_cast<double>(cols);
+    u.dq *= 2.0f / static_cast<float>(cols);
+    u.critic_grad[c].set_zero();
+    mlp_backward(u.critic[c], u.x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
+    clip_grad_norm_per_tensor(u.critic_grad[c], clip);
+    u.critic_opt[c].step(u.critic[c], u.critic_grad[c]);
+  }
+  return loss;
+}
+
+double Maddpg::update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
+  const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
+  // The critic's input with each of the unit's agents' stored action replaced by mu(o).
+  gather_obs(buf, idx, u, false, u.obs);
+  u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
+  u.act = u.pre.array().tanh();
+  u.x_actor = u.x;
+  const Eigen::Index act_row = critic_dim(u) - 2 * layout_.n_agents;
+  for (size_t k = 0; k < u.agents.size(); ++k)
+    u.x_actor.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
+        u.act.middleCols(static_cast<Eigen::Index>(k) * n, n);
+  const Mat& q = mlp_forward(u.critic[0], u.x_actor, u.critic_cache);
+  const double loss = -q.mean() + reg * u.pre.squaredNorm() / static_cast<double>(u.pre.size());
+  // Back through the critic to the actions, through tanh and the penalty to the actor.
+  u.dq.setConstant(1, cols, -1.0f / static_cast<float>(cols));
+  mlp_backward(u.critic[0], u.x_actor, u.critic_cache, u.dq, nullptr, &u.dx);
+  u.dpre.resize(2, cols);
+  for (size_t k = 0; k < u.agents.size(); ++k)
+    u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n) =
+        u.dx.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n);
+  u.dpre.array() = u.dpre.array() * (1.0f - u.act.array().square()) +
+                   (2.0f * reg / static_cast<float>(u.pre.size())) * u.pre.array();
+  u.actor_grad.set_zero();
+  mlp_backward(u.actor, u.obs, u.actor_cache, u.dpre, &u.actor_grad, nullptr);
+  clip_grad_norm_per_tensor(u.actor_grad, clip);
+  u.actor_opt[0].step(u.actor, u.actor_grad);
+  return loss;
+}
+
+void Maddpg::update_targets(Unit& u) {
+  const float tau = static_cast<float>(cfg_.tau);
+  u.actor_target.polyak_from(u.actor, tau);
+  for (size_t c = 0; c < u.critic.size(); ++c) u.critic_target[c].polyak_from(u.critic[c], tau);
+}
+
+Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+  const bool update_actors = rounds_ % cfg_.policy_delay == 0;
+  gather_joint_actions(buf, idx);
+  target_joint_actions(buf, idx, rng);
 
   Losses losses;
   int32_t actor_updates = 0;
   for (Unit& u : units_) {
-    const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
     build_critic_input(buf, idx, u, false, act_buf_, u.x);
     build_critic_input(buf, idx, u, true, next_act_, u.x_next);
-
-    // TD target y = r + gamma (1 - done) min_c Q'_c(s', a').
-    u.q_next = mlp_forward(u.critic_target[0], u.x_next, u.target_cache);
-    for (size_t c = 1; c < u.critic_target.size(); ++c)
-      u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], u.x_next, u.target_cache));
-    u.y.resize(1, cols);
-    for (size_t k = 0; k < u.agents.size(); ++k)
-      for (Eigen::Index b = 0; b < n; ++b) {
-        const Eigen::Index col = static_cast<Eigen::Index>(k) * n + b;
-        const float r = buf.rew(idx[b])[u.agents[k]];
-        u.y(0, col) = r + gamma * (1.0f - buf.done(idx[b])) * u.q_next(0, col);
-      }
-
-    for (size_t c = 0; c < u.critic.size(); ++c) {
-      const Mat& q = mlp_forward(u.critic[c], u.x, u.critic_cache);
-      u.dq = q - u.y;
-      if (c == 0) losses.critic += u.dq.squaredNorm() / static_cast<double>(cols);
-      u.dq *= 2.0f / static_cast<float>(cols);
-      u.critic_grad[c].set_zero();
-      mlp_backward(u.critic[c], u.x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
-      clip_grad_norm_per_tensor(u.critic_grad[c], clip);
-      u.critic_opt[c].step(u.critic[c], u.critic_grad[c]);
-    }
-
+    td_targets(buf, idx, u);
+    losses.critic += update_critics(u);
     if (!update_actors) continue;
-    // Actor: maximise Q_0(s, a_1 .. mu(o_i) .. a_n) + a small penalty on the pre-tanh values.
-    gather_obs(buf, idx, u, false, u.obs);
-    u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
-    u.act = u.pre.array().tanh();
-    u.x_actor = u.x;
-    const Eigen::Index act_row = critic_dim(u) - 2 * na;
-    for (size_t k = 0; k < u.agents.size(); ++k)
-      u.x_actor.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
-          u.act.middleCols(static_cast<Eigen::Index>(k) * n, n);
-    const Mat& q = mlp_forward(u.critic[0], u.x_actor, u.critic_cache);
-    losses.actor += -q.mean() + reg * u.pre.squaredNorm() / static_cast<double>(u.pre.size());
+    losses.actor += update_actor(buf, idx, u);
     ++actor_updates;
-    u.dq.setConstant(1, cols, -1.0f / static_cast<float>(cols));
-    mlp_backward(u.critic[0], u.x_actor, u.critic_cache, u.dq, nullptr, &u.dx);
-    u.dpre.resize(2, cols);
-    for (size_t k = 0; k < u.agents.size(); ++k)
-      u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n) =
-          u.dx.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n);
-    u.dpre.array() = u.dpre.array() * (1.0f - u.act.array().square()) +
-                     (2.0f * reg / static_cast<float>(u.pre.size())) * u.pre.array();
-    u.actor_grad.set_zero();
-    mlp_backward(u.actor, u.obs, u.actor_cache, u.dpre, &u.actor_grad, nullptr);
-    clip_grad_norm_per_tensor(u.actor_grad, clip);
-    u.actor_opt[0].step(u.actor, u.actor_grad);
-
-    u.actor_target.polyak_from(u.actor, tau);
-    for (size_t c = 0; c < u.critic.size(); ++c) u.critic_target[c].polyak_from(u.critic[c], tau);
+    update_targets(u);
   }
   losses.critic /= static_cast<double>(units_.size());
   if (actor_updates > 0)

@@ -69,6 +69,20 @@ class Maddpg {
   void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next, Mat& out) const;
   void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
                           const Mat& joint_actions, Mat& out) const;
+  // The parts of update(), in its order.
+  // act_buf_: the stored joint actions of the batch.
+  void gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx);
+  // next_act_: every agent's target action on the next observations (with TD3's smoothing).
+  void target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng);
+  // u.y: the TD targets r + gamma (1 - done) min_c Q'_c(s', a'), from u.x_next.
+  void td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
+  // One Adam step of each critic towards u.y; returns the first critic's TD loss.
+  double update_critics(Unit& u);
+  // One Adam step of the actor, maximising Q_0(s, a_1 .. mu(o_i) .. a_n) with a small penalty
+  // on the pre-tanh values; returns its loss.
+  double update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
+  // The Polyak step of the unit's target networks.
+  void update_targets(Unit& u);
 
   AgentLayout layout_;
   TrainerConfig cfg_;
