@@ -510,6 +510,92 @@ void save_safetensors(const std::string& path, const std::vector<TensorView>& te
 // ------------------------------------------------------------------------------------------
 // Reading
 
+namespace {
+
+using TensorEntry = std::pair<const std::string*, const TensorInfo*>;  // name, tensor
+
+// The header's n bytes at hbegin into parser, or a format error naming what is wrong.
+void parse_header(const std::string& source, const char* hbegin, uint64_t n, HeaderParser& parser) {
+  // nlohmann's lexer takes a NUL byte for the end of the input, which would let anything after
+  // it pass; a raw NUL is never valid JSON (strings must escape it).
+  if (const void* nul = std::memchr(hbegin, 0, static_cast<size_t>(n)); nul != nullptr) {
+    format_error(source, "header is not valid JSON: NUL byte at header offset " +
+                             std::to_string(static_cast<const char*>(nul) - hbegin));
+  }
+  bool ok = false;
+  try {
+    ok = nlohmann::json::sax_parse(hbegin, hbegin + n, &parser);
+  } catch (const nlohmann::json::exception& e) {
+    format_error(source, std::string("header is not valid JSON: ") + e.what());
+  }
+  if (!ok) format_error(source, parser.error.empty() ? "header is not valid JSON" : parser.error);
+  if (!parser.done()) format_error(source, "header is not a complete JSON object");
+}
+
+// Each tensor: offsets within the data_len-byte buffer, size matching dtype and shape. Sets
+// every tensor's numel; returns the tensors in name order.
+std::vector<TensorEntry> check_tensor_extents(const std::string& source, uint64_t data_len,
+                                              std::map<std::string, TensorInfo>& tensors) {
+  std::vector<TensorEntry> entries;
+  entries.reserve(tensors.size());
+  for (auto& [name, t] : tensors) {
+    const std::string ctx = "tensor " + quote_name(name) + ": ";
+    const auto sizes = numel_and_bytes(t.shape, dtype_size(t.dtype));
+    if (!sizes) {
+      format_error(source, ctx + "shape " + shape_string(t.shape) + " of " +
+                               std::string(dtype_name(t.dtype)) + " overflows 64-bit sizes");
+    }
+    if (t.begin > t.end) {
+      format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) +
+                               " has begin > end");
+    }
+    if (t.end > data_len) {
+      format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) +
+                               " extend past the end of the " + std::to_string(data_len) +
+                               "-byte data buffer (file truncated?)");
+    }
+    if (t.end - t.begin != sizes->second) {
+      format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) + " hold " +
+                               std::to_string(t.end - t.begin) + " bytes, but dtype " +
+                               std::string(dtype_name(t.dtype)) + " and shape " +
+                               shape_string(t.shape) + " need " + std::to_string(sizes->second));
+    }
+    t.numel = sizes->first;
+    entries.emplace_back(&name, &t);
+  }
+  return entries;
+}
+
+// Together the tensors cover the data_len-byte buffer exactly, in some order: no overlap, no hole.
+void check_coverage(const std::string& source, std::vector<TensorEntry> by_offset, uint64_t data_len) {
+  std::sort(by_offset.begin(), by_offset.end(), [](const auto& a, const auto& b) {
+    return std::pair(a.second->begin, a.second->end) < std::pair(b.second->begin, b.second->end);
+  });
+  uint64_t covered = 0;
+  const TensorEntry* prev = nullptr;
+  for (const auto& entry : by_offset) {
+    const TensorInfo& t = *entry.second;
+    if (t.begin < covered) {
+      format_error(source, "tensor " + quote_name(*entry.first) + " (data_offsets " +
+                               offsets_string(t.begin, t.end) + ") overlaps tensor " +
+                               quote_name(*prev->first) + " (data_offsets " +
+                               offsets_string(prev->second->begin, prev->second->end) + ")");
+    }
+    if (t.begin > covered) {
+      format_error(source, "hole in the data buffer: bytes " + offsets_string(covered, t.begin) +
+                               " belong to no tensor (before tensor " + quote_name(*entry.first) + ")");
+    }
+    covered = t.end;
+    prev = &entry;
+  }
+  if (covered != data_len) {
+    format_error(source, "hole in the data buffer: bytes " + offsets_string(covered, data_len) +
+                             " at its end belong to no tensor");
+  }
+}
+
+}  // namespace
+
 SafetensorsFile parse_safetensors(std::vector<std::byte> file, std::string source) {
   try {
     const uint64_t file_size = file.size();
@@ -517,75 +603,8 @@ SafetensorsFile parse_safetensors(std::vector<std::byte> file, std::string sourc
     const uint64_t data_len = file_size - 8 - n;
 
     HeaderParser parser;
-    const char* hbegin = reinterpret_cast<const char*>(file.data()) + 8;
-    // nlohmann's lexer takes a NUL byte for the end of the input, which would let anything after
-    // it pass; a raw NUL is never valid JSON (strings must escape it).
-    if (const void* nul = std::memchr(hbegin, 0, static_cast<size_t>(n)); nul != nullptr) {
-      format_error(source, "header is not valid JSON: NUL byte at header offset " +
-                               std::to_string(static_cast<const char*>(nul) - hbegin));
-    }
-    bool ok = false;
-    try {
-      ok = nlohmann::json::sax_parse(hbegin, hbegin + n, &parser);
-    } catch (const nlohmann::json::exception& e) {
-      format_error(source, std::string("header is not valid JSON: ") + e.what());
-    }
-    if (!ok) format_error(source, parser.error.empty() ? "header is not valid JSON" : parser.error);
-    if (!parser.done()) format_error(source, "header is not a complete JSON object");
-
-    // Each tensor: offsets within the buffer, size matching dtype and shape.
-    std::vector<std::pair<const std::string*, const TensorInfo*>> by_offset;
-    by_offset.reserve(parser.tensors.size());
-    for (auto& [name, t] : parser.tensors) {
-      const std::string ctx = "tensor " + quote_name(name) + ": ";
-      const auto sizes = numel_and_bytes(t.shape, dtype_size(t.dtype));
-      if (!sizes) {
-        format_error(source, ctx + "shape " + shape_string(t.shape) + " of " +
-                                 std::string(dtype_name(t.dtype)) + " overflows 64-bit sizes");
-      }
-      if (t.begin > t.end) {
-        format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) +
-                                 " has begin > end");
-      }
-      if (t.end > data_len) {
-        format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) +
-                                 " extend past the end of the " + std::to_string(data_len) +
-                                 "-byte data buffer (file truncated?)");
-      }
-      if (t.end - t.begin != sizes->second) {
-        format_error(source, ctx + "data_offsets " + offsets_string(t.begin, t.end) + " hold " +
-                                 std::to_string(t.end - t.begin) + " bytes, but dtype " +
-                                 std::string(dtype_name(t.dtype)) + " and shape " +
-                                 shape_string(t.shape) + " need " + std::to_string(sizes->second));
-      }
-      t.numel = sizes->first;
-      by_offset.emplace_back(&name, &t);
-    }
-    // Together: the tensors cover the buffer exactly, in some order.
-    std::sort(by_offset.begin(), by_offset.end(), [](const auto& a, const auto& b) {
-      return std::pair(a.second->begin, a.second->end) < std::pair(b.second->begin, b.second->end);
-    });
-    uint64_t covered = 0;
-    const std::pair<const std::string*, const TensorInfo*>* prev = nullptr;
-    for (const auto& entry : by_offset) {
-      const TensorInfo& t = *entry.second;
-      if (t.begin < covered) {
-        format_error(source, "tensor " + quote_name(*entry.first) + " (data_offsets " +
-                                 offsets_string(t.begin, t.end) + ") overlaps tensor " +
-                                 quote_name(*prev->first) + " (data_offsets " +
-                                 offsets_string(prev->second->begin, prev->second->end) + ")");
-      }
-      if (t.begin > covered) {
-        format_error(source, "hole in the data buffer: bytes " + offsets_string(covered, t.begin) +
-                                 " belong to no tensor (before tensor " + quote_name(*entry.first) + ")");
-      }
-      covered = t.end;
-      prev = &entry;
-    }
-    if (covered != data_len) {
-      format_error(source, "hole in the data buffer: bytes " + offsets_string(covered, data_len) +
-                               " at its end belong to no tensor");
-    }
+    parse_header(source, reinterpret_cast<const char*>(file.data()) + 8, n, parser);
+    check_coverage(source, check_tensor_extents(source, data_len, parser.tensors), data_len);
 
     SafetensorsFile out;
     out.source_ = std::move(source);
