@@ -203,10 +203,7 @@ void draw_evader_highlight(const Painter& p, const Style& st, const Layout& L, c
     p.ring(p.col(pos[2 * i]), p.row(pos[2 * i + 1]), ring, st.evader, t);
 }
 
-// The margins: cleared to the background, then title and time on top, scale bar and legend
-// at the bottom.
-void draw_bands(cv::Mat& img, const Painter& p, const Options& o, const Layout& L, const Style& st,
-                const std::string& time_text, const std::vector<LegendItem>& legend) {
+void clear_margins(cv::Mat& img, const Layout& L, const Style& st) {
   const int W = L.width, H = L.height, m = L.margin;
   if (m > 0) {
     img(cv::Rect(0, 0, W, m)).setTo(st.bg);
@@ -214,10 +211,12 @@ void draw_bands(cv::Mat& img, const Painter& p, const Options& o, const Layout& 
     img(cv::Rect(0, 0, m, H)).setTo(st.bg);
     img(cv::Rect(W - m, 0, m, H)).setTo(st.bg);
   }
-  const int left = m, right = W - 1 - m;
-  const int top_row = m / 2;
+}
 
-  // Top band: title on the left, time on the right; the title shrinks to leave room.
+// Top band: title on the left, time on the right; the title shrinks to leave room.
+void draw_top_band(const Painter& p, const Options& o, const Layout& L, const Style& st, const std::string& time_text) {
+  const int left = L.margin, right = L.width - 1 - L.margin;
+  const int top_row = L.margin / 2;
   int time_w = 0;
   if (o.c.show_time && !time_text.empty()) {
     const cv::Size ts = p.text_size(time_text, st.label);
@@ -231,81 +230,123 @@ void draw_bands(cv::Mat& img, const Painter& p, const Options& o, const Layout& 
     if (w > room && room > 0) f.scale *= std::max(0.4, static_cast<double>(room) / w);
     p.text(o.title, left, top_row, f, st.text);
   }
+}
 
-  // Bottom band: the scale bar on the left.
-  int used = left;
-  if (o.c.show_scale_bar && L.bar_pixels > 0) {
-    const int n = L.bar_pixels, t = std::max(2, static_cast<int>(std::lround(3.0 * L.ui)));
-    const int y0 = L.bar_row - t / 2;
-    cv::rectangle(img, cv::Point(L.bar_col, y0), cv::Point(L.bar_col + n - 1, y0 + t - 1), st.text, cv::FILLED,
-                  cv::LINE_8);
-    const int tick_w = std::max(1, t / 2), tick_h = std::max(3, static_cast<int>(std::lround(5.0 * L.ui)));
-    cv::rectangle(img, cv::Point(L.bar_col, L.bar_row - tick_h), cv::Point(L.bar_col + tick_w - 1, L.bar_row + tick_h),
-                  st.text, cv::FILLED, cv::LINE_8);
-    cv::rectangle(img, cv::Point(L.bar_col + n - tick_w, L.bar_row - tick_h),
-                  cv::Point(L.bar_col + n - 1, L.bar_row + tick_h), st.text, cv::FILLED, cv::LINE_8);
-    const std::string label = format_metres(L.bar_metres);
-    const int gap = static_cast<int>(std::lround(8 * L.ui)) + 1;
-    p.text(label, L.bar_col + n + gap, L.bar_row, st.label, st.text);
-    used = L.bar_col + n + gap + p.text_size(label, st.label).width;
+// Bottom band, left: the scale bar (a bar with end ticks) and its label. Returns the column
+// right of the label.
+int draw_scale_bar(cv::Mat& img, const Painter& p, const Layout& L, const Style& st) {
+  const int n = L.bar_pixels, t = std::max(2, static_cast<int>(std::lround(3.0 * L.ui)));
+  const int y0 = L.bar_row - t / 2;
+  cv::rectangle(img, cv::Point(L.bar_col, y0), cv::Point(L.bar_col + n - 1, y0 + t - 1), st.text, cv::FILLED,
+                cv::LINE_8);
+  const int tick_w = std::max(1, t / 2), tick_h = std::max(3, static_cast<int>(std::lround(5.0 * L.ui)));
+  cv::rectangle(img, cv::Point(L.bar_col, L.bar_row - tick_h), cv::Point(L.bar_col + tick_w - 1, L.bar_row + tick_h),
+                st.text, cv::FILLED, cv::LINE_8);
+  cv::rectangle(img, cv::Point(L.bar_col + n - tick_w, L.bar_row - tick_h),
+                cv::Point(L.bar_col + n - 1, L.bar_row + tick_h), st.text, cv::FILLED, cv::LINE_8);
+  const std::string label = format_metres(L.bar_metres);
+  const int gap = static_cast<int>(std::lround(8 * L.ui)) + 1;
+  p.text(label, L.bar_col + n + gap, L.bar_row, st.label, st.text);
+  return L.bar_col + n + gap + p.text_size(label, st.label).width;
+}
+
+// Pixels between a legend swatch and its label (in), and between items (out).
+struct LegendGaps {
+  int in, out;
+};
+LegendGaps legend_gaps(double swatch) {
+  return {static_cast<int>(std::lround(swatch * 0.8)) + 1, static_cast<int>(std::lround(swatch * 2.0)) + 1};
+}
+
+// The width of legend items [from, to) drawn on one row.
+int legend_row_width(const Painter& p, const std::vector<LegendItem>& legend, size_t from, size_t to, const Font& font,
+                     double swatch) {
+  const LegendGaps gaps = legend_gaps(swatch);
+  int w = 0;
+  for (size_t k = from; k < to; ++k) {
+    w += static_cast<int>(std::lround(2 * swatch)) + gaps.in + p.text_size(legend[k].label, font).width;
+    if (k + 1 < to) w += gaps.out;
   }
+  return w;
+}
 
-  // ... and the legend right-aligned: one row if it fits beside the scale bar, else two rows
-  // if the band is tall enough, shrunk only as a last resort.
+// How the legend is set: its font and swatch radius, the rows (items [0, split) on the first,
+// the rest on the second), their pitch and the widest row's width.
+struct LegendFit {
+  Font font;
+  double swatch;
+  size_t split;
+  int pitch, width;
+};
+
+// One row if it fits in `room`, else two rows if the band is tall enough, shrunk only as a
+// last resort.
+LegendFit fit_legend(const Painter& p, const Layout& L, const Style& st, const std::vector<LegendItem>& legend,
+                     int room) {
+  LegendFit fit{st.label, st.swatch, legend.size(), 0, 0};
+  Font& f = fit.font;
+  double& sw = fit.swatch;
+  const size_t n = legend.size();
+  const int text_h = p.text_size("Ag", f).height;
+  fit.pitch = std::max(static_cast<int>(std::lround(2 * sw)), text_h) + static_cast<int>(std::lround(6 * L.ui));
+  int w = legend_row_width(p, legend, 0, n, f, sw);
+  if (w > room && n > 1 && 2 * fit.pitch <= L.margin) {
+    fit.split = (n + 1) / 2;
+    w = std::max(legend_row_width(p, legend, 0, fit.split, f, sw), legend_row_width(p, legend, fit.split, n, f, sw));
+  }
+  if (w > room && room > 0) {
+    const double k = std::max(0.35, static_cast<double>(room) / w);
+    f.scale *= k;
+    sw *= k;
+    w = fit.split == n ? legend_row_width(p, legend, 0, n, f, sw)
+                       : std::max(legend_row_width(p, legend, 0, fit.split, f, sw),
+                                  legend_row_width(p, legend, fit.split, n, f, sw));
+  }
+  fit.width = w;
+  return fit;
+}
+
+// The legend's swatches and labels, right-aligned in the bottom band as `fit` sets them.
+void draw_legend(const Painter& p, const Options& o, const Layout& L, const Style& st,
+                 const std::vector<LegendItem>& legend, const LegendFit& fit) {
+  const Font& f = fit.font;
+  const double sw = fit.swatch;
+  const LegendGaps gaps = legend_gaps(sw);
+  const int u_start = L.width - 1 - L.margin - fit.width;
+  int u = u_start;
+  int v = fit.split == legend.size() ? L.bar_row : L.bar_row - fit.pitch / 2;
+  for (size_t k = 0; k < legend.size(); ++k) {
+    if (k == fit.split) {
+      u = u_start;
+      v += fit.pitch;
+    }
+    const LegendItem& item = legend[k];
+    const double cu = u + sw, cv_ = v;
+    switch (item.kind) {
+      case LegendItem::Disc: p.body(cu, cv_, sw, item.c); break;
+      case LegendItem::Ring:
+        p.ring(cu, cv_, sw - 1, item.c, std::max(1, static_cast<int>(std::lround(1.6 * L.ui))));
+        break;
+      case LegendItem::Line: p.line(cu - sw, cv_, cu + sw, cv_, item.c, std::max(1, o.c.line_thickness)); break;
+    }
+    u += static_cast<int>(std::lround(2 * sw)) + gaps.in;
+    p.text(item.label, u, v, f, st.text);
+    u += p.text_size(item.label, f).width + gaps.out;
+  }
+}
+
+// The margins: cleared to the background, then title and time on top, scale bar and legend
+// at the bottom.
+void draw_bands(cv::Mat& img, const Painter& p, const Options& o, const Layout& L, const Style& st,
+                const std::string& time_text, const std::vector<LegendItem>& legend) {
+  clear_margins(img, L, st);
+  draw_top_band(p, o, L, st, time_text);
+  int used = L.margin;  // the bottom band's columns taken from the left
+  if (o.c.show_scale_bar && L.bar_pixels > 0) used = draw_scale_bar(img, p, L, st);
   if (o.c.show_legend && !legend.empty()) {
-    Font f = st.label;
-    double sw = st.swatch;
-    const auto gaps = [](double swatch) {
-      return std::make_pair(static_cast<int>(std::lround(swatch * 0.8)) + 1,
-                            static_cast<int>(std::lround(swatch * 2.0)) + 1);
-    };
-    const auto row_width = [&](size_t from, size_t to, const Font& font, double swatch) {
-      const auto [gap_in, gap_out] = gaps(swatch);
-      int w = 0;
-      for (size_t k = from; k < to; ++k) {
-        w += static_cast<int>(std::lround(2 * swatch)) + gap_in + p.text_size(legend[k].label, font).width;
-        if (k + 1 < to) w += gap_out;
-      }
-      return w;
-    };
-    const size_t n = legend.size();
+    const int right = L.width - 1 - L.margin;
     const int room = right - used - std::max(8, static_cast<int>(std::lround(18 * L.ui)));
-    const int text_h = p.text_size("Ag", f).height;
-    const int pitch = std::max(static_cast<int>(std::lround(2 * sw)), text_h) + static_cast<int>(std::lround(6 * L.ui));
-    size_t split = n;  // items [0, split) on the first row, the rest on the second
-    int w = row_width(0, n, f, sw);
-    if (w > room && n > 1 && 2 * pitch <= m) {
-      split = (n + 1) / 2;
-      w = std::max(row_width(0, split, f, sw), row_width(split, n, f, sw));
-    }
-    if (w > room && room > 0) {
-      const double k = std::max(0.35, static_cast<double>(room) / w);
-      f.scale *= k;
-      sw *= k;
-      w = split == n ? row_width(0, n, f, sw) : std::max(row_width(0, split, f, sw), row_width(split, n, f, sw));
-    }
-    const auto [gap_in, gap_out] = gaps(sw);
-    const int u_start = right - w;
-    int u = u_start;
-    int v = split == n ? L.bar_row : L.bar_row - pitch / 2;
-    for (size_t k = 0; k < n; ++k) {
-      if (k == split) {
-        u = u_start;
-        v += pitch;
-      }
-      const LegendItem& item = legend[k];
-      const double cu = u + sw, cv_ = v;
-      switch (item.kind) {
-        case LegendItem::Disc: p.body(cu, cv_, sw, item.c); break;
-        case LegendItem::Ring:
-          p.ring(cu, cv_, sw - 1, item.c, std::max(1, static_cast<int>(std::lround(1.6 * L.ui))));
-          break;
-        case LegendItem::Line: p.line(cu - sw, cv_, cu + sw, cv_, item.c, std::max(1, o.c.line_thickness)); break;
-      }
-      u += static_cast<int>(std::lround(2 * sw)) + gap_in;
-      p.text(item.label, u, v, f, st.text);
-      u += p.text_size(item.label, f).width + gap_out;
-    }
+    draw_legend(p, o, L, st, legend, fit_legend(p, L, st, legend, room));
   }
 }
 
