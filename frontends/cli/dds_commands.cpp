@@ -39,10 +39,7 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
       ->check(CLI::Range(int64_t{0}, int64_t{232}));
 }
 
-}  // namespace
-
-std::function<std::optional<int>()> add_dds_commands(CLI::App& app) {
-  auto s = std::make_shared<DdsCommandState>();
+void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   DeployOptions& d = s->deploy;
   CLI::App* dc = app.add_subcommand(
       "deploy", "Fly exported pursuers on drones over Cyclone DDS: poses in, one setpoint per pursuer out");
@@ -101,7 +98,9 @@ std::function<std::optional<int>()> add_dds_commands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   dc->add_option("--log", d.log_path, "Write a timestamped event log")->type_name("FILE");
   dc->add_option("--summary", d.summary_path, "Write a JSON summary on exit")->type_name("FILE");
+}
 
+void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
   SimproxyOptions& p = s->sim;
   CLI::App* sc = app.add_subcommand(
       "simproxy", "A simulated radio proxy and fleet: takes setpoints over DDS, flies simulated drones, publishes poses");
@@ -151,27 +150,39 @@ std::function<std::optional<int>()> add_dds_commands(CLI::App& app) {
   sc->add_flag("--verbose", p.verbose, "Print the per-second distances on stderr too");
   sc->add_option("--log", p.log_path, "Write a timestamped event log (with the per-second distances)")->type_name("FILE");
   sc->add_option("--summary", p.summary_path, "Write a JSON summary on exit")->type_name("FILE");
+}
 
-  return [s]() -> std::optional<int> {
-    if (*s->deploy_cmd) {
-      DeployOptions o = s->deploy;
-      if (s->max_step_opt->count()) o.max_step = s->max_step;
-      if (s->stale_hold_opt->count()) o.stale_hold = s->stale_hold;
-      if (s->stale_land_opt->count()) o.stale_land = s->stale_land;
-      if (s->takeoff_opt->count()) o.takeoff_speed = s->takeoff_speed;
-      if (s->land_opt->count()) o.land_speed = s->land_speed;
-      if (s->horizon_opt->count()) o.horizon = s->horizon;
-      return run_deploy(o);
-    }
-    if (*s->sim_cmd) {
-      const SimproxyOptions& o = s->sim;
-      if (o.stale_drone.empty() != (o.stale_after < 0))
-        throw UsageError("--stale-drone and --stale-after go together");
-      if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
-      return run_simproxy(o);
-    }
-    return std::nullopt;
-  };
+// deploy's options with the optional numbers given on the command line.
+DeployOptions deploy_options(const DdsCommandState& s) {
+  DeployOptions o = s.deploy;
+  if (s.max_step_opt->count()) o.max_step = s.max_step;
+  if (s.stale_hold_opt->count()) o.stale_hold = s.stale_hold;
+  if (s.stale_land_opt->count()) o.stale_land = s.stale_land;
+  if (s.takeoff_opt->count()) o.takeoff_speed = s.takeoff_speed;
+  if (s.land_opt->count()) o.land_speed = s.land_speed;
+  if (s.horizon_opt->count()) o.horizon = s.horizon;
+  return o;
+}
+
+// Runs the subcommand that was given, if it is one of these two.
+std::optional<int> run_dds_command(const DdsCommandState& s) {
+  if (*s.deploy_cmd) return run_deploy(deploy_options(s));
+  if (*s.sim_cmd) {
+    const SimproxyOptions& o = s.sim;
+    if (o.stale_drone.empty() != (o.stale_after < 0)) throw UsageError("--stale-drone and --stale-after go together");
+    if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
+    return run_simproxy(o);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::function<std::optional<int>()> add_dds_commands(CLI::App& app) {
+  auto s = std::make_shared<DdsCommandState>();
+  add_deploy_command(app, s.get());
+  add_simproxy_command(app, s.get());
+  return [s]() -> std::optional<int> { return run_dds_command(*s); };
 }
 
 }  // namespace dener_cli
