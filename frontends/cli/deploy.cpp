@@ -129,19 +129,16 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   return j;
 }
 
-}  // namespace
-
-int run_deploy(const DeployOptions& opt) {
-  const double t0 = dener_dds_monotonic();
-
-  // 1. The policy and the controller.
-  const std::string policy_path = resolve_policy_path(opt.policy);
+// The policy at `path` (a file or a run directory).
+PolicyPtr load_policy(const std::string& path) {
   dener_policy* raw_policy = nullptr;
-  check(dener_policy_load(policy_path.c_str(), &raw_policy), ("cannot load the policy '" + policy_path + "'").c_str());
-  const PolicyPtr policy(raw_policy);
-  dener_world_config wcfg{};
-  wcfg.struct_size = sizeof wcfg;
-  check(dener_policy_world_config(policy.get(), &wcfg), "dener_policy_world_config");
+  check(dener_policy_load(path.c_str(), &raw_policy), ("cannot load the policy '" + path + "'").c_str());
+  return PolicyPtr(raw_policy);
+}
+
+// Every drone's name, pursuers first, once --pursuers, --evader and --obstacles are checked
+// against the policy's world.
+std::vector<std::string> fleet_names(const DeployOptions& opt, const dener_world_config& wcfg) {
   if (static_cast<int32_t>(opt.pursuers.size()) != wcfg.n_pursuers)
     throw UsageError("--pursuers names " + std::to_string(opt.pursuers.size()) + " drones; the policy flies " +
                      std::to_string(wcfg.n_pursuers) + " pursuers");
@@ -155,216 +152,308 @@ int run_deploy(const DeployOptions& opt) {
   if (!opt.obstacles.empty() && opt.obstacles.size() != 2 * static_cast<size_t>(wcfg.n_obstacles))
     throw UsageError("--obstacles gives " + std::to_string(opt.obstacles.size()) + " numbers; the policy's world has " +
                      std::to_string(wcfg.n_obstacles) + " obstacles (x,y each)");
+  return names;
+}
 
-  const dener_deploy_config cfg = make_config(opt, policy.get(), wcfg.arena_half_size);
+// The deployment controller, with the obstacles of --obstacles. Options it rejects are a
+// usage error.
+DeployPtr make_controller(const DeployOptions& opt, dener_policy* policy, const dener_deploy_config& cfg) {
   dener_deploy* raw_deploy = nullptr;
-  if (dener_deploy_create(policy.get(), &cfg, &raw_deploy) != DENER_OK) {
+  if (dener_deploy_create(policy, &cfg, &raw_deploy) != DENER_OK) {
     const std::string msg = dener_last_error();
     throw UsageError("the controller rejects the options: " + msg);
   }
-  const DeployPtr deploy(raw_deploy);
-  const size_t n_pursuers = opt.pursuers.size();
+  DeployPtr deploy(raw_deploy);
   if (!opt.obstacles.empty())
     check(dener_deploy_set_obstacles(deploy.get(), opt.obstacles.data(), opt.obstacles.size()),
           "dener_deploy_set_obstacles");
+  return deploy;
+}
+
+// The opening lines of the log: the policy and the controller's limits, the DDS topics.
+void log_start(EventLog& log, const DeployOptions& opt, const std::string& policy_path, const dener_deploy_config& cfg,
+               const dener_world_config& wcfg, dener_dds_node* node) {
+  log.line(true, "policy %s: %zu pursuers (%s .. %s), evader %s; %.3g Hz, z %.2f m, fence [%.2f, %.2f] x [%.2f, %.2f] x "
+                 "[%.2f, %.2f] m, max step %.2f m",
+           policy_path.c_str(), opt.pursuers.size(), opt.pursuers.front().c_str(), opt.pursuers.back().c_str(),
+           opt.evaders.front().c_str(), cfg.rate_hz, cfg.altitude, cfg.fence_min[0], cfg.fence_max[0], cfg.fence_min[1],
+           cfg.fence_max[1], cfg.fence_min[2], cfg.fence_max[2], cfg.max_step);
+  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s .., emergency stop on %s", opt.mode.c_str(),
+           dds_domain(opt.domain), topic_name(node, DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
+           topic_name(node, DENER_DDS_TOPIC_POSE, 0).c_str(), topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+  if (wcfg.n_obstacles > 0 && opt.obstacles.empty())
+    log.line(true, "warning: the policy's world has %d obstacles and --obstacles gives none: the pursuers do not see any",
+             wcfg.n_obstacles);
+}
+
+dener_deploy_status controller_status(const dener_deploy* deploy) {
+  dener_deploy_status st{};
+  st.struct_size = sizeof st;
+  check(dener_deploy_status_get(deploy, &st), "dener_deploy_status_get");
+  return st;
+}
+
+// The ground station's loop: one tick() per period moves data between DDS and the controller
+// and records what happened for the log and the summary.
+class GroundStation {
+ public:
+  GroundStation(const DeployOptions& opt, const dener_deploy_config& cfg, const std::vector<std::string>& names,
+                dener_deploy* deploy, dener_dds_node* node, EventLog& log)
+      : opt_(opt), cfg_(cfg), deploy_(deploy), node_(node), log_(log), n_pursuers_(opt.pursuers.size()),
+        drones_(names.size()), sps_(n_pursuers_),
+        // Landing from the fence's top at land_speed, plus slack for poses that come back late.
+        land_timeout_((cfg.fence_max[2] - cfg.fence_min[2]) / cfg.land_speed + 3.0) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      drones_[i].name = names[i];
+      drones_[i].pursuer = i < n_pursuers_;
+    }
+  }
+
+  // One period at monotonic time `now`, t seconds into the run. Returns false once every
+  // pursuer is down after the land command (or the landing timed out).
+  bool tick(double now, double t) {
+    take_estop(t);
+    for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, now, t);
+    check(dener_deploy_tick(deploy_, now, sps_.data(), sps_.size()), "dener_deploy_tick");
+    for (size_t i = 0; i < n_pursuers_; ++i) send_setpoint(i, t);
+    if (t >= next_report_) {
+      next_report_ += 1.0;
+      report(t);
+    }
+    land_when_due(t);
+    return !(landing_ && landing_over(t));
+  }
+
+  // The closing log line and the --summary file; returns the exit status.
+  int finish() {
+    const dener_deploy_status st = controller_status(deploy_);
+    log_.line(true, "%" PRId64 " ticks, poses %" PRId64 " accepted, %" PRId64 " rejected%s", st.ticks,
+              st.poses_accepted, st.poses_rejected, estop_t_ >= 0 ? ", emergency stop engaged" : "");
+    if (!opt_.summary_path.empty())
+      write_text_file(opt_.summary_path,
+                      summary_json(opt_, drones_, distances_, st, estop_t_, end_, log_.elapsed()).dump(2) + "\n");
+    return exit_status_;
+  }
+
+ private:
+  // Emergency stop: an engage stops every chase setpoint now; a release leaves the drones
+  // landed (flying again needs a new `dener deploy`).
+  void take_estop(double t) {
+    int32_t engaged = 0, released = 0;
+    check_dds(dener_dds_take_estop(node_, &engaged, &released), "dener_dds_take_estop");
+    if (engaged && !estop_) {
+      check(dener_deploy_estop(deploy_, 1), "dener_deploy_estop");
+      estop_ = true;
+      estop_t_ = t;
+      log_.line(true, "EMERGENCY STOP received on %s: no chase setpoint from now on",
+                topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+    } else if (released && !engaged && estop_) {
+      check(dener_deploy_estop(deploy_, 0), "dener_deploy_estop");
+      estop_ = false;
+      log_.line(true, "emergency stop released: the drones stay landed (start dener deploy again to fly)");
+    }
+  }
+
+  // Drone i's newest pose, if a new one came, into the controller.
+  void take_pose(size_t i, double now, double t) {
+    dener_dds_pose p{};
+    int32_t fresh = 0;
+    check_dds(dener_dds_take_pose(node_, static_cast<int32_t>(i), &p, &fresh), "dener_dds_take_pose");
+    if (!fresh) return;
+    DroneRecord& d = drones_[i];
+    dener_deploy_pose dp{};
+    // The measurement time on this process's clock: the receive time minus the age the stamp
+    // gives (never in the future: a sender's clock ahead of ours counts as age 0).
+    dp.t = opt_.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? std::max(p.age, 0.0) : 0.0);
+    dp.t = std::min(dp.t, now);
+    dp.x = p.x;
+    dp.y = p.y;
+    dp.z = p.z;
+    dp.yaw = p.yaw;
+    if (dener_deploy_set_pose(deploy_, static_cast<int32_t>(i), &dp) == DENER_OK) {
+      ++d.poses_accepted;
+      d.have_pose = true;
+      d.x = p.x;
+      d.y = p.y;
+      d.z = p.z;
+      return;
+    }
+    log_rejection(d, t);
+  }
+
+  // A rejected pose (NaN/Inf, outside the fence + margin, time going backwards): logged at
+  // once the first time, then at most once a second with a count.
+  void log_rejection(DroneRecord& d, double t) {
+    ++d.poses_rejected;
+    ++d.rejections_since_log;
+    const std::string why = dener_last_error();
+    if (d.first_rejection.empty()) d.first_rejection = why;
+    if (t - d.last_rejection_log >= 1.0) {
+      log_.line(true, "%s: pose rejected (%" PRId64 " since the last report): %s", d.name.c_str(),
+                d.rejections_since_log, why.c_str());
+      d.last_rejection_log = t;
+      d.rejections_since_log = 0;
+    }
+  }
+
+  // Pursuer i's setpoint of this tick to the proxy, if its mode flies (or, native, stops).
+  void send_setpoint(size_t i, double t) {
+    const dener_deploy_setpoint& s = sps_[i];
+    DroneRecord& d = drones_[i];
+    record_mode(d, s, t);
+    const bool fly = s.mode == DENER_DEPLOY_TAKEOFF || s.mode == DENER_DEPLOY_CHASE || s.mode == DENER_DEPLOY_HOLD ||
+                     s.mode == DENER_DEPLOY_LAND;
+    const bool stop = s.mode == DENER_DEPLOY_LANDED || s.mode == DENER_DEPLOY_ESTOP;
+    if (!fly && !(stop && opt_.mode == "native")) {
+      d.prev_sp_z = NAN;
+      return;
+    }
+    dener_dds_setpoint out{};
+    out.x = s.x;
+    out.y = s.y;
+    out.z = s.z;
+    out.yaw = s.yaw;
+    out.vx = fly ? s.vx : 0.0;
+    out.vy = fly ? s.vy : 0.0;
+    out.vz = fly && std::isfinite(d.prev_sp_z) ? (s.z - d.prev_sp_z) * cfg_.rate_hz : 0.0;
+    out.mode = s.mode;
+    d.prev_sp_z = fly ? s.z : NAN;
+    check_dds(dener_dds_publish_setpoint(node_, static_cast<int32_t>(i), &out), "dener_dds_publish_setpoint");
+    ++d.sent[s.mode];
+  }
+
+  // A pursuer's mode changes, for the summary; the changes to anything but CHASE and TAKEOFF
+  // are logged loud.
+  void record_mode(DroneRecord& d, const dener_deploy_setpoint& s, double t) {
+    const int32_t was = d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode;
+    if (d.modes.empty() || was != s.mode) {
+      d.modes.push_back({t, s.mode});
+      if (was != s.mode)
+        log_.line(s.mode != DENER_DEPLOY_CHASE && s.mode != DENER_DEPLOY_TAKEOFF, "%s: %s -> %s at (%.2f, %.2f, %.2f)",
+                  d.name.c_str(), deploy_mode_name(was), deploy_mode_name(s.mode), s.x, s.y, s.z);
+    }
+  }
+
+  // Once a second: the fleet status (native) and a line of distances to the evader(s).
+  void report(double t) {
+    if (opt_.mode == "native") publish_status();
+    double dmin = INFINITY, dsum = 0;
+    int n = 0;
+    for (size_t e = n_pursuers_; e < drones_.size(); ++e)
+      for (size_t i = 0; i < n_pursuers_; ++i)
+        if (drones_[e].have_pose && drones_[i].have_pose) {
+          const double dd = std::hypot(drones_[i].x - drones_[e].x, drones_[i].y - drones_[e].y);
+          dmin = std::min(dmin, dd);
+          dsum += dd;
+          ++n;
+        }
+    const dener_deploy_status st = controller_status(deploy_);
+    const std::string counts = mode_counts(st);
+    if (n > 0) {
+      distances_.push_back({t, dmin, dsum / n});
+      log_.line(false, "distance to the evader: min %.3f m, mean %.3f m; %s; poses %" PRId64 " ok, %" PRId64 " rejected",
+                dmin, dsum / n, counts.c_str(), st.poses_accepted, st.poses_rejected);
+    } else {
+      log_.line(false, "waiting for poses; %s", counts.c_str());
+    }
+  }
+
+  void publish_status() {
+    std::vector<int32_t> modes(drones_.size(), DENER_DEPLOY_WAITING);
+    for (size_t i = 0; i < n_pursuers_; ++i) modes[i] = sps_[i].mode;
+    check_dds(dener_dds_publish_status(node_, estop_ ? 1 : 0, modes.data(), modes.size()), "dener_dds_publish_status");
+  }
+
+  // "CHASE 4 HOLD 1": how many pursuers are in each mode that has any.
+  static std::string mode_counts(const dener_deploy_status& st) {
+    std::string counts;
+    for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k)
+      if (st.n_mode[k] > 0)
+        counts += std::string(counts.empty() ? "" : " ") + deploy_mode_name(k) + " " + std::to_string(st.n_mode[k]);
+    return counts;
+  }
+
+  // Winding down: a signal or the end of --duration lands everyone (streamed).
+  void land_when_due(double t) {
+    if (landing_ || !(g_dds_signal != 0 || (opt_.duration > 0 && t >= opt_.duration))) return;
+    landing_ = true;
+    landing_t_ = t;
+    if (g_dds_signal != 0) {
+      end_ = signal_name(g_dds_signal);
+      exit_status_ = 128 + g_dds_signal;
+    }
+    check(dener_deploy_land(deploy_), "dener_deploy_land");
+    log_.line(true, "%s: landing every pursuer", end_ == "duration" ? "--duration reached" : end_.c_str());
+  }
+
+  // Whether the landing is over: every pursuer down, or land_timeout_ passed.
+  bool landing_over(double t) {
+    bool down = true;
+    for (size_t i = 0; i < n_pursuers_; ++i) {
+      const int32_t m = sps_[i].mode;
+      if (m != DENER_DEPLOY_LANDED && m != DENER_DEPLOY_WAITING && m != DENER_DEPLOY_ESTOP) down = false;
+    }
+    if (down) {
+      log_.line(true, "all pursuers down after %.2f s", t - landing_t_);
+      return true;
+    }
+    if (t - landing_t_ > land_timeout_) {
+      log_.line(true, "warning: not every pursuer reported landed %.1f s after the land command; exiting",
+                land_timeout_);
+      return true;
+    }
+    return false;
+  }
+
+  const DeployOptions& opt_;
+  const dener_deploy_config& cfg_;
+  dener_deploy* deploy_;
+  dener_dds_node* node_;
+  EventLog& log_;
+  const size_t n_pursuers_;
+  std::vector<DroneRecord> drones_;
+  std::vector<dener_deploy_setpoint> sps_;
+  std::vector<DistanceSample> distances_;
+  const double land_timeout_;
+  bool estop_ = false, landing_ = false;
+  double estop_t_ = -1, landing_t_ = 0, next_report_ = 1.0;
+  std::string end_ = "duration";
+  int exit_status_ = 0;
+};
+
+}  // namespace
+
+int run_deploy(const DeployOptions& opt) {
+  const double t0 = dener_dds_monotonic();
+
+  // 1. The policy and the controller.
+  const std::string policy_path = resolve_policy_path(opt.policy);
+  const PolicyPtr policy = load_policy(policy_path);
+  dener_world_config wcfg{};
+  wcfg.struct_size = sizeof wcfg;
+  check(dener_policy_world_config(policy.get(), &wcfg), "dener_policy_world_config");
+  const std::vector<std::string> names = fleet_names(opt, wcfg);
+  const dener_deploy_config cfg = make_config(opt, policy.get(), wcfg.arena_half_size);
+  const DeployPtr deploy = make_controller(opt, policy.get(), cfg);
 
   // 2. DDS.
   const int32_t sp_type = opt.setpoint == "full_state" ? DENER_DDS_SETPOINT_FULL_STATE : DENER_DDS_SETPOINT_POSITION;
   const DdsNodePtr node = make_dds_node(dds_mode(opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
                                         dds_config_uri(opt.dds_config), names);
   EventLog log(opt.log_path, "dener deploy", t0);
-  log.line(true, "policy %s: %zu pursuers (%s .. %s), evader %s; %.3g Hz, z %.2f m, fence [%.2f, %.2f] x [%.2f, %.2f] x "
-                 "[%.2f, %.2f] m, max step %.2f m",
-           policy_path.c_str(), n_pursuers, opt.pursuers.front().c_str(), opt.pursuers.back().c_str(),
-           opt.evaders.front().c_str(), cfg.rate_hz, cfg.altitude, cfg.fence_min[0], cfg.fence_max[0], cfg.fence_min[1],
-           cfg.fence_max[1], cfg.fence_min[2], cfg.fence_max[2], cfg.max_step);
-  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s .., emergency stop on %s", opt.mode.c_str(),
-           dds_domain(opt.domain), topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
-           topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
-           topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
-  if (wcfg.n_obstacles > 0 && opt.obstacles.empty())
-    log.line(true, "warning: the policy's world has %d obstacles and --obstacles gives none: the pursuers do not see any",
-             wcfg.n_obstacles);
+  log_start(log, opt, policy_path, cfg, wcfg, node.get());
 
-  std::vector<DroneRecord> drones(names.size());
-  for (size_t i = 0; i < names.size(); ++i) {
-    drones[i].name = names[i];
-    drones[i].pursuer = i < n_pursuers;
-  }
-  std::vector<dener_deploy_setpoint> sps(n_pursuers);
-  std::vector<DistanceSample> distances;
+  // 3. The loop, from takeoff until everyone is down.
+  GroundStation station(opt, cfg, names, deploy.get(), node.get(), log);
   check(dener_deploy_takeoff(deploy.get()), "dener_deploy_takeoff");
-
-  // 3. The loop.
   const DdsSignalGuard signals;
   RateClock clock(cfg.rate_hz);
-  bool estop = false, landing = false;
-  double estop_t = -1, landing_t = 0, next_report = 1.0;
-  // Landing from the fence's top at land_speed, plus slack for poses that come back late.
-  const double land_timeout = (cfg.fence_max[2] - cfg.fence_min[2]) / cfg.land_speed + 3.0;
-  std::string end = "duration";
-  int exit_status = 0;
   for (;;) {
     const double now = dener_dds_monotonic();
-    const double t = now - t0;
-
-    // Emergency stop: an engage stops every chase setpoint now; a release leaves the drones
-    // landed (flying again needs a new `dener deploy`).
-    int32_t engaged = 0, released = 0;
-    check_dds(dener_dds_take_estop(node.get(), &engaged, &released), "dener_dds_take_estop");
-    if (engaged && !estop) {
-      check(dener_deploy_estop(deploy.get(), 1), "dener_deploy_estop");
-      estop = true;
-      estop_t = t;
-      log.line(true, "EMERGENCY STOP received on %s: no chase setpoint from now on",
-               topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
-    } else if (released && !engaged && estop) {
-      check(dener_deploy_estop(deploy.get(), 0), "dener_deploy_estop");
-      estop = false;
-      log.line(true, "emergency stop released: the drones stay landed (start dener deploy again to fly)");
-    }
-
-    // Poses.
-    for (size_t i = 0; i < names.size(); ++i) {
-      dener_dds_pose p{};
-      int32_t fresh = 0;
-      check_dds(dener_dds_take_pose(node.get(), static_cast<int32_t>(i), &p, &fresh), "dener_dds_take_pose");
-      if (!fresh) continue;
-      DroneRecord& d = drones[i];
-      dener_deploy_pose dp{};
-      // The measurement time on this process's clock: the receive time minus the age the stamp
-      // gives (never in the future: a sender's clock ahead of ours counts as age 0).
-      dp.t = opt.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? std::max(p.age, 0.0) : 0.0);
-      dp.t = std::min(dp.t, now);
-      dp.x = p.x;
-      dp.y = p.y;
-      dp.z = p.z;
-      dp.yaw = p.yaw;
-      if (dener_deploy_set_pose(deploy.get(), static_cast<int32_t>(i), &dp) == DENER_OK) {
-        ++d.poses_accepted;
-        d.have_pose = true;
-        d.x = p.x;
-        d.y = p.y;
-        d.z = p.z;
-        continue;
-      }
-      // Rejected (NaN/Inf, outside the fence + margin, time going backwards): logged at once
-      // the first time, then at most once a second with a count.
-      ++d.poses_rejected;
-      ++d.rejections_since_log;
-      const std::string why = dener_last_error();
-      if (d.first_rejection.empty()) d.first_rejection = why;
-      if (t - d.last_rejection_log >= 1.0) {
-        log.line(true, "%s: pose rejected (%" PRId64 " since the last report): %s", d.name.c_str(),
-                 d.rejections_since_log, why.c_str());
-        d.last_rejection_log = t;
-        d.rejections_since_log = 0;
-      }
-    }
-
-    // The controller, then the setpoints.
-    check(dener_deploy_tick(deploy.get(), now, sps.data(), sps.size()), "dener_deploy_tick");
-    for (size_t i = 0; i < n_pursuers; ++i) {
-      const dener_deploy_setpoint& s = sps[i];
-      DroneRecord& d = drones[i];
-      const int32_t was = d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode;
-      if (d.modes.empty() || was != s.mode) {
-        d.modes.push_back({t, s.mode});
-        if (was != s.mode)
-          log.line(s.mode != DENER_DEPLOY_CHASE && s.mode != DENER_DEPLOY_TAKEOFF, "%s: %s -> %s at (%.2f, %.2f, %.2f)",
-                   d.name.c_str(), deploy_mode_name(was), deploy_mode_name(s.mode), s.x, s.y, s.z);
-      }
-      const bool fly = s.mode == DENER_DEPLOY_TAKEOFF || s.mode == DENER_DEPLOY_CHASE || s.mode == DENER_DEPLOY_HOLD ||
-                       s.mode == DENER_DEPLOY_LAND;
-      const bool stop = s.mode == DENER_DEPLOY_LANDED || s.mode == DENER_DEPLOY_ESTOP;
-      if (!fly && !(stop && opt.mode == "native")) {
-        d.prev_sp_z = NAN;
-        continue;
-      }
-      dener_dds_setpoint out{};
-      out.x = s.x;
-      out.y = s.y;
-      out.z = s.z;
-      out.yaw = s.yaw;
-      out.vx = fly ? s.vx : 0.0;
-      out.vy = fly ? s.vy : 0.0;
-      out.vz = fly && std::isfinite(d.prev_sp_z) ? (s.z - d.prev_sp_z) * cfg.rate_hz : 0.0;
-      out.mode = s.mode;
-      d.prev_sp_z = fly ? s.z : NAN;
-      check_dds(dener_dds_publish_setpoint(node.get(), static_cast<int32_t>(i), &out), "dener_dds_publish_setpoint");
-      ++d.sent[s.mode];
-    }
-
-    // Once a second: the fleet status (native) and a line of distances to the evader(s).
-    if (t >= next_report) {
-      next_report += 1.0;
-      if (opt.mode == "native") {
-        std::vector<int32_t> modes(names.size(), DENER_DEPLOY_WAITING);
-        for (size_t i = 0; i < n_pursuers; ++i) modes[i] = sps[i].mode;
-        check_dds(dener_dds_publish_status(node.get(), estop ? 1 : 0, modes.data(), modes.size()),
-                  "dener_dds_publish_status");
-      }
-      double dmin = INFINITY, dsum = 0;
-      int n = 0;
-      for (size_t e = n_pursuers; e < names.size(); ++e)
-        for (size_t i = 0; i < n_pursuers; ++i)
-          if (drones[e].have_pose && drones[i].have_pose) {
-            const double dd = std::hypot(drones[i].x - drones[e].x, drones[i].y - drones[e].y);
-            dmin = std::min(dmin, dd);
-            dsum += dd;
-            ++n;
-          }
-      dener_deploy_status st{};
-      st.struct_size = sizeof st;
-      check(dener_deploy_status_get(deploy.get(), &st), "dener_deploy_status_get");
-      std::string counts;
-      for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k)
-        if (st.n_mode[k] > 0) counts += std::string(counts.empty() ? "" : " ") + deploy_mode_name(k) + " " + std::to_string(st.n_mode[k]);
-      if (n > 0) {
-        distances.push_back({t, dmin, dsum / n});
-        log.line(false, "distance to the evader: min %.3f m, mean %.3f m; %s; poses %" PRId64 " ok, %" PRId64 " rejected",
-                 dmin, dsum / n, counts.c_str(), st.poses_accepted, st.poses_rejected);
-      } else {
-        log.line(false, "waiting for poses; %s", counts.c_str());
-      }
-    }
-
-    // Winding down: a signal or the end of --duration lands everyone (streamed), then exit.
-    if (!landing && (g_dds_signal != 0 || (opt.duration > 0 && t >= opt.duration))) {
-      landing = true;
-      landing_t = t;
-      if (g_dds_signal != 0) {
-        end = signal_name(g_dds_signal);
-        exit_status = 128 + g_dds_signal;
-      }
-      check(dener_deploy_land(deploy.get()), "dener_deploy_land");
-      log.line(true, "%s: landing every pursuer", end == "duration" ? "--duration reached" : end.c_str());
-    }
-    if (landing) {
-      bool down = true;
-      for (size_t i = 0; i < n_pursuers; ++i)
-        if (sps[i].mode != DENER_DEPLOY_LANDED && sps[i].mode != DENER_DEPLOY_WAITING && sps[i].mode != DENER_DEPLOY_ESTOP)
-          down = false;
-      if (down) {
-        log.line(true, "all pursuers down after %.2f s", t - landing_t);
-        break;
-      }
-      if (t - landing_t > land_timeout) {
-        log.line(true, "warning: not every pursuer reported landed %.1f s after the land command; exiting", land_timeout);
-        break;
-      }
-    }
+    if (!station.tick(now, now - t0)) break;
     clock.wait();
   }
-
-  dener_deploy_status st{};
-  st.struct_size = sizeof st;
-  check(dener_deploy_status_get(deploy.get(), &st), "dener_deploy_status_get");
-  log.line(true, "%" PRId64 " ticks, poses %" PRId64 " accepted, %" PRId64 " rejected%s", st.ticks, st.poses_accepted,
-           st.poses_rejected, estop_t >= 0 ? ", emergency stop engaged" : "");
-  if (!opt.summary_path.empty())
-    write_text_file(opt.summary_path, summary_json(opt, drones, distances, st, estop_t, end, log.elapsed()).dump(2) + "\n");
-  return exit_status;
+  return station.finish();
 }
 
 }  // namespace dener_cli
