@@ -195,31 +195,30 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   return j;
 }
 
-}  // namespace
-
-int run_simproxy(const SimproxyOptions& opt) {
-  const double t0 = dener_dds_monotonic();
+// The simulated drones named by --drones, the evaders marked, once the names are checked.
+std::vector<SimDrone> make_fleet(const SimproxyOptions& opt) {
   const size_t n = opt.drones.size();
   for (size_t i = 0; i < n; ++i)
     if (index_of(opt.drones, opt.drones[i]) != static_cast<int32_t>(i))
       throw UsageError("drone '" + opt.drones[i] + "' is named twice");
   std::vector<SimDrone> drones(n);
-  std::vector<std::string> evaders = opt.evaders;
-  for (const std::string& e : evaders)
+  for (const std::string& e : opt.evaders)
     if (index_of(opt.drones, e) < 0) throw UsageError("--evader '" + e + "' is not one of --drones");
   for (size_t i = 0; i < n; ++i) {
     drones[i].name = opt.drones[i];
-    drones[i].evader = index_of(evaders, opt.drones[i]) >= 0;
+    drones[i].evader = index_of(opt.evaders, opt.drones[i]) >= 0;
   }
   for (const auto& [flag, name] : {std::pair<const char*, const std::string&>{"--stale-drone", opt.stale_drone},
                                    std::pair<const char*, const std::string&>{"--nan-drone", opt.nan_drone}})
     if (!name.empty() && index_of(opt.drones, name) < 0)
       throw UsageError(std::string(flag) + " '" + name + "' is not one of --drones");
-  const int32_t stale_idx = opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone);
-  const int32_t nan_idx = opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone);
+  return drones;
+}
 
-  // Start positions: given, or drawn (seeded) in [-0.8 L, 0.8 L]^2 at least 0.3 m apart. The
-  // pursuers stand on the ground; the evader hovers at --evader-z from the start.
+// Start positions: given, or drawn (seeded) in [-0.8 L, 0.8 L]^2 at least 0.3 m apart. The
+// pursuers stand on the ground; the evader hovers at --evader-z from the start.
+void place_drones(const SimproxyOptions& opt, std::vector<SimDrone>& drones) {
+  const size_t n = drones.size();
   if (!opt.start.empty() && opt.start.size() != 2 * n)
     throw UsageError("--start gives " + std::to_string(opt.start.size()) + " numbers; " + std::to_string(n) +
                      " drones need " + std::to_string(2 * n) + " (x,y each)");
@@ -243,169 +242,231 @@ int run_simproxy(const SimproxyOptions& opt) {
     }
     d.target = d.p;
   }
+}
 
-  std::unique_ptr<EvaderPolicy> evader_policy;
-  if (!opt.evader_policy.empty()) {
-    evader_policy = std::make_unique<EvaderPolicy>(opt.evader_policy, n, evaders.size(), opt.scale);
-    if (!opt.obstacles.empty()) evader_policy->set_obstacles(opt.obstacles);
-    // The policy's agent order is pursuers first, then evaders: --drones must list them so.
-    for (size_t i = 0; i + evaders.size() < n; ++i)
-      if (drones[i].evader) throw UsageError("--evader-policy: list the evader(s) last in --drones (the policy's order)");
+// The evader's policy of --evader-policy, or none (scripted flight).
+std::unique_ptr<EvaderPolicy> make_evader_policy(const SimproxyOptions& opt, const std::vector<SimDrone>& drones) {
+  if (opt.evader_policy.empty()) return nullptr;
+  const size_t n = drones.size(), n_evaders = opt.evaders.size();
+  auto evader_policy = std::make_unique<EvaderPolicy>(opt.evader_policy, n, n_evaders, opt.scale);
+  if (!opt.obstacles.empty()) evader_policy->set_obstacles(opt.obstacles);
+  // The policy's agent order is pursuers first, then evaders: --drones must list them so.
+  for (size_t i = 0; i + n_evaders < n; ++i)
+    if (drones[i].evader) throw UsageError("--evader-policy: list the evader(s) last in --drones (the policy's order)");
+  return evader_policy;
+}
+
+// The simulation loop: per tick() the fault of --estop-after, the setpoints in, one step of
+// every drone's flight, the poses out (with the pose faults) and the per-second report.
+class SimProxy {
+ public:
+  SimProxy(const SimproxyOptions& opt, std::vector<SimDrone> drones, std::unique_ptr<EvaderPolicy> evader_policy,
+           dener_dds_node* node, EventLog& log)
+      : opt_(opt), drones_(std::move(drones)), evader_policy_(std::move(evader_policy)), node_(node), log_(log),
+        stale_idx_(opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone)),
+        nan_idx_(opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone)), dt_(1.0 / opt.rate) {
+    for (SimDrone& d : drones_)  // the policy's order: pursuers, then evaders
+      if (!d.evader) agents_.push_back(&d);
+    for (SimDrone& d : drones_)
+      if (d.evader) agents_.push_back(&d);
   }
+
+  // One period, t seconds into the run. Returns false at a signal or the end of --duration.
+  bool tick(double t) {
+    if (g_dds_signal != 0) {
+      end_ = signal_name(g_dds_signal);
+      exit_status_ = 128 + g_dds_signal;
+      log_.line(true, "%s: stopping", end_.c_str());
+      return false;
+    }
+    if (opt_.duration > 0 && t >= opt_.duration) return false;
+    publish_estop_when_due(t);
+    for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
+    for (SimDrone& d : drones_) fly(d, desired_velocity(d, t));
+    for (size_t i = 0; i < drones_.size(); ++i) publish_pose(i, t);
+    if (t >= next_report_) {
+      next_report_ += 1.0;
+      report(t);
+    }
+    return true;
+  }
+
+  // The --summary file; returns the exit status.
+  int finish() const {
+    if (!opt_.summary_path.empty())
+      write_text_file(opt_.summary_path,
+                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed()).dump(2) + "\n");
+    return exit_status_;
+  }
+
+ private:
+  // Fault: the emergency stop (sent three times, a tick apart: a lost one must not pass
+  // unnoticed by the test).
+  void publish_estop_when_due(double t) {
+    if (!(opt_.estop_after >= 0 && t >= opt_.estop_after && estop_sent_ < 3)) return;
+    check_dds(dener_dds_publish_estop(node_, 1, "dener simproxy --estop-after"), "dener_dds_publish_estop");
+    if (estop_sent_++ == 0) {
+      estop_t_ = t;
+      log_.line(true, "EMERGENCY STOP published on %s", topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+    }
+  }
+
+  // Pursuer i's newest setpoint, if a new one came: its target, or (native stop) motors off.
+  void take_setpoint(size_t i, double t) {
+    SimDrone& d = drones_[i];
+    dener_dds_setpoint sp{};
+    int32_t fresh = 0;
+    check_dds(dener_dds_take_setpoint(node_, static_cast<int32_t>(i), &sp, &fresh), "dener_dds_take_setpoint");
+    if (!fresh || d.evader) return;
+    const int32_t m = sp.mode >= 0 && sp.mode < DENER_DEPLOY_MODE_COUNT ? sp.mode : 0;
+    ++d.setpoints;
+    ++d.by_mode[m];
+    if (d.mode_changes.empty() || d.mode_changes.back().second != m) d.mode_changes.emplace_back(t, m);
+    if (estop_t_ >= 0 && t > estop_t_ + opt_.estop_grace) {
+      ++d.after_estop;
+      ++d.after_estop_moving[m];
+    }
+    d.last_setpoint = t;
+    if (opt_.mode == "native" && (m == DENER_DEPLOY_LANDED || m == DENER_DEPLOY_ESTOP)) {
+      if (d.motors) log_.line(false, "%s: stop setpoint (%s): motors off", d.name.c_str(), deploy_mode_name(m));
+      d.motors = false;
+      return;
+    }
+    if (!d.motors) log_.line(false, "%s: motors on", d.name.c_str());
+    d.motors = true;
+    d.target = {sp.x, sp.y, sp.z};
+  }
+
+  // The velocity drone d heads for: the evader's flight; a pursuer's setpoint tracking, or,
+  // as the commander watchdog has it, hover after 0.5 s without a setpoint and motors off
+  // after 2 s (then the returned velocity is unused).
+  Vec3 desired_velocity(SimDrone& d, double t) {
+    Vec3 v_des{};
+    if (d.evader) {
+      v_des = evader_velocity(d);
+    } else if (d.motors && t - d.last_setpoint > 2.0) {
+      log_.line(false, "%s: no setpoint for 2 s: motors off", d.name.c_str());
+      d.motors = false;
+    } else if (d.motors && t - d.last_setpoint > 0.5) {
+      v_des = {0, 0, 0};  // levelled out: hover
+    } else if (d.motors) {
+      for (size_t k = 0; k < 3; ++k) v_des[k] = (d.target[k] - d.p[k]) / opt_.tau;
+      v_des = clamp_norm(v_des, opt_.max_speed);
+    }
+    return v_des;
+  }
+
+  // The evader's velocity: its policy's or the scripted flight's, holding --evader-z.
+  Vec3 evader_velocity(const SimDrone& d) {
+    Vec3 v_des{};
+    if (evader_policy_) {
+      const auto it = std::find(agents_.begin(), agents_.end(), &d);
+      v_des = evader_policy_->velocity(agents_, static_cast<int32_t>(it - agents_.begin()));
+    } else {
+      v_des = flee_velocity(d, drones_, opt_.arena, opt_.evader_speed);
+    }
+    v_des[2] = (opt_.evader_z - d.p[2]) / opt_.tau;
+    return clamp_norm(v_des, opt_.evader_policy.empty() ? opt_.evader_speed : 1e9);
+  }
+
+  // One step of dt: toward v_des within --max-accel, or falling with the motors off; never
+  // below the ground.
+  void fly(SimDrone& d, const Vec3& v_des) const {
+    if (!d.motors && !d.evader) {
+      // Falling (or standing) on the ground.
+      d.v = {0, 0, d.p[2] > 0 ? -1.0 : 0.0};
+    } else {
+      Vec3 dv{};
+      for (size_t k = 0; k < 3; ++k) dv[k] = v_des[k] - d.v[k];
+      dv = clamp_norm(dv, opt_.max_accel * dt_);
+      for (size_t k = 0; k < 3; ++k) d.v[k] += dv[k];
+    }
+    for (size_t k = 0; k < 3; ++k) d.p[k] += d.v[k] * dt_;
+    if (d.p[2] < 0) {
+      d.p[2] = 0;
+      d.v[2] = std::max(d.v[2], 0.0);
+    }
+    d.max_speed_seen = std::max(d.max_speed_seen, std::hypot(d.v[0], d.v[1]));
+  }
+
+  // Drone i's pose out, unless --stale-after has stopped it; NaN x after --nan-after.
+  void publish_pose(size_t i, double t) {
+    const SimDrone& d = drones_[i];
+    if (static_cast<int32_t>(i) == stale_idx_ && opt_.stale_after >= 0 && t >= opt_.stale_after) {
+      if (!stale_logged_) log_.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
+      stale_logged_ = true;
+      return;
+    }
+    dener_dds_pose p{};
+    p.x = d.p[0];
+    p.y = d.p[1];
+    p.z = d.p[2];
+    p.yaw = 0.0;
+    if (static_cast<int32_t>(i) == nan_idx_ && opt_.nan_after >= 0 && t >= opt_.nan_after) {
+      if (!nan_logged_) log_.line(true, "%s: publishing NaN poses (--nan-after)", d.name.c_str());
+      nan_logged_ = true;
+      p.x = NAN;
+    }
+    check_dds(dener_dds_publish_pose(node_, static_cast<int32_t>(i), &p), "dener_dds_publish_pose");
+  }
+
+  // Once a second: the pursuers' distances to the evader(s), for the log and the summary.
+  void report(double t) {
+    double dmin = INFINITY, dsum = 0;
+    int cnt = 0;
+    for (const SimDrone& e : drones_)
+      if (e.evader)
+        for (const SimDrone& d : drones_)
+          if (!d.evader) {
+            const double dd = std::hypot(d.p[0] - e.p[0], d.p[1] - e.p[1]);
+            dmin = std::min(dmin, dd);
+            dsum += dd;
+            ++cnt;
+          }
+    if (cnt > 0) {
+      distances_.push_back({t, dmin, dsum / cnt});
+      log_.line(opt_.verbose, "distance of the pursuers to the evader: min %.3f m, mean %.3f m", dmin, dsum / cnt);
+    }
+  }
+
+  const SimproxyOptions& opt_;
+  std::vector<SimDrone> drones_;
+  std::vector<SimDrone*> agents_;  // the policy's order: pursuers, then evaders
+  std::unique_ptr<EvaderPolicy> evader_policy_;
+  dener_dds_node* node_;
+  EventLog& log_;
+  const int32_t stale_idx_, nan_idx_;
+  const double dt_;
+  double estop_t_ = -1, next_report_ = 1.0;
+  int estop_sent_ = 0;
+  bool stale_logged_ = false, nan_logged_ = false;
+  std::vector<std::array<double, 3>> distances_;
+  std::string end_ = "duration";
+  int exit_status_ = 0;
+};
+
+}  // namespace
+
+int run_simproxy(const SimproxyOptions& opt) {
+  const double t0 = dener_dds_monotonic();
+  std::vector<SimDrone> drones = make_fleet(opt);
+  place_drones(opt, drones);
+  std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
 
   const DdsNodePtr node = make_dds_node(dds_mode(opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
                                         dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones);
   EventLog log(opt.log_path, "dener simproxy", t0);
-  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s .., setpoints from %s ..", n,
-           evaders.size(), evaders.size() == 1 ? "" : "s", evader_policy ? "policy" : "scripted flee", opt.mode.c_str(),
-           dds_domain(opt.domain), opt.rate, topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
+  const size_t n_evaders = opt.evaders.size();
+  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s .., setpoints from %s ..",
+           drones.size(), n_evaders, n_evaders == 1 ? "" : "s", evader_policy ? "policy" : "scripted flee",
+           opt.mode.c_str(), dds_domain(opt.domain), opt.rate, topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
            topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str());
 
-  std::vector<SimDrone*> agents;  // the policy's order: pursuers, then evaders
-  for (SimDrone& d : drones)
-    if (!d.evader) agents.push_back(&d);
-  for (SimDrone& d : drones)
-    if (d.evader) agents.push_back(&d);
-
+  SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log);
   const DdsSignalGuard signals;
   RateClock clock(opt.rate);
-  const double dt = 1.0 / opt.rate;
-  double estop_t = -1, next_report = 1.0;
-  int estop_sent = 0;
-  bool stale_logged = false, nan_logged = false;
-  std::vector<std::array<double, 3>> distances;
-  std::string end = "duration";
-  int exit_status = 0;
-  for (;;) {
-    const double t = dener_dds_monotonic() - t0;
-    if (g_dds_signal != 0) {
-      end = signal_name(g_dds_signal);
-      exit_status = 128 + g_dds_signal;
-      log.line(true, "%s: stopping", end.c_str());
-      break;
-    }
-    if (opt.duration > 0 && t >= opt.duration) break;
-
-    // Fault: the emergency stop (sent three times, a tick apart: a lost one must not pass
-    // unnoticed by the test).
-    if (opt.estop_after >= 0 && t >= opt.estop_after && estop_sent < 3) {
-      check_dds(dener_dds_publish_estop(node.get(), 1, "dener simproxy --estop-after"), "dener_dds_publish_estop");
-      if (estop_sent++ == 0) {
-        estop_t = t;
-        log.line(true, "EMERGENCY STOP published on %s", topic_name(node.get(), DENER_DDS_TOPIC_ESTOP, 0).c_str());
-      }
-    }
-
-    // Setpoints.
-    for (size_t i = 0; i < n; ++i) {
-      SimDrone& d = drones[i];
-      dener_dds_setpoint sp{};
-      int32_t fresh = 0;
-      check_dds(dener_dds_take_setpoint(node.get(), static_cast<int32_t>(i), &sp, &fresh), "dener_dds_take_setpoint");
-      if (!fresh || d.evader) continue;
-      const int32_t m = sp.mode >= 0 && sp.mode < DENER_DEPLOY_MODE_COUNT ? sp.mode : 0;
-      ++d.setpoints;
-      ++d.by_mode[m];
-      if (d.mode_changes.empty() || d.mode_changes.back().second != m) d.mode_changes.emplace_back(t, m);
-      if (estop_t >= 0 && t > estop_t + opt.estop_grace) {
-        ++d.after_estop;
-        ++d.after_estop_moving[m];
-      }
-      d.last_setpoint = t;
-      if (opt.mode == "native" && (m == DENER_DEPLOY_LANDED || m == DENER_DEPLOY_ESTOP)) {
-        if (d.motors) log.line(false, "%s: stop setpoint (%s): motors off", d.name.c_str(), deploy_mode_name(m));
-        d.motors = false;
-        continue;
-      }
-      if (!d.motors) log.line(false, "%s: motors on", d.name.c_str());
-      d.motors = true;
-      d.target = {sp.x, sp.y, sp.z};
-    }
-
-    // Physics.
-    for (size_t i = 0; i < n; ++i) {
-      SimDrone& d = drones[i];
-      Vec3 v_des{};
-      if (d.evader) {
-        if (evader_policy) {
-          const auto it = std::find(agents.begin(), agents.end(), &d);
-          v_des = evader_policy->velocity(agents, static_cast<int32_t>(it - agents.begin()));
-        } else {
-          v_des = flee_velocity(d, drones, opt.arena, opt.evader_speed);
-        }
-        v_des[2] = (opt.evader_z - d.p[2]) / opt.tau;
-        v_des = clamp_norm(v_des, opt.evader_policy.empty() ? opt.evader_speed : 1e9);
-      } else if (d.motors && t - d.last_setpoint > 2.0) {
-        log.line(false, "%s: no setpoint for 2 s: motors off", d.name.c_str());
-        d.motors = false;
-      } else if (d.motors && t - d.last_setpoint > 0.5) {
-        v_des = {0, 0, 0};  // levelled out: hover
-      } else if (d.motors) {
-        for (size_t k = 0; k < 3; ++k) v_des[k] = (d.target[k] - d.p[k]) / opt.tau;
-        v_des = clamp_norm(v_des, opt.max_speed);
-      }
-      if (!d.motors && !d.evader) {
-        // Falling (or standing) on the ground.
-        d.v = {0, 0, d.p[2] > 0 ? -1.0 : 0.0};
-      } else {
-        Vec3 dv{};
-        for (size_t k = 0; k < 3; ++k) dv[k] = v_des[k] - d.v[k];
-        dv = clamp_norm(dv, opt.max_accel * dt);
-        for (size_t k = 0; k < 3; ++k) d.v[k] += dv[k];
-      }
-      for (size_t k = 0; k < 3; ++k) d.p[k] += d.v[k] * dt;
-      if (d.p[2] < 0) {
-        d.p[2] = 0;
-        d.v[2] = std::max(d.v[2], 0.0);
-      }
-      d.max_speed_seen = std::max(d.max_speed_seen, std::hypot(d.v[0], d.v[1]));
-    }
-
-    // Poses, with the faults.
-    for (size_t i = 0; i < n; ++i) {
-      const SimDrone& d = drones[i];
-      if (static_cast<int32_t>(i) == stale_idx && opt.stale_after >= 0 && t >= opt.stale_after) {
-        if (!stale_logged) log.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
-        stale_logged = true;
-        continue;
-      }
-      dener_dds_pose p{};
-      p.x = d.p[0];
-      p.y = d.p[1];
-      p.z = d.p[2];
-      p.yaw = 0.0;
-      if (static_cast<int32_t>(i) == nan_idx && opt.nan_after >= 0 && t >= opt.nan_after) {
-        if (!nan_logged) log.line(true, "%s: publishing NaN poses (--nan-after)", d.name.c_str());
-        nan_logged = true;
-        p.x = NAN;
-      }
-      check_dds(dener_dds_publish_pose(node.get(), static_cast<int32_t>(i), &p), "dener_dds_publish_pose");
-    }
-
-    if (t >= next_report) {
-      next_report += 1.0;
-      double dmin = INFINITY, dsum = 0;
-      int cnt = 0;
-      for (const SimDrone& e : drones)
-        if (e.evader)
-          for (const SimDrone& d : drones)
-            if (!d.evader) {
-              const double dd = std::hypot(d.p[0] - e.p[0], d.p[1] - e.p[1]);
-              dmin = std::min(dmin, dd);
-              dsum += dd;
-              ++cnt;
-            }
-      if (cnt > 0) {
-        distances.push_back({t, dmin, dsum / cnt});
-        log.line(opt.verbose, "distance of the pursuers to the evader: min %.3f m, mean %.3f m", dmin, dsum / cnt);
-      }
-    }
-    clock.wait();
-  }
-
-  if (!opt.summary_path.empty())
-    write_text_file(opt.summary_path, summary_json(opt, drones, distances, estop_t, end, log.elapsed()).dump(2) + "\n");
-  return exit_status;
+  while (sim.tick(dener_dds_monotonic() - t0)) clock.wait();
+  return sim.finish();
 }
 
 }  // namespace dener_cli
