@@ -232,87 +232,94 @@ void select_and_write(std::vector<Candidate>& cand, int32_t k, int32_t* out) {
   for (int32_t r = 0; r < k; ++r) out[r] = cand[static_cast<size_t>(r)].second;
 }
 
-// kNN: the k_eff = min(k, n - 1) nearest others of every agent, in increasing (dist, index).
-void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScratch& s) {
-  const int32_t k_eff = std::max<int32_t>(0, std::min<int32_t>(k, n - 1));
+// net's kNN shape: every set holds exactly k_eff agents, so the offsets are i * k_eff.
+void size_knn_network(int32_t n, int32_t k_eff, Network& net) {
   net.offsets.resize(static_cast<size_t>(n) + 1);
   for (int32_t i = 0; i <= n; ++i) net.offsets[i] = i * k_eff;  // n * k_eff < 2^31: n <= 2 * kMaxAgents
   net.indices.resize(static_cast<size_t>(n) * static_cast<size_t>(k_eff));
-  if (k_eff == 0) return;
-  auto out_of = [&](int32_t i) { return net.indices.data() + static_cast<size_t>(i) * static_cast<size_t>(k_eff); };
-  auto& cand = s.candidates;
-  const bool insert = k_eff <= kMaxInsertK;
+}
 
-  // Cells sized so that one holds about k agents at the mean density of the bounding box.
-  const Extent e = extent_of(pos, n);
+// Agent i's row of a kNN output with k entries per agent.
+int32_t* knn_row(int32_t* out, int32_t i, int32_t k) { return out + static_cast<size_t>(i) * static_cast<size_t>(k); }
+
+// Grid cells sized so that one holds about k agents at the mean density of the bounding box.
+double knn_cell_size(const Extent& e, int32_t n, int32_t k_eff) {
   const double w = e.width(), h = e.height();
   double cell = std::max(std::sqrt(w * h * k_eff / n), std::max(w, h) * k_eff / n);
   if (!(cell > 0.0)) cell = 1.0;  // all agents at one point
-  // All pairs for small worlds, for k_eff = n - 1 (the output is n (n - 1) anyway), and for
-  // coordinates so far apart that the grid's arithmetic would overflow.
-  if (k_eff == n - 1 || n <= kSmallN || !std::isfinite(cell) || !std::isfinite(w + h)) {
-    if (n <= kSmallN && k_eff < n - 1 && k_eff <= 4) {
-      switch (k_eff) {
-        case 1: knn_all_pairs_lanes<1>(pos, n, out_of(0), cand); break;
-        case 2: knn_all_pairs_lanes<2>(pos, n, out_of(0), cand); break;
-        case 3: knn_all_pairs_lanes<3>(pos, n, out_of(0), cand); break;
-        default: knn_all_pairs_lanes<4>(pos, n, out_of(0), cand); break;
-      }
-    } else if (insert && k_eff < n - 1) {
-      TopK best(cand, k_eff);
-      for (int32_t i = 0; i < n; ++i) {
-        best.clear();
-        for (int32_t j = 0; j < n; ++j)
-          if (j != i) best.offer(dist2(pos[i], pos[j]), j);
-        best.write(out_of(i));
-      }
-    } else {
-      for (int32_t i = 0; i < n; ++i) {
-        cand.clear();
-        for (int32_t j = 0; j < n; ++j)
-          if (j != i) cand.emplace_back(dist(pos[i], pos[j]), j);
-        select_and_write(cand, k_eff, out_of(i));
-      }
-    }
-    return;
-  }
+  return cell;
+}
 
-  order_by_cell(pos, n, cell, s);
-  const Vec2* op = s.ordered_pos.data();
-  const int32_t* order = s.order.data();
-  // ring_clearance and the cell assignment are computed in floating point, so an unvisited
-  // agent may sit a few ulps closer than the clearance; stop only with a margin far above that.
-  const double slack = 1e-10 * (e.max_abs() + w + h + cell);
-  // Rings 0, 1, ... around the agent's cell until the k-th best is strictly nearer than
-  // everything not visited yet: an unvisited agent can then neither be nearer nor tie.
-  auto search = [&](int32_t q, auto&& offer, auto&& kth_or_inf) {
-    const Vec2 p = op[q];
-    for (int32_t ring = 0;; ++ring) {
-      const bool inside = s.grid.for_each_in_ring(p, ring, [&](int32_t r) {
-        if (r != q) offer(dist2(p, op[r]), order[r]);
-      });
-      if (!inside) return;  // the earlier rings covered the whole grid
-      if (kth_or_inf() + slack < s.grid.ring_clearance(p, ring)) return;
+// The kNN of every agent by all pairs: small k through the lanes, up to kMaxInsertK by
+// insertion, else (and for k_eff = n - 1, where every other agent is kept) by selection.
+void knn_all_pairs(int32_t k_eff, const Vec2* pos, int32_t n, int32_t* out, std::vector<Candidate>& cand) {
+  if (n <= kSmallN && k_eff < n - 1 && k_eff <= 4) {
+    switch (k_eff) {
+      case 1: knn_all_pairs_lanes<1>(pos, n, out, cand); break;
+      case 2: knn_all_pairs_lanes<2>(pos, n, out, cand); break;
+      case 3: knn_all_pairs_lanes<3>(pos, n, out, cand); break;
+      default: knn_all_pairs_lanes<4>(pos, n, out, cand); break;
     }
-  };
-
-  if (insert) {
+  } else if (k_eff <= kMaxInsertK && k_eff < n - 1) {
     TopK best(cand, k_eff);
-    for (int32_t q = 0; q < n; ++q) {
+    for (int32_t i = 0; i < n; ++i) {
       best.clear();
-      search(
-          q, [&](double d2, int32_t j) { best.offer(d2, j); },
-          [&] { return best.full() ? best.kth() : kInf; });
-      best.write(out_of(order[q]));
+      for (int32_t j = 0; j < n; ++j)
+        if (j != i) best.offer(dist2(pos[i], pos[j]), j);
+      best.write(knn_row(out, i, k_eff));
     }
-    return;
+  } else {
+    for (int32_t i = 0; i < n; ++i) {
+      cand.clear();
+      for (int32_t j = 0; j < n; ++j)
+        if (j != i) cand.emplace_back(dist(pos[i], pos[j]), j);
+      select_and_write(cand, k_eff, knn_row(out, i, k_eff));
+    }
   }
+}
+
+// The agents reordered by grid cell (order_by_cell) and what the ring search needs of them.
+struct CellOrder {
+  const SpatialGrid& grid;
+  const Vec2* pos;       // pos[q]: the position of the agent in slot q
+  const int32_t* agent;  // agent[q]: its index
+  double slack;          // the stopping margin of the ring search
+};
+
+// Rings 0, 1, ... around slot q's cell until the k-th best is strictly nearer than everything
+// not visited yet: an unvisited agent can then neither be nearer nor tie. offer(d2, j) takes
+// each candidate, kth_or_inf() gives the k-th best distance so far (infinity while fewer).
+template <class Offer, class KthOrInf>
+void search_rings(const CellOrder& c, int32_t q, Offer&& offer, KthOrInf&& kth_or_inf) {
+  const Vec2 p = c.pos[q];
+  for (int32_t ring = 0;; ++ring) {
+    const bool inside = c.grid.for_each_in_ring(p, ring, [&](int32_t r) {
+      if (r != q) offer(dist2(p, c.pos[r]), c.agent[r]);
+    });
+    if (!inside) return;  // the earlier rings covered the whole grid
+    if (kth_or_inf() + c.slack < c.grid.ring_clearance(p, ring)) return;
+  }
+}
+
+// The kNN of every agent through the grid, the k best kept by insertion (k <= kMaxInsertK).
+void knn_grid_insert(const CellOrder& c, int32_t n, int32_t k_eff, int32_t* out, std::vector<Candidate>& cand) {
+  TopK best(cand, k_eff);
+  for (int32_t q = 0; q < n; ++q) {
+    best.clear();
+    search_rings(
+        c, q, [&](double d2, int32_t j) { best.offer(d2, j); }, [&] { return best.full() ? best.kth() : kInf; });
+    best.write(knn_row(out, c.agent[q], k_eff));
+  }
+}
+
+// The kNN of every agent through the grid, the k best kept by selection (large k).
+void knn_grid_select(const CellOrder& c, int32_t n, int32_t k_eff, int32_t* out, std::vector<Candidate>& cand) {
   const auto keep = static_cast<std::ptrdiff_t>(k_eff);
   for (int32_t q = 0; q < n; ++q) {
     cand.clear();
     double kth = kInf;
-    search(
-        q, [&](double d2, int32_t j) { cand.emplace_back(std::sqrt(d2), j); },
+    search_rings(
+        c, q, [&](double d2, int32_t j) { cand.emplace_back(std::sqrt(d2), j); },
         [&] {
           // Keep only the k_eff best so far; the k-th of them bounds what still matters.
           if (cand.size() < static_cast<size_t>(k_eff)) return kInf;
@@ -325,8 +332,35 @@ void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScrat
           }
           return kth;
         });
-    select_and_write(cand, k_eff, out_of(order[q]));
+    select_and_write(cand, k_eff, knn_row(out, c.agent[q], k_eff));
   }
+}
+
+// kNN: the k_eff = min(k, n - 1) nearest others of every agent, in increasing (dist, index).
+void build_knn(int32_t k, const Vec2* pos, int32_t n, Network& net, NetworkScratch& s) {
+  const int32_t k_eff = std::max<int32_t>(0, std::min<int32_t>(k, n - 1));
+  size_knn_network(n, k_eff, net);
+  if (k_eff == 0) return;
+  int32_t* out = net.indices.data();
+
+  const Extent e = extent_of(pos, n);
+  const double cell = knn_cell_size(e, n, k_eff);
+  // All pairs for small worlds, for k_eff = n - 1 (the output is n (n - 1) anyway), and for
+  // coordinates so far apart that the grid's arithmetic would overflow.
+  if (k_eff == n - 1 || n <= kSmallN || !std::isfinite(cell) || !std::isfinite(e.width() + e.height())) {
+    knn_all_pairs(k_eff, pos, n, out, s.candidates);
+    return;
+  }
+
+  order_by_cell(pos, n, cell, s);
+  // ring_clearance and the cell assignment are computed in floating point, so an unvisited
+  // agent may sit a few ulps closer than the clearance; stop only with a margin far above that.
+  const double slack = 1e-10 * (e.max_abs() + e.width() + e.height() + cell);
+  const CellOrder c{s.grid, s.ordered_pos.data(), s.order.data(), slack};
+  if (k_eff <= kMaxInsertK)
+    knn_grid_insert(c, n, k_eff, out, s.candidates);
+  else
+    knn_grid_select(c, n, k_eff, out, s.candidates);
 }
 
 // hops_to_target[i]: fewest hops from i along the directed N to a target (index >= n_pursuers),
@@ -351,6 +385,152 @@ void hops_to_targets(const Network& net, int32_t n_pursuers, int32_t max_hops, s
     }
     if (!changed) break;
   }
+}
+
+// R^NP, `shortest`: c_h for the fewest hops h <= hops from pursuer i to a target, else 0.
+void shortest_reward(const Network& net, int32_t np, int32_t hops, const std::array<double, 3>& c, double* r_np,
+                     NetworkScratch& s) {
+  hops_to_targets(net, np, hops, s.hops_to_target);
+  for (int32_t i = 0; i < np; ++i) {
+    const int32_t h = s.hops_to_target[i];
+    r_np[i] = h <= hops ? c[static_cast<size_t>(h - 1)] : 0.0;
+  }
+}
+
+// term1 of every node: w1 = A t, the targets among its neighbours.
+void one_hop_walks(const Network& net, int32_t np, std::vector<int64_t>& w1) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  w1.resize(static_cast<size_t>(n));
+  for (int32_t j = 0; j < n; ++j) {
+    int64_t t = 0;
+    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += idx[e] >= np ? 1 : 0;
+    w1[j] = t;
+  }
+}
+
+// term2 of nodes [0, n_nodes): w2 = A w1 (the rest of w2 keeps its size, not its values).
+void two_hop_walks(const Network& net, int32_t n_nodes, const std::vector<int64_t>& w1, std::vector<int64_t>& w2) {
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  w2.resize(static_cast<size_t>(net.n_nodes()));
+  for (int32_t j = 0; j < n_nodes; ++j) {
+    int64_t t = 0;
+    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += w1[idx[e]];
+    w2[j] = t;
+  }
+}
+
+int32_t max_out_degree(const Network& net) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  int32_t max_degree = 0;
+  for (int32_t j = 0; j < n; ++j) max_degree = std::max(max_degree, off[j + 1] - off[j]);
+  return max_degree;
+}
+
+// term3 of the pursuers, w3 = A w2 - back * w1, for sparse sets: back_i only matters when
+// (A t)_i > 0; then look for i in each N_j directly: at most kMaxScanDegree checks per edge.
+void three_hop_walks_by_scan(const Network& net, int32_t np, NetworkScratch& s) {
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  auto& w3 = s.walk3;
+  for (int32_t i = 0; i < np; ++i) {
+    int64_t t = 0, back = 0;
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) t += w2[idx[e]];
+    if (w1[i] > 0) {
+      for (int32_t e = off[i]; e < off[i + 1]; ++e) {
+        const int32_t j = idx[e];
+        for (int32_t f = off[j]; f < off[j + 1]; ++f) back += idx[f] == i ? 1 : 0;
+      }
+    }
+    w3[i] = t - back * w1[i];
+  }
+}
+
+// The transposed graph into s.in_offsets / s.in_indices: the in-edges of every node, sources
+// ascending (a counting sort of the edges by target).
+void transpose(const Network& net, NetworkScratch& s) {
+  const int32_t n = net.n_nodes();
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  auto& in_off = s.in_offsets;
+  auto& in_idx = s.in_indices;
+  auto& cursor = s.queue;
+  in_off.assign(static_cast<size_t>(n) + 1, 0);
+  for (int64_t e = 0; e < net.n_edges(); ++e) ++in_off[static_cast<size_t>(idx[e]) + 1];
+  for (int32_t j = 0; j < n; ++j) in_off[j + 1] += in_off[j];
+  cursor.assign(in_off.begin(), in_off.end() - 1);
+  in_idx.resize(static_cast<size_t>(net.n_edges()));
+  for (int32_t i = 0; i < n; ++i)
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) in_idx[static_cast<size_t>(cursor[idx[e]]++)] = i;
+}
+
+// term3 of the pursuers for dense sets: back_i = |N_i intersect In_i|, by stamping N_i and
+// scanning the in-edges of i.
+void three_hop_walks_by_transpose(const Network& net, int32_t np, NetworkScratch& s) {
+  transpose(net, s);
+  const int32_t* off = net.offsets.data();
+  const int32_t* idx = net.indices.data();
+  const auto& in_off = s.in_offsets;
+  const auto& in_idx = s.in_indices;
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  auto& w3 = s.walk3;
+  auto& stamp = s.stamp;
+  stamp.assign(static_cast<size_t>(net.n_nodes()), -1);
+  for (int32_t i = 0; i < np; ++i) {
+    int64_t t = 0;
+    for (int32_t e = off[i]; e < off[i + 1]; ++e) {
+      t += w2[idx[e]];
+      stamp[idx[e]] = i;
+    }
+    int64_t back = 0;
+    if (w1[i] > 0)
+      for (int32_t e = in_off[i]; e < in_off[i + 1]; ++e) back += stamp[in_idx[e]] == i ? 1 : 0;
+    w3[i] = t - back * w1[i];
+  }
+}
+
+// term3 of the pursuers into s.walk3 (needs walk1 and walk2 of every node).
+void three_hop_walks(const Network& net, int32_t np, NetworkScratch& s) {
+  s.walk3.resize(static_cast<size_t>(np));
+  if (max_out_degree(net) <= kMaxScanDegree)
+    three_hop_walks_by_scan(net, np, s);
+  else
+    three_hop_walks_by_transpose(net, np, s);
+}
+
+// r_np = c_1 term1 + c_2 term2 + c_3 term3, the terms up to `hops`.
+void weigh_walks(const std::array<double, 3>& c, int32_t hops, int32_t np, const NetworkScratch& s, double* r_np) {
+  const auto& w1 = s.walk1;
+  const auto& w2 = s.walk2;
+  const auto& w3 = s.walk3;
+  for (int32_t i = 0; i < np; ++i) {
+    double r = c[0] * static_cast<double>(w1[i]);
+    if (hops >= 2) r += c[1] * static_cast<double>(w2[i]);
+    if (hops >= 3) r += c[2] * static_cast<double>(w3[i]);
+    r_np[i] = r;
+  }
+}
+
+// R^NP, `walks`: with adjacency A and target indicator t (t_i = 0 for every pursuer i),
+//   term1 = (A t)_i, term2 = (A A t)_i (k = i would contribute t_i = 0),
+//   term3 = (A A A t)_i - back_i (A t)_i, back_i = #{j in N_i : i in N_j}: the walks
+//   i -> j -> i -> l that k != i removes; l = i contributes t_i = 0.
+void walks_reward(const Network& net, int32_t np, int32_t hops, const std::array<double, 3>& c, double* r_np,
+                  NetworkScratch& s) {
+  if (hops == 0) {
+    for (int32_t i = 0; i < np; ++i) r_np[i] = 0.0;
+    return;
+  }
+  one_hop_walks(net, np, s.walk1);
+  if (hops >= 2) two_hop_walks(net, hops >= 3 ? net.n_nodes() : np, s.walk1, s.walk2);  // term3 needs all of walk2
+  if (hops >= 3) three_hop_walks(net, np, s);
+  weigh_walks(c, hops, np, s, r_np);
 }
 
 }  // namespace
@@ -379,96 +559,10 @@ void network_reward(const NpParams& params, const Network& net, int32_t n_pursue
   const int32_t np = std::min(np_all, n);
   for (int32_t i = np; i < np_all; ++i) r_np[i] = 0.0;  // pursuers the network does not know
   const int32_t hops = std::clamp<int32_t>(params.hops, 0, 3);
-  const auto& c = params.weights;
-  const int32_t* off = net.offsets.data();
-  const int32_t* idx = net.indices.data();
-
-  if (params.semantics == NpSemantics::shortest) {
-    hops_to_targets(net, np, hops, s.hops_to_target);
-    for (int32_t i = 0; i < np; ++i) {
-      const int32_t h = s.hops_to_target[i];
-      r_np[i] = h <= hops ? c[static_cast<size_t>(h - 1)] : 0.0;
-    }
-    return;
-  }
-
-  // walks: with adjacency A and target indicator t (t_i = 0 for every pursuer i),
-  //   term1 = (A t)_i, term2 = (A A t)_i (k = i would contribute t_i = 0),
-  //   term3 = (A A A t)_i - back_i (A t)_i, back_i = #{j in N_i : i in N_j}: the walks
-  //   i -> j -> i -> l that k != i removes; l = i contributes t_i = 0.
-  if (hops == 0) {
-    for (int32_t i = 0; i < np; ++i) r_np[i] = 0.0;
-    return;
-  }
-  auto& w1 = s.walk1;
-  auto& w2 = s.walk2;
-  auto& w3 = s.walk3;
-  w1.resize(static_cast<size_t>(n));
-  for (int32_t j = 0; j < n; ++j) {
-    int64_t t = 0;
-    for (int32_t e = off[j]; e < off[j + 1]; ++e) t += idx[e] >= np ? 1 : 0;
-    w1[j] = t;
-  }
-  const int32_t w2_nodes = hops >= 3 ? n : np;  // term3 needs walk2 of every node
-  if (hops >= 2) {
-    w2.resize(static_cast<size_t>(n));
-    for (int32_t j = 0; j < w2_nodes; ++j) {
-      int64_t t = 0;
-      for (int32_t e = off[j]; e < off[j + 1]; ++e) t += w1[idx[e]];
-      w2[j] = t;
-    }
-  }
-  if (hops >= 3) {
-    w3.resize(static_cast<size_t>(np));
-    int32_t max_degree = 0;
-    for (int32_t j = 0; j < n; ++j) max_degree = std::max(max_degree, off[j + 1] - off[j]);
-    if (max_degree <= kMaxScanDegree) {
-      // back_i only matters when (A t)_i > 0; then look for i in each N_j directly: at most
-      // kMaxScanDegree checks per edge.
-      for (int32_t i = 0; i < np; ++i) {
-        int64_t t = 0, back = 0;
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) t += w2[idx[e]];
-        if (w1[i] > 0) {
-          for (int32_t e = off[i]; e < off[i + 1]; ++e) {
-            const int32_t j = idx[e];
-            for (int32_t f = off[j]; f < off[j + 1]; ++f) back += idx[f] == i ? 1 : 0;
-          }
-        }
-        w3[i] = t - back * w1[i];
-      }
-    } else {
-      // Dense sets: in-edges by counting sort, then back_i = |N_i intersect In_i| by stamps.
-      auto& in_off = s.in_offsets;
-      auto& in_idx = s.in_indices;
-      auto& cursor = s.queue;
-      auto& stamp = s.stamp;
-      in_off.assign(static_cast<size_t>(n) + 1, 0);
-      for (int64_t e = 0; e < net.n_edges(); ++e) ++in_off[static_cast<size_t>(idx[e]) + 1];
-      for (int32_t j = 0; j < n; ++j) in_off[j + 1] += in_off[j];
-      cursor.assign(in_off.begin(), in_off.end() - 1);
-      in_idx.resize(static_cast<size_t>(net.n_edges()));
-      for (int32_t i = 0; i < n; ++i)
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) in_idx[static_cast<size_t>(cursor[idx[e]]++)] = i;
-      stamp.assign(static_cast<size_t>(n), -1);
-      for (int32_t i = 0; i < np; ++i) {
-        int64_t t = 0;
-        for (int32_t e = off[i]; e < off[i + 1]; ++e) {
-          t += w2[idx[e]];
-          stamp[idx[e]] = i;
-        }
-        int64_t back = 0;
-        if (w1[i] > 0)
-          for (int32_t e = in_off[i]; e < in_off[i + 1]; ++e) back += stamp[in_idx[e]] == i ? 1 : 0;
-        w3[i] = t - back * w1[i];
-      }
-    }
-  }
-  for (int32_t i = 0; i < np; ++i) {
-    double r = c[0] * static_cast<double>(w1[i]);
-    if (hops >= 2) r += c[1] * static_cast<double>(w2[i]);
-    if (hops >= 3) r += c[2] * static_cast<double>(w3[i]);
-    r_np[i] = r;
-  }
+  if (params.semantics == NpSemantics::shortest)
+    shortest_reward(net, np, hops, params.weights, r_np, s);
+  else
+    walks_reward(net, np, hops, params.weights, r_np, s);
 }
 
 NetworkStats network_stats(const NpParams& params, const Network& net, int32_t n_pursuers,
