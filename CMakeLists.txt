@@ -1,12 +1,12 @@
 cmake_minimum_required(VERSION 3.22)
 
 project(dener
-  VERSION 0.1.0
+  VERSION 0.2.0
   DESCRIPTION "Drone swarms pursuing a learning evader: MPE world, DeNeR networking reward, MADDPG"
   LANGUAGES C CXX)
 
 # The ABI major is the shared library's SOVERSION. Bump it on any incompatible change of dener.h.
-set(DENER_ABI_VERSION 1)
+set(DENER_ABI_VERSION 2)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

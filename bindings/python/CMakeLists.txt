@@ -5,7 +5,7 @@
 # DENER_INSTALL_PYTHONDIR=lib/python3/dist-packages (with prefix /usr) instead.
 #
 # _install.py, generated here, holds the library directory relative to the installed package,
-# so the package finds the libdener.so.1 installed with it without any environment variable,
+# so the package finds the libdener.so.2 installed with it without any environment variable,
 # and keeps finding it when the whole prefix is moved (or installed with --prefix / DESTDIR).
 set(DENER_INSTALL_PYTHONDIR "${CMAKE_INSTALL_DATADIR}/dener/python"
   CACHE STRING "Where the Python package dener is installed, relative to the prefix")

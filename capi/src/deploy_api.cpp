@@ -60,7 +60,7 @@ DENER_API dener_status dener_deploy_create(dener_policy* policy, const dener_dep
 
 DENER_API void dener_deploy_destroy(dener_deploy* deploy) { delete deploy; }
 
-DENER_API dener_status dener_deploy_counts(const dener_deploy* deploy, int32_t* n_pursuers, int32_t* n_evaders,
+DENER_API dener_status dener_deploy_counts_get(const dener_deploy* deploy, int32_t* n_pursuers, int32_t* n_evaders,
                                            int32_t* n_obstacles) {
   return guard(__func__, [&] {
     const core::Deployment& d = deploy_of(deploy);
@@ -70,7 +70,7 @@ DENER_API dener_status dener_deploy_counts(const dener_deploy* deploy, int32_t* 
   });
 }
 
-DENER_API dener_status dener_deploy_set_pose(dener_deploy* deploy, int32_t drone, const dener_deploy_pose* pose) {
+DENER_API dener_status dener_deploy_pose_set(dener_deploy* deploy, int32_t drone, const dener_deploy_pose* pose) {
   return guard(__func__, [&] {
     core::Deployment& d = deploy_of(deploy);
     require_not_null(pose, "pose");
@@ -78,7 +78,7 @@ DENER_API dener_status dener_deploy_set_pose(dener_deploy* deploy, int32_t drone
   });
 }
 
-DENER_API dener_status dener_deploy_set_obstacles(dener_deploy* deploy, const double* xy, size_t n) {
+DENER_API dener_status dener_deploy_obstacles_set(dener_deploy* deploy, const double* xy, size_t n) {
   return guard(__func__, [&] {
     core::Deployment& d = deploy_of(deploy);
     if (d.n_obstacles() > 0) require_not_null(xy, "xy");

@@ -30,10 +30,10 @@ struct dener_vecenv {
     for (int32_t b = 0; b < env->n_worlds(); ++b) views.emplace_back(&env->world(b));
   }
   std::unique_ptr<dener::core::VecEnv> env;
-  std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world
+  std::vector<dener_world> views;  // borrowed handles for dener_vecenv_world_get
 };
 
-// A trainer the caller owns, or the one a run owns and lends (dener_run_trainer): destroying
+// A trainer the caller owns, or the one a run owns and lends (dener_run_trainer_get): destroying
 // that one does nothing, and training it is refused (the run trains it, keeping its files).
 struct dener_trainer {
   explicit dener_trainer(std::unique_ptr<dener::core::learn::Trainer> t) : owned(std::move(t)), ptr(owned.get()) {}

@@ -139,7 +139,7 @@ DENER_API dener_status dener_run_info_get(const dener_run* run, dener_run_info* 
   });
 }
 
-DENER_API dener_status dener_run_get_config(const dener_run* run, dener_run_config* cfg) {
+DENER_API dener_status dener_run_config_get(const dener_run* run, dener_run_config* cfg) {
   return guard(__func__, [&] {
     const run::Run& r = run_of(run);
     const size_t size = dener::capi::output_size(cfg, dener::capi::kRunConfigV1Size, "cfg");
@@ -147,7 +147,7 @@ DENER_API dener_status dener_run_get_config(const dener_run* run, dener_run_conf
   });
 }
 
-DENER_API dener_status dener_run_trainer(dener_run* run, dener_trainer** trainer) {
+DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** trainer) {
   return guard(__func__, [&] {
     require_not_null(run, "run");
     require_not_null(trainer, "trainer");

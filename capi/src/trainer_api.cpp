@@ -92,7 +92,7 @@ DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episo
   });
 }
 
-DENER_API dener_status dener_trainer_progress(const dener_trainer* trainer, int64_t* episodes, int64_t* env_steps,
+DENER_API dener_status dener_trainer_progress_get(const dener_trainer* trainer, int64_t* episodes, int64_t* env_steps,
                                               int64_t* update_rounds) {
   return guard(__func__, [&] {
     const learn::Trainer& t = trainer_of(trainer);
@@ -118,7 +118,7 @@ DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* o
   });
 }
 
-DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer, dener_world_config* world_cfg,
+DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer, dener_world_config* world_cfg,
                                                 dener_trainer_config* trainer_cfg) {
   return guard(__func__, [&] {
     const learn::Trainer& t = trainer_of(trainer);
@@ -167,7 +167,7 @@ DENER_API dener_status dener_policy_load(const char* path, dener_policy** out) {
 
 DENER_API void dener_policy_destroy(dener_policy* policy) { delete policy; }
 
-DENER_API dener_status dener_policy_world_config(const dener_policy* policy, dener_world_config* cfg) {
+DENER_API dener_status dener_policy_world_config_get(const dener_policy* policy, dener_world_config* cfg) {
   return guard(__func__, [&] {
     const learn::Policy& p = policy_of(policy);
     const size_t size = dener::capi::output_size(cfg, dener::capi::kWorldConfigV1Size, "cfg");

@@ -82,7 +82,7 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env, const double* action
   });
 }
 
-DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world) {
+DENER_API dener_status dener_vecenv_world_get(dener_vecenv* env, int32_t b, dener_world** world) {
   if (world) *world = nullptr;
   return guard(__func__, [&] {
     dener::core::VecEnv& e = env_of(env);

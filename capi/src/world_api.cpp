@@ -77,7 +77,7 @@ DENER_API void dener_world_destroy(dener_world* world) {
   if (world && !world->is_borrowed) delete world;
 }
 
-DENER_API dener_status dener_world_get_config(const dener_world* world, dener_world_config* cfg) {
+DENER_API dener_status dener_world_config_get(const dener_world* world, dener_world_config* cfg) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     const size_t size = dener::capi::output_size(cfg, dener::capi::kWorldConfigV1Size, "cfg");
@@ -115,7 +115,7 @@ DENER_API dener_status dener_world_observe(const dener_world* world, double* obs
   });
 }
 
-DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t agent, int32_t* dim) {
+DENER_API dener_status dener_world_obs_dim_get(const dener_world* world, int32_t agent, int32_t* dim) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     require_not_null(dim, "dim");
@@ -125,7 +125,7 @@ DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t age
   });
 }
 
-DENER_API dener_status dener_world_rewards(const dener_world* world, double* rewards, size_t n_rewards) {
+DENER_API dener_status dener_world_rewards_get(const dener_world* world, double* rewards, size_t n_rewards) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     require_not_null(rewards, "rewards");
@@ -134,7 +134,7 @@ DENER_API dener_status dener_world_rewards(const dener_world* world, double* rew
   });
 }
 
-DENER_API dener_status dener_world_reward_terms(const dener_world* world, double* terms, size_t n_terms) {
+DENER_API dener_status dener_world_reward_terms_get(const dener_world* world, double* terms, size_t n_terms) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     require_not_null(terms, "terms");
@@ -143,7 +143,7 @@ DENER_API dener_status dener_world_reward_terms(const dener_world* world, double
   });
 }
 
-DENER_API dener_status dener_world_get_state(const dener_world* world, double* agent_pos, size_t n_agent_pos,
+DENER_API dener_status dener_world_state_get(const dener_world* world, double* agent_pos, size_t n_agent_pos,
                                              double* agent_vel, size_t n_agent_vel, double* obstacle_pos,
                                              size_t n_obstacle_pos) {
   return guard(__func__, [&] {
@@ -158,7 +158,7 @@ DENER_API dener_status dener_world_get_state(const dener_world* world, double* a
   });
 }
 
-DENER_API dener_status dener_world_set_state(dener_world* world, const double* agent_pos, size_t n_agent_pos,
+DENER_API dener_status dener_world_state_set(dener_world* world, const double* agent_pos, size_t n_agent_pos,
                                              const double* agent_vel, size_t n_agent_vel,
                                              const double* obstacle_pos, size_t n_obstacle_pos) {
   return guard(__func__, [&] {
@@ -173,7 +173,7 @@ DENER_API dener_status dener_world_set_state(dener_world* world, const double* a
   });
 }
 
-DENER_API dener_status dener_world_neighbours(const dener_world* world, int32_t* offsets, size_t n_offsets,
+DENER_API dener_status dener_world_neighbours_get(const dener_world* world, int32_t* offsets, size_t n_offsets,
                                               int32_t* indices, size_t n_indices, size_t* n_edges) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
@@ -188,7 +188,7 @@ DENER_API dener_status dener_world_neighbours(const dener_world* world, int32_t*
   });
 }
 
-DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats) {
+DENER_API dener_status dener_world_network_stats_get(const dener_world* world, dener_network_stats* stats) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     const size_t size = dener::capi::output_size(stats, dener::capi::kNetworkStatsV1Size, "stats");
@@ -202,7 +202,7 @@ DENER_API dener_status dener_world_network_stats(const dener_world* world, dener
   });
 }
 
-DENER_API dener_status dener_world_metrics(const dener_world* world, dener_step_metrics* metrics) {
+DENER_API dener_status dener_world_metrics_get(const dener_world* world, dener_step_metrics* metrics) {
   return guard(__func__, [&] {
     const dener::core::World& w = world_of(world);
     const size_t size = dener::capi::output_size(metrics, sizeof(dener_step_metrics), "metrics");

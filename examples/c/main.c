@@ -49,7 +49,7 @@ static void fit_view(const dener_world* world, const dener_world_info* info, dou
   double pos[2 * 64], lo[2], hi[2], half = 1.1 * arena;
   int a, d;
   if (info->n_agents > 64) return;
-  TRY(dener_world_get_state(world, pos, 2 * (size_t)info->n_agents, NULL, 0, NULL, 0));
+  TRY(dener_world_state_get(world, pos, 2 * (size_t)info->n_agents, NULL, 0, NULL, 0));
   for (d = 0; d < 2; ++d) lo[d] = hi[d] = pos[d];
   for (a = 1; a < info->n_agents; ++a)
     for (d = 0; d < 2; ++d) {
@@ -86,7 +86,7 @@ static dener_world* replay_episode(dener_policy* policy, const dener_world_confi
     TRY(dener_world_observe(world, obs, (size_t)info->n_agents * (size_t)info->obs_stride));
     for (a = 0; a < info->n_agents; ++a) { /* row a, its first obs_dim(a) values: own view only */
       int32_t dim;
-      TRY(dener_world_obs_dim(world, a, &dim));
+      TRY(dener_world_obs_dim_get(world, a, &dim));
       TRY(dener_policy_act(policy, a, obs + (size_t)a * (size_t)info->obs_stride, (size_t)dim, actions + 2 * a, 2));
     }
     TRY(dener_world_step(world, actions, 2 * (size_t)info->n_agents));
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
 
   /* For the picture, the last evaluation episode once more. */
   world_cfg.struct_size = sizeof world_cfg;
-  TRY(dener_policy_world_config(policy, &world_cfg));
+  TRY(dener_policy_world_config_get(policy, &world_cfg));
   world = replay_episode(policy, &world_cfg, eval_cfg.seed + EVAL_EPISODES - 1, &info);
 
   /* The final state of the last evaluation episode, with its kNN network, in a view that holds

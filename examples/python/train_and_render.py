@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Train a tiny swarm with dener from Python, evaluate it, save a snapshot PNG.
 
-    PYTHONPATH=bindings/python DENER_LIBRARY=build/default/capi/libdener.so.1 \
-    DENER_RENDER_LIBRARY=build/default/frontends/render/libdener_render.so.1 \
+    PYTHONPATH=bindings/python DENER_LIBRARY=build/default/capi/libdener.so.2 \
+    DENER_RENDER_LIBRARY=build/default/frontends/render/libdener_render.so.2 \
     /usr/bin/python3 examples/python/train_and_render.py out/
 
 (With an installed dener, PYTHONPATH=<prefix>/share/dener/python is enough.) It trains for a

@@ -76,7 +76,7 @@ double world_steps_per_second(const dener_world_config& cfg, double seconds) {
     const std::vector<double>& u = actions.next();
     check(dener_world_step(w.get(), u.data(), u.size()), "dener_world_step");
     check(dener_world_observe(w.get(), obs.data(), obs.size()), "dener_world_observe");
-    check(dener_world_rewards(w.get(), rewards.data(), rewards.size()), "dener_world_rewards");
+    check(dener_world_rewards_get(w.get(), rewards.data(), rewards.size()), "dener_world_rewards_get");
     if (++t == info.episode_length) {
       t = 0;
       check(dener_world_reset(w.get()), "dener_world_reset");

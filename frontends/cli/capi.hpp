@@ -87,13 +87,13 @@ inline dener_world_info world_info(const dener_world* w) {
   return info;
 }
 
-// The configs a trainer runs with (from dener_trainer_get_config).
+// The configs a trainer runs with (from dener_trainer_config_get).
 inline void trainer_configs(const dener_trainer* t, dener_world_config& world, dener_trainer_config& trainer) {
   world = dener_world_config{};
   world.struct_size = sizeof world;
   trainer = dener_trainer_config{};
   trainer.struct_size = sizeof trainer;
-  check(dener_trainer_get_config(t, &world, &trainer), "dener_trainer_get_config");
+  check(dener_trainer_config_get(t, &world, &trainer), "dener_trainer_config_get");
 }
 
 struct Progress {
@@ -101,7 +101,7 @@ struct Progress {
 };
 inline Progress trainer_progress(const dener_trainer* t) {
   Progress p;
-  check(dener_trainer_progress(t, &p.episodes, &p.env_steps, &p.update_rounds), "dener_trainer_progress");
+  check(dener_trainer_progress_get(t, &p.episodes, &p.env_steps, &p.update_rounds), "dener_trainer_progress_get");
   return p;
 }
 

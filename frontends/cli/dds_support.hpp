@@ -82,12 +82,12 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
 
 inline std::string topic_name(const dener_dds_node* node, int32_t topic, int32_t drone) {
   char buf[256];
-  check_dds(dener_dds_topic_name(node, topic, drone, buf, sizeof buf, nullptr), "dener_dds_topic_name");
+  check_dds(dener_dds_node_topic_name_get(node, topic, drone, buf, sizeof buf, nullptr), "dener_dds_node_topic_name_get");
   return buf;
 }
 
 // ---------------------------------------------------------------------------------------------
-// A fixed-rate loop on CLOCK_MONOTONIC (the clock of dener_dds_monotonic): wait() sleeps until
+// A fixed-rate loop on CLOCK_MONOTONIC (the clock of dener_dds_clock_monotonic): wait() sleeps until
 // the next period boundary; a loop that fell more than a period behind starts counting again
 // from now instead of rushing through the missed ticks.
 class RateClock {
@@ -133,7 +133,7 @@ class EventLog {
   EventLog(const EventLog&) = delete;
   EventLog& operator=(const EventLog&) = delete;
 
-  double elapsed() const { return dener_dds_monotonic() - t0_; }
+  double elapsed() const { return dener_dds_clock_monotonic() - t0_; }
 
   // printf-style; loud: also on stderr (prefixed with the program's name).
   __attribute__((format(printf, 3, 4))) void line(bool loud, const char* fmt, ...) {

@@ -5,7 +5,7 @@
 // out-of-range rejection, emergency stop, z ramps) is the controller's; this file only moves
 // data between it and DDS and reports what happened.
 //
-// Per tick: emergency-stop messages, then every drone's newest pose (dener_deploy_set_pose; a
+// Per tick: emergency-stop messages, then every drone's newest pose (dener_deploy_pose_set; a
 // rejected one is logged), then dener_deploy_tick, then one setpoint per pursuer in TAKEOFF,
 // CHASE, HOLD or LAND. In native mode a LANDED or ESTOP pursuer gets a stop setpoint (its mode
 // tells the proxy to cut the motors); in ros2 mode nothing is sent for it (Crazyswarm2 has no
@@ -165,8 +165,8 @@ DeployPtr make_controller(const DeployOptions& opt, dener_policy* policy, const 
   }
   DeployPtr deploy(raw_deploy);
   if (!opt.obstacles.empty())
-    check(dener_deploy_set_obstacles(deploy.get(), opt.obstacles.data(), opt.obstacles.size()),
-          "dener_deploy_set_obstacles");
+    check(dener_deploy_obstacles_set(deploy.get(), opt.obstacles.data(), opt.obstacles.size()),
+          "dener_deploy_obstacles_set");
   return deploy;
 }
 
@@ -240,7 +240,7 @@ class GroundStation {
   // landed (flying again needs a new `dener deploy`).
   void take_estop(double t) {
     int32_t engaged = 0, released = 0;
-    check_dds(dener_dds_take_estop(node_, &engaged, &released), "dener_dds_take_estop");
+    check_dds(dener_dds_estop_take(node_, &engaged, &released), "dener_dds_estop_take");
     if (engaged && !estop_) {
       check(dener_deploy_estop(deploy_, 1), "dener_deploy_estop");
       estop_ = true;
@@ -258,7 +258,7 @@ class GroundStation {
   void take_pose(size_t i, double now, double t) {
     dener_dds_pose p{};
     int32_t fresh = 0;
-    check_dds(dener_dds_take_pose(node_, static_cast<int32_t>(i), &p, &fresh), "dener_dds_take_pose");
+    check_dds(dener_dds_pose_take(node_, static_cast<int32_t>(i), &p, &fresh), "dener_dds_pose_take");
     if (!fresh) return;
     DroneRecord& d = drones_[i];
     dener_deploy_pose dp{};
@@ -270,7 +270,7 @@ class GroundStation {
     dp.y = p.y;
     dp.z = p.z;
     dp.yaw = p.yaw;
-    if (dener_deploy_set_pose(deploy_, static_cast<int32_t>(i), &dp) == DENER_OK) {
+    if (dener_deploy_pose_set(deploy_, static_cast<int32_t>(i), &dp) == DENER_OK) {
       ++d.poses_accepted;
       d.have_pose = true;
       d.x = p.x;
@@ -318,7 +318,7 @@ class GroundStation {
     out.vz = fly && std::isfinite(d.prev_sp_z) ? (s.z - d.prev_sp_z) * cfg_.rate_hz : 0.0;
     out.mode = s.mode;
     d.prev_sp_z = fly ? s.z : NAN;
-    check_dds(dener_dds_publish_setpoint(node_, static_cast<int32_t>(i), &out), "dener_dds_publish_setpoint");
+    check_dds(dener_dds_setpoint_publish(node_, static_cast<int32_t>(i), &out), "dener_dds_setpoint_publish");
     ++d.sent[s.mode];
   }
 
@@ -361,7 +361,7 @@ class GroundStation {
   void publish_status() {
     std::vector<int32_t> modes(drones_.size(), DENER_DEPLOY_WAITING);
     for (size_t i = 0; i < n_pursuers_; ++i) modes[i] = sps_[i].mode;
-    check_dds(dener_dds_publish_status(node_, estop_ ? 1 : 0, modes.data(), modes.size()), "dener_dds_publish_status");
+    check_dds(dener_dds_status_publish(node_, estop_ ? 1 : 0, modes.data(), modes.size()), "dener_dds_status_publish");
   }
 
   // "CHASE 4 HOLD 1": how many pursuers are in each mode that has any.
@@ -424,14 +424,14 @@ class GroundStation {
 }  // namespace
 
 int run_deploy(const DeployOptions& opt) {
-  const double t0 = dener_dds_monotonic();
+  const double t0 = dener_dds_clock_monotonic();
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);
   const PolicyPtr policy = load_policy(policy_path);
   dener_world_config wcfg{};
   wcfg.struct_size = sizeof wcfg;
-  check(dener_policy_world_config(policy.get(), &wcfg), "dener_policy_world_config");
+  check(dener_policy_world_config_get(policy.get(), &wcfg), "dener_policy_world_config_get");
   const std::vector<std::string> names = fleet_names(opt, wcfg);
   const dener_deploy_config cfg = make_config(opt, policy.get(), wcfg.arena_half_size);
   const DeployPtr deploy = make_controller(opt, policy.get(), cfg);
@@ -449,7 +449,7 @@ int run_deploy(const DeployOptions& opt) {
   const SignalGuard signals;
   RateClock clock(cfg.rate_hz);
   for (;;) {
-    const double now = dener_dds_monotonic();
+    const double now = dener_dds_clock_monotonic();
     if (!station.tick(now, now - t0)) break;
     clock.wait();
   }

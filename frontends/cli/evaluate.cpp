@@ -70,7 +70,7 @@ EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uin
   EvalReport r;
   r.policy_path = policy_path;
   r.world.struct_size = sizeof r.world;
-  check(dener_policy_world_config(policy.get(), &r.world), "dener_policy_world_config");
+  check(dener_policy_world_config_get(policy.get(), &r.world), "dener_policy_world_config_get");
   dener_eval_config cfg{};
   check(dener_eval_config_default(&cfg, sizeof cfg), "dener_eval_config_default");
   cfg.episodes = episodes;

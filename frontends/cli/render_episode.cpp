@@ -60,7 +60,7 @@ void play_episode(dener_policy* policy, dener_world* world, uint64_t seed,
   const dener_world_info info = world_info(world);
   const int32_t na = info.n_agents, stride = info.obs_stride;
   std::vector<int32_t> dims(static_cast<size_t>(na));
-  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim(world, a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim");
+  for (int32_t a = 0; a < na; ++a) check(dener_world_obs_dim_get(world, a, &dims[static_cast<size_t>(a)]), "dener_world_obs_dim_get");
   std::vector<double> obs(static_cast<size_t>(na) * static_cast<size_t>(stride)), act(static_cast<size_t>(na) * 2);
   check(dener_world_reset_seeded(world, seed), "dener_world_reset_seeded");
   after_step(0);
@@ -85,7 +85,7 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
   const PolicyPtr policy(raw);
   dener_world_config wcfg{};
   wcfg.struct_size = sizeof wcfg;
-  check(dener_policy_world_config(policy.get(), &wcfg), "dener_policy_world_config");
+  check(dener_policy_world_config_get(policy.get(), &wcfg), "dener_policy_world_config_get");
   const WorldPtr world = make_world(wcfg);
   const dener_world_info info = world_info(world.get());
 
@@ -94,7 +94,7 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
   double lo[2] = {-wcfg.arena_half_size, -wcfg.arena_half_size}, hi[2] = {wcfg.arena_half_size, wcfg.arena_half_size};
   std::vector<double> pos(static_cast<size_t>(info.n_agents) * 2);
   play_episode(policy.get(), world.get(), seed, [&](int32_t) {
-    check(dener_world_get_state(world.get(), pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_get_state");
+    check(dener_world_state_get(world.get(), pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_state_get");
     for (size_t i = 0; i < pos.size(); ++i) {
       lo[i % 2] = std::min(lo[i % 2], pos[i]);
       hi[i % 2] = std::max(hi[i % 2], pos[i]);
@@ -123,7 +123,7 @@ EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const E
     }
     check_render(dener_render_recorder_capture(rec.get(), world.get()), "dener_render_recorder_capture");
   });
-  check(dener_world_metrics(world.get(), &m), "dener_world_metrics");
+  check(dener_world_metrics_get(world.get(), &m), "dener_world_metrics_get");
 
   EpisodeDrawn out;
   out.final_dist_mean = m.dist_mean;

@@ -113,14 +113,14 @@ EpisodeStats run_episode(dener_world* w, const dener_world_config& cfg, const de
   EpisodeStats s;
   const int64_t T = info.episode_length;
   for (int64_t t = 0; t < T; ++t) {
-    check(dener_world_get_state(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_get_state");
+    check(dener_world_state_get(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_state_get");
     policy.act(pos, u);
     check(dener_world_step(w, u.data(), u.size()), "dener_world_step");
-    check(dener_world_get_state(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_get_state");
-    check(dener_world_reward_terms(w, terms.data(), terms.size()), "dener_world_reward_terms");
+    check(dener_world_state_get(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_state_get");
+    check(dener_world_reward_terms_get(w, terms.data(), terms.size()), "dener_world_reward_terms_get");
     dener_network_stats ns{};
     ns.struct_size = sizeof ns;
-    check(dener_world_network_stats(w, &ns), "dener_world_network_stats");
+    check(dener_world_network_stats_get(w, &ns), "dener_world_network_stats_get");
 
     double dmin = std::numeric_limits<double>::infinity(), dmax = 0.0, dsum = 0.0;
     int64_t contacts = 0;

@@ -75,7 +75,7 @@ class EvaderPolicy {
     check(dener_policy_load(p.c_str(), &raw), ("cannot load the evader policy '" + p + "'").c_str());
     policy_.reset(raw);
     cfg_.struct_size = sizeof cfg_;
-    check(dener_policy_world_config(policy_.get(), &cfg_), "dener_policy_world_config");
+    check(dener_policy_world_config_get(policy_.get(), &cfg_), "dener_policy_world_config_get");
     if (static_cast<size_t>(cfg_.n_pursuers + cfg_.n_evaders) != n_drones ||
         static_cast<size_t>(cfg_.n_evaders) != n_evaders)
       throw UsageError("--evader-policy: the policy's world has " + std::to_string(cfg_.n_pursuers) + " pursuers and " +
@@ -104,9 +104,9 @@ class EvaderPolicy {
         vel_[2 * i + static_cast<size_t>(k)] = agents[i]->v[static_cast<size_t>(k)] / scale_;
       }
     }
-    check(dener_world_set_state(world_.get(), pos_.data(), pos_.size(), vel_.data(), vel_.size(),
+    check(dener_world_state_set(world_.get(), pos_.data(), pos_.size(), vel_.data(), vel_.size(),
                                 obstacles_.empty() ? nullptr : obstacles_.data(), obstacles_.size()),
-          "dener_world_set_state");
+          "dener_world_state_set");
     check(dener_world_observe(world_.get(), obs_.data(), obs_.size()), "dener_world_observe");
     double u[2] = {0, 0};
     const size_t row = static_cast<size_t>(agent) * static_cast<size_t>(info_.obs_stride);
@@ -304,7 +304,7 @@ class SimProxy {
   // unnoticed by the test).
   void publish_estop_when_due(double t) {
     if (!(opt_.estop_after >= 0 && t >= opt_.estop_after && estop_sent_ < 3)) return;
-    check_dds(dener_dds_publish_estop(node_, 1, "dener simproxy --estop-after"), "dener_dds_publish_estop");
+    check_dds(dener_dds_estop_publish(node_, 1, "dener simproxy --estop-after"), "dener_dds_estop_publish");
     if (estop_sent_++ == 0) {
       estop_t_ = t;
       log_.line(true, "EMERGENCY STOP published on %s", topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());
@@ -316,7 +316,7 @@ class SimProxy {
     SimDrone& d = drones_[i];
     dener_dds_setpoint sp{};
     int32_t fresh = 0;
-    check_dds(dener_dds_take_setpoint(node_, static_cast<int32_t>(i), &sp, &fresh), "dener_dds_take_setpoint");
+    check_dds(dener_dds_setpoint_take(node_, static_cast<int32_t>(i), &sp, &fresh), "dener_dds_setpoint_take");
     if (!fresh || d.evader) return;
     const int32_t m = sp.mode >= 0 && sp.mode < DENER_DEPLOY_MODE_COUNT ? sp.mode : 0;
     ++d.setpoints;
@@ -407,7 +407,7 @@ class SimProxy {
       nan_logged_ = true;
       p.x = NAN;
     }
-    check_dds(dener_dds_publish_pose(node_, static_cast<int32_t>(i), &p), "dener_dds_publish_pose");
+    check_dds(dener_dds_pose_publish(node_, static_cast<int32_t>(i), &p), "dener_dds_pose_publish");
   }
 
   // Once a second: the pursuers' distances to the evader(s), for the log and the summary.
@@ -448,7 +448,7 @@ class SimProxy {
 }  // namespace
 
 int run_simproxy(const SimproxyOptions& opt) {
-  const double t0 = dener_dds_monotonic();
+  const double t0 = dener_dds_clock_monotonic();
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
@@ -465,7 +465,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log);
   const SignalGuard signals;
   RateClock clock(opt.rate);
-  while (sim.tick(dener_dds_monotonic() - t0)) clock.wait();
+  while (sim.tick(dener_dds_clock_monotonic() - t0)) clock.wait();
   return sim.finish();
 }
 

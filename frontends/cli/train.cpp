@@ -140,7 +140,7 @@ Session create_session(const TrainOptions& opt) {
     throw RuntimeError(msg);
   }
   s.run.reset(raw);
-  check(dener_run_trainer(s.run.get(), &s.trainer), "dener_run_trainer");
+  check(dener_run_trainer_get(s.run.get(), &s.trainer), "dener_run_trainer_get");
   return s;
 }
 
@@ -173,7 +173,7 @@ Session open_session(const TrainOptions& opt) {
   check(dener_run_open(s.dir.c_str(), &s.cfg.run, resume_note(opt).c_str(), &raw),
         ("cannot resume from " + ckpt.string()).c_str());
   s.run.reset(raw);
-  check(dener_run_trainer(s.run.get(), &s.trainer), "dener_run_trainer");
+  check(dener_run_trainer_get(s.run.get(), &s.trainer), "dener_run_trainer_get");
   Config saved = s.cfg;
   trainer_configs(s.trainer, saved.world, saved.trainer);
   if (!from_file) {  // the checkpoint's configs, with the command line's changes to compare

@@ -6,7 +6,7 @@
 # descriptors stay inside. SOVERSION is its ABI major (DENER_DDS_ABI_VERSION in dds.h).
 find_package(CycloneDDS REQUIRED)   # Debian: cyclonedds-dev; provides idlc_generate()
 
-set(DENER_DDS_ABI_VERSION 1)
+set(DENER_DDS_ABI_VERSION 2)
 
 # @final is written in the IDL itself; -x final makes it the default for anything added later.
 idlc_generate(TARGET dener_dds_idl

@@ -4,7 +4,7 @@
 # major (DENER_RENDER_ABI_VERSION in render.h).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
-set(DENER_RENDER_ABI_VERSION 1)
+set(DENER_RENDER_ABI_VERSION 2)
 
 add_library(dener_render SHARED
   src/api.cpp

@@ -78,7 +78,7 @@ void run_world(benchmark::State& state, const dener_world_config& cfg, int64_t i
     const std::vector<double>& u = actions[i++ % actions.size()];
     dener_status s = dener_world_step(w, u.data(), u.size());
     s |= dener_world_observe(w, obs.data(), obs.size());
-    s |= dener_world_rewards(w, rewards.data(), rewards.size());
+    s |= dener_world_rewards_get(w, rewards.data(), rewards.size());
     if (++t == info.episode_length) {
       t = 0;
       s |= dener_world_reset(w);

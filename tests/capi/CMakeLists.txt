@@ -9,7 +9,7 @@ add_test(NAME capi_c99 COMMAND dener_capi_test)
 # Pass/fail is the exit status (non-zero on any failed check, a crash, or a sanitizer report).
 set_tests_properties(capi_c99 PROPERTIES LABELS capi)
 
-# libdener exports dener_* symbols only (plus the version node DENER_1), at least 25 of them,
+# libdener exports dener_* symbols only (plus the version node DENER_2), at least 25 of them,
 # and every function dener.h declares.
 add_test(NAME capi_exported_symbols
   COMMAND ${CMAKE_COMMAND}

@@ -1,6 +1,6 @@
 # ctest script: a dener library's dynamic symbol table holds only its C ABI.
 #   cmake -DLIBRARY=<lib.so> -DNM=<nm> [-DHEADER=<header.h>] [-DMIN_SYMBOLS=25]
-#         [-DPREFIX=dener_] [-DVERSION_NODE=DENER_1] [-DAPI_MACRO=DENER_API] -P check_exports.cmake
+#         [-DPREFIX=dener_] [-DVERSION_NODE=DENER_2] [-DAPI_MACRO=DENER_API] -P check_exports.cmake
 # Fails if a defined dynamic symbol is neither PREFIX* nor the version node, if fewer than
 # MIN_SYMBOLS PREFIX* symbols are defined (so it cannot pass vacuously), or if a function that
 # the header declares with API_MACRO is not exported. Used for libdener and libdener_render.
@@ -18,7 +18,7 @@ if(NOT DEFINED PREFIX)
   set(PREFIX dener_)
 endif()
 if(NOT DEFINED VERSION_NODE)
-  set(VERSION_NODE DENER_1)
+  set(VERSION_NODE DENER_2)
 endif()
 if(NOT DEFINED API_MACRO)
   set(API_MACRO DENER_API)

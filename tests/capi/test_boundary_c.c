@@ -129,15 +129,15 @@ static void check_default(const sized* s, default_fn fn) {
 typedef dener_status (*output_fn)(const void* ctx, void* out);
 
 static dener_status world_info(const void* w, void* out) { return dener_world_info_get(w, out); }
-static dener_status world_config(const void* w, void* out) { return dener_world_get_config(w, out); }
-static dener_status network_stats(const void* w, void* out) { return dener_world_network_stats(w, out); }
-static dener_status step_metrics(const void* w, void* out) { return dener_world_metrics(w, out); }
+static dener_status world_config(const void* w, void* out) { return dener_world_config_get(w, out); }
+static dener_status network_stats(const void* w, void* out) { return dener_world_network_stats_get(w, out); }
+static dener_status step_metrics(const void* w, void* out) { return dener_world_metrics_get(w, out); }
 static dener_status field_info(const void* unused, void* out) {
   (void)unused;
   return dener_config_field_info_get(DENER_CONFIG_WORLD, 0, out);
 }
-static dener_status trainer_world_config(const void* t, void* out) { return dener_trainer_get_config(t, out, NULL); }
-static dener_status trainer_config(const void* t, void* out) { return dener_trainer_get_config(t, NULL, out); }
+static dener_status trainer_world_config(const void* t, void* out) { return dener_trainer_config_get(t, out, NULL); }
+static dener_status trainer_config(const void* t, void* out) { return dener_trainer_config_get(t, NULL, out); }
 static dener_status render_layout(const void* w, void* out) { return dener_render_layout_get(w, NULL, out); }
 
 static void check_output(const sized* s, output_fn fn, const void* ctx) {
@@ -356,9 +356,9 @@ static void test_last_errors(void) {
     CHECK(from_function(dener_dds_last_error(), "dener_dds_options_default"));
     check_others(&before, "dds", "dener_dds_options_default");
     before = save_all();
-    CHECK_LIB_ERROR(dener_dds_node_info(NULL, NULL, NULL, NULL), DENER_ERR_NULL_POINTER, dener_dds_last_error, "node");
-    CHECK(from_function(dener_dds_last_error(), "dener_dds_node_info"));
-    check_others(&before, "dds", "dener_dds_node_info");
+    CHECK_LIB_ERROR(dener_dds_node_info_get(NULL, NULL, NULL, NULL), DENER_ERR_NULL_POINTER, dener_dds_last_error, "node");
+    CHECK(from_function(dener_dds_last_error(), "dener_dds_node_info_get"));
+    check_others(&before, "dds", "dener_dds_node_info_get");
   }
 #endif
 

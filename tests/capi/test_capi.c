@@ -51,9 +51,9 @@ static void take_snapshot(const dener_world* w, snapshot* s) {
   no = (size_t)info.n_obstacles;
   s->steps = info.steps;
   s->episode = info.episode;
-  s->ok = dener_world_get_state(w, s->pos, 2 * na, s->vel, 2 * na, s->obstacles, 2 * no) == DENER_OK &&
-          dener_world_rewards(w, s->rewards, na) == DENER_OK &&
-          dener_world_reward_terms(w, s->terms, na * DENER_TERM_COUNT) == DENER_OK &&
+  s->ok = dener_world_state_get(w, s->pos, 2 * na, s->vel, 2 * na, s->obstacles, 2 * no) == DENER_OK &&
+          dener_world_rewards_get(w, s->rewards, na) == DENER_OK &&
+          dener_world_reward_terms_get(w, s->terms, na * DENER_TERM_COUNT) == DENER_OK &&
           dener_world_observe(w, s->obs, na * (size_t)info.obs_stride) == DENER_OK;
 }
 
@@ -93,7 +93,7 @@ static void take_vec_snapshot(dener_vecenv* env, vec_snapshot* s) {
   s->n = n_worlds;
   for (b = 0; b < n_worlds; ++b) {
     dener_world* w = NULL;
-    if (dener_vecenv_world(env, b, &w) != DENER_OK) {
+    if (dener_vecenv_world_get(env, b, &w) != DENER_OK) {
       s->n = -1;
       return;
     }
@@ -474,7 +474,7 @@ static void test_config_validate(void) {
 }
 
 /* =============================================================================================
- * dener_world_create, dener_world_destroy, dener_world_get_config
+ * dener_world_create, dener_world_destroy, dener_world_config_get
  * =========================================================================================== */
 
 static void test_world_create(void) {
@@ -550,19 +550,19 @@ static void test_world_get_config(void) {
 
   memset(&got, 0, sizeof got);
   got.struct_size = sizeof got;
-  CHECK_OK(dener_world_get_config(w, &got));
+  CHECK_OK(dener_world_config_get(w, &got));
   diff = config_diff(&c, &got);
   if (!CHECK(diff == NULL)) fprintf(stderr, "    get_config differs in field %s\n", diff);
 
-  EXPECT_REJECTED(w, dener_world_get_config(NULL, &got), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_get_config(w, NULL), DENER_ERR_NULL_POINTER, "cfg");
+  EXPECT_REJECTED(w, dener_world_config_get(NULL, &got), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_config_get(w, NULL), DENER_ERR_NULL_POINTER, "cfg");
   got.struct_size = 0;
-  EXPECT_REJECTED(w, dener_world_get_config(w, &got), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(w, dener_world_config_get(w, &got), DENER_ERR_STRUCT_SIZE, "struct_size");
   got.struct_size = sizeof got - 1;
-  EXPECT_REJECTED(w, dener_world_get_config(w, &got), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(w, dener_world_config_get(w, &got), DENER_ERR_STRUCT_SIZE, "struct_size");
   memset(&big, 0x5A, sizeof big);
   big.c.struct_size = sizeof big.c + 8;
-  EXPECT_REJECTED(w, dener_world_get_config(w, &big.c), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(w, dener_world_config_get(w, &big.c), DENER_ERR_STRUCT_SIZE, "struct_size");
   CHECK(all_bytes(big.tail, sizeof big.tail, 0x5A));
   dener_world_destroy(w);
 }
@@ -629,10 +629,10 @@ static void test_world_step(void) {
 
   info = world_info(w);
   CHECK(info.steps == 3);
-  CHECK_OK(dener_world_get_state(w, pos0, 8, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, pos0, 8, NULL, 0, NULL, 0));
   fill_actions(u, 8, 3);
   CHECK_OK(dener_world_step(w, u, 8));
-  CHECK_OK(dener_world_get_state(w, pos1, 8, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, pos1, 8, NULL, 0, NULL, 0));
   CHECK(memcmp(pos0, pos1, sizeof pos0) != 0);
   CHECK(world_info(w).steps == 4);
   /* MPE does not clip u: any finite value is accepted. */
@@ -657,7 +657,7 @@ static void test_world_step(void) {
 }
 
 /* =============================================================================================
- * dener_world_observe, dener_world_obs_dim
+ * dener_world_observe, dener_world_obs_dim_get
  * =========================================================================================== */
 
 /* simple_tag's layout as dener.h documents it, from the world's state. Returns the size. */
@@ -703,7 +703,7 @@ static void test_world_observe_mpe(void) {
   info = world_info(w);
   fill_actions(u, 14, 0);
   CHECK_OK(dener_world_step(w, u, 14));
-  CHECK_OK(dener_world_get_state(w, pos, 14, vel, 14, obst, 6));
+  CHECK_OK(dener_world_state_get(w, pos, 14, vel, 14, obst, 6));
 
   n_obs = (size_t)info.n_agents * (size_t)info.obs_stride;
   obs[n_obs] = kSentinel;
@@ -714,7 +714,7 @@ static void test_world_observe_mpe(void) {
     const int32_t want_dim = a < info.n_pursuers ? info.obs_dim_pursuer : info.obs_dim_evader;
     const int32_t n = expected_mpe_obs(a, 5, 7, 3, pos, vel, obst, expect);
     dim = -1;
-    if (dener_world_obs_dim(w, a, &dim) != DENER_OK || dim != want_dim || dim != n) dims_ok = 0;
+    if (dener_world_obs_dim_get(w, a, &dim) != DENER_OK || dim != want_dim || dim != n) dims_ok = 0;
     for (k = 0; k < n; ++k)
       if (!close_to(row[k], expect[k], 1e-12)) layout_ok = 0;
     for (k = n; k < info.obs_stride; ++k)
@@ -731,11 +731,11 @@ static void test_world_observe_mpe(void) {
   CHECK(obs[n_obs - 1] == kSentinel); /* never an overrun */
 
   dim = -7;
-  EXPECT_REJECTED(w, dener_world_obs_dim(NULL, 0, &dim), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_obs_dim(w, 0, NULL), DENER_ERR_NULL_POINTER, "dim");
-  EXPECT_REJECTED(w, dener_world_obs_dim(w, -1, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
-  EXPECT_REJECTED(w, dener_world_obs_dim(w, info.n_agents, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
-  EXPECT_REJECTED(w, dener_world_obs_dim(w, INT32_MIN, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
+  EXPECT_REJECTED(w, dener_world_obs_dim_get(NULL, 0, &dim), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_obs_dim_get(w, 0, NULL), DENER_ERR_NULL_POINTER, "dim");
+  EXPECT_REJECTED(w, dener_world_obs_dim_get(w, -1, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
+  EXPECT_REJECTED(w, dener_world_obs_dim_get(w, info.n_agents, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
+  EXPECT_REJECTED(w, dener_world_obs_dim_get(w, INT32_MIN, &dim), DENER_ERR_INVALID_ARGUMENT, "agent");
   CHECK(dim == -7);
   dener_world_destroy(w);
 }
@@ -763,9 +763,9 @@ static void test_world_observe_local(void) {
   CHECK(info.obs_stride == 4 + 3 * 3 + 3 * 2 + 5);
   CHECK(info.obs_dim_pursuer == 24 && info.obs_dim_evader == 24);
   for (a = 0; a < info.n_agents; ++a)
-    if (dener_world_obs_dim(w, a, &dim) != DENER_OK || dim != 24) dims_ok = 0;
+    if (dener_world_obs_dim_get(w, a, &dim) != DENER_OK || dim != 24) dims_ok = 0;
   CHECK(dims_ok);
-  CHECK_OK(dener_world_set_state(w, pos, 8, vel, 8, obst, 4));
+  CHECK_OK(dener_world_state_set(w, pos, 8, vel, 8, obst, 4));
   CHECK_OK(dener_world_observe(w, obs, sizeof obs / sizeof obs[0]));
 
   memset(want_p0, 0, sizeof want_p0);
@@ -797,7 +797,7 @@ static void test_world_observe_local(void) {
 }
 
 /* =============================================================================================
- * dener_world_rewards, dener_world_reward_terms
+ * dener_world_rewards_get, dener_world_reward_terms_get
  * =========================================================================================== */
 
 static void test_world_rewards(void) {
@@ -811,10 +811,10 @@ static void test_world_rewards(void) {
 
   rewards[4] = kSentinel;
   terms[4 * DENER_TERM_COUNT] = kSentinel;
-  CHECK_OK(dener_world_rewards(w, rewards, 4));
-  CHECK_OK(dener_world_reward_terms(w, terms, 4 * DENER_TERM_COUNT));
+  CHECK_OK(dener_world_rewards_get(w, rewards, 4));
+  CHECK_OK(dener_world_reward_terms_get(w, terms, 4 * DENER_TERM_COUNT));
   CHECK(rewards[4] == kSentinel && terms[4 * DENER_TERM_COUNT] == kSentinel);
-  CHECK_OK(dener_world_get_state(w, pos, 8, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, pos, 8, NULL, 0, NULL, 0));
   for (a = 0; a < 4; ++a) {
     double sum = 0.0;
     const double* t = terms + a * DENER_TERM_COUNT;
@@ -835,21 +835,21 @@ static void test_world_rewards(void) {
   CHECK(distance_ok);
 
   /* Errors */
-  EXPECT_REJECTED(w, dener_world_rewards(NULL, rewards, 4), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_rewards(w, NULL, 4), DENER_ERR_NULL_POINTER, "rewards");
+  EXPECT_REJECTED(w, dener_world_rewards_get(NULL, rewards, 4), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_rewards_get(w, NULL, 4), DENER_ERR_NULL_POINTER, "rewards");
   rewards[3] = kSentinel;
-  EXPECT_REJECTED(w, dener_world_rewards(w, rewards, 3), DENER_ERR_BUFFER_TOO_SMALL, "rewards");
+  EXPECT_REJECTED(w, dener_world_rewards_get(w, rewards, 3), DENER_ERR_BUFFER_TOO_SMALL, "rewards");
   CHECK(rewards[3] == kSentinel);
-  EXPECT_REJECTED(w, dener_world_reward_terms(NULL, terms, 20), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_reward_terms(w, NULL, 20), DENER_ERR_NULL_POINTER, "terms");
+  EXPECT_REJECTED(w, dener_world_reward_terms_get(NULL, terms, 20), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_reward_terms_get(w, NULL, 20), DENER_ERR_NULL_POINTER, "terms");
   terms[19] = kSentinel;
-  EXPECT_REJECTED(w, dener_world_reward_terms(w, terms, 19), DENER_ERR_BUFFER_TOO_SMALL, "terms");
+  EXPECT_REJECTED(w, dener_world_reward_terms_get(w, terms, 19), DENER_ERR_BUFFER_TOO_SMALL, "terms");
   CHECK(terms[19] == kSentinel);
 
   /* After a reset the rewards are zero. */
   CHECK_OK(dener_world_reset(w));
-  CHECK_OK(dener_world_rewards(w, rewards, 4));
-  CHECK_OK(dener_world_reward_terms(w, terms, 20));
+  CHECK_OK(dener_world_rewards_get(w, rewards, 4));
+  CHECK_OK(dener_world_reward_terms_get(w, terms, 20));
   for (k = 0; k < 4; ++k)
     if (rewards[k] != 0.0) zeros_ok = 0;
   for (k = 0; k < 20; ++k)
@@ -864,8 +864,8 @@ static void test_world_rewards(void) {
   for (k = 0; k < 5; ++k) {
     fill_actions(u, 8, k);
     CHECK_OK(dener_world_step(mpe, u, 8));
-    CHECK_OK(dener_world_rewards(mpe, rewards, 4));
-    CHECK_OK(dener_world_reward_terms(mpe, terms, 20));
+    CHECK_OK(dener_world_rewards_get(mpe, rewards, 4));
+    CHECK_OK(dener_world_reward_terms_get(mpe, terms, 20));
     for (a = 0; a < 4; ++a) {
       const double* t = terms + a * DENER_TERM_COUNT;
       if (t[DENER_TERM_COLLISION] != 0.0 || t[DENER_TERM_DISTANCE] != 0.0 || t[DENER_TERM_NETWORK] != 0.0)
@@ -878,7 +878,7 @@ static void test_world_rewards(void) {
 }
 
 /* =============================================================================================
- * dener_world_get_state, dener_world_set_state
+ * dener_world_state_get, dener_world_state_set
  * =========================================================================================== */
 
 static void test_world_state(void) {
@@ -893,29 +893,29 @@ static void test_world_state(void) {
 
   /* get_state: every part, with sentinels one past the end; any part may be skipped. */
   pos[8] = vel[8] = obst[4] = kSentinel;
-  CHECK_OK(dener_world_get_state(w, pos, 8, vel, 8, obst, 4));
+  CHECK_OK(dener_world_state_get(w, pos, 8, vel, 8, obst, 4));
   CHECK(pos[8] == kSentinel && vel[8] == kSentinel && obst[4] == kSentinel);
-  CHECK_OK(dener_world_get_state(w, NULL, 0, NULL, 0, NULL, 0));
-  CHECK_OK(dener_world_get_state(w, NULL, 0, vel2, 8, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, NULL, 0, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, NULL, 0, vel2, 8, NULL, 0));
   CHECK(memcmp(vel, vel2, sizeof vel2) == 0);
 
   /* set_state round trip, bit for bit; steps kept; rewards zero; no clamp of |v|. */
-  CHECK_OK(dener_world_set_state(w, new_pos, 8, new_vel, 8, new_obst, 4));
-  CHECK_OK(dener_world_get_state(w, pos2, 8, vel2, 8, obst2, 4));
+  CHECK_OK(dener_world_state_set(w, new_pos, 8, new_vel, 8, new_obst, 4));
+  CHECK_OK(dener_world_state_get(w, pos2, 8, vel2, 8, obst2, 4));
   CHECK(memcmp(pos2, new_pos, sizeof pos2) == 0);
   CHECK(memcmp(vel2, new_vel, sizeof vel2) == 0);
   CHECK(memcmp(obst2, new_obst, sizeof obst2) == 0);
   CHECK(world_info(w).steps == 3);
-  CHECK_OK(dener_world_rewards(w, rewards, 4));
+  CHECK_OK(dener_world_rewards_get(w, rewards, 4));
   for (i = 0; i < 4; ++i)
     if (rewards[i] != 0.0) zeros = 0;
   CHECK(zeros);
   /* A NULL part is kept. */
-  CHECK_OK(dener_world_set_state(w, NULL, 0, vel, 8, NULL, 0));
-  CHECK_OK(dener_world_get_state(w, pos2, 8, vel2, 8, obst2, 4));
+  CHECK_OK(dener_world_state_set(w, NULL, 0, vel, 8, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, pos2, 8, vel2, 8, obst2, 4));
   CHECK(memcmp(pos2, new_pos, sizeof pos2) == 0 && memcmp(vel2, vel, sizeof vel2) == 0 &&
         memcmp(obst2, new_obst, sizeof obst2) == 0);
-  CHECK_OK(dener_world_set_state(w, NULL, 0, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_set(w, NULL, 0, NULL, 0, NULL, 0));
 
   /* Give the world non-zero rewards again, so a faulty reject that zeroes them is caught. */
   fill_actions(bad, 8, 1);
@@ -924,39 +924,39 @@ static void test_world_state(void) {
   CHECK(s.ok && (s.rewards[0] != 0.0 || s.rewards[3] != 0.0));
 
   /* get_state errors */
-  EXPECT_REJECTED(w, dener_world_get_state(NULL, pos, 8, NULL, 0, NULL, 0), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_state_get(NULL, pos, 8, NULL, 0, NULL, 0), DENER_ERR_NULL_POINTER, "world");
   pos[7] = kSentinel;
-  EXPECT_REJECTED(w, dener_world_get_state(w, pos, 7, NULL, 0, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL, "agent_pos");
+  EXPECT_REJECTED(w, dener_world_state_get(w, pos, 7, NULL, 0, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL, "agent_pos");
   CHECK(pos[7] == kSentinel);
   vel[7] = kSentinel;
-  EXPECT_REJECTED(w, dener_world_get_state(w, NULL, 0, vel, 7, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL, "agent_vel");
+  EXPECT_REJECTED(w, dener_world_state_get(w, NULL, 0, vel, 7, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL, "agent_vel");
   CHECK(vel[7] == kSentinel);
   obst[3] = kSentinel;
-  EXPECT_REJECTED(w, dener_world_get_state(w, NULL, 0, NULL, 0, obst, 3), DENER_ERR_BUFFER_TOO_SMALL,
+  EXPECT_REJECTED(w, dener_world_state_get(w, NULL, 0, NULL, 0, obst, 3), DENER_ERR_BUFFER_TOO_SMALL,
                   "obstacle_pos");
   CHECK(obst[3] == kSentinel);
 
   /* set_state errors: short buffers, NaN/Inf anywhere; a bad part keeps the good parts out too. */
-  EXPECT_REJECTED(w, dener_world_set_state(NULL, new_pos, 8, NULL, 0, NULL, 0), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_set_state(w, new_pos, 7, NULL, 0, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL,
+  EXPECT_REJECTED(w, dener_world_state_set(NULL, new_pos, 8, NULL, 0, NULL, 0), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_state_set(w, new_pos, 7, NULL, 0, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL,
                   "agent_pos");
-  EXPECT_REJECTED(w, dener_world_set_state(w, NULL, 0, new_vel, 7, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL,
+  EXPECT_REJECTED(w, dener_world_state_set(w, NULL, 0, new_vel, 7, NULL, 0), DENER_ERR_BUFFER_TOO_SMALL,
                   "agent_vel");
-  EXPECT_REJECTED(w, dener_world_set_state(w, NULL, 0, NULL, 0, new_obst, 3), DENER_ERR_BUFFER_TOO_SMALL,
+  EXPECT_REJECTED(w, dener_world_state_set(w, NULL, 0, NULL, 0, new_obst, 3), DENER_ERR_BUFFER_TOO_SMALL,
                   "obstacle_pos");
   memcpy(bad, new_pos, sizeof bad);
   bad[0] = NAN;
-  EXPECT_REJECTED(w, dener_world_set_state(w, bad, 8, NULL, 0, NULL, 0), DENER_ERR_INVALID_ARGUMENT, "agent_pos");
+  EXPECT_REJECTED(w, dener_world_state_set(w, bad, 8, NULL, 0, NULL, 0), DENER_ERR_INVALID_ARGUMENT, "agent_pos");
   bad[0] = 0.0;
   bad[7] = -INFINITY;
-  EXPECT_REJECTED(w, dener_world_set_state(w, bad, 8, NULL, 0, NULL, 0), DENER_ERR_INVALID_ARGUMENT, "agent_pos");
+  EXPECT_REJECTED(w, dener_world_state_set(w, bad, 8, NULL, 0, NULL, 0), DENER_ERR_INVALID_ARGUMENT, "agent_pos");
   memcpy(bad, new_vel, sizeof bad);
   bad[5] = INFINITY;
-  EXPECT_REJECTED(w, dener_world_set_state(w, new_pos, 8, bad, 8, new_obst, 4), DENER_ERR_INVALID_ARGUMENT,
+  EXPECT_REJECTED(w, dener_world_state_set(w, new_pos, 8, bad, 8, new_obst, 4), DENER_ERR_INVALID_ARGUMENT,
                   "agent_vel");
   memcpy(bad, new_obst, 4 * sizeof bad[0]);
   bad[3] = NAN;
-  EXPECT_REJECTED(w, dener_world_set_state(w, new_pos, 8, new_vel, 8, bad, 4), DENER_ERR_INVALID_ARGUMENT,
+  EXPECT_REJECTED(w, dener_world_state_set(w, new_pos, 8, new_vel, 8, bad, 4), DENER_ERR_INVALID_ARGUMENT,
                   "obstacle_pos");
   dener_world_destroy(w);
 }
@@ -1021,7 +1021,7 @@ static void test_world_reset(void) {
 }
 
 /* =============================================================================================
- * dener_world_neighbours
+ * dener_world_neighbours_get
  * =========================================================================================== */
 
 /* Pursuers P0 (0,0), P1 (0.8,0), P2 (5,5), evader E (1.6,0); CR with d_cr = 1:
@@ -1041,7 +1041,7 @@ static dener_world* make_chain_world(int32_t hops, int32_t semantics) {
     ++g_failed;
     return NULL;
   }
-  if (dener_world_set_state(w, kChainPos, 8, NULL, 0, NULL, 0) != DENER_OK) ++g_failed;
+  if (dener_world_state_set(w, kChainPos, 8, NULL, 0, NULL, 0) != DENER_OK) ++g_failed;
   return w;
 }
 
@@ -1058,15 +1058,15 @@ static void test_world_neighbours(void) {
 
   /* kNN with k = 2 on 4 agents: 2 neighbours each, by increasing distance, never itself. */
   offsets[5] = -99;
-  CHECK_OK(dener_world_neighbours(w, offsets, 5, NULL, 0, &n_edges));
+  CHECK_OK(dener_world_neighbours_get(w, offsets, 5, NULL, 0, &n_edges));
   CHECK(n_edges == 8);
   CHECK(offsets[5] == -99);
-  CHECK_OK(dener_world_neighbours(w, NULL, 0, NULL, 0, &n2));
+  CHECK_OK(dener_world_neighbours_get(w, NULL, 0, NULL, 0, &n2));
   CHECK(n2 == n_edges);
   indices[8] = -99;
-  CHECK_OK(dener_world_neighbours(w, offsets, 5, indices, 8, &n2));
+  CHECK_OK(dener_world_neighbours_get(w, offsets, 5, indices, 8, &n2));
   CHECK(indices[8] == -99);
-  CHECK_OK(dener_world_get_state(w, pos, 8, NULL, 0, NULL, 0));
+  CHECK_OK(dener_world_state_get(w, pos, 8, NULL, 0, NULL, 0));
   CHECK(offsets[0] == 0 && offsets[4] == (int32_t)n_edges);
   for (a = 0; a < 4; ++a) {
     double last = -1.0;
@@ -1091,27 +1091,27 @@ static void test_world_neighbours(void) {
   CHECK(sorted);
 
   /* CR on the hand-made chain: exact sets, increasing index. */
-  CHECK_OK(dener_world_neighbours(chain, NULL, 0, NULL, 0, &n_edges));
+  CHECK_OK(dener_world_neighbours_get(chain, NULL, 0, NULL, 0, &n_edges));
   CHECK(n_edges == 4);
-  CHECK_OK(dener_world_neighbours(chain, offsets, 5, indices, 4, NULL));
+  CHECK_OK(dener_world_neighbours_get(chain, offsets, 5, indices, 4, NULL));
   CHECK(memcmp(offsets, chain_offsets, sizeof chain_offsets) == 0);
   CHECK(memcmp(indices, chain_indices, sizeof chain_indices) == 0);
 
   /* Errors */
-  EXPECT_REJECTED(w, dener_world_neighbours(NULL, offsets, 5, indices, 8, &n2), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(w, dener_world_neighbours(w, NULL, 0, NULL, 0, NULL), DENER_ERR_NULL_POINTER, "offsets");
+  EXPECT_REJECTED(w, dener_world_neighbours_get(NULL, offsets, 5, indices, 8, &n2), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(w, dener_world_neighbours_get(w, NULL, 0, NULL, 0, NULL), DENER_ERR_NULL_POINTER, "offsets");
   offsets[4] = -99;
-  EXPECT_REJECTED(w, dener_world_neighbours(w, offsets, 4, NULL, 0, &n2), DENER_ERR_BUFFER_TOO_SMALL, "offsets");
+  EXPECT_REJECTED(w, dener_world_neighbours_get(w, offsets, 4, NULL, 0, &n2), DENER_ERR_BUFFER_TOO_SMALL, "offsets");
   CHECK(offsets[4] == -99);
   indices[7] = -99;
-  EXPECT_REJECTED(w, dener_world_neighbours(w, offsets, 5, indices, 7, &n2), DENER_ERR_BUFFER_TOO_SMALL, "indices");
+  EXPECT_REJECTED(w, dener_world_neighbours_get(w, offsets, 5, indices, 7, &n2), DENER_ERR_BUFFER_TOO_SMALL, "indices");
   CHECK(indices[7] == -99);
   dener_world_destroy(chain);
   dener_world_destroy(w);
 }
 
 /* =============================================================================================
- * dener_world_network_stats
+ * dener_world_network_stats_get
  * =========================================================================================== */
 
 static void test_world_network_stats(void) {
@@ -1129,7 +1129,7 @@ static void test_world_network_stats(void) {
    * Walks: R_0 = c2 (0->1->3) = 0.7, R_1 = c1 = 1, R_2 = 0. Shortest gives the same here. */
   memset(&s, 0, sizeof s);
   s.struct_size = sizeof s;
-  CHECK_OK(dener_world_network_stats(walks3, &s));
+  CHECK_OK(dener_world_network_stats_get(walks3, &s));
   CHECK(s.struct_size == sizeof s);
   CHECK(s.n_edges == 4);
   CHECK(close_to(s.mean_degree, 1.0, 1e-12));
@@ -1137,23 +1137,23 @@ static void test_world_network_stats(void) {
   CHECK(close_to(s.mean_r_np, 1.7 / 3.0, 1e-12));
   memset(&s, 0, sizeof s);
   s.struct_size = sizeof s;
-  CHECK_OK(dener_world_network_stats(shortest3, &s));
+  CHECK_OK(dener_world_network_stats_get(shortest3, &s));
   CHECK(close_to(s.reach_share, 2.0 / 3.0, 1e-12) && close_to(s.mean_r_np, 1.7 / 3.0, 1e-12));
   /* hops 1: only P1 counts. */
   memset(&s, 0, sizeof s);
   s.struct_size = sizeof s;
-  CHECK_OK(dener_world_network_stats(walks1, &s));
+  CHECK_OK(dener_world_network_stats_get(walks1, &s));
   CHECK(close_to(s.reach_share, 1.0 / 3.0, 1e-12) && close_to(s.mean_r_np, 1.0 / 3.0, 1e-12));
 
-  EXPECT_REJECTED(walks3, dener_world_network_stats(NULL, &s), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_REJECTED(walks3, dener_world_network_stats(walks3, NULL), DENER_ERR_NULL_POINTER, "stats");
+  EXPECT_REJECTED(walks3, dener_world_network_stats_get(NULL, &s), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_REJECTED(walks3, dener_world_network_stats_get(walks3, NULL), DENER_ERR_NULL_POINTER, "stats");
   s.struct_size = 0;
-  EXPECT_REJECTED(walks3, dener_world_network_stats(walks3, &s), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(walks3, dener_world_network_stats_get(walks3, &s), DENER_ERR_STRUCT_SIZE, "struct_size");
   s.struct_size = sizeof s - 1;
-  EXPECT_REJECTED(walks3, dener_world_network_stats(walks3, &s), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(walks3, dener_world_network_stats_get(walks3, &s), DENER_ERR_STRUCT_SIZE, "struct_size");
   memset(&big, 0x5A, sizeof big);
   big.s.struct_size = sizeof big.s + 8;
-  EXPECT_REJECTED(walks3, dener_world_network_stats(walks3, &big.s), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_REJECTED(walks3, dener_world_network_stats_get(walks3, &big.s), DENER_ERR_STRUCT_SIZE, "struct_size");
   CHECK(all_bytes(big.tail, sizeof big.tail, 0x5A));
   dener_world_destroy(walks1);
   dener_world_destroy(shortest3);
@@ -1218,7 +1218,7 @@ static void test_vecenv_create(void) {
 }
 
 /* =============================================================================================
- * dener_vecenv_info_get, dener_vecenv_reset, dener_vecenv_step, dener_vecenv_world
+ * dener_vecenv_info_get, dener_vecenv_reset, dener_vecenv_step, dener_vecenv_world_get
  * =========================================================================================== */
 
 enum { VB = 3, VA = 4, VSTRIDE = 16, VLEN = 25 };
@@ -1267,7 +1267,7 @@ static void test_vecenv_run(void) {
   CHECK(info.steps == 0 && info.episode == 0);
   for (b = 0; b < VB; ++b) {
     worlds[b] = NULL;
-    CHECK_OK(dener_vecenv_world(v, b, &worlds[b]));
+    CHECK_OK(dener_vecenv_world_get(v, b, &worlds[b]));
   }
   CHECK(worlds[0] != NULL && worlds[0] != worlds[1] && worlds[1] != worlds[2]);
 
@@ -1313,7 +1313,7 @@ static void test_vecenv_run(void) {
       if (o.done[b] != want_done) done_ok = 0;
       if (want_done ? same : !same) final_ok = 0;
       if (!want_done) { /* the borrowed world holds this step's rewards */
-        if (dener_world_rewards(worlds[b], world_rew, VA) != DENER_OK ||
+        if (dener_world_rewards_get(worlds[b], world_rew, VA) != DENER_OK ||
             memcmp(world_rew, o.rewards + b * VA, sizeof world_rew) != 0)
           rewards_ok = 0;
       }
@@ -1344,7 +1344,7 @@ static void test_vecenv_run(void) {
   dener_world_destroy(worlds[1]);
   {
     dener_world* again = NULL;
-    CHECK_OK(dener_vecenv_world(v, 1, &again));
+    CHECK_OK(dener_vecenv_world_get(v, 1, &again));
     CHECK(again == worlds[1]);
     CHECK(world_info(again).n_agents == VA);
     CHECK_OK(dener_vecenv_step(v, u, V_ACT, o.obs, V_OBS, NULL, 0, NULL, 0, NULL, 0, NULL, 0));
@@ -1368,7 +1368,7 @@ static void test_vecenv_no_auto_reset(void) {
   }
   CHECK(o.done[0] == 1 && o.done[1] == 1 && o.done[2] == 1);
   CHECK(memcmp(o.obs, o.final_obs, sizeof(double) * V_OBS) == 0);
-  CHECK_OK(dener_vecenv_world(v, 0, &w0));
+  CHECK_OK(dener_vecenv_world_get(v, 0, &w0));
   CHECK(world_info(w0).steps == VLEN);
   dener_vecenv_destroy(v);
 }
@@ -1447,10 +1447,10 @@ static void test_vecenv_errors(void) {
         o.final_obs[V_OBS - 1] == kSentinel && o.done[VB - 1] == 77);
 
   /* world */
-  EXPECT_VEC_REJECTED(v, dener_vecenv_world(NULL, 0, &w), DENER_ERR_NULL_POINTER, "env");
-  EXPECT_VEC_REJECTED(v, dener_vecenv_world(v, 0, NULL), DENER_ERR_NULL_POINTER, "world");
-  EXPECT_VEC_REJECTED(v, dener_vecenv_world(v, -1, &w), DENER_ERR_INVALID_ARGUMENT, "b");
-  EXPECT_VEC_REJECTED(v, dener_vecenv_world(v, VB, &w), DENER_ERR_INVALID_ARGUMENT, "b");
+  EXPECT_VEC_REJECTED(v, dener_vecenv_world_get(NULL, 0, &w), DENER_ERR_NULL_POINTER, "env");
+  EXPECT_VEC_REJECTED(v, dener_vecenv_world_get(v, 0, NULL), DENER_ERR_NULL_POINTER, "world");
+  EXPECT_VEC_REJECTED(v, dener_vecenv_world_get(v, -1, &w), DENER_ERR_INVALID_ARGUMENT, "b");
+  EXPECT_VEC_REJECTED(v, dener_vecenv_world_get(v, VB, &w), DENER_ERR_INVALID_ARGUMENT, "b");
   dener_vecenv_destroy(v);
 }
 

@@ -6,7 +6,7 @@
  * time going backwards, bad obstacle counts, takeoff during an emergency stop). Each rejected call
  * must return the documented status, name the argument in dener_last_error(), and leave the
  * controller as it was: a twin controller fed the same good calls ticks to bit-identical setpoints.
- * Last, dener_deploy_tick and dener_deploy_set_pose allocate nothing, counted at the malloc level.
+ * Last, dener_deploy_tick and dener_deploy_pose_set allocate nothing, counted at the malloc level.
  *
  * The policy is made here: dener_trainer_create + dener_trainer_export_policy (an untrained
  * actor is enough for the mechanics) in a temporary directory.
@@ -144,7 +144,7 @@ static int feed_all(dener_deploy* d, double t) {
   int i, ok = 1;
   for (i = 0; i < ND; ++i) {
     const dener_deploy_pose p = pose_at(i, t);
-    ok = ok && dener_deploy_set_pose(d, i, &p) == DENER_OK;
+    ok = ok && dener_deploy_pose_set(d, i, &p) == DENER_OK;
   }
   return ok;
 }
@@ -230,10 +230,10 @@ static void test_create(dener_policy* p) {
   c = default_cfg(p);
   CHECK_OK(dener_deploy_create(p, &c, &d));
   CHECK(d != NULL);
-  CHECK_ERROR(dener_deploy_counts(NULL, &np, &ne, &no), DENER_ERR_NULL_POINTER, "deploy");
-  CHECK_OK(dener_deploy_counts(d, &np, &ne, &no));
+  CHECK_ERROR(dener_deploy_counts_get(NULL, &np, &ne, &no), DENER_ERR_NULL_POINTER, "deploy");
+  CHECK_OK(dener_deploy_counts_get(d, &np, &ne, &no));
   CHECK(np == NP && ne == NE && no == NO);
-  CHECK_OK(dener_deploy_counts(d, NULL, NULL, NULL));
+  CHECK_OK(dener_deploy_counts_get(d, NULL, NULL, NULL));
   dener_deploy_destroy(d);
   dener_deploy_destroy(NULL);
 }
@@ -250,8 +250,8 @@ static void test_rejections(dener_policy* p) {
   double t = 0.0;
   int k;
   if (!CHECK_OK(dener_deploy_create(p, &c, &a)) || !CHECK_OK(dener_deploy_create(p, &c, &b))) goto done;
-  CHECK_OK(dener_deploy_set_obstacles(a, obstacles, 2 * NO));
-  CHECK_OK(dener_deploy_set_obstacles(b, obstacles, 2 * NO));
+  CHECK_OK(dener_deploy_obstacles_set(a, obstacles, 2 * NO));
+  CHECK_OK(dener_deploy_obstacles_set(b, obstacles, 2 * NO));
   CHECK_OK(dener_deploy_takeoff(a));
   CHECK_OK(dener_deploy_takeoff(b));
   for (k = 0; k < 60; ++k, t += 0.05) CHECK(same_tick(a, b, t));
@@ -260,29 +260,29 @@ static void test_rejections(dener_policy* p) {
 
   /* set_pose */
   pose = pose_at(0, t);
-  CHECK_ERROR(dener_deploy_set_pose(NULL, 0, &pose), DENER_ERR_NULL_POINTER, "deploy");
-  CHECK_ERROR(dener_deploy_set_pose(a, 0, NULL), DENER_ERR_NULL_POINTER, "pose");
-  CHECK_ERROR(dener_deploy_set_pose(a, -1, &pose), DENER_ERR_INVALID_ARGUMENT, "drone");
-  CHECK_ERROR(dener_deploy_set_pose(a, ND, &pose), DENER_ERR_INVALID_ARGUMENT, "drone");
+  CHECK_ERROR(dener_deploy_pose_set(NULL, 0, &pose), DENER_ERR_NULL_POINTER, "deploy");
+  CHECK_ERROR(dener_deploy_pose_set(a, 0, NULL), DENER_ERR_NULL_POINTER, "pose");
+  CHECK_ERROR(dener_deploy_pose_set(a, -1, &pose), DENER_ERR_INVALID_ARGUMENT, "drone");
+  CHECK_ERROR(dener_deploy_pose_set(a, ND, &pose), DENER_ERR_INVALID_ARGUMENT, "drone");
   pose.x = NAN;
-  CHECK_ERROR(dener_deploy_set_pose(a, 0, &pose), DENER_ERR_INVALID_ARGUMENT, "x");
+  CHECK_ERROR(dener_deploy_pose_set(a, 0, &pose), DENER_ERR_INVALID_ARGUMENT, "x");
   pose = pose_at(1, t);
   pose.z = -INFINITY;
-  CHECK_ERROR(dener_deploy_set_pose(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "z");
+  CHECK_ERROR(dener_deploy_pose_set(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "z");
   pose = pose_at(1, t);
   pose.yaw = NAN;
-  CHECK_ERROR(dener_deploy_set_pose(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "yaw");
+  CHECK_ERROR(dener_deploy_pose_set(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "yaw");
   pose = pose_at(1, t);
   pose.t = INFINITY;
-  CHECK_ERROR(dener_deploy_set_pose(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "t");
+  CHECK_ERROR(dener_deploy_pose_set(a, 1, &pose), DENER_ERR_INVALID_ARGUMENT, "t");
   pose = pose_at(2, t);
   pose.y = 3.0 + 1e-9; /* fence 2 + margin 1 */
-  CHECK_ERROR(dener_deploy_set_pose(a, 2, &pose), DENER_ERR_INVALID_ARGUMENT, "y");
+  CHECK_ERROR(dener_deploy_pose_set(a, 2, &pose), DENER_ERR_INVALID_ARGUMENT, "y");
   pose = pose_at(2, t);
   pose.z = 2.6; /* fence 1.5 + margin 1 */
-  CHECK_ERROR(dener_deploy_set_pose(a, 2, &pose), DENER_ERR_INVALID_ARGUMENT, "z");
+  CHECK_ERROR(dener_deploy_pose_set(a, 2, &pose), DENER_ERR_INVALID_ARGUMENT, "z");
   pose = pose_at(3, t - 0.1); /* the evader's previous pose is at t - 0.05 */
-  CHECK_ERROR(dener_deploy_set_pose(a, 3, &pose), DENER_ERR_INVALID_ARGUMENT, "t");
+  CHECK_ERROR(dener_deploy_pose_set(a, 3, &pose), DENER_ERR_INVALID_ARGUMENT, "t");
   sa = status_of(a);
   sb = status_of(b);
   CHECK(sa.poses_rejected == sb.poses_rejected + 9); /* every rejection with a handle counts */
@@ -291,12 +291,12 @@ static void test_rejections(dener_policy* p) {
   t += 0.05;
 
   /* set_obstacles */
-  CHECK_ERROR(dener_deploy_set_obstacles(NULL, obstacles, 2 * NO), DENER_ERR_NULL_POINTER, "deploy");
-  CHECK_ERROR(dener_deploy_set_obstacles(a, NULL, 2 * NO), DENER_ERR_NULL_POINTER, "xy");
-  CHECK_ERROR(dener_deploy_set_obstacles(a, obstacles, 2 * NO - 1), DENER_ERR_INVALID_ARGUMENT, "n");
-  CHECK_ERROR(dener_deploy_set_obstacles(a, obstacles, 2 * NO + 2), DENER_ERR_INVALID_ARGUMENT, "n");
+  CHECK_ERROR(dener_deploy_obstacles_set(NULL, obstacles, 2 * NO), DENER_ERR_NULL_POINTER, "deploy");
+  CHECK_ERROR(dener_deploy_obstacles_set(a, NULL, 2 * NO), DENER_ERR_NULL_POINTER, "xy");
+  CHECK_ERROR(dener_deploy_obstacles_set(a, obstacles, 2 * NO - 1), DENER_ERR_INVALID_ARGUMENT, "n");
+  CHECK_ERROR(dener_deploy_obstacles_set(a, obstacles, 2 * NO + 2), DENER_ERR_INVALID_ARGUMENT, "n");
   bad_obstacles[3] = NAN;
-  CHECK_ERROR(dener_deploy_set_obstacles(a, bad_obstacles, 2 * NO), DENER_ERR_INVALID_ARGUMENT, "xy");
+  CHECK_ERROR(dener_deploy_obstacles_set(a, bad_obstacles, 2 * NO), DENER_ERR_INVALID_ARGUMENT, "xy");
   CHECK(same_tick(a, b, t));
   t += 0.05;
 
@@ -403,7 +403,7 @@ static void test_flight(dener_policy* p) {
     t += 0.05;
     for (i = 1; i < ND; ++i) {
       const dener_deploy_pose ps = pose_at(i, t);
-      CHECK_OK(dener_deploy_set_pose(d, i, &ps));
+      CHECK_OK(dener_deploy_pose_set(d, i, &ps));
     }
     CHECK_OK(dener_deploy_tick(d, t, sp, NP));
   }
@@ -414,7 +414,7 @@ static void test_flight(dener_policy* p) {
   dener_deploy_destroy(d);
 }
 
-/* dener_deploy_tick and dener_deploy_set_pose allocate nothing, in every mode. */
+/* dener_deploy_tick and dener_deploy_pose_set allocate nothing, in every mode. */
 static void test_no_allocation(dener_policy* p) {
   dener_deploy_config c = default_cfg(p);
   dener_deploy* d = NULL;
@@ -451,7 +451,7 @@ static void test_no_allocation(dener_policy* p) {
     /* Pursuer 0's pose stops after tick 100: HOLD, then LAND, then LANDED inside the window. */
     for (i = (k < 100 ? 0 : 1); i < ND; ++i) {
       const dener_deploy_pose ps = pose_at(i, t);
-      ok = ok && dener_deploy_set_pose(d, i, &ps) == DENER_OK;
+      ok = ok && dener_deploy_pose_set(d, i, &ps) == DENER_OK;
     }
     ok = ok && dener_deploy_tick(d, t, sp, NP) == DENER_OK;
     modes_seen |= 1 << sp[0].mode;

@@ -357,7 +357,7 @@ static void test_success(dener_policy* p) {
   /* The policy's own world config, passed explicitly: the same as NULL. */
   memset(&w, 0, sizeof w);
   w.struct_size = sizeof w;
-  CHECK_OK(dener_policy_world_config(p, &w));
+  CHECK_OK(dener_policy_world_config_get(p, &w));
   fill_outputs(&again);
   CHECK_OK(dener_policy_evaluate(p, &w, &cfg, &again.report, again.rows, EPISODES, NULL, NULL));
   CHECK(same_report(&o.report, &again.report));

@@ -255,7 +255,7 @@ static void test_open_only_reads(const char* dir) {
 
 
 /* =============================================================================================
- * dener_run_train, dener_run_info_get, dener_run_get_config, dener_run_trainer
+ * dener_run_train, dener_run_info_get, dener_run_config_get, dener_run_trainer_get
  * =========================================================================================== */
 
 static int32_t g_calls = 0;
@@ -293,20 +293,20 @@ static void test_getters(dener_run* r) {
   CHECK_ERROR(dener_run_info_get(r, NULL), DENER_ERR_NULL_POINTER, "info");
   memset(&c, kFill, sizeof c);
   c.struct_size = 8;
-  CHECK_ERROR(dener_run_get_config(r, &c), DENER_ERR_STRUCT_SIZE, "cfg");
-  CHECK_ERROR(dener_run_get_config(NULL, &c), DENER_ERR_NULL_POINTER, "run");
+  CHECK_ERROR(dener_run_config_get(r, &c), DENER_ERR_STRUCT_SIZE, "cfg");
+  CHECK_ERROR(dener_run_config_get(NULL, &c), DENER_ERR_NULL_POINTER, "run");
   c.struct_size = sizeof c;
-  CHECK_OK(dener_run_get_config(r, &c));
+  CHECK_OK(dener_run_config_get(r, &c));
   CHECK(c.episodes == TOTAL && c.checkpoint_every == EVERY && c.eval_episodes == 3 && c.eval_seed == 5);
-  CHECK_ERROR(dener_run_trainer(NULL, &t), DENER_ERR_NULL_POINTER, "run");
-  CHECK_ERROR(dener_run_trainer(r, NULL), DENER_ERR_NULL_POINTER, "trainer");
-  CHECK_OK(dener_run_trainer(r, &t));
-  CHECK_OK(dener_trainer_progress(t, &episodes, NULL, NULL));
+  CHECK_ERROR(dener_run_trainer_get(NULL, &t), DENER_ERR_NULL_POINTER, "run");
+  CHECK_ERROR(dener_run_trainer_get(r, NULL), DENER_ERR_NULL_POINTER, "trainer");
+  CHECK_OK(dener_run_trainer_get(r, &t));
+  CHECK_OK(dener_trainer_progress_get(t, &episodes, NULL, NULL));
   CHECK(episodes == run_info(r).episodes);
   /* The borrowed trainer is the run's to train, and the run's to free. */
   CHECK_ERROR(dener_trainer_train(t, 2, NULL, NULL), DENER_ERR_STATE, "dener_run_train");
   dener_trainer_destroy(t);
-  CHECK_OK(dener_trainer_progress(t, &episodes, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &episodes, NULL, NULL));
   CHECK(episodes == run_info(r).episodes);
 }
 
@@ -394,7 +394,7 @@ static void test_evaluate_writes_eval_json(dener_run* r) {
   memset(&direct, 0, sizeof direct);
   direct.struct_size = sizeof direct;
   w.struct_size = sizeof w;
-  CHECK_OK(dener_policy_world_config(p, &w));
+  CHECK_OK(dener_policy_world_config_get(p, &w));
   CHECK_OK(dener_policy_evaluate(p, NULL, &c, &direct, rows, 3, NULL, NULL));
   CHECK(direct.dist_mean_mean == rep.dist_mean_mean && direct.capture_rate == rep.capture_rate);
   file = read_all(path_in(dir, "eval.json"), NULL);

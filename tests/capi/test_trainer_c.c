@@ -94,7 +94,7 @@ static void make_observation(void) {
   CHECK(info.n_agents == N_AGENTS && info.obs_stride <= MAX_STRIDE);
   g_stride = info.obs_stride;
   CHECK_OK(dener_world_observe(w, g_obs, (size_t)N_AGENTS * (size_t)g_stride));
-  for (a = 0; a < N_AGENTS; ++a) CHECK_OK(dener_world_obs_dim(w, a, &g_obs_dim[a]));
+  for (a = 0; a < N_AGENTS; ++a) CHECK_OK(dener_world_obs_dim_get(w, a, &g_obs_dim[a]));
   dener_world_destroy(w);
 }
 
@@ -153,8 +153,8 @@ static void take_trainer_snapshot(dener_trainer* t, trainer_snapshot* s) {
   memset(s, 0, sizeof *s);
   s->world.struct_size = sizeof s->world;
   s->trainer.struct_size = sizeof s->trainer;
-  s->ok = dener_trainer_progress(t, &s->episodes, &s->env_steps, &s->update_rounds) == DENER_OK &&
-          dener_trainer_get_config(t, &s->world, &s->trainer) == DENER_OK &&
+  s->ok = dener_trainer_progress_get(t, &s->episodes, &s->env_steps, &s->update_rounds) == DENER_OK &&
+          dener_trainer_config_get(t, &s->world, &s->trainer) == DENER_OK &&
           dener_trainer_act(t, g_obs, n_obs(), s->actions, 2 * N_AGENTS, 0) == DENER_OK;
 }
 
@@ -182,7 +182,7 @@ static void take_policy_snapshot(dener_policy* p, policy_snapshot* s) {
   int32_t a;
   memset(s, 0, sizeof *s);
   s->world.struct_size = sizeof s->world;
-  s->ok = dener_policy_world_config(p, &s->world) == DENER_OK;
+  s->ok = dener_policy_world_config_get(p, &s->world) == DENER_OK;
   for (a = 0; a < N_AGENTS && s->ok; ++a)
     s->ok = dener_policy_act(p, a, g_obs + a * g_stride, (size_t)g_obs_dim[a], s->actions + 2 * a, 2) == DENER_OK;
 }
@@ -342,10 +342,10 @@ static void test_trainer_train(dener_trainer* t) {
   CHECK_ERROR(dener_trainer_train(NULL, 1, NULL, NULL), DENER_ERR_NULL_POINTER, "trainer");
 
   /* A callback that asks to stop at its second episode (one world: one episode per step). */
-  CHECK_OK(dener_trainer_progress(t, &before, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &before, NULL, NULL));
   g_calls = 0;
   CHECK_OK(dener_trainer_train(t, 100, stop_at_second, &g_calls));
-  CHECK_OK(dener_trainer_progress(t, &after, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &after, NULL, NULL));
   CHECK(g_calls == 2);
   CHECK(after == before + 2);
 }
@@ -354,29 +354,29 @@ static void test_trainer_progress_and_config(dener_trainer* t) {
   dener_world_config w;
   dener_trainer_config c;
   int64_t e = -1;
-  CHECK_ERROR(dener_trainer_progress(NULL, &e, NULL, NULL), DENER_ERR_NULL_POINTER, "trainer");
+  CHECK_ERROR(dener_trainer_progress_get(NULL, &e, NULL, NULL), DENER_ERR_NULL_POINTER, "trainer");
   CHECK(e == -1);
-  CHECK_OK(dener_trainer_progress(t, NULL, NULL, NULL)); /* every output may be NULL */
+  CHECK_OK(dener_trainer_progress_get(t, NULL, NULL, NULL)); /* every output may be NULL */
 
-  CHECK_ERROR(dener_trainer_get_config(NULL, &w, &c), DENER_ERR_NULL_POINTER, "trainer");
-  EXPECT_TRAINER_REJECTED(t, dener_trainer_get_config(t, NULL, NULL), DENER_ERR_NULL_POINTER, "world_cfg");
+  CHECK_ERROR(dener_trainer_config_get(NULL, &w, &c), DENER_ERR_NULL_POINTER, "trainer");
+  EXPECT_TRAINER_REJECTED(t, dener_trainer_config_get(t, NULL, NULL), DENER_ERR_NULL_POINTER, "world_cfg");
 
   /* One bad struct_size: neither output is written. */
   memset(&w, 0xCD, sizeof w);
   memset(&c, 0xCD, sizeof c);
   w.struct_size = 4;
   c.struct_size = sizeof c;
-  CHECK_ERROR(dener_trainer_get_config(t, &w, &c), DENER_ERR_STRUCT_SIZE, "world_cfg");
+  CHECK_ERROR(dener_trainer_config_get(t, &w, &c), DENER_ERR_STRUCT_SIZE, "world_cfg");
   CHECK(all_bytes((const unsigned char*)&c + sizeof c.struct_size, sizeof c - sizeof c.struct_size, 0xCD));
   CHECK(all_bytes((const unsigned char*)&w + sizeof w.struct_size, sizeof w - sizeof w.struct_size, 0xCD));
   w.struct_size = sizeof w;
   c.struct_size = (uint32_t)sizeof c + 8;
-  CHECK_ERROR(dener_trainer_get_config(t, &w, &c), DENER_ERR_STRUCT_SIZE, "trainer_cfg");
+  CHECK_ERROR(dener_trainer_config_get(t, &w, &c), DENER_ERR_STRUCT_SIZE, "trainer_cfg");
   CHECK(all_bytes((const unsigned char*)&w + sizeof w.struct_size, sizeof w - sizeof w.struct_size, 0xCD));
 
   /* And the configs it reports are the ones it was made with. */
   c.struct_size = sizeof c;
-  if (CHECK_OK(dener_trainer_get_config(t, &w, &c))) {
+  if (CHECK_OK(dener_trainer_config_get(t, &w, &c))) {
     dener_world_config w0 = tiny_world();
     dener_trainer_config c0 = tiny_trainer();
     CHECK(memcmp(&w, &w0, sizeof w) == 0);
@@ -534,14 +534,14 @@ static void test_policy_calls(void) {
   if (!CHECK_OK(dener_policy_load(g_policy, &p))) return;
 
   /* world_config */
-  CHECK_ERROR(dener_policy_world_config(NULL, &w), DENER_ERR_NULL_POINTER, "policy");
-  EXPECT_POLICY_REJECTED(p, dener_policy_world_config(p, NULL), DENER_ERR_NULL_POINTER, "cfg");
+  CHECK_ERROR(dener_policy_world_config_get(NULL, &w), DENER_ERR_NULL_POINTER, "policy");
+  EXPECT_POLICY_REJECTED(p, dener_policy_world_config_get(p, NULL), DENER_ERR_NULL_POINTER, "cfg");
   memset(&w, 0xEF, sizeof w);
   w.struct_size = 8;
-  EXPECT_POLICY_REJECTED(p, dener_policy_world_config(p, &w), DENER_ERR_STRUCT_SIZE, "struct_size");
+  EXPECT_POLICY_REJECTED(p, dener_policy_world_config_get(p, &w), DENER_ERR_STRUCT_SIZE, "struct_size");
   CHECK(all_bytes((const unsigned char*)&w + sizeof w.struct_size, sizeof w - sizeof w.struct_size, 0xEF));
   w.struct_size = sizeof w;
-  if (CHECK_OK(dener_policy_world_config(p, &w))) {
+  if (CHECK_OK(dener_policy_world_config_get(p, &w))) {
     dener_world_config w0 = tiny_world();
     CHECK(memcmp(&w, &w0, sizeof w) == 0);
   }

@@ -67,7 +67,7 @@ TEST(Run, ThrownFromTheCallbackStopsAndContinuesExactly) {
   const dener_eval_report r = run.evaluate();
   EXPECT_EQ(r.episodes, 2);
   int64_t episodes = 0;
-  dener::check(dener_trainer_progress(run.trainer(), &episodes, nullptr, nullptr));
+  dener::check(dener_trainer_progress_get(run.trainer(), &episodes, nullptr, nullptr));
   EXPECT_EQ(episodes, 12);
 }
 

@@ -24,7 +24,7 @@ target_compile_options(dener_dds_c99_test PRIVATE -std=c99 -Wall -Wextra -pedant
 add_test(NAME dds_c99 COMMAND dener_dds_c99_test)
 set_tests_properties(dds_c99 PROPERTIES LABELS dds TIMEOUT 60)
 
-# libdener_dds exports dener_dds_* symbols only (plus the version node DENER_DDS_1), and every
+# libdener_dds exports dener_dds_* symbols only (plus the version node DENER_DDS_2), and every
 # function dds.h declares.
 add_test(NAME dds_exported_symbols
   COMMAND ${CMAKE_COMMAND}
@@ -33,7 +33,7 @@ add_test(NAME dds_exported_symbols
     -DHEADER=${PROJECT_SOURCE_DIR}/frontends/dds/include/dener/dds.h
     -DMIN_SYMBOLS=15
     -DPREFIX=dener_dds_
-    -DVERSION_NODE=DENER_DDS_1
+    -DVERSION_NODE=DENER_DDS_2
     -DAPI_MACRO=DENER_DDS_API
     -P ${PROJECT_SOURCE_DIR}/tests/capi/check_exports.cmake)
 set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)

@@ -65,9 +65,9 @@ int main(void) {
   sp.mode = DENER_DEPLOY_CHASE;
   memset(&got, 0, sizeof got);
   for (i = 0; i < 500 && !fresh; ++i) { /* until discovery has matched them: at most 5 s */
-    CHECK(dener_dds_publish_setpoint(ground, 1, &sp) == DENER_OK);
+    CHECK(dener_dds_setpoint_publish(ground, 1, &sp) == DENER_OK);
     sleep_ms(10);
-    CHECK(dener_dds_take_setpoint(proxy, 1, &got, &fresh) == DENER_OK);
+    CHECK(dener_dds_setpoint_take(proxy, 1, &got, &fresh) == DENER_OK);
   }
   CHECK(fresh == 1);
   CHECK(got.x == 0.5 && got.y == -0.5 && got.z == 0.25);

@@ -59,15 +59,15 @@ bool eventually(const std::function<bool()>& pred) {
 bool wait_matched(dener_dds_node* ground, dener_dds_node* proxy, int32_t drone) {
   return eventually([&] {
     int32_t a = 0, b = 0, c = 0, d = 0;
-    dener_dds_matched(ground, drone, &a, &b);
-    dener_dds_matched(proxy, drone, &c, &d);
+    dener_dds_node_matched_get(ground, drone, &a, &b);
+    dener_dds_node_matched_get(proxy, drone, &c, &d);
     return a > 0 && b > 0 && c > 0 && d > 0;
   });
 }
 
 std::string topic(const dener_dds_node* n, int32_t which, int32_t drone) {
   char buf[128];
-  if (dener_dds_topic_name(n, which, drone, buf, sizeof buf, nullptr) != DENER_OK) return "<error>";
+  if (dener_dds_node_topic_name_get(n, which, drone, buf, sizeof buf, nullptr) != DENER_OK) return "<error>";
   return buf;
 }
 
@@ -168,7 +168,7 @@ TEST_P(DdsModes, TopicNames) {
     EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_POSE, 2), "rt/cf3/pose");
     EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_ESTOP, 0), "rt/dener/emergency_stop");
     char buf[8];
-    EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_STATUS, 0, buf, sizeof buf, nullptr), DENER_ERR_STATE);
+    EXPECT_EQ(dener_dds_node_topic_name_get(g.get(), DENER_DDS_TOPIC_STATUS, 0, buf, sizeof buf, nullptr), DENER_ERR_STATE);
   } else {
     EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 1), "dener/cf2/setpoint");
     EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_POSE, 2), "dener/cf3/pose");
@@ -177,14 +177,14 @@ TEST_P(DdsModes, TopicNames) {
   }
   char small[4];
   size_t needed = 0;
-  EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_SETPOINT, 0, small, sizeof small, &needed),
+  EXPECT_EQ(dener_dds_node_topic_name_get(g.get(), DENER_DDS_TOPIC_SETPOINT, 0, small, sizeof small, &needed),
             DENER_ERR_BUFFER_TOO_SMALL);
   EXPECT_EQ(needed, topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 0).size() + 1);
-  EXPECT_EQ(dener_dds_topic_name(g.get(), DENER_DDS_TOPIC_SETPOINT, 3, small, sizeof small, &needed),
+  EXPECT_EQ(dener_dds_node_topic_name_get(g.get(), DENER_DDS_TOPIC_SETPOINT, 3, small, sizeof small, &needed),
             DENER_ERR_INVALID_ARGUMENT);
-  EXPECT_EQ(dener_dds_topic_name(g.get(), 9, 0, small, sizeof small, &needed), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_node_topic_name_get(g.get(), 9, 0, small, sizeof small, &needed), DENER_ERR_INVALID_ARGUMENT);
   int32_t n = 0, m = -1, r = -1;
-  ASSERT_EQ(dener_dds_node_info(g.get(), &n, &m, &r), DENER_OK);
+  ASSERT_EQ(dener_dds_node_info_get(g.get(), &n, &m, &r), DENER_OK);
   EXPECT_EQ(n, 3);
   EXPECT_EQ(m, mode);
   EXPECT_EQ(r, DENER_DDS_GROUND);
@@ -205,16 +205,16 @@ TEST_P(DdsModes, SetpointsAndPosesRoundTrip) {
   sp.vx = 0.1;
   sp.mode = 2;
   // Two setpoints before a take: the newer one is handed over.
-  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_setpoint_publish(g.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
   sp.x = 0.75;
-  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 1, &sp), DENER_OK);
+  ASSERT_EQ(dener_dds_setpoint_publish(g.get(), 1, &sp), DENER_OK);
   dener_dds_setpoint got{};
   int32_t fresh = 0;
-  const double t0 = dener_dds_realtime();
+  const double t0 = dener_dds_clock_realtime();
   ASSERT_TRUE(eventually([&] {
     dener_dds_setpoint s{};
     int32_t f = 0;
-    EXPECT_EQ(dener_dds_take_setpoint(p.get(), 1, &s, &f), DENER_OK) << dener_dds_last_error();
+    EXPECT_EQ(dener_dds_setpoint_take(p.get(), 1, &s, &f), DENER_OK) << dener_dds_last_error();
     if (f) got = s;
     return got.x == 0.75;
   }));
@@ -236,11 +236,11 @@ TEST_P(DdsModes, SetpointsAndPosesRoundTrip) {
   }
   // Nothing new: fresh 0 and the struct untouched.
   dener_dds_setpoint keep = got;
-  ASSERT_EQ(dener_dds_take_setpoint(p.get(), 1, &keep, &fresh), DENER_OK);
+  ASSERT_EQ(dener_dds_setpoint_take(p.get(), 1, &keep, &fresh), DENER_OK);
   EXPECT_EQ(fresh, 0);
   EXPECT_EQ(keep.x, got.x);
   // Other drones got nothing.
-  ASSERT_EQ(dener_dds_take_setpoint(p.get(), 0, &keep, &fresh), DENER_OK);
+  ASSERT_EQ(dener_dds_setpoint_take(p.get(), 0, &keep, &fresh), DENER_OK);
   EXPECT_EQ(fresh, 0);
 
   // A pose, NaN included, comes through as sent: rejecting it is the controller's job.
@@ -250,11 +250,11 @@ TEST_P(DdsModes, SetpointsAndPosesRoundTrip) {
   pose.y = 1.25;
   pose.z = 0.5;
   pose.yaw = -2.0;
-  ASSERT_EQ(dener_dds_publish_pose(p.get(), 2, &pose), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_pose_publish(p.get(), 2, &pose), DENER_OK) << dener_dds_last_error();
   dener_dds_pose pin{};
   ASSERT_TRUE(eventually([&] {
     int32_t f = 0;
-    EXPECT_EQ(dener_dds_take_pose(g.get(), 2, &pin, &f), DENER_OK);
+    EXPECT_EQ(dener_dds_pose_take(g.get(), 2, &pin, &f), DENER_OK);
     return f == 1;
   }));
   EXPECT_TRUE(std::isnan(pin.x));
@@ -262,7 +262,7 @@ TEST_P(DdsModes, SetpointsAndPosesRoundTrip) {
   EXPECT_EQ(pin.z, 0.5);
   EXPECT_NEAR(pin.yaw, -2.0, 1e-12);  // ros2: through the quaternion
   EXPECT_NEAR(pin.age, 0.0, 5.0);
-  EXPECT_NEAR(pin.received, dener_dds_monotonic(), 5.0);
+  EXPECT_NEAR(pin.received, dener_dds_clock_monotonic(), 5.0);
   if (mode == DENER_DDS_NATIVE) {
     EXPECT_EQ(pin.seq, 1u);
   }
@@ -277,29 +277,29 @@ TEST_P(DdsModes, EmergencyStop) {
   // The e-stop endpoints match on their own; wait until an engage gets through.
   int32_t engaged = 0, released = 0;
   ASSERT_TRUE(eventually([&] {
-    EXPECT_EQ(dener_dds_publish_estop(p.get(), 1, "test"), DENER_OK) << dener_dds_last_error();
+    EXPECT_EQ(dener_dds_estop_publish(p.get(), 1, "test"), DENER_OK) << dener_dds_last_error();
     int32_t e = 0;
-    EXPECT_EQ(dener_dds_take_estop(g.get(), &e, nullptr), DENER_OK);
+    EXPECT_EQ(dener_dds_estop_take(g.get(), &e, nullptr), DENER_OK);
     return e == 1;
   }));
   // An engage followed by a release before the take: both are reported.
-  ASSERT_EQ(dener_dds_publish_estop(p.get(), 1, nullptr), DENER_OK);
-  ASSERT_EQ(dener_dds_publish_estop(p.get(), 0, nullptr), DENER_OK);
+  ASSERT_EQ(dener_dds_estop_publish(p.get(), 1, nullptr), DENER_OK);
+  ASSERT_EQ(dener_dds_estop_publish(p.get(), 0, nullptr), DENER_OK);
   bool both = eventually([&] {
     int32_t e = 0, r = 0;
-    EXPECT_EQ(dener_dds_take_estop(g.get(), &e, &r), DENER_OK);
+    EXPECT_EQ(dener_dds_estop_take(g.get(), &e, &r), DENER_OK);
     engaged |= e;
     released |= r;
     return engaged && released;
   });
   EXPECT_TRUE(both);
   // A node does not read its own e-stop.
-  ASSERT_EQ(dener_dds_publish_estop(g.get(), 1, nullptr), DENER_OK);
+  ASSERT_EQ(dener_dds_estop_publish(g.get(), 1, nullptr), DENER_OK);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_EQ(dener_dds_take_estop(g.get(), &engaged, &released), DENER_OK);
+  ASSERT_EQ(dener_dds_estop_take(g.get(), &engaged, &released), DENER_OK);
   EXPECT_EQ(engaged, 0);
   EXPECT_EQ(released, 0);
-  EXPECT_EQ(dener_dds_publish_estop(g.get(), 1, "bad\x01reason"), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_estop_publish(g.get(), 1, "bad\x01reason"), DENER_ERR_INVALID_ARGUMENT);
 }
 
 TEST_P(DdsModes, RoleAndArgumentErrors) {
@@ -310,27 +310,27 @@ TEST_P(DdsModes, RoleAndArgumentErrors) {
   dener_dds_setpoint sp{};
   dener_dds_pose pose{};
   int32_t fresh = 0;
-  EXPECT_EQ(dener_dds_take_setpoint(g.get(), 0, &sp, &fresh), DENER_ERR_STATE);
-  EXPECT_EQ(dener_dds_publish_setpoint(p.get(), 0, &sp), DENER_ERR_STATE);
-  EXPECT_EQ(dener_dds_publish_pose(g.get(), 0, &pose), DENER_ERR_STATE);
-  EXPECT_EQ(dener_dds_take_pose(p.get(), 0, &pose, &fresh), DENER_ERR_STATE);
-  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 3, &sp), DENER_ERR_INVALID_ARGUMENT);
-  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), -1, &sp), DENER_ERR_INVALID_ARGUMENT);
-  EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 0, nullptr), DENER_ERR_NULL_POINTER);
-  EXPECT_EQ(dener_dds_publish_setpoint(nullptr, 0, &sp), DENER_ERR_NULL_POINTER);
-  EXPECT_EQ(dener_dds_take_pose(g.get(), 0, &pose, nullptr), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_setpoint_take(g.get(), 0, &sp, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_setpoint_publish(p.get(), 0, &sp), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_pose_publish(g.get(), 0, &pose), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_pose_take(p.get(), 0, &pose, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_setpoint_publish(g.get(), 3, &sp), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_setpoint_publish(g.get(), -1, &sp), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_setpoint_publish(g.get(), 0, nullptr), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_setpoint_publish(nullptr, 0, &sp), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_pose_take(g.get(), 0, &pose, nullptr), DENER_ERR_NULL_POINTER);
   for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     dener_dds_setpoint b{};
     b.z = bad;
-    EXPECT_EQ(dener_dds_publish_setpoint(g.get(), 0, &b), DENER_ERR_INVALID_ARGUMENT);
+    EXPECT_EQ(dener_dds_setpoint_publish(g.get(), 0, &b), DENER_ERR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(dener_dds_last_error()).find("not finite"), std::string::npos);
   }
   int32_t modes[3] = {1, 2, 3};
-  EXPECT_EQ(dener_dds_publish_status(g.get(), 0, modes, 2), DENER_ERR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(dener_dds_status_publish(g.get(), 0, modes, 2), DENER_ERR_BUFFER_TOO_SMALL);
   if (mode == DENER_DDS_ROS2) {
-    EXPECT_EQ(dener_dds_publish_status(g.get(), 0, modes, 3), DENER_ERR_STATE);
+    EXPECT_EQ(dener_dds_status_publish(g.get(), 0, modes, 3), DENER_ERR_STATE);
   }
-  EXPECT_EQ(dener_dds_matched(g.get(), 5, nullptr, nullptr), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_node_matched_get(g.get(), 5, nullptr, nullptr), DENER_ERR_INVALID_ARGUMENT);
 }
 
 INSTANTIATE_TEST_SUITE_P(Wire, DdsModes, ::testing::Values(DENER_DDS_NATIVE, DENER_DDS_ROS2),
@@ -354,11 +354,11 @@ TEST(DdsRos2, FullStateRoundTrip) {
   sp.vx = 0.4;
   sp.vy = -0.5;
   sp.vz = 0.6;
-  ASSERT_EQ(dener_dds_publish_setpoint(g.get(), 0, &sp), DENER_OK);
+  ASSERT_EQ(dener_dds_setpoint_publish(g.get(), 0, &sp), DENER_OK);
   dener_dds_setpoint got{};
   ASSERT_TRUE(eventually([&] {
     int32_t f = 0;
-    EXPECT_EQ(dener_dds_take_setpoint(p.get(), 0, &got, &f), DENER_OK);
+    EXPECT_EQ(dener_dds_setpoint_take(p.get(), 0, &got, &f), DENER_OK);
     return f == 1;
   }));
   EXPECT_EQ(got.type, DENER_DDS_SETPOINT_FULL_STATE);
@@ -378,9 +378,9 @@ TEST(DdsNative, FleetStatus) {
   const int32_t modes[3] = {2, 3, 4};  // cf1 CHASE, cf2 HOLD, cf3 LAND
   int32_t estop = -7, got[3] = {9, 9, 9};
   ASSERT_TRUE(eventually([&] {
-    EXPECT_EQ(dener_dds_publish_status(g.get(), 1, modes, 3), DENER_OK) << dener_dds_last_error();
+    EXPECT_EQ(dener_dds_status_publish(g.get(), 1, modes, 3), DENER_OK) << dener_dds_last_error();
     int32_t f = 0;
-    EXPECT_EQ(dener_dds_take_status(p.get(), &estop, got, 3, &f), DENER_OK) << dener_dds_last_error();
+    EXPECT_EQ(dener_dds_status_take(p.get(), &estop, got, 3, &f), DENER_OK) << dener_dds_last_error();
     return f == 1;
   }));
   EXPECT_EQ(estop, 1);
@@ -388,8 +388,8 @@ TEST(DdsNative, FleetStatus) {
   EXPECT_EQ(got[1], -1);  // cf9: not listed
   EXPECT_EQ(got[2], 2);   // cf1
   int32_t fresh = 1;
-  EXPECT_EQ(dener_dds_take_status(g.get(), &estop, got, 3, &fresh), DENER_ERR_STATE);
-  EXPECT_EQ(dener_dds_publish_status(p.get(), 0, modes, 3), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_status_take(g.get(), &estop, got, 3, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_status_publish(p.get(), 0, modes, 3), DENER_ERR_STATE);
 }
 
 TEST(DdsNodes, SharedDomainSurvivesTheFirstNode) {
@@ -403,11 +403,11 @@ TEST(DdsNodes, SharedDomainSurvivesTheFirstNode) {
   ASSERT_TRUE(wait_matched(c.get(), b.get(), 0));
   dener_dds_setpoint sp{};
   sp.z = 0.25;
-  ASSERT_EQ(dener_dds_publish_setpoint(c.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_setpoint_publish(c.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
   ASSERT_TRUE(eventually([&] {
     dener_dds_setpoint s{};
     int32_t f = 0;
-    EXPECT_EQ(dener_dds_take_setpoint(b.get(), 0, &s, &f), DENER_OK) << dener_dds_last_error();
+    EXPECT_EQ(dener_dds_setpoint_take(b.get(), 0, &s, &f), DENER_OK) << dener_dds_last_error();
     return f == 1 && s.z == 0.25;
   }));
 }

@@ -227,7 +227,7 @@ TEST(DdsWire, PositionBytes) {
   sp.z = 0.75;
   sp.yaw = M_PI / 2;  // sent as 90 degrees
   sp.stamp = kStamp;
-  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_setpoint_publish(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
   const std::vector<uint8_t> got = raw.take_bytes();
 
   // Written out once in full (40 bytes), then again with the encoder.
@@ -263,7 +263,7 @@ TEST(DdsWire, FullStateBytes) {
   sp.vy = 0.375;
   sp.vz = 0.0;
   sp.stamp = kStamp;
-  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_setpoint_publish(ground.get(), 0, &sp), DENER_OK) << dener_dds_last_error();
   const std::vector<uint8_t> got = raw.take_bytes();
   const std::vector<uint8_t> expected = Cdr()
                                             .i32(kSec)
@@ -291,7 +291,7 @@ TEST(DdsWire, PoseStampedBytes) {
   p.z = 0.5;
   p.yaw = 0.0;
   p.stamp = kStamp;
-  ASSERT_EQ(dener_dds_publish_pose(proxy.get(), 0, &p), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_pose_publish(proxy.get(), 0, &p), DENER_OK) << dener_dds_last_error();
   const std::vector<uint8_t> got = raw.take_bytes();
   const std::vector<uint8_t> expected =
       Cdr().i32(kSec).u32(kNanosec).str("world").f64(-1.0).f64(2.0).f64(0.5).f64(0).f64(0).f64(0).f64(1).bytes();
@@ -316,7 +316,7 @@ TEST(DdsWire, NativeSetpointBytes) {
   sp.vz = 0.0;
   sp.mode = DENER_DEPLOY_CHASE;
   sp.stamp = kStamp;
-  ASSERT_EQ(dener_dds_publish_setpoint(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_setpoint_publish(ground.get(), 1, &sp), DENER_OK) << dener_dds_last_error();
   const std::vector<uint8_t> got = raw.take_bytes();
   const int64_t stamp_ns = int64_t{kSec} * 1000000000 + kNanosec;
   const std::vector<uint8_t> expected = Cdr()

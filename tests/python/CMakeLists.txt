@@ -29,7 +29,7 @@ target_include_directories(dener_python_layout PRIVATE
   $<TARGET_PROPERTY:dener,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:dener_render,INTERFACE_INCLUDE_DIRECTORIES>)
 add_library(dener_python_fake_abi MODULE fake_lib.c)
-target_compile_definitions(dener_python_fake_abi PRIVATE FAKE_ABI=2)
+target_compile_definitions(dener_python_fake_abi PRIVATE FAKE_ABI=3)
 add_library(dener_python_not_dener MODULE fake_lib.c)
 
 set(_dener_py_env

@@ -129,8 +129,8 @@ def test_a_library_of_another_abi_is_refused():
     if not fake or not other:
         pytest.skip("DENER_TEST_FAKE_ABI_LIBRARY / DENER_TEST_NOT_DENER_LIBRARY are not set (ctest sets them)")
     with pytest.raises(dener.AbiVersionError,
-                       match=r"has ABI version 2 \(version 99\.0\.0-fake\), but this dener package was written "
-                             r"for ABI version 1"):
+                       match=r"has ABI version 3 \(version 99\.0\.0-fake\), but this dener package was written "
+                             r"for ABI version 2"):
         _lib.load_dener({"DENER_LIBRARY": fake})
     with pytest.raises(dener.LibraryError, match=r"is not libdener: it has no dener_abi_version\(\)"):
         _lib.load_dener({"DENER_LIBRARY": other})

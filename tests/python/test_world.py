@@ -112,7 +112,7 @@ def test_outputs_are_the_worlds_own_buffers_and_c_writes_into_them(raw):
     raw.dener_world_observe(w.handle, fresh.ctypes.data, fresh.size)
     np.testing.assert_array_equal(obs, fresh)
     fresh_r = np.zeros(w.n_agents)
-    raw.dener_world_rewards(w.handle, fresh_r.ctypes.data, fresh_r.size)
+    raw.dener_world_rewards_get(w.handle, fresh_r.ctypes.data, fresh_r.size)
     np.testing.assert_array_equal(rewards, fresh_r)
     # An observation starts with the agent's own velocity and position (dener.h).
     np.testing.assert_array_equal(obs[:, 0:2], state.agent_vel)
@@ -242,7 +242,7 @@ def test_set_state_round_trip_and_rejections():
         w.set_state(agent_pos=np.zeros((3, 2)))
     bad = pos.copy()
     bad[2, 1] = np.nan
-    with pytest.raises(dener.InvalidArgument, match=r"dener_world_set_state: agent_pos\[5\] is not finite"):
+    with pytest.raises(dener.InvalidArgument, match=r"dener_world_state_set: agent_pos\[5\] is not finite"):
         w.set_state(agent_pos=bad)
     np.testing.assert_array_equal(w.get_state().agent_pos, pos)  # nothing changed
     with pytest.raises(dener.InvalidArgument, match=r"dener_world_step: actions\[0\] is not finite"):

@@ -28,7 +28,7 @@ set_tests_properties(render_video_without_ffmpeg PROPERTIES
   ENVIRONMENT "OPENCV_VIDEOIO_PRIORITY_FFMPEG=0"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
-# libdener_render exports dener_render_* symbols only (plus the version node DENER_RENDER_1),
+# libdener_render exports dener_render_* symbols only (plus the version node DENER_RENDER_2),
 # and every function render.h declares.
 add_test(NAME render_exported_symbols
   COMMAND ${CMAKE_COMMAND}
@@ -37,7 +37,7 @@ add_test(NAME render_exported_symbols
     -DHEADER=${PROJECT_SOURCE_DIR}/frontends/render/include/dener/render.h
     -DMIN_SYMBOLS=15
     -DPREFIX=dener_render_
-    -DVERSION_NODE=DENER_RENDER_1
+    -DVERSION_NODE=DENER_RENDER_2
     -DAPI_MACRO=DENER_RENDER_API
     -P ${PROJECT_SOURCE_DIR}/tests/capi/check_exports.cmake)
 set_tests_properties(render_exported_symbols PROPERTIES LABELS render)

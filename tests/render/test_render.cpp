@@ -57,7 +57,7 @@ struct World {
   void place(const std::vector<double>& agents, const std::vector<double>& obstacles = {}) {
     ASSERT_EQ(agents.size(), static_cast<size_t>(2 * n_agents()));
     ASSERT_EQ(obstacles.size(), static_cast<size_t>(2 * cfg.n_obstacles));
-    ASSERT_EQ(dener_world_set_state(w, agents.data(), agents.size(), nullptr, 0,
+    ASSERT_EQ(dener_world_state_set(w, agents.data(), agents.size(), nullptr, 0,
                                     obstacles.empty() ? nullptr : obstacles.data(), obstacles.size()),
               DENER_OK)
         << dener_last_error();
@@ -317,10 +317,10 @@ TEST(RenderSnapshot, NoScaleBarWhenOff) {
 std::set<std::pair<int, int>> neighbour_pairs(const World& w) {
   std::vector<int32_t> offsets(static_cast<size_t>(w.n_agents()) + 1);
   size_t n = 0;
-  EXPECT_EQ(dener_world_neighbours(w.w, offsets.data(), offsets.size(), nullptr, 0, &n), DENER_OK);
+  EXPECT_EQ(dener_world_neighbours_get(w.w, offsets.data(), offsets.size(), nullptr, 0, &n), DENER_OK);
   std::vector<int32_t> idx(n);
   if (n) {
-    EXPECT_EQ(dener_world_neighbours(w.w, offsets.data(), offsets.size(), idx.data(), idx.size(), nullptr), DENER_OK);
+    EXPECT_EQ(dener_world_neighbours_get(w.w, offsets.data(), offsets.size(), idx.data(), idx.size(), nullptr), DENER_OK);
   }
   std::set<std::pair<int, int>> pairs;
   for (int i = 0; i < w.n_agents(); ++i)
@@ -448,7 +448,7 @@ TEST(RenderRecorder, TrajectoryHasFadingTailsAndMarkers) {
   ASSERT_EQ(dener_render_recorder_create(w.w, &o, &rec), DENER_OK) << dener_render_last_error();
   record_lines(w, rec, 21);
   int64_t n = 0;
-  ASSERT_EQ(dener_render_recorder_frame_count(rec, &n), DENER_OK);
+  ASSERT_EQ(dener_render_recorder_frame_count_get(rec, &n), DENER_OK);
   EXPECT_EQ(n, 21);
 
   Image img(o.width, o.height);
@@ -543,7 +543,7 @@ TEST(RenderRecorder, FramesAreTheStoredStates) {
   EXPECT_EQ(dener_render_recorder_frame_rgb(rec, -1, f0.px.data(), f0.px.size()), DENER_ERR_INVALID_ARGUMENT);
   EXPECT_EQ(dener_render_recorder_clear(rec), DENER_OK);
   int64_t n = -1;
-  ASSERT_EQ(dener_render_recorder_frame_count(rec, &n), DENER_OK);
+  ASSERT_EQ(dener_render_recorder_frame_count_get(rec, &n), DENER_OK);
   EXPECT_EQ(n, 0);
   dener_render_recorder_destroy(rec);
 }
@@ -586,7 +586,7 @@ TEST_F(RenderVideo, AviMjpgAlwaysWorks) {
 
 TEST_F(RenderVideo, Mp4WhereFfmpegAllowsElseAvi) {
   int32_t mp4 = -1;
-  ASSERT_EQ(dener_render_video_mp4_supported(&mp4), DENER_OK);
+  ASSERT_EQ(dener_render_video_mp4_supported_get(&mp4), DENER_OK);
   ASSERT_TRUE(mp4 == 0 || mp4 == 1);
   const char* no_ffmpeg = std::getenv("OPENCV_VIDEOIO_PRIORITY_FFMPEG");
   if (no_ffmpeg && std::string(no_ffmpeg) == "0") {
@@ -735,16 +735,16 @@ TEST(RenderErrors, NullWorldPathAndBuffers) {
   expect_error(dener_render_recorder_capture(rec, nullptr), DENER_ERR_NULL_POINTER, "world");
   expect_error(dener_render_recorder_capture(nullptr, w.w), DENER_ERR_NULL_POINTER, "rec");
   expect_error(dener_render_recorder_trajectory_png(rec, nullptr), DENER_ERR_NULL_POINTER, "path");
-  expect_error(dener_render_recorder_frame_count(rec, nullptr), DENER_ERR_NULL_POINTER, "n_frames");
-  expect_error(dener_render_recorder_frame_count(nullptr, nullptr), DENER_ERR_NULL_POINTER, "rec");
-  expect_error(dener_render_video_mp4_supported(nullptr), DENER_ERR_NULL_POINTER, "supported");
+  expect_error(dener_render_recorder_frame_count_get(rec, nullptr), DENER_ERR_NULL_POINTER, "n_frames");
+  expect_error(dener_render_recorder_frame_count_get(nullptr, nullptr), DENER_ERR_NULL_POINTER, "rec");
+  expect_error(dener_render_video_mp4_supported_get(nullptr), DENER_ERR_NULL_POINTER, "supported");
 
   // A world of another shape is refused and the recorder is unchanged.
   World other(4, 1, 2, 1.0, DENER_PROTOCOL_KNN);
   ASSERT_EQ(dener_render_recorder_capture(rec, w.w), DENER_OK);
   expect_error(dener_render_recorder_capture(rec, other.w), DENER_ERR_INVALID_ARGUMENT, "pursuers");
   int64_t n = 0;
-  ASSERT_EQ(dener_render_recorder_frame_count(rec, &n), DENER_OK);
+  ASSERT_EQ(dener_render_recorder_frame_count_get(rec, &n), DENER_OK);
   EXPECT_EQ(n, 1);
   std::vector<uint8_t> small(10);
   expect_error(dener_render_recorder_frame_rgb(rec, 0, small.data(), small.size()), DENER_ERR_BUFFER_TOO_SMALL, "rgb");

@@ -31,7 +31,7 @@ int main(void) {
   CHECK(dener_render_abi_version() == DENER_RENDER_ABI_VERSION);
   CHECK(dener_world_config_default(&cfg, sizeof cfg) == DENER_OK);
   CHECK(dener_world_create(&cfg, &world) == DENER_OK);
-  CHECK(dener_world_set_state(world, agents, 8, NULL, 0, NULL, 0) == DENER_OK);
+  CHECK(dener_world_state_set(world, agents, 8, NULL, 0, NULL, 0) == DENER_OK);
   CHECK(dener_render_options_default(&opts, sizeof opts) == DENER_OK);
   opts.width = 200;
   opts.height = 160;

@@ -29,11 +29,11 @@ from .trainer import Policy, Trainer
 from .vecenv import VecEnv, VecStep
 from .world import World
 
-__version__ = "0.1.0"  # the DENER_VERSION this package was written with
+__version__ = "0.2.0"  # the DENER_VERSION this package was written with
 
 
 def version():
-    """The loaded libdener's version string, e.g. "0.1.0"."""
+    """The loaded libdener's version string, e.g. "0.2.0"."""
     from ._lib import dener_lib
     return dener_lib().dener_version().decode()
 

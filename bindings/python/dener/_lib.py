@@ -1,15 +1,15 @@
 """Finding, checking and declaring libdener and libdener_render.
 
 Where libdener is looked for, first match wins:
-  1. $DENER_LIBRARY: the full path of the library file (e.g. .../libdener.so.1);
-  2. $DENER_LIB_DIR: a directory holding libdener.so.1;
+  1. $DENER_LIBRARY: the full path of the library file (e.g. .../libdener.so.2);
+  2. $DENER_LIB_DIR: a directory holding libdener.so.2;
   3. the install prefix, relative to this package (written into _install.py by
      `cmake --install`, so an installed tree can be moved as a whole);
   4. the system loader (ld.so.conf, LD_LIBRARY_PATH), by its SONAME.
 A path given by 1 or 2 that cannot be loaded is an error (it is never silently skipped).
 libdener_render: $DENER_RENDER_LIBRARY, then $DENER_LIB_DIR, the directory libdener was loaded
 from, the install prefix, the system loader. libdener is always loaded first, so the
-renderer's own dependency on libdener.so.1 binds to that very library (the loader matches it
+renderer's own dependency on libdener.so.2 binds to that very library (the loader matches it
 by SONAME), never to a second copy.
 
 A library whose ABI major differs from the one this package was written for is refused
@@ -26,8 +26,8 @@ from . import _structs as S
 from .errors import AbiVersionError, InvalidArgument, LibraryError, RenderUnavailable, error_for_status
 
 # The ABI majors this package was written for (DENER_ABI_VERSION, DENER_RENDER_ABI_VERSION).
-ABI_VERSION = 1
-RENDER_ABI_VERSION = 1
+ABI_VERSION = 2
+RENDER_ABI_VERSION = 2
 
 try:  # written by `cmake --install`: where the libraries are, relative to this directory
     from ._install import LIBDIR as _INSTALL_LIBDIR
@@ -73,41 +73,41 @@ DENER_FUNCTIONS = {
     "dener_world_config_validate": (True, _status, [_vp]),
     "dener_world_create": (True, _status, [_vp, P(_vp)]),
     "dener_world_destroy": (False, None, [_vp]),
-    "dener_world_get_config": (True, _status, [_vp, _vp]),
+    "dener_world_config_get": (True, _status, [_vp, _vp]),
     "dener_world_info_get": (True, _status, [_vp, P(S.WorldInfo)]),
     "dener_world_reset": (True, _status, [_vp]),
     "dener_world_reset_seeded": (True, _status, [_vp, _u64]),
     "dener_world_step": (True, _status, [_vp, _vp, _sz]),
     "dener_world_observe": (True, _status, [_vp, _vp, _sz]),
-    "dener_world_obs_dim": (True, _status, [_vp, _i32, P(_i32)]),
-    "dener_world_rewards": (True, _status, [_vp, _vp, _sz]),
-    "dener_world_reward_terms": (True, _status, [_vp, _vp, _sz]),
-    "dener_world_get_state": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
-    "dener_world_set_state": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
-    "dener_world_neighbours": (True, _status, [_vp, _vp, _sz, _vp, _sz, P(_sz)]),
-    "dener_world_network_stats": (True, _status, [_vp, P(S.NetworkStats)]),
-    "dener_world_metrics": (True, _status, [_vp, P(S.StepMetrics)]),
+    "dener_world_obs_dim_get": (True, _status, [_vp, _i32, P(_i32)]),
+    "dener_world_rewards_get": (True, _status, [_vp, _vp, _sz]),
+    "dener_world_reward_terms_get": (True, _status, [_vp, _vp, _sz]),
+    "dener_world_state_get": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
+    "dener_world_state_set": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
+    "dener_world_neighbours_get": (True, _status, [_vp, _vp, _sz, _vp, _sz, P(_sz)]),
+    "dener_world_network_stats_get": (True, _status, [_vp, P(S.NetworkStats)]),
+    "dener_world_metrics_get": (True, _status, [_vp, P(S.StepMetrics)]),
     "dener_vecenv_config_default": (True, _status, [_vp, _sz]),
     "dener_vecenv_create": (True, _status, [_vp, _vp, P(_vp)]),
     "dener_vecenv_destroy": (False, None, [_vp]),
     "dener_vecenv_info_get": (True, _status, [_vp, P(S.WorldInfo), P(_i32)]),
     "dener_vecenv_reset": (True, _status, [_vp, _u64, _vp, _sz]),
     "dener_vecenv_step": (True, _status, [_vp, _vp, _sz] + [_vp, _sz] * 5),
-    "dener_vecenv_world": (True, _status, [_vp, _i32, P(_vp)]),
+    "dener_vecenv_world_get": (True, _status, [_vp, _i32, P(_vp)]),
     "dener_trainer_config_default": (True, _status, [_vp, _sz]),
     "dener_trainer_config_validate": (True, _status, [_vp]),
     "dener_trainer_create": (True, _status, [_vp, _vp, P(_vp)]),
     "dener_trainer_destroy": (False, None, [_vp]),
     "dener_trainer_train": (True, _status, [_vp, _i64, EPISODE_CALLBACK, _vp]),
-    "dener_trainer_progress": (True, _status, [_vp, P(_i64), P(_i64), P(_i64)]),
+    "dener_trainer_progress_get": (True, _status, [_vp, P(_i64), P(_i64), P(_i64)]),
     "dener_trainer_act": (True, _status, [_vp, _vp, _sz, _vp, _sz, _i32]),
-    "dener_trainer_get_config": (True, _status, [_vp, _vp, _vp]),
+    "dener_trainer_config_get": (True, _status, [_vp, _vp, _vp]),
     "dener_trainer_save": (True, _status, [_vp, _str, _i32]),
     "dener_trainer_load": (True, _status, [_str, P(_vp)]),
     "dener_trainer_export_policy": (True, _status, [_vp, _str]),
     "dener_policy_load": (True, _status, [_str, P(_vp)]),
     "dener_policy_destroy": (False, None, [_vp]),
-    "dener_policy_world_config": (True, _status, [_vp, _vp]),
+    "dener_policy_world_config_get": (True, _status, [_vp, _vp]),
     "dener_policy_act": (True, _status, [_vp, _i32, _vp, _sz, _vp, _sz]),
     "dener_eval_config_default": (True, _status, [P(S.EvalConfig), _sz]),
     "dener_policy_evaluate": (True, _status, [_vp, _vp, P(S.EvalConfig), P(S.EvalReport), _vp, _sz,
@@ -121,14 +121,14 @@ DENER_FUNCTIONS = {
     "dener_run_train": (True, _status, [_vp, _i64, EPISODE_CALLBACK, _vp]),
     "dener_run_evaluate": (True, _status, [_vp, P(S.EvalConfig), P(S.EvalReport), EVAL_CALLBACK, _vp]),
     "dener_run_info_get": (True, _status, [_vp, P(S.RunInfo)]),
-    "dener_run_get_config": (True, _status, [_vp, _vp]),
-    "dener_run_trainer": (True, _status, [_vp, P(_vp)]),
+    "dener_run_config_get": (True, _status, [_vp, _vp]),
+    "dener_run_trainer_get": (True, _status, [_vp, P(_vp)]),
     "dener_deploy_config_default": (True, _status, [_vp, _sz, _vp]),
     "dener_deploy_create": (True, _status, [_vp, _vp, P(_vp)]),
     "dener_deploy_destroy": (False, None, [_vp]),
-    "dener_deploy_counts": (True, _status, [_vp, P(_i32), P(_i32), P(_i32)]),
-    "dener_deploy_set_pose": (True, _status, [_vp, _i32, P(S.DeployPose)]),
-    "dener_deploy_set_obstacles": (True, _status, [_vp, _vp, _sz]),
+    "dener_deploy_counts_get": (True, _status, [_vp, P(_i32), P(_i32), P(_i32)]),
+    "dener_deploy_pose_set": (True, _status, [_vp, _i32, P(S.DeployPose)]),
+    "dener_deploy_obstacles_set": (True, _status, [_vp, _vp, _sz]),
     "dener_deploy_takeoff": (True, _status, [_vp]),
     "dener_deploy_land": (True, _status, [_vp]),
     "dener_deploy_estop": (True, _status, [_vp, _i32]),
@@ -147,12 +147,12 @@ RENDER_FUNCTIONS = {
     "dener_render_recorder_create": (True, _status, [_vp, P(S.RenderOptions), P(_vp)]),
     "dener_render_recorder_destroy": (False, None, [_vp]),
     "dener_render_recorder_capture": (True, _status, [_vp, _vp]),
-    "dener_render_recorder_frame_count": (True, _status, [_vp, P(_i64)]),
+    "dener_render_recorder_frame_count_get": (True, _status, [_vp, P(_i64)]),
     "dener_render_recorder_clear": (True, _status, [_vp]),
     "dener_render_recorder_frame_rgb": (True, _status, [_vp, _i64, _vp, _sz]),
     "dener_render_recorder_trajectory_png": (True, _status, [_vp, _str]),
     "dener_render_recorder_trajectory_rgb": (True, _status, [_vp, _vp, _sz]),
-    "dener_render_video_mp4_supported": (True, _status, [P(_i32)]),
+    "dener_render_video_mp4_supported_get": (True, _status, [P(_i32)]),
     "dener_render_recorder_video": (True, _status, [_vp, _str, C.c_double, P(_i32)]),
 }
 

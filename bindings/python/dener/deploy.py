@@ -54,7 +54,7 @@ class Deployment(OwnedHandle):
         self._lib, self._h, self.policy, self.config = lib, h.value, policy, cfg
         policy._borrowers.add(self)
         p, e, m = C.c_int32(), C.c_int32(), C.c_int32()
-        lib.dener_deploy_counts(self._h, C.byref(p), C.byref(e), C.byref(m))
+        lib.dener_deploy_counts_get(self._h, C.byref(p), C.byref(e), C.byref(m))
         self.n_pursuers, self.n_evaders, self.n_obstacles = p.value, e.value, m.value
         self._setpoints = np.zeros(self.n_pursuers, dtype=SETPOINT_DTYPE)
         self._setpoints_view = readonly(self._setpoints)
@@ -65,12 +65,12 @@ class Deployment(OwnedHandle):
         A bad one raises InvalidArgument and is counted in status().poses_rejected."""
         p = self._pose
         p.t, p.x, p.y, p.z, p.yaw = float(t), float(x), float(y), float(z), float(yaw)
-        self._lib.dener_deploy_set_pose(self.handle, int(drone), C.byref(p))
+        self._lib.dener_deploy_pose_set(self.handle, int(drone), C.byref(p))
 
     def set_obstacles(self, xy):
         """Obstacle positions [n_obstacles][2] in metres."""
         a = as_input(xy, (self.n_obstacles, 2), "xy")
-        self._lib.dener_deploy_set_obstacles(self.handle, address(a), a.size)
+        self._lib.dener_deploy_obstacles_set(self.handle, address(a), a.size)
 
     def takeoff(self):
         self._lib.dener_deploy_takeoff(self.handle)

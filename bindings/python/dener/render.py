@@ -83,7 +83,7 @@ def render_layout(world, options=None, **overrides):
 def mp4_supported():
     """Whether this OpenCV can write MP4 (else .mp4 videos fall back to MJPG AVI)."""
     s = C.c_int32()
-    _lib.render_lib().dener_render_video_mp4_supported(C.byref(s))
+    _lib.render_lib().dener_render_video_mp4_supported_get(C.byref(s))
     return bool(s.value)
 
 
@@ -107,7 +107,7 @@ class Recorder(OwnedHandle):
 
     def __len__(self):
         n = C.c_int64()
-        self._lib.dener_render_recorder_frame_count(self.handle, C.byref(n))
+        self._lib.dener_render_recorder_frame_count_get(self.handle, C.byref(n))
         return n.value
 
     def clear(self):

@@ -67,7 +67,7 @@ class Run(OwnedHandle):
         r = cls.__new__(cls)
         r._lib, r._h = lib, handle
         t = C.c_void_p()
-        lib.dener_run_trainer(handle, C.byref(t))
+        lib.dener_run_trainer_get(handle, C.byref(t))
         r._trainer = t.value  # borrowed: freed with the run
         return r
 
@@ -185,21 +185,21 @@ class Run(OwnedHandle):
     def config(self):
         """The RunConfig the run trains with."""
         c = RunConfig()
-        self._lib.dener_run_get_config(self.handle, C.byref(c.c))
+        self._lib.dener_run_config_get(self.handle, C.byref(c.c))
         return c
 
     def get_config(self):
         """(WorldConfig, TrainerConfig) of the run's trainer."""
         self.handle  # noqa: B018 - raises StateError once closed
         w, t = WorldConfig(), TrainerConfig()
-        self._lib.dener_trainer_get_config(self._trainer, C.byref(w.c), C.byref(t.c))
+        self._lib.dener_trainer_config_get(self._trainer, C.byref(w.c), C.byref(t.c))
         return w, t
 
     def progress(self):
         """Progress(episodes, env_steps, update_rounds) of the run's trainer."""
         self.handle  # noqa: B018
         e, s, u = C.c_int64(), C.c_int64(), C.c_int64()
-        self._lib.dener_trainer_progress(self._trainer, C.byref(e), C.byref(s), C.byref(u))
+        self._lib.dener_trainer_progress_get(self._trainer, C.byref(e), C.byref(s), C.byref(u))
         return R.Progress(e.value, s.value, u.value)
 
 

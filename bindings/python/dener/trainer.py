@@ -116,7 +116,7 @@ class Trainer(OwnedHandle):
     def progress(self):
         """Progress(episodes, env_steps, update_rounds)."""
         e, s, u = C.c_int64(), C.c_int64(), C.c_int64()
-        self._lib.dener_trainer_progress(self.handle, C.byref(e), C.byref(s), C.byref(u))
+        self._lib.dener_trainer_progress_get(self.handle, C.byref(e), C.byref(s), C.byref(u))
         return R.Progress(e.value, s.value, u.value)
 
     def act(self, observations, explore=False):
@@ -131,7 +131,7 @@ class Trainer(OwnedHandle):
     def get_config(self):
         """(WorldConfig, TrainerConfig) the trainer runs with."""
         w, t = WorldConfig(), TrainerConfig()
-        self._lib.dener_trainer_get_config(self.handle, C.byref(w.c), C.byref(t.c))
+        self._lib.dener_trainer_config_get(self.handle, C.byref(w.c), C.byref(t.c))
         return w, t
 
     @property
@@ -183,7 +183,7 @@ class Policy(OwnedHandle):
     def world_config(self):
         """The WorldConfig the policy was trained in (its observation layout must be reproduced)."""
         cfg = WorldConfig()
-        self._lib.dener_policy_world_config(self.handle, C.byref(cfg.c))
+        self._lib.dener_policy_world_config_get(self.handle, C.byref(cfg.c))
         return cfg
 
     def evaluate(self, episodes=100, seed=12345, world=None, per_episode=False, progress=None):

@@ -96,7 +96,7 @@ class VecEnv(OwnedHandle):
         w = self._worlds.get(b)
         if w is None:
             h = C.c_void_p()
-            self._lib.dener_vecenv_world(self.handle, b, C.byref(h))
+            self._lib.dener_vecenv_world_get(self.handle, b, C.byref(h))
             w = self._worlds[b] = World._borrow(self._lib, h.value, self)
         return w
 

@@ -51,7 +51,7 @@ class World(OwnedHandle):
         dims = np.empty(a, dtype=np.int32)
         d = C.c_int32()
         for i in range(a):
-            lib.dener_world_obs_dim(handle, i, C.byref(d))
+            lib.dener_world_obs_dim_get(handle, i, C.byref(d))
             dims[i] = d.value
         self._obs_dims = readonly(dims)
         self._obs = np.zeros((a, s))
@@ -82,7 +82,7 @@ class World(OwnedHandle):
     def config(self):
         """A copy of the world's config."""
         cfg = WorldConfig()
-        self._lib.dener_world_get_config(self.handle, C.byref(cfg.c))
+        self._lib.dener_world_config_get(self.handle, C.byref(cfg.c))
         return cfg
 
     @property
@@ -120,19 +120,19 @@ class World(OwnedHandle):
 
     def rewards(self):
         """The last step's reward per agent, [n_agents] (zeros after a reset or set_state)."""
-        self._lib.dener_world_rewards(self.handle, address(self._rewards), self._rewards.size)
+        self._lib.dener_world_rewards_get(self.handle, address(self._rewards), self._rewards.size)
         return self._views["_rewards"]
 
     def reward_terms(self):
         """The last step's reward terms, [n_agents][n_reward_terms] in TERM_NAMES order; each row
         sums to the agent's reward."""
-        self._lib.dener_world_reward_terms(self.handle, address(self._terms), self._terms.size)
+        self._lib.dener_world_reward_terms_get(self.handle, address(self._terms), self._terms.size)
         return self._views["_terms"]
 
     # -- state ---------------------------------------------------------------------------------
     def get_state(self):
         """State(agent_pos [n_agents][2], agent_vel [n_agents][2], obstacle_pos [n_obstacles][2])."""
-        self._lib.dener_world_get_state(self.handle, address(self._pos), self._pos.size, address(self._vel),
+        self._lib.dener_world_state_get(self.handle, address(self._pos), self._pos.size, address(self._vel),
                                         self._vel.size, address(self._obst), self._obst.size)
         return R.State(self._views["_pos"], self._views["_vel"], self._views["_obst"])
 
@@ -148,30 +148,30 @@ class World(OwnedHandle):
             else:
                 a = as_input(value, shape, name)
                 args += [a, a.size]
-        self._lib.dener_world_set_state(self.handle, *[address(x) if isinstance(x, np.ndarray) else x for x in args])
+        self._lib.dener_world_state_set(self.handle, *[address(x) if isinstance(x, np.ndarray) else x for x in args])
 
     # -- network -------------------------------------------------------------------------------
     def neighbours(self):
         """The network N_i of every agent in CSR form, (offsets [n_agents + 1], indices): the
         neighbours of agent i are indices[offsets[i]:offsets[i + 1]] (int32)."""
         n = C.c_size_t()
-        self._lib.dener_world_neighbours(self.handle, None, 0, None, 0, C.byref(n))
+        self._lib.dener_world_neighbours_get(self.handle, None, 0, None, 0, C.byref(n))
         if n.value > self._indices.size:
             self._indices = np.zeros(max(n.value, 2 * self._indices.size), dtype=np.int32)
-        self._lib.dener_world_neighbours(self.handle, address(self._offsets), self._offsets.size,
+        self._lib.dener_world_neighbours_get(self.handle, address(self._offsets), self._offsets.size,
                                          address(self._indices), self._indices.size, C.byref(n))
         return self._views["_offsets"], readonly(self._indices[:n.value])
 
     def network_stats(self):
         """NetworkStats(n_edges, mean_degree, reach_share, mean_r_np) of the current state."""
         s = S.sized(S.NetworkStats)
-        self._lib.dener_world_network_stats(self.handle, C.byref(s))
+        self._lib.dener_world_network_stats_get(self.handle, C.byref(s))
         return R.to_record(R.NetworkStats, s)
 
     def metrics(self):
         """StepMetrics(dist_min, dist_mean, dist_max, captures) of the current state."""
         s = S.sized(S.StepMetrics)
-        self._lib.dener_world_metrics(self.handle, C.byref(s))
+        self._lib.dener_world_metrics_get(self.handle, C.byref(s))
         return R.to_record(R.StepMetrics, s)
 
     def __repr__(self):

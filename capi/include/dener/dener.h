@@ -58,15 +58,15 @@ extern "C" {
  * ------------------------------------------------------------------------------------------- */
 
 #define DENER_VERSION_MAJOR 0
-#define DENER_VERSION_MINOR 1
+#define DENER_VERSION_MINOR 2
 #define DENER_VERSION_PATCH 0
-#define DENER_VERSION "0.1.0"
+#define DENER_VERSION "0.2.0"
 
 /* The ABI major. It equals the shared library's SOVERSION and changes only on an incompatible
  * change. A binding compares dener_abi_version() with the value it was written for. */
-#define DENER_ABI_VERSION 1
+#define DENER_ABI_VERSION 2
 
-/* The library's version string, e.g. "0.1.0" (DENER_VERSION of the library that was built).
+/* The library's version string, e.g. "0.2.0" (DENER_VERSION of the library that was built).
  * Static storage; never NULL. */
 DENER_API const char* dener_version(void);
 
@@ -233,7 +233,7 @@ typedef enum dener_capture_mode {
   DENER_CAPTURE_INDIVIDUAL = 1 /* a pursuer gets w_capture times its own contacts */
 } dener_capture_mode;
 
-/* Indices of the per-term reward breakdown (dener_world_reward_terms). The terms of an agent
+/* Indices of the per-term reward breakdown (dener_world_reward_terms_get). The terms of an agent
  * sum to its reward. In DENER_REWARD_MPE mode only BOUND and CAPTURE are non-zero. */
 enum {
   DENER_TERM_BOUND = 0,     /* B: bounding to the arena (<= 0) */
@@ -348,12 +348,12 @@ typedef struct dener_world_info {
 DENER_API dener_status dener_world_create(const dener_world_config* cfg, dener_world** out);
 
 /* Free a world made by dener_world_create. NULL, and worlds borrowed from a vecenv
- * (dener_vecenv_world), are ignored. */
+ * (dener_vecenv_world_get), are ignored. */
 DENER_API void dener_world_destroy(dener_world* world);
 
 /* Copy the world's config into *cfg. The caller sets cfg->struct_size (sizeof as it compiled
  * dener_world_config); only that many bytes are written. Errors: DENER_ERR_STRUCT_SIZE. */
-DENER_API dener_status dener_world_get_config(const dener_world* world, dener_world_config* cfg);
+DENER_API dener_status dener_world_config_get(const dener_world* world, dener_world_config* cfg);
 
 /* Fill *info with the world's sizes and counters; the caller sets info->struct_size.
  * Errors: DENER_ERR_STRUCT_SIZE. */
@@ -381,21 +381,21 @@ DENER_API dener_status dener_world_observe(const dener_world* world, double* obs
 
 /* *dim receives the size of agent `agent`'s observation (0 <= agent < n_agents).
  * Errors: DENER_ERR_INVALID_ARGUMENT for an agent out of range. */
-DENER_API dener_status dener_world_obs_dim(const dener_world* world, int32_t agent, int32_t* dim);
+DENER_API dener_status dener_world_obs_dim_get(const dener_world* world, int32_t agent, int32_t* dim);
 
 /* The last step's reward per agent, [n_agents] (n_rewards >= n_agents); zeros after a reset or
  * set_state. Errors: DENER_ERR_BUFFER_TOO_SMALL. */
-DENER_API dener_status dener_world_rewards(const dener_world* world, double* rewards, size_t n_rewards);
+DENER_API dener_status dener_world_rewards_get(const dener_world* world, double* rewards, size_t n_rewards);
 
 /* The last step's reward terms, [n_agents][DENER_TERM_COUNT] in DENER_TERM_* order
  * (n_terms >= n_agents * DENER_TERM_COUNT); each row sums to the agent's reward.
  * Errors: DENER_ERR_BUFFER_TOO_SMALL. */
-DENER_API dener_status dener_world_reward_terms(const dener_world* world, double* terms, size_t n_terms);
+DENER_API dener_status dener_world_reward_terms_get(const dener_world* world, double* terms, size_t n_terms);
 
 /* Copy the state out: positions in metres, velocities in m/s. Each pointer may be NULL to skip
  * it; otherwise its count must cover it: agent_pos and agent_vel [n_agents][2], obstacle_pos
  * [n_obstacles][2]. Errors: DENER_ERR_BUFFER_TOO_SMALL (nothing is written then). */
-DENER_API dener_status dener_world_get_state(const dener_world* world,
+DENER_API dener_status dener_world_state_get(const dener_world* world,
                                              double* agent_pos, size_t n_agent_pos,
                                              double* agent_vel, size_t n_agent_vel,
                                              double* obstacle_pos, size_t n_obstacle_pos);
@@ -404,7 +404,7 @@ DENER_API dener_status dener_world_get_state(const dener_world* world,
  * Every value must be finite; |velocity| is not clamped here (the next step clamps it).
  * The step counter is kept; rewards become zero. Errors: DENER_ERR_BUFFER_TOO_SMALL,
  * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf value; on error nothing changes. */
-DENER_API dener_status dener_world_set_state(dener_world* world,
+DENER_API dener_status dener_world_state_set(dener_world* world,
                                              const double* agent_pos, size_t n_agent_pos,
                                              const double* agent_vel, size_t n_agent_vel,
                                              const double* obstacle_pos, size_t n_obstacle_pos);
@@ -421,7 +421,7 @@ DENER_API dener_status dener_world_set_state(dener_world* world,
  * pointers may be NULL, not all. Errors: DENER_ERR_NULL_POINTER if all are NULL,
  * DENER_ERR_BUFFER_TOO_SMALL if n_offsets < n_agents + 1 or n_indices < the number of edges
  * (nothing is written then). */
-DENER_API dener_status dener_world_neighbours(const dener_world* world,
+DENER_API dener_status dener_world_neighbours_get(const dener_world* world,
                                               int32_t* offsets, size_t n_offsets,
                                               int32_t* indices, size_t n_indices,
                                               size_t* n_edges);
@@ -436,7 +436,7 @@ typedef struct dener_network_stats {
 
 /* Statistics of the network of the current positions into *stats (the caller sets
  * stats->struct_size). Errors: DENER_ERR_STRUCT_SIZE. */
-DENER_API dener_status dener_world_network_stats(const dener_world* world, dener_network_stats* stats);
+DENER_API dener_status dener_world_network_stats_get(const dener_world* world, dener_network_stats* stats);
 
 /* Pursuit statistics of the current state: what evaluation and training report per step. */
 typedef struct dener_step_metrics {
@@ -449,7 +449,7 @@ typedef struct dener_step_metrics {
 
 /* The pursuit statistics of the current state into *metrics (the caller sets
  * metrics->struct_size). Errors: DENER_ERR_STRUCT_SIZE. */
-DENER_API dener_status dener_world_metrics(const dener_world* world, dener_step_metrics* metrics);
+DENER_API dener_status dener_world_metrics_get(const dener_world* world, dener_step_metrics* metrics);
 
 /* ---------------------------------------------------------------------------------------------
  * Vector environment: B worlds stepped in parallel threads
@@ -478,7 +478,7 @@ DENER_API dener_status dener_vecenv_config_default(dener_vecenv_config* cfg, siz
 DENER_API dener_status dener_vecenv_create(const dener_world_config* world_cfg,
                                            const dener_vecenv_config* vec_cfg,
                                            dener_vecenv** out);
-/* Free a vecenv and its worlds (pointers from dener_vecenv_world become invalid). NULL is
+/* Free a vecenv and its worlds (pointers from dener_vecenv_world_get become invalid). NULL is
  * ignored. */
 DENER_API void dener_vecenv_destroy(dener_vecenv* env);
 
@@ -514,7 +514,7 @@ DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
 /* Borrow world b (0 <= b < B) to read its state, network or info. The pointer stays valid
  * until the vecenv is destroyed; dener_world_destroy on it does nothing; do not use it while
  * vecenv_step runs. Errors: DENER_ERR_INVALID_ARGUMENT for b out of range (*world is NULL). */
-DENER_API dener_status dener_vecenv_world(dener_vecenv* env, int32_t b, dener_world** world);
+DENER_API dener_status dener_vecenv_world_get(dener_vecenv* env, int32_t b, dener_world** world);
 
 /* ---------------------------------------------------------------------------------------------
  * Learner: MADDPG (centralised critics, decentralised actors) with a learning evader
@@ -632,7 +632,7 @@ DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,
                                             const dener_trainer_config* trainer_cfg,
                                             dener_trainer** out);
 
-/* Free a trainer (NULL, and the trainer borrowed from a run by dener_run_trainer, are ignored).
+/* Free a trainer (NULL, and the trainer borrowed from a run by dener_run_trainer_get, are ignored).
  * Files it wrote are kept. */
 DENER_API void dener_trainer_destroy(dener_trainer* trainer);
 
@@ -640,13 +640,13 @@ DENER_API void dener_trainer_destroy(dener_trainer* trainer);
  * episodes finish n_worlds at a time, so the count can overshoot to the next multiple of
  * n_worlds. Blocks until then, or until the callback (may be NULL) asks to stop; user is passed
  * to it unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs),
- * DENER_ERR_STATE for a run's trainer (dener_run_trainer: train it with dener_run_train). */
+ * DENER_ERR_STATE for a run's trainer (dener_run_trainer_get: train it with dener_run_train). */
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
                                            dener_episode_callback callback, void* user);
 
 /* Counters: finished episodes, stored transitions, update rounds (any pointer may be NULL).
  * Only a NULL trainer is an error. */
-DENER_API dener_status dener_trainer_progress(const dener_trainer* trainer, int64_t* episodes,
+DENER_API dener_status dener_trainer_progress_get(const dener_trainer* trainer, int64_t* episodes,
                                               int64_t* env_steps, int64_t* update_rounds);
 
 /* Actions of every agent for the observations of one world: obs [n_agents][obs_stride],
@@ -660,7 +660,7 @@ DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* o
 /* Copies of the configs the trainer runs with (struct_size set by the caller). Either pointer
  * may be NULL, not both. Errors: DENER_ERR_NULL_POINTER if both are NULL,
  * DENER_ERR_STRUCT_SIZE for either (then neither is written). */
-DENER_API dener_status dener_trainer_get_config(const dener_trainer* trainer,
+DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer,
                                                 dener_world_config* world_cfg,
                                                 dener_trainer_config* trainer_cfg);
 
@@ -703,7 +703,7 @@ DENER_API void dener_policy_destroy(dener_policy* policy);
 /* The world config the policy was trained in (its observation layout must be reproduced: make
  * the world that feeds dener_policy_act from it). The caller sets cfg->struct_size.
  * Errors: DENER_ERR_STRUCT_SIZE. */
-DENER_API dener_status dener_policy_world_config(const dener_policy* policy, dener_world_config* cfg);
+DENER_API dener_status dener_policy_world_config_get(const dener_policy* policy, dener_world_config* cfg);
 
 /* The deterministic action of agent `agent` (0 .. n_agents-1) for its own observation alone:
  * obs has obs_dim(agent) values (n_obs >= that; a whole obs_stride row may be passed), finite;
@@ -719,8 +719,8 @@ DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, con
  * Episode k (k = 0 .. episodes-1) starts from dener_world_reset_seeded(seed + k) and runs
  * episode_length steps in which every agent acts with its deterministic actor on its own
  * observation alone (dener_policy_act on its row of dener_world_observe: decentralised
- * execution). After every step (not after the reset) the library takes dener_world_metrics and
- * dener_world_network_stats; an episode's row averages them over its steps (the contacts are
+ * execution). After every step (not after the reset) the library takes dener_world_metrics_get and
+ * dener_world_network_stats_get; an episode's row averages them over its steps (the contacts are
  * summed). The summary is the mean and the standard deviation over episodes of every column
  * (population form: sqrt(sum (x - mean)^2 / episodes); 0 for a single episode) and the capture
  * rate. The same policy, world config, episodes and seed give bit-identical numbers: this is
@@ -774,7 +774,7 @@ DENER_API dener_status dener_eval_config_default(dener_eval_config* cfg, size_t 
 
 /* Evaluate `policy` for cfg->episodes episodes (see the section's comment) in a world made from
  * *world_cfg, or, when world_cfg is NULL, from the config the policy was trained in
- * (dener_policy_world_config). A given world_cfg may change the arena, the physics, the
+ * (dener_policy_world_config_get). A given world_cfg may change the arena, the physics, the
  * protocol, the sensing range, the episode length or the rewards, but not what the actors read:
  * it must have the policy's n_pursuers, n_evaders and obs_mode, and every agent's observation
  * size must be the policy's.
@@ -912,7 +912,7 @@ DENER_API dener_status dener_run_create(const char* dir, const dener_world_confi
 /* Open the run in `dir` to continue it: its trainer is loaded from checkpoint.safetensors (the
  * world and trainer configs are the checkpoint's); cfg gives the run config (episodes may grow,
  * checkpoint_every and the evaluation may change), or, when NULL, the one run.json records.
- * Opening only reads: the caller may look at the run (dener_run_info_get, dener_run_trainer)
+ * Opening only reads: the caller may look at the run (dener_run_info_get, dener_run_trainer_get)
  * and destroy it, leaving no trace. The first dener_run_train then cuts metrics.csv to the rows
  * of the checkpoint's episodes 0, 1, ... (up to the first torn, malformed or out-of-order row),
  * rewrites config.toml, and adds a resume entry (with note_json's keys, may be NULL) to
@@ -970,13 +970,13 @@ DENER_API dener_status dener_run_info_get(const dener_run* run, dener_run_info* 
 
 /* Copy the run config into *cfg (the caller sets cfg->struct_size; only that many bytes are
  * written). Errors: DENER_ERR_STRUCT_SIZE. */
-DENER_API dener_status dener_run_get_config(const dener_run* run, dener_run_config* cfg);
+DENER_API dener_status dener_run_config_get(const dener_run* run, dener_run_config* cfg);
 
 /* Borrow the run's trainer, to read its configs and progress, act, save or export: *trainer
  * stays valid until the run is destroyed; dener_trainer_destroy on it does nothing, and
  * dener_trainer_train on it is DENER_ERR_STATE (a run trains with dener_run_train, which keeps
  * metrics.csv and the checkpoints in step). */
-DENER_API dener_status dener_run_trainer(dener_run* run, dener_trainer** trainer);
+DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** trainer);
 
 /* ---------------------------------------------------------------------------------------------
  * Deployment controller: exported pursuers flying real drones, without DDS
@@ -1065,7 +1065,7 @@ typedef struct dener_deploy_setpoint {
 typedef struct dener_deploy_status {
   uint32_t struct_size;   /* set by the caller to sizeof(dener_deploy_status) */
   int64_t ticks;          /* successful dener_deploy_tick calls so far */
-  int64_t poses_accepted; /* dener_deploy_set_pose calls that succeeded */
+  int64_t poses_accepted; /* dener_deploy_pose_set calls that succeeded */
   int64_t poses_rejected; /* bad drone index, NaN/Inf, out of range, time going backwards */
   int32_t estop;          /* non-zero while engaged */
   int32_t n_mode[DENER_DEPLOY_MODE_COUNT]; /* pursuers in each dener_deploy_mode now (after
@@ -1089,7 +1089,7 @@ DENER_API void dener_deploy_destroy(dener_deploy* deploy);
 
 /* Number of drones the controller expects (n_pursuers + n_evaders, from the policy's world)
  * and of obstacles. Each output pointer may be NULL. */
-DENER_API dener_status dener_deploy_counts(const dener_deploy* deploy, int32_t* n_pursuers,
+DENER_API dener_status dener_deploy_counts_get(const dener_deploy* deploy, int32_t* n_pursuers,
                                            int32_t* n_evaders, int32_t* n_obstacles);
 
 /* The latest pose of drone `drone` (0 .. n_pursuers + n_evaders - 1). A bad index, NaN/Inf,
@@ -1097,12 +1097,12 @@ DENER_API dener_status dener_deploy_counts(const dener_deploy* deploy, int32_t* 
  * previous pose -> DENER_ERR_INVALID_ARGUMENT with a message, counted in poses_rejected,
  * nothing else changed. An equal time stamp replaces the pose and keeps the velocity; after a
  * gap longer than stale_hold_s the velocity restarts at 0. */
-DENER_API dener_status dener_deploy_set_pose(dener_deploy* deploy, int32_t drone,
+DENER_API dener_status dener_deploy_pose_set(dener_deploy* deploy, int32_t drone,
                                              const dener_deploy_pose* pose);
 
 /* Obstacle positions (x, y in metres, finite), n = 2 * n_obstacles values. Until the first
  * call the obstacles are invisible to the pursuers. */
-DENER_API dener_status dener_deploy_set_obstacles(dener_deploy* deploy, const double* xy, size_t n);
+DENER_API dener_status dener_deploy_obstacles_set(dener_deploy* deploy, const double* xy, size_t n);
 
 /* Start flying: every WAITING or LANDED pursuer takes off on the first tick at which its pose
  * is fresh (TAKEOFF from its pose, then CHASE at altitude). Pursuers already in the air or

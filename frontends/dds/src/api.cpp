@@ -108,8 +108,8 @@ DENER_DDS_API int32_t dener_dds_abi_version(void) { return DENER_DDS_ABI_VERSION
 
 DENER_DDS_API const char* dener_dds_last_error(void) { return dener_dds::LastError::get(); }
 
-DENER_DDS_API double dener_dds_monotonic(void) { return dener_dds::monotonic_s(); }
-DENER_DDS_API double dener_dds_realtime(void) { return dener_dds::realtime_s(); }
+DENER_DDS_API double dener_dds_clock_monotonic(void) { return dener_dds::monotonic_s(); }
+DENER_DDS_API double dener_dds_clock_realtime(void) { return dener_dds::realtime_s(); }
 
 DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, size_t struct_size) {
   return guard(__func__, [&] {
@@ -135,7 +135,7 @@ DENER_DDS_API void dener_dds_node_destroy(dener_dds_node* node) {
   }
 }
 
-DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
+DENER_DDS_API dener_status dener_dds_node_info_get(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
                                                int32_t* role) {
   return guard(__func__, [&] {
     node_of(node);
@@ -145,7 +145,7 @@ DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32
   });
 }
 
-DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
+DENER_DDS_API dener_status dener_dds_node_topic_name_get(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
                                                 size_t cap, size_t* needed) {
   return guard(__func__, [&] {
     node_of(node);
@@ -179,7 +179,7 @@ DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int3
   });
 }
 
-DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
+DENER_DDS_API dener_status dener_dds_node_matched_get(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
                                              int32_t* pose_peers) {
   return guard(__func__, [&] {
     node_of(node);
@@ -188,7 +188,7 @@ DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t
   });
 }
 
-DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int32_t drone,
+DENER_DDS_API dener_status dener_dds_setpoint_publish(dener_dds_node* node, int32_t drone,
                                                       const dener_dds_setpoint* sp) {
   return guard(__func__, [&] {
     node_of(node);
@@ -200,7 +200,7 @@ DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int3
   });
 }
 
-DENER_DDS_API dener_status dener_dds_take_setpoint(dener_dds_node* node, int32_t drone, dener_dds_setpoint* sp,
+DENER_DDS_API dener_status dener_dds_setpoint_take(dener_dds_node* node, int32_t drone, dener_dds_setpoint* sp,
                                                    int32_t* fresh) {
   return guard(__func__, [&] {
     node_of(node);
@@ -211,7 +211,7 @@ DENER_DDS_API dener_status dener_dds_take_setpoint(dener_dds_node* node, int32_t
   });
 }
 
-DENER_DDS_API dener_status dener_dds_publish_pose(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose) {
+DENER_DDS_API dener_status dener_dds_pose_publish(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose) {
   return guard(__func__, [&] {
     node_of(node);
     check_drone(node, drone);
@@ -220,7 +220,7 @@ DENER_DDS_API dener_status dener_dds_publish_pose(dener_dds_node* node, int32_t 
   });
 }
 
-DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
+DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
                                                int32_t* fresh) {
   return guard(__func__, [&] {
     node_of(node);
@@ -231,7 +231,7 @@ DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t dro
   });
 }
 
-DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t engaged, const char* reason) {
+DENER_DDS_API dener_status dener_dds_estop_publish(dener_dds_node* node, int32_t engaged, const char* reason) {
   return guard(__func__, [&] {
     node_of(node);
     if (reason) check_text(reason, 255, "reason");
@@ -239,7 +239,7 @@ DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t
   });
 }
 
-DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* engaged, int32_t* released) {
+DENER_DDS_API dener_status dener_dds_estop_take(dener_dds_node* node, int32_t* engaged, int32_t* released) {
   return guard(__func__, [&] {
     node_of(node);
     bool e = false, r = false;
@@ -249,7 +249,7 @@ DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* e
   });
 }
 
-DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_t estop, const int32_t* modes,
+DENER_DDS_API dener_status dener_dds_status_publish(dener_dds_node* node, int32_t estop, const int32_t* modes,
                                                     size_t n_modes) {
   return guard(__func__, [&] {
     node_of(node);
@@ -261,7 +261,7 @@ DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_
   });
 }
 
-DENER_DDS_API dener_status dener_dds_take_status(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
+DENER_DDS_API dener_status dener_dds_status_take(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
                                                  int32_t* fresh) {
   return guard(__func__, [&] {
     node_of(node);

@@ -113,7 +113,7 @@ DENER_RENDER_API dener_status dener_render_recorder_capture(dener_render_recorde
   });
 }
 
-DENER_RENDER_API dener_status dener_render_recorder_frame_count(const dener_render_recorder* rec, int64_t* n_frames) {
+DENER_RENDER_API dener_status dener_render_recorder_frame_count_get(const dener_render_recorder* rec, int64_t* n_frames) {
   return guard(__func__, [&] {
     const dener_render_recorder& r = recorder_of(rec);
     require_not_null(n_frames, "n_frames");
@@ -171,7 +171,7 @@ DENER_RENDER_API dener_status dener_render_recorder_trajectory_rgb(const dener_r
   });
 }
 
-DENER_RENDER_API dener_status dener_render_video_mp4_supported(int32_t* supported) {
+DENER_RENDER_API dener_status dener_render_video_mp4_supported_get(int32_t* supported) {
   return guard(__func__, [&] {
     require_not_null(supported, "supported");
     *supported = dener::render::mp4_supported() ? 1 : 0;

@@ -105,7 +105,7 @@ SceneConfig read_scene_config(const dener_world* world) {
   dener_world_config wc;
   std::memset(&wc, 0, sizeof wc);
   wc.struct_size = sizeof wc;
-  check_dener(dener_world_get_config(world, &wc), "dener_world_get_config");
+  check_dener(dener_world_config_get(world, &wc), "dener_world_config_get");
   dener_world_info info;
   std::memset(&info, 0, sizeof info);
   info.struct_size = sizeof info;
@@ -140,28 +140,28 @@ Frame read_frame(const dener_world* world, const SceneConfig& cfg, bool with_edg
   const size_t n_agents = static_cast<size_t>(cfg.n_agents());
   f.agents.resize(n_agents * 2);
   f.obstacles.resize(static_cast<size_t>(cfg.n_obstacles) * 2);
-  check_dener(dener_world_get_state(world, f.agents.data(), f.agents.size(), nullptr, 0,
+  check_dener(dener_world_state_get(world, f.agents.data(), f.agents.size(), nullptr, 0,
                                     f.obstacles.empty() ? nullptr : f.obstacles.data(), f.obstacles.size()),
-              "dener_world_get_state");
+              "dener_world_state_get");
   f.steps = info.steps;
   f.episode = info.episode;
   if (with_edges && cfg.protocol != DENER_PROTOCOL_NONE) {
     f.offsets.resize(n_agents + 1);
     size_t n_edges = 0;
-    check_dener(dener_world_neighbours(world, f.offsets.data(), f.offsets.size(), nullptr, 0, &n_edges),
-                "dener_world_neighbours");
+    check_dener(dener_world_neighbours_get(world, f.offsets.data(), f.offsets.size(), nullptr, 0, &n_edges),
+                "dener_world_neighbours_get");
     f.indices.resize(n_edges);
     if (n_edges > 0)
-      check_dener(dener_world_neighbours(world, f.offsets.data(), f.offsets.size(), f.indices.data(),
+      check_dener(dener_world_neighbours_get(world, f.offsets.data(), f.offsets.size(), f.indices.data(),
                                          f.indices.size(), nullptr),
-                  "dener_world_neighbours");
+                  "dener_world_neighbours_get");
     // Trust nothing across the boundary: a malformed CSR would index out of range.
     for (size_t i = 0; i < n_agents; ++i)
       if (f.offsets[i] < 0 || f.offsets[i] > f.offsets[i + 1] || static_cast<size_t>(f.offsets[i + 1]) > n_edges)
-        fail(DENER_ERR_INTERNAL, "dener_world_neighbours returned inconsistent offsets");
+        fail(DENER_ERR_INTERNAL, "dener_world_neighbours_get returned inconsistent offsets");
     for (int32_t j : f.indices)
       if (j < 0 || static_cast<size_t>(j) >= n_agents)
-        fail(DENER_ERR_INTERNAL, "dener_world_neighbours returned an agent index out of range");
+        fail(DENER_ERR_INTERNAL, "dener_world_neighbours_get returned an agent index out of range");
   }
   return f;
 }

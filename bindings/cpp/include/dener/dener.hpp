@@ -39,9 +39,9 @@ namespace dener {
 
 // The ABI this header was written against. If dener.h moves to a new ABI major, this wrapper
 // must be reviewed before it compiles again.
-inline constexpr int32_t kWrapperAbiVersion = 1;
+inline constexpr int32_t kWrapperAbiVersion = 2;
 static_assert(DENER_ABI_VERSION == kWrapperAbiVersion,
-              "dener.hpp was written for DENER_ABI_VERSION 1; review it for the new ABI");
+              "dener.hpp was written for DENER_ABI_VERSION 2; review it for the new ABI");
 
 // ---------------------------------------------------------------------------------------------
 // Errors
@@ -74,7 +74,7 @@ inline void check(dener_status status) {
 // Versions
 // ---------------------------------------------------------------------------------------------
 
-// The loaded library's version, e.g. "0.1.0".
+// The loaded library's version, e.g. "0.2.0".
 inline std::string_view version() noexcept { return dener_version(); }
 
 // The loaded library's ABI major.
@@ -127,7 +127,7 @@ concept ScalarField = std::is_arithmetic_v<T>;
 class WorldConfig {
  public:
   WorldConfig() { check(dener_world_config_default(&c_, sizeof c_)); }
-  // Adopts a C config, e.g. one read with dener_world_get_config.
+  // Adopts a C config, e.g. one read with dener_world_config_get.
   explicit WorldConfig(const dener_world_config& c) noexcept : c_(c) {}
 
   dener_world_config& c() noexcept { return c_; }
@@ -258,7 +258,7 @@ struct State {
   std::vector<double> obstacle_pos;  // [n_obstacles][2]
 };
 
-// The communication network N_i of every agent in CSR form (see dener_world_neighbours).
+// The communication network N_i of every agent in CSR form (see dener_world_neighbours_get).
 struct Neighbours {
   std::vector<int32_t> offsets;  // n_agents + 1 entries
   std::vector<int32_t> indices;  // offsets.back() entries
@@ -292,7 +292,7 @@ class WorldOps {
   WorldConfig config() const {
     dener_world_config c{};
     c.struct_size = sizeof c;
-    check(dener_world_get_config(w_, &c));
+    check(dener_world_config_get(w_, &c));
     return WorldConfig(c);
   }
 
@@ -317,12 +317,12 @@ class WorldOps {
 
   int32_t obs_dim(int32_t agent) const {
     int32_t dim = 0;
-    check(dener_world_obs_dim(w_, agent, &dim));
+    check(dener_world_obs_dim_get(w_, agent, &dim));
     return dim;
   }
 
   // The last step's reward per agent, [n_agents].
-  void rewards(std::span<double> out) const { check(dener_world_rewards(w_, required(out), out.size())); }
+  void rewards(std::span<double> out) const { check(dener_world_rewards_get(w_, required(out), out.size())); }
   std::vector<double> rewards() const {
     std::vector<double> out(to_size(info().n_agents));
     rewards(out);
@@ -331,7 +331,7 @@ class WorldOps {
 
   // The last step's reward terms, [n_agents][DENER_TERM_COUNT]; each row sums to the reward.
   void reward_terms(std::span<double> out) const {
-    check(dener_world_reward_terms(w_, required(out), out.size()));
+    check(dener_world_reward_terms_get(w_, required(out), out.size()));
   }
   std::vector<double> reward_terms() const {
     std::vector<double> out(to_size(info().n_agents) * static_cast<size_t>(DENER_TERM_COUNT));
@@ -342,7 +342,7 @@ class WorldOps {
   // Copies the parts whose span is non-empty; an empty span skips that part.
   void get_state(std::span<double> agent_pos, std::span<double> agent_vel = {},
                  std::span<double> obstacle_pos = {}) const {
-    check(dener_world_get_state(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
+    check(dener_world_state_get(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
                                 optional(obstacle_pos), obstacle_pos.size()));
   }
   State get_state() const {
@@ -357,7 +357,7 @@ class WorldOps {
   // span, NaN/Inf) nothing changes.
   void set_state(std::span<const double> agent_pos, std::span<const double> agent_vel = {},
                  std::span<const double> obstacle_pos = {}) {
-    check(dener_world_set_state(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
+    check(dener_world_state_set(w_, optional(agent_pos), agent_pos.size(), optional(agent_vel), agent_vel.size(),
                                 optional(obstacle_pos), obstacle_pos.size()));
   }
   void set_state(const State& s) { set_state(s.agent_pos, s.agent_vel, s.obstacle_pos); }
@@ -366,9 +366,9 @@ class WorldOps {
   // the edge count, the second fills offsets and indices sized from it.
   Neighbours neighbours() const {
     size_t n_edges = 0;
-    check(dener_world_neighbours(w_, nullptr, 0, nullptr, 0, &n_edges));
+    check(dener_world_neighbours_get(w_, nullptr, 0, nullptr, 0, &n_edges));
     Neighbours n{std::vector<int32_t>(to_size(info().n_agents) + 1), std::vector<int32_t>(n_edges)};
-    check(dener_world_neighbours(w_, n.offsets.data(), n.offsets.size(), optional(std::span<int32_t>(n.indices)),
+    check(dener_world_neighbours_get(w_, n.offsets.data(), n.offsets.size(), optional(std::span<int32_t>(n.indices)),
                                  n.indices.size(), &n_edges));
     return n;
   }
@@ -376,7 +376,7 @@ class WorldOps {
   dener_network_stats network_stats() const {
     dener_network_stats s{};
     s.struct_size = sizeof s;
-    check(dener_world_network_stats(w_, &s));
+    check(dener_world_network_stats_get(w_, &s));
     return s;
   }
 
@@ -385,7 +385,7 @@ class WorldOps {
   dener_step_metrics metrics() const {
     dener_step_metrics m{};
     m.struct_size = sizeof m;
-    check(dener_world_metrics(w_, &m));
+    check(dener_world_metrics_get(w_, &m));
     return m;
   }
 
@@ -501,7 +501,7 @@ class VecEnv {
   // Non-const like the C call: the view can change the world (e.g. set_state).
   WorldView world(int32_t b) {
     dener_world* w = nullptr;
-    check(dener_vecenv_world(env_, b, &w));
+    check(dener_vecenv_world_get(env_, b, &w));
     return WorldView(w);
   }
 
@@ -529,7 +529,7 @@ enum class TrainControl { proceed, stop };
 // It may throw: training then stops and Trainer::train rethrows the exception.
 using EpisodeCallback = std::function<TrainControl(const dener_episode_metrics&)>;
 
-// The trainer's counters (dener_trainer_progress).
+// The trainer's counters (dener_trainer_progress_get).
 struct TrainerProgress {
   int64_t episodes = 0;       // finished episodes, all worlds
   int64_t env_steps = 0;      // transitions stored
@@ -608,7 +608,7 @@ class Trainer {
 
   TrainerProgress progress() const {
     TrainerProgress p;
-    check(dener_trainer_progress(t_, &p.episodes, &p.env_steps, &p.update_rounds));
+    check(dener_trainer_progress_get(t_, &p.episodes, &p.env_steps, &p.update_rounds));
     return p;
   }
 
@@ -628,13 +628,13 @@ class Trainer {
   WorldConfig world_config() const {
     dener_world_config c{};
     c.struct_size = sizeof c;
-    check(dener_trainer_get_config(t_, &c, nullptr));
+    check(dener_trainer_config_get(t_, &c, nullptr));
     return WorldConfig(c);
   }
   TrainerConfig config() const {
     dener_trainer_config c{};
     c.struct_size = sizeof c;
-    check(dener_trainer_get_config(t_, nullptr, &c));
+    check(dener_trainer_config_get(t_, nullptr, &c));
     return TrainerConfig(c);
   }
 
@@ -719,7 +719,7 @@ class Policy {
   WorldConfig world_config() const {
     dener_world_config c{};
     c.struct_size = sizeof c;
-    check(dener_policy_world_config(p_, &c));
+    check(dener_policy_world_config_get(p_, &c));
     return WorldConfig(c);
   }
 
@@ -845,13 +845,13 @@ class Run {
   RunConfig config() const {
     dener_run_config c{};
     c.struct_size = sizeof c;
-    check(dener_run_get_config(r_, &c));
+    check(dener_run_config_get(r_, &c));
     return RunConfig(c);
   }
   // The run's trainer, borrowed (valid while the run lives; a run trains it with train()).
   dener_trainer* trainer() const {
     dener_trainer* t = nullptr;
-    check(dener_run_trainer(r_, &t));
+    check(dener_run_trainer_get(r_, &t));
     return t;
   }
 

@@ -26,9 +26,9 @@
 
 namespace dener::render {
 
-inline constexpr int32_t kWrapperAbiVersion = 1;
+inline constexpr int32_t kWrapperAbiVersion = 2;
 static_assert(DENER_RENDER_ABI_VERSION == kWrapperAbiVersion,
-              "render.hpp was written for DENER_RENDER_ABI_VERSION 1; review it for the new ABI");
+              "render.hpp was written for DENER_RENDER_ABI_VERSION 2; review it for the new ABI");
 
 // Throws dener::Error for any status other than DENER_OK, with libdener_render's message.
 inline void check(dener_status status) {
@@ -133,7 +133,7 @@ inline std::vector<uint8_t> snapshot_rgb(WorldView world, const Options& opts = 
 // Whether this OpenCV build can write MP4 (else videos fall back to MJPG AVI).
 inline bool mp4_supported() {
   int32_t supported = 0;
-  check(dener_render_video_mp4_supported(&supported));
+  check(dener_render_video_mp4_supported_get(&supported));
   return supported != 0;
 }
 
@@ -168,7 +168,7 @@ class Recorder {
 
   int64_t frame_count() const {
     int64_t n = 0;
-    check(dener_render_recorder_frame_count(r_, &n));
+    check(dener_render_recorder_frame_count_get(r_, &n));
     return n;
   }
 

@@ -23,12 +23,12 @@ pub use std::os::raw::c_char;
 // ---------------------------------------------------------------------------------------------
 
 pub const DENER_VERSION_MAJOR: i32 = 0;
-pub const DENER_VERSION_MINOR: i32 = 1;
+pub const DENER_VERSION_MINOR: i32 = 2;
 pub const DENER_VERSION_PATCH: i32 = 0;
 /// `DENER_VERSION`, NUL-terminated like the C string literal.
-pub const DENER_VERSION: &[u8] = b"0.1.0\0";
+pub const DENER_VERSION: &[u8] = b"0.2.0\0";
 /// The ABI major these declarations were written for (`DENER_ABI_VERSION` of dener.h).
-pub const DENER_ABI_VERSION: i32 = 1;
+pub const DENER_ABI_VERSION: i32 = 2;
 
 // ---------------------------------------------------------------------------------------------
 // Status codes
@@ -500,24 +500,24 @@ extern "C" {
 
     pub fn dener_world_create(cfg: *const dener_world_config, out: *mut *mut dener_world) -> dener_status;
     pub fn dener_world_destroy(world: *mut dener_world);
-    pub fn dener_world_get_config(world: *const dener_world, cfg: *mut dener_world_config) -> dener_status;
+    pub fn dener_world_config_get(world: *const dener_world, cfg: *mut dener_world_config) -> dener_status;
     pub fn dener_world_info_get(world: *const dener_world, info: *mut dener_world_info) -> dener_status;
     pub fn dener_world_reset(world: *mut dener_world) -> dener_status;
     pub fn dener_world_reset_seeded(world: *mut dener_world, seed: u64) -> dener_status;
     pub fn dener_world_step(world: *mut dener_world, actions: *const f64, n_actions: usize) -> dener_status;
     pub fn dener_world_observe(world: *const dener_world, obs: *mut f64, n_obs: usize) -> dener_status;
-    pub fn dener_world_obs_dim(world: *const dener_world, agent: i32, dim: *mut i32) -> dener_status;
-    pub fn dener_world_rewards(
+    pub fn dener_world_obs_dim_get(world: *const dener_world, agent: i32, dim: *mut i32) -> dener_status;
+    pub fn dener_world_rewards_get(
         world: *const dener_world,
         rewards: *mut f64,
         n_rewards: usize,
     ) -> dener_status;
-    pub fn dener_world_reward_terms(
+    pub fn dener_world_reward_terms_get(
         world: *const dener_world,
         terms: *mut f64,
         n_terms: usize,
     ) -> dener_status;
-    pub fn dener_world_get_state(
+    pub fn dener_world_state_get(
         world: *const dener_world,
         agent_pos: *mut f64,
         n_agent_pos: usize,
@@ -526,7 +526,7 @@ extern "C" {
         obstacle_pos: *mut f64,
         n_obstacle_pos: usize,
     ) -> dener_status;
-    pub fn dener_world_set_state(
+    pub fn dener_world_state_set(
         world: *mut dener_world,
         agent_pos: *const f64,
         n_agent_pos: usize,
@@ -536,7 +536,7 @@ extern "C" {
         n_obstacle_pos: usize,
     ) -> dener_status;
 
-    pub fn dener_world_neighbours(
+    pub fn dener_world_neighbours_get(
         world: *const dener_world,
         offsets: *mut i32,
         n_offsets: usize,
@@ -544,11 +544,11 @@ extern "C" {
         n_indices: usize,
         n_edges: *mut usize,
     ) -> dener_status;
-    pub fn dener_world_network_stats(
+    pub fn dener_world_network_stats_get(
         world: *const dener_world,
         stats: *mut dener_network_stats,
     ) -> dener_status;
-    pub fn dener_world_metrics(world: *const dener_world, metrics: *mut dener_step_metrics) -> dener_status;
+    pub fn dener_world_metrics_get(world: *const dener_world, metrics: *mut dener_step_metrics) -> dener_status;
 
     pub fn dener_vecenv_config_default(cfg: *mut dener_vecenv_config, struct_size: usize) -> dener_status;
     pub fn dener_vecenv_create(
@@ -579,7 +579,7 @@ extern "C" {
         final_obs: *mut f64,
         n_final_obs: usize,
     ) -> dener_status;
-    pub fn dener_vecenv_world(env: *mut dener_vecenv, b: i32, world: *mut *mut dener_world) -> dener_status;
+    pub fn dener_vecenv_world_get(env: *mut dener_vecenv, b: i32, world: *mut *mut dener_world) -> dener_status;
 
     pub fn dener_config_field_count(kind: dener_config_kind, count: *mut i32) -> dener_status;
     pub fn dener_config_field_info_get(
@@ -606,7 +606,7 @@ extern "C" {
         callback: dener_episode_callback,
         user: *mut c_void,
     ) -> dener_status;
-    pub fn dener_trainer_progress(
+    pub fn dener_trainer_progress_get(
         trainer: *const dener_trainer,
         episodes: *mut i64,
         env_steps: *mut i64,
@@ -620,7 +620,7 @@ extern "C" {
         n_actions: usize,
         explore: i32,
     ) -> dener_status;
-    pub fn dener_trainer_get_config(
+    pub fn dener_trainer_config_get(
         trainer: *const dener_trainer,
         world_cfg: *mut dener_world_config,
         trainer_cfg: *mut dener_trainer_config,
@@ -635,7 +635,7 @@ extern "C" {
 
     pub fn dener_policy_load(path: *const c_char, out: *mut *mut dener_policy) -> dener_status;
     pub fn dener_policy_destroy(policy: *mut dener_policy);
-    pub fn dener_policy_world_config(
+    pub fn dener_policy_world_config_get(
         policy: *const dener_policy,
         cfg: *mut dener_world_config,
     ) -> dener_status;
@@ -702,8 +702,8 @@ extern "C" {
         user: *mut c_void,
     ) -> dener_status;
     pub fn dener_run_info_get(run: *const dener_run, info: *mut dener_run_info) -> dener_status;
-    pub fn dener_run_get_config(run: *const dener_run, cfg: *mut dener_run_config) -> dener_status;
-    pub fn dener_run_trainer(run: *mut dener_run, trainer: *mut *mut dener_trainer) -> dener_status;
+    pub fn dener_run_config_get(run: *const dener_run, cfg: *mut dener_run_config) -> dener_status;
+    pub fn dener_run_trainer_get(run: *mut dener_run, trainer: *mut *mut dener_trainer) -> dener_status;
 
     pub fn dener_deploy_config_default(
         cfg: *mut dener_deploy_config,
@@ -716,18 +716,18 @@ extern "C" {
         out: *mut *mut dener_deploy,
     ) -> dener_status;
     pub fn dener_deploy_destroy(deploy: *mut dener_deploy);
-    pub fn dener_deploy_counts(
+    pub fn dener_deploy_counts_get(
         deploy: *const dener_deploy,
         n_pursuers: *mut i32,
         n_evaders: *mut i32,
         n_obstacles: *mut i32,
     ) -> dener_status;
-    pub fn dener_deploy_set_pose(
+    pub fn dener_deploy_pose_set(
         deploy: *mut dener_deploy,
         drone: i32,
         pose: *const dener_deploy_pose,
     ) -> dener_status;
-    pub fn dener_deploy_set_obstacles(deploy: *mut dener_deploy, xy: *const f64, n: usize) -> dener_status;
+    pub fn dener_deploy_obstacles_set(deploy: *mut dener_deploy, xy: *const f64, n: usize) -> dener_status;
     pub fn dener_deploy_takeoff(deploy: *mut dener_deploy) -> dener_status;
     pub fn dener_deploy_land(deploy: *mut dener_deploy) -> dener_status;
     pub fn dener_deploy_estop(deploy: *mut dener_deploy, engaged: i32) -> dener_status;

@@ -4,7 +4,7 @@ use crate::{c_char, dener_status, dener_world};
 use std::marker::{PhantomData, PhantomPinned};
 
 /// The ABI major these declarations were written for (`DENER_RENDER_ABI_VERSION`).
-pub const DENER_RENDER_ABI_VERSION: i32 = 1;
+pub const DENER_RENDER_ABI_VERSION: i32 = 2;
 
 pub type dener_video_format = i32;
 pub const DENER_VIDEO_MP4: dener_video_format = 1;
@@ -95,7 +95,7 @@ extern "C" {
         rec: *mut dener_render_recorder,
         world: *const dener_world,
     ) -> dener_status;
-    pub fn dener_render_recorder_frame_count(
+    pub fn dener_render_recorder_frame_count_get(
         rec: *const dener_render_recorder,
         n_frames: *mut i64,
     ) -> dener_status;
@@ -115,7 +115,7 @@ extern "C" {
         rgb: *mut u8,
         n_bytes: usize,
     ) -> dener_status;
-    pub fn dener_render_video_mp4_supported(supported: *mut i32) -> dener_status;
+    pub fn dener_render_video_mp4_supported_get(supported: *mut i32) -> dener_status;
     pub fn dener_render_recorder_video(
         rec: *const dener_render_recorder,
         path: *const c_char,

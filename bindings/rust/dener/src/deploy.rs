@@ -117,7 +117,7 @@ impl<'p> Deploy<'p> {
         let raw = NonNull::new(raw).expect("dener_deploy_create returned DENER_OK and NULL");
         let mut d = Deploy { raw, counts: (0, 0, 0), _policy: PhantomData };
         let (mut p, mut e, mut o) = (0i32, 0i32, 0i32);
-        check(unsafe { sys::dener_deploy_counts(d.raw.as_ptr(), &mut p, &mut e, &mut o) })?;
+        check(unsafe { sys::dener_deploy_counts_get(d.raw.as_ptr(), &mut p, &mut e, &mut o) })?;
         d.counts = (count(p), count(e), count(o));
         Ok(d)
     }
@@ -130,12 +130,12 @@ impl<'p> Deploy<'p> {
     /// The latest pose of drone `drone`. Rejected poses (bad index, NaN/Inf, outside the fence
     /// by more than pose_margin, time going backwards) are errors and are counted.
     pub fn set_pose(&mut self, drone: usize, pose: &Pose) -> Result<()> {
-        check(unsafe { sys::dener_deploy_set_pose(self.raw.as_ptr(), index(drone), pose) })
+        check(unsafe { sys::dener_deploy_pose_set(self.raw.as_ptr(), index(drone), pose) })
     }
 
     /// Obstacle positions, `[n_obstacles][2]` metres.
     pub fn set_obstacles(&mut self, xy: &[f64]) -> Result<()> {
-        check(unsafe { sys::dener_deploy_set_obstacles(self.raw.as_ptr(), xy.as_ptr(), xy.len()) })
+        check(unsafe { sys::dener_deploy_obstacles_set(self.raw.as_ptr(), xy.as_ptr(), xy.len()) })
     }
 
     /// Every WAITING or LANDED pursuer takes off at its next fresh pose.

@@ -112,7 +112,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub const TERM_NAMES: [&str; sys::DENER_TERM_COUNT_USIZE] =
     ["bound", "collision", "capture", "distance", "network"];
 
-/// The loaded libdener's version, e.g. "0.1.0".
+/// The loaded libdener's version, e.g. "0.2.0".
 pub fn version() -> String {
     let v = unsafe { sys::dener_version() };
     if v.is_null() {

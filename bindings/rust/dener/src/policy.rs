@@ -29,7 +29,7 @@ impl Policy {
     /// The world config the policy was trained in (its observation layout must be reproduced).
     pub fn world_config(&self) -> Result<WorldConfig> {
         let mut cfg = WorldConfig::new()?;
-        check(unsafe { sys::dener_policy_world_config(self.raw.as_ptr(), &mut *cfg) })?;
+        check(unsafe { sys::dener_policy_world_config_get(self.raw.as_ptr(), &mut *cfg) })?;
         Ok(cfg)
     }
 

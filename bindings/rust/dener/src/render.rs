@@ -255,7 +255,7 @@ pub fn snapshot_image<'a>(world: impl Into<WorldView<'a>>, opts: Option<&RenderO
 pub fn mp4_supported() -> Result<bool> {
     check_render_abi()?;
     let mut s = 0i32;
-    check_render(unsafe { sys::dener_render_video_mp4_supported(&mut s) })?;
+    check_render(unsafe { sys::dener_render_video_mp4_supported_get(&mut s) })?;
     Ok(s != 0)
 }
 
@@ -294,7 +294,7 @@ impl Recorder {
     /// The number of stored frames.
     pub fn frame_count(&self) -> Result<usize> {
         let mut n = 0i64;
-        check_render(unsafe { sys::dener_render_recorder_frame_count(self.raw.as_ptr(), &mut n) })?;
+        check_render(unsafe { sys::dener_render_recorder_frame_count_get(self.raw.as_ptr(), &mut n) })?;
         Ok(count(n))
     }
 

@@ -100,12 +100,12 @@ impl Run {
     fn adopt(raw: *mut sys::dener_run) -> Result<Run> {
         let raw = NonNull::new(raw).expect("dener_run_create/open returned DENER_OK and NULL");
         let mut trainer = std::ptr::null_mut();
-        let status = unsafe { sys::dener_run_trainer(raw.as_ptr(), &mut trainer) };
+        let status = unsafe { sys::dener_run_trainer_get(raw.as_ptr(), &mut trainer) };
         if let Err(e) = check(status) {
             unsafe { sys::dener_run_destroy(raw.as_ptr()) };
             return Err(e);
         }
-        Ok(Run { raw, trainer: NonNull::new(trainer).expect("dener_run_trainer returned DENER_OK and NULL") })
+        Ok(Run { raw, trainer: NonNull::new(trainer).expect("dener_run_trainer_get returned DENER_OK and NULL") })
     }
 
     /// Trains until `until` episodes of the run have finished (`None`: the run config's
@@ -185,7 +185,7 @@ impl Run {
     /// The run config it trains with.
     pub fn config(&self) -> Result<RunConfig> {
         let mut c = RunConfig::new()?;
-        check(unsafe { sys::dener_run_get_config(self.raw.as_ptr(), &mut *c) })?;
+        check(unsafe { sys::dener_run_config_get(self.raw.as_ptr(), &mut *c) })?;
         Ok(c)
     }
 
@@ -193,7 +193,7 @@ impl Run {
     pub fn configs(&self) -> Result<(WorldConfig, TrainerConfig)> {
         let mut w = WorldConfig::new()?;
         let mut t = TrainerConfig::new()?;
-        check(unsafe { sys::dener_trainer_get_config(self.trainer.as_ptr(), &mut *w, &mut *t) })?;
+        check(unsafe { sys::dener_trainer_config_get(self.trainer.as_ptr(), &mut *w, &mut *t) })?;
         Ok((w, t))
     }
 
@@ -201,7 +201,7 @@ impl Run {
     pub fn progress(&self) -> Result<Progress> {
         let mut p = Progress::default();
         check(unsafe {
-            sys::dener_trainer_progress(
+            sys::dener_trainer_progress_get(
                 self.trainer.as_ptr(),
                 &mut p.episodes,
                 &mut p.env_steps,

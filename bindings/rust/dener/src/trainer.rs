@@ -102,7 +102,7 @@ impl Trainer {
     pub fn progress(&self) -> Result<Progress> {
         let mut p = Progress::default();
         check(unsafe {
-            sys::dener_trainer_progress(
+            sys::dener_trainer_progress_get(
                 self.raw.as_ptr(),
                 &mut p.episodes,
                 &mut p.env_steps,
@@ -131,7 +131,7 @@ impl Trainer {
     pub fn configs(&self) -> Result<(WorldConfig, TrainerConfig)> {
         let mut w = WorldConfig::new()?;
         let mut t = TrainerConfig::new()?;
-        check(unsafe { sys::dener_trainer_get_config(self.raw.as_ptr(), &mut *w, &mut *t) })?;
+        check(unsafe { sys::dener_trainer_config_get(self.raw.as_ptr(), &mut *w, &mut *t) })?;
         Ok((w, t))
     }
 

@@ -110,7 +110,7 @@ impl VecEnv {
 
     /// World `b` (0 <= b < B), borrowed for reading.
     pub fn world(&self, b: usize) -> Result<WorldView<'_>> {
-        // dener_vecenv_world only reads the vecenv; its parameter is non-const in the header.
+        // dener_vecenv_world_get only reads the vecenv; its parameter is non-const in the header.
         let w = self.borrow_world(b)?;
         // Safety: the world lives as long as the vecenv, which &self keeps alive and unstepped.
         unsafe { WorldView::borrowed(w) }
@@ -125,8 +125,8 @@ impl VecEnv {
 
     fn borrow_world(&self, b: usize) -> Result<NonNull<sys::dener_world>> {
         let mut w = std::ptr::null_mut();
-        check(unsafe { sys::dener_vecenv_world(self.raw.as_ptr(), index(b), &mut w) })?;
-        Ok(NonNull::new(w).expect("dener_vecenv_world returned DENER_OK and NULL"))
+        check(unsafe { sys::dener_vecenv_world_get(self.raw.as_ptr(), index(b), &mut w) })?;
+        Ok(NonNull::new(w).expect("dener_vecenv_world_get returned DENER_OK and NULL"))
     }
 
     /// The C handle (still owned by this VecEnv).

@@ -57,7 +57,7 @@ pub struct State {
     pub obstacle_pos: Vec<f64>,
 }
 
-/// The network N_i of every agent in CSR form (dener_world_neighbours).
+/// The network N_i of every agent in CSR form (dener_world_neighbours_get).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Neighbours {
     /// n_agents + 1 entries.
@@ -97,7 +97,7 @@ macro_rules! world_read_methods {
         /// A copy of the config the world runs with.
         pub fn config(&self) -> Result<WorldConfig> {
             let mut cfg = WorldConfig::new()?;
-            check(unsafe { sys::dener_world_get_config(self.raw.as_ptr(), &mut *cfg) })?;
+            check(unsafe { sys::dener_world_config_get(self.raw.as_ptr(), &mut *cfg) })?;
             Ok(cfg)
         }
 
@@ -116,13 +116,13 @@ macro_rules! world_read_methods {
         /// The size of agent `agent`'s observation (<= obs_stride).
         pub fn obs_dim(&self, agent: usize) -> Result<usize> {
             let mut dim = 0i32;
-            check(unsafe { sys::dener_world_obs_dim(self.raw.as_ptr(), index(agent), &mut dim) })?;
+            check(unsafe { sys::dener_world_obs_dim_get(self.raw.as_ptr(), index(agent), &mut dim) })?;
             Ok(count(dim))
         }
 
         /// The last step's reward per agent into `out`, `[n_agents]`.
         pub fn rewards(&self, out: &mut [f64]) -> Result<()> {
-            check(unsafe { sys::dener_world_rewards(self.raw.as_ptr(), out.as_mut_ptr(), out.len()) })
+            check(unsafe { sys::dener_world_rewards_get(self.raw.as_ptr(), out.as_mut_ptr(), out.len()) })
         }
 
         /// The last step's rewards in a new `Vec`.
@@ -135,7 +135,7 @@ macro_rules! world_read_methods {
         /// The last step's reward terms into `out`, `[n_agents][DENER_TERM_COUNT]` (order of
         /// [`TERM_NAMES`](crate::TERM_NAMES)); each row sums to the agent's reward.
         pub fn reward_terms(&self, out: &mut [f64]) -> Result<()> {
-            check(unsafe { sys::dener_world_reward_terms(self.raw.as_ptr(), out.as_mut_ptr(), out.len()) })
+            check(unsafe { sys::dener_world_reward_terms_get(self.raw.as_ptr(), out.as_mut_ptr(), out.len()) })
         }
 
         /// The last step's reward terms in a new `Vec`.
@@ -156,7 +156,7 @@ macro_rules! world_read_methods {
             let (p, np) = opt_mut(agent_pos);
             let (v, nv) = opt_mut(agent_vel);
             let (o, no) = opt_mut(obstacle_pos);
-            check(unsafe { sys::dener_world_get_state(self.raw.as_ptr(), p, np, v, nv, o, no) })
+            check(unsafe { sys::dener_world_state_get(self.raw.as_ptr(), p, np, v, nv, o, no) })
         }
 
         /// The whole state in new `Vec`s.
@@ -176,12 +176,12 @@ macro_rules! world_read_methods {
             let w = self.raw.as_ptr();
             let mut n_edges = 0usize;
             check(unsafe {
-                sys::dener_world_neighbours(w, std::ptr::null_mut(), 0, std::ptr::null_mut(), 0, &mut n_edges)
+                sys::dener_world_neighbours_get(w, std::ptr::null_mut(), 0, std::ptr::null_mut(), 0, &mut n_edges)
             })?;
             let mut n = Neighbours { offsets: vec![0; self.dims.n_agents + 1], indices: vec![0; n_edges] };
             let indices = if n_edges == 0 { std::ptr::null_mut() } else { n.indices.as_mut_ptr() };
             check(unsafe {
-                sys::dener_world_neighbours(
+                sys::dener_world_neighbours_get(
                     w,
                     n.offsets.as_mut_ptr(),
                     n.offsets.len(),
@@ -196,14 +196,14 @@ macro_rules! world_read_methods {
         /// Edges, mean degree, reach share and mean R^NP of the current network.
         pub fn network_stats(&self) -> Result<NetworkStats> {
             let mut s = NetworkStats { struct_size: size_of::<NetworkStats>() as u32, ..Default::default() };
-            check(unsafe { sys::dener_world_network_stats(self.raw.as_ptr(), &mut s) })?;
+            check(unsafe { sys::dener_world_network_stats_get(self.raw.as_ptr(), &mut s) })?;
             Ok(s)
         }
 
         /// Pursuer-evader distances (min, mean, max) and captures of the current state.
         pub fn metrics(&self) -> Result<StepMetrics> {
             let mut m = StepMetrics { struct_size: size_of::<StepMetrics>() as u32, ..Default::default() };
-            check(unsafe { sys::dener_world_metrics(self.raw.as_ptr(), &mut m) })?;
+            check(unsafe { sys::dener_world_metrics_get(self.raw.as_ptr(), &mut m) })?;
             Ok(m)
         }
     };
@@ -237,7 +237,7 @@ macro_rules! world_write_methods {
             let (p, np) = opt_ref(agent_pos);
             let (v, nv) = opt_ref(agent_vel);
             let (o, no) = opt_ref(obstacle_pos);
-            check(unsafe { sys::dener_world_set_state(self.raw.as_ptr(), p, np, v, nv, o, no) })
+            check(unsafe { sys::dener_world_state_set(self.raw.as_ptr(), p, np, v, nv, o, no) })
         }
 
         /// Injects a whole [`State`].

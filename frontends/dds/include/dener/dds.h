@@ -80,7 +80,7 @@ extern "C" {
  * ------------------------------------------------------------------------------------------- */
 
 /* The ABI major of libdener_dds: its SOVERSION. */
-#define DENER_DDS_ABI_VERSION 1
+#define DENER_DDS_ABI_VERSION 2
 
 DENER_DDS_API int32_t dener_dds_abi_version(void);
 
@@ -90,8 +90,8 @@ DENER_DDS_API const char* dener_dds_last_error(void);
 
 /* Seconds of CLOCK_MONOTONIC (the clock of dener_dds_pose.received) and of CLOCK_REALTIME
  * (the clock of every stamp on the wire: seconds since the Unix epoch, as ROS time). */
-DENER_DDS_API double dener_dds_monotonic(void);
-DENER_DDS_API double dener_dds_realtime(void);
+DENER_DDS_API double dener_dds_clock_monotonic(void);
+DENER_DDS_API double dener_dds_clock_realtime(void);
 
 /* ---------------------------------------------------------------------------------------------
  * Nodes
@@ -149,7 +149,7 @@ DENER_DDS_API dener_status dener_dds_node_create(const dener_dds_options* opts, 
 DENER_DDS_API void dener_dds_node_destroy(dener_dds_node* node);
 
 /* The number of drones, mode and role of a node. Any out pointer may be NULL. */
-DENER_DDS_API dener_status dener_dds_node_info(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
+DENER_DDS_API dener_status dener_dds_node_info_get(const dener_dds_node* node, int32_t* n_drones, int32_t* mode,
                                                int32_t* role);
 
 typedef enum dener_dds_topic {
@@ -163,7 +163,7 @@ typedef enum dener_dds_topic {
 /* The DDS name of a topic, NUL-terminated, into buf (capacity cap bytes). *needed (may be
  * NULL) receives the length with the NUL. A buffer too small is DENER_ERR_BUFFER_TOO_SMALL
  * (with *needed set). Topic names ("rt/cf1/cmd_position") are for logs and documentation. */
-DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
+DENER_DDS_API dener_status dener_dds_node_topic_name_get(const dener_dds_node* node, int32_t topic, int32_t drone, char* buf,
                                                 size_t cap, size_t* needed);
 
 /* Discovery: how many remote endpoints match drone `drone`'s topics. For a ground station,
@@ -171,7 +171,7 @@ DENER_DDS_API dener_status dener_dds_topic_name(const dener_dds_node* node, int3
  * number of writers matched by its pose reader; for a proxy the other way round (writers of
  * setpoints, readers of poses; a ros2 proxy counts both setpoint topics). Either pointer may be
  * NULL. */
-DENER_DDS_API dener_status dener_dds_matched(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
+DENER_DDS_API dener_status dener_dds_node_matched_get(const dener_dds_node* node, int32_t drone, int32_t* setpoint_peers,
                                              int32_t* pose_peers);
 
 /* ---------------------------------------------------------------------------------------------
@@ -188,7 +188,7 @@ typedef struct dener_dds_setpoint {
   /* On publish: the stamp to send, realtime seconds; <= 0 means now. On take: the sender's
    * stamp. */
   double stamp;
-  double received;   /* on take: dener_dds_monotonic() when taken; ignored on publish */
+  double received;   /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
   uint64_t seq;      /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
 } dener_dds_setpoint;
 
@@ -198,30 +198,30 @@ typedef struct dener_dds_pose {
   /* On publish: the measurement time, realtime seconds; <= 0 means now. On take: the sender's
    * stamp. */
   double stamp;
-  double received; /* on take: dener_dds_monotonic() when taken; ignored on publish */
-  double age;      /* on take: dener_dds_realtime() when taken minus stamp (negative if the
+  double received; /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
+  double age;      /* on take: dener_dds_clock_realtime() when taken minus stamp (negative if the
                     * sender's clock is ahead); ignored on publish */
   uint64_t seq;    /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
 } dener_dds_pose;
 
 /* Ground: publish drone `drone`'s setpoint. Values are sent as given: NaN/Inf are refused
  * (DENER_ERR_INVALID_ARGUMENT) so that no non-finite setpoint ever leaves. */
-DENER_DDS_API dener_status dener_dds_publish_setpoint(dener_dds_node* node, int32_t drone,
+DENER_DDS_API dener_status dener_dds_setpoint_publish(dener_dds_node* node, int32_t drone,
                                                       const dener_dds_setpoint* setpoint);
 
 /* Proxy: take every setpoint of drone `drone` that arrived since the last call and keep the
  * newest. *fresh = 1 and *setpoint filled if there was one, else *fresh = 0 and *setpoint is
  * left as it was. */
-DENER_DDS_API dener_status dener_dds_take_setpoint(dener_dds_node* node, int32_t drone, dener_dds_setpoint* setpoint,
+DENER_DDS_API dener_status dener_dds_setpoint_take(dener_dds_node* node, int32_t drone, dener_dds_setpoint* setpoint,
                                                    int32_t* fresh);
 
 /* Proxy: publish drone `drone`'s pose. Non-finite values are sent as they are (a proxy
  * reports what it measures; fault-injection tests rely on it). */
-DENER_DDS_API dener_status dener_dds_publish_pose(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose);
+DENER_DDS_API dener_status dener_dds_pose_publish(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose);
 
 /* Ground: take every pose of drone `drone` that arrived since the last call and keep the
- * newest, exactly as received (NaN included). *fresh as for dener_dds_take_setpoint. */
-DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
+ * newest, exactly as received (NaN included). *fresh as for dener_dds_setpoint_take. */
+DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
                                                int32_t* fresh);
 
 /* ---------------------------------------------------------------------------------------------
@@ -230,22 +230,22 @@ DENER_DDS_API dener_status dener_dds_take_pose(dener_dds_node* node, int32_t dro
 
 /* Publish an emergency stop (engaged != 0) or its release (engaged == 0). reason (may be
  * NULL) is sent in native mode only (at most 255 bytes). A node never reads its own. */
-DENER_DDS_API dener_status dener_dds_publish_estop(dener_dds_node* node, int32_t engaged, const char* reason);
+DENER_DDS_API dener_status dener_dds_estop_publish(dener_dds_node* node, int32_t engaged, const char* reason);
 
 /* Take every emergency-stop message since the last call: *engaged = 1 if at least one engaged,
  * *released = 1 if at least one released (both 0 if none came). Either pointer may be NULL. */
-DENER_DDS_API dener_status dener_dds_take_estop(dener_dds_node* node, int32_t* engaged, int32_t* released);
+DENER_DDS_API dener_status dener_dds_estop_take(dener_dds_node* node, int32_t* engaged, int32_t* released);
 
 /* Ground, native mode: publish the fleet status: estop (0/1) and one dener_deploy_mode per
  * drone (n_modes >= n_drones, in the node's drone order). ros2 mode: DENER_ERR_STATE. */
-DENER_DDS_API dener_status dener_dds_publish_status(dener_dds_node* node, int32_t estop, const int32_t* modes,
+DENER_DDS_API dener_status dener_dds_status_publish(dener_dds_node* node, int32_t estop, const int32_t* modes,
                                                     size_t n_modes);
 
 /* Proxy, native mode: take the newest fleet status since the last call. modes (n_modes >=
  * n_drones) receives each of this node's drones' mode (-1 for a drone the status does not
  * list). *fresh as above; *estop and modes are left as they were when nothing came. ros2
  * mode: DENER_ERR_STATE. */
-DENER_DDS_API dener_status dener_dds_take_status(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
+DENER_DDS_API dener_status dener_dds_status_take(dener_dds_node* node, int32_t* estop, int32_t* modes, size_t n_modes,
                                                  int32_t* fresh);
 
 #ifdef __cplusplus

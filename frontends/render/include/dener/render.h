@@ -88,7 +88,7 @@ extern "C" {
 
 /* The ABI major of libdener_render: its SOVERSION. A binding compares
  * dener_render_abi_version() with the value it was written for. */
-#define DENER_RENDER_ABI_VERSION 1
+#define DENER_RENDER_ABI_VERSION 2
 
 /* The loaded library's ABI major (DENER_RENDER_ABI_VERSION of the library that was built). */
 DENER_RENDER_API int32_t dener_render_abi_version(void);
@@ -210,7 +210,7 @@ DENER_RENDER_API void dener_render_recorder_destroy(dener_render_recorder* rec);
 DENER_RENDER_API dener_status dener_render_recorder_capture(dener_render_recorder* rec, const dener_world* world);
 
 /* The number of stored frames. */
-DENER_RENDER_API dener_status dener_render_recorder_frame_count(const dener_render_recorder* rec, int64_t* n_frames);
+DENER_RENDER_API dener_status dener_render_recorder_frame_count_get(const dener_render_recorder* rec, int64_t* n_frames);
 
 /* Forget every stored frame (the options stay). */
 DENER_RENDER_API dener_status dener_render_recorder_clear(dener_render_recorder* rec);
@@ -241,7 +241,7 @@ typedef enum dener_video_format {
 
 /* Whether this OpenCV can write MP4 (it tries once per process, on a temporary file):
  * *supported = 1 or 0. */
-DENER_RENDER_API dener_status dener_render_video_mp4_supported(int32_t* supported);
+DENER_RENDER_API dener_status dener_render_video_mp4_supported_get(int32_t* supported);
 
 /* Write the stored frames as a video at `fps` frames per second (finite, 0 < fps <= 1000),
  * one video frame per stored frame, each drawn as a snapshot. The format follows the path's
@@ -250,7 +250,7 @@ DENER_RENDER_API dener_status dener_render_video_mp4_supported(int32_t* supporte
  *   ".mp4" -> DENER_VIDEO_MP4 at `path` when OpenCV's FFmpeg backend can write it; otherwise
  *             DENER_VIDEO_AVI_MJPG at the path with ".mp4" replaced by ".avi" (the call still
  *             succeeds; *format_used says which; no new file is left at the ".mp4" path).
- *             dener_render_video_mp4_supported tells beforehand which it will be.
+ *             dener_render_video_mp4_supported_get tells beforehand which it will be.
  *   anything else -> DENER_ERR_INVALID_ARGUMENT.
  * Odd widths or heights are padded by one column / row of background (codecs need even
  * sizes). format_used may be NULL; it is set only on success. At least one frame is needed
