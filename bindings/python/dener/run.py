@@ -28,6 +28,7 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._handle import OwnedHandle
+from ._episodes import call_with_episodes
 from ._sigint import SigintFlag
 from .config import RunConfig, TrainerConfig, WorldConfig
 from .errors import InvalidArgument
@@ -107,26 +108,11 @@ class Run(OwnedHandle):
         """Train until `until` episodes of the run have finished (None: the run config's
         episodes), then write the final checkpoint and the policy. Returns info()."""
         until = 0 if until is None else _integer(until, "until", 1, 2**63 - 1)
-        raised = []
-
-        def on_episode(metrics_p, user):
-            # Nothing may escape into C: a ctypes callback would only print it and return 0.
-            try:
-                if raised or sigint.caught:
-                    return 1
-                if callback is None:
-                    return 0
-                return 1 if callback(R.to_record(R.EpisodeMetrics, metrics_p.contents)) else 0
-            except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
-                raised.append(e)
-                return 1
-
-        c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
-        with SigintFlag() as sigint:
-            self._lib.dener_run_train(self.handle, until, c_callback, None)
+        raised, caught = call_with_episodes(
+            lambda c_callback: self._lib.dener_run_train(self.handle, until, c_callback, None), callback)
         if raised:
-            raise raised[0]
-        if sigint.caught:
+            raise raised
+        if caught:
             raise KeyboardInterrupt
         return self.info()
 

@@ -22,7 +22,7 @@ import numpy as np
 from . import _lib
 from . import _records as R
 from ._arrays import address, as_input, readonly
-from ._sigint import SigintFlag
+from ._episodes import call_with_episodes
 from .evaluate import evaluate as _evaluate
 from ._handle import OwnedHandle
 from .config import TrainerConfig, WorldConfig
@@ -80,36 +80,21 @@ class Trainer(OwnedHandle):
         if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes <= 0:
             raise InvalidArgument("episodes = %r must be an integer > 0" % (episodes,))
         before = self.progress().episodes
-        raised = []
-
-        def on_episode(metrics_p, user):
-            # Nothing may escape into C: a ctypes callback would only print it and return 0.
-            try:
-                if raised or sigint.caught:
-                    return 1
-                if callback is None:
-                    return 0
-                return 1 if callback(R.to_record(R.EpisodeMetrics, metrics_p.contents)) else 0
-            except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
-                raised.append(e)
-                return 1
-
-        c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
-        with SigintFlag() as sigint:
-            self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None)
+        raised, caught = call_with_episodes(
+            lambda c_callback: self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None), callback)
         if checkpoint is not None:
             try:
                 self.save(checkpoint, include_replay=include_replay)
             except BaseException as e:
                 # A failed save is reported; what stopped training stays attached to it.
                 if raised:
-                    raise e from raised[0]
-                if sigint.caught:
+                    raise e from raised
+                if caught:
                     raise e from KeyboardInterrupt()
                 raise
         if raised:
-            raise raised[0]
-        if sigint.caught:
+            raise raised
+        if caught:
             raise KeyboardInterrupt
         return self.progress().episodes - before
 

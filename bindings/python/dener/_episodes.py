@@ -1,0 +1,29 @@
+"""One long C call that reports finished episodes to Python (dener_trainer_train, dener_run_train):
+the ctypes callback around the user's callback, with Ctrl-C and exceptions turned into a stop
+request, since nothing may escape into C (a ctypes callback would only print it and return 0)."""
+from . import _lib
+from . import _records as R
+from ._sigint import SigintFlag
+
+
+def call_with_episodes(c_call, callback):
+    """Runs c_call(c_callback). `callback` (may be None) gets one dener.EpisodeMetrics record per
+    finished episode; a true return stops training. Returns (the first exception the callback
+    raised or None, whether Ctrl-C came); the caller raises them once its own cleanup is done."""
+    raised = []
+
+    def on_episode(metrics_p, user):
+        try:
+            if raised or sigint.caught:
+                return 1
+            if callback is None:
+                return 0
+            return 1 if callback(R.to_record(R.EpisodeMetrics, metrics_p.contents)) else 0
+        except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
+            raised.append(e)
+            return 1
+
+    c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
+    with SigintFlag() as sigint:
+        c_call(c_callback)
+    return (raised[0] if raised else None), sigint.caught
