@@ -13,37 +13,18 @@
 #include "dener/dener.h"
 
 #include "check.h"
+#include "tiny_configs.h"
 
 enum { TOTAL = 12, EVERY = 4, N_WORLDS = 2 };
 
 static const char* g_scratch = ".";
 
-/* 2 pursuers, 1 evader, 1 obstacle, 10-step episodes. */
-static dener_world_config tiny_world(void) {
-  dener_world_config c;
-  memset(&c, 0, sizeof c);
-  CHECK_OK(dener_world_config_default(&c, sizeof c));
-  c.n_pursuers = 2;
-  c.n_evaders = 1;
-  c.n_obstacles = 1;
-  c.episode_length = 10;
-  c.seed = 5;
-  return c;
-}
 
-/* Updates from the fifth episode on, two worlds, one thread. */
-static dener_trainer_config tiny_trainer(void) {
-  dener_trainer_config t;
-  memset(&t, 0, sizeof t);
-  CHECK_OK(dener_trainer_config_default(&t, sizeof t));
-  t.hidden = 16;
-  t.batch_size = 32;
-  t.learning_starts = 40;
-  t.replay_capacity = 1000;
-  t.update_every = 10;
+
+/* tiny_trainer's updates in two worlds. */
+static dener_trainer_config run_trainer(void) {
+  dener_trainer_config t = tiny_trainer();
   t.n_worlds = N_WORLDS;
-  t.n_threads = 1;
-  t.seed = 9;
   return t;
 }
 
@@ -140,7 +121,7 @@ static dener_run_info run_info(const dener_run* r) {
 /* A new run of the tiny configs in scratch/name (removed first); NULL on failure. */
 static dener_run* new_run(const char* name) {
   const dener_world_config w = tiny_world();
-  const dener_trainer_config t = tiny_trainer();
+  const dener_trainer_config t = run_trainer();
   const dener_run_config c = tiny_run();
   dener_run* r = NULL;
   remove_run(run_dir(name));

@@ -24,40 +24,20 @@
 #include "dener/dener.h"
 
 #include "check.h"
+#include "tiny_configs.h"
 
 enum { N_AGENTS = 3, MAX_STRIDE = 32, EPISODES = 4, SPARE = 2 };
 
 static char g_policy_path[4096];
 static const unsigned char kFill = 0xA5; /* the bytes a rejected call must leave in outputs */
 
-/* 2 pursuers, 1 evader, 1 obstacle, 10-step episodes, the simple_tag observation. */
-static dener_world_config tiny_world(void) {
-  dener_world_config c;
-  memset(&c, 0, sizeof c);
-  if (dener_world_config_default(&c, sizeof c) != DENER_OK) ++g_failed;
-  c.n_pursuers = 2;
-  c.n_evaders = 1;
-  c.n_obstacles = 1;
-  c.episode_length = 10;
-  c.seed = 5;
-  return c;
-}
 
 /* Trains a few update rounds and exports the actors; returns the loaded policy. */
 static dener_policy* make_policy(const char* dir) {
   dener_world_config w = tiny_world();
-  dener_trainer_config t;
+  dener_trainer_config t = tiny_trainer();
   dener_trainer* tr = NULL;
   dener_policy* p = NULL;
-  memset(&t, 0, sizeof t);
-  CHECK_OK(dener_trainer_config_default(&t, sizeof t));
-  t.hidden = 16;
-  t.batch_size = 32;
-  t.learning_starts = 40;
-  t.replay_capacity = 1000;
-  t.update_every = 10;
-  t.n_threads = 1;
-  t.seed = 9;
   snprintf(g_policy_path, sizeof g_policy_path, "%s/eval_c_policy.safetensors", dir);
   if (!CHECK_OK(dener_trainer_create(&w, &t, &tr))) return NULL;
   CHECK_OK(dener_trainer_train(tr, 8, NULL, NULL));

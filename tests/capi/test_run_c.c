@@ -95,7 +95,7 @@ static void test_config(void) {
 
 static void test_create_arguments(void) {
   const dener_world_config w = tiny_world();
-  const dener_trainer_config t = tiny_trainer();
+  const dener_trainer_config t = run_trainer();
   const dener_run_config c = tiny_run();
   dener_world_config bw = w;
   dener_trainer_config bt = t;
@@ -135,7 +135,7 @@ static void test_create_arguments(void) {
 
 static void test_create_refuses_a_run(void) {
   const dener_world_config w = tiny_world();
-  const dener_trainer_config t = tiny_trainer();
+  const dener_trainer_config t = run_trainer();
   const dener_run_config c = tiny_run();
   dener_run* r = new_run("twice");
   dener_run* out = (dener_run*)&out;

@@ -27,6 +27,7 @@
  * =========================================================================================== */
 
 #include "check.h"
+#include "tiny_configs.h"
 
 static int all_bytes(const void* p, size_t n, unsigned char value) {
   const unsigned char* b = (const unsigned char*)p;
@@ -50,33 +51,7 @@ static char g_checkpoint[4096], g_policy[4096];
 
 static void scratch_path(char* out, size_t n, const char* name) { snprintf(out, n, "%s/%s", g_dir, name); }
 
-/* 2 pursuers, 1 evader, 1 obstacle, 10-step episodes. */
-static dener_world_config tiny_world(void) {
-  dener_world_config c;
-  memset(&c, 0, sizeof c);
-  if (dener_world_config_default(&c, sizeof c) != DENER_OK) ++g_failed;
-  c.n_pursuers = 2;
-  c.n_evaders = 1;
-  c.n_obstacles = 1;
-  c.episode_length = 10;
-  c.seed = 5;
-  return c;
-}
 
-/* Updates start after 4 episodes (40 transitions), one round every 10 steps. */
-static dener_trainer_config tiny_trainer(void) {
-  dener_trainer_config c;
-  memset(&c, 0, sizeof c);
-  if (dener_trainer_config_default(&c, sizeof c) != DENER_OK) ++g_failed;
-  c.hidden = 16;
-  c.batch_size = 32;
-  c.learning_starts = 40;
-  c.replay_capacity = 1000;
-  c.update_every = 10;
-  c.n_threads = 1;
-  c.seed = 9;
-  return c;
-}
 
 /* A fixed observation of every agent: the first observation of the tiny world. */
 static double g_obs[N_AGENTS * MAX_STRIDE];
