@@ -31,6 +31,9 @@ add_library(dener_core STATIC
 )
 target_include_directories(dener_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dener_core PUBLIC Eigen3::Eigen Threads::Threads)
+# The config tables' machinery (dener/boundary/field.hpp, standard library only; its target
+# gives no access to dener.h). PUBLIC: core's headers include it.
+target_link_libraries(dener_core PUBLIC $<BUILD_INTERFACE:dener_field>)
 # JSON headers of the safetensors checkpoints (header-only; not part of core's interface).
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(dener_core PRIVATE nlohmann_json::nlohmann_json)

@@ -1,63 +1,14 @@
 #include "convert.hpp"
 
-#include <algorithm>
-#include <array>
-#include <type_traits>
+#include "dener/boundary/field_c.hpp"
 
 namespace dener::capi {
 namespace {
 using namespace ::dener::core::learn;  // the trainer table's enum names
 
-// ----- one member at a time ----------------------------------------------------------------
-
-// The C member type of a table's core type: bool and enums are int32_t, Real3 is double[3].
-template <class T>
-struct c_type {
-  using type = std::conditional_t<std::is_same_v<T, bool> || std::is_enum_v<T>, int32_t, T>;
-};
-template <>
-struct c_type<Real3> {
-  using type = double[3];
-};
-template <class T>
-using c_type_t = typename c_type<T>::type;
-
-template <class D, class S>
-void assign(D& d, const S& s) {
-  if constexpr (std::is_same_v<S, bool>)
-    d = s ? 1 : 0;
-  else if constexpr (std::is_same_v<D, bool>)
-    d = s != 0;
-  else
-    d = static_cast<D>(s);
-}
-inline void assign(double (&d)[3], const Real3& s) { std::copy(s.begin(), s.end(), d); }
-inline void assign(Real3& d, const double (&s)[3]) { std::copy(s, s + 3, d.begin()); }
-
-#define DENER_FIELD_TO_C(type, name, def, lo, hi, range, names, doc) assign(o.name, c.name);
-#define DENER_FIELD_FROM_C(type, name, def, lo, hi, range, names, doc) assign(c.name, o.name);
-
-// ----- the compile-time tie between each table and dener.h ------------------------------------
-// Inside a function with `using CStruct = <the C struct>;`:
-//  - every row names a member of CStruct of the C type its core type maps to;
-//  - the rows are in the members' order (increasing offsets);
-//  - a structured binding with exactly struct_size plus one name per row compiles only if the
-//    struct has no member the table lacks.
-#define DENER_FIELD_SAME_TYPE(type, name, def, lo, hi, range, names, doc)                   \
-  static_assert(std::is_same_v<decltype(CStruct::name), c_type_t<type>>, \
-                "the C member " #name " has another type than its config table row");
-#define DENER_FIELD_OFFSET(type, name, def, lo, hi, range, names, doc) offsetof(CStruct, name),
-#define DENER_FIELD_BIND(type, name, def, lo, hi, range, names, doc) , name
-#define DENER_TABLE_MATCHES(TABLE, STRUCT)                                                       \
-  [[maybe_unused]] void table_matches_##STRUCT(STRUCT& s) {                                      \
-    using CStruct = STRUCT;                                                                      \
-    TABLE(DENER_FIELD_SAME_TYPE)                                                                 \
-    constexpr size_t offsets[] = {TABLE(DENER_FIELD_OFFSET)};                                    \
-    static_assert(std::is_sorted(std::begin(offsets), std::end(offsets)),                        \
-                  "the rows of a config table are not in the order of the C struct's members");  \
-    [[maybe_unused]] auto& [struct_size TABLE(DENER_FIELD_BIND)] = s;                            \
-  }
-
+// The copies of one member (DENER_FIELD_TO_C / DENER_FIELD_FROM_C, assign) and the
+// compile-time tie between each table and dener.h (DENER_TABLE_MATCHES) are the boundary's,
+// dener/boundary/field_c.hpp: the same for the front ends' option structs.
 DENER_TABLE_MATCHES(DENER_WORLD_FIELDS, dener_world_config)
 DENER_TABLE_MATCHES(DENER_VECENV_FIELDS, dener_vecenv_config)
 DENER_TABLE_MATCHES(DENER_TRAINER_FIELDS, dener_trainer_config)

@@ -122,13 +122,27 @@ typedef enum dener_config_kind {
 
 #define DENER_CONFIG_KIND_COUNT 5
 
+/* The type of one element of a field. Values are only ever appended. The structs of this header
+ * use INT32 .. ENUM; the others describe render.h's and dds.h's options (their libraries report
+ * them with the same dener_config_field_info: dener_render_options_field_info_get,
+ * dener_dds_options_field_info_get). */
 typedef enum dener_field_type {
   DENER_FIELD_INT32 = 0,
   DENER_FIELD_INT64 = 1,
   DENER_FIELD_UINT64 = 2,
   DENER_FIELD_DOUBLE = 3,
-  DENER_FIELD_BOOL = 4, /* an int32_t member: 0 or non-zero */
-  DENER_FIELD_ENUM = 5  /* an int32_t member taking 0 .. n_names-1 */
+  DENER_FIELD_BOOL = 4,       /* an int32_t member: 0 or non-zero when range is DENER_RANGE_ANY;
+                               * 0 or 1 only when it is DENER_RANGE_CLOSED (min 0, max 1) */
+  DENER_FIELD_ENUM = 5,       /* an int32_t member taking 0 .. n_names-1 */
+  DENER_FIELD_UINT8 = 6,      /* a uint8_t (render.h's colours: count 3) */
+  DENER_FIELD_UINT32 = 7,     /* a uint32_t */
+  DENER_FIELD_STRING = 8,     /* a const char* member: a NUL-terminated string, or NULL; read during
+                               * the call only. min and max bound its length in bytes when range
+                               * is DENER_RANGE_CLOSED (NULL always passes). */
+  DENER_FIELD_STRING_LIST = 9 /* a const char* const* member: an array of NUL-terminated strings
+                               * whose length is the INT32 field right after it (dds.h's
+                               * drone_names and n_drones); min and max bound each string's
+                               * length in bytes. */
 } dener_field_type;
 
 typedef enum dener_field_range {
@@ -142,13 +156,16 @@ typedef struct dener_config_field_info {
   const char* name;     /* the member's name, e.g. "n_pursuers": also the key of config files */
   const char* doc;      /* one line: what the field is */
   int32_t value_type;   /* dener_field_type of one element */
-  int32_t count;        /* elements: 1, or the length of an array member (np_weights: 3) */
+  int32_t count;        /* elements: 1, or the length of an array member (np_weights: 3); 1 for
+                         * STRING and STRING_LIST (one pointer) */
   uint32_t offset;      /* offsetof(struct, member) */
   uint32_t size;        /* sizeof the member (all its elements) */
-  int32_t range;        /* dener_field_range; ENUM and BOOL fields: DENER_RANGE_CLOSED / ANY */
-  double min, max;      /* the range's bounds (max may be +Inf); ENUM: 0 and n_names - 1 */
+  int32_t range;        /* dener_field_range; ENUM fields: DENER_RANGE_CLOSED; BOOL: see above */
+  double min, max;      /* the range's bounds (max may be +Inf); ENUM: 0 and n_names - 1;
+                         * STRING, STRING_LIST: bounds of a string's length in bytes */
   const double* default_value; /* count values: the default of each element (a UINT64 or INT64
-                                * default is exact up to 2^53) */
+                                * default is exact up to 2^53); STRING and STRING_LIST: one 0,
+                                * their default is NULL */
   int32_t n_names;            /* ENUM: the number of values; else 0 */
   const char* const* names;   /* ENUM: names[value], e.g. "mpe", "local"; else NULL */
 } dener_config_field_info;

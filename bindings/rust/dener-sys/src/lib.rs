@@ -108,6 +108,10 @@ pub const DENER_FIELD_UINT64: dener_field_type = 2;
 pub const DENER_FIELD_DOUBLE: dener_field_type = 3;
 pub const DENER_FIELD_BOOL: dener_field_type = 4;
 pub const DENER_FIELD_ENUM: dener_field_type = 5;
+pub const DENER_FIELD_UINT8: dener_field_type = 6;
+pub const DENER_FIELD_UINT32: dener_field_type = 7;
+pub const DENER_FIELD_STRING: dener_field_type = 8;
+pub const DENER_FIELD_STRING_LIST: dener_field_type = 9;
 
 pub type dener_field_range = i32;
 pub const DENER_RANGE_ANY: dener_field_range = 0;
