@@ -11,6 +11,7 @@ add_library(dener_render SHARED
   src/common.cpp
   src/draw.cpp
   src/io.cpp
+  src/options.cpp
 )
 add_library(dener::render ALIAS dener_render)
 target_include_directories(dener_render PUBLIC

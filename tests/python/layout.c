@@ -80,17 +80,6 @@ int main(void) {
   F(dener_deploy_status, struct_size); F(dener_deploy_status, ticks); F(dener_deploy_status, poses_accepted);
   F(dener_deploy_status, poses_rejected); F(dener_deploy_status, estop); F(dener_deploy_status, n_mode);
   END();
-  BEGIN(dener_render_options);
-  F(dener_render_options, struct_size); F(dener_render_options, width); F(dener_render_options, height);
-  F(dener_render_options, margin); F(dener_render_options, view_half_size); F(dener_render_options, view_center);
-  F(dener_render_options, show_edges); F(dener_render_options, show_cr_circles);
-  F(dener_render_options, show_scale_bar); F(dener_render_options, show_legend);
-  F(dener_render_options, show_arena); F(dener_render_options, show_time);
-  F(dener_render_options, highlight_evader); F(dener_render_options, line_thickness);
-  F(dener_render_options, font_scale); F(dener_render_options, title); F(dener_render_options, pursuer_rgb);
-  F(dener_render_options, evader_rgb); F(dener_render_options, obstacle_rgb); F(dener_render_options, edge_rgb);
-  F(dener_render_options, background_rgb); F(dener_render_options, text_rgb);
-  END();
   BEGIN(dener_render_layout);
   F(dener_render_layout, struct_size); F(dener_render_layout, width); F(dener_render_layout, height);
   F(dener_render_layout, view_half_size); F(dener_render_layout, pixels_per_metre);

@@ -69,9 +69,9 @@ def test_offsets_and_sizes_match_the_c_compiler():
     if not program:
         pytest.skip("DENER_TEST_LAYOUT_PROGRAM is not set (ctest sets it)")
     layout = json.loads(subprocess.check_output([program]))
-    # The probe prints the written-out mirrors; the config structs are checked against the
-    # library's own offsets and sizes when they are built (_structs.config_struct), and those
-    # are tied to dener.h at compile time (capi/src/convert.cpp).
+    # The probe prints the written-out mirrors; the config structs and RenderOptions are checked
+    # against the libraries' own offsets and sizes when they are built (_structs.config_struct),
+    # and those are tied to the headers at compile time (DENER_TABLE_MATCHES).
     assert set(layout) == set(S.C_NAMES.values())
     for struct, c_name in S.C_NAMES.items():
         c = layout[c_name]

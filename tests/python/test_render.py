@@ -126,6 +126,23 @@ def test_options_errors_carry_the_renderers_message():
         dener.render_snapshot(w, widht=100)
 
 
+def test_options_come_from_the_renderers_reflection():
+    # dener_render_options_field_info_get: the fields, flags, strings and docs are the library's.
+    rows = dener.RenderOptions.describe()
+    assert [r["name"] for r in rows] == dener.RenderOptions.fields()
+    assert all(r["doc"] for r in rows)
+    by_name = {r["name"]: r for r in rows}
+    assert by_name["width"]["min"] == 16 and by_name["width"]["max"] == 8192
+    assert by_name["pursuer_rgb"]["default"] == (214, 39, 40) and by_name["pursuer_rgb"]["count"] == 3
+    assert by_name["title"]["default"] is None and by_name["title"]["max"] == 1023
+    # The defaults it reports are the ones dener_render_options_default writes.
+    opts = dener.RenderOptions()
+    for r in rows:
+        value = getattr(opts, r["name"])
+        assert value == r["default"], r["name"]
+    assert opts.show_edges is True and opts.title is None and opts.view_center == (0.0, 0.0)
+
+
 def test_title_outlives_the_string_it_came_from():
     w = placed_world()
     opts = dener.RenderOptions(**PLAIN)

@@ -136,15 +136,18 @@ DENER_FUNCTIONS = {
     "dener_deploy_status_get": (True, _status, [_vp, P(S.DeployStatus)]),
 }
 
+# Options are void* (C.byref(opts.c)): RenderOptions is built from the renderer's reflection.
 RENDER_FUNCTIONS = {
     "dener_render_abi_version": (False, _i32, []),
     "dener_render_last_error": (False, _str, []),
-    "dener_render_options_default": (True, _status, [P(S.RenderOptions), _sz]),
-    "dener_render_options_validate": (True, _status, [P(S.RenderOptions)]),
-    "dener_render_layout_get": (True, _status, [_vp, P(S.RenderOptions), P(S.RenderLayout)]),
-    "dener_render_snapshot_png": (True, _status, [_vp, P(S.RenderOptions), _str]),
-    "dener_render_snapshot_rgb": (True, _status, [_vp, P(S.RenderOptions), _vp, _sz]),
-    "dener_render_recorder_create": (True, _status, [_vp, P(S.RenderOptions), P(_vp)]),
+    "dener_render_options_default": (True, _status, [_vp, _sz]),
+    "dener_render_options_validate": (True, _status, [_vp]),
+    "dener_render_options_field_count": (True, _status, [P(_i32)]),
+    "dener_render_options_field_info_get": (True, _status, [_i32, P(S.FieldInfo)]),
+    "dener_render_layout_get": (True, _status, [_vp, _vp, P(S.RenderLayout)]),
+    "dener_render_snapshot_png": (True, _status, [_vp, _vp, _str]),
+    "dener_render_snapshot_rgb": (True, _status, [_vp, _vp, _vp, _sz]),
+    "dener_render_recorder_create": (True, _status, [_vp, _vp, P(_vp)]),
     "dener_render_recorder_destroy": (False, None, [_vp]),
     "dener_render_recorder_capture": (True, _status, [_vp, _vp]),
     "dener_render_recorder_frame_count_get": (True, _status, [_vp, P(_i64)]),

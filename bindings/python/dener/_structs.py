@@ -1,9 +1,10 @@
 """ctypes mirrors of every struct in dener.h and render.h, field for field and in order.
 
-The config structs of libdener (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig) are not
-written here: the library describes them (dener_config_field_info_get), and config_struct()
-builds each from that description the first time it is used, so a field added to dener.h needs
-no change to this package. The others are written out below.
+The config structs of libdener (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig)
+and libdener_render's RenderOptions are not written here: the libraries describe them
+(dener_config_field_info_get, dener_render_options_field_info_get), and config_struct() builds
+each from that description the first time it is used, so a field added to a header needs no
+change to this package. The others are written out below.
 
 struct_size is always set from ctypes.sizeof, and the library rejects a size it does not
 know, so a mirror that is too short or too long fails loudly; tests/python/test_layout.py
@@ -34,29 +35,48 @@ class FieldInfo(C.Structure):  # dener_config_field_info
 
 # dener_config_kind, and the name this package gives each config struct.
 CONFIG_KINDS = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3, "RunConfig": 4}
+# The structs of libdener_render that it describes itself: name -> its reflection's functions
+# (field count, field info) and its *_default, which checks the built struct's size.
+RENDER_REFLECTED = {
+    "RenderOptions": ("dener_render_options_field_count", "dener_render_options_field_info_get",
+                      "dener_render_options_default"),
+}
 # dener_field_type -> the ctypes type of one element.
-FIELD_CTYPES = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32}
-FIELD_BOOL, FIELD_ENUM = 4, 5
+FIELD_CTYPES = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32,
+                6: C.c_uint8, 7: C.c_uint32, 8: C.c_char_p, 9: C.POINTER(C.c_char_p)}
+FIELD_BOOL, FIELD_ENUM, FIELD_STRING = 4, 5, 8
 
 
-def field_infos(kind):
-    """The library's description of config struct `kind` (dener_config_kind): one dict per
-    field, in the struct's order: name, doc, type, count, offset, size, range, min, max,
-    default (a number, or a tuple for arrays), names (enums: the name of each value)."""
-    from . import _lib  # the library is loaded on first use, not at import
-    lib = _lib.dener_lib()
+def _reflection(name):
+    """(the library, count(byref n), info(i, byref info)) of a struct the libraries describe."""
+    from . import _lib  # the libraries are loaded on first use, not at import
+    if name in CONFIG_KINDS:
+        lib, kind = _lib.dener_lib(), CONFIG_KINDS[name]
+        return (lib, lambda n: lib.dener_config_field_count(kind, n),
+                lambda i, f: lib.dener_config_field_info_get(kind, i, f))
+    count, info, _ = RENDER_REFLECTED[name]
+    lib = _lib.render_lib()
+    return lib, getattr(lib, count), getattr(lib, info)
+
+
+def field_infos(name):
+    """The library's description of struct `name` ("WorldConfig", ..., "RenderOptions"): one dict
+    per field, in the struct's order: name, doc, type, count, offset, size, range, min, max,
+    default (a number, or a tuple for arrays; strings: None), names (enums: the name of each
+    value)."""
+    _, count, info = _reflection(name)
     n = C.c_int32()
-    lib.dener_config_field_count(kind, C.byref(n))
+    count(C.byref(n))
     out = []
     for i in range(n.value):
         f = FieldInfo()
         f.struct_size = C.sizeof(f)
-        lib.dener_config_field_info_get(kind, i, C.byref(f))
+        info(i, C.byref(f))
         default = tuple(f.default_value[k] for k in range(f.count))
         out.append({
             "name": f.name.decode(), "doc": f.doc.decode(), "type": f.value_type, "count": f.count,
             "offset": f.offset, "size": f.size, "range": f.range, "min": f.min, "max": f.max,
-            "default": default[0] if f.count == 1 else default,
+            "default": None if f.value_type == FIELD_STRING else default[0] if f.count == 1 else default,
             "names": tuple(f.names[k].decode() for k in range(f.n_names)),
         })
     return out
@@ -65,34 +85,47 @@ def field_infos(kind):
 _config_structs = {}
 
 
+def _check_size(name, cls):
+    """The built struct has the library's size: dener_config_kind_get's, or one the struct's
+    *_default accepts."""
+    from .errors import LibraryError, StructSizeError
+    lib = _reflection(name)[0]
+    if name in CONFIG_KINDS:
+        size = C.c_size_t()
+        lib.dener_config_kind_get(CONFIG_KINDS[name], None, C.byref(size))
+        if C.sizeof(cls) != size.value:
+            raise LibraryError("%s: ctypes size %d, the library's %d" % (name, C.sizeof(cls), size.value))
+        return
+    try:
+        getattr(lib, RENDER_REFLECTED[name][2])(C.byref(cls()), C.sizeof(cls))
+    except StructSizeError as e:
+        raise LibraryError("%s: the library refuses the ctypes size %d: %s" % (name, C.sizeof(cls), e)) from None
+
+
 def config_struct(name):
-    """The ctypes struct of a libdener config struct ("WorldConfig", ...), built from the
-    library's own description and checked against it (every offset and the size)."""
+    """The ctypes struct of a struct the libraries describe ("WorldConfig", ..., "RenderOptions"),
+    built from the library's own description and checked against it (every offset and the
+    size)."""
     if name in _config_structs:
         return _config_structs[name]
-    from . import _lib
     from .errors import LibraryError
-    kind = CONFIG_KINDS[name]
-    infos = field_infos(kind)
+    infos = field_infos(name)
     fields = [("struct_size", C.c_uint32)]
     for f in infos:
         t = FIELD_CTYPES[f["type"]]
         fields.append((f["name"], t * f["count"] if f["count"] > 1 else t))
     cls = type(name, (C.Structure,), {"_fields_": fields})
-    size = C.c_size_t()
-    _lib.dener_lib().dener_config_kind_get(kind, None, C.byref(size))
     for f in infos:
         if getattr(cls, f["name"]).offset != f["offset"]:
             raise LibraryError("%s.%s: ctypes puts it at offset %d, the library at %d"
                                % (name, f["name"], getattr(cls, f["name"]).offset, f["offset"]))
-    if C.sizeof(cls) != size.value:
-        raise LibraryError("%s: ctypes size %d, the library's %d" % (name, C.sizeof(cls), size.value))
+    _check_size(name, cls)
     _config_structs[name] = cls
     return cls
 
 
-def __getattr__(name):  # S.WorldConfig etc., built on first use
-    if name in CONFIG_KINDS:
+def __getattr__(name):  # S.WorldConfig, S.RenderOptions etc., built on first use
+    if name in CONFIG_KINDS or name in RENDER_REFLECTED:
         return config_struct(name)
     raise AttributeError("module %r has no attribute %r" % (__name__, name))
 
@@ -195,33 +228,6 @@ class DeployStatus(C.Structure):
     ]
 
 
-class RenderOptions(C.Structure):
-    _fields_ = [
-        ("struct_size", C.c_uint32),
-        ("width", C.c_int32),
-        ("height", C.c_int32),
-        ("margin", C.c_int32),
-        ("view_half_size", C.c_double),
-        ("view_center", C.c_double * 2),
-        ("show_edges", C.c_int32),
-        ("show_cr_circles", C.c_int32),
-        ("show_scale_bar", C.c_int32),
-        ("show_legend", C.c_int32),
-        ("show_arena", C.c_int32),
-        ("show_time", C.c_int32),
-        ("highlight_evader", C.c_int32),
-        ("line_thickness", C.c_int32),
-        ("font_scale", C.c_double),
-        ("title", C.c_char_p),
-        ("pursuer_rgb", C.c_uint8 * 3),
-        ("evader_rgb", C.c_uint8 * 3),
-        ("obstacle_rgb", C.c_uint8 * 3),
-        ("edge_rgb", C.c_uint8 * 3),
-        ("background_rgb", C.c_uint8 * 3),
-        ("text_rgb", C.c_uint8 * 3),
-    ]
-
-
 class RenderLayout(C.Structure):
     _fields_ = [
         ("struct_size", C.c_uint32),
@@ -249,7 +255,6 @@ C_NAMES = {
     DeployPose: "dener_deploy_pose",
     DeploySetpoint: "dener_deploy_setpoint",
     DeployStatus: "dener_deploy_status",
-    RenderOptions: "dener_render_options",
     RenderLayout: "dener_render_layout",
 }
 
@@ -257,12 +262,14 @@ C_NAMES = {
 CONFIG_C_NAMES = {"WorldConfig": "dener_world_config", "VecEnvConfig": "dener_vecenv_config",
                   "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config",
                   "RunConfig": "dener_run_config"}
+RENDER_C_NAMES = {"RenderOptions": "dener_render_options"}
 
 
 def c_names():
-    """Every mirror with its C name: the written-out ones and the config structs (loads the
-    library)."""
-    return {**{config_struct(k): v for k, v in CONFIG_C_NAMES.items()}, **C_NAMES}
+    """Every mirror with its C name: the written-out ones and the structs built from the
+    libraries' reflection (loads both libraries)."""
+    built = {config_struct(k): v for k, v in {**CONFIG_C_NAMES, **RENDER_C_NAMES}.items()}
+    return {**built, **C_NAMES}
 
 
 def sized(struct_type):

@@ -9,9 +9,10 @@ out-of-range integer).
 Reading an enum field gives its name ("knn"), a flag field a bool, an array field a tuple.
 `cfg.c` is the underlying ctypes struct, for passing to C.
 
-The libdener configs (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig) take their fields,
-enum names, flags and docs from the library's reflection (dener_config_field_info_get), so they
-always match the loaded library; `WorldConfig.describe()` lists them.
+The libdener configs (WorldConfig, VecEnvConfig, TrainerConfig, DeployConfig, RunConfig) and
+RenderOptions take their fields, enum names, flags, strings and docs from the libraries'
+reflection (dener_config_field_info_get, dener_render_options_field_info_get), so they always
+match the loaded library; `WorldConfig.describe()` lists them.
 """
 import ctypes as C
 import difflib
@@ -52,8 +53,9 @@ def _to_float(field, value):
 
 
 class _LibraryStruct:
-    """The class attributes _struct, _enums and _flags of a libdener config, read from the
-    library's reflection on first use (the library is loaded then, not at import)."""
+    """The class attributes _struct, _enums, _flags, _strings and _docs of a config the
+    libraries describe, read from the reflection on first use (the library is loaded then, not
+    at import)."""
 
     def __set_name__(self, owner, name):
         self.attr = name
@@ -61,12 +63,13 @@ class _LibraryStruct:
     def __get__(self, obj, owner):
         meta = owner.__dict__.get("_meta_cache")
         if meta is None:
-            infos = S.field_infos(S.CONFIG_KINDS[owner._struct_name])
+            infos = S.field_infos(owner._struct_name)
             meta = {
                 "_struct": S.config_struct(owner._struct_name),
                 "_enums": {f["name"]: {n: v for v, n in enumerate(f["names"])}
                            for f in infos if f["type"] == S.FIELD_ENUM},
                 "_flags": frozenset(f["name"] for f in infos if f["type"] == S.FIELD_BOOL),
+                "_strings": frozenset(f["name"] for f in infos if f["type"] == S.FIELD_STRING),
                 "_docs": {f["name"]: f for f in infos},
             }
             setattr(owner, "_meta_cache", meta)
@@ -75,8 +78,8 @@ class _LibraryStruct:
 
 class _Config:
     """Base of the config wrappers. Subclasses set _struct, _default (the C function),
-    _enums, _flags, _strings and _render (which library); libdener's configs set _struct_name
-    and take the rest from the library (_LibraryStruct)."""
+    _enums, _flags, _strings and _render (which library); the configs the libraries describe set
+    _struct_name and take the rest from the reflection (_LibraryStruct)."""
 
     _struct = None
     _default = None
@@ -106,9 +109,9 @@ class _Config:
     @classmethod
     def describe(cls):
         """The library's description of every field (name, doc, type, range, default, enum
-        names), as dicts in the struct's order; libdener's configs only."""
+        names), as dicts in the struct's order."""
         if "_struct_name" not in cls.__dict__:
-            raise NotImplementedError("%s is not described by libdener's reflection" % cls.__name__)
+            raise NotImplementedError("%s is not described by the libraries' reflection" % cls.__name__)
         return [dict(cls._docs[f]) for f in cls.fields()]
 
     @property
@@ -231,10 +234,12 @@ class _Config:
 
 
 class _LibraryConfig(_Config):
-    """A libdener config: its struct, enums, flags and docs come from the library."""
+    """A config the libraries describe: its struct, enums, flags, strings and docs come from the
+    reflection."""
     _struct = _LibraryStruct()
     _enums = _LibraryStruct()
     _flags = _LibraryStruct()
+    _strings = _LibraryStruct()
     _docs = _LibraryStruct()
 
 
@@ -266,12 +271,10 @@ class RunConfig(_LibraryConfig):
     _validate = "dener_run_config_validate"
 
 
-class RenderOptions(_Config):
-    """dener_render_options (see render.h); colours are (r, g, b) tuples, title a str."""
-    _struct = S.RenderOptions
+class RenderOptions(_LibraryConfig):
+    """dener_render_options (see render.h); colours are (r, g, b) tuples, title a str. Its fields
+    come from libdener_render's reflection (dener_render_options_field_info_get)."""
+    _struct_name = "RenderOptions"
     _default = "dener_render_options_default"
     _validate = "dener_render_options_validate"
-    _flags = frozenset({"show_edges", "show_cr_circles", "show_scale_bar", "show_legend", "show_arena",
-                        "show_time", "highlight_evader"})
-    _strings = frozenset({"title"})
     _render = True

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "internal.hpp"
+#include "options_fields.hpp"
 
 using dener::render::fail;
 using dener::render::guard;
@@ -35,6 +36,19 @@ DENER_RENDER_API dener_status dener_render_options_validate(const dener_render_o
   return guard(__func__, [&] {
     require_not_null(opts, "opts");
     (void)dener::render::read_options(opts);
+  });
+}
+
+DENER_RENDER_API dener_status dener_render_options_field_count(int32_t* count) {
+  return guard(__func__, [&] {
+    require_not_null(count, "count");
+    *count = static_cast<int32_t>(dener::render::options_reflection().rows.size());
+  });
+}
+
+DENER_RENDER_API dener_status dener_render_options_field_info_get(int32_t index, dener_config_field_info* info) {
+  return guard(__func__, [&] {
+    dener::boundary::field_info_get(dener::render::options_reflection(), index, info, "dener_render_options");
   });
 }
 

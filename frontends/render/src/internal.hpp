@@ -57,6 +57,7 @@ struct Options {
   std::string title;
 };
 
+// From the options' table (options_fields.hpp, options.cpp).
 dener_render_options default_options();
 // Reads and validates the caller's options (NULL = defaults).
 Options read_options(const dener_render_options* user);

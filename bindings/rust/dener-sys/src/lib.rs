@@ -166,23 +166,20 @@ opaque! {
 // Structs
 // ---------------------------------------------------------------------------------------------
 
-/// A config struct (one the library describes by reflection): the `#[repr(C)]` mirror, its
-/// `dener_config_kind`, and `field_layout()` listing its members, so that tests/layout.rs
-/// checks it against the library's own description (dener_config_field_info_get) with no
+/// A struct the libraries describe by reflection (dener_config_field_info_get,
+/// dener_render_options_field_info_get): the `#[repr(C)]` mirror and `field_layout()` listing its
+/// members, so that tests/layout.rs checks it against the library's own description with no
 /// second list of fields to keep.
-macro_rules! config_struct {
-    ($(#[$attr:meta])* $name:ident = $kind:expr => { $(pub $field:ident: $ty:ty,)* }) => {
+macro_rules! reflected_struct {
+    ($(#[$attr:meta])* $name:ident => { $($(#[$fattr:meta])* pub $field:ident: $ty:ty,)* }) => {
         $(#[$attr])*
         #[repr(C)]
         pub struct $name {
             pub struct_size: u32,
-            $(pub $field: $ty,)*
+            $($(#[$fattr])* pub $field: $ty,)*
         }
 
         impl $name {
-            /// Its `dener_config_kind`.
-            pub const CONFIG_KIND: dener_config_kind = $kind;
-
             /// (name, offset, size) of every member after struct_size, in order.
             pub fn field_layout() -> Vec<(&'static str, usize, usize)> {
                 let value = std::mem::MaybeUninit::<$name>::uninit();
@@ -193,6 +190,18 @@ macro_rules! config_struct {
                     (stringify!($field), field as usize - base as usize, std::mem::size_of::<$ty>())
                 }),*]
             }
+        }
+    };
+}
+
+/// A config struct of libdener: a reflected_struct! with its `dener_config_kind`.
+macro_rules! config_struct {
+    ($(#[$attr:meta])* $name:ident = $kind:expr => { $(pub $field:ident: $ty:ty,)* }) => {
+        reflected_struct! { $(#[$attr])* $name => { $(pub $field: $ty,)* } }
+
+        impl $name {
+            /// Its `dener_config_kind`.
+            pub const CONFIG_KIND: dener_config_kind = $kind;
         }
     };
 }

@@ -1,6 +1,6 @@
 //! libdener_render's C ABI (dener/render.h). Its errors are in dener_render_last_error(), not
 //! dener_last_error().
-use crate::{c_char, dener_status, dener_world};
+use crate::{c_char, dener_config_field_info, dener_status, dener_world};
 use std::marker::{PhantomData, PhantomPinned};
 
 /// The ABI major these declarations were written for (`DENER_RENDER_ABI_VERSION`).
@@ -17,32 +17,34 @@ pub struct dener_render_recorder {
     _marker: PhantomData<(*mut u8, PhantomPinned)>,
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct dener_render_options {
-    pub struct_size: u32,
-    pub width: i32,
-    pub height: i32,
-    pub margin: i32,
-    pub view_half_size: f64,
-    pub view_center: [f64; 2],
-    pub show_edges: i32,
-    pub show_cr_circles: i32,
-    pub show_scale_bar: i32,
-    pub show_legend: i32,
-    pub show_arena: i32,
-    pub show_time: i32,
-    pub highlight_evader: i32,
-    pub line_thickness: i32,
-    pub font_scale: f64,
-    /// NUL-terminated ASCII or NULL; copied by every call that takes the options.
-    pub title: *const c_char,
-    pub pursuer_rgb: [u8; 3],
-    pub evader_rgb: [u8; 3],
-    pub obstacle_rgb: [u8; 3],
-    pub edge_rgb: [u8; 3],
-    pub background_rgb: [u8; 3],
-    pub text_rgb: [u8; 3],
+reflected_struct! {
+    /// The renderer describes it itself (dener_render_options_field_info_get); tests/layout.rs
+    /// checks this mirror against that description and against the C compiler.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    dener_render_options => {
+        pub width: i32,
+        pub height: i32,
+        pub margin: i32,
+        pub view_half_size: f64,
+        pub view_center: [f64; 2],
+        pub show_edges: i32,
+        pub show_cr_circles: i32,
+        pub show_scale_bar: i32,
+        pub show_legend: i32,
+        pub show_arena: i32,
+        pub show_time: i32,
+        pub highlight_evader: i32,
+        pub line_thickness: i32,
+        pub font_scale: f64,
+        /// NUL-terminated ASCII or NULL; copied by every call that takes the options.
+        pub title: *const c_char,
+        pub pursuer_rgb: [u8; 3],
+        pub evader_rgb: [u8; 3],
+        pub obstacle_rgb: [u8; 3],
+        pub edge_rgb: [u8; 3],
+        pub background_rgb: [u8; 3],
+        pub text_rgb: [u8; 3],
+    }
 }
 
 #[repr(C)]
@@ -67,6 +69,11 @@ extern "C" {
 
     pub fn dener_render_options_default(opts: *mut dener_render_options, struct_size: usize) -> dener_status;
     pub fn dener_render_options_validate(opts: *const dener_render_options) -> dener_status;
+    pub fn dener_render_options_field_count(count: *mut i32) -> dener_status;
+    pub fn dener_render_options_field_info_get(
+        index: i32,
+        info: *mut dener_config_field_info,
+    ) -> dener_status;
     pub fn dener_render_layout_get(
         world: *const dener_world,
         opts: *const dener_render_options,

@@ -38,7 +38,8 @@ macro_rules! layout {
     }};
 }
 
-// A config struct's layout from the member list its config_struct! definition keeps.
+// A reflected struct's layout from the member list its reflected_struct! (or config_struct!)
+// definition keeps.
 macro_rules! config_layout {
     ($t:ident) => {{
         let mut fields = vec![("struct_size", 0, size_of::<u32>())];
@@ -99,12 +100,7 @@ fn rust_layouts() -> Vec<Layout> {
     ];
     #[cfg(feature = "render")]
     v.extend(vec![
-        layout!(dener_render_options {
-            struct_size, width, height, margin, view_half_size, view_center, show_edges,
-            show_cr_circles, show_scale_bar, show_legend, show_arena, show_time,
-            highlight_evader, line_thickness, font_scale, title, pursuer_rgb, evader_rgb,
-            obstacle_rgb, edge_rgb, background_rgb, text_rgb,
-        }),
+        config_layout!(dener_render_options),
         layout!(dener_render_layout {
             struct_size, width, height, view_half_size, pixels_per_metre, center_col,
             center_row, scale_bar_metres, scale_bar_pixels, scale_bar_col, scale_bar_row,
@@ -226,7 +222,8 @@ fn probe() -> Probe {
 #[test]
 fn struct_layouts_match_the_c_compiler() {
     let p = probe();
-    let rust: Vec<Layout> = rust_layouts().into_iter().filter(|l| !CONFIG_STRUCTS.contains(&l.name)).collect();
+    let rust: Vec<Layout> =
+        rust_layouts().into_iter().filter(|l| !CONFIG_STRUCTS.contains(&l.name)).collect();
     let rust_names: Vec<&str> = rust.iter().map(|l| l.name).collect();
     let c_names: Vec<&str> = p.structs.keys().map(String::as_str).collect();
     let mut sorted = rust_names.clone();
@@ -260,18 +257,50 @@ fn config_structs_match_the_library() {
         assert_eq!(l.size, size, "{}: size Rust vs the library", name);
         let mut n = 0i32;
         assert_eq!(unsafe { dener_config_field_count(kind, &mut n) }, DENER_OK);
-        let mut library = vec![("struct_size".to_string(), 0usize, 4usize)];
-        for i in 0..n {
-            let mut info: dener_config_field_info = unsafe { std::mem::zeroed() };
-            info.struct_size = size_of::<dener_config_field_info>() as u32;
-            assert_eq!(unsafe { dener_config_field_info_get(kind, i, &mut info) }, DENER_OK);
-            let field = unsafe { std::ffi::CStr::from_ptr(info.name) }.to_str().unwrap().to_string();
-            library.push((field, info.offset as usize, info.size as usize));
-        }
+        let library = library_fields(n, |i, f| unsafe { dener_config_field_info_get(kind, i, f) });
         let rust_fields: Vec<(String, usize, usize)> =
             l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
         assert_eq!(rust_fields, library, "{}: (field, offset, size) Rust vs the library", name);
     }
+}
+
+/// (name, offset, size) of every member as a library's reflection reports it, struct_size first.
+fn library_fields(
+    count: i32,
+    info: impl Fn(i32, &mut dener_config_field_info) -> dener_status,
+) -> Vec<(String, usize, usize)> {
+    let mut out = vec![("struct_size".to_string(), 0usize, 4usize)];
+    for i in 0..count {
+        let mut f: dener_config_field_info = unsafe { std::mem::zeroed() };
+        f.struct_size = size_of::<dener_config_field_info>() as u32;
+        assert_eq!(info(i, &mut f), DENER_OK);
+        let field = unsafe { std::ffi::CStr::from_ptr(f.name) }.to_str().unwrap().to_string();
+        out.push((field, f.offset as usize, f.size as usize));
+    }
+    out
+}
+
+/// dener_render_options has the renderer's layout: each member's name, offset and size as
+/// dener_render_options_field_info_get reports them, in order, and a size the library accepts.
+/// (struct_layouts_match_the_c_compiler checks it against the C compiler too.)
+#[cfg(feature = "render")]
+#[test]
+fn render_options_match_the_library() {
+    let rust = rust_layouts();
+    let l =
+        rust.iter().find(|l| l.name == "dener_render_options").expect("dener_render_options in rust_layouts");
+    let mut n = 0i32;
+    assert_eq!(unsafe { dener_render_options_field_count(&mut n) }, DENER_OK);
+    let library = library_fields(n, |i, f| unsafe { dener_render_options_field_info_get(i, f) });
+    let rust_fields: Vec<(String, usize, usize)> =
+        l.fields.iter().map(|&(f, o, s)| (f.to_string(), o, s)).collect();
+    assert_eq!(rust_fields, library, "dener_render_options: (field, offset, size) Rust vs the library");
+    let mut opts = MaybeUninit::<dener_render_options>::zeroed();
+    assert_eq!(
+        unsafe { dener_render_options_default(opts.as_mut_ptr(), l.size) },
+        DENER_OK,
+        "size Rust vs the library"
+    );
 }
 
 #[test]

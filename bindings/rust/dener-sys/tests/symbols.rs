@@ -41,7 +41,8 @@ fn declared() -> Vec<(&'static str, *const ())> {
     #[cfg(feature = "render")]
     v.extend(functions![
         dener_render_abi_version, dener_render_last_error, dener_render_options_default,
-        dener_render_options_validate, dener_render_layout_get, dener_render_snapshot_png,
+        dener_render_options_validate, dener_render_options_field_count,
+        dener_render_options_field_info_get, dener_render_layout_get, dener_render_snapshot_png,
         dener_render_snapshot_rgb, dener_render_recorder_create, dener_render_recorder_destroy,
         dener_render_recorder_capture, dener_render_recorder_frame_count_get,
         dener_render_recorder_clear, dener_render_recorder_frame_rgb,

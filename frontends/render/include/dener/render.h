@@ -153,6 +153,22 @@ DENER_RENDER_API dener_status dener_render_options_default(dener_render_options*
  * names the first offending field), DENER_ERR_STRUCT_SIZE. */
 DENER_RENDER_API dener_status dener_render_options_validate(const dener_render_options* opts);
 
+/* Reflection: the library describes every field of dener_render_options itself (name, type,
+ * offset, size, range, default and a one-line doc, in the struct's order), with dener.h's
+ * dener_config_field_info, as libdener describes its config structs. Bindings build their
+ * options classes from it. Its fields' types: INT32, DOUBLE (view_center: count 2), BOOL with
+ * DENER_RANGE_CLOSED (the flags take 0 or 1 only), STRING (title: min and max bound its
+ * length) and UINT8 (the colours: count 3). Strings it returns are static. */
+
+/* *count receives the number of fields of dener_render_options (struct_size not counted). */
+DENER_RENDER_API dener_status dener_render_options_field_count(int32_t* count);
+
+/* Field `index` (0 .. count-1, in the struct's order) into *info; the caller sets
+ * info->struct_size to sizeof(dener_config_field_info). Its default_value is what
+ * dener_render_options_default writes. Errors: DENER_ERR_INVALID_ARGUMENT for an index out of
+ * range, DENER_ERR_STRUCT_SIZE. */
+DENER_RENDER_API dener_status dener_render_options_field_info_get(int32_t index, dener_config_field_info* info);
+
 /* The pixel geometry the options give for a world (see "Geometry" above). */
 typedef struct dener_render_layout {
   uint32_t struct_size;    /* set by the caller to sizeof(dener_render_layout) */
