@@ -16,6 +16,7 @@ idlc_generate(TARGET dener_dds_idl
 add_library(dener_dds SHARED
   src/api.cpp
   src/node.cpp
+  src/options.cpp
   src/support.cpp
 )
 add_library(dener::dds ALIAS dener_dds)

@@ -2,11 +2,12 @@
 // status and a message in dener_dds_last_error().
 #include <cmath>
 #include <cstring>
-#include <set>
 #include <string>
 
 #include "internal.hpp"
+#include "options_fields.hpp"
 
+using dener_dds::check_text;
 using dener_dds::Node;
 
 struct dener_dds_node {
@@ -32,68 +33,6 @@ void check_drone(const dener_dds_node* node, int32_t drone) {
     invalid("drone " + std::to_string(drone) + " is not in 0 .. " + std::to_string(node->impl.n_drones() - 1));
 }
 
-// A bounded C string: at most max bytes before the NUL, printable ASCII.
-void check_text(const char* s, size_t max, const char* what) {
-  const size_t n = strnlen(s, max + 1);
-  if (n > max) invalid(std::string(what) + " is longer than " + std::to_string(max) + " bytes");
-  for (size_t i = 0; i < n; ++i)
-    if (s[i] < 0x20 || s[i] > 0x7e) invalid(std::string(what) + " must be printable ASCII");
-}
-
-void check_name(const char* s, int32_t i) {
-  const std::string where = "drone_names[" + std::to_string(i) + "]";
-  require_not_null(s, where.c_str());
-  const size_t n = strnlen(s, 64);
-  if (n == 0 || n > 63) invalid(where + " must have 1 .. 63 characters");
-  const auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
-  if (!alpha(s[0])) invalid(where + " = \"" + std::string(s, n) + "\" must start with a letter");
-  for (size_t k = 0; k < n; ++k)
-    if (!(alpha(s[k]) || (s[k] >= '0' && s[k] <= '9') || s[k] == '_'))
-      invalid(where + " = \"" + std::string(s, n) + "\" may hold only letters, digits and '_' (it becomes a topic name)");
-}
-
-dener_dds_options default_options() {
-  dener_dds_options o;
-  std::memset(&o, 0, sizeof o);
-  o.struct_size = static_cast<uint32_t>(sizeof o);
-  o.mode = DENER_DDS_NATIVE;
-  o.role = DENER_DDS_GROUND;
-  o.setpoint_type = DENER_DDS_SETPOINT_POSITION;
-  o.domain_id = 0;
-  o.config = nullptr;
-  o.drone_names = nullptr;
-  o.n_drones = 0;
-  o.frame_id = nullptr;
-  return o;
-}
-
-// The options the caller's struct_size covers, the rest from the defaults.
-dener_dds_options read_options(const dener_dds_options* in) {
-  return dener::boundary::read_sized(in, dener_dds::kOptionsV1Size, default_options(), "opts");
-}
-
-void validate(const dener_dds_options& o) {
-  if (o.mode != DENER_DDS_NATIVE && o.mode != DENER_DDS_ROS2)
-    invalid("mode = " + std::to_string(o.mode) + " is not DENER_DDS_NATIVE (0) or DENER_DDS_ROS2 (1)");
-  if (o.role != DENER_DDS_GROUND && o.role != DENER_DDS_PROXY)
-    invalid("role = " + std::to_string(o.role) + " is not DENER_DDS_GROUND (0) or DENER_DDS_PROXY (1)");
-  if (o.setpoint_type != DENER_DDS_SETPOINT_POSITION && o.setpoint_type != DENER_DDS_SETPOINT_FULL_STATE)
-    invalid("setpoint_type = " + std::to_string(o.setpoint_type) +
-            " is not DENER_DDS_SETPOINT_POSITION (0) or DENER_DDS_SETPOINT_FULL_STATE (1)");
-  // 232: the largest domain whose ports fit Cyclone's default port mapping (7400 + 250 d).
-  if (o.domain_id > 232) invalid("domain_id = " + std::to_string(o.domain_id) + " is not in 0 .. 232");
-  if (o.n_drones < 1 || o.n_drones > 1024) invalid("n_drones = " + std::to_string(o.n_drones) + " is not in 1 .. 1024");
-  require_not_null(o.drone_names, "drone_names");
-  std::set<std::string> seen;
-  for (int32_t i = 0; i < o.n_drones; ++i) {
-    check_name(o.drone_names[i], i);
-    if (!seen.insert(o.drone_names[i]).second)
-      invalid("drone_names[" + std::to_string(i) + "] = \"" + o.drone_names[i] + "\" appears twice");
-  }
-  if (o.frame_id) check_text(o.frame_id, 255, "frame_id");
-  if (o.config && o.config[0] == '\0') invalid("config is \"\": pass NULL for Cyclone's default rule");
-}
-
 bool finite(std::initializer_list<double> v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
@@ -113,7 +52,21 @@ DENER_DDS_API double dener_dds_clock_realtime(void) { return dener_dds::realtime
 
 DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, size_t struct_size) {
   return guard(__func__, [&] {
-    dener::boundary::write_default(opts, "opts", struct_size, dener_dds::kOptionsV1Size, default_options());
+    dener::boundary::write_default(opts, "opts", struct_size, dener_dds::kOptionsV1Size,
+                                   dener_dds::default_options());
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_options_field_count(int32_t* count) {
+  return guard(__func__, [&] {
+    require_not_null(count, "count");
+    *count = static_cast<int32_t>(dener_dds::options_reflection().rows.size());
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_options_field_info_get(int32_t index, dener_config_field_info* info) {
+  return guard(__func__, [&] {
+    dener::boundary::field_info_get(dener_dds::options_reflection(), index, info, "dener_dds_options");
   });
 }
 
@@ -121,8 +74,8 @@ DENER_DDS_API dener_status dener_dds_node_create(const dener_dds_options* opts, 
   return guard(__func__, [&] {
     require_not_null(out, "out");
     *out = nullptr;
-    const dener_dds_options o = read_options(opts);
-    validate(o);
+    const dener_dds_options o = dener_dds::read_options(opts);
+    dener_dds::validate(o);
     *out = new dener_dds_node(o);
   });
 }

@@ -140,7 +140,27 @@ typedef struct dener_dds_options {
   const char* frame_id;
 } dener_dds_options;
 
+/* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
+ * it. Errors: DENER_ERR_STRUCT_SIZE (*opts is not written). */
 DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, size_t struct_size);
+
+/* Reflection: the library describes every field of dener_dds_options itself (name, type,
+ * offset, size, range, default, enum names and a one-line doc, in the struct's order), with
+ * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
+ * types: ENUM (mode, role, setpoint_type: names "native" / "ros2", "ground" / "proxy",
+ * "position" / "full_state"), UINT32 (domain_id), STRING (config, frame_id: min and max bound
+ * their length), STRING_LIST (drone_names: its length is n_drones, the INT32 field after it;
+ * min and max bound each name's length). n_drones' default, 0, is outside its range: it must
+ * be set. Strings it returns are static. */
+
+/* *count receives the number of fields of dener_dds_options (struct_size not counted). */
+DENER_DDS_API dener_status dener_dds_options_field_count(int32_t* count);
+
+/* Field `index` (0 .. count-1, in the struct's order) into *info; the caller sets
+ * info->struct_size to sizeof(dener_config_field_info). Its default_value is what
+ * dener_dds_options_default writes. Errors: DENER_ERR_INVALID_ARGUMENT for an index out of
+ * range, DENER_ERR_STRUCT_SIZE. */
+DENER_DDS_API dener_status dener_dds_options_field_info_get(int32_t index, dener_config_field_info* info);
 
 typedef struct dener_dds_node dener_dds_node;
 
