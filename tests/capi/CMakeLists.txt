@@ -76,3 +76,21 @@ target_compile_options(dener_boundary_c_test PRIVATE -std=c99 -Wall -Wextra -ped
 add_test(NAME capi_boundary_c99 COMMAND dener_boundary_c_test)
 set_tests_properties(capi_boundary_c99 PROPERTIES LABELS "${_dener_boundary_labels}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+
+# The front ends' options described by their libraries (dener_render_options_field_*, and
+# dener_dds_options_field_* when libdener_dds is built) from plain C99: every member against
+# this compiler's offsetof and sizeof, the defaults against *_options_default, each bound, and
+# the error paths.
+add_executable(dener_options_fields_c_test test_options_fields_c.c)
+target_link_libraries(dener_options_fields_c_test PRIVATE dener dener_render)
+set(_dener_options_labels capi render)
+if(DENER_BUILD_DDS)
+  target_link_libraries(dener_options_fields_c_test PRIVATE dener_dds)
+  target_compile_definitions(dener_options_fields_c_test PRIVATE DENER_TEST_DDS)
+  list(APPEND _dener_options_labels dds)
+endif()
+set_target_properties(dener_options_fields_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_options_fields_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_options_fields_c99 COMMAND dener_options_fields_c_test)
+set_tests_properties(capi_options_fields_c99 PROPERTIES LABELS "${_dener_options_labels}"
+  ENVIRONMENT_MODIFICATION "DISPLAY=unset:")

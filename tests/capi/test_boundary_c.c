@@ -21,25 +21,6 @@
 #include "dener/dds.h"
 #endif
 
-typedef const char* (*last_error_fn)(void);
-
-/* got == want, and the library's own last error is non-empty and names `field`. */
-static int check_lib_error_impl(dener_status got, dener_status want, last_error_fn last, const char* field,
-                                const char* what, const char* file, int line) {
-  const char* msg = last();
-  if (got == want && msg != NULL && msg[0] != '\0' && names_field(msg, field)) {
-    ++g_passed;
-    return 1;
-  }
-  ++g_failed;
-  fprintf(stderr, "%s:%d: FAILED: %s\n    got %s (%d), want %s (%d), field \"%s\", message \"%s\"\n", file, line,
-          what, dener_status_name(got), (int)got, dener_status_name(want), (int)want, field, msg ? msg : "(null)");
-  return 0;
-}
-
-#define CHECK_LIB_ERROR(call, code, last, field) \
-  check_lib_error_impl((call), (code), (last), (field), #call, __FILE__, __LINE__)
-
 /* ----- scratch memory, larger than any struct, with a pattern to see what was written ----- */
 
 #define SCRATCH_BYTES 1024
