@@ -24,10 +24,8 @@ namespace dener::core {
 using boundary::kInf;
 using boundary::kNoNames;
 using boundary::Names;
-using boundary::number_text;
 using boundary::Range;
 using boundary::Real3;
-using boundary::real_rule;
 
 // Checks one field's value against its table row; throws Error(invalid_argument) with
 // "<what>: <name> = <value> <rule>", e.g. "world config: n_pursuers = 0 is outside [1, 10000]".
