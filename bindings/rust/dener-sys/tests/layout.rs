@@ -222,8 +222,7 @@ fn probe() -> Probe {
 #[test]
 fn struct_layouts_match_the_c_compiler() {
     let p = probe();
-    let rust: Vec<Layout> =
-        rust_layouts().into_iter().filter(|l| !CONFIG_STRUCTS.contains(&l.name)).collect();
+    let rust: Vec<Layout> = rust_layouts().into_iter().filter(|l| !CONFIG_STRUCTS.contains(&l.name)).collect();
     let rust_names: Vec<&str> = rust.iter().map(|l| l.name).collect();
     let c_names: Vec<&str> = p.structs.keys().map(String::as_str).collect();
     let mut sorted = rust_names.clone();
