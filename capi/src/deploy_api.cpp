@@ -38,12 +38,19 @@ const core::Deployment& deploy_of(const dener_deploy* d) {
 
 extern "C" {
 
-DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size,
-                                                   const dener_policy* policy) {
+DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    const double l = policy ? policy->p.world_config().arena_half_size : 1.0;
     dener::capi::write_default(cfg, struct_size, dener::capi::kDeployConfigV1Size,
-                               dener::capi::to_c(core::default_deploy_config(l)));
+                               dener::capi::to_c(core::default_deploy_config(1.0)));
+  });
+}
+
+DENER_API dener_status dener_policy_deploy_config_get(const dener_policy* policy, dener_deploy_config* cfg) {
+  return guard(__func__, [&] {
+    require_not_null(policy, "policy");
+    const size_t size = dener::capi::output_size(cfg, dener::capi::kDeployConfigV1Size, "cfg");
+    const double l = policy->p.world_config().arena_half_size;
+    dener::capi::write_sized(cfg, dener::capi::to_c(core::default_deploy_config(l)), size);
   });
 }
 

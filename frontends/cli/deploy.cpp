@@ -65,7 +65,8 @@ struct DistanceSample {
 
 dener_deploy_config make_config(const DeployOptions& opt, const dener_policy* policy, double arena) {
   dener_deploy_config cfg{};
-  check(dener_deploy_config_default(&cfg, sizeof cfg, policy), "dener_deploy_config_default");
+  cfg.struct_size = sizeof cfg;
+  check(dener_policy_deploy_config_get(policy, &cfg), "dener_policy_deploy_config_get");
   cfg.rate_hz = opt.rate;
   cfg.altitude = opt.z;
   cfg.world_scale = opt.scale;

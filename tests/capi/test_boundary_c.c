@@ -101,7 +101,7 @@ static dener_status world_default(void* p, size_t n) { return dener_world_config
 static dener_status vecenv_default(void* p, size_t n) { return dener_vecenv_config_default(p, n); }
 static dener_status trainer_default(void* p, size_t n) { return dener_trainer_config_default(p, n); }
 static dener_status eval_default(void* p, size_t n) { return dener_eval_config_default(p, n); }
-static dener_status deploy_default(void* p, size_t n) { return dener_deploy_config_default(p, n, NULL); }
+static dener_status deploy_default(void* p, size_t n) { return dener_deploy_config_default(p, n); }
 static dener_status render_default(void* p, size_t n) { return dener_render_options_default(p, n); }
 #ifdef DENER_TEST_DDS
 static dener_status dds_default(void* p, size_t n) { return dener_dds_options_default(p, n); }

@@ -124,7 +124,8 @@ static void remove_policy_file(void) {
 static dener_deploy_config default_cfg(const dener_policy* p) {
   dener_deploy_config c;
   memset(&c, 0, sizeof c);
-  dener_deploy_config_default(&c, sizeof c, p);
+  c.struct_size = sizeof c;
+  dener_policy_deploy_config_get(p, &c);
   return c;
 }
 
@@ -171,23 +172,61 @@ static dener_deploy_status status_of(const dener_deploy* d) {
  * Tests
  * =========================================================================================== */
 
-static void test_config_default(const dener_policy* p) {
+static void test_config_default(void) {
   dener_deploy_config c;
   memset(&c, 0, sizeof c);
-  CHECK_ERROR(dener_deploy_config_default(NULL, sizeof c, p), DENER_ERR_NULL_POINTER, "cfg");
-  CHECK_ERROR(dener_deploy_config_default(&c, sizeof c - 1, p), DENER_ERR_STRUCT_SIZE, "struct_size");
-  CHECK_ERROR(dener_deploy_config_default(&c, sizeof c + 8, p), DENER_ERR_STRUCT_SIZE, "struct_size");
+  CHECK_ERROR(dener_deploy_config_default(NULL, sizeof c), DENER_ERR_NULL_POINTER, "cfg");
+  CHECK_ERROR(dener_deploy_config_default(&c, sizeof c - 1), DENER_ERR_STRUCT_SIZE, "struct_size");
+  CHECK_ERROR(dener_deploy_config_default(&c, sizeof c + 8), DENER_ERR_STRUCT_SIZE, "struct_size");
   CHECK(c.struct_size == 0); /* untouched by the failed calls */
 
-  CHECK_OK(dener_deploy_config_default(&c, sizeof c, NULL));
+  CHECK_OK(dener_deploy_config_default(&c, sizeof c));
   CHECK(c.struct_size == sizeof c);
-  CHECK(c.fence_min[0] == -1.0 && c.fence_max[1] == 1.0); /* L = 1 without a policy */
-  CHECK_OK(dener_deploy_config_default(&c, sizeof c, p));
   CHECK(c.rate_hz == 20.0 && c.altitude == 0.5 && c.world_scale == 1.0);
-  CHECK(c.fence_min[0] == -2.0 && c.fence_min[1] == -2.0 && c.fence_min[2] == 0.0); /* the policy's L = 2 */
-  CHECK(c.fence_max[0] == 2.0 && c.fence_max[1] == 2.0 && c.fence_max[2] == 1.5);
+  CHECK(c.fence_min[0] == -1.0 && c.fence_min[1] == -1.0 && c.fence_min[2] == 0.0); /* L = 1 */
+  CHECK(c.fence_max[0] == 1.0 && c.fence_max[1] == 1.0 && c.fence_max[2] == 1.5);
   CHECK(c.max_step == 0.1 && c.stale_hold_s == 0.3 && c.stale_land_s == 1.5);
   CHECK(c.takeoff_speed == 0.3 && c.land_speed == 0.3 && c.pose_margin == 1.0 && c.horizon_steps == 1);
+}
+
+/* dener_policy_deploy_config_get: the defaults, with the fence of the policy's arena. */
+static void test_policy_config(const dener_policy* p) {
+  dener_deploy_config c, defaults, before;
+  dener_world_config w;
+  memset(&w, 0, sizeof w);
+  w.struct_size = sizeof w;
+  CHECK_OK(dener_policy_world_config_get(p, &w));
+  CHECK(w.arena_half_size == 2.0); /* make_policy_file's world */
+  memset(&defaults, 0, sizeof defaults);
+  CHECK_OK(dener_deploy_config_default(&defaults, sizeof defaults));
+
+  /* Errors: *cfg is left as it was. */
+  memset(&c, 0x5a, sizeof c);
+  c.struct_size = sizeof c;
+  memcpy(&before, &c, sizeof c); /* padding included */
+  CHECK_ERROR(dener_policy_deploy_config_get(NULL, &c), DENER_ERR_NULL_POINTER, "policy");
+  CHECK_ERROR(dener_policy_deploy_config_get(p, NULL), DENER_ERR_NULL_POINTER, "cfg");
+  CHECK(memcmp(&c, &before, sizeof c) == 0);
+  c.struct_size = 0;
+  CHECK_ERROR(dener_policy_deploy_config_get(p, &c), DENER_ERR_STRUCT_SIZE, "cfg->struct_size");
+  c.struct_size = (uint32_t)sizeof c - 1;
+  CHECK_ERROR(dener_policy_deploy_config_get(p, &c), DENER_ERR_STRUCT_SIZE, "cfg->struct_size");
+  c.struct_size = (uint32_t)sizeof c + 8;
+  CHECK_ERROR(dener_policy_deploy_config_get(p, &c), DENER_ERR_STRUCT_SIZE, "cfg->struct_size");
+  c.struct_size = sizeof c;
+  CHECK(memcmp(&c, &before, sizeof c) == 0);
+
+  c.struct_size = sizeof c;
+  CHECK_OK(dener_policy_deploy_config_get(p, &c));
+  CHECK(c.struct_size == sizeof c);
+  CHECK(c.fence_min[0] == -w.arena_half_size && c.fence_min[1] == -w.arena_half_size && c.fence_min[2] == 0.0);
+  CHECK(c.fence_max[0] == w.arena_half_size && c.fence_max[1] == w.arena_half_size && c.fence_max[2] == 1.5);
+  /* Every other field is dener_deploy_config_default's. */
+  CHECK(c.rate_hz == defaults.rate_hz && c.altitude == defaults.altitude && c.world_scale == defaults.world_scale);
+  CHECK(c.max_step == defaults.max_step && c.stale_hold_s == defaults.stale_hold_s &&
+        c.stale_land_s == defaults.stale_land_s);
+  CHECK(c.takeoff_speed == defaults.takeoff_speed && c.land_speed == defaults.land_speed &&
+        c.pose_margin == defaults.pose_margin && c.horizon_steps == defaults.horizon_steps);
 }
 
 static void test_create(dener_policy* p) {
@@ -470,7 +509,8 @@ static void test_no_allocation(dener_policy* p) {
 int main(void) {
   dener_policy* p = NULL;
   if (make_policy_file() && CHECK_OK(dener_policy_load(g_policy_path, &p))) {
-    test_config_default(p);
+    test_config_default();
+    test_policy_config(p);
     test_create(p);
     test_rejections(p);
     test_flight(p);

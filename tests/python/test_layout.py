@@ -88,10 +88,8 @@ def test_the_library_accepts_the_mirrors_sizes(raw, render_lib):
                             (S.TrainerConfig, "dener_trainer_config_default", raw),
                             (S.EvalConfig, "dener_eval_config_default", raw),
                             (S.RunConfig, "dener_run_config_default", raw),
+                            (S.DeployConfig, "dener_deploy_config_default", raw),
                             (S.RenderOptions, "dener_render_options_default", render_lib)):
         s = struct()
         getattr(lib, fn)(C.byref(s), C.sizeof(s))
         assert s.struct_size == C.sizeof(struct)
-    d = S.DeployConfig()
-    raw.dener_deploy_config_default(C.byref(d), C.sizeof(d), None)
-    assert d.struct_size == C.sizeof(S.DeployConfig)

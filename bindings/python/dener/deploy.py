@@ -33,9 +33,13 @@ class DeployConfig(_LibraryConfig):
 
     def __init__(self, policy=None, _c=None, **overrides):
         if _c is None:
-            c = S.DeployConfig()
-            _lib.dener_lib().dener_deploy_config_default(C.byref(c), C.sizeof(c),
-                                                         None if policy is None else policy.handle)
+            lib = _lib.dener_lib()
+            if policy is None:
+                c = S.DeployConfig()
+                lib.dener_deploy_config_default(C.byref(c), C.sizeof(c))
+            else:  # the defaults with the fence of the policy's arena
+                c = S.sized(S.DeployConfig)
+                lib.dener_policy_deploy_config_get(policy.handle, C.byref(c))
             _c = c
         super().__init__(_c=_c, **overrides)
 

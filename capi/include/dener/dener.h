@@ -1027,15 +1027,17 @@ typedef enum dener_deploy_mode {
 #define DENER_DEPLOY_MODE_COUNT 7
 
 typedef struct dener_deploy_config {
-  uint32_t struct_size; /* set by dener_deploy_config_default */
+  uint32_t struct_size; /* set by dener_deploy_config_default (or by the caller for
+                         * dener_policy_deploy_config_get) */
   double rate_hz;       /* tick rate (0, 1000]; ramps advance speed / rate_hz per tick, and vx/vy
                          * use it. Default 20 (stream at >= 10 Hz: the Crazyflie's commander
                          * watchdog levels out after 500 ms) */
   double altitude;      /* flight z in metres, above fence_min[2] and <= fence_max[2]; default 0.5 */
   double world_scale;   /* metres per world unit (> 0); default 1. The default fence uses 1:
                          * set the fence again after changing it */
-  double fence_min[3];  /* geofence box in metres; default (-L, -L, 0) with L the policy's arena
-                         * half size. fence_min[2] is the ground that LAND ramps down to */
+  double fence_min[3];  /* geofence box in metres; default (-L, -L, 0) with L = 1, or the
+                         * policy's arena half size (dener_policy_deploy_config_get).
+                         * fence_min[2] is the ground that LAND ramps down to */
   double fence_max[3];  /* default (L, L, 1.5); each > the matching fence_min */
   double max_step;      /* largest change of a setpoint per tick (3-D), metres (> 0); default 0.1 */
   double stale_hold_s;  /* pose older than this (> 0) -> HOLD; default 0.3 */
@@ -1074,10 +1076,15 @@ typedef struct dener_deploy_status {
 
 typedef struct dener_deploy dener_deploy;
 
-/* Fill *cfg with the defaults (struct_size as the caller compiled it). policy may be NULL:
- * the fence then assumes arena half size L = 1. */
-DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size,
-                                                   const dener_policy* policy);
+/* Fill *cfg with the defaults (struct_size as the caller compiled it), the fence for an arena
+ * half size L = 1. For a policy's arena: dener_policy_deploy_config_get. */
+DENER_API dener_status dener_deploy_config_default(dener_deploy_config* cfg, size_t struct_size);
+
+/* The defaults of dener_deploy_config_default with the fence of the policy's world: (-L, -L, 0)
+ * .. (L, L, 1.5) with L its arena_half_size. The caller sets cfg->struct_size (only that many
+ * bytes are written). Errors: DENER_ERR_NULL_POINTER for policy or cfg, DENER_ERR_STRUCT_SIZE;
+ * on error *cfg is unchanged. */
+DENER_API dener_status dener_policy_deploy_config_get(const dener_policy* policy, dener_deploy_config* cfg);
 
 /* Make a controller for `policy`, which it borrows: the policy must outlive the controller and
  * must not be used elsewhere while the controller ticks. All pursuers start WAITING. Invalid

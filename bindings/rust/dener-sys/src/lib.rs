@@ -705,10 +705,10 @@ extern "C" {
     pub fn dener_run_config_get(run: *const dener_run, cfg: *mut dener_run_config) -> dener_status;
     pub fn dener_run_trainer_get(run: *mut dener_run, trainer: *mut *mut dener_trainer) -> dener_status;
 
-    pub fn dener_deploy_config_default(
-        cfg: *mut dener_deploy_config,
-        struct_size: usize,
+    pub fn dener_deploy_config_default(cfg: *mut dener_deploy_config, struct_size: usize) -> dener_status;
+    pub fn dener_policy_deploy_config_get(
         policy: *const dener_policy,
+        cfg: *mut dener_deploy_config,
     ) -> dener_status;
     pub fn dener_deploy_create(
         policy: *mut dener_policy,

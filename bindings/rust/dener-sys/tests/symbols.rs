@@ -33,10 +33,10 @@ fn declared() -> Vec<(&'static str, *const ())> {
         dener_run_config_default, dener_run_config_validate, dener_run_create, dener_run_open,
         dener_run_destroy, dener_run_train, dener_run_evaluate, dener_run_info_get,
         dener_run_config_get, dener_run_trainer_get,
-        dener_deploy_config_default, dener_deploy_create, dener_deploy_destroy,
-        dener_deploy_counts_get, dener_deploy_pose_set, dener_deploy_obstacles_set,
-        dener_deploy_takeoff, dener_deploy_land, dener_deploy_estop, dener_deploy_tick,
-        dener_deploy_status_get,
+        dener_deploy_config_default, dener_policy_deploy_config_get, dener_deploy_create,
+        dener_deploy_destroy, dener_deploy_counts_get, dener_deploy_pose_set,
+        dener_deploy_obstacles_set, dener_deploy_takeoff, dener_deploy_land, dener_deploy_estop,
+        dener_deploy_tick, dener_deploy_status_get,
     ];
     #[cfg(feature = "render")]
     v.extend(functions![

@@ -45,8 +45,9 @@ impl DeployMode {
     }
 }
 
-/// `dener_deploy_config` from `dener_deploy_config_default` (for a policy: its arena sets the
-/// default geofence), with builder methods; `DerefMut` reaches every C field.
+/// `dener_deploy_config` from `dener_deploy_config_default` (for a policy:
+/// `dener_policy_deploy_config_get`, whose arena sets the default geofence), with builder
+/// methods; `DerefMut` reaches every C field.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DeployConfig {
     raw: sys::dener_deploy_config,
@@ -63,14 +64,19 @@ macro_rules! setters {
 }
 
 impl DeployConfig {
-    /// The defaults for `policy` (None: a fence for arena half size 1).
+    /// The defaults for `policy` (its arena sets the fence: `dener_policy_deploy_config_get`;
+    /// None: `dener_deploy_config_default`, a fence for arena half size 1).
     pub fn new(policy: Option<&Policy>) -> Result<DeployConfig> {
         crate::check_abi()?;
         // Numbers only: zero is a valid bit pattern, and the library sets every field.
         let mut raw: sys::dener_deploy_config = unsafe { std::mem::zeroed() };
-        let p = policy.map_or(std::ptr::null(), |p| p.as_ptr() as *const sys::dener_policy);
-        check(unsafe {
-            sys::dener_deploy_config_default(&mut raw, size_of::<sys::dener_deploy_config>(), p)
+        let size = size_of::<sys::dener_deploy_config>();
+        check(match policy {
+            None => unsafe { sys::dener_deploy_config_default(&mut raw, size) },
+            Some(p) => {
+                raw.struct_size = size as u32;
+                unsafe { sys::dener_policy_deploy_config_get(p.as_ptr(), &mut raw) }
+            }
         })?;
         Ok(DeployConfig { raw })
     }
