@@ -224,7 +224,7 @@ void Deployment::load_world() {
   world_.set_state(pos_.data(), vel_.data(), obstacles_.data());
 }
 
-void Deployment::tick(double now, DeploySetpoint* out, size_t n_out) {
+void Deployment::check_tick(double now, const DeploySetpoint* out, size_t n_out) const {
   if (!std::isfinite(now)) invalid("now = " + num(now) + " is not finite");
   if (have_tick_ && now < last_now_)
     invalid("now = " + num(now) + " is earlier than the previous tick's " + num(last_now_));
@@ -232,81 +232,90 @@ void Deployment::tick(double now, DeploySetpoint* out, size_t n_out) {
   if (n_out < static_cast<size_t>(n_pursuers()))
     fail(Errc::buffer_too_small, "setpoints holds " + std::to_string(n_out) + " elements, needs n_pursuers = " +
                                      std::to_string(n_pursuers()));
+}
+
+void Deployment::tick(double now, DeploySetpoint* out, size_t n_out) {
+  check_tick(now, out, n_out);
   have_tick_ = true;
   last_now_ = now;
   ++status_.ticks;
   load_world();
+  for (int32_t i = 0; i < n_pursuers(); ++i) tick_pursuer(i, now, out[i]);
+}
 
-  const double ground = cfg_.fence_min[2];
-  const double altitude = cfg_.altitude;
-  for (int32_t i = 0; i < n_pursuers(); ++i) {
-    Drone& d = drones_[static_cast<size_t>(i)];
-    DeploySetpoint& sp = out[i];
-    sp = DeploySetpoint{};
-    sp.drone = i;
-    const double age = d.has_pose ? now - d.pose.t : std::numeric_limits<double>::infinity();
-    const bool fresh = age <= cfg_.stale_hold_s;
+void Deployment::tick_pursuer(int32_t i, double now, DeploySetpoint& sp) {
+  Drone& d = drones_[static_cast<size_t>(i)];
+  sp = DeploySetpoint{};
+  sp.drone = i;
+  const double age = d.has_pose ? now - d.pose.t : std::numeric_limits<double>::infinity();
+  start_takeoff_when_due(d, age <= cfg_.stale_hold_s);
+  follow_pose_age(d, age);
+  sp.mode = move_setpoint(i, d, sp);
+  report_position(d, sp);
+}
 
-    if (d.mode == DeployMode::waiting || d.mode == DeployMode::landed) {
-      if (d.has_pose) d.mode = DeployMode::landed;
-      if (d.takeoff_pending && fresh) {
-        // Takeoff starts where the drone is (inside the fence) and ramps z from there.
-        d.takeoff_pending = false;
-        d.mode = DeployMode::takeoff;
-        d.sx = std::clamp(d.pose.x, cfg_.fence_min[0], cfg_.fence_max[0]);
-        d.sy = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
-        d.sz = std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]);
-        d.has_setpoint = true;
-      }
-    }
-    if (d.mode == DeployMode::takeoff || d.mode == DeployMode::chase || d.mode == DeployMode::hold) {
-      if (age > cfg_.stale_land_s) {
-        begin_land(d);
-      } else if (!fresh) {
-        d.mode = DeployMode::hold;
-      } else if (d.mode == DeployMode::hold) {
-        d.mode = d.sz >= altitude ? DeployMode::chase : DeployMode::takeoff;
-      }
-    }
+void Deployment::start_takeoff_when_due(Drone& d, bool fresh) {
+  if (d.mode != DeployMode::waiting && d.mode != DeployMode::landed) return;
+  if (d.has_pose) d.mode = DeployMode::landed;
+  if (!d.takeoff_pending || !fresh) return;
+  // Takeoff starts where the drone is (inside the fence) and ramps z from there.
+  d.takeoff_pending = false;
+  d.mode = DeployMode::takeoff;
+  d.sx = std::clamp(d.pose.x, cfg_.fence_min[0], cfg_.fence_max[0]);
+  d.sy = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
+  d.sz = std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]);
+  d.has_setpoint = true;
+}
 
-    switch (d.mode) {
-      case DeployMode::takeoff: {
-        const double z = std::min(d.sz + cfg_.takeoff_speed / cfg_.rate_hz, altitude);
-        step_limited(d, d.sx, d.sy, z, sp);
-        if (d.sz >= altitude) d.mode = DeployMode::chase;
-        sp.mode = DeployMode::takeoff;
-        break;
-      }
-      case DeployMode::chase: {
-        double u[2];
-        world_.observe_agent(i, obs_.data());
-        policy_.act(i, obs_.data(), u);
-        const Vec2 q = predict_position(world_.config(), false, pos_[static_cast<size_t>(i)],
-                                        vel_[static_cast<size_t>(i)], u, cfg_.horizon_steps);
-        step_limited(d, q.x * cfg_.world_scale, q.y * cfg_.world_scale, altitude, sp);
-        sp.mode = DeployMode::chase;
-        break;
-      }
-      case DeployMode::land: {
-        const double z = std::max(d.sz - cfg_.land_speed / cfg_.rate_hz, ground);
-        step_limited(d, d.sx, d.sy, z, sp);
-        sp.mode = DeployMode::land;
-        if (d.sz <= ground) d.mode = DeployMode::landed;
-        break;
-      }
-      default:  // waiting, landed, hold, estop: no motion; the last setpoint (or the pose) is reported
-        sp.mode = d.mode;
-        break;
+void Deployment::follow_pose_age(Drone& d, double age) {
+  if (d.mode != DeployMode::takeoff && d.mode != DeployMode::chase && d.mode != DeployMode::hold) return;
+  const bool fresh = age <= cfg_.stale_hold_s;
+  if (age > cfg_.stale_land_s) {
+    begin_land(d);
+  } else if (!fresh) {
+    d.mode = DeployMode::hold;
+  } else if (d.mode == DeployMode::hold) {
+    d.mode = d.sz >= cfg_.altitude ? DeployMode::chase : DeployMode::takeoff;
+  }
+}
+
+DeployMode Deployment::move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp) {
+  switch (d.mode) {
+    case DeployMode::takeoff: {
+      const double z = std::min(d.sz + cfg_.takeoff_speed / cfg_.rate_hz, cfg_.altitude);
+      step_limited(d, d.sx, d.sy, z, sp);
+      if (d.sz >= cfg_.altitude) d.mode = DeployMode::chase;
+      return DeployMode::takeoff;
     }
-    if (d.has_setpoint) {
-      sp.x = d.sx;
-      sp.y = d.sy;
-      sp.z = d.sz;
-    } else if (d.has_pose) {
-      sp.x = std::clamp(d.pose.x, cfg_.fence_min[0], cfg_.fence_max[0]);
-      sp.y = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
-      sp.z = std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]);
+    case DeployMode::chase: {
+      double u[2];
+      world_.observe_agent(i, obs_.data());
+      policy_.act(i, obs_.data(), u);
+      const Vec2 q = predict_position(world_.config(), false, pos_[static_cast<size_t>(i)],
+                                      vel_[static_cast<size_t>(i)], u, cfg_.horizon_steps);
+      step_limited(d, q.x * cfg_.world_scale, q.y * cfg_.world_scale, cfg_.altitude, sp);
+      return DeployMode::chase;
     }
+    case DeployMode::land: {
+      const double z = std::max(d.sz - cfg_.land_speed / cfg_.rate_hz, cfg_.fence_min[2]);
+      step_limited(d, d.sx, d.sy, z, sp);
+      if (d.sz <= cfg_.fence_min[2]) d.mode = DeployMode::landed;
+      return DeployMode::land;
+    }
+    default:  // waiting, landed, hold, estop: no motion
+      return d.mode;
+  }
+}
+
+void Deployment::report_position(const Drone& d, DeploySetpoint& sp) const {
+  if (d.has_setpoint) {
+    sp.x = d.sx;
+    sp.y = d.sy;
+    sp.z = d.sz;
+  } else if (d.has_pose) {
+    sp.x = std::clamp(d.pose.x, cfg_.fence_min[0], cfg_.fence_max[0]);
+    sp.y = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
+    sp.z = std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]);
   }
 }
 

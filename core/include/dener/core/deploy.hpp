@@ -137,6 +137,18 @@ class Deployment {
   void step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out);
   void load_world();
 
+  // tick(), in its order: the arguments checked before anything changes, then per pursuer its
+  // mode (a pending takeoff starts on a fresh pose; a stale pose holds, then lands), its
+  // setpoint moved by that mode, and the position the setpoint reports.
+  void check_tick(double now, const DeploySetpoint* out, size_t n_out) const;
+  void tick_pursuer(int32_t i, double now, DeploySetpoint& sp);
+  void start_takeoff_when_due(Drone& d, bool fresh);
+  void follow_pose_age(Drone& d, double age);
+  // Returns the mode the setpoint reports: the one it was moved in (TAKEOFF and LAND report
+  // themselves on the tick that ends them).
+  DeployMode move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp);
+  void report_position(const Drone& d, DeploySetpoint& sp) const;
+
   learn::Policy& policy_;
   DeployConfig cfg_;
   World world_;              // the policy's world, used for its observation only
