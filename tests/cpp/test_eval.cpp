@@ -248,6 +248,36 @@ TEST_P(CppEvalCalls, BadArgumentsThrowTheLibrarysErrors) {
   EXPECT_EQ(moved.evaluate(eval_config(1, 5)).episodes.size(), 1u);
 }
 
+TEST_P(CppEvalCalls, TheJsonReportIsTheCApisText) {
+  const dener::EvalReport r = policy_->evaluate(eval_config(3, 5));
+  const dener::WorldConfig world = policy_->world_config();
+  const std::string text = dener::eval_report_json("the policy", world, r);
+
+  size_t length = 0;
+  dener::check(dener_eval_report_json("the policy", &world.c(), &r.summary, r.episodes.data(), r.episodes.size(),
+                                      nullptr, 0, &length));
+  std::string want(length + 1, '\0');
+  dener::check(dener_eval_report_json("the policy", &world.c(), &r.summary, r.episodes.data(), r.episodes.size(),
+                                      want.data(), want.size(), nullptr));
+  want.resize(length);
+  EXPECT_EQ(text, want);
+  EXPECT_EQ(text.size(), length);  // no NUL left inside
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_NE(text.find("\"policy\": \"the policy\""), std::string::npos) << text;
+
+  // Fewer rows than the summary's episodes: the library's size check.
+  dener::EvalReport short_rows = r;
+  short_rows.episodes.resize(2);
+  try {
+    dener::eval_report_json("the policy", world, short_rows);
+    ADD_FAILURE() << "2 rows accepted for 3 episodes";
+  } catch (const dener::Error& e) {
+    EXPECT_EQ(e.status(), DENER_ERR_BUFFER_TOO_SMALL);
+  }
+  short_rows.episodes.clear();  // no rows at all: too small as well, never NULL
+  EXPECT_THROW(dener::eval_report_json("the policy", world, short_rows), dener::Error);
+}
+
 INSTANTIATE_TEST_SUITE_P(Mpe, CppEvalCalls, ::testing::Values(DENER_OBS_MPE));
 
 }  // namespace

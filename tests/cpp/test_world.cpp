@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -191,6 +193,28 @@ TEST(CppConfig, AWorldReportsTheConfigItWasMadeWith) {
   EXPECT_EQ(info.obs_dim_pursuer, w.obs_dim(0));
   EXPECT_EQ(info.obs_dim_evader, w.obs_dim(5));
   EXPECT_EQ(info.obs_stride, w.obs_dim(0));
+}
+
+TEST(CppConfig, FieldsAreTheLibrarysReflectionInStructOrder) {
+  const std::vector<dener_config_field_info> fields = dener::config_fields(DENER_CONFIG_WORLD);
+  int32_t n = 0;
+  dener::check(dener_config_field_count(DENER_CONFIG_WORLD, &n));
+  ASSERT_EQ(fields.size(), static_cast<size_t>(n));
+  uint32_t last_offset = 0;
+  for (const dener_config_field_info& f : fields) {
+    EXPECT_EQ(f.struct_size, sizeof(dener_config_field_info));
+    EXPECT_GT(f.offset, last_offset) << f.name;  // struct order: after struct_size, ascending
+    last_offset = f.offset;
+  }
+  EXPECT_STREQ(fields.front().name, "n_pursuers");
+  EXPECT_EQ(fields.front().offset, offsetof(dener_world_config, n_pursuers));
+  EXPECT_EQ(fields.front().value_type, DENER_FIELD_INT32);
+  // Every kind has fields; an unknown kind is the library's error.
+  for (int32_t kind = 0; kind < DENER_CONFIG_KIND_COUNT; ++kind)
+    EXPECT_FALSE(dener::config_fields(static_cast<dener_config_kind>(kind)).empty()) << kind;
+  const auto unknown = static_cast<dener_config_kind>(DENER_CONFIG_KIND_COUNT);
+  const dener::Error e = expect_error([&] { dener::config_fields(unknown); });
+  EXPECT_EQ(e.status(), DENER_ERR_INVALID_ARGUMENT);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,11 +11,11 @@
 //    size checks apply: a span that is too small throws DENER_ERR_BUFFER_TOO_SMALL.
 //  - Where the C API accepts NULL ("skip this output", "keep this part"), an empty span means
 //    NULL. Where it does not, an empty span is reported as too small (not as NULL).
-//  - Thread safety is the C API's: one handle (World, VecEnv, WorldView, Trainer, Policy) per
-//    thread at a time.
-//  - Callbacks (Trainer::train, Policy::evaluate) may throw: the exception is caught before it
-//    reaches the C library, the call is stopped, and the exception is rethrown once the C call
-//    has returned.
+//  - Thread safety is the C API's: one handle (World, VecEnv, WorldView, Trainer, TrainerView,
+//    Policy, Run, Deployment) per thread at a time.
+//  - Callbacks (Trainer::train, Run::train, Policy::evaluate, Run::evaluate) may throw: the
+//    exception is caught before it reaches the C library, the call is stopped, and the
+//    exception is rethrown once the C call has returned.
 #ifndef DENER_DENER_HPP
 #define DENER_DENER_HPP
 
@@ -246,6 +246,45 @@ class RunConfig {
  private:
   dener_run_config c_{};
 };
+
+// A dener_deploy_config with the library's defaults (dener_deploy_config_default: 20 Hz, z 0.5 m,
+// the fence of an arena half size 1). Policy::deploy_config() gives the defaults with the fence
+// of the policy's arena.
+class DeployConfig {
+ public:
+  DeployConfig() { check(dener_deploy_config_default(&c_, sizeof c_)); }
+  explicit DeployConfig(const dener_deploy_config& c) noexcept : c_(c) {}
+
+  dener_deploy_config& c() noexcept { return c_; }
+  const dener_deploy_config& c() const noexcept { return c_; }
+  dener_deploy_config* operator->() noexcept { return &c_; }
+  const dener_deploy_config* operator->() const noexcept { return &c_; }
+
+  template <detail::ScalarField T>
+  DeployConfig& set(T dener_deploy_config::*field, std::type_identity_t<T> value) noexcept {
+    c_.*field = value;
+    return *this;
+  }
+
+ private:
+  dener_deploy_config c_{};
+};
+
+// The fields of config struct `kind` as the library describes them (dener_config_field_info_get),
+// in the struct's order: name, type, offset, count, default, range, enum names, doc. Their
+// strings are the library's and live as long as it is loaded. The dener program's config-file
+// keys and --set come from it, so they always match the library it runs with.
+inline std::vector<dener_config_field_info> config_fields(dener_config_kind kind) {
+  int32_t n = 0;
+  check(dener_config_field_count(kind, &n));
+  std::vector<dener_config_field_info> fields(detail::to_size(n));
+  for (int32_t k = 0; k < n; ++k) {
+    dener_config_field_info& f = fields[detail::to_size(k)];
+    f.struct_size = sizeof f;
+    check(dener_config_field_info_get(kind, k, &f));
+  }
+  return fields;
+}
 
 // ---------------------------------------------------------------------------------------------
 // World
@@ -562,49 +601,15 @@ inline std::string path_string(const std::filesystem::path& path) { return path.
 
 }  // namespace detail
 
-// Owns a dener_trainer: MADDPG over n_worlds worlds with a learning evader. Move-only; a
-// moved-from Trainer is empty, and calls on it throw DENER_ERR_NULL_POINTER.
-class Trainer {
+namespace detail {
+
+// Every operation on a dener_trainer* but training, shared by the owning Trainer and the
+// borrowing TrainerView (a run's trainer, which only the run trains). As WorldOps: protected
+// copies, and a null handle throws DENER_ERR_NULL_POINTER.
+class TrainerOps {
  public:
-  Trainer(const WorldConfig& world_cfg, const TrainerConfig& trainer_cfg = TrainerConfig{}) {
-    check(dener_trainer_create(&world_cfg.c(), &trainer_cfg.c(), &t_));
-  }
-  // A trainer restored from a checkpoint written by save(): training continues where it stopped.
-  static Trainer load(const std::filesystem::path& checkpoint) {
-    dener_trainer* t = nullptr;
-    check(dener_trainer_load(detail::path_string(checkpoint).c_str(), &t));
-    return Trainer(t);
-  }
-
-  ~Trainer() { dener_trainer_destroy(t_); }
-  Trainer(Trainer&& other) noexcept : t_(std::exchange(other.t_, nullptr)) {}
-  Trainer& operator=(Trainer&& other) noexcept {
-    if (this != &other) {
-      dener_trainer_destroy(t_);
-      t_ = std::exchange(other.t_, nullptr);
-    }
-    return *this;
-  }
-  Trainer(const Trainer&) = delete;
-  Trainer& operator=(const Trainer&) = delete;
-
   dener_trainer* get() const noexcept { return t_; }
   explicit operator bool() const noexcept { return t_ != nullptr; }
-
-  // Trains until at least `episodes` (> 0) more episodes have finished (the count can overshoot
-  // to the next multiple of n_worlds). An empty callback is allowed. If the callback throws,
-  // training stops after the current step and the exception is rethrown here; the trainer stays
-  // usable (its counters include the episodes that were run).
-  void train(int64_t episodes, const EpisodeCallback& callback = {}) {
-    if (!callback) {
-      check(dener_trainer_train(t_, episodes, nullptr, nullptr));
-      return;
-    }
-    detail::TrainCall call{&callback, nullptr};
-    const dener_status status = dener_trainer_train(t_, episodes, &detail::train_trampoline, &call);
-    if (call.error) std::rethrow_exception(call.error);
-    check(status);
-  }
 
   TrainerProgress progress() const {
     TrainerProgress p;
@@ -615,12 +620,11 @@ class Trainer {
   // Actions of every agent for the observations of one world: obs [n_agents][obs_stride],
   // actions [n_agents][2]. explore = false: the deterministic actors.
   void act(std::span<const double> obs, std::span<double> actions, bool explore = false) {
-    check(dener_trainer_act(t_, detail::required(obs), obs.size(), detail::required(actions), actions.size(),
-                            explore ? 1 : 0));
+    check(dener_trainer_act(t_, required(obs), obs.size(), required(actions), actions.size(), explore ? 1 : 0));
   }
   std::vector<double> act(std::span<const double> obs, bool explore = false) {
     const WorldConfig w = world_config();
-    std::vector<double> actions((detail::to_size(w->n_pursuers) + detail::to_size(w->n_evaders)) * 2);
+    std::vector<double> actions((to_size(w->n_pursuers) + to_size(w->n_evaders)) * 2);
     act(obs, actions, explore);
     return actions;
   }
@@ -641,17 +645,78 @@ class Trainer {
   // A checkpoint (atomic write). include_replay = false leaves the replay buffer out: smaller,
   // but a resumed run is then no longer bit-identical.
   void save(const std::filesystem::path& path, bool include_replay = true) const {
-    check(dener_trainer_save(t_, detail::path_string(path).c_str(), include_replay ? 1 : 0));
+    check(dener_trainer_save(t_, path_string(path).c_str(), include_replay ? 1 : 0));
   }
   // The actors and the world config as a policy file for Policy (atomic write).
   void export_policy(const std::filesystem::path& path) const {
-    check(dener_trainer_export_policy(t_, detail::path_string(path).c_str()));
+    check(dener_trainer_export_policy(t_, path_string(path).c_str()));
+  }
+
+ protected:
+  explicit TrainerOps(dener_trainer* t) noexcept : t_(t) {}
+  TrainerOps(const TrainerOps&) = default;
+  TrainerOps(TrainerOps&&) = default;
+  TrainerOps& operator=(const TrainerOps&) = default;
+  TrainerOps& operator=(TrainerOps&&) = default;
+  ~TrainerOps() = default;
+
+  dener_trainer* t_;
+};
+
+}  // namespace detail
+
+// A trainer someone else owns: a run's (Run::trainer), valid while the run lives. Copying it
+// copies the pointer; it never destroys anything. The run trains it (Run::train), so a view
+// has no train().
+class TrainerView : public detail::TrainerOps {
+ public:
+  TrainerView() noexcept : TrainerOps(nullptr) {}
+  explicit TrainerView(dener_trainer* borrowed) noexcept : TrainerOps(borrowed) {}
+};
+
+// Owns a dener_trainer: MADDPG over n_worlds worlds with a learning evader. Move-only; a
+// moved-from Trainer is empty, and calls on it throw DENER_ERR_NULL_POINTER.
+class Trainer : public detail::TrainerOps {
+ public:
+  Trainer(const WorldConfig& world_cfg, const TrainerConfig& trainer_cfg = TrainerConfig{}) : TrainerOps(nullptr) {
+    check(dener_trainer_create(&world_cfg.c(), &trainer_cfg.c(), &t_));
+  }
+  // A trainer restored from a checkpoint written by save(): training continues where it stopped.
+  static Trainer load(const std::filesystem::path& checkpoint) {
+    dener_trainer* t = nullptr;
+    check(dener_trainer_load(detail::path_string(checkpoint).c_str(), &t));
+    return Trainer(t);
+  }
+
+  ~Trainer() { dener_trainer_destroy(t_); }
+  Trainer(Trainer&& other) noexcept : TrainerOps(std::exchange(other.t_, nullptr)) {}
+  Trainer& operator=(Trainer&& other) noexcept {
+    if (this != &other) {
+      dener_trainer_destroy(t_);
+      t_ = std::exchange(other.t_, nullptr);
+    }
+    return *this;
+  }
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  // Trains until at least `episodes` (> 0) more episodes have finished (the count can overshoot
+  // to the next multiple of n_worlds). An empty callback is allowed. If the callback throws,
+  // training stops after the current step and the exception is rethrown here; the trainer stays
+  // usable (its counters include the episodes that were run).
+  void train(int64_t episodes, const EpisodeCallback& callback = {}) {
+    if (!callback) {
+      check(dener_trainer_train(t_, episodes, nullptr, nullptr));
+      return;
+    }
+    detail::TrainCall call{&callback, nullptr};
+    const dener_status status = dener_trainer_train(t_, episodes, &detail::train_trampoline, &call);
+    if (call.error) std::rethrow_exception(call.error);
+    check(status);
   }
 
  private:
-  explicit Trainer(dener_trainer* owned) noexcept : t_(owned) {}
-
-  dener_trainer* t_ = nullptr;
+  explicit Trainer(dener_trainer* owned) noexcept : TrainerOps(owned) {}
 };
 
 // What an evaluation callback tells dener_policy_evaluate.
@@ -723,6 +788,15 @@ class Policy {
     return WorldConfig(c);
   }
 
+  // The deployment defaults for this policy (dener_policy_deploy_config_get): DeployConfig's,
+  // with the fence of the policy's arena, (-L, -L, 0) .. (L, L, 1.5).
+  DeployConfig deploy_config() const {
+    dener_deploy_config c{};
+    c.struct_size = sizeof c;
+    check(dener_policy_deploy_config_get(p_, &c));
+    return DeployConfig(c);
+  }
+
   // The deterministic action of `agent` for its own observation (obs_dim(agent) values; a row
   // of World::observe() may be passed whole). Allocates nothing.
   void act(int32_t agent, std::span<const double> obs, std::span<double> action) {
@@ -770,6 +844,23 @@ class Policy {
 
   dener_policy* p_ = nullptr;
 };
+
+// The JSON report of an evaluation (dener_eval_report_json), the format of a run's eval.json
+// and of `dener eval`: "policy" is policy_name, "world" the fields of `world` (the world
+// evaluated in), then the summary's means and standard deviations and the per-episode arrays
+// of report.episodes (at least report.summary.episodes rows). Ends with a newline.
+inline std::string eval_report_json(const std::string& policy_name, const WorldConfig& world,
+                                    const EvalReport& report) {
+  const std::span<const dener_eval_episode> rows(report.episodes);
+  size_t length = 0;
+  check(dener_eval_report_json(policy_name.c_str(), &world.c(), &report.summary, detail::required(rows), rows.size(),
+                               nullptr, 0, &length));
+  std::string text(length + 1, '\0');  // the library writes the terminating NUL too
+  check(dener_eval_report_json(policy_name.c_str(), &world.c(), &report.summary, detail::required(rows), rows.size(),
+                               text.data(), text.size(), nullptr));
+  text.resize(length);
+  return text;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Runs
@@ -827,11 +918,20 @@ class Run {
   }
 
   // Evaluates the run's policy and writes eval.json; cfg null: the run config's eval_episodes
-  // and eval_seed.
-  dener_eval_report evaluate(const EvalConfig* cfg = nullptr) {
+  // and eval_seed. The callback (may be empty) is polled before every episode, as in
+  // Policy::evaluate: EvalControl::stop throws Error(DENER_ERR_STATE) and writes no eval.json.
+  dener_eval_report evaluate(const EvalConfig* cfg = nullptr, const EvalCallback& callback = {}) {
     dener_eval_report r{};
     r.struct_size = sizeof r;
-    check(dener_run_evaluate(r_, cfg ? &cfg->c() : nullptr, &r, nullptr, nullptr));
+    const dener_eval_config* c = cfg ? &cfg->c() : nullptr;
+    if (!callback) {
+      check(dener_run_evaluate(r_, c, &r, nullptr, nullptr));
+      return r;
+    }
+    detail::EvalCall call{&callback, nullptr};
+    const dener_status status = dener_run_evaluate(r_, c, &r, &detail::eval_trampoline, &call);
+    if (call.error) std::rethrow_exception(call.error);
+    check(status);
     return r;
   }
 
@@ -848,17 +948,95 @@ class Run {
     check(dener_run_config_get(r_, &c));
     return RunConfig(c);
   }
-  // The run's trainer, borrowed (valid while the run lives; a run trains it with train()).
-  dener_trainer* trainer() const {
+  // The run's trainer, borrowed (valid while the run lives; the run trains it with train()).
+  TrainerView trainer() const {
     dener_trainer* t = nullptr;
     check(dener_run_trainer_get(r_, &t));
-    return t;
+    return TrainerView(t);
   }
 
  private:
   explicit Run(dener_run* owned) noexcept : r_(owned) {}
 
   dener_run* r_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Deployment controller
+// ---------------------------------------------------------------------------------------------
+
+// The sizes a deployment controller expects (dener_deploy_counts_get): poses come for
+// n_pursuers + n_evaders drones, pursuers first; obstacles are n_obstacles (x, y) pairs.
+struct DeployCounts {
+  int32_t n_pursuers = 0;
+  int32_t n_evaders = 0;
+  int32_t n_obstacles = 0;
+};
+
+// Owns a dener_deploy: the exported pursuers flying real drones (see dener.h's "Deployment
+// controller"). It borrows its Policy, which must outlive it and must not be used elsewhere
+// while it ticks. Move-only; a moved-from Deployment is empty, and calls on it throw
+// DENER_ERR_NULL_POINTER. tick() allocates nothing.
+class Deployment {
+ public:
+  // An invalid config throws DENER_ERR_INVALID_ARGUMENT naming the field.
+  Deployment(Policy& policy, const DeployConfig& cfg) { check(dener_deploy_create(policy.get(), &cfg.c(), &d_)); }
+  // The defaults for the policy (Policy::deploy_config).
+  explicit Deployment(Policy& policy) : Deployment(policy, policy.deploy_config()) {}
+
+  ~Deployment() { dener_deploy_destroy(d_); }
+  Deployment(Deployment&& other) noexcept : d_(std::exchange(other.d_, nullptr)) {}
+  Deployment& operator=(Deployment&& other) noexcept {
+    if (this != &other) {
+      dener_deploy_destroy(d_);
+      d_ = std::exchange(other.d_, nullptr);
+    }
+    return *this;
+  }
+  Deployment(const Deployment&) = delete;
+  Deployment& operator=(const Deployment&) = delete;
+
+  dener_deploy* get() const noexcept { return d_; }
+  explicit operator bool() const noexcept { return d_ != nullptr; }
+
+  DeployCounts counts() const {
+    DeployCounts n;
+    check(dener_deploy_counts_get(d_, &n.n_pursuers, &n.n_evaders, &n.n_obstacles));
+    return n;
+  }
+
+  // The latest pose of `drone` (pursuers first, then evaders). A rejected pose (a bad index,
+  // NaN/Inf, out of range, time going backwards) throws DENER_ERR_INVALID_ARGUMENT with the
+  // reason, is counted in status().poses_rejected and changes nothing else: a control loop
+  // catches it, logs what() and goes on.
+  void set_pose(int32_t drone, const dener_deploy_pose& pose) { check(dener_deploy_pose_set(d_, drone, &pose)); }
+
+  // Obstacle positions, [n_obstacles][2] metres. Until the first call the pursuers see none.
+  void set_obstacles(std::span<const double> xy) {
+    check(dener_deploy_obstacles_set(d_, detail::required(xy), xy.size()));
+  }
+
+  // Takeoff throws DENER_ERR_STATE while the emergency stop is engaged.
+  void takeoff() { check(dener_deploy_takeoff(d_)); }
+  void land() { check(dener_deploy_land(d_)); }
+  void estop(bool engaged = true) { check(dener_deploy_estop(d_, engaged ? 1 : 0)); }
+
+  // One control tick at time `now` (the poses' clock): one setpoint per pursuer into
+  // setpoints[0 .. n_pursuers). On error nothing changes.
+  void tick(double now, std::span<dener_deploy_setpoint> setpoints) {
+    check(dener_deploy_tick(d_, now, detail::required(setpoints), setpoints.size()));
+  }
+
+  // The counters and the number of pursuers in each dener_deploy_mode.
+  dener_deploy_status status() const {
+    dener_deploy_status s{};
+    s.struct_size = sizeof s;
+    check(dener_deploy_status_get(d_, &s));
+    return s;
+  }
+
+ private:
+  dener_deploy* d_ = nullptr;
 };
 
 }  // namespace dener
