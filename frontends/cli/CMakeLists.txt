@@ -1,4 +1,6 @@
-# The `dener` program. A front end: it uses only the C ABIs (dener.h, render.h, dds.h), never core/.
+# The `dener` program. A front end: it uses only the C ABIs, never core/: libdener's and
+# libdener_render's through the C++ binding (dener_cpp: dener.hpp, render.hpp), libdener_dds's
+# (dds.h) directly.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)   # Debian: libtomlplusplus-dev, a shared library
 find_package(nlohmann_json 3 REQUIRED)
@@ -10,11 +12,13 @@ add_executable(dener_cli
   train.cpp
   progress_view.cpp
   evaluate.cpp
+  policy_file.cpp
   render.cpp
   render_episode.cpp
   bench.cpp
 )
-target_link_libraries(dener_cli PRIVATE dener dener_render CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(dener_cli PRIVATE dener::cpp dener::render CLI11::CLI11 tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json)
 set_target_properties(dener_cli PROPERTIES
   OUTPUT_NAME dener
   # The installed program finds libdener next to it in any prefix.

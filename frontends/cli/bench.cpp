@@ -8,8 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "capi.hpp"
+#include <dener/dener.hpp>
+
 #include "commands.hpp"
+#include "splitmix.hpp"
 
 namespace dener_cli {
 namespace {
@@ -51,58 +53,52 @@ double time_loop(double seconds, int64_t batch, F&& chunk) {
 // 10 pursuers + 1 evader + 3 obstacles in 2 m x 2 m. `mpe`: what the original Python MPE
 // computes (mpe observation, MPE's unshaped reward, no network), the yardstick's work. `paper`:
 // paper_2m_knn.toml (Table I reward, kNN k = 2 network and R^NP every step).
-dener_world_config paper_world(bool networked) {
-  dener_world_config cfg = default_world_config();
-  cfg.n_pursuers = 10;
-  cfg.n_evaders = 1;
-  cfg.n_obstacles = 3;
-  cfg.obs_mode = DENER_OBS_MPE;
-  cfg.reward_mode = networked ? DENER_REWARD_DENER : DENER_REWARD_MPE;
-  cfg.protocol = networked ? DENER_PROTOCOL_KNN : DENER_PROTOCOL_NONE;
-  cfg.knn_k = 2;
+dener::WorldConfig paper_world(bool networked) {
+  dener::WorldConfig cfg;
+  cfg->n_pursuers = 10;
+  cfg->n_evaders = 1;
+  cfg->n_obstacles = 3;
+  cfg->obs_mode = DENER_OBS_MPE;
+  cfg->reward_mode = networked ? DENER_REWARD_DENER : DENER_REWARD_MPE;
+  cfg->protocol = networked ? DENER_PROTOCOL_KNN : DENER_PROTOCOL_NONE;
+  cfg->knn_k = 2;
   return cfg;
 }
 
 // One world: step + observe + rewards, reset at the episode length.
-double world_steps_per_second(const dener_world_config& cfg, double seconds) {
-  WorldPtr w = make_world(cfg);
-  const dener_world_info info = world_info(w.get());
+double world_steps_per_second(const dener::WorldConfig& cfg, double seconds) {
+  dener::World w(cfg);
+  const dener_world_info info = w.info();
   Actions actions(static_cast<size_t>(info.n_agents) * 2, 1);
   std::vector<double> obs(static_cast<size_t>(info.n_agents) * info.obs_stride);
   std::vector<double> rewards(static_cast<size_t>(info.n_agents));
   int32_t t = 0;
   const int64_t batch = std::max<int64_t>(1, 20000 / info.n_agents);
   return time_loop(seconds, batch, [&] {
-    const std::vector<double>& u = actions.next();
-    check(dener_world_step(w.get(), u.data(), u.size()), "dener_world_step");
-    check(dener_world_observe(w.get(), obs.data(), obs.size()), "dener_world_observe");
-    check(dener_world_rewards_get(w.get(), rewards.data(), rewards.size()), "dener_world_rewards_get");
+    w.step(actions.next());
+    w.observe(obs);
+    w.rewards(rewards);
     if (++t == info.episode_length) {
       t = 0;
-      check(dener_world_reset(w.get()), "dener_world_reset");
+      w.reset();
     }
   });
 }
 
 // B worlds per call (observations, rewards, terms, done; auto-reset).
-double vecenv_steps_per_second(const dener_world_config& cfg, int32_t n_worlds, int32_t n_threads,
+double vecenv_steps_per_second(const dener::WorldConfig& cfg, int32_t n_worlds, int32_t n_threads,
                                double seconds) {
-  VecEnvPtr env = make_vecenv(cfg, n_worlds, n_threads);
-  dener_world_info info{};
-  info.struct_size = sizeof info;
-  int32_t b = 0;
-  check(dener_vecenv_info_get(env.get(), &info, &b), "dener_vecenv_info_get");
-  const size_t B = static_cast<size_t>(b), na = static_cast<size_t>(info.n_agents);
+  dener::VecEnv env(cfg, dener::VecEnvConfig{}
+                             .set(&dener_vecenv_config::n_worlds, n_worlds)
+                             .set(&dener_vecenv_config::n_threads, n_threads));
+  const dener_world_info info = env.info();
+  const size_t B = static_cast<size_t>(env.n_worlds()), na = static_cast<size_t>(info.n_agents);
   Actions actions(B * na * 2, 2);
   std::vector<double> obs(B * na * info.obs_stride), rewards(B * na), terms(B * na * DENER_TERM_COUNT);
   std::vector<uint8_t> done(B);
-  check(dener_vecenv_reset(env.get(), cfg.seed, obs.data(), obs.size()), "dener_vecenv_reset");
-  const double calls = time_loop(seconds, 20, [&] {
-    const std::vector<double>& u = actions.next();
-    check(dener_vecenv_step(env.get(), u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
-                            terms.data(), terms.size(), done.data(), done.size(), nullptr, 0),
-          "dener_vecenv_step");
-  });
+  env.reset(cfg->seed, obs);
+  const dener::StepOutputs out{.obs = obs, .rewards = rewards, .terms = terms, .done = done};
+  const double calls = time_loop(seconds, 20, [&] { env.step(actions.next(), out); });
   return calls * static_cast<double>(B);
 }
 
@@ -116,14 +112,15 @@ std::string grouped(double v) {
 
 int run_bench(const BenchOptions& opt) {
   const double seconds = opt.quick ? 0.2 : 1.0;
-  std::printf("dener bench: library %s (ABI %d), timed loops through the C ABI, %.1f s each\n", dener_version(),
-              dener_abi_version(), seconds);
+  const std::string version(dener::version());
+  std::printf("dener bench: library %s (ABI %d), timed loops through the C ABI, %.1f s each\n", version.c_str(),
+              dener::abi_version(), seconds);
   std::printf("(timings only; the original Python MPE steps 10+1+3 at about %.0f steps/s on one core)\n\n",
               kPythonMpeStepsPerSecond);
   std::fflush(stdout);
 
   for (bool networked : {false, true}) {
-    const dener_world_config cfg = paper_world(networked);
+    const dener::WorldConfig cfg = paper_world(networked);
     std::printf("10 pursuers + 1 evader + 3 obstacles, %s:\n",
                 networked ? "paper (DeNeR reward, kNN k=2 network and R^NP)" : "mpe (MPE reward, no network)");
     const double single = world_steps_per_second(cfg, seconds);
@@ -142,12 +139,12 @@ int run_bench(const BenchOptions& opt) {
 
   std::printf("per-agent cost at constant density (L = 50 sqrt(N/10000)), local obs, DeNeR reward, no network:\n");
   for (int32_t n : {100, 1000, 10000}) {
-    dener_world_config cfg = default_world_config();
-    cfg.n_pursuers = n;
-    cfg.n_obstacles = 3;
-    cfg.arena_half_size = 50.0 * std::sqrt(n / 10000.0);
-    cfg.obs_mode = DENER_OBS_LOCAL;
-    cfg.protocol = DENER_PROTOCOL_NONE;
+    dener::WorldConfig cfg;
+    cfg->n_pursuers = n;
+    cfg->n_obstacles = 3;
+    cfg->arena_half_size = 50.0 * std::sqrt(n / 10000.0);
+    cfg->obs_mode = DENER_OBS_LOCAL;
+    cfg->protocol = DENER_PROTOCOL_NONE;
     const double steps = world_steps_per_second(cfg, seconds);
     const double agent_steps = steps * (n + 1);
     const std::string label = "N = " + std::to_string(n) + " pursuers + 1 evader";

@@ -1,5 +1,5 @@
-// The dener program's subcommands. Each returns the process exit status and throws
-// UsageError (exit 2) or RuntimeError (exit 1) from capi.hpp on failure.
+// The dener program's subcommands. Each returns the process exit status and throws on failure:
+// UsageError (exit 2), dener::Error or RuntimeError (exit 1); see errors.hpp.
 #pragma once
 
 #include <cstdint>

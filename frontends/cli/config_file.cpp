@@ -14,7 +14,7 @@
 #include <tuple>
 #include <utility>
 
-#include "capi.hpp"
+#include "errors.hpp"
 
 namespace dener_cli {
 namespace {
@@ -69,13 +69,8 @@ std::pair<std::string_view, std::string_view> run_key(std::string_view field) {
 
 // The fields of one library struct that starts at `base` bytes into Config. For the run config
 // only those of table `table`, named by their key there.
-void add_library_fields(std::vector<Field>& out, int32_t kind, size_t base, std::string_view table = {}) {
-  int32_t n = 0;
-  check(dener_config_field_count(kind, &n), "dener_config_field_count");
-  for (int32_t k = 0; k < n; ++k) {
-    dener_config_field_info i{};
-    i.struct_size = sizeof i;
-    check(dener_config_field_info_get(kind, k, &i), "dener_config_field_info_get");
+void add_library_fields(std::vector<Field>& out, dener_config_kind kind, size_t base, std::string_view table = {}) {
+  for (const dener_config_field_info& i : dener::config_fields(kind)) {
     std::string name = i.name;
     if (kind == DENER_CONFIG_RUN) {
       const auto [t, key] = run_key(name);
@@ -364,12 +359,7 @@ std::string double_text(double v) {
 // ---------------------------------------------------------------------------------------------
 
 Config default_config() {
-  Config c{};
-  c.world = default_world_config();
-  c.trainer = default_trainer_config();
-  c.run.struct_size = sizeof c.run;
-  check(dener_run_config_default(&c.run, sizeof c.run), "dener_run_config_default");
-  return c;
+  return Config{dener::WorldConfig{}.c(), dener::TrainerConfig{}.c(), dener::RunConfig{}.c()};
 }
 
 std::vector<std::string> known_keys() {
@@ -465,15 +455,14 @@ std::optional<std::string> config_error_from_library(const std::string& msg, con
 }
 
 void validate_config(const Config& cfg, const std::string& origin) {
-  auto require = [&](dener_status st) {
-    if (st == DENER_OK) return;
-    const std::string msg = dener_last_error();  // before any other call replaces it
-    if (auto named = config_error_from_library(msg, origin)) throw UsageError(*named);
-    throw UsageError("config: " + origin + ": " + msg);
-  };
-  require(dener_world_config_validate(&cfg.world));
-  require(dener_trainer_config_validate(&cfg.trainer));
-  require(dener_run_config_validate(&cfg.run));
+  try {
+    dener::WorldConfig(cfg.world).validate();
+    dener::TrainerConfig(cfg.trainer).validate();
+    dener::RunConfig(cfg.run).validate();
+  } catch (const dener::Error& e) {
+    if (auto named = config_error_from_library(e.what(), origin)) throw UsageError(*named);
+    throw UsageError("config: " + origin + ": " + e.what());
+  }
 }
 
 void for_each_world_field(const dener_world_config& cfg,

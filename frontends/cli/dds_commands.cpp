@@ -5,7 +5,7 @@
 #include <memory>
 #include <optional>
 
-#include "capi.hpp"
+#include "errors.hpp"
 #include "commands.hpp"
 
 namespace dener_cli {

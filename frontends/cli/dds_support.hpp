@@ -1,11 +1,10 @@
 // What `dener deploy` and `dener simproxy` share: RAII over dds.h's node, status checks that
 // throw with dener_dds_last_error(), a fixed-rate loop clock that wakes for a signal
-// (signals.hpp) and a timestamped log. Both commands use libdener_dds and libdener through
-// their C ABIs only.
+// (signals.hpp) and a timestamped log. Both commands use libdener_dds through its C ABI (it has
+// no C++ binding) and libdener through dener.hpp.
 #pragma once
 
 #include <dener/dds.h>
-#include <dener/dener.h>
 
 #include <cerrno>
 #include <cmath>
@@ -19,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "capi.hpp"
+#include "errors.hpp"
 #include "signals.hpp"
 
 namespace dener_cli {

@@ -24,19 +24,15 @@
 #include <string>
 #include <vector>
 
-#include "capi.hpp"
 #include "commands.hpp"
 #include "dds_support.hpp"
+#include "errors.hpp"
 #include "evaluate.hpp"
+#include "policy_file.hpp"
 
 namespace dener_cli {
 
 namespace {
-
-struct DeployDeleter {
-  void operator()(dener_deploy* d) const { dener_deploy_destroy(d); }
-};
-using DeployPtr = std::unique_ptr<dener_deploy, DeployDeleter>;
 
 struct ModeChange {
   double t;
@@ -63,10 +59,9 @@ struct DistanceSample {
   double t, min, mean;
 };
 
-dener_deploy_config make_config(const DeployOptions& opt, const dener_policy* policy, double arena) {
-  dener_deploy_config cfg{};
-  cfg.struct_size = sizeof cfg;
-  check(dener_policy_deploy_config_get(policy, &cfg), "dener_policy_deploy_config_get");
+dener::DeployConfig make_config(const DeployOptions& opt, const dener::Policy& policy, double arena) {
+  dener::DeployConfig config = policy.deploy_config();
+  dener_deploy_config& cfg = config.c();
   cfg.rate_hz = opt.rate;
   cfg.altitude = opt.z;
   cfg.world_scale = opt.scale;
@@ -86,7 +81,7 @@ dener_deploy_config make_config(const DeployOptions& opt, const dener_policy* po
   if (opt.takeoff_speed) cfg.takeoff_speed = *opt.takeoff_speed;
   if (opt.land_speed) cfg.land_speed = *opt.land_speed;
   if (opt.horizon) cfg.horizon_steps = *opt.horizon;
-  return cfg;
+  return config;
 }
 
 nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<DroneRecord>& drones,
@@ -130,13 +125,6 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   return j;
 }
 
-// The policy at `path` (a file or a run directory).
-PolicyPtr load_policy(const std::string& path) {
-  dener_policy* raw_policy = nullptr;
-  check(dener_policy_load(path.c_str(), &raw_policy), ("cannot load the policy '" + path + "'").c_str());
-  return PolicyPtr(raw_policy);
-}
-
 // Every drone's name, pursuers first, once --pursuers, --evader and --obstacles are checked
 // against the policy's world.
 std::vector<std::string> fleet_names(const DeployOptions& opt, const dener_world_config& wcfg) {
@@ -158,22 +146,22 @@ std::vector<std::string> fleet_names(const DeployOptions& opt, const dener_world
 
 // The deployment controller, with the obstacles of --obstacles. Options it rejects are a
 // usage error.
-DeployPtr make_controller(const DeployOptions& opt, dener_policy* policy, const dener_deploy_config& cfg) {
-  dener_deploy* raw_deploy = nullptr;
-  if (dener_deploy_create(policy, &cfg, &raw_deploy) != DENER_OK) {
-    const std::string msg = dener_last_error();
-    throw UsageError("the controller rejects the options: " + msg);
-  }
-  DeployPtr deploy(raw_deploy);
-  if (!opt.obstacles.empty())
-    check(dener_deploy_obstacles_set(deploy.get(), opt.obstacles.data(), opt.obstacles.size()),
-          "dener_deploy_obstacles_set");
+dener::Deployment make_controller(const DeployOptions& opt, dener::Policy& policy, const dener::DeployConfig& cfg) {
+  dener::Deployment deploy = [&] {
+    try {
+      return dener::Deployment(policy, cfg);
+    } catch (const dener::Error& e) {
+      throw UsageError(std::string("the controller rejects the options: ") + e.what());
+    }
+  }();
+  if (!opt.obstacles.empty()) deploy.set_obstacles(opt.obstacles);
   return deploy;
 }
 
 // The opening lines of the log: the policy and the controller's limits, the DDS topics.
-void log_start(EventLog& log, const DeployOptions& opt, const std::string& policy_path, const dener_deploy_config& cfg,
-               const dener_world_config& wcfg, dener_dds_node* node) {
+void log_start(EventLog& log, const DeployOptions& opt, const std::string& policy_path,
+               const dener::DeployConfig& config, const dener_world_config& wcfg, dener_dds_node* node) {
+  const dener_deploy_config& cfg = config.c();
   log.line(true, "policy %s: %zu pursuers (%s .. %s), evader %s; %.3g Hz, z %.2f m, fence [%.2f, %.2f] x [%.2f, %.2f] x "
                  "[%.2f, %.2f] m, max step %.2f m",
            policy_path.c_str(), opt.pursuers.size(), opt.pursuers.front().c_str(), opt.pursuers.back().c_str(),
@@ -187,19 +175,12 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
              wcfg.n_obstacles);
 }
 
-dener_deploy_status controller_status(const dener_deploy* deploy) {
-  dener_deploy_status st{};
-  st.struct_size = sizeof st;
-  check(dener_deploy_status_get(deploy, &st), "dener_deploy_status_get");
-  return st;
-}
-
 // The ground station's loop: one tick() per period moves data between DDS and the controller
 // and records what happened for the log and the summary.
 class GroundStation {
  public:
   GroundStation(const DeployOptions& opt, const dener_deploy_config& cfg, const std::vector<std::string>& names,
-                dener_deploy* deploy, dener_dds_node* node, EventLog& log)
+                dener::Deployment& deploy, dener_dds_node* node, EventLog& log)
       : opt_(opt), cfg_(cfg), deploy_(deploy), node_(node), log_(log), n_pursuers_(opt.pursuers.size()),
         drones_(names.size()), sps_(n_pursuers_),
         // Landing from the fence's top at land_speed, plus slack for poses that come back late.
@@ -215,7 +196,7 @@ class GroundStation {
   bool tick(double now, double t) {
     take_estop(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, now, t);
-    check(dener_deploy_tick(deploy_, now, sps_.data(), sps_.size()), "dener_deploy_tick");
+    deploy_.tick(now, sps_);
     for (size_t i = 0; i < n_pursuers_; ++i) send_setpoint(i, t);
     if (t >= next_report_) {
       next_report_ += 1.0;
@@ -227,7 +208,7 @@ class GroundStation {
 
   // The closing log line and the --summary file; returns the exit status.
   int finish() {
-    const dener_deploy_status st = controller_status(deploy_);
+    const dener_deploy_status st = deploy_.status();
     log_.line(true, "%" PRId64 " ticks, poses %" PRId64 " accepted, %" PRId64 " rejected%s", st.ticks,
               st.poses_accepted, st.poses_rejected, estop_t_ >= 0 ? ", emergency stop engaged" : "");
     if (!opt_.summary_path.empty())
@@ -243,13 +224,13 @@ class GroundStation {
     int32_t engaged = 0, released = 0;
     check_dds(dener_dds_estop_take(node_, &engaged, &released), "dener_dds_estop_take");
     if (engaged && !estop_) {
-      check(dener_deploy_estop(deploy_, 1), "dener_deploy_estop");
+      deploy_.estop(true);
       estop_ = true;
       estop_t_ = t;
       log_.line(true, "EMERGENCY STOP received on %s: no chase setpoint from now on",
                 topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());
     } else if (released && !engaged && estop_) {
-      check(dener_deploy_estop(deploy_, 0), "dener_deploy_estop");
+      deploy_.estop(false);
       estop_ = false;
       log_.line(true, "emergency stop released: the drones stay landed (start dener deploy again to fly)");
     }
@@ -271,23 +252,24 @@ class GroundStation {
     dp.y = p.y;
     dp.z = p.z;
     dp.yaw = p.yaw;
-    if (dener_deploy_pose_set(deploy_, static_cast<int32_t>(i), &dp) == DENER_OK) {
-      ++d.poses_accepted;
-      d.have_pose = true;
-      d.x = p.x;
-      d.y = p.y;
-      d.z = p.z;
+    try {
+      deploy_.set_pose(static_cast<int32_t>(i), dp);
+    } catch (const dener::Error& e) {
+      log_rejection(d, t, e.what());
       return;
     }
-    log_rejection(d, t);
+    ++d.poses_accepted;
+    d.have_pose = true;
+    d.x = p.x;
+    d.y = p.y;
+    d.z = p.z;
   }
 
   // A rejected pose (NaN/Inf, outside the fence + margin, time going backwards): logged at
   // once the first time, then at most once a second with a count.
-  void log_rejection(DroneRecord& d, double t) {
+  void log_rejection(DroneRecord& d, double t, const std::string& why) {
     ++d.poses_rejected;
     ++d.rejections_since_log;
-    const std::string why = dener_last_error();
     if (d.first_rejection.empty()) d.first_rejection = why;
     if (t - d.last_rejection_log >= 1.0) {
       log_.line(true, "%s: pose rejected (%" PRId64 " since the last report): %s", d.name.c_str(),
@@ -348,7 +330,7 @@ class GroundStation {
           dsum += dd;
           ++n;
         }
-    const dener_deploy_status st = controller_status(deploy_);
+    const dener_deploy_status st = deploy_.status();
     const std::string counts = mode_counts(st);
     if (n > 0) {
       distances_.push_back({t, dmin, dsum / n});
@@ -383,7 +365,7 @@ class GroundStation {
       end_ = signal_name(g_signal);
       exit_status_ = 128 + g_signal;
     }
-    check(dener_deploy_land(deploy_), "dener_deploy_land");
+    deploy_.land();
     log_.line(true, "%s: landing every pursuer", end_ == "duration" ? "--duration reached" : end_.c_str());
   }
 
@@ -408,7 +390,7 @@ class GroundStation {
 
   const DeployOptions& opt_;
   const dener_deploy_config& cfg_;
-  dener_deploy* deploy_;
+  dener::Deployment& deploy_;
   dener_dds_node* node_;
   EventLog& log_;
   const size_t n_pursuers_;
@@ -429,13 +411,12 @@ int run_deploy(const DeployOptions& opt) {
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);
-  const PolicyPtr policy = load_policy(policy_path);
-  dener_world_config wcfg{};
-  wcfg.struct_size = sizeof wcfg;
-  check(dener_policy_world_config_get(policy.get(), &wcfg), "dener_policy_world_config_get");
+  dener::Policy policy = load_policy(policy_path);
+  const dener::WorldConfig world = policy.world_config();
+  const dener_world_config& wcfg = world.c();
   const std::vector<std::string> names = fleet_names(opt, wcfg);
-  const dener_deploy_config cfg = make_config(opt, policy.get(), wcfg.arena_half_size);
-  const DeployPtr deploy = make_controller(opt, policy.get(), cfg);
+  const dener::DeployConfig cfg = make_config(opt, policy, wcfg.arena_half_size);
+  dener::Deployment deploy = make_controller(opt, policy, cfg);
 
   // 2. DDS.
   const int32_t sp_type = opt.setpoint == "full_state" ? DENER_DDS_SETPOINT_FULL_STATE : DENER_DDS_SETPOINT_POSITION;
@@ -445,10 +426,10 @@ int run_deploy(const DeployOptions& opt) {
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
 
   // 3. The loop, from takeoff until everyone is down.
-  GroundStation station(opt, cfg, names, deploy.get(), node.get(), log);
-  check(dener_deploy_takeoff(deploy.get()), "dener_deploy_takeoff");
+  GroundStation station(opt, cfg.c(), names, deploy, node.get(), log);
+  deploy.takeoff();
   const SignalGuard signals;
-  RateClock clock(cfg.rate_hz);
+  RateClock clock(cfg->rate_hz);
   for (;;) {
     const double now = dener_dds_clock_monotonic();
     if (!station.tick(now, now - t0)) break;

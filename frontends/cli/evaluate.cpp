@@ -8,24 +8,16 @@
 #include <fstream>
 #include <iostream>
 
-#include "capi.hpp"
 #include "commands.hpp"
 #include "config_file.hpp"
+#include "errors.hpp"
+#include "policy_file.hpp"
 #include "render_episode.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Polled by dener_policy_evaluate before every episode; user is the CLI's interrupt flag.
-int32_t poll_interrupt(int64_t, int64_t, void* user) noexcept {
-  try {
-    return (*static_cast<std::function<bool()>*>(user))() ? 1 : 0;
-  } catch (...) {
-    return 1;  // nothing may unwind through the library
-  }
-}
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -34,15 +26,6 @@ std::string fmt(const char* f, double v) {
 }
 
 }  // namespace
-
-std::string resolve_policy_path(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_directory(path, ec)) return path;
-  const fs::path dir(path);
-  if (fs::exists(dir / "policy.safetensors", ec)) return (dir / "policy.safetensors").string();
-  if (fs::exists(dir / "checkpoint.safetensors", ec)) return (dir / "checkpoint.safetensors").string();
-  throw RuntimeError("'" + path + "' is a directory without policy.safetensors or checkpoint.safetensors");
-}
 
 dener_run_config run_eval_settings(const std::string& path) {
   Config cfg = default_config();
@@ -63,33 +46,29 @@ EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uin
                            const std::function<bool()>& interrupted) {
   if (episodes < 1) throw UsageError("evaluation needs at least 1 episode, not " + std::to_string(episodes));
   const auto start = std::chrono::steady_clock::now();
-  dener_policy* raw = nullptr;
-  check(dener_policy_load(policy_path.c_str(), &raw), ("cannot load the policy '" + policy_path + "'").c_str());
-  const PolicyPtr policy(raw);
+  dener::Policy policy = load_policy(policy_path);
 
   EvalReport r;
   r.policy_path = policy_path;
-  r.world.struct_size = sizeof r.world;
-  check(dener_policy_world_config_get(policy.get(), &r.world), "dener_policy_world_config_get");
-  dener_eval_config cfg{};
-  check(dener_eval_config_default(&cfg, sizeof cfg), "dener_eval_config_default");
-  cfg.episodes = episodes;
-  cfg.seed = seed;
-  r.summary.struct_size = sizeof r.summary;
-  r.rows.resize(static_cast<size_t>(episodes));
-  std::function<bool()> poll = interrupted;  // the callback's user pointer
-  // The policy's own world (NULL): its observation layout is the one the actors were trained on.
-  const dener_status st = dener_policy_evaluate(policy.get(), nullptr, &cfg, &r.summary, r.rows.data(), r.rows.size(),
-                                                poll ? &poll_interrupt : nullptr, &poll);
-  if (st == DENER_ERR_STATE && interrupted && interrupted()) throw RuntimeError("evaluation interrupted");
-  check(st, "dener_policy_evaluate");
+  r.world = policy.world_config();
+  const auto cfg = dener::EvalConfig{}.set(&dener_eval_config::episodes, episodes).set(&dener_eval_config::seed, seed);
+  dener::EvalCallback poll;  // empty: not polled
+  if (interrupted)
+    poll = [&](int64_t, int64_t) { return interrupted() ? dener::EvalControl::stop : dener::EvalControl::proceed; };
+  try {
+    // The policy's own world: its observation layout is the one the actors were trained on.
+    r.result = policy.evaluate(cfg, poll);
+  } catch (const dener::Error& e) {
+    if (e.status() == DENER_ERR_STATE && interrupted && interrupted()) throw RuntimeError("evaluation interrupted");
+    throw;
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
 void print_eval_table(std::ostream& out, const EvalReport& r) {
-  const dener_world_config& w = r.world;
-  const dener_eval_report& s = r.summary;
+  const dener_world_config& w = r.world.c();
+  const dener_eval_report& s = r.result.summary;
   std::string proto = world_enum_name("protocol", w.protocol);
   if (w.protocol == DENER_PROTOCOL_KNN) proto += " (k = " + std::to_string(w.knn_k) + ")";
   if (w.protocol == DENER_PROTOCOL_CR) proto += " (d_cr = " + fmt("%g", w.d_cr) + " m)";
@@ -97,7 +76,7 @@ void print_eval_table(std::ostream& out, const EvalReport& r) {
   char line[160];
   out << "dener eval: " << r.policy_path << "\n"
       << "  " << w.n_pursuers << " pursuers, " << w.n_evaders << (w.n_evaders == 1 ? " evader, " : " evaders, ")
-      << w.n_obstacles << " obstacles; arena " << side << " m x " << side << " m; " << r.summary.steps_per_episode
+      << w.n_obstacles << " obstacles; arena " << side << " m x " << side << " m; " << s.steps_per_episode
       << " steps per episode; protocol " << proto << "; obs " << world_enum_name("obs_mode", w.obs_mode) << "\n"
       << "  " << s.episodes << (s.episodes == 1 ? " episode" : " episodes") << ", seeds " << s.seed << " .. "
       << s.seed + static_cast<uint64_t>(s.episodes - 1)
@@ -121,18 +100,9 @@ void print_eval_table(std::ostream& out, const EvalReport& r) {
 }
 
 std::string eval_json_text(const EvalReport& r) {
-  dener_eval_report summary = r.summary;
-  summary.seconds = r.seconds;  // loading the policy included, as `dener train`'s eval.json has it
-  size_t length = 0;
-  check(dener_eval_report_json(r.policy_path.c_str(), &r.world, &summary, r.rows.data(), r.rows.size(), nullptr, 0,
-                               &length),
-        "dener_eval_report_json");
-  std::string text(length + 1, '\0');
-  check(dener_eval_report_json(r.policy_path.c_str(), &r.world, &summary, r.rows.data(), r.rows.size(), text.data(),
-                               text.size(), nullptr),
-        "dener_eval_report_json");
-  text.resize(length);
-  return text;
+  dener::EvalReport report = r.result;
+  report.summary.seconds = r.seconds;  // loading the policy included, as `dener train`'s eval.json has it
+  return dener::eval_report_json(r.policy_path, r.world, report);
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

@@ -2,13 +2,12 @@
 // evaluation at the end of `dener train`.
 #pragma once
 
-#include <dener/dener.h>
+#include <dener/dener.hpp>
 
 #include <cstdint>
 #include <functional>
 #include <ostream>
 #include <string>
-#include <vector>
 
 #include "config_file.hpp"
 
@@ -16,13 +15,13 @@ namespace dener_cli {
 
 struct EvalReport {
   std::string policy_path;
-  dener_world_config world{};
+  dener::WorldConfig world;  // the world evaluated in: the policy's
   // dener_policy_evaluate's summary (episodes, seed, steps per episode, means and standard
   // deviations over episodes, capture rate) and its per-episode rows: distance of the pursuers
   // to the nearest evader, min / mean / max over pursuers per step, averaged over the episode's
   // steps; pursuer-evader contacts summed over steps; network statistics averaged over steps.
-  dener_eval_report summary{};
-  std::vector<dener_eval_episode> rows;
+  // After training the rows are the run's eval.json's (dener_run_evaluate), not kept here.
+  dener::EvalReport result;
   double seconds = 0.0;  // loading the policy and evaluating it
 };
 
@@ -30,7 +29,8 @@ struct EvalReport {
 // its own world config: episode k from dener_world_reset_seeded(seed + k), every agent acting
 // with its deterministic actor on its own observation (decentralised execution).
 // `interrupted` (may be empty) is polled once per episode; when it returns true, evaluation
-// stops and RuntimeError("evaluation interrupted") is thrown.
+// stops and RuntimeError("evaluation interrupted") is thrown. A policy that does not load is
+// "cannot load the policy '<path>': ..." (policy_file.hpp).
 EvalReport evaluate_policy(const std::string& policy_path, int64_t episodes, uint64_t seed,
                            const std::function<bool()>& interrupted = {});
 
@@ -42,15 +42,11 @@ dener_run_config run_eval_settings(const std::string& path);
 // The Table II summary: Min / Ave / Max distance, capture rate, captures per episode, network.
 void print_eval_table(std::ostream& out, const EvalReport& r);
 
-// eval.json's text (the library's dener_eval_report_json, the writer of every eval.json): the
+// eval.json's text (dener::eval_report_json, the library's writer of every eval.json): the
 // settings, the means (and standard deviations), the per-episode arrays; seconds is r.seconds.
 std::string eval_json_text(const EvalReport& r);
 
 // Writes text to path atomically enough for reports (temp file, then rename); "-" is stdout.
 void write_text_file(const std::string& path, const std::string& text);
-
-// The policy file a path names: a run directory means DIR/policy.safetensors (or, if the run
-// has no policy yet, DIR/checkpoint.safetensors); a file is itself.
-std::string resolve_policy_path(const std::string& path);
 
 }  // namespace dener_cli

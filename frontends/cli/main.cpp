@@ -1,4 +1,5 @@
-// dener: the command-line front end. It uses only the C ABI (dener.h).
+// dener: the command-line front end. It uses only the C ABIs, libdener's and libdener_render's
+// through the C++ binding (dener.hpp, render.hpp), libdener_dds's directly.
 //   dener sim [CONFIG.toml] [--set key=value]... [--episodes N] [--seed S] [--policy P] [--json FILE]
 //   dener train [CONFIG.toml] [--set key=value]... [--out DIR] [--resume] [--episodes N]
 //   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
@@ -8,26 +9,30 @@
 //   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
 //   dener version
 // Errors print "dener: error: <message>" to stderr; the exit status is 2 for usage errors
-// (bad options, config files, --set) and 1 for failures at run time. No exception escapes.
+// (bad options, config files, --set) and 1 for failures at run time (errors.hpp). No exception
+// escapes.
 #include <CLI/CLI.hpp>
+
+#include <dener/dener.hpp>
 
 #include <charconv>
 #include <cstdio>
 #include <exception>
-#include <iostream>
+#include <string>
 
-#include "capi.hpp"
 #include "commands.hpp"
+#include "errors.hpp"
 
 namespace dener_cli {
 
 int run_version() {
-  std::printf("dener %s\n", dener_version());
-  std::printf("library version %s, ABI version %d (built against dener.h %s, ABI %d)\n", dener_version(),
-              dener_abi_version(), DENER_VERSION, DENER_ABI_VERSION);
-  if (dener_abi_version() != DENER_ABI_VERSION)
+  const std::string version(dener::version());
+  std::printf("dener %s\n", version.c_str());
+  std::printf("library version %s, ABI version %d (built against dener.h %s, ABI %d)\n", version.c_str(),
+              dener::abi_version(), DENER_VERSION, DENER_ABI_VERSION);
+  if (dener::abi_version() != DENER_ABI_VERSION)
     std::fprintf(stderr, "dener: warning: the library's ABI %d differs from this program's %d\n",
-                 dener_abi_version(), DENER_ABI_VERSION);
+                 dener::abi_version(), DENER_ABI_VERSION);
   return 0;
 }
 
@@ -41,7 +46,7 @@ int error(const char* msg, int status) {
 int run(int argc, char** argv) {
   CLI::App app{"dener: drone swarms pursuing a faster evader (MPE world, DeNeR networking reward)", "dener"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("dener ") + dener_version());
+  app.set_version_flag("--version", "dener " + std::string(dener::version()));
 
   // A seed option: 0 .. 2^64-1, parsed here (CLI11's integer parsing stops at 2^63-1).
   auto seed_validator = [](uint64_t& out) {

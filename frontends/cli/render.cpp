@@ -4,9 +4,10 @@
 #include <filesystem>
 #include <string>
 
-#include "capi.hpp"
 #include "commands.hpp"
+#include "errors.hpp"
 #include "evaluate.hpp"
+#include "policy_file.hpp"
 #include "render_episode.hpp"
 
 namespace dener_cli {

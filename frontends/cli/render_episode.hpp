@@ -1,9 +1,7 @@
-// Rolling out one evaluation episode of a policy and drawing it with libdener_render (render.h):
-// shared by `dener render` and the images `dener train` / `dener eval` leave in a run folder.
+// Rolling out one evaluation episode of a policy and drawing it with libdener_render (through
+// render.hpp): shared by `dener render` and the images `dener train` / `dener eval` leave in a
+// run folder.
 #pragma once
-
-#include <dener/dener.h>
-#include <dener/render.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -29,7 +27,8 @@ struct EpisodeDrawn {
 // Loads the policy at policy_path (a policy or a checkpoint file), makes its world, resets it
 // with dener_world_reset_seeded(seed) (episode k of an evaluation from seed S is seed S + k),
 // lets every agent act on its own observation for one episode and draws what `what` asks.
-// Throws RuntimeError with the library's message on failure.
+// Throws dener::Error with the library's message on failure (after "cannot load the policy
+// '...'" or "cannot write the snapshot '...'" where the message alone would not say so).
 EpisodeDrawn draw_episode(const std::string& policy_path, uint64_t seed, const EpisodeDrawing& what);
 
 // The images a run folder gets (snapshot.png, trajectory.png) for evaluation episode 0 from

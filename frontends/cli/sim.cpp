@@ -12,9 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "capi.hpp"
 #include "commands.hpp"
 #include "config_file.hpp"
+#include "errors.hpp"
+#include "splitmix.hpp"
 
 namespace dener_cli {
 namespace {
@@ -101,7 +102,7 @@ class Policy {
   SplitMix64 rng_;
 };
 
-EpisodeStats run_episode(dener_world* w, const dener_world_config& cfg, const dener_world_info& info,
+EpisodeStats run_episode(dener::World& w, const dener_world_config& cfg, const dener_world_info& info,
                          Policy& policy) {
   const int32_t na = info.n_agents, np = info.n_pursuers;
   const size_t n2 = static_cast<size_t>(na) * 2;
@@ -113,14 +114,12 @@ EpisodeStats run_episode(dener_world* w, const dener_world_config& cfg, const de
   EpisodeStats s;
   const int64_t T = info.episode_length;
   for (int64_t t = 0; t < T; ++t) {
-    check(dener_world_state_get(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_state_get");
+    w.get_state(pos);
     policy.act(pos, u);
-    check(dener_world_step(w, u.data(), u.size()), "dener_world_step");
-    check(dener_world_state_get(w, pos.data(), pos.size(), nullptr, 0, nullptr, 0), "dener_world_state_get");
-    check(dener_world_reward_terms_get(w, terms.data(), terms.size()), "dener_world_reward_terms_get");
-    dener_network_stats ns{};
-    ns.struct_size = sizeof ns;
-    check(dener_world_network_stats_get(w, &ns), "dener_world_network_stats_get");
+    w.step(u);
+    w.get_state(pos);
+    w.reward_terms(terms);
+    const dener_network_stats ns = w.network_stats();
 
     double dmin = std::numeric_limits<double>::infinity(), dmax = 0.0, dsum = 0.0;
     int64_t contacts = 0;
@@ -279,8 +278,8 @@ nlohmann::ordered_json report_json(const SimOptions& opt, const dener_world_conf
                                    const std::vector<EpisodeStats>& eps) {
   nlohmann::ordered_json j;
   j["command"] = "sim";
-  j["dener_version"] = dener_version();
-  j["abi_version"] = dener_abi_version();
+  j["dener_version"] = std::string(dener::version());
+  j["abi_version"] = dener::abi_version();
   j["config_file"] = opt.config_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(opt.config_path);
   j["overrides"] = opt.overrides;
   j["policy"] = opt.policy;
@@ -336,15 +335,15 @@ int run_sim(const SimOptions& opt) {
   if (opt.episodes < 1) throw UsageError("--episodes must be >= 1");
 
   const dener_world_config& wc = cfg.world;
-  WorldPtr world = make_world(wc);
-  const dener_world_info info = world_info(world.get());
+  dener::World world{dener::WorldConfig(wc)};
+  const dener_world_info info = world.info();
   // The random policy's stream is derived from the seed, apart from the world's reset stream.
   Policy policy(opt.policy, info, wc.arena_half_size, wc.seed ^ 0x5DEECE66D2545F49ull);
 
   std::vector<EpisodeStats> eps;
   for (int64_t e = 0; e < opt.episodes; ++e) {
-    if (e > 0) check(dener_world_reset(world.get()), "dener_world_reset");
-    eps.push_back(run_episode(world.get(), wc, info, policy));
+    if (e > 0) world.reset();
+    eps.push_back(run_episode(world, wc, info, policy));
   }
 
   // Human-readable summary on stdout, unless the JSON goes there.

@@ -26,13 +26,16 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
-#include "capi.hpp"
 #include "commands.hpp"
 #include "dds_support.hpp"
+#include "errors.hpp"
 #include "evaluate.hpp"
+#include "policy_file.hpp"
+#include "splitmix.hpp"
 
 namespace dener_cli {
 
@@ -69,20 +72,12 @@ struct SimDrone {
 // The evader's policy: a world that mirrors the simulation, for the observation alone.
 class EvaderPolicy {
  public:
-  EvaderPolicy(const std::string& path, size_t n_drones, size_t n_evaders, double scale) : scale_(scale) {
-    const std::string p = resolve_policy_path(path);
-    dener_policy* raw = nullptr;
-    check(dener_policy_load(p.c_str(), &raw), ("cannot load the evader policy '" + p + "'").c_str());
-    policy_.reset(raw);
-    cfg_.struct_size = sizeof cfg_;
-    check(dener_policy_world_config_get(policy_.get(), &cfg_), "dener_policy_world_config_get");
-    if (static_cast<size_t>(cfg_.n_pursuers + cfg_.n_evaders) != n_drones ||
-        static_cast<size_t>(cfg_.n_evaders) != n_evaders)
-      throw UsageError("--evader-policy: the policy's world has " + std::to_string(cfg_.n_pursuers) + " pursuers and " +
-                       std::to_string(cfg_.n_evaders) + " evader(s); --drones names " + std::to_string(n_drones) +
-                       " drones, " + std::to_string(n_evaders) + " of them evaders");
-    world_ = make_world(cfg_);
-    info_ = world_info(world_.get());
+  EvaderPolicy(const std::string& path, size_t n_drones, size_t n_evaders, double scale)
+      : scale_(scale),
+        policy_(load_policy(resolve_policy_path(path), "evader policy")),
+        cfg_(fleet_config(policy_, n_drones, n_evaders)),
+        world_(dener::WorldConfig(cfg_)),
+        info_(world_.info()) {
     obs_.assign(static_cast<size_t>(info_.n_agents * info_.obs_stride), 0.0);
     pos_.assign(static_cast<size_t>(2 * info_.n_agents), 0.0);
     vel_.assign(pos_.size(), 0.0);
@@ -104,14 +99,11 @@ class EvaderPolicy {
         vel_[2 * i + static_cast<size_t>(k)] = agents[i]->v[static_cast<size_t>(k)] / scale_;
       }
     }
-    check(dener_world_state_set(world_.get(), pos_.data(), pos_.size(), vel_.data(), vel_.size(),
-                                obstacles_.empty() ? nullptr : obstacles_.data(), obstacles_.size()),
-          "dener_world_state_set");
-    check(dener_world_observe(world_.get(), obs_.data(), obs_.size()), "dener_world_observe");
-    double u[2] = {0, 0};
-    const size_t row = static_cast<size_t>(agent) * static_cast<size_t>(info_.obs_stride);
-    check(dener_policy_act(policy_.get(), agent, obs_.data() + row, static_cast<size_t>(info_.obs_stride), u, 2),
-          "dener_policy_act");
+    world_.set_state(pos_, vel_, obstacles_);  // a world without obstacles: an empty span, none set
+    world_.observe(obs_);
+    const size_t stride = static_cast<size_t>(info_.obs_stride);
+    const auto row = std::span<const double>(obs_).subspan(static_cast<size_t>(agent) * stride, stride);
+    const std::array<double, 2> u = policy_.act(agent, row);
     // One step of the world's physics from the current velocity: v' = v (1 - damping) + a u dt / m.
     const size_t a = static_cast<size_t>(agent);
     Vec3 v{};
@@ -123,11 +115,22 @@ class EvaderPolicy {
   }
 
  private:
+  // The policy's world config, once its agents are checked against --drones and --evader.
+  static dener_world_config fleet_config(const dener::Policy& policy, size_t n_drones, size_t n_evaders) {
+    const dener_world_config cfg = policy.world_config().c();
+    if (static_cast<size_t>(cfg.n_pursuers + cfg.n_evaders) != n_drones ||
+        static_cast<size_t>(cfg.n_evaders) != n_evaders)
+      throw UsageError("--evader-policy: the policy's world has " + std::to_string(cfg.n_pursuers) + " pursuers and " +
+                       std::to_string(cfg.n_evaders) + " evader(s); --drones names " + std::to_string(n_drones) +
+                       " drones, " + std::to_string(n_evaders) + " of them evaders");
+    return cfg;
+  }
+
   double scale_;
-  PolicyPtr policy_;
-  dener_world_config cfg_{};
-  WorldPtr world_;
-  dener_world_info info_{};
+  dener::Policy policy_;
+  dener_world_config cfg_;
+  dener::World world_;
+  dener_world_info info_;
   std::vector<double> obs_, pos_, vel_, obstacles_;
 };
 

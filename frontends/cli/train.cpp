@@ -14,19 +14,19 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
-#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include <sched.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 
-#include "capi.hpp"
 #include "commands.hpp"
 #include "config_file.hpp"
+#include "errors.hpp"
 #include "evaluate.hpp"
 #include "progress_view.hpp"
 #include "render_episode.hpp"
@@ -87,17 +87,9 @@ struct Session {
   Config cfg;
   std::string origin;  // where the config came from, for messages
   fs::path dir;
-  RunPtr run;
-  dener_trainer* trainer = nullptr;  // borrowed from the run
+  dener::Run run;
   std::string csv_warning;
 };
-
-dener_run_info run_info(const dener_run* run) {
-  dener_run_info i{};
-  i.struct_size = sizeof i;
-  check(dener_run_info_get(run, &i), "dener_run_info_get");
-  return i;
-}
 
 // --set and --episodes over cfg.
 void apply_command_line(const TrainOptions& opt, Config& cfg) {
@@ -119,82 +111,98 @@ fs::path default_run_dir(const std::string& config_path) {
   return p;
 }
 
+// The run of a new session in dir. A directory that holds a run already, and a config the
+// library rejects, are usage errors.
+dener::Run create_run(const TrainOptions& opt, const fs::path& dir, const Config& cfg, const std::string& origin) {
+  try {
+    return dener::Run::create(dir, dener::WorldConfig(cfg.world), dener::TrainerConfig(cfg.trainer),
+                              dener::RunConfig(cfg.run), create_note(opt));
+  } catch (const dener::Error& e) {
+    if (e.status() == DENER_ERR_STATE)
+      throw UsageError("'" + dir.string() +
+                       "' already holds a run: continue it with --resume, or choose another --out");
+    if (auto named = config_error_from_library(e.what(), origin)) throw UsageError(*named);
+    throw;
+  }
+}
+
 // A new run: the config file (or the defaults) with the command line, into --out or runs/.
 Session create_session(const TrainOptions& opt) {
-  Session s;
-  s.cfg = default_config();
-  if (!opt.config_path.empty()) load_config_file(opt.config_path, s.cfg);
-  s.origin = opt.config_path.empty() ? "defaults" : opt.config_path;
-  apply_command_line(opt, s.cfg);
-  if (!opt.overrides.empty()) s.origin += " with --set";
-  validate_config(s.cfg, s.origin);
-  s.dir = opt.out_dir.empty() ? default_run_dir(opt.config_path) : fs::path(opt.out_dir);
-  dener_run* raw = nullptr;
-  const dener_status st =
-      dener_run_create(s.dir.c_str(), &s.cfg.world, &s.cfg.trainer, &s.cfg.run, create_note(opt).c_str(), &raw);
-  if (st == DENER_ERR_STATE)
-    throw UsageError("'" + s.dir.string() + "' already holds a run: continue it with --resume, or choose another --out");
-  if (st != DENER_OK) {
-    const std::string msg = dener_last_error();
-    if (auto named = config_error_from_library(msg, s.origin)) throw UsageError(*named);
-    throw RuntimeError(msg);
-  }
-  s.run.reset(raw);
-  check(dener_run_trainer_get(s.run.get(), &s.trainer), "dener_run_trainer_get");
-  return s;
+  Config cfg = default_config();
+  if (!opt.config_path.empty()) load_config_file(opt.config_path, cfg);
+  std::string origin = opt.config_path.empty() ? "defaults" : opt.config_path;
+  apply_command_line(opt, cfg);
+  if (!opt.overrides.empty()) origin += " with --set";
+  validate_config(cfg, origin);
+  fs::path dir = opt.out_dir.empty() ? default_run_dir(opt.config_path) : fs::path(opt.out_dir);
+  dener::Run run = create_run(opt, dir, cfg, origin);
+  return Session{std::move(cfg), std::move(origin), std::move(dir), std::move(run), {}};
 }
 
 // The config of a resumed run: --config, else the run's config.toml; false when neither exists.
-bool load_resume_config(const TrainOptions& opt, const fs::path& dir, Session& s) {
+bool load_resume_config(const TrainOptions& opt, const fs::path& dir, Config& cfg, std::string& origin) {
   std::error_code ec;
-  s.origin = !opt.config_path.empty() ? opt.config_path : (dir / "config.toml").string();
+  origin = !opt.config_path.empty() ? opt.config_path : (dir / "config.toml").string();
   if (opt.config_path.empty() && !fs::exists(dir / "config.toml", ec)) return false;
-  load_config_file(s.origin, s.cfg);
+  load_config_file(origin, cfg);
   return true;
+}
+
+// A resumed run keeps its checkpoint's [world] and [train] configs: a config that changes one is
+// a usage error. Without a config file, cfg takes the checkpoint's, with the command line's
+// changes (which are then what is compared).
+void check_resume_config(const TrainOptions& opt, const dener::Run& run, bool from_file, Config& cfg,
+                         const std::string& origin) {
+  const dener::TrainerView trainer = run.trainer();
+  Config saved = cfg;
+  saved.world = trainer.world_config().c();
+  saved.trainer = trainer.config().c();
+  if (!from_file) {
+    cfg.world = saved.world;
+    cfg.trainer = saved.trainer;
+    apply_command_line(opt, cfg);
+  }
+  const std::string diff = first_library_difference(cfg, saved, "the checkpoint");
+  if (!diff.empty())  // the run is dropped: opening a run writes nothing
+    throw UsageError("config: " + origin + ": " + diff +
+                     "; a resumed run keeps its checkpoint's [world] and [train] config (only train.episodes, "
+                     "train.checkpoint_every and [eval] may change)");
+}
+
+// What a resumed run's metrics.csv lacks, as a warning ("" when it is whole).
+std::string metrics_warning(const fs::path& dir, bool had_metrics, const dener_run_info& info) {
+  const std::string csv = (dir / "metrics.csv").string();
+  if (!had_metrics)
+    return csv + " was missing: started a new one (rows of episodes before " + std::to_string(info.start_episode) +
+           " are lost)";
+  if (info.metrics_rows != info.start_episode)
+    return csv + " holds rows for " + std::to_string(info.metrics_rows) + " of the checkpoint's " +
+           std::to_string(info.start_episode) + " episodes";
+  return {};
 }
 
 // The run in --out, continued from its checkpoint. Its [world] and [train] configs are the
 // checkpoint's; the config file may change only the run's length, checkpoints and evaluation.
 Session open_session(const TrainOptions& opt) {
   if (opt.out_dir.empty()) throw UsageError("--resume needs --out DIR: the run directory to continue");
-  Session s;
-  s.dir = opt.out_dir;
-  const fs::path ckpt = s.dir / "checkpoint.safetensors";
+  fs::path dir = opt.out_dir;
+  const fs::path ckpt = dir / "checkpoint.safetensors";
   std::error_code ec;
   if (!fs::exists(ckpt, ec)) throw UsageError("--resume: " + ckpt.string() + " does not exist: there is no run to continue");
-  s.cfg = default_config();
-  const bool from_file = load_resume_config(opt, s.dir, s);
-  apply_command_line(opt, s.cfg);
-  if (!from_file) s.origin = ckpt.string();
-  if (!opt.overrides.empty()) s.origin += " with --set";
-  validate_config(s.cfg, s.origin);
-  const bool had_metrics = fs::exists(s.dir / "metrics.csv", ec);
-  dener_run* raw = nullptr;
-  check(dener_run_open(s.dir.c_str(), &s.cfg.run, resume_note(opt).c_str(), &raw),
-        ("cannot resume from " + ckpt.string()).c_str());
-  s.run.reset(raw);
-  check(dener_run_trainer_get(s.run.get(), &s.trainer), "dener_run_trainer_get");
-  Config saved = s.cfg;
-  trainer_configs(s.trainer, saved.world, saved.trainer);
-  if (!from_file) {  // the checkpoint's configs, with the command line's changes to compare
-    s.cfg.world = saved.world;
-    s.cfg.trainer = saved.trainer;
-    apply_command_line(opt, s.cfg);
-  }
-  const std::string diff = first_library_difference(s.cfg, saved, "the checkpoint");
-  if (!diff.empty())  // s.run is dropped: opening a run writes nothing
-    throw UsageError("config: " + s.origin + ": " + diff +
-                     "; a resumed run keeps its checkpoint's [world] and [train] config (only train.episodes, "
-                     "train.checkpoint_every and [eval] may change)");
-  const dener_run_info info = run_info(s.run.get());
-  const std::string csv = (s.dir / "metrics.csv").string();
-  if (!had_metrics)
-    s.csv_warning = csv + " was missing: started a new one (rows of episodes before " +
-                    std::to_string(info.start_episode) + " are lost)";
-  else if (info.metrics_rows != info.start_episode)
-    s.csv_warning = csv + " holds rows for " + std::to_string(info.metrics_rows) + " of the checkpoint's " +
-                    std::to_string(info.start_episode) + " episodes";
-  return s;
+  Config cfg = default_config();
+  std::string origin;
+  const bool from_file = load_resume_config(opt, dir, cfg, origin);
+  apply_command_line(opt, cfg);
+  if (!from_file) origin = ckpt.string();
+  if (!opt.overrides.empty()) origin += " with --set";
+  validate_config(cfg, origin);
+  const bool had_metrics = fs::exists(dir / "metrics.csv", ec);
+  const dener::RunConfig run_cfg(cfg.run);
+  dener::Run run = with_context("cannot resume from " + ckpt.string(),
+                                [&] { return dener::Run::open(dir, &run_cfg, resume_note(opt)); });
+  check_resume_config(opt, run, from_file, cfg, origin);
+  std::string warning = metrics_warning(dir, had_metrics, run.info());
+  return Session{std::move(cfg), std::move(origin), std::move(dir), std::move(run), std::move(warning)};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -211,7 +219,7 @@ std::string describe_world(const dener_world_config& w) {
 }
 
 void print_header(const Session& s, ProgressView& view) {
-  const dener_run_info info = run_info(s.run.get());
+  const dener_run_info info = s.run.info();
   const dener_trainer_config& t = s.cfg.trainer;
   if (!s.csv_warning.empty()) view.message("dener: warning: " + s.csv_warning);
   std::fprintf(stderr,
@@ -225,18 +233,18 @@ void print_header(const Session& s, ProgressView& view) {
                  std::to_string(s.cfg.run.episodes) + ": nothing to train");
 }
 
-struct TrainContext {
-  const dener_run* run = nullptr;
+// The checkpoints announced while training.
+struct CheckpointNotes {
+  const dener::Run* run = nullptr;
   ProgressView* view = nullptr;
   int64_t noted_checkpoint = -1;  // the newest checkpoint announced
   bool warned_replay = false;
-  std::exception_ptr error;
 };
 
 // A note for a checkpoint the run wrote since the last one announced (and, once, the warning
 // that checkpoints no longer hold the replay buffer).
-void note_checkpoint(TrainContext& c) {
-  const dener_run_info info = run_info(c.run);
+void note_checkpoint(CheckpointNotes& c) {
+  const dener_run_info info = c.run->info();
   if (info.checkpoint_replay < 0 || info.checkpoint_episode == c.noted_checkpoint) return;
   c.noted_checkpoint = info.checkpoint_episode;
   if (info.checkpoint_replay == 0 && !c.warned_replay) {
@@ -248,34 +256,22 @@ void note_checkpoint(TrainContext& c) {
                fmt("%.1f", info.checkpoint_seconds) + " s" + (info.checkpoint_replay ? "" : ", without replay") + ")");
 }
 
-// Called by dener_run_train after every finished episode (its row is in metrics.csv already).
-int32_t on_episode(const dener_episode_metrics* m, void* user) noexcept {
-  auto* c = static_cast<TrainContext*>(user);
-  try {
-    note_checkpoint(*c);
-    c->view->episode(*m, m->elapsed_seconds);
-  } catch (...) {
-    c->error = std::current_exception();  // nothing may unwind through the library
-    return 1;
-  }
-  return g_signal != 0 ? 1 : 0;
-}
-
-// Trains to the run's total, then prints the summary line.
+// Trains to the run's total, then prints the summary line. After every finished episode (its
+// row is in metrics.csv already) the progress and any new checkpoint are shown; a signal asks
+// the run to stop.
 void train_run(Session& s, ProgressView& view) {
-  TrainContext ctx;
-  ctx.run = s.run.get();
-  ctx.view = &view;
-  ctx.noted_checkpoint = run_info(s.run.get()).checkpoint_episode;
-  const Progress p0 = trainer_progress(s.trainer);
+  CheckpointNotes notes{&s.run, &view, s.run.info().checkpoint_episode};
+  const dener::TrainerProgress p0 = s.run.trainer().progress();
   const auto t0 = Clock::now();
-  const dener_status st = dener_run_train(s.run.get(), 0, on_episode, &ctx);
+  s.run.train(0, [&](const dener_episode_metrics& m) {
+    note_checkpoint(notes);
+    view.episode(m, m.elapsed_seconds);
+    return g_signal != 0 ? dener::TrainControl::stop : dener::TrainControl::proceed;
+  });
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (ctx.error) std::rethrow_exception(ctx.error);
-  check(st, "dener_run_train");
   view.finish();
-  note_checkpoint(ctx);
-  const Progress p1 = trainer_progress(s.trainer);
+  note_checkpoint(notes);
+  const dener::TrainerProgress p1 = s.run.trainer().progress();
   std::printf("dener train: %s: episodes %" PRId64 " -> %" PRId64 " in %s (%.1f episodes/s), %" PRId64
               " env steps, %" PRId64 " update rounds\n",
               s.dir.c_str(), p0.episodes, p1.episodes, duration_text(seconds).c_str(),
@@ -290,26 +286,27 @@ void train_run(Session& s, ProgressView& view) {
 int report_interrupt(const Session& s, ProgressView& view) {
   const int sig = g_signal;
   view.message(std::string("dener: interrupted by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + " at episode " +
-               std::to_string(run_info(s.run.get()).episodes) + ": wrote " +
+               std::to_string(s.run.info().episodes) + ": wrote " +
                (s.dir / "checkpoint.safetensors").string() + " and " + (s.dir / "policy.safetensors").string() +
                "; continue with: dener train --resume --out " + s.dir.string());
   return 128 + sig;
 }
 
-int32_t poll_signal(int64_t, int64_t, void*) noexcept { return g_signal != 0 ? 1 : 0; }
-
 // The run's evaluation (eval.json by the library), its table, and the pictures of episode 0.
-int evaluate_run(const Session& s, ProgressView& view) {
+// A signal stops it before the next episode.
+int evaluate_run(Session& s, ProgressView& view) {
   EvalReport r;
   r.policy_path = (s.dir / "policy.safetensors").string();
-  r.world = s.cfg.world;
-  r.summary.struct_size = sizeof r.summary;
-  const dener_status st = dener_run_evaluate(s.run.get(), nullptr, &r.summary, poll_signal, nullptr);
-  if (st == DENER_ERR_STATE && g_signal != 0) {
+  r.world = dener::WorldConfig(s.cfg.world);
+  try {
+    r.result.summary = s.run.evaluate(nullptr, [](int64_t, int64_t) {
+      return g_signal != 0 ? dener::EvalControl::stop : dener::EvalControl::proceed;
+    });
+  } catch (const dener::Error& e) {
+    if (e.status() != DENER_ERR_STATE || g_signal == 0) throw;
     view.message("dener: evaluation interrupted; the run is complete, evaluate it with: dener eval " + s.dir.string());
     return 128 + g_signal;
   }
-  check(st, "dener_run_evaluate");
   std::printf("\n");
   print_eval_table(std::cout, r);
   std::cout << "\nwrote " << (s.dir / "eval.json").string() << "\n" << std::flush;
@@ -321,7 +318,7 @@ int evaluate_run(const Session& s, ProgressView& view) {
 
 int run_train(const TrainOptions& opt) {
   Session s = opt.resume ? open_session(opt) : create_session(opt);
-  const dener_run_info info = run_info(s.run.get());
+  const dener_run_info info = s.run.info();
   ProgressView view(isatty(fileno(stderr)) != 0, info.start_episode, s.cfg.run.episodes, info.elapsed_seconds);
   print_header(s, view);
   const SignalGuard signals;
