@@ -13,25 +13,16 @@
 #include <vector>
 
 #include "dener/dener.hpp"
+#include "expect.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
+using dener_test::expect_error;
+
 static_assert(!std::is_copy_constructible_v<dener::Deployment>);
 static_assert(std::is_nothrow_move_constructible_v<dener::Deployment>);
 static_assert(std::is_nothrow_move_assignable_v<dener::Deployment>);
-
-// Runs f, expects a dener::Error, and returns it for further checks.
-template <class F>
-dener::Error expect_error(F&& f) {
-  try {
-    f();
-  } catch (const dener::Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no dener::Error thrown";
-  return dener::Error(DENER_OK, "");
-}
 
 // An untrained policy of a 3 + 1 world with 2 obstacles in a 4 m x 4 m arena (L = 2).
 class CppDeploy : public ::testing::Test {

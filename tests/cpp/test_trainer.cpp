@@ -10,25 +10,13 @@
 #include <vector>
 
 #include "dener/dener.hpp"
+#include "expect.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
-::testing::AssertionResult Contains(const char* text, const std::string& part) {
-  if (std::string(text).find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << '"' << text << "\" does not contain \"" << part << '"';
-}
-
-template <class F>
-dener::Error expect_error(F&& f) {
-  try {
-    f();
-  } catch (const dener::Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no dener::Error thrown";
-  return dener::Error(DENER_OK, "");
-}
+using dener_test::Contains;
+using dener_test::expect_error;
 
 // 2 pursuers, 1 evader, 1 obstacle, 10-step episodes: small enough to train in milliseconds.
 dener::WorldConfig tiny_world() {

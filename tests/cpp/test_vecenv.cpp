@@ -8,24 +8,12 @@
 #include <vector>
 
 #include "dener/dener.hpp"
+#include "expect.hpp"
 
 namespace {
 
-template <class F>
-dener::Error expect_error(F&& f) {
-  try {
-    f();
-  } catch (const dener::Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no dener::Error thrown";
-  return dener::Error(DENER_OK, "");
-}
-
-::testing::AssertionResult Contains(const char* text, const std::string& part) {
-  if (std::string(text).find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << '"' << text << "\" does not contain \"" << part << '"';
-}
+using dener_test::Contains;
+using dener_test::expect_error;
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dener/dener.hpp"
+#include "expect.hpp"
 
 // The wrapper's users see only the C ABI; the library's internals must not be reachable.
 #if __has_include("dener/core/world.hpp")
@@ -20,24 +21,10 @@
 
 namespace {
 
+using dener_test::Contains;
+using dener_test::expect_error;
+
 // Whether `text` contains `part`, with the text in the failure message.
-::testing::AssertionResult Contains(const char* text, const std::string& part) {
-  if (std::string(text).find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << '"' << text << "\" does not contain \"" << part << '"';
-}
-
-// Runs f, expects a dener::Error, and returns it for further checks.
-template <class F>
-dener::Error expect_error(F&& f) {
-  try {
-    f();
-  } catch (const dener::Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no dener::Error thrown";
-  return dener::Error(DENER_OK, "");
-}
-
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
