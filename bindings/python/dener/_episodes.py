@@ -27,3 +27,32 @@ def call_with_episodes(c_call, callback):
     with SigintFlag() as sigint:
         c_call(c_callback)
     return (raised[0] if raised else None), sigint.caught
+
+
+def call_with_progress(c_call, progress):
+    """Runs c_call(c_poll) for an evaluation (dener_policy_evaluate, dener_run_evaluate).
+    `progress` (may be None) gets (episode, total) per finished episode; a true return stops it.
+    The first exception it raised, else KeyboardInterrupt on Ctrl-C, is raised after the call,
+    in place of the error the stopped call returned."""
+    raised = []
+
+    def poll(episode, total, user):
+        try:
+            if raised or sigint.caught:
+                return 1
+            return 1 if progress is not None and progress(episode, total) else 0
+        except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
+            raised.append(e)
+            return 1
+
+    c_poll = _lib.EVAL_CALLBACK(poll)  # kept alive for the whole call
+    with SigintFlag() as sigint:
+        try:
+            c_call(c_poll)
+        except Exception:
+            if not raised and not sigint.caught:
+                raise
+    if raised:
+        raise raised[0]
+    if sigint.caught:
+        raise KeyboardInterrupt

@@ -20,10 +20,9 @@ import numbers
 
 import numpy as np
 
-from . import _lib
 from . import _structs as S
 from ._arrays import address
-from ._sigint import SigintFlag
+from ._episodes import call_with_progress
 from .config import WorldConfig
 from .errors import InvalidArgument
 from .world import World
@@ -85,30 +84,10 @@ def evaluate(policy, episodes=100, seed=12345, world=None, per_episode=False, pr
     wcfg = _world_arg(world)
     report = S.sized(S.EvalReport)
     rows = np.zeros(max(cfg.episodes, 0) if per_episode and cfg.episodes <= 10**8 else 0, dtype=EPISODE_DTYPE)
-    raised = []
-
-    def poll(episode, total, user):
-        # Nothing may escape into C: a ctypes callback would only print it and return 0.
-        try:
-            if raised or sigint.caught:
-                return 1
-            return 1 if progress is not None and progress(episode, total) else 0
-        except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
-            raised.append(e)
-            return 1
-
-    c_poll = _lib.EVAL_CALLBACK(poll)  # kept alive for the whole call
-    with SigintFlag() as sigint:
-        try:
-            lib.dener_policy_evaluate(policy.handle, None if wcfg is None else C.byref(wcfg.c), C.byref(cfg),
-                                      C.byref(report), address(rows) if per_episode else None, rows.size, c_poll,
-                                      None)
-        except Exception:
-            if not raised and not sigint.caught:
-                raise
-    if raised:
-        raise raised[0]
-    if sigint.caught:
-        raise KeyboardInterrupt
+    call_with_progress(
+        lambda c_poll: lib.dener_policy_evaluate(policy.handle, None if wcfg is None else C.byref(wcfg.c), C.byref(cfg),
+                                                 C.byref(report), address(rows) if per_episode else None, rows.size,
+                                                 c_poll, None),
+        progress)
     values = {f: getattr(report, f) for f in _SUMMARY_FIELDS}
     return EvalReport(**values, per_episode=rows if per_episode else None)

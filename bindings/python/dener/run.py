@@ -28,8 +28,7 @@ from . import _lib
 from . import _records as R
 from . import _structs as S
 from ._handle import OwnedHandle
-from ._episodes import call_with_episodes
-from ._sigint import SigintFlag
+from ._episodes import call_with_episodes, call_with_progress
 from .config import RunConfig, TrainerConfig, WorldConfig
 from .errors import InvalidArgument
 from .evaluate import _SUMMARY_FIELDS, EvalReport, _integer
@@ -128,29 +127,10 @@ class Run(OwnedHandle):
             cfg.episodes = _integer(rc.eval_episodes if episodes is None else episodes, "episodes", -2**63, 2**63 - 1)
             cfg.seed = _integer(rc.eval_seed if seed is None else seed, "seed", 0, 2**64 - 1)
         report = S.sized(S.EvalReport)
-        raised = []
-
-        def poll(episode, total, user):
-            try:
-                if raised or sigint.caught:
-                    return 1
-                return 1 if progress is not None and progress(episode, total) else 0
-            except BaseException as e:  # noqa: B902
-                raised.append(e)
-                return 1
-
-        c_poll = _lib.EVAL_CALLBACK(poll)
-        with SigintFlag() as sigint:
-            try:
-                self._lib.dener_run_evaluate(self.handle, None if cfg is None else C.byref(cfg), C.byref(report),
-                                             c_poll, None)
-            except Exception:
-                if not raised and not sigint.caught:
-                    raise
-        if raised:
-            raise raised[0]
-        if sigint.caught:
-            raise KeyboardInterrupt
+        call_with_progress(
+            lambda c_poll: self._lib.dener_run_evaluate(self.handle, None if cfg is None else C.byref(cfg),
+                                                        C.byref(report), c_poll, None),
+            progress)
         return EvalReport(**{f: getattr(report, f) for f in _SUMMARY_FIELDS})
 
     # -- state ---------------------------------------------------------------------------------
