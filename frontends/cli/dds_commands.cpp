@@ -7,6 +7,7 @@
 
 #include "errors.hpp"
 #include "commands.hpp"
+#include "dds_support.hpp"
 
 namespace dener_cli {
 
@@ -29,7 +30,7 @@ const auto kPositive = CLI::PositiveNumber;
 void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain) {
   c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
                                 "Crazyswarm2) (default native)")
-      ->check(CLI::IsMember({"native", "ros2"}));
+      ->check(CLI::IsMember(dds_enum_names("mode")));
   c->add_option("--dds-config", config,
                 "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else Cyclone's defaults); "
                 "frontends/dds/config/loopback.xml keeps everything on this machine")
@@ -89,7 +90,7 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   dc->add_option("--setpoint", d.setpoint,
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
-      ->check(CLI::IsMember({"position", "full_state"}));
+      ->check(CLI::IsMember(dds_enum_names("setpoint_type")));
   dc->add_option("--pose-time", d.pose_time,
                  "Time a pose counts from: source (the sender's stamp; clocks must agree) or receive (default source)")
       ->check(CLI::IsMember({"source", "receive"}));

@@ -36,8 +36,27 @@ struct DdsNodeDeleter {
 };
 using DdsNodePtr = std::unique_ptr<dener_dds_node, DdsNodeDeleter>;
 
-// dener_dds_mode from "native" / "ros2" (CLI11 has checked the spelling).
-inline int32_t dds_mode(const std::string& s) { return s == "ros2" ? DENER_DDS_ROS2 : DENER_DDS_NATIVE; }
+// The names of an enum field of dener_dds_options ("mode", "setpoint_type") by value, from
+// libdener_dds's reflection: the one list of them (the options' --mode and --setpoint words).
+inline std::vector<std::string> dds_enum_names(const std::string& field) {
+  int32_t n = 0;
+  check_dds(dener_dds_options_field_count(&n), "dener_dds_options_field_count");
+  for (int32_t i = 0; i < n; ++i) {
+    dener_config_field_info info{};
+    info.struct_size = sizeof info;
+    check_dds(dener_dds_options_field_info_get(i, &info), "dener_dds_options_field_info_get");
+    if (field == info.name) return std::vector<std::string>(info.names, info.names + info.n_names);
+  }
+  throw RuntimeError("dener_dds_options has no enum field '" + field + "'");
+}
+
+// The value of `word` among an enum field's names (CLI11 has checked it is one of them).
+inline int32_t dds_enum_value(const std::string& field, const std::string& word) {
+  const std::vector<std::string> names = dds_enum_names(field);
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == word) return static_cast<int32_t>(i);
+  throw RuntimeError("'" + word + "' is not a " + field + " of dener_dds_options");
+}
 
 // The Cyclone configuration for --dds-config FILE: a file:// URI of its absolute path; empty
 // (no option): nullptr, Cyclone's own rule (CYCLONEDDS_URI, else its defaults).

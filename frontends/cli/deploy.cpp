@@ -419,8 +419,8 @@ int run_deploy(const DeployOptions& opt) {
   dener::Deployment deploy = make_controller(opt, policy, cfg);
 
   // 2. DDS.
-  const int32_t sp_type = opt.setpoint == "full_state" ? DENER_DDS_SETPOINT_FULL_STATE : DENER_DDS_SETPOINT_POSITION;
-  const DdsNodePtr node = make_dds_node(dds_mode(opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
+  const int32_t sp_type = dds_enum_value("setpoint_type", opt.setpoint);
+  const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
                                         dds_config_uri(opt.dds_config), names);
   EventLog log(opt.log_path, "dener deploy", t0);
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
