@@ -18,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -572,6 +573,75 @@ TEST(CheckpointFile, RejectsTamperedCheckpoints) {
     std::memcpy(w.data.data(), &nan, sizeof nan);
   });
   expect_rejected([&] { (void)load_checkpoint(nan_world); }, Errc::format, {nan_world, "world 0"}, "NaN position");
+}
+
+// Restored counters are checked against the rest of the file and the config before training
+// sees them (fuzzing found since_update = 2^60 and negative step counts spinning forever in
+// train(), and a negative episode count overflowing its target).
+class CheckpointCounters : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    trainer_ = trained(false);
+    ckpt_ = dir_.file("c.safetensors");
+    save_checkpoint(*trainer_, ckpt_, true);
+  }
+  // The checkpoint with element `index` of int64 tensor `name` set to v.
+  std::string patched(const std::string& name, size_t index, int64_t v) {
+    Parts p = Parts::read(ckpt_);
+    auto& t = p.tensors.at(name);
+    std::memcpy(t.data.data() + index * sizeof v, &v, sizeof v);
+    const std::string path = dir_.file(name + "." + std::to_string(index) + "." + std::to_string(v));
+    p.write(path);
+    return path;
+  }
+  void expect_refused(const std::string& name, size_t index, int64_t v, const std::vector<std::string>& phrases) {
+    const std::string path = patched(name, index, v);
+    std::vector<std::string> all{path, "'" + name + "'", std::to_string(v)};
+    all.insert(all.end(), phrases.begin(), phrases.end());
+    expect_rejected([&] { (void)load_checkpoint(path); }, Errc::format, all, name + "[" + std::to_string(index) + "]");
+  }
+
+  TempDir dir_;
+  std::unique_ptr<Trainer> trainer_;
+  std::string ckpt_;
+};
+
+TEST_F(CheckpointCounters, TheSavedOnesLoadAndAreConsistent) {
+  const auto loaded = load_checkpoint(ckpt_);
+  EXPECT_EQ(loaded->episodes(), trainer_->episodes());
+  EXPECT_EQ(loaded->env_steps(), trainer_->episodes() * trainer_->world_config().episode_length);
+  // Unchanged values written back load too (the patching itself breaks nothing).
+  EXPECT_NO_THROW((void)load_checkpoint(patched("trainer.counters", 0, trainer_->episodes())));
+}
+
+TEST_F(CheckpointCounters, TrainerCountersOutOfRangeAreRefused) {
+  const int64_t episodes = trainer_->episodes(), env_steps = trainer_->env_steps();
+  expect_refused("trainer.counters", 0, -2, {"episodes", "negative"});
+  expect_refused("trainer.counters", 0, episodes + 1, {"episodes", "n_worlds"});
+  expect_refused("trainer.counters", 0, episodes + 2, {"episodes sum"});  // the worlds ran fewer
+  expect_refused("trainer.counters", 1, -1, {"env_steps"});
+  expect_refused("trainer.counters", 1, env_steps + 2, {"env_steps", "episode_length"});
+  expect_refused("trainer.counters", 2, int64_t{1} << 60, {"since_update"});
+  expect_refused("trainer.counters", 2, -1, {"since_update"});
+  expect_refused("trainer.counters", 2, 25, {"since_update", "update_every = 25"});  // MADDPG's own rule
+  expect_refused("trainer.counters", 3, -1, {"update_rounds"});
+  expect_refused("trainer.counters", 3, env_steps + 1, {"update_rounds"});
+}
+
+TEST_F(CheckpointCounters, WorldCountersOutOfRangeAreRefused) {
+  // worlds.counters is [n_worlds][steps, episode]; this fixture has 2 worlds of 25 steps.
+  expect_refused("worlds.counters", 0, -1, {"world 0 steps"});
+  expect_refused("worlds.counters", 2, std::numeric_limits<int64_t>::min(), {"world 1 steps"});
+  expect_refused("worlds.counters", 2, 25, {"world 1 steps", "episode_length = 25"});
+  expect_refused("worlds.counters", 2, 3, {"world 1 steps", "world 0"});
+  expect_refused("worlds.counters", 1, -1, {"world 0 episode"});
+  expect_refused("worlds.counters", 3, trainer_->episodes() + 1, {"world 1 episode"});
+  expect_refused("worlds.counters", 3, 0, {"episodes sum"});
+}
+
+TEST_F(CheckpointCounters, AdamStepCountsOutOfRangeAreRefused) {
+  expect_refused("adam.actor.0.t", 0, -1, {"outside"});
+  expect_refused("adam.critic.1.0.t", 0, std::numeric_limits<int64_t>::max(), {"outside"});
 }
 
 // ---------------------------------------------------------------------------------------------

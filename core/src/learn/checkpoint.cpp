@@ -94,6 +94,59 @@ Trainer::Counters read_counters(const TensorReader& r) {
   return c;
 }
 
+// Restored counters drive loops and arithmetic: `while (since_update >= update_every)` updates,
+// a world runs until its steps reach episode_length, train's target is episodes + n. A file's
+// values are therefore checked against what training can produce, before any of them is used.
+[[noreturn]] void bad_counter(const std::string& source, const char* tensor, const std::string& what, int64_t value,
+                              const std::string& rule) {
+  fail(Errc::format, source + ": tensor '" + tensor + "' " + what + " = " + std::to_string(value) + " " + rule);
+}
+
+void check_counters(const std::string& source, const Trainer::Counters& c, const TrainerConfig& tc) {
+  const char* t = "trainer.counters";
+  if (c.episodes < 0) bad_counter(source, t, "episodes", c.episodes, "is negative");
+  if (c.episodes % tc.n_worlds != 0)
+    bad_counter(source, t, "episodes", c.episodes,
+                "is not a multiple of n_worlds = " + std::to_string(tc.n_worlds) + " (all worlds finish together)");
+  if (c.env_steps < 0) bad_counter(source, t, "env_steps", c.env_steps, "is negative");
+  // The learner's restore_progress checks since_update against its own schedule; whatever that
+  // is, only stored transitions count towards it, and every round follows at least one.
+  if (c.since_update < 0 || c.since_update > c.env_steps)
+    bad_counter(source, t, "since_update", c.since_update, "is outside [0, env_steps = " + std::to_string(c.env_steps) + "]");
+  if (c.update_rounds < 0 || c.update_rounds > c.env_steps)
+    bad_counter(source, t, "update_rounds", c.update_rounds,
+                "is outside [0, env_steps = " + std::to_string(c.env_steps) + "]");
+}
+
+// The worlds step together: all at the same step of their episodes, whose count sums to the
+// trainer's, and every vector step adds n_worlds env steps.
+void check_world_counters(const std::string& source, const std::vector<int64_t>& counters, const Trainer::Counters& c,
+                          const WorldConfig& wc, int32_t n_worlds) {
+  const char* t = "worlds.counters";
+  const int64_t steps = counters[0];
+  int64_t episode_sum = 0;
+  for (int32_t b = 0; b < n_worlds; ++b) {
+    const std::string world = "world " + std::to_string(b);
+    const int64_t s = counters[static_cast<size_t>(2 * b)], e = counters[static_cast<size_t>(2 * b + 1)];
+    if (s < 0 || s >= wc.episode_length)
+      bad_counter(source, t, world + " steps", s, "is outside [0, episode_length = " + std::to_string(wc.episode_length) + ")");
+    if (s != steps) bad_counter(source, t, world + " steps", s, "differs from world 0's " + std::to_string(steps));
+    if (e < 0 || e > c.episodes - episode_sum)
+      bad_counter(source, t, world + " episode", e,
+                  "does not fit the trainer's episodes = " + std::to_string(c.episodes));
+    episode_sum += e;
+  }
+  if (episode_sum != c.episodes)
+    bad_counter(source, t, "the worlds' episodes sum", episode_sum,
+                "differs from 'trainer.counters' episodes = " + std::to_string(c.episodes));
+  int64_t done_steps = 0, total = 0;
+  if (__builtin_mul_overflow(c.episodes, int64_t{wc.episode_length}, &done_steps) ||
+      __builtin_add_overflow(done_steps, steps * n_worlds, &total) || c.env_steps != total)
+    bad_counter(source, "trainer.counters", "env_steps", c.env_steps,
+                "differs from episodes x episode_length + n_worlds x steps = " + std::to_string(c.episodes) + " x " +
+                    std::to_string(wc.episode_length) + " + " + std::to_string(n_worlds) + " x " + std::to_string(steps));
+}
+
 void write_worlds(TensorWriter& w, const VecEnv& env, int64_t n_obstacles) {
   const int64_t nw = env.n_worlds(), na = env.n_agents();
   std::vector<double> pos, vel, obstacles;
@@ -114,13 +167,14 @@ void write_worlds(TensorWriter& w, const VecEnv& env, int64_t n_obstacles) {
   w.add<uint64_t>("worlds.rng", {nw}, std::move(rng));
 }
 
-void read_worlds(const TensorReader& r, VecEnv& env, int64_t no) {
-  const int64_t nw = env.n_worlds(), na = env.n_agents();
+void read_worlds(const TensorReader& r, VecEnv& env, const WorldConfig& wc, const Trainer::Counters& c) {
+  const int64_t nw = env.n_worlds(), na = env.n_agents(), no = wc.n_obstacles;
   const auto pos = r.read<double>("worlds.pos", {nw, na, 2});
   const auto vel = r.read<double>("worlds.vel", {nw, na, 2});
   const auto obstacles = r.read<double>("worlds.obstacles", {nw, no, 2});
   const auto counters = r.read<int64_t>("worlds.counters", {nw, 2});
   const auto rng = r.read<uint64_t>("worlds.rng", {nw});
+  check_world_counters(r.source(), counters, c, wc, env.n_worlds());
   for (int32_t b = 0; b < env.n_worlds(); ++b) {
     World& wd = env.world(b);
     const auto* p = reinterpret_cast<const Vec2*>(pos.data() + static_cast<size_t>(b) * na * 2);
@@ -161,9 +215,16 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerF
   auto t = std::make_unique<Trainer>(wc, tc, make);
   check_units(f, t->learner().actor_units());
   const TensorReader reader(f);
+  const Trainer::Counters counters = read_counters(reader);
+  check_counters(path, counters, tc);
   t->learner().load(reader);
-  read_worlds(reader, t->env(), wc.n_obstacles);
-  t->restore(read_counters(reader));
+  read_worlds(reader, t->env(), wc, counters);
+  try {
+    t->restore(counters);
+  } catch (const Error& e) {
+    if (e.code() != Errc::format) throw;
+    fail(Errc::format, path + ": " + e.what());
+  }
   return t;
 }
 

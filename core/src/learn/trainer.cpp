@@ -250,9 +250,9 @@ Trainer::Counters Trainer::counters() const {
 }
 
 void Trainer::restore(const Counters& c) {
+  learner_->restore_progress(LearnerProgress{c.since_update, c.update_rounds, Losses{c.critic_loss, c.actor_loss}});
   episodes_ = c.episodes;
   env_steps_ = c.env_steps;
-  learner_->restore_progress(LearnerProgress{c.since_update, c.update_rounds, Losses{c.critic_loss, c.actor_loss}});
   rng_.set_state(c.rng);
   act_rng_.set_state(c.act_rng);
   const size_t obs_w = static_cast<size_t>(layout_.n_agents) * layout_.obs_stride;

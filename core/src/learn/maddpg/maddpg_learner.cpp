@@ -24,6 +24,15 @@ std::vector<int32_t> layer_sizes(const MlpParams& p) {
   return s;
 }
 
+// An Adam step count from a file: t grows by one per update round, and a negative or huge one
+// would make the bias correction (1 - beta^t) meaningless or overflow ++t.
+int64_t read_adam_step(const TensorReader& r, const std::string& name) {
+  const int64_t t = r.read<int64_t>(name, {})[0];
+  if (t < 0 || t > (int64_t{1} << 53))
+    fail(Errc::format, r.source() + ": tensor '" + name + "' = " + std::to_string(t) + " is outside [0, 2^53]");
+  return t;
+}
+
 }  // namespace
 
 MaddpgLearner::MaddpgLearner(const AgentLayout& layout, const TrainerConfig& cfg)
@@ -62,6 +71,11 @@ LearnerProgress MaddpgLearner::progress() const {
 }
 
 void MaddpgLearner::restore_progress(const LearnerProgress& p) {
+  // update() runs while since_update >= update_every: a larger value from a file would make the
+  // next train() update that many times over (with 2^60, forever).
+  if (p.since_update < 0 || p.since_update >= cfg_.update_every)
+    fail(Errc::format, "tensor 'trainer.counters' since_update = " + std::to_string(p.since_update) +
+                           " is outside [0, update_every = " + std::to_string(cfg_.update_every) + ")");
   since_update_ = p.since_update;
   maddpg_.set_rounds(p.rounds);
   maddpg_.set_last_losses(p.losses);
@@ -96,14 +110,14 @@ void MaddpgLearner::load(const TensorReader& r) {
     r.read_mlp("actor_target." + n, unit.actor_target);
     r.read_mlp("adam.actor." + n + ".m", unit.actor_opt[0].m);
     r.read_mlp("adam.actor." + n + ".v", unit.actor_opt[0].v);
-    unit.actor_opt[0].t = r.read<int64_t>("adam.actor." + n + ".t", {})[0];
+    unit.actor_opt[0].t = read_adam_step(r, "adam.actor." + n + ".t");
     for (size_t c = 0; c < unit.critic.size(); ++c) {
       const std::string nc = n + "." + std::to_string(c);
       r.read_mlp("critic." + nc, unit.critic[c]);
       r.read_mlp("critic_target." + nc, unit.critic_target[c]);
       r.read_mlp("adam.critic." + nc + ".m", unit.critic_opt[c].m);
       r.read_mlp("adam.critic." + nc + ".v", unit.critic_opt[c].v);
-      unit.critic_opt[c].t = r.read<int64_t>("adam.critic." + nc + ".t", {})[0];
+      unit.critic_opt[c].t = read_adam_step(r, "adam.critic." + nc + ".t");
     }
   }
   if (r.has("replay.cursor")) load_replay(r);

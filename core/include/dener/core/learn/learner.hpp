@@ -121,6 +121,8 @@ class Learner {
   virtual void update(Rng& rng) = 0;
 
   virtual LearnerProgress progress() const = 0;
+  // From a checkpoint: Errc::format (the caller adds the file's name), changing nothing, for
+  // progress its schedule cannot have made (MADDPG: since_update outside [0, update_every)).
   virtual void restore_progress(const LearnerProgress& p) = 0;
 
   // Checkpoint: networks, optimiser state and, with include_storage, the stored transitions.
