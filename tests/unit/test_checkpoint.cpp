@@ -644,6 +644,75 @@ TEST_F(CheckpointCounters, AdamStepCountsOutOfRangeAreRefused) {
   expect_refused("adam.critic.1.0.t", 0, std::numeric_limits<int64_t>::max(), {"outside"});
 }
 
+// Loading costs O(file size): the shapes a file declares (policy 'units', a checkpoint's configs)
+// are checked against the tensors it holds before anything is allocated. Each file here is a
+// few KB and declares gigabytes: a regression allocates them (ASan's allocator or the test's
+// memory gives out) instead of refusing.
+TEST_F(PolicyReject, DeclaredLayersLargerThanTheFileAreRefusedBeforeAllocating) {
+  const std::string wide = edited("wide", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    const int32_t obs = u[0]["obs_dim"].get<int32_t>();
+    u[0]["sizes"] = {obs, 65536, 65536, 65536, 2};  // 3 x 16 GiB of weights, 4 KB of tensors
+    p.meta["units"] = u.dump();
+  });
+  ASSERT_LT(fs::file_size(wide), 64u * 1024);
+  expect_policy_rejected(wide, Errc::format, {wide, "'actor.0.w0'", "has shape", "expected [65536, "}, "wide layers");
+  const std::string empty = edited("empty", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    u.push_back({{"agents", json::array()}, {"obs_dim", 4}, {"sizes", {4, 2}}});
+    p.meta["units"] = u.dump();
+  });
+  expect_policy_rejected(empty, Errc::format, {empty, "unit 4 names no agent"}, "unit without agents");
+}
+
+TEST(CheckpointFile, DeclaredSizesLargerThanTheFileAreRefusedBeforeAllocating) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, false);
+  auto with_trainer_config = [&](const std::string& name, const std::function<void(json&)>& edit) {
+    Parts p = Parts::read(ckpt);
+    json c = json::parse(p.meta["trainer_config"]);
+    edit(c);
+    p.meta["trainer_config"] = c.dump();
+    const std::string path = dir.file(name);
+    p.write(path);
+    return path;
+  };
+  // 65536 worlds of 4 agents: the trainer's buffers alone would be gigabytes.
+  const std::string worlds = with_trainer_config("worlds", [](json& c) { c["n_worlds"] = 65536; });
+  ASSERT_LT(fs::file_size(worlds), 1024u * 1024);
+  expect_rejected([&] { (void)load_checkpoint(worlds); }, Errc::format,
+                  {worlds, "'worlds.pos'", "expected [65536, 4, 2]", "wrong-shape"}, "n_worlds tampered");
+  // 4 hidden layers of 4096: 4 x 5 copies of 64 MB per network, for 4 units and their critics.
+  const std::string wide = with_trainer_config("wide", [](json& c) {
+    c["hidden"] = 4096;
+    c["layers"] = 4;
+  });
+  expect_rejected([&] { (void)load_checkpoint(wide); }, Errc::format,
+                  {wide, "'actor.0.w0'", "expected [4096, ", "wrong-shape"}, "hidden tampered");
+}
+
+// learner_tensors, which the loader checks a file against before making the learner, is exactly
+// what the learner's save writes.
+TEST(CheckpointFile, LearnerTensorsAreWhatSaveWrites) {
+  for (bool share : {false, true})
+    for (bool twin : {false, true}) {
+      SCOPED_TRACE(std::string(share ? "shared" : "separate") + (twin ? ", twin critics" : ""));
+      TrainerConfig cfg = trainer_cfg(share);
+      cfg.twin_critics = twin;
+      const AgentLayout layout = Trainer::layout_for(world(3, 2), cfg);
+      const auto learner = make_learner(layout, cfg);
+      TensorWriter w;
+      learner->save(w, false);
+      std::map<std::string, std::pair<Dtype, TensorShape>> saved, planned;
+      for (const TensorView& v : w.views()) saved[v.name] = {v.dtype, v.shape};
+      for (const TensorSpec& s : learner_tensors(layout, cfg)) planned[s.name] = {s.dtype, s.shape};
+      EXPECT_EQ(planned, saved);
+      EXPECT_EQ(learner_tensors(layout, cfg).size(), w.views().size()) << "no duplicates";
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Policy::act allocates nothing (the C ABI's dener_policy_act wraps it; libdener.so is not part
 // of this binary, so the core call is what is measured here). Counting is at the malloc level

@@ -71,6 +71,42 @@ void check_units(const SafetensorsFile& f, const std::vector<ActorUnit>& units) 
   }
 }
 
+// A checkpoint's embedded configs size the Trainer it makes (worlds, networks, buffers): the file
+// must hold the tensors of those sizes before any of that is allocated, so that a small file
+// cannot ask for gigabytes (fuzzing: 3.9 GB for a 13 KB file). worlds.pos bounds worlds x agents
+// by the file's size before the probe world is made; the learner's tensors bound its networks.
+void check_declared_shapes(const SafetensorsFile& f, const WorldConfig& wc, const TrainerConfig& tc,
+                           const LearnerFactory& make) {
+  const int64_t nw = tc.n_worlds, na = wc.n_agents(), no = wc.n_obstacles;
+  const std::vector<TensorSpec> own = {
+      {"worlds.pos", Dtype::F64, {nw, na, 2}},      {"worlds.vel", Dtype::F64, {nw, na, 2}},
+      {"worlds.obstacles", Dtype::F64, {nw, no, 2}}, {"worlds.counters", Dtype::I64, {nw, 2}},
+      {"worlds.rng", Dtype::U64, {nw}},              {"trainer.counters", Dtype::I64, {4}},
+      {"trainer.rng", Dtype::U64, {2}},              {"trainer.losses", Dtype::F64, {2}}};
+  try {
+    for (const TensorSpec& s : own) f.check(s.name, s.dtype, s.shape);
+    // learner_tensors knows the library's own learners; a caller's factory (a test of the seam)
+    // makes a learner whose load checks its tensors itself.
+    using Make = std::unique_ptr<Learner> (*)(const AgentLayout&, const TrainerConfig&);
+    const Make* fn = make.target<Make>();
+    if (fn && *fn == &make_learner)
+      for (const TensorSpec& s : learner_tensors(Trainer::layout_for(wc, tc), tc)) f.check(s.name, s.dtype, s.shape);
+  } catch (const Error& e) {
+    if (e.code() != Errc::format) throw;
+    fail(Errc::format, std::string(e.what()) + " (a wrong-shape file: its own configs make that shape)");
+  }
+}
+
+// A policy's 'units' metadata declares its layer sizes: the tensors must be in the file with
+// those shapes before the networks are allocated (fuzzing: a 1,664-byte policy reached 2.1 GB).
+void check_actor_tensors(const SafetensorsFile& f, const std::string& prefix, const std::vector<int32_t>& sizes) {
+  for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+    const std::string k = std::to_string(l);
+    f.check(prefix + ".w" + k, Dtype::F32, {sizes[l + 1], sizes[l]});
+    f.check(prefix + ".b" + k, Dtype::F32, {sizes[l + 1]});
+  }
+}
+
 // The trainer's own tensors: counters (its own and the learner's progress) and RNG states.
 void write_counters(TensorWriter& w, const Trainer::Counters& c) {
   w.add<int64_t>("trainer.counters", {4}, {c.episodes, c.env_steps, c.since_update, c.update_rounds});
@@ -212,6 +248,7 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerF
   const std::string by = written_by(f);
   const WorldConfig wc = world_config_from_json(f.metadata_value("world_config"), path, by);
   const TrainerConfig tc = trainer_config_from_json(f.metadata_value("trainer_config"), path, by);
+  check_declared_shapes(f, wc, tc, make);
   auto t = std::make_unique<Trainer>(wc, tc, make);
   check_units(f, t->learner().actor_units());
   const TensorReader reader(f);
@@ -273,6 +310,8 @@ Policy Policy::load(const std::string& path) {
                                " size " + std::to_string(probe.obs_dim(a)));
       p.unit_of_agent_[static_cast<size_t>(a)] = static_cast<int32_t>(u);
     }
+    if (unit.agents.empty()) fail(Errc::format, path + ": unit " + std::to_string(u) + " names no agent");
+    check_actor_tensors(f, "actor." + unit_name(u), sizes);
     for (size_t l = 0; l + 1 < sizes.size(); ++l) {
       unit.actor.w.emplace_back(Mat::Zero(sizes[l + 1], sizes[l]));
       unit.actor.b.emplace_back(Vec::Zero(sizes[l + 1]));

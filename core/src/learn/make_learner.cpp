@@ -15,4 +15,12 @@ std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerCo
   invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
 }
 
+std::vector<TensorSpec> learner_tensors(const AgentLayout& layout, const TrainerConfig& cfg) {
+  switch (cfg.algorithm) {
+    case Algorithm::maddpg:
+      return maddpg::MaddpgLearner::tensors(layout, cfg);
+  }
+  invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
+}
+
 }  // namespace dener::core::learn

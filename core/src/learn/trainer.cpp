@@ -104,6 +104,10 @@ void write_state(const World& w, double* out) {
   }
 }
 
+AgentLayout Trainer::layout_for(const WorldConfig& world_cfg, const TrainerConfig& cfg) {
+  return probe_layout(world_cfg, cfg);
+}
+
 Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const LearnerFactory& make)
     : world_cfg_(world_cfg),
       cfg_(validated(cfg)),

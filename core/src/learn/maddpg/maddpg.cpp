@@ -15,39 +15,49 @@ std::vector<int32_t> sizes(int32_t in, int32_t hidden, int32_t layers, int32_t o
 
 float clip1(double v) { return static_cast<float>(std::clamp(v, -1.0, 1.0)); }
 
-Unit unit_of(std::vector<int32_t> agents, bool own_obs_in_critic) {
-  Unit u;
-  u.agents = std::move(agents);
-  u.own_obs_in_critic = own_obs_in_critic;
-  return u;
+UnitShape shape_of(const AgentLayout& layout, const TrainerConfig& cfg, std::vector<int32_t> agents, bool own_obs) {
+  UnitShape s;
+  s.obs_dim = layout.obs_dim[static_cast<size_t>(agents.front())];
+  s.agents = std::move(agents);
+  s.own_obs_in_critic = own_obs;
+  s.actor = sizes(s.obs_dim, cfg.hidden, cfg.layers, 2);
+  s.critic = sizes((own_obs ? s.obs_dim : 0) + layout.state_len + 2 * layout.n_agents, cfg.hidden, cfg.layers, 1);
+  s.n_critics = cfg.twin_critics ? 2 : 1;
+  return s;
 }
 
 }  // namespace
+
+std::vector<UnitShape> unit_shapes(const AgentLayout& layout, const TrainerConfig& cfg) {
+  // Units: one per agent, or the pursuers together with sharing. Evaders are always their own.
+  std::vector<UnitShape> out;
+  if (cfg.share_pursuers) {
+    std::vector<int32_t> pursuers;
+    for (int32_t i = 0; i < layout.n_pursuers; ++i) pursuers.push_back(i);
+    out.push_back(shape_of(layout, cfg, std::move(pursuers), true));
+  } else {
+    for (int32_t i = 0; i < layout.n_pursuers; ++i) out.push_back(shape_of(layout, cfg, {i}, false));
+  }
+  for (int32_t i = layout.n_pursuers; i < layout.n_agents; ++i) out.push_back(shape_of(layout, cfg, {i}, false));
+  return out;
+}
 
 int32_t Maddpg::critic_dim(const Unit& u) const {
   return (u.own_obs_in_critic ? u.obs_dim : 0) + layout_.state_len + 2 * layout_.n_agents;
 }
 
 Maddpg::Maddpg(const AgentLayout& layout, const TrainerConfig& cfg, Rng& rng) : layout_(layout), cfg_(cfg) {
-  // Units: one per agent, or the pursuers together with sharing. Evaders are always their own.
-  if (cfg.share_pursuers) {
-    std::vector<int32_t> pursuers;
-    for (int32_t i = 0; i < layout.n_pursuers; ++i) pursuers.push_back(i);
-    units_.push_back(unit_of(std::move(pursuers), true));
-  } else {
-    for (int32_t i = 0; i < layout.n_pursuers; ++i) units_.push_back(unit_of({i}, false));
-  }
-  for (int32_t i = layout.n_pursuers; i < layout.n_agents; ++i) units_.push_back(unit_of({i}, false));
-
-  const int32_t n_critics = cfg.twin_critics ? 2 : 1;
-  for (Unit& u : units_) {
-    u.obs_dim = layout.obs_dim[static_cast<size_t>(u.agents.front())];
-    u.actor = make_mlp(sizes(u.obs_dim, cfg.hidden, cfg.layers, 2), rng);
+  for (UnitShape& s : unit_shapes(layout, cfg)) {
+    Unit& u = units_.emplace_back();
+    u.agents = std::move(s.agents);
+    u.obs_dim = s.obs_dim;
+    u.own_obs_in_critic = s.own_obs_in_critic;
+    u.actor = make_mlp(s.actor, rng);
     u.actor_target = u.actor;
     u.actor_opt.emplace_back(u.actor, static_cast<float>(cfg.actor_lr));
     u.actor_grad = zeros_like(u.actor);
-    for (int32_t c = 0; c < n_critics; ++c) {
-      u.critic.push_back(make_mlp(sizes(critic_dim(u), cfg.hidden, cfg.layers, 1), rng));
+    for (int32_t c = 0; c < s.n_critics; ++c) {
+      u.critic.push_back(make_mlp(s.critic, rng));
       u.critic_target.push_back(u.critic.back());
       u.critic_opt.emplace_back(u.critic.back(), static_cast<float>(cfg.critic_lr));
       u.critic_grad.push_back(zeros_like(u.critic.back()));

@@ -81,6 +81,35 @@ void MaddpgLearner::restore_progress(const LearnerProgress& p) {
   maddpg_.set_last_losses(p.losses);
 }
 
+std::vector<TensorSpec> MaddpgLearner::tensors(const AgentLayout& layout, const TrainerConfig& cfg) {
+  std::vector<TensorSpec> out;
+  // As TensorWriter::add_mlp names and shapes an MLP's layers.
+  const auto mlp = [&](const std::string& prefix, const std::vector<int32_t>& sizes) {
+    for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+      out.push_back({prefix + ".w" + std::to_string(l), Dtype::F32, {sizes[l + 1], sizes[l]}});
+      out.push_back({prefix + ".b" + std::to_string(l), Dtype::F32, {sizes[l + 1]}});
+    }
+  };
+  const std::vector<UnitShape> units = unit_shapes(layout, cfg);
+  for (size_t u = 0; u < units.size(); ++u) {
+    const std::string n = std::to_string(u);
+    mlp("actor." + n, units[u].actor);
+    mlp("actor_target." + n, units[u].actor);
+    mlp("adam.actor." + n + ".m", units[u].actor);
+    mlp("adam.actor." + n + ".v", units[u].actor);
+    out.push_back({"adam.actor." + n + ".t", Dtype::I64, {}});
+    for (int32_t c = 0; c < units[u].n_critics; ++c) {
+      const std::string nc = n + "." + std::to_string(c);
+      mlp("critic." + nc, units[u].critic);
+      mlp("critic_target." + nc, units[u].critic);
+      mlp("adam.critic." + nc + ".m", units[u].critic);
+      mlp("adam.critic." + nc + ".v", units[u].critic);
+      out.push_back({"adam.critic." + nc + ".t", Dtype::I64, {}});
+    }
+  }
+  return out;
+}
+
 void MaddpgLearner::save(TensorWriter& w, bool include_storage) const {
   for (size_t u = 0; u < maddpg_.units().size(); ++u) {
     const Unit& unit = maddpg_.units()[u];

@@ -38,6 +38,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "dener/core/learn/tensor_io.hpp"
@@ -138,5 +139,16 @@ class Learner {
 
 // The learner cfg.algorithm names, for worlds of this layout, initialised from cfg.seed.
 std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerConfig& cfg);
+
+// A tensor a learner's save writes: its name, dtype and shape.
+struct TensorSpec {
+  std::string name;
+  Dtype dtype;
+  TensorShape shape;
+};
+// The tensors make_learner(layout, cfg)'s save(w, false) writes, computed without making the
+// learner: a checkpoint's loader checks the file against them before it allocates the learner
+// whose size the file's configs declare (so that a small file cannot ask for gigabytes).
+std::vector<TensorSpec> learner_tensors(const AgentLayout& layout, const TrainerConfig& cfg);
 
 }  // namespace dener::core::learn

@@ -114,6 +114,11 @@ class SafetensorsFile {
   // The tensor's raw little-endian bytes (not necessarily aligned for its dtype).
   std::span<const std::byte> bytes(const std::string& name) const;
 
+  // Errc::format unless the tensor exists with this dtype and exactly this shape (the messages
+  // of read_into); nothing is copied.
+  const TensorInfo& check(const std::string& name, Dtype dtype,
+                          const std::vector<int64_t>& expected_shape) const;
+
   // Copies the tensor into dst after checking that its dtype is `dtype` and its shape is exactly
   // `expected_shape`: Errc::format "<file>: tensor 'w' has shape [64, 10], expected [64, 12]"
   // (and likewise for the dtype). dst_bytes must be the tensor's size (Errc::invalid_argument).
@@ -158,9 +163,6 @@ class SafetensorsFile {
  private:
   friend SafetensorsFile parse_safetensors(std::vector<std::byte> file, std::string source);
   SafetensorsFile() = default;
-  // Errc::format unless the tensor exists with this dtype and exactly this shape.
-  const TensorInfo& check(const std::string& name, Dtype dtype,
-                          const std::vector<int64_t>& expected_shape) const;
 
   std::string source_;
   std::vector<std::byte> file_;

@@ -62,6 +62,8 @@ class Trainer {
   const WorldConfig& world_config() const { return world_cfg_; }
   const TrainerConfig& config() const { return cfg_; }
   const AgentLayout& layout() const { return layout_; }
+  // The layout a trainer of these configs has, without making it (validates world_cfg).
+  static AgentLayout layout_for(const WorldConfig& world_cfg, const TrainerConfig& cfg);
 
   // Runs whole episodes (all worlds finish together) until at least `episodes` more have
   // finished, or the callback asks to stop.

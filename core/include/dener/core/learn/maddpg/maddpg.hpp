@@ -40,6 +40,18 @@ struct Unit {
   Mat obs, next_obs, x, x_next, x_actor, dx, y, q_next, dq, pre, act, dpre, act_target;
 };
 
+// A unit as the constructor makes it, without its networks: agents and layer sizes (from the
+// layout and the config alone), so that a checkpoint's tensors can be checked against them
+// before anything is allocated.
+struct UnitShape {
+  std::vector<int32_t> agents;
+  int32_t obs_dim = 0;
+  bool own_obs_in_critic = false;
+  std::vector<int32_t> actor, critic;  // layer sizes, input first
+  int32_t n_critics = 1;
+};
+std::vector<UnitShape> unit_shapes(const AgentLayout& layout, const TrainerConfig& cfg);
+
 class Maddpg {
  public:
   Maddpg(const AgentLayout& layout, const TrainerConfig& cfg, Rng& init_rng);

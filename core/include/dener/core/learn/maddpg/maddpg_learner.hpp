@@ -39,6 +39,9 @@ class MaddpgLearner final : public Learner {
   LearnerProgress progress() const override;
   void restore_progress(const LearnerProgress& p) override;
 
+  // What save(w, false) writes for this layout and config (learner.hpp's learner_tensors).
+  static std::vector<TensorSpec> tensors(const AgentLayout& layout, const TrainerConfig& cfg);
+
   void save(TensorWriter& w, bool include_storage) const override;
   void load(const TensorReader& r) override;
   void save_actors(TensorWriter& w) const override;
