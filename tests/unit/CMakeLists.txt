@@ -6,6 +6,10 @@ target_link_libraries(dener_unit_tests PRIVATE dener_core GTest::gtest_main nloh
 target_compile_definitions(dener_unit_tests PRIVATE DENER_TEST_DATA_DIR="${DENER_TEST_DATA_DIR}")
 dener_warnings(dener_unit_tests)
 gtest_discover_tests(dener_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+# The FIFO test hangs if the open-before-stat bug comes back: run it once more under a timeout.
+add_test(NAME unit.non_regular_files
+  COMMAND dener_unit_tests --gtest_filter=SafetensorsReject.NonRegularFilesAreRefusedBeforeOpening)
+set_tests_properties(unit.non_regular_files PROPERTIES LABELS unit TIMEOUT 60)
 
 # NumPy interop of safetensors files (python3-numpy; the pyenv python3 may lack it).
 find_package(Python3 COMPONENTS Interpreter)

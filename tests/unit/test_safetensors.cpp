@@ -5,8 +5,10 @@
 
 #include "temp_dir.hpp"
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -21,6 +24,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dener/core/atomic_file.hpp"
@@ -301,6 +305,35 @@ TEST(SafetensorsReject, MissingFileAndDirectoryAreIoErrors) {
   EXPECT_ST_ERROR((void)load_safetensors(dir.file("absent.safetensors")), Errc::io,
                   "absent.safetensors", "No such file");
   EXPECT_ST_ERROR((void)load_safetensors(dir.path().string()), Errc::io, "not a regular file");
+}
+
+// A FIFO, a directory or a device is refused before it is opened: opening a FIFO for reading
+// blocks until a writer comes (`dener eval FIFO` hung). Should that regress, the watchdog opens
+// the writing end, which releases the reader, so the test fails instead of hanging; ctest's
+// TIMEOUT (unit.non_regular_files in CMakeLists.txt) backs it up.
+TEST(SafetensorsReject, NonRegularFilesAreRefusedBeforeOpening) {
+  TempDir dir;
+  const std::string fifo = dir.file("fifo.safetensors");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  auto refused = std::async(std::launch::async, [&]() -> std::pair<Errc, std::string> {
+    try {
+      (void)load_safetensors(fifo);
+      return {Errc::internal, "accepted"};
+    } catch (const Error& e) {
+      return {e.code(), e.what()};
+    }
+  });
+  if (refused.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "load_safetensors blocked opening a FIFO";
+    const int w = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (w >= 0) ::close(w);
+  }
+  const auto [code, message] = refused.get();
+  EXPECT_EQ(code, Errc::io) << message;
+  EXPECT_NE(message.find(fifo + ": not a regular file (a FIFO)"), std::string::npos) << message;
+  EXPECT_ST_ERROR((void)load_safetensors(dir.path().string()), Errc::io, "not a regular file (a directory)");
+  if (fs::exists("/dev/null"))
+    EXPECT_ST_ERROR((void)load_safetensors("/dev/null"), Errc::io, "/dev/null: not a regular file (a character device)");
 }
 
 TEST(SafetensorsReject, TruncatedAtEveryLength) {
