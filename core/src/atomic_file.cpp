@@ -1,6 +1,7 @@
 #include "dener/core/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +10,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <string_view>
 
 #include "dener/core/error.hpp"
 
@@ -52,7 +55,36 @@ std::string directory_of(const std::string& path) {
   return dir.empty() ? std::string(".") : dir;
 }
 
+// The pid of a name `<name>.tmp.<pid>.<n>` as write_file_atomic makes them, or 0 for any other.
+pid_t temp_file_pid(const std::string& name) {
+  const auto digits = [](std::string_view s) {
+    return !s.empty() && s.size() <= 18 && s.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  const size_t dot_n = name.rfind('.');
+  if (dot_n == std::string::npos || dot_n == 0 || !digits(std::string_view(name).substr(dot_n + 1))) return 0;
+  const size_t dot_pid = name.rfind('.', dot_n - 1);
+  if (dot_pid == std::string::npos) return 0;
+  const std::string_view pid = std::string_view(name).substr(dot_pid + 1, dot_n - dot_pid - 1);
+  if (!digits(pid) || dot_pid < 4 || std::string_view(name).substr(dot_pid - 4, 4) != ".tmp") return 0;
+  const long long v = std::stoll(std::string(pid));
+  return v > 0 && v <= std::numeric_limits<pid_t>::max() ? static_cast<pid_t>(v) : 0;
+}
+
+bool process_alive(pid_t pid) { return pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM; }
+
 }  // namespace
+
+size_t remove_stale_temp_files(const std::string& dir) {
+  size_t removed = 0;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const pid_t pid = temp_file_pid(it->path().filename().string());
+    std::error_code type_ec;
+    if (pid == 0 || !it->is_regular_file(type_ec) || process_alive(pid)) continue;
+    if (::unlink(it->path().c_str()) == 0) ++removed;
+  }
+  return removed;
+}
 
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write) {
   if (path.empty()) invalid("write_file_atomic: empty path");

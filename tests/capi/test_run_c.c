@@ -458,9 +458,14 @@ static void test_resume_records(const char* dir) {
   char* metrics;
   dener_run_config more = tiny_run();
   more.eval_episodes = 0;
+  /* The temp file of a checkpoint write that a kill -9 interrupted (pid 2147483647 is beyond
+   * any pid_max): the session that continues the run removes it. */
+  write_text(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0"), "torn");
   if (!CHECK_OK(dener_run_open(dir, &more, "{\"who\": \"second\"}", &r))) return;
   CHECK_ERROR(dener_run_evaluate(r, NULL, NULL, NULL, NULL), DENER_ERR_STATE, "eval_episodes");
+  CHECK(file_exists(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0"))); /* open only reads */
   CHECK_OK(dener_run_train(r, 0, NULL, NULL));
+  CHECK(!file_exists(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0")));
   {
     const dener_run_info info = run_info(r);
     CHECK(info.episodes == TOTAL && info.metrics_rows == TOTAL && info.checkpoint_episode == TOTAL);

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -622,6 +623,26 @@ TEST(AtomicFile, CreatesAndReplaces) {
   EXPECT_NO_THROW(write_file_atomic("rel.txt", std::string_view("r")));
   fs::current_path(cwd);
   EXPECT_EQ(slurp(dir.file("rel.txt")), "r");
+}
+
+// Temp files that a kill -9 mid-write left behind are removed by the next run's start; those of
+// live writers (this process here) and every other name stay.
+TEST(AtomicFile, StaleTempFilesOfDeadWritersAreRemoved) {
+  TempDir dir;
+  // INT32_MAX is beyond any pid_max (at most 2^22 on Linux): no process has it.
+  const std::string dead = "2147483647", self = std::to_string(::getpid());
+  const std::vector<std::string> stale = {"checkpoint.safetensors.tmp." + dead + ".0", "run.json.tmp." + dead + ".12"};
+  const std::vector<std::string> kept = {"checkpoint.safetensors", "metrics.csv.tmp." + self + ".1",
+                                         "notes.tmp.x.1", "a.tmp." + dead, "tmp." + dead + ".0", "b.tmp." + dead + ".0x"};
+  for (const auto& n : stale) write_file_atomic(dir.file(n), std::string_view("x"));
+  for (const auto& n : kept) write_file_atomic(dir.file(n), std::string_view("x"));
+  fs::create_directory(dir.file("d.tmp." + dead + ".0"));  // not a regular file: kept
+  EXPECT_EQ(dener::core::remove_stale_temp_files(dir.path().string()), stale.size());
+  std::vector<std::string> expected = kept;
+  expected.push_back("d.tmp." + dead + ".0");
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(dir.entries(), expected);
+  EXPECT_EQ(dener::core::remove_stale_temp_files(dir.file("absent")), 0u) << "a missing directory is no error";
 }
 
 TEST(AtomicFile, MissingDirectoryIsIoErrorWithoutTempFiles) {

@@ -52,6 +52,7 @@ std::unique_ptr<Run> Run::create(const std::string& dir, const WorldConfig& worl
   validate(cfg);
   check_note(note, kRunJsonKeys, "note_json");
   require_no_run(dir);
+  remove_stale_temp_files(dir);  // of an earlier run killed before its first checkpoint
   std::unique_ptr<Run> r(new Run(dir, std::make_unique<learn::Trainer>(world, trainer), cfg));
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -90,6 +91,9 @@ std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, con
 
 void Run::begin_session() {
   if (!pending_) return;
+  // The session starts writing here (open only reads): temp files of writes that an earlier
+  // session's kill interrupted go first, or they would stay forever.
+  remove_stale_temp_files(dir_);
   write_config_toml(pending_->session.start_time);
   write_file_atomic(path("run.json"), resumed_run_json(pending_->run_json, pending_->session, configs()));
   csv_.start(path("metrics.csv"), pending_->metrics);

@@ -30,4 +30,11 @@ void write_file_atomic(const std::string& path, const std::function<void(std::FI
 void write_file_atomic(const std::string& path, std::span<const std::byte> bytes);
 void write_file_atomic(const std::string& path, std::string_view text);
 
+// Removes the temporary files (`<name>.tmp.<pid>.<n>`) that writers killed mid-write (kill -9,
+// a crash) left in `dir`: every checkpoint interrupted that way left one behind forever. A file
+// whose pid is this process or another live one is kept, as it may be being written right now.
+// Returns how many were removed; a missing directory, or a file that cannot be removed, is
+// skipped (this is housekeeping, never a reason to fail the caller).
+size_t remove_stale_temp_files(const std::string& dir);
+
 }  // namespace dener::core
