@@ -194,9 +194,18 @@ static void test_open_bad_files(const char* dir) {
   CHECK_ERROR(dener_run_open(dir, NULL, NULL, &out), DENER_ERR_FORMAT, "run.json");
   write_text(path_in(dir, "run.json"), "{\"config\": {\"train\": {\"episodes\": 0}}}");
   CHECK_ERROR(dener_run_open(dir, NULL, NULL, &out), DENER_ERR_FORMAT, "episodes");
-  /* With a run config, a broken run.json is no obstacle (the first train starts a new one). */
+  /* With a run config, a run.json with a broken config is no obstacle (the first train writes
+   * a new config into it)... */
   CHECK_OK(dener_run_open(dir, &c, NULL, &out));
   dener_run_destroy(out);
+  /* ...but one that is not a JSON object at all is refused, not silently replaced: it holds the
+   * run's history. */
+  write_text(path_in(dir, "run.json"), "garbage{");
+  out = (dener_run*)&out;
+  CHECK_ERROR(dener_run_open(dir, &c, NULL, &out), DENER_ERR_FORMAT, "run.json");
+  CHECK(out == NULL);
+  write_text(path_in(dir, "run.json"), "[1, 2]");
+  CHECK_ERROR(dener_run_open(dir, &c, NULL, &out), DENER_ERR_FORMAT, "not a JSON object");
   write_text(path_in(dir, "run.json"), run_json);
 
   write_text(path_in(dir, "metrics.csv"), "episode,steps\n0,10\n");

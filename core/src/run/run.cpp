@@ -77,6 +77,9 @@ std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, con
   pending->run_json = read_text(d / "run.json");
   if (!cfg && pending->run_json.empty())
     fail(Errc::io, "dir: '" + (d / "run.json").string() + "' is missing or unreadable: pass the run config");
+  // A run.json that is there but not a run's record is refused rather than silently replaced:
+  // it holds the run's history (sessions, notes), which a new file would lose.
+  if (fs::exists(d / "run.json", ec)) check_run_json(pending->run_json, (d / "run.json").string());
   const RunConfig rc = cfg ? *cfg : run_config_from_run_json(pending->run_json, (d / "run.json").string());
   std::unique_ptr<Run> r(new Run(dir, learn::load_checkpoint(ckpt), rc));
   const MetricsCsv::Kept kept = MetricsCsv::read_kept(r->path("metrics.csv"), r->trainer_->episodes());

@@ -148,6 +148,16 @@ std::string resumed_run_json(const std::string& existing, const Session& s, cons
   return j.dump(2) + "\n";
 }
 
+void check_run_json(const std::string& text, const std::string& source) {
+  std::string why = "not a JSON object";
+  try {
+    if (ordered_json::parse(text).is_object()) return;
+  } catch (const ordered_json::exception& e) {
+    why = std::string("not valid JSON: ") + e.what();
+  }
+  fail(Errc::format, source + ": is " + why + " (a damaged run.json: repair or remove it to continue the run)");
+}
+
 RunConfig run_config_from_run_json(const std::string& text, const std::string& source) {
   RunConfig c;
   try {

@@ -53,6 +53,10 @@ std::string new_run_json(const Session& s, const Configs& cfg);
 // seeds, episodes and config of now.
 std::string resumed_run_json(const std::string& existing, const Session& s, const Configs& cfg);
 
+// Errc::format naming `source` unless `text` is a JSON object (a run.json that is there but
+// garbage is an error on resume, not replaced: Run::open).
+void check_run_json(const std::string& text, const std::string& source);
+
 // The run config a run.json records (keys it lacks keep their defaults). Throws Errc::format
 // naming `source` when the text is not a run.json with a config.
 RunConfig run_config_from_run_json(const std::string& text, const std::string& source);
