@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <span>
 #include <sstream>
@@ -370,6 +371,13 @@ std::vector<std::string> known_keys() {
 }
 
 void load_config_file(const std::string& path, Config& cfg) {
+  // toml++ reads whatever it opens: a directory read as an empty document (`dener train DIR`
+  // started a default run of 60,000 episodes) and a FIFO blocks the open. Only a regular file
+  // is a config; a missing one is left to toml++'s message.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    fail(path, std::filesystem::is_directory(st) ? "is a directory, not a config file" : "is not a regular file");
   toml::table doc;
   try {
     doc = toml::parse_file(path);

@@ -52,6 +52,8 @@ dener_cli_test(config.invalid_value 2 "dener: error: config: .*key 'world\\.n_pu
   sim ${DENER_CLI_DATA}/invalid_value.toml)
 dener_cli_test(config.unknown_table 2 "dener: error: config: .*unknown table \\[wrold\\] \\(did you mean \\[world\\]\\?\\)"
   sim ${DENER_CLI_DATA}/unknown_table.toml)
+dener_cli_test(config.directory 2 "dener: error: config: .*: is a directory, not a config file"
+  sim ${DENER_CLI_DATA})
 dener_cli_test(config.short_array 2 "dener: error: config: .*key 'world\\.np_weights' must have 3 numbers"
   sim ${DENER_CLI_DATA}/short_array.toml)
 dener_cli_test(config.syntax_error 2 "dener: error: config: .*syntax_error\\.toml:[0-9]+:[0-9]+: "
