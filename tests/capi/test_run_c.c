@@ -194,9 +194,18 @@ static void test_open_bad_files(const char* dir) {
   CHECK_ERROR(dener_run_open(dir, NULL, NULL, &out), DENER_ERR_FORMAT, "run.json");
   write_text(path_in(dir, "run.json"), "{\"config\": {\"train\": {\"episodes\": 0}}}");
   CHECK_ERROR(dener_run_open(dir, NULL, NULL, &out), DENER_ERR_FORMAT, "episodes");
-  /* With a run config, a broken run.json is no obstacle (the first train starts a new one). */
+  /* With a run config, a run.json with a broken config is no obstacle (the first train writes
+   * a new config into it)... */
   CHECK_OK(dener_run_open(dir, &c, NULL, &out));
   dener_run_destroy(out);
+  /* ...but one that is not a JSON object at all is refused, not silently replaced: it holds the
+   * run's history. */
+  write_text(path_in(dir, "run.json"), "garbage{");
+  out = (dener_run*)&out;
+  CHECK_ERROR(dener_run_open(dir, &c, NULL, &out), DENER_ERR_FORMAT, "run.json");
+  CHECK(out == NULL);
+  write_text(path_in(dir, "run.json"), "[1, 2]");
+  CHECK_ERROR(dener_run_open(dir, &c, NULL, &out), DENER_ERR_FORMAT, "not a JSON object");
   write_text(path_in(dir, "run.json"), run_json);
 
   write_text(path_in(dir, "metrics.csv"), "episode,steps\n0,10\n");
@@ -458,9 +467,14 @@ static void test_resume_records(const char* dir) {
   char* metrics;
   dener_run_config more = tiny_run();
   more.eval_episodes = 0;
+  /* The temp file of a checkpoint write that a kill -9 interrupted (pid 2147483647 is beyond
+   * any pid_max): the session that continues the run removes it. */
+  write_text(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0"), "torn");
   if (!CHECK_OK(dener_run_open(dir, &more, "{\"who\": \"second\"}", &r))) return;
   CHECK_ERROR(dener_run_evaluate(r, NULL, NULL, NULL, NULL), DENER_ERR_STATE, "eval_episodes");
+  CHECK(file_exists(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0"))); /* open only reads */
   CHECK_OK(dener_run_train(r, 0, NULL, NULL));
+  CHECK(!file_exists(path_in(dir, "checkpoint.safetensors.tmp.2147483647.0")));
   {
     const dener_run_info info = run_info(r);
     CHECK(info.episodes == TOTAL && info.metrics_rows == TOTAL && info.checkpoint_episode == TOTAL);

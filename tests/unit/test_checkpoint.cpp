@@ -18,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -572,6 +573,144 @@ TEST(CheckpointFile, RejectsTamperedCheckpoints) {
     std::memcpy(w.data.data(), &nan, sizeof nan);
   });
   expect_rejected([&] { (void)load_checkpoint(nan_world); }, Errc::format, {nan_world, "world 0"}, "NaN position");
+}
+
+// Restored counters are checked against the rest of the file and the config before training
+// sees them (fuzzing found since_update = 2^60 and negative step counts spinning forever in
+// train(), and a negative episode count overflowing its target).
+class CheckpointCounters : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    trainer_ = trained(false);
+    ckpt_ = dir_.file("c.safetensors");
+    save_checkpoint(*trainer_, ckpt_, true);
+  }
+  // The checkpoint with element `index` of int64 tensor `name` set to v.
+  std::string patched(const std::string& name, size_t index, int64_t v) {
+    Parts p = Parts::read(ckpt_);
+    auto& t = p.tensors.at(name);
+    std::memcpy(t.data.data() + index * sizeof v, &v, sizeof v);
+    const std::string path = dir_.file(name + "." + std::to_string(index) + "." + std::to_string(v));
+    p.write(path);
+    return path;
+  }
+  void expect_refused(const std::string& name, size_t index, int64_t v, const std::vector<std::string>& phrases) {
+    const std::string path = patched(name, index, v);
+    std::vector<std::string> all{path, "'" + name + "'", std::to_string(v)};
+    all.insert(all.end(), phrases.begin(), phrases.end());
+    expect_rejected([&] { (void)load_checkpoint(path); }, Errc::format, all, name + "[" + std::to_string(index) + "]");
+  }
+
+  TempDir dir_;
+  std::unique_ptr<Trainer> trainer_;
+  std::string ckpt_;
+};
+
+TEST_F(CheckpointCounters, TheSavedOnesLoadAndAreConsistent) {
+  const auto loaded = load_checkpoint(ckpt_);
+  EXPECT_EQ(loaded->episodes(), trainer_->episodes());
+  EXPECT_EQ(loaded->env_steps(), trainer_->episodes() * trainer_->world_config().episode_length);
+  // Unchanged values written back load too (the patching itself breaks nothing).
+  EXPECT_NO_THROW((void)load_checkpoint(patched("trainer.counters", 0, trainer_->episodes())));
+}
+
+TEST_F(CheckpointCounters, TrainerCountersOutOfRangeAreRefused) {
+  const int64_t episodes = trainer_->episodes(), env_steps = trainer_->env_steps();
+  expect_refused("trainer.counters", 0, -2, {"episodes", "negative"});
+  expect_refused("trainer.counters", 0, episodes + 1, {"episodes", "n_worlds"});
+  expect_refused("trainer.counters", 0, episodes + 2, {"episodes sum"});  // the worlds ran fewer
+  expect_refused("trainer.counters", 1, -1, {"env_steps"});
+  expect_refused("trainer.counters", 1, env_steps + 2, {"env_steps", "episode_length"});
+  expect_refused("trainer.counters", 2, int64_t{1} << 60, {"since_update"});
+  expect_refused("trainer.counters", 2, -1, {"since_update"});
+  expect_refused("trainer.counters", 2, 25, {"since_update", "update_every = 25"});  // MADDPG's own rule
+  expect_refused("trainer.counters", 3, -1, {"update_rounds"});
+  expect_refused("trainer.counters", 3, env_steps + 1, {"update_rounds"});
+}
+
+TEST_F(CheckpointCounters, WorldCountersOutOfRangeAreRefused) {
+  // worlds.counters is [n_worlds][steps, episode]; this fixture has 2 worlds of 25 steps.
+  expect_refused("worlds.counters", 0, -1, {"world 0 steps"});
+  expect_refused("worlds.counters", 2, std::numeric_limits<int64_t>::min(), {"world 1 steps"});
+  expect_refused("worlds.counters", 2, 25, {"world 1 steps", "episode_length = 25"});
+  expect_refused("worlds.counters", 2, 3, {"world 1 steps", "world 0"});
+  expect_refused("worlds.counters", 1, -1, {"world 0 episode"});
+  expect_refused("worlds.counters", 3, trainer_->episodes() + 1, {"world 1 episode"});
+  expect_refused("worlds.counters", 3, 0, {"episodes sum"});
+}
+
+TEST_F(CheckpointCounters, AdamStepCountsOutOfRangeAreRefused) {
+  expect_refused("adam.actor.0.t", 0, -1, {"outside"});
+  expect_refused("adam.critic.1.0.t", 0, std::numeric_limits<int64_t>::max(), {"outside"});
+}
+
+// Loading costs O(file size): the shapes a file declares (policy 'units', a checkpoint's configs)
+// are checked against the tensors it holds before anything is allocated. Each file here is a
+// few KB and declares gigabytes: a regression allocates them (ASan's allocator or the test's
+// memory gives out) instead of refusing.
+TEST_F(PolicyReject, DeclaredLayersLargerThanTheFileAreRefusedBeforeAllocating) {
+  const std::string wide = edited("wide", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    const int32_t obs = u[0]["obs_dim"].get<int32_t>();
+    u[0]["sizes"] = {obs, 65536, 65536, 65536, 2};  // 3 x 16 GiB of weights, 4 KB of tensors
+    p.meta["units"] = u.dump();
+  });
+  ASSERT_LT(fs::file_size(wide), 64u * 1024);
+  expect_policy_rejected(wide, Errc::format, {wide, "'actor.0.w0'", "has shape", "expected [65536, "}, "wide layers");
+  const std::string empty = edited("empty", [](Parts& p) {
+    json u = json::parse(p.meta["units"]);
+    u.push_back({{"agents", json::array()}, {"obs_dim", 4}, {"sizes", {4, 2}}});
+    p.meta["units"] = u.dump();
+  });
+  expect_policy_rejected(empty, Errc::format, {empty, "unit 4 names no agent"}, "unit without agents");
+}
+
+TEST(CheckpointFile, DeclaredSizesLargerThanTheFileAreRefusedBeforeAllocating) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, false);
+  auto with_trainer_config = [&](const std::string& name, const std::function<void(json&)>& edit) {
+    Parts p = Parts::read(ckpt);
+    json c = json::parse(p.meta["trainer_config"]);
+    edit(c);
+    p.meta["trainer_config"] = c.dump();
+    const std::string path = dir.file(name);
+    p.write(path);
+    return path;
+  };
+  // 65536 worlds of 4 agents: the trainer's buffers alone would be gigabytes.
+  const std::string worlds = with_trainer_config("worlds", [](json& c) { c["n_worlds"] = 65536; });
+  ASSERT_LT(fs::file_size(worlds), 1024u * 1024);
+  expect_rejected([&] { (void)load_checkpoint(worlds); }, Errc::format,
+                  {worlds, "'worlds.pos'", "expected [65536, 4, 2]", "wrong-shape"}, "n_worlds tampered");
+  // 4 hidden layers of 4096: 4 x 5 copies of 64 MB per network, for 4 units and their critics.
+  const std::string wide = with_trainer_config("wide", [](json& c) {
+    c["hidden"] = 4096;
+    c["layers"] = 4;
+  });
+  expect_rejected([&] { (void)load_checkpoint(wide); }, Errc::format,
+                  {wide, "'actor.0.w0'", "expected [4096, ", "wrong-shape"}, "hidden tampered");
+}
+
+// learner_tensors, which the loader checks a file against before making the learner, is exactly
+// what the learner's save writes.
+TEST(CheckpointFile, LearnerTensorsAreWhatSaveWrites) {
+  for (bool share : {false, true})
+    for (bool twin : {false, true}) {
+      SCOPED_TRACE(std::string(share ? "shared" : "separate") + (twin ? ", twin critics" : ""));
+      TrainerConfig cfg = trainer_cfg(share);
+      cfg.twin_critics = twin;
+      const AgentLayout layout = Trainer::layout_for(world(3, 2), cfg);
+      const auto learner = make_learner(layout, cfg);
+      TensorWriter w;
+      learner->save(w, false);
+      std::map<std::string, std::pair<Dtype, TensorShape>> saved, planned;
+      for (const TensorView& v : w.views()) saved[v.name] = {v.dtype, v.shape};
+      for (const TensorSpec& s : learner_tensors(layout, cfg)) planned[s.name] = {s.dtype, s.shape};
+      EXPECT_EQ(planned, saved);
+      EXPECT_EQ(learner_tensors(layout, cfg).size(), w.views().size()) << "no duplicates";
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

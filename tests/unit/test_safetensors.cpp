@@ -5,8 +5,11 @@
 
 #include "temp_dir.hpp"
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -21,6 +25,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dener/core/atomic_file.hpp"
@@ -301,6 +306,35 @@ TEST(SafetensorsReject, MissingFileAndDirectoryAreIoErrors) {
   EXPECT_ST_ERROR((void)load_safetensors(dir.file("absent.safetensors")), Errc::io,
                   "absent.safetensors", "No such file");
   EXPECT_ST_ERROR((void)load_safetensors(dir.path().string()), Errc::io, "not a regular file");
+}
+
+// A FIFO, a directory or a device is refused before it is opened: opening a FIFO for reading
+// blocks until a writer comes (`dener eval FIFO` hung). Should that regress, the watchdog opens
+// the writing end, which releases the reader, so the test fails instead of hanging; ctest's
+// TIMEOUT (unit.non_regular_files in CMakeLists.txt) backs it up.
+TEST(SafetensorsReject, NonRegularFilesAreRefusedBeforeOpening) {
+  TempDir dir;
+  const std::string fifo = dir.file("fifo.safetensors");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  auto refused = std::async(std::launch::async, [&]() -> std::pair<Errc, std::string> {
+    try {
+      (void)load_safetensors(fifo);
+      return {Errc::internal, "accepted"};
+    } catch (const Error& e) {
+      return {e.code(), e.what()};
+    }
+  });
+  if (refused.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "load_safetensors blocked opening a FIFO";
+    const int w = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (w >= 0) ::close(w);
+  }
+  const auto [code, message] = refused.get();
+  EXPECT_EQ(code, Errc::io) << message;
+  EXPECT_NE(message.find(fifo + ": not a regular file (a FIFO)"), std::string::npos) << message;
+  EXPECT_ST_ERROR((void)load_safetensors(dir.path().string()), Errc::io, "not a regular file (a directory)");
+  if (fs::exists("/dev/null"))
+    EXPECT_ST_ERROR((void)load_safetensors("/dev/null"), Errc::io, "/dev/null: not a regular file (a character device)");
 }
 
 TEST(SafetensorsReject, TruncatedAtEveryLength) {
@@ -589,6 +623,26 @@ TEST(AtomicFile, CreatesAndReplaces) {
   EXPECT_NO_THROW(write_file_atomic("rel.txt", std::string_view("r")));
   fs::current_path(cwd);
   EXPECT_EQ(slurp(dir.file("rel.txt")), "r");
+}
+
+// Temp files that a kill -9 mid-write left behind are removed by the next run's start; those of
+// live writers (this process here) and every other name stay.
+TEST(AtomicFile, StaleTempFilesOfDeadWritersAreRemoved) {
+  TempDir dir;
+  // INT32_MAX is beyond any pid_max (at most 2^22 on Linux): no process has it.
+  const std::string dead = "2147483647", self = std::to_string(::getpid());
+  const std::vector<std::string> stale = {"checkpoint.safetensors.tmp." + dead + ".0", "run.json.tmp." + dead + ".12"};
+  const std::vector<std::string> kept = {"checkpoint.safetensors", "metrics.csv.tmp." + self + ".1",
+                                         "notes.tmp.x.1", "a.tmp." + dead, "tmp." + dead + ".0", "b.tmp." + dead + ".0x"};
+  for (const auto& n : stale) write_file_atomic(dir.file(n), std::string_view("x"));
+  for (const auto& n : kept) write_file_atomic(dir.file(n), std::string_view("x"));
+  fs::create_directory(dir.file("d.tmp." + dead + ".0"));  // not a regular file: kept
+  EXPECT_EQ(dener::core::remove_stale_temp_files(dir.path().string()), stale.size());
+  std::vector<std::string> expected = kept;
+  expected.push_back("d.tmp." + dead + ".0");
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(dir.entries(), expected);
+  EXPECT_EQ(dener::core::remove_stale_temp_files(dir.file("absent")), 0u) << "a missing directory is no error";
 }
 
 TEST(AtomicFile, MissingDirectoryIsIoErrorWithoutTempFiles) {

@@ -24,6 +24,15 @@ std::vector<int32_t> layer_sizes(const MlpParams& p) {
   return s;
 }
 
+// An Adam step count from a file: t grows by one per update round, and a negative or huge one
+// would make the bias correction (1 - beta^t) meaningless or overflow ++t.
+int64_t read_adam_step(const TensorReader& r, const std::string& name) {
+  const int64_t t = r.read<int64_t>(name, {})[0];
+  if (t < 0 || t > (int64_t{1} << 53))
+    fail(Errc::format, r.source() + ": tensor '" + name + "' = " + std::to_string(t) + " is outside [0, 2^53]");
+  return t;
+}
+
 }  // namespace
 
 MaddpgLearner::MaddpgLearner(const AgentLayout& layout, const TrainerConfig& cfg)
@@ -62,9 +71,43 @@ LearnerProgress MaddpgLearner::progress() const {
 }
 
 void MaddpgLearner::restore_progress(const LearnerProgress& p) {
+  // update() runs while since_update >= update_every: a larger value from a file would make the
+  // next train() update that many times over (with 2^60, forever).
+  if (p.since_update < 0 || p.since_update >= cfg_.update_every)
+    fail(Errc::format, "tensor 'trainer.counters' since_update = " + std::to_string(p.since_update) +
+                           " is outside [0, update_every = " + std::to_string(cfg_.update_every) + ")");
   since_update_ = p.since_update;
   maddpg_.set_rounds(p.rounds);
   maddpg_.set_last_losses(p.losses);
+}
+
+std::vector<TensorSpec> MaddpgLearner::tensors(const AgentLayout& layout, const TrainerConfig& cfg) {
+  std::vector<TensorSpec> out;
+  // As TensorWriter::add_mlp names and shapes an MLP's layers.
+  const auto mlp = [&](const std::string& prefix, const std::vector<int32_t>& sizes) {
+    for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+      out.push_back({prefix + ".w" + std::to_string(l), Dtype::F32, {sizes[l + 1], sizes[l]}});
+      out.push_back({prefix + ".b" + std::to_string(l), Dtype::F32, {sizes[l + 1]}});
+    }
+  };
+  const std::vector<UnitShape> units = unit_shapes(layout, cfg);
+  for (size_t u = 0; u < units.size(); ++u) {
+    const std::string n = std::to_string(u);
+    mlp("actor." + n, units[u].actor);
+    mlp("actor_target." + n, units[u].actor);
+    mlp("adam.actor." + n + ".m", units[u].actor);
+    mlp("adam.actor." + n + ".v", units[u].actor);
+    out.push_back({"adam.actor." + n + ".t", Dtype::I64, {}});
+    for (int32_t c = 0; c < units[u].n_critics; ++c) {
+      const std::string nc = n + "." + std::to_string(c);
+      mlp("critic." + nc, units[u].critic);
+      mlp("critic_target." + nc, units[u].critic);
+      mlp("adam.critic." + nc + ".m", units[u].critic);
+      mlp("adam.critic." + nc + ".v", units[u].critic);
+      out.push_back({"adam.critic." + nc + ".t", Dtype::I64, {}});
+    }
+  }
+  return out;
 }
 
 void MaddpgLearner::save(TensorWriter& w, bool include_storage) const {
@@ -96,14 +139,14 @@ void MaddpgLearner::load(const TensorReader& r) {
     r.read_mlp("actor_target." + n, unit.actor_target);
     r.read_mlp("adam.actor." + n + ".m", unit.actor_opt[0].m);
     r.read_mlp("adam.actor." + n + ".v", unit.actor_opt[0].v);
-    unit.actor_opt[0].t = r.read<int64_t>("adam.actor." + n + ".t", {})[0];
+    unit.actor_opt[0].t = read_adam_step(r, "adam.actor." + n + ".t");
     for (size_t c = 0; c < unit.critic.size(); ++c) {
       const std::string nc = n + "." + std::to_string(c);
       r.read_mlp("critic." + nc, unit.critic[c]);
       r.read_mlp("critic_target." + nc, unit.critic_target[c]);
       r.read_mlp("adam.critic." + nc + ".m", unit.critic_opt[c].m);
       r.read_mlp("adam.critic." + nc + ".v", unit.critic_opt[c].v);
-      unit.critic_opt[c].t = r.read<int64_t>("adam.critic." + nc + ".t", {})[0];
+      unit.critic_opt[c].t = read_adam_step(r, "adam.critic." + nc + ".t");
     }
   }
   if (r.has("replay.cursor")) load_replay(r);
