@@ -502,6 +502,54 @@ static void test_policy_load(void) {
   if (CHECK_OK(dener_policy_load(g_checkpoint, &out))) dener_policy_destroy(out);
 }
 
+/* Where tensor `name`'s bytes start in a safetensors file's bytes (8-byte length, JSON header,
+ * data), or 0 if it is not found: enough JSON reading for the file dener itself wrote. */
+static size_t tensor_offset(const unsigned char* bytes, size_t n, const char* name) {
+  char key[64], *header, *at;
+  uint64_t len = 0;
+  unsigned long begin = 0;
+  int k;
+  size_t result = 0;
+  for (k = 7; k >= 0; --k) len = (len << 8) | bytes[k];
+  if (len == 0 || 8 + len > n) return 0;
+  header = malloc((size_t)len + 1);
+  if (!header) return 0;
+  memcpy(header, bytes + 8, (size_t)len);
+  header[len] = '\0';
+  snprintf(key, sizeof key, "\"%s\"", name);
+  at = strstr(header, key);
+  if (at) at = strstr(at, "\"data_offsets\"");
+  if (at) at = strchr(at, '[');
+  if (at && sscanf(at, "[%lu", &begin) == 1) result = 8 + (size_t)len + (size_t)begin;
+  free(header);
+  return result;
+}
+
+/* A policy with one NaN weight loaded and acted NaN with DENER_OK (issue 12): it is refused at
+ * load, naming the file and the tensor. */
+static void test_policy_non_finite(void) {
+  char path[4096];
+  unsigned char* bytes = malloc(1 << 20);
+  size_t n, at;
+  const float nan = (float)NAN;
+  dener_policy* out = (dener_policy*)(void*)&g_handle_sentinel;
+  if (!CHECK(bytes != NULL)) return;
+  n = read_file(g_policy, bytes, 1 << 20);
+  at = tensor_offset(bytes, n, "actor.0.w0");
+  if (CHECK(at > 0 && at + sizeof nan <= n)) {
+    memcpy(bytes + at + sizeof nan, &nan, sizeof nan); /* element 1 of the first weight */
+    scratch_path(path, sizeof path, "nan_policy.safetensors");
+    if (CHECK(write_file(path, bytes, n))) {
+      CHECK_ERROR(dener_policy_load(path, &out), DENER_ERR_FORMAT, "actor.0.w0");
+      CHECK(out == NULL);
+      CHECK(strstr(dener_last_error(), "nan_policy.safetensors") != NULL);
+      CHECK(strstr(dener_last_error(), "NaN") != NULL);
+    }
+    remove(path);
+  }
+  free(bytes);
+}
+
 static void test_policy_calls(void) {
   dener_policy* p = NULL;
   dener_world_config w;
@@ -569,6 +617,7 @@ int main(int argc, char** argv) {
     test_trainer_files(t);
     dener_trainer_destroy(t);
     test_policy_load();
+    test_policy_non_finite();
     test_policy_calls();
   }
   test_destroy_null();

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -478,6 +479,42 @@ TEST_F(PolicyReject, MissingTensorAndMissingFile) {
   expect_policy_rejected(nowhere, Errc::io, {nowhere, "cannot open"}, "missing file");
   expect_rejected([&] { (void)load_checkpoint(nowhere); }, Errc::io, {nowhere}, "missing checkpoint");
   expect_policy_rejected(dir_.path().string(), Errc::io, {"not a regular file"}, "a directory");
+}
+
+// A policy with one NaN or Inf parameter used to load and make dener_policy_act return a NaN
+// action with DENER_OK (issue 12): it is refused at load, naming the file, the tensor and the element.
+TEST_F(PolicyReject, NonFiniteParameters) {
+  auto poison = [](Parts::Tensor& t, size_t element, float v) {
+    ASSERT_LE(sizeof(float) * (element + 1), t.data.size());
+    std::memcpy(t.data.data() + sizeof(float) * element, &v, sizeof v);
+  };
+  const std::string nan_w = edited("nan_w", [&](Parts& p) { poison(p.tensors.at("actor.0.w1"), 3, std::nanf("")); });
+  expect_policy_rejected(nan_w, Errc::format, {nan_w, "'actor.0.w1'", "element 3 is NaN", "finite"}, "NaN weight");
+  const std::string inf_b = edited("inf_b", [&](Parts& p) {
+    poison(p.tensors.at("actor.2.b0"), 0, -std::numeric_limits<float>::infinity());
+  });
+  expect_policy_rejected(inf_b, Errc::format, {inf_b, "'actor.2.b0'", "element 0 is infinite"}, "-Inf bias");
+  // The largest finite float still loads: only NaN and Inf are refused.
+  const std::string big = edited("big", [&](Parts& p) {
+    poison(p.tensors.at("actor.1.w0"), 0, std::numeric_limits<float>::max());
+  });
+  EXPECT_NO_THROW((void)Policy::load(big));
+}
+
+// A checkpoint's networks and Adam moments go through the same check on resume.
+TEST(CheckpointFile, RejectsNonFiniteParameters) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, true);
+  for (const std::string name : {"actor.0.w0", "critic_target.1.0.b1", "adam.critic.0.0.v.w1"}) {
+    Parts p = Parts::read(ckpt);
+    const float nan = std::nanf("");
+    std::memcpy(p.tensors.at(name).data.data(), &nan, sizeof nan);
+    const std::string path = dir.file("nan_" + name);
+    p.write(path);
+    expect_rejected([&] { (void)load_checkpoint(path); }, Errc::format, {path, "'" + name + "'", "NaN"}, name);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

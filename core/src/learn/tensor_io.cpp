@@ -1,5 +1,9 @@
 #include "dener/core/learn/tensor_io.hpp"
 
+#include <cmath>
+
+#include "dener/core/error.hpp"
+
 namespace dener::core::learn {
 namespace {
 
@@ -7,6 +11,18 @@ using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Row
 
 std::string layer_name(const std::string& prefix, char kind, int32_t l) {
   return prefix + "." + kind + std::to_string(l);
+}
+
+// A NaN or Inf parameter would load and then turn every action (and every gradient step) into
+// NaN while the calls return DENER_OK, so a tensor with one is refused here, where the file and
+// the tensor are known, naming the first bad element.
+void require_finite(const std::string& source, const std::string& name, const std::vector<float>& v) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      fail(Errc::format, source + ": tensor '" + name + "': element " + std::to_string(i) + " is " +
+                             (std::isnan(v[i]) ? "NaN" : "infinite") + "; parameters must be finite");
+    }
+  }
 }
 
 }  // namespace
@@ -25,10 +41,14 @@ void TensorWriter::add_mlp(const std::string& prefix, const MlpParams& p) {
 void TensorReader::read_mlp(const std::string& prefix, MlpParams& p) const {
   for (int32_t l = 0; l < p.n_layers(); ++l) {
     Mat& w = p.w[static_cast<size_t>(l)];
-    const std::vector<float> rm = read<float>(layer_name(prefix, 'w', l), {w.rows(), w.cols()});
+    const std::string wname = layer_name(prefix, 'w', l);
+    const std::vector<float> rm = read<float>(wname, {w.rows(), w.cols()});
+    require_finite(source(), wname, rm);
     w = Eigen::Map<const RowMajor>(rm.data(), w.rows(), w.cols());
     Vec& b = p.b[static_cast<size_t>(l)];
-    const std::vector<float> bv = read<float>(layer_name(prefix, 'b', l), {b.size()});
+    const std::string bname = layer_name(prefix, 'b', l);
+    const std::vector<float> bv = read<float>(bname, {b.size()});
+    require_finite(source(), bname, bv);
     b = Eigen::Map<const Vec>(bv.data(), b.size());
   }
 }
