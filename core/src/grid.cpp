@@ -1,6 +1,18 @@
 #include "dener/core/grid.hpp"
 
 namespace dener::core {
+namespace {
+
+// Cells along one axis, ceil(extent / cell) within [1, max_cells]. Points spread over more than
+// DBL_MAX (set_state's extreme finite positions) make the extent Inf and the ratio NaN or Inf:
+// they get one cell or max_cells, never a double -> int32 conversion out of range (UB).
+int32_t axis_cells(double extent, double cell, double max_cells) {
+  const double c = std::ceil(extent / cell);
+  if (!(c >= 1.0)) return 1;  // also NaN
+  return static_cast<int32_t>(std::min(c, max_cells));
+}
+
+}  // namespace
 
 void SpatialGrid::build(const Vec2* points, int32_t n, double cell) {
   n_ = n;
@@ -26,8 +38,8 @@ void SpatialGrid::build(const Vec2* points, int32_t n, double cell) {
     cw *= scale;
     ch *= scale;
   }
-  nx_ = std::max<int32_t>(1, static_cast<int32_t>(std::min(std::ceil(w / cw), max_cells)));
-  ny_ = std::max<int32_t>(1, static_cast<int32_t>(std::min(std::ceil(h / ch), max_cells)));
+  nx_ = axis_cells(w, cw, max_cells);
+  ny_ = axis_cells(h, ch, max_cells);
   while (static_cast<double>(nx_) * ny_ > 4.0 * max_cells) {  // guard against rounding
     nx_ = std::max(1, nx_ / 2);
     ny_ = std::max(1, ny_ / 2);

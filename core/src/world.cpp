@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -28,6 +29,12 @@ double mpe_bound(double x) {
   return std::min(std::exp(2.0 * x - 2.0), 10.0);
 }
 
+std::string short_num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 void require_finite(const double* v, size_t n, const char* what) {
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(v[i]))
@@ -44,6 +51,8 @@ World::World(const WorldConfig& cfg)
   pos_.resize(static_cast<size_t>(n_agents_));
   vel_.resize(static_cast<size_t>(n_agents_));
   force_.resize(static_cast<size_t>(n_agents_));
+  next_pos_.resize(static_cast<size_t>(n_agents_));
+  next_vel_.resize(static_cast<size_t>(n_agents_));
   obstacles_.resize(static_cast<size_t>(cfg_.n_obstacles));
   entities_.resize(static_cast<size_t>(n_agents_ + cfg_.n_obstacles));
   rewards_.assign(static_cast<size_t>(n_agents_), 0.0);
@@ -90,7 +99,9 @@ void World::step(const double* u) {
     force_[i] = Vec2{u[2 * i] * accel, u[2 * i + 1] * accel};
   }
   apply_contact_forces();
-  integrate();
+  integrate();  // throws before anything of the world's state has changed
+  pos_.swap(next_pos_);
+  vel_.swap(next_vel_);
   ++steps_;
   invalidate_caches();
   compute_rewards();
@@ -150,15 +161,54 @@ void World::integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec
   const double max_speed = evader ? cfg.evader_max_speed : cfg.pursuer_max_speed;
   const double speed = std::sqrt(vel.x * vel.x + vel.y * vel.y);
   if (speed > max_speed) {
-    vel.x = vel.x / speed * max_speed;
-    vel.y = vel.y / speed * max_speed;
+    if (std::isinf(speed)) {
+      // |v| beyond ~1e154 overflows the square: normalise by the larger component first, so a
+      // huge but finite velocity keeps its direction instead of becoming 0 (v / Inf). An Inf
+      // component gives NaN here, which the step's finiteness check reports.
+      const double m = std::max(std::abs(vel.x), std::abs(vel.y));
+      vel.x /= m;
+      vel.y /= m;
+      const double n = std::sqrt(vel.x * vel.x + vel.y * vel.y);
+      vel.x = vel.x / n * max_speed;
+      vel.y = vel.y / n * max_speed;
+    } else {
+      vel.x = vel.x / speed * max_speed;
+      vel.y = vel.y / speed * max_speed;
+    }
   }
   pos.x += vel.x * cfg.dt;
   pos.y += vel.y * cfg.dt;
 }
 
 void World::integrate() {
-  for (int32_t i = 0; i < n_agents_; ++i) integrate_agent(cfg_, is_evader(i), force_[i], pos_[i], vel_[i]);
+  // One sum instead of a branch per element: NaN and Inf propagate through it, so a finite sum
+  // means a finite state (an overflowing sum of finite values is sorted out in the cold path).
+  double sum = 0.0;
+  for (int32_t i = 0; i < n_agents_; ++i) {
+    Vec2 p = pos_[i], v = vel_[i];
+    integrate_agent(cfg_, is_evader(i), force_[i], p, v);
+    next_pos_[i] = p;
+    next_vel_[i] = v;
+    sum += (p.x + p.y) + (v.x + v.y);
+  }
+  if (!std::isfinite(sum)) check_next_state();
+}
+
+// The cold path of integrate(): throws naming the first agent whose new position or velocity is
+// not finite (returns if they all are, the sum alone overflowed). With every config value in its
+// bounds (config.hpp) only an absurdly large action gets here; the world has not changed, so the
+// caller may go on with other actions.
+void World::check_next_state() const {
+  for (int32_t i = 0; i < n_agents_; ++i) {
+    const Vec2 p = next_pos_[i], v = next_vel_[i];
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(v.x) && std::isfinite(v.y)) continue;
+    const Vec2 f = force_[i];
+    fail(Errc::state, "world step: agent " + std::to_string(i) + "'s " +
+                          (std::isfinite(v.x) && std::isfinite(v.y) ? "position" : "velocity") +
+                          " would not be finite (force (" + short_num(f.x) + ", " + short_num(f.y) + "), mass " +
+                          short_num(cfg_.mass) + ", dt " + short_num(cfg_.dt) +
+                          "): the actions are too large for the physics; the world was not stepped");
+  }
 }
 
 void World::ensure_grids() const {

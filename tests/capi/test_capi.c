@@ -391,6 +391,18 @@ static void test_config_validate(void) {
   ok.hops = 1;
   ok.bound_cap = 0.0;
   CHECK_OK(dener_world_config_validate(&ok));
+  ok = base; /* the physics' bounds, inclusive */
+  ok.pursuer_accel = ok.evader_accel = 1e6;
+  ok.pursuer_max_speed = ok.evader_max_speed = 1e6;
+  ok.arena_half_size = ok.pursuer_radius = ok.evader_radius = ok.obstacle_radius = 1e6;
+  ok.dt = 1e3;
+  ok.mass = 1e-6;
+  ok.contact_force = 1e9;
+  ok.contact_margin = 1e-9;
+  CHECK_OK(dener_world_config_validate(&ok));
+  ok.mass = 1e6;
+  ok.contact_margin = 1e6;
+  CHECK_OK(dener_world_config_validate(&ok));
   ok = base;
   ok.obs_mode = DENER_OBS_LOCAL;
   ok.reward_mode = DENER_REWARD_MPE;
@@ -440,6 +452,17 @@ static void test_config_validate(void) {
   BAD_FIELD("mass", c_.mass = 0.0);
   BAD_FIELD("contact_force", c_.contact_force = -100.0);
   BAD_FIELD("contact_margin", c_.contact_margin = 0.0);
+  /* The physics is bounded so that no valid config can overflow a step (issue 12's finds). */
+  BAD_FIELD("pursuer_accel", c_.pursuer_accel = 1e308);
+  BAD_FIELD("evader_accel", c_.evader_accel = 2e6);
+  BAD_FIELD("mass", c_.mass = 1e-310);
+  BAD_FIELD("mass", c_.mass = 1e7);
+  BAD_FIELD("dt", c_.dt = 1e4);
+  BAD_FIELD("pursuer_max_speed", c_.pursuer_max_speed = 1e300);
+  BAD_FIELD("arena_half_size", c_.arena_half_size = 1e7);
+  BAD_FIELD("obstacle_radius", c_.obstacle_radius = 1e7);
+  BAD_FIELD("contact_force", c_.contact_force = 1e10);
+  BAD_FIELD("contact_margin", c_.contact_margin = 1e-10);
   BAD_FIELD("episode_length", c_.episode_length = 0);
 
   /* Observation */
@@ -964,6 +987,55 @@ static void test_world_state(void) {
 /* =============================================================================================
  * dener_world_reset, dener_world_reset_seeded
  * =========================================================================================== */
+
+/* Issue 12: pursuer_accel = 1e308 with u = 10 made positions Inf/NaN while dener_world_step
+ * returned DENER_OK. Now such configs are refused (test_config_validate); at the bounds' extremes
+ * every step, reward and observation stays finite for large actions; an action too large even
+ * for them is DENER_ERR_STATE naming the agent, and the world is left as it was. */
+static int world_finite(const dener_world* w) {
+  snapshot s;
+  size_t k;
+  take_snapshot(w, &s);
+  if (!s.ok) return 0;
+  for (k = 0; k < 2 * MAX_AGENTS; ++k)
+    if (!isfinite(s.pos[k]) || !isfinite(s.vel[k])) return 0;
+  for (k = 0; k < MAX_AGENTS; ++k)
+    if (!isfinite(s.rewards[k])) return 0;
+  for (k = 0; k < MAX_AGENTS * MAX_STRIDE; ++k)
+    if (!isfinite(s.obs[k])) return 0;
+  return 1;
+}
+
+static void test_world_finite(void) {
+  dener_world_config c = default_config();
+  dener_world* w = NULL;
+  double u[8], vel[8];
+  const double sizes[4] = {10.0, -1e6, 1e200, 1e280};
+  int i, t, k;
+  c.pursuer_accel = c.evader_accel = 1e6;
+  c.pursuer_max_speed = c.evader_max_speed = 1e6;
+  c.mass = 1e-6;
+  c.dt = 1e3;
+  c.contact_force = 1e9;
+  c.contact_margin = 1e-9;
+  if (!CHECK_OK(dener_world_create(&c, &w))) return;
+  for (i = 0; i < 4; ++i) {
+    for (k = 0; k < 8; ++k) u[k] = (k % 3 == 0) ? -sizes[i] : sizes[i];
+    for (t = 0; t < 5; ++t) CHECK_OK(dener_world_step(w, u, 8));
+    CHECK(world_finite(w));
+    if (CHECK_OK(dener_world_state_get(w, NULL, 0, vel, 8, NULL, 0)))
+      CHECK(close_to(hypot(vel[0], vel[1]), 1e6, 1.0)); /* cut to the max speed, not to 0 */
+  }
+  for (k = 0; k < 8; ++k) u[k] = 0.5;
+  u[5] = 1e300; /* agent 2: u * accel / mass * dt overflows */
+  EXPECT_REJECTED(w, dener_world_step(w, u, 8), DENER_ERR_STATE, "agent");
+  CHECK_ERROR(dener_world_step(w, u, 8), DENER_ERR_STATE, "dener_world_step");
+  CHECK(strstr(dener_last_error(), "agent 2") != NULL);
+  u[5] = 0.5;
+  CHECK_OK(dener_world_step(w, u, 8));
+  CHECK(world_finite(w));
+  dener_world_destroy(w);
+}
 
 static void test_world_reset(void) {
   dener_world_config c = default_config();
@@ -1516,7 +1588,8 @@ static void test_config_reflection(void) {
         f.count == 3 && f.size == sizeof w.np_weights && f.default_value[1] == 0.7);
   CHECK(find_field(DENER_CONFIG_WORLD, "protocol", &f) && f.value_type == DENER_FIELD_ENUM && f.n_names == 3 &&
         strcmp(f.names[DENER_PROTOCOL_KNN], "knn") == 0 && f.max == 2);
-  CHECK(find_field(DENER_CONFIG_WORLD, "dt", &f) && f.range == DENER_RANGE_ABOVE && f.min == 0 && f.max > 1e308);
+  CHECK(find_field(DENER_CONFIG_WORLD, "dt", &f) && f.range == DENER_RANGE_ABOVE && f.min == 0 && f.max == 1e3);
+  CHECK(find_field(DENER_CONFIG_WORLD, "mass", &f) && f.range == DENER_RANGE_CLOSED && f.min == 1e-6 && f.max == 1e6);
   CHECK(find_field(DENER_CONFIG_TRAINER, "share_pursuers", &f) && f.value_type == DENER_FIELD_BOOL);
   CHECK(find_field(DENER_CONFIG_TRAINER, "algorithm", &f) && f.offset == offsetof(dener_trainer_config, algorithm) &&
         strcmp(f.names[DENER_ALGORITHM_MADDPG], "maddpg") == 0);
@@ -1557,6 +1630,7 @@ int main(void) {
   test_world_observe_local();
   test_world_rewards();
   test_world_state();
+  test_world_finite();
   test_world_reset();
   test_world_neighbours();
   test_world_network_stats();

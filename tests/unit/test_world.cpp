@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dener/core/error.hpp"
+#include "dener/core/grid.hpp"
 #include "dener/core/rng.hpp"
 #include "dener/core/world.hpp"
 
@@ -16,7 +17,14 @@ namespace {
 using dener::core::Error;
 using dener::core::Errc;
 using dener::core::ObsMode;
+using dener::core::kMaxAccel;
+using dener::core::kMaxContactForce;
+using dener::core::kMaxDt;
+using dener::core::kMaxSpeed;
+using dener::core::kMinContactMargin;
+using dener::core::kMinMass;
 using dener::core::Rng;
+using dener::core::SpatialGrid;
 using dener::core::Vec2;
 using dener::core::World;
 using dener::core::WorldConfig;
@@ -153,6 +161,126 @@ TEST(WorldPhysics, SpeedIsClampedPerRole) {
   for (int32_t i = 0; i < w.n_agents(); ++i) {
     const double speed = std::hypot(w.velocities()[i].x, w.velocities()[i].y);
     EXPECT_LE(speed, (w.is_evader(i) ? cfg.evader_max_speed : cfg.pursuer_max_speed) + 1e-12);
+  }
+}
+
+// Issue 12: finite, in-range values (pursuer_accel = 1e308 with u = 10; mass = 1e-310) made
+// positions Inf/NaN while the step succeeded. The physics bounds refuse those configs; at the
+// bounds' extremes every step stays finite; an action too large even for them is refused with
+// Errc::state, naming the agent, and the world stays as it was.
+WorldConfig extreme_physics() {
+  WorldConfig cfg;
+  cfg.pursuer_accel = cfg.evader_accel = kMaxAccel;
+  cfg.pursuer_max_speed = cfg.evader_max_speed = kMaxSpeed;
+  cfg.mass = kMinMass;
+  cfg.dt = kMaxDt;
+  cfg.contact_force = kMaxContactForce;
+  cfg.contact_margin = kMinContactMargin;
+  return cfg;
+}
+
+bool all_finite(const World& w) {
+  for (int32_t i = 0; i < w.n_agents(); ++i) {
+    const Vec2 p = w.positions()[i], v = w.velocities()[i];
+    if (!std::isfinite(p.x + p.y + v.x + v.y) || !std::isfinite(w.rewards()[i])) return false;
+  }
+  for (double o : observe(w))
+    if (!std::isfinite(o)) return false;
+  return true;
+}
+
+TEST(WorldPhysics, BoundsRefuseOverflowingConfigs) {
+  auto expect_invalid = [](WorldConfig cfg, const char* field) {
+    try {
+      World w(cfg);
+      ADD_FAILURE() << "accepted " << field;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), Errc::invalid_argument);
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  WorldConfig c;
+  c.pursuer_accel = 1e308;
+  expect_invalid(c, "pursuer_accel");
+  c = {};
+  c.mass = 1e-310;
+  expect_invalid(c, "mass");
+  c = {};
+  c.dt = 1e300;
+  expect_invalid(c, "dt");
+  c = {};
+  c.evader_max_speed = 1e200;
+  expect_invalid(c, "evader_max_speed");
+  c = {};
+  c.contact_margin = 1e-320;
+  expect_invalid(c, "contact_margin");
+  EXPECT_NO_THROW(World{extreme_physics()});
+}
+
+TEST(WorldPhysics, StaysFiniteAtTheBoundsWithLargeActions) {
+  for (int32_t big : {0, 1}) {  // the all-pairs and the grid paths
+    WorldConfig cfg = extreme_physics();
+    if (big) cfg.n_pursuers = 80;
+    World w(cfg);
+    for (double u0 : {10.0, -1e6, 1e200, 1e280}) {
+      std::vector<double> u(static_cast<size_t>(2 * w.n_agents()));
+      for (size_t k = 0; k < u.size(); ++k) u[k] = (k % 3 == 0 ? -u0 : u0);
+      for (int t = 0; t < 5; ++t) ASSERT_NO_THROW(w.step(u.data())) << "u " << u0;
+      ASSERT_TRUE(all_finite(w)) << "u " << u0;
+      // A huge velocity keeps its direction and is cut to the max speed (not to 0).
+      const double speed = std::hypot(w.velocities()[0].x, w.velocities()[0].y);
+      EXPECT_NEAR(speed, kMaxSpeed, 1e-6 * kMaxSpeed) << "u " << u0;
+    }
+  }
+}
+
+TEST(WorldPhysics, AnOverflowingStepIsRefusedAndChangesNothing) {
+  World w(extreme_physics());
+  Rng rng(5);
+  w.step(random_actions(rng, w.n_agents()).data());
+  const auto pos = w.positions(), vel = w.velocities();
+  const auto rewards = w.rewards(), obs = observe(w);
+  auto u = random_actions(rng, w.n_agents());
+  u[5] = 1e300;  // agent 2: u * accel / mass * dt overflows
+  try {
+    w.step(u.data());
+    ADD_FAILURE() << "an overflowing step succeeded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), Errc::state);
+    EXPECT_NE(std::string(e.what()).find("agent 2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(w.steps(), 1);
+  for (int32_t i = 0; i < w.n_agents(); ++i) {
+    EXPECT_EQ(w.positions()[i].x, pos[i].x);
+    EXPECT_EQ(w.positions()[i].y, pos[i].y);
+    EXPECT_EQ(w.velocities()[i].x, vel[i].x);
+    EXPECT_EQ(w.velocities()[i].y, vel[i].y);
+  }
+  EXPECT_EQ(w.rewards(), rewards);
+  EXPECT_EQ(observe(w), obs);
+  u[5] = 0.5;  // the world goes on with sane actions
+  EXPECT_NO_THROW(w.step(u.data()));
+  EXPECT_TRUE(all_finite(w));
+}
+
+// The grid never converts a non-finite or out-of-range double to int (grid.cpp; UBSan's
+// float-cast-overflow): points spread over more than DBL_MAX, or NaN, still index.
+TEST(SpatialGridBuild, ExtremeAndNonFinitePointsIndexSafely) {
+  const double big = std::numeric_limits<double>::max();
+  const std::vector<std::vector<Vec2>> sets = {
+      {{-big, -big}, {big, big}, {0.0, 0.0}},
+      {{-1e300, 0.0}, {1e300, 1.0}, {0.5, 1e300}},
+      {{std::nan(""), 0.0}, {1.0, 1.0}, {2.0, std::nan("")}},
+      {{0.0, 0.0}, {std::numeric_limits<double>::infinity(), 1.0}, {1.0, 1.0}},
+  };
+  for (const auto& pts : sets) {
+    SpatialGrid g;
+    g.build(pts.data(), static_cast<int32_t>(pts.size()), 0.1);
+    std::vector<int32_t> seen;
+    g.for_each_candidate(Vec2{0.0, 0.0}, big, [&](int32_t i) { seen.push_back(i); });
+    EXPECT_LE(seen.size(), pts.size());
+    for (int32_t ring = 0; ring < 3; ++ring) g.for_each_in_ring(Vec2{1.0, 1.0}, ring, [](int32_t) {});
+    (void)g.ring_clearance(Vec2{1.0, 1.0}, 1);
   }
 }
 

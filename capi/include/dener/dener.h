@@ -269,11 +269,12 @@ typedef struct dener_world_config {
   int32_t n_evaders;   /* 1 .. 10000; default 1 */
   int32_t n_obstacles; /* 0 .. 10000; default 2 (simple_tag) */
 
-  /* Arena half-size L in metres (> 0): reset draws agents in [-L, L]^2 and obstacles in
+  /* Arena half-size L in metres, in (0, 1e6]: reset draws agents in [-L, L]^2 and obstacles in
    * [-0.9L, 0.9L]^2. There are no walls; the bounding reward keeps agents in. Default 1. */
   double arena_half_size;
 
-  /* Bodies (simple_tag's values by default). Radii > 0, accel >= 0, max_speed > 0. */
+  /* Bodies (simple_tag's values by default). Radii in (0, 1e6] m, accel in [0, 1e6],
+   * max_speed in (0, 1e6] m/s. The physics' bounds keep every step finite (see dener_world_step). */
   double pursuer_radius;    /* 0.075 */
   double pursuer_accel;     /* 3.0: force = accel * u */
   double pursuer_max_speed; /* 1.0 */
@@ -283,11 +284,11 @@ typedef struct dener_world_config {
   double obstacle_radius;   /* 0.2 */
 
   /* Physics (MPE's values by default). */
-  double dt;             /* 0.1 s, > 0 */
+  double dt;             /* 0.1 s, in (0, 1e3] */
   double damping;        /* 0.25, in [0, 1] */
-  double mass;           /* 1.0, > 0 */
-  double contact_force;  /* 100, >= 0 */
-  double contact_margin; /* 1e-3, > 0: softness k of the contact force k*softplus(-gap/k) */
+  double mass;           /* 1.0, in [1e-6, 1e6] */
+  double contact_force;  /* 100, in [0, 1e9] */
+  double contact_margin; /* 1e-3, in [1e-9, 1e6]: softness k of the contact force k*softplus(-gap/k) */
 
   /* Episode length in steps (> 0). Default 25 (MPE); scale it with L (about 25 L). It is used
    * by the vector environment's auto-reset and reported by dener_world_info. */
@@ -387,7 +388,9 @@ DENER_API dener_status dener_world_reset_seeded(dener_world* world, uint64_t see
 /* Advance one step. actions holds u for every agent, [n_agents][2], finite (MPE does not clip
  * u; the trainer's actors give u in [-1, 1]). n_actions >= 2 * n_agents. After the call the
  * rewards and reward terms of this step are available. Errors: DENER_ERR_BUFFER_TOO_SMALL,
- * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index); the world is
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index);
+ * DENER_ERR_STATE if an action is so large that a velocity would overflow (with the config's
+ * physics bounds, only for |u| beyond about 1e280; the message names the agent). The world is
  * not stepped then. */
 DENER_API dener_status dener_world_step(dener_world* world, const double* actions, size_t n_actions);
 

@@ -30,24 +30,39 @@ inline constexpr int32_t kMaxAgents = 10000;   // per team
 inline constexpr int32_t kMaxObstacles = 10000;
 inline constexpr int32_t kMaxLocalK = 64;       // local_k_obstacles / local_k_agents
 
+// Bounds of the physics. Within them nothing a step computes from a finite state and actions
+// |u| <= 1e280 can overflow (issue 12: pursuer_accel = 1e308 or mass = 1e-310 made positions
+// Inf/NaN): the velocity change per step is at most |u| kMaxAccel / kMinMass * kMaxDt plus the
+// contact forces, below kMaxContactForce * (2 kMaxLength + kMaxLength) per pair over mass,
+// and a position moves at most kMaxSpeed * kMaxDt per step. They are far outside any
+// drone-sized or MPE-sized world (MPE: accel 3-4, mass 1, dt 0.1, speeds ~1, arenas ~1-50 m).
+inline constexpr double kMaxLength = 1e6;          // metres: arena_half_size and the radii
+inline constexpr double kMaxAccel = 1e6;           // pursuer_accel, evader_accel
+inline constexpr double kMaxSpeed = 1e6;           // m/s: the max speeds
+inline constexpr double kMaxDt = 1e3;              // seconds per step
+inline constexpr double kMinMass = 1e-6;           // mass: below it force / mass is a blow-up
+inline constexpr double kMaxMass = 1e6;
+inline constexpr double kMaxContactForce = 1e9;    // contact_force (stiffness)
+inline constexpr double kMinContactMargin = 1e-9;  // contact_margin: gap / margin stays finite
+
 // clang-format off
 #define DENER_WORLD_FIELDS(X) \
   X(int32_t, n_pursuers, 3, 1, kMaxAgents, closed, kNoNames, "pursuers (agents 0 .. n_pursuers-1); simple_tag has 3") \
   X(int32_t, n_evaders, 1, 1, kMaxAgents, closed, kNoNames, "evaders (agents after the pursuers)") \
   X(int32_t, n_obstacles, 2, 0, kMaxObstacles, closed, kNoNames, "immovable discs") \
-  X(double, arena_half_size, 1.0, 0, kInf, above, kNoNames, "L in metres: reset draws agents in [-L, L]^2, obstacles in [-0.9L, 0.9L]^2") \
-  X(double, pursuer_radius, 0.075, 0, kInf, above, kNoNames, "metres") \
-  X(double, pursuer_accel, 3.0, 0, kInf, closed, kNoNames, "force = accel * u") \
-  X(double, pursuer_max_speed, 1.0, 0, kInf, above, kNoNames, "m/s") \
-  X(double, evader_radius, 0.05, 0, kInf, above, kNoNames, "metres") \
-  X(double, evader_accel, 4.0, 0, kInf, closed, kNoNames, "force = accel * u") \
-  X(double, evader_max_speed, 1.3, 0, kInf, above, kNoNames, "m/s: 30% faster than a pursuer, as in the paper") \
-  X(double, obstacle_radius, 0.2, 0, kInf, above, kNoNames, "metres") \
-  X(double, dt, 0.1, 0, kInf, above, kNoNames, "seconds per step") \
+  X(double, arena_half_size, 1.0, 0, kMaxLength, above, kNoNames, "L in metres: reset draws agents in [-L, L]^2, obstacles in [-0.9L, 0.9L]^2") \
+  X(double, pursuer_radius, 0.075, 0, kMaxLength, above, kNoNames, "metres") \
+  X(double, pursuer_accel, 3.0, 0, kMaxAccel, closed, kNoNames, "force = accel * u") \
+  X(double, pursuer_max_speed, 1.0, 0, kMaxSpeed, above, kNoNames, "m/s") \
+  X(double, evader_radius, 0.05, 0, kMaxLength, above, kNoNames, "metres") \
+  X(double, evader_accel, 4.0, 0, kMaxAccel, closed, kNoNames, "force = accel * u") \
+  X(double, evader_max_speed, 1.3, 0, kMaxSpeed, above, kNoNames, "m/s: 30% faster than a pursuer, as in the paper") \
+  X(double, obstacle_radius, 0.2, 0, kMaxLength, above, kNoNames, "metres") \
+  X(double, dt, 0.1, 0, kMaxDt, above, kNoNames, "seconds per step") \
   X(double, damping, 0.25, 0, 1, closed, kNoNames, "velocity damping per step") \
-  X(double, mass, 1.0, 0, kInf, above, kNoNames, "of every agent") \
-  X(double, contact_force, 100.0, 0, kInf, closed, kNoNames, "stiffness of the contact force") \
-  X(double, contact_margin, 1e-3, 0, kInf, above, kNoNames, "softness k of the contact force k*softplus(-gap/k)") \
+  X(double, mass, 1.0, kMinMass, kMaxMass, closed, kNoNames, "of every agent") \
+  X(double, contact_force, 100.0, 0, kMaxContactForce, closed, kNoNames, "stiffness of the contact force") \
+  X(double, contact_margin, 1e-3, kMinContactMargin, kMaxLength, closed, kNoNames, "softness k of the contact force k*softplus(-gap/k)") \
   X(int32_t, episode_length, 25, 1, 100000000, closed, kNoNames, "steps per episode (scale it with L, about 25 L)") \
   X(ObsMode, obs_mode, ObsMode::mpe, 0, 0, closed, kObsModeNames, "mpe: simple_tag's layout; local: fixed size, within sensing range") \
   X(int32_t, local_k_obstacles, 3, 0, kMaxLocalK, closed, kNoNames, "local observation: nearest obstacles seen") \

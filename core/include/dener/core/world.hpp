@@ -43,7 +43,10 @@ class World {
     rng_.set_state(rng_state);
   }
 
-  // u: [n_agents][2], every value finite (throws dener::Error otherwise, changing nothing).
+  // u: [n_agents][2], every value finite (throws dener::Error invalid_argument otherwise,
+  // changing nothing). An action so large that the step would overflow a velocity or a
+  // position (the config's bounds keep every |u| up to about 1e290 finite) throws
+  // Error(state) naming the agent, and the world stays as it was before the call.
   void step(const double* u);
 
   int64_t steps() const { return steps_; }
@@ -86,7 +89,8 @@ class World {
 
  private:
   void apply_contact_forces();
-  void integrate();
+  void integrate();  // into next_pos_ / next_vel_; throws Error(state) if they are not finite
+  void check_next_state() const;
   void compute_rewards();
   void compute_rewards_mpe();
   void compute_rewards_dener();
@@ -109,6 +113,9 @@ class World {
 
   std::vector<Vec2> pos_, vel_, obstacles_;
   std::vector<Vec2> force_;
+  // The step integrates into these and swaps them in only once the new state is known to be
+  // finite, so a failed step leaves pos_ and vel_ as they were.
+  std::vector<Vec2> next_pos_, next_vel_;
   std::vector<double> rewards_, terms_;
 
   // Scratch, reused every step so that the hot path does not allocate.
