@@ -26,7 +26,8 @@ def test_describe_lists_every_field_with_its_doc_range_and_default():
     assert by_name["protocol"]["names"] == ("none", "cr", "knn")
     assert by_name["n_pursuers"]["min"] == 1 and by_name["n_pursuers"]["max"] == 10000
     assert by_name["damping"]["max"] == 1
-    assert math.isinf(by_name["dt"]["max"])
+    assert by_name["dt"]["max"] == 1e3  # the physics is bounded (no step can overflow)
+    assert math.isinf(by_name["sensing_range"]["max"])  # no upper bound
     assert by_name["np_weights"]["default"] == (1.0, 0.7, 0.4)
     # The defaults the table reports are the ones *_config_default writes.
     cfg = dener.WorldConfig()
