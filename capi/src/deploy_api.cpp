@@ -18,7 +18,7 @@ struct dener_deploy {
 
 namespace {
 
-constexpr size_t kDeployStatusV1Size = sizeof(dener_deploy_status);
+constexpr size_t kDeployStatusV1Size = offsetof(dener_deploy_status, setpoints_rejected);
 
 static_assert(DENER_DEPLOY_MODE_COUNT == core::kDeployModes, "deploy mode count differs between C ABI and core");
 static_assert(DENER_DEPLOY_ESTOP == static_cast<int>(core::DeployMode::estop), "deploy modes differ");
@@ -140,6 +140,7 @@ DENER_API dener_status dener_deploy_status_get(const dener_deploy* deploy, dener
     o.poses_rejected = s.poses_rejected;
     o.estop = s.estop ? 1 : 0;
     for (int k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k) o.n_mode[k] = s.n_mode[static_cast<size_t>(k)];
+    o.setpoints_rejected = s.setpoints_rejected;
     dener::capi::write_sized(status, o, size);
   });
 }

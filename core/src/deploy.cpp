@@ -184,7 +184,15 @@ void Deployment::estop(bool engaged) {
   status_.estop = engaged;
 }
 
-void Deployment::step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out) {
+bool Deployment::step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out) {
+  // std::clamp passes NaN through and turns Inf into a fence corner: neither may reach a drone
+  // (issue 12: a policy with extreme physics gave "CHASE setpoint (nan, nan, 0.5)"). The
+  // setpoint stays at the previous one, finite because every earlier one passed here.
+  if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) {
+    ++status_.setpoints_rejected;
+    out.vx = out.vy = 0.0;
+    return false;
+  }
   auto fence = [&](double& v, int k) { v = std::clamp(v, cfg_.fence_min[k], cfg_.fence_max[k]); };
   fence(x, 0);
   fence(y, 1);
@@ -207,6 +215,7 @@ void Deployment::step_limited(Drone& d, double x, double y, double z, DeploySetp
   d.sx = x;
   d.sy = y;
   d.sz = z;
+  return true;
 }
 
 void Deployment::load_world() {
@@ -293,7 +302,12 @@ DeployMode Deployment::move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp) {
       policy_.act(i, obs_.data(), u);
       const Vec2 q = predict_position(world_.config(), false, pos_[static_cast<size_t>(i)],
                                       vel_[static_cast<size_t>(i)], u, cfg_.horizon_steps);
-      step_limited(d, q.x * cfg_.world_scale, q.y * cfg_.world_scale, cfg_.altitude, sp);
+      if (!step_limited(d, q.x * cfg_.world_scale, q.y * cfg_.world_scale, cfg_.altitude, sp)) {
+        // HOLD at the last finite setpoint; with a fresh pose the next tick tries CHASE again,
+        // as after a stale pose's HOLD.
+        d.mode = DeployMode::hold;
+        return DeployMode::hold;
+      }
       return DeployMode::chase;
     }
     case DeployMode::land: {

@@ -17,6 +17,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -358,6 +359,12 @@ static void test_rejections(dener_policy* p) {
   CHECK_ERROR(dener_deploy_status_get(a, NULL), DENER_ERR_NULL_POINTER, "status");
   sa.struct_size = 4;
   CHECK_ERROR(dener_deploy_status_get(a, &sa), DENER_ERR_STRUCT_SIZE, "status");
+  /* 0.1's struct, without the appended setpoints_rejected, is accepted and that field not written. */
+  memset(&sa, 0xAB, sizeof sa);
+  sa.struct_size = (uint32_t)offsetof(dener_deploy_status, setpoints_rejected);
+  CHECK_OK(dener_deploy_status_get(a, &sa));
+  memset(&sb, 0xAB, sizeof sb);
+  CHECK(memcmp(&sa.setpoints_rejected, &sb.setpoints_rejected, sizeof sa.setpoints_rejected) == 0);
   CHECK(same_tick(a, b, t));
   t += 0.05;
 
@@ -392,7 +399,7 @@ static void test_flight(dener_policy* p) {
   CHECK_OK(dener_deploy_tick(d, t, sp, NP));
   CHECK(sp[0].mode == DENER_DEPLOY_LANDED);
   s = status_of(d);
-  CHECK(s.ticks == 2 && s.poses_accepted == ND && s.poses_rejected == 0 && s.estop == 0);
+  CHECK(s.ticks == 2 && s.poses_accepted == ND && s.poses_rejected == 0 && s.estop == 0 && s.setpoints_rejected == 0);
   CHECK(s.n_mode[DENER_DEPLOY_LANDED] == NP);
 
   CHECK_OK(dener_deploy_takeoff(d));

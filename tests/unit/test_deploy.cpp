@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <limits>
 #include <memory>
 #include <string>
@@ -17,6 +19,7 @@
 #include "dener/core/error.hpp"
 #include "dener/core/learn/checkpoint.hpp"
 #include "dener/core/learn/policy.hpp"
+#include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
 #include "temp_dir.hpp"
@@ -397,6 +400,78 @@ TEST_F(DeployTest, HoldKeepsTheLastCommandedPositionAndResumesWhenThePoseReturns
   feed(d, t + 1.4, kSpread);
   d.tick(t + 1.4, sp.data(), 3);
   EXPECT_EQ(sp[0].mode, DeployMode::chase);
+}
+
+// Issue 12: a policy whose actions are NaN (its world's extreme physics made the prediction
+// Inf/Inf) gave "CHASE setpoint (nan, nan, 0.5)": std::clamp passes NaN through. Finite but huge
+// weights still overflow float32 into Inf - Inf = NaN, so such a policy is the reproducer now:
+// its pursuer HOLDs at its last finite setpoint, each such tick counted in setpoints_rejected.
+std::string nan_acting_policy(const std::string& from, const std::string& to) {
+  namespace L = dener::core::learn;
+  const L::SafetensorsFile f = L::load_safetensors(from);
+  std::map<std::string, std::vector<float>> data;
+  std::vector<L::TensorView> views;
+  const float big = std::numeric_limits<float>::max();
+  for (const std::string& n : f.names()) {
+    const auto b = f.bytes(n);
+    std::vector<float>& v = data[n];
+    v.resize(b.size() / sizeof(float));
+    std::memcpy(v.data(), b.data(), b.size());
+    // Actor 0 (pursuer 0): hidden units FLT_MAX, then FLT_MAX * FLT_MAX = Inf, and an output
+    // layer of alternating signs sums +Inf and -Inf.
+    if (n.rfind("actor.0.", 0) == 0) {
+      const bool last = !f.has("actor.0.w" + std::to_string(n.back() - '0' + 1));
+      for (size_t k = 0; k < v.size(); ++k) {
+        if (n == "actor.0.w0") v[k] = 0.0f;
+        else if (n == "actor.0.b0") v[k] = big;
+        else if (n[8] == 'b') v[k] = 0.0f;
+        else v[k] = last && k % 2 == 1 ? -big : big;
+      }
+    }
+    views.push_back(L::TensorView{n, f.info(n).dtype, f.info(n).shape, v.data(), b.size()});
+  }
+  L::save_safetensors(to, views, f.metadata());
+  return to;
+}
+
+TEST_F(DeployTest, ANonFiniteChaseSetpointHoldsAndIsCounted) {
+  Policy policy = Policy::load(nan_acting_policy(dir_->file("p.safetensors"), dir_->file("nan.safetensors")));
+  {
+    std::vector<double> obs(static_cast<size_t>(policy.obs_dim(0)), 0.1);
+    double u[2];
+    policy.act(0, obs.data(), u);
+    ASSERT_TRUE(std::isnan(u[0]) || std::isnan(u[1])) << "the reproducer must act NaN";
+  }
+  Deployment d(policy, cfg());
+  double t = fly_up(d, kSpread);
+  EXPECT_EQ(d.status().setpoints_rejected, 0) << "TAKEOFF never asks the policy";
+  std::vector<DeploySetpoint> sp(3), last(3);
+  feed(d, t, kSpread);
+  d.tick(t, last.data(), 3);  // the first CHASE tick: pursuer 0's target is NaN
+  for (int k = 1; k <= 5; ++k) {
+    t += 0.05;
+    feed(d, t, kSpread);
+    d.tick(t, sp.data(), 3);
+    for (const DeploySetpoint& s : sp) {
+      EXPECT_TRUE(std::isfinite(s.x) && std::isfinite(s.y) && std::isfinite(s.z) && std::isfinite(s.vx) &&
+                  std::isfinite(s.vy));
+      expect_in_fence(s, cfg());
+    }
+    EXPECT_EQ(sp[0].mode, DeployMode::hold);
+    EXPECT_EQ(sp[0].x, last[0].x);
+    EXPECT_EQ(sp[0].y, last[0].y);
+    EXPECT_EQ(sp[0].z, last[0].z);
+    EXPECT_EQ(sp[0].vx, 0.0);
+    EXPECT_EQ(sp[1].mode, DeployMode::chase) << "the other pursuers fly on";
+    EXPECT_EQ(d.status().setpoints_rejected, k + 1);
+  }
+  d.land();  // LAND still ramps down from the held setpoint
+  t += 0.05;
+  feed(d, t, kSpread);
+  d.tick(t, sp.data(), 3);
+  EXPECT_EQ(sp[0].mode, DeployMode::land);
+  EXPECT_TRUE(std::isfinite(sp[0].x) && std::isfinite(sp[0].z));
+  EXPECT_LT(sp[0].z, last[0].z);
 }
 
 // ---------------------------------------------------------------------------------------------

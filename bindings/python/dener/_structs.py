@@ -225,6 +225,7 @@ class DeployStatus(C.Structure):
         ("poses_rejected", C.c_int64),
         ("estop", C.c_int32),
         ("n_mode", C.c_int32 * DEPLOY_MODE_COUNT),
+        ("setpoints_rejected", C.c_int64),
     ]
 
 

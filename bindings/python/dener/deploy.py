@@ -92,8 +92,9 @@ class Deployment(OwnedHandle):
         return self._setpoints_view
 
     def status(self):
-        """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode) with n_mode the
-        number of pursuers per mode, in MODE_NAMES order."""
+        """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected)
+        with n_mode the number of pursuers per mode, in MODE_NAMES order, and setpoints_rejected
+        the non-finite CHASE setpoints replaced by HOLD."""
         s = S.sized(S.DeployStatus)
         self._lib.dener_deploy_status_get(self.handle, C.byref(s))
         return R.to_record(R.DeployStatus, s)

@@ -1022,6 +1022,8 @@ DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** tra
  *    stale_land_s: LAND. A drone that landed this way stays LANDED until the next takeoff call;
  *  - NaN/Inf poses, poses more than pose_margin outside the fence and time stamps older than
  *    the drone's previous pose are rejected with a message and counted; nothing else changes;
+ *  - a setpoint is never NaN/Inf: a non-finite CHASE target (the policy's action NaN/Inf) is
+ *    HOLD at the last setpoint for that tick, counted in setpoints_rejected;
  *  - dener_deploy_estop(d, 1): every pursuer is ESTOP at once, no chase setpoint until the
  *    stop is released (-> LANDED) and dener_deploy_takeoff is called again;
  *  - takeoff and landing stream setpoints: z ramps at takeoff_speed / land_speed (x, y held)
@@ -1092,6 +1094,11 @@ typedef struct dener_deploy_status {
   int32_t estop;          /* non-zero while engaged */
   int32_t n_mode[DENER_DEPLOY_MODE_COUNT]; /* pursuers in each dener_deploy_mode now (after
                                             * the last tick, takeoff, land or estop call) */
+  /* Appended in 0.2 (a caller compiled against 0.1's header passes the smaller struct_size and
+   * does not get it). */
+  int64_t setpoints_rejected; /* CHASE setpoints that were not finite (a policy whose action is
+                               * NaN/Inf): that tick the pursuer reports HOLD at its last
+                               * finite setpoint instead; one per pursuer and tick */
 } dener_deploy_status;
 
 typedef struct dener_deploy dener_deploy;

@@ -495,6 +495,7 @@ pub struct dener_deploy_status {
     pub poses_rejected: i64,
     pub estop: i32,
     pub n_mode: [i32; DENER_DEPLOY_MODE_COUNT_USIZE],
+    pub setpoints_rejected: i64,
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -142,6 +142,7 @@ int main(void) {
   FIELD(dener_deploy_status, poses_rejected);
   FIELD(dener_deploy_status, estop);
   FIELD(dener_deploy_status, n_mode);
+  FIELD(dener_deploy_status, setpoints_rejected);
 
   STRUCT(dener_run_info);
   FIELD(dener_run_info, struct_size);

@@ -82,6 +82,9 @@ struct DeployStatus {
   int64_t poses_rejected = 0;
   bool estop = false;
   std::array<int32_t, kDeployModes> n_mode{};  // pursuers in each mode now
+  // Setpoints that came out non-finite (a policy whose actions are NaN/Inf) and were replaced
+  // by HOLD at the last finite setpoint: one per pursuer and tick.
+  int64_t setpoints_rejected = 0;
 };
 
 // The free-flight prediction of the mapping above, in world units: `steps` world steps of
@@ -134,7 +137,9 @@ class Deployment {
   };
 
   void begin_land(Drone& d);
-  void step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out);
+  // Moves the setpoint towards (x, y, z) within the fence and max_step; returns false and
+  // leaves it where it was (counted in setpoints_rejected) if the target is not finite.
+  bool step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out);
   void load_world();
 
   // tick(), in its order: the arguments checked before anything changes, then per pursuer its
