@@ -189,7 +189,16 @@ DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, con
     require_capacity(n_action, 2, "action");
     for (int32_t i = 0; i < dim; ++i)
       if (!std::isfinite(obs[i])) dener::core::invalid("obs[" + std::to_string(i) + "] is not finite");
-    p.act(agent, obs, action);
+    // Finite weights can still overflow float32 (FLT_MAX * FLT_MAX = Inf, then Inf - Inf =
+    // NaN): such an action must not reach a caller as DENER_OK (issue 12). Written only if finite.
+    double u[2];
+    p.act(agent, obs, u);
+    if (!std::isfinite(u[0]) || !std::isfinite(u[1]))
+      dener::core::fail(dener::core::Errc::state, "the actor of agent " + std::to_string(agent) +
+                                                      " gave a non-finite action for this observation (its weights "
+                                                      "overflow float32): the policy is unusable");
+    action[0] = u[0];
+    action[1] = u[1];
   });
 }
 

@@ -14,6 +14,7 @@
  * Compiled with -std=c99 -Wall -Wextra -pedantic -Werror; links only libdener (and libm).
  * The last line of the output is "N passed, M failed"; the exit status is non-zero on failure.
  */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -502,14 +503,12 @@ static void test_policy_load(void) {
   if (CHECK_OK(dener_policy_load(g_checkpoint, &out))) dener_policy_destroy(out);
 }
 
-/* Where tensor `name`'s bytes start in a safetensors file's bytes (8-byte length, JSON header,
- * data), or 0 if it is not found: enough JSON reading for the file dener itself wrote. */
-static size_t tensor_offset(const unsigned char* bytes, size_t n, const char* name) {
+/* Tensor `name`'s data_offsets [*begin, *end) in the file's bytes (absolute); 0 if not found. */
+static int tensor_range(const unsigned char* bytes, size_t n, const char* name, size_t* begin, size_t* end) {
   char key[64], *header, *at;
   uint64_t len = 0;
-  unsigned long begin = 0;
-  int k;
-  size_t result = 0;
+  unsigned long b = 0, e = 0;
+  int k, ok = 0;
   for (k = 7; k >= 0; --k) len = (len << 8) | bytes[k];
   if (len == 0 || 8 + len > n) return 0;
   header = malloc((size_t)len + 1);
@@ -520,9 +519,60 @@ static size_t tensor_offset(const unsigned char* bytes, size_t n, const char* na
   at = strstr(header, key);
   if (at) at = strstr(at, "\"data_offsets\"");
   if (at) at = strchr(at, '[');
-  if (at && sscanf(at, "[%lu", &begin) == 1) result = 8 + (size_t)len + (size_t)begin;
+  if (at && sscanf(at, "[%lu,%lu", &b, &e) == 2 && 8 + len + e <= n) {
+    *begin = 8 + (size_t)len + (size_t)b;
+    *end = 8 + (size_t)len + (size_t)e;
+    ok = 1;
+  }
   free(header);
-  return result;
+  return ok;
+}
+
+static void fill_floats(unsigned char* bytes, size_t begin, size_t end, float a, float b) {
+  size_t i;
+  for (i = 0; begin + (i + 1) * sizeof(float) <= end; ++i) {
+    const float v = (i % 2 == 0) ? a : b;
+    memcpy(bytes + begin + i * sizeof v, &v, sizeof v);
+  }
+}
+
+/* Finite weights that overflow float32 (FLT_MAX hidden units, then FLT_MAX * FLT_MAX = Inf, an
+ * output layer summing +Inf and -Inf) gave a NaN action with DENER_OK: now DENER_ERR_STATE naming
+ * the agent, the action not written. */
+static void test_policy_overflowing_act(void) {
+  char path[4096], name[32];
+  unsigned char* bytes = malloc(1 << 20);
+  size_t n, b, e;
+  int l, n_layers = 0, ok = 1;
+  const float big = FLT_MAX;
+  dener_policy* p = NULL;
+  double u[2] = {kSentinel, kSentinel};
+  if (!CHECK(bytes != NULL)) return;
+  n = read_file(g_policy, bytes, 1 << 20);
+  for (l = 0; l < 16; ++l) {
+    snprintf(name, sizeof name, "actor.0.w%d", l);
+    if (!tensor_range(bytes, n, name, &b, &e)) break;
+    n_layers = l + 1;
+  }
+  for (l = 0; l < n_layers && ok; ++l) {
+    snprintf(name, sizeof name, "actor.0.w%d", l);
+    ok = tensor_range(bytes, n, name, &b, &e);
+    if (ok) fill_floats(bytes, b, e, l == 0 ? 0.0f : big, l == 0 ? 0.0f : (l + 1 == n_layers ? -big : big));
+    snprintf(name, sizeof name, "actor.0.b%d", l);
+    ok = ok && tensor_range(bytes, n, name, &b, &e);
+    if (ok) fill_floats(bytes, b, e, l == 0 ? big : 0.0f, l == 0 ? big : 0.0f);
+  }
+  scratch_path(path, sizeof path, "overflow_policy.safetensors");
+  if (CHECK(n_layers >= 2 && ok) && CHECK(write_file(path, bytes, n)) && CHECK_OK(dener_policy_load(path, &p))) {
+    CHECK_ERROR(dener_policy_act(p, 0, g_obs, n_obs(), u, 2), DENER_ERR_STATE, "agent");
+    CHECK(u[0] == kSentinel && u[1] == kSentinel);
+    /* the evader's own actor still acts */
+    CHECK_OK(dener_policy_act(p, N_AGENTS - 1, g_obs + (size_t)(N_AGENTS - 1) * (size_t)g_stride, (size_t)g_stride, u, 2));
+    CHECK(isfinite(u[0]) && isfinite(u[1]));
+    dener_policy_destroy(p);
+  }
+  remove(path);
+  free(bytes);
 }
 
 /* A policy with one NaN weight loaded and acted NaN with DENER_OK (issue 12): it is refused at
@@ -530,13 +580,12 @@ static size_t tensor_offset(const unsigned char* bytes, size_t n, const char* na
 static void test_policy_non_finite(void) {
   char path[4096];
   unsigned char* bytes = malloc(1 << 20);
-  size_t n, at;
+  size_t n, at = 0, end = 0;
   const float nan = (float)NAN;
   dener_policy* out = (dener_policy*)(void*)&g_handle_sentinel;
   if (!CHECK(bytes != NULL)) return;
   n = read_file(g_policy, bytes, 1 << 20);
-  at = tensor_offset(bytes, n, "actor.0.w0");
-  if (CHECK(at > 0 && at + sizeof nan <= n)) {
+  if (CHECK(tensor_range(bytes, n, "actor.0.w0", &at, &end) && at + 2 * sizeof nan <= end)) {
     memcpy(bytes + at + sizeof nan, &nan, sizeof nan); /* element 1 of the first weight */
     scratch_path(path, sizeof path, "nan_policy.safetensors");
     if (CHECK(write_file(path, bytes, n))) {
@@ -618,6 +667,7 @@ int main(int argc, char** argv) {
     dener_trainer_destroy(t);
     test_policy_load();
     test_policy_non_finite();
+    test_policy_overflowing_act();
     test_policy_calls();
   }
   test_destroy_null();

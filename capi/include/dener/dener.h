@@ -729,7 +729,9 @@ DENER_API dener_status dener_policy_world_config_get(const dener_policy* policy,
  * obs has obs_dim(agent) values (n_obs >= that; a whole obs_stride row may be passed), finite;
  * action receives u in [-1, 1]^2 (n_action >= 2). Allocates nothing: safe in a real-time control
  * loop (one handle per thread). Errors: DENER_ERR_INVALID_ARGUMENT for an agent out of range or
- * a NaN/Inf observation, DENER_ERR_BUFFER_TOO_SMALL; action is not written then. */
+ * a NaN/Inf observation, DENER_ERR_BUFFER_TOO_SMALL, DENER_ERR_STATE if the actor's arithmetic
+ * overflows into a NaN/Inf action (finite but huge weights; the message names the agent);
+ * action is not written then. */
 DENER_API dener_status dener_policy_act(dener_policy* policy, int32_t agent, const double* obs,
                                         size_t n_obs, double* action, size_t n_action);
 
