@@ -8,6 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(dener_cli
   main.cpp
   config_file.cpp
+  toml_guard.cpp
   sim.cpp
   train.cpp
   progress_view.cpp

@@ -54,6 +54,22 @@ dener_cli_test(config.unknown_table 2 "dener: error: config: .*unknown table \\[
   sim ${DENER_CLI_DATA}/unknown_table.toml)
 dener_cli_test(config.directory 2 "dener: error: config: .*: is a directory, not a config file"
   sim ${DENER_CLI_DATA})
+# TOML that Debian's toml++ 3.3.0 must not see (toml_guard.hpp): refused with line and column.
+dener_cli_test(config.non_ascii_after_value 2
+  "dener: error: config: .*non_ascii_after_value\\.toml:3:15: the non-ASCII character U\\+00ED outside a string or comment"
+  sim ${DENER_CLI_DATA}/non_ascii_after_value.toml)
+dener_cli_test(config.nul_byte 2 "dener: error: config: .*nul_in_header\\.toml:1:5: a NUL byte"
+  sim ${DENER_CLI_DATA}/nul_in_header.toml)
+dener_cli_test(config.invalid_utf8 2 "dener: error: config: .*invalid_utf8\\.toml:2:31: invalid UTF-8"
+  sim ${DENER_CLI_DATA}/invalid_utf8.toml)
+# ... and non-ASCII where TOML allows it passes the guard: a string reaches the key's own check,
+# a comment is ignored.
+dener_cli_test(config.non_ascii_in_string 2 "key 'world\\.protocol' = \"knń\" is not one of"
+  sim ${DENER_CLI_DATA}/non_ascii_in_string.toml)
+dener_cli_test(config.non_ascii_in_comment 0 "4 pursuers, 1 evader"
+  sim ${DENER_CLI_DATA}/non_ascii_in_comment.toml --episodes 1)
+dener_cli_test(set.non_ascii_value 2 "key 'world\\.protocol' = \"knń\" is not one of"
+  sim "--set=world.protocol=knń")
 dener_cli_test(config.short_array 2 "dener: error: config: .*key 'world\\.np_weights' must have 3 numbers"
   sim ${DENER_CLI_DATA}/short_array.toml)
 dener_cli_test(config.syntax_error 2 "dener: error: config: .*syntax_error\\.toml:[0-9]+:[0-9]+: "
@@ -158,5 +174,13 @@ if(dener_no_matplotlib EQUAL 0)
 else()
   message(WARNING "/usr/bin/python3 has no matplotlib (Debian: python3-matplotlib): cli.plot_runs is skipped")
 endif()
+
+# The CLI's TOML guard on its own (GoogleTest): byte-level cases a config file test cannot name.
+find_package(GTest REQUIRED)
+add_executable(dener_toml_guard_tests test_toml_guard.cpp ${PROJECT_SOURCE_DIR}/frontends/cli/toml_guard.cpp)
+target_include_directories(dener_toml_guard_tests PRIVATE ${PROJECT_SOURCE_DIR}/frontends/cli)
+target_link_libraries(dener_toml_guard_tests PRIVATE GTest::gtest_main)
+dener_warnings(dener_toml_guard_tests)
+gtest_discover_tests(dener_toml_guard_tests TEST_PREFIX cli. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)
