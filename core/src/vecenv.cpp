@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "dener/core/error.hpp"
@@ -43,10 +44,19 @@ void VecEnv::reset(uint64_t seed, double* obs) {
 void VecEnv::step(const double* actions, const VecStepOutput& out) {
   const int32_t na = n_agents(), stride = obs_stride();
   const size_t n_actions = static_cast<size_t>(n_worlds()) * na * 2;
+  const auto g = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  // Checked here for every world before any steps (World::step checks them too), so a bad
+  // action leaves every world as it was; within the bound no world's step can fail.
   for (size_t i = 0; i < n_actions; ++i) {
-    if (!std::isfinite(actions[i]))
-      invalid("actions[" + std::to_string(i) + "] is not finite (world " + std::to_string(i / (2 * na)) +
-              ", agent " + std::to_string((i / 2) % na) + ")");
+    if (!(std::abs(actions[i]) <= kMaxAction))
+      invalid("actions[" + std::to_string(i) + "] " +
+              (std::isfinite(actions[i]) ? "= " + g(actions[i]) + " is outside [-" + g(kMaxAction) + ", " + g(kMaxAction) + "]"
+                                         : std::string("is not finite")) +
+              " (world " + std::to_string(i / (2 * na)) + ", agent " + std::to_string((i / 2) % na) + ")");
   }
   const size_t obs_per_world = static_cast<size_t>(na) * stride;
   pool_.parallel_for(n_worlds(), [&](int64_t b) {

@@ -35,10 +35,15 @@ std::string short_num(double v) {
   return buf;
 }
 
-void require_finite(const double* v, size_t n, const char* what) {
+// Every value finite and |v| <= bound (NaN fails the comparison too).
+void require_bounded(const double* v, size_t n, const char* what, double bound) {
   for (size_t i = 0; i < n; ++i) {
+    if (std::abs(v[i]) <= bound) continue;
     if (!std::isfinite(v[i]))
       invalid(std::string(what) + "[" + std::to_string(i) + "] is not finite (" + std::to_string(v[i]) + ")");
+    char msg[96];
+    std::snprintf(msg, sizeof msg, "] = %.9g is outside [%.9g, %.9g]", v[i], -bound, bound);
+    invalid(std::string(what) + "[" + std::to_string(i) + msg);
   }
 }
 
@@ -93,7 +98,7 @@ void World::clear_rewards() {
 bool World::use_grid() const { return n_agents_ + cfg_.n_obstacles > brute_force_limit_; }
 
 void World::step(const double* u) {
-  require_finite(u, static_cast<size_t>(n_agents_) * 2, "actions");
+  require_bounded(u, static_cast<size_t>(n_agents_) * 2, "actions", kMaxAction);
   for (int32_t i = 0; i < n_agents_; ++i) {
     const double accel = is_evader(i) ? cfg_.evader_accel : cfg_.pursuer_accel;
     force_[i] = Vec2{u[2 * i] * accel, u[2 * i + 1] * accel};
@@ -340,9 +345,9 @@ NetworkStats World::network_stats() const {
 }
 
 void World::set_state(const Vec2* pos, const Vec2* vel, const Vec2* obstacles) {
-  if (pos) require_finite(&pos->x, static_cast<size_t>(n_agents_) * 2, "agent_pos");
-  if (vel) require_finite(&vel->x, static_cast<size_t>(n_agents_) * 2, "agent_vel");
-  if (obstacles) require_finite(&obstacles->x, static_cast<size_t>(cfg_.n_obstacles) * 2, "obstacle_pos");
+  if (pos) require_bounded(&pos->x, static_cast<size_t>(n_agents_) * 2, "agent_pos", kMaxState);
+  if (vel) require_bounded(&vel->x, static_cast<size_t>(n_agents_) * 2, "agent_vel", kMaxState);
+  if (obstacles) require_bounded(&obstacles->x, static_cast<size_t>(cfg_.n_obstacles) * 2, "obstacle_pos", kMaxState);
   if (pos) std::copy(pos, pos + n_agents_, pos_.begin());
   if (vel) std::copy(vel, vel + n_agents_, vel_.begin());
   if (obstacles) std::copy(obstacles, obstacles + cfg_.n_obstacles, obstacles_.begin());

@@ -494,6 +494,12 @@ static void test_config_validate(void) {
   BAD_FIELD("capture_mode", c_.capture_mode = -1);
   BAD_FIELD("capture_mode", c_.capture_mode = 2);
   BAD_FIELD("w_distance", c_.w_distance = -INFINITY);
+  /* Bounded so that no reward can overflow (issue 12: a weight of 1e308 made rewards Inf). */
+  BAD_FIELD("np_weights", c_.np_weights[1] = -2e6);
+  BAD_FIELD("bound_cap", c_.bound_cap = 1e300);
+  BAD_FIELD("w_collision", c_.w_collision = 1e308);
+  BAD_FIELD("w_capture", c_.w_capture = -1e7);
+  BAD_FIELD("w_distance", c_.w_distance = 2e6);
 }
 
 /* =============================================================================================
@@ -990,8 +996,8 @@ static void test_world_state(void) {
 
 /* Issue 12: pursuer_accel = 1e308 with u = 10 made positions Inf/NaN while dener_world_step
  * returned DENER_OK. Now such configs are refused (test_config_validate); at the bounds' extremes
- * every step, reward and observation stays finite for large actions; an action too large even
- * for them is DENER_ERR_STATE naming the agent, and the world is left as it was. */
+ * every step, reward and observation stays finite for actions up to |u| = 1e6; a larger action
+ * is DENER_ERR_INVALID_ARGUMENT naming it, and the world is left as it was. */
 static int world_finite(const dener_world* w) {
   snapshot s;
   size_t k;
@@ -1010,7 +1016,7 @@ static void test_world_finite(void) {
   dener_world_config c = default_config();
   dener_world* w = NULL;
   double u[8], vel[8];
-  const double sizes[4] = {10.0, -1e6, 1e200, 1e280};
+  const double sizes[4] = {10.0, -1e6, 1e6, 0.5};
   int i, t, k;
   c.pursuer_accel = c.evader_accel = 1e6;
   c.pursuer_max_speed = c.evader_max_speed = 1e6;
@@ -1027,10 +1033,11 @@ static void test_world_finite(void) {
       CHECK(close_to(hypot(vel[0], vel[1]), 1e6, 1.0)); /* cut to the max speed, not to 0 */
   }
   for (k = 0; k < 8; ++k) u[k] = 0.5;
-  u[5] = 1e300; /* agent 2: u * accel / mass * dt overflows */
-  EXPECT_REJECTED(w, dener_world_step(w, u, 8), DENER_ERR_STATE, "agent");
-  CHECK_ERROR(dener_world_step(w, u, 8), DENER_ERR_STATE, "dener_world_step");
-  CHECK(strstr(dener_last_error(), "agent 2") != NULL);
+  u[5] = 1e300; /* agent 2: u * accel / mass * dt would overflow */
+  EXPECT_REJECTED(w, dener_world_step(w, u, 8), DENER_ERR_INVALID_ARGUMENT, "actions[5]");
+  u[5] = -1.000001e6;
+  CHECK_ERROR(dener_world_step(w, u, 8), DENER_ERR_INVALID_ARGUMENT, "dener_world_step");
+  CHECK(strstr(dener_last_error(), "actions[5] = -1000001 is outside [-1000000, 1000000]") != NULL);
   u[5] = 0.5;
   CHECK_OK(dener_world_step(w, u, 8));
   CHECK(world_finite(w));

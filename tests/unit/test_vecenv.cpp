@@ -1,7 +1,9 @@
 // The batch of worlds: independent of the thread count, auto-reset, done flags, final_obs.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "dener/core/error.hpp"
@@ -14,7 +16,11 @@ using dener::core::Rng;
 using dener::core::VecEnv;
 using dener::core::VecEnvOptions;
 using dener::core::VecStepOutput;
+using dener::core::Vec2;
 using dener::core::WorldConfig;
+using dener::core::kMaxAccel;
+using dener::core::kMaxAction;
+using dener::core::kMinMass;
 
 struct Trace {
   std::vector<double> obs, rewards;
@@ -96,6 +102,37 @@ TEST(VecEnv, NonFiniteActionMovesNoWorld) {
   EXPECT_THROW(env.step(u.data(), VecStepOutput{}), dener::core::Error);
   EXPECT_EQ(env.world(0).steps(), 0);
   EXPECT_EQ(env.world(0).positions()[0].x, before[0].x);
+}
+
+// Issue 12: a step that one world refused left the batch's other worlds already stepped. Every
+// action is checked before any world steps, and within the action bound no world's step fails.
+TEST(VecEnv, AnOutOfBoundActionInTheLastWorldMovesNoWorld) {
+  WorldConfig cfg = {};
+  cfg.mass = kMinMass;  // the most sensitive physics the bounds allow
+  cfg.pursuer_accel = cfg.evader_accel = kMaxAccel;
+  VecEnv env(cfg, VecEnvOptions{4, 2, true});
+  std::vector<double> u(static_cast<size_t>(4 * env.n_agents() * 2), 0.5);
+  u.back() = 1e300;
+  std::vector<std::vector<Vec2>> before;
+  for (int32_t b = 0; b < env.n_worlds(); ++b) before.push_back(env.world(b).positions());
+  try {
+    env.step(u.data(), VecStepOutput{});
+    ADD_FAILURE() << "an action of 1e300 was taken";
+  } catch (const dener::core::Error& e) {
+    EXPECT_EQ(e.code(), dener::core::Errc::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("world 3"), std::string::npos) << e.what();
+  }
+  for (int32_t b = 0; b < env.n_worlds(); ++b) {
+    EXPECT_EQ(env.world(b).steps(), 0) << "world " << b;
+    for (size_t i = 0; i < before[static_cast<size_t>(b)].size(); ++i)
+      EXPECT_EQ(env.world(b).positions()[i].x, before[static_cast<size_t>(b)][i].x) << "world " << b;
+  }
+  u.back() = kMaxAction;  // the bound itself steps every world, finitely
+  env.step(u.data(), VecStepOutput{});
+  for (int32_t b = 0; b < env.n_worlds(); ++b) {
+    EXPECT_EQ(env.world(b).steps(), 1);
+    for (const Vec2& p : env.world(b).positions()) EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y));
+  }
 }
 
 }  // namespace

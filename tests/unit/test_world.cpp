@@ -19,7 +19,10 @@ using dener::core::Errc;
 using dener::core::ObsMode;
 using dener::core::kMaxAccel;
 using dener::core::kMaxContactForce;
+using dener::core::kMaxAction;
 using dener::core::kMaxDt;
+using dener::core::kMaxRewardWeight;
+using dener::core::kMaxState;
 using dener::core::kMaxSpeed;
 using dener::core::kMinContactMargin;
 using dener::core::kMinMass;
@@ -143,6 +146,29 @@ TEST(WorldState, SetStateRejectsNonFiniteAndKeepsTheOldState) {
   for (size_t i = 0; i < pos.size(); ++i) EXPECT_EQ(w.positions()[i].y, pos[i].y);
 }
 
+// Issue 12: dener_world_state_set took positions of +-1e308, whose differences overflow in the
+// observations and rewards. An injected state is bounded by kMaxState per axis.
+TEST(WorldState, SetStateRefusesValuesBeyondTheStateBound) {
+  World w(WorldConfig{});
+  const auto pos = w.positions();
+  std::vector<Vec2> bad = pos;
+  bad[2].x = -1e308;
+  try {
+    w.set_state(bad.data(), nullptr, nullptr);
+    ADD_FAILURE() << "a position of -1e308 was taken";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), Errc::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("agent_pos[4] = -1e+308 is outside [-1e+150, 1e+150]"), std::string::npos)
+        << e.what();
+  }
+  std::vector<Vec2> vel(pos.size()), obstacles(2);
+  vel[0].y = 2 * kMaxState;
+  EXPECT_THROW(w.set_state(nullptr, vel.data(), nullptr), Error);
+  obstacles[1].x = std::nextafter(kMaxState, 1e300);
+  EXPECT_THROW(w.set_state(nullptr, nullptr, obstacles.data()), Error);
+  for (size_t i = 0; i < pos.size(); ++i) EXPECT_EQ(w.positions()[i].x, pos[i].x);
+}
+
 TEST(WorldPhysics, CoincidentBodiesDoNotProduceNaN) {
   WorldConfig cfg;
   World w(cfg);
@@ -166,8 +192,8 @@ TEST(WorldPhysics, SpeedIsClampedPerRole) {
 
 // Issue 12: finite, in-range values (pursuer_accel = 1e308 with u = 10; mass = 1e-310) made
 // positions Inf/NaN while the step succeeded. The physics bounds refuse those configs; at the
-// bounds' extremes every step stays finite; an action too large even for them is refused with
-// Errc::state, naming the agent, and the world stays as it was.
+// bounds' extremes every step stays finite for |u| up to kMaxAction; a larger action is refused
+// with Errc::invalid_argument, naming it, and the world stays as it was.
 WorldConfig extreme_physics() {
   WorldConfig cfg;
   cfg.pursuer_accel = cfg.evader_accel = kMaxAccel;
@@ -222,7 +248,7 @@ TEST(WorldPhysics, StaysFiniteAtTheBoundsWithLargeActions) {
     WorldConfig cfg = extreme_physics();
     if (big) cfg.n_pursuers = 80;
     World w(cfg);
-    for (double u0 : {10.0, -1e6, 1e200, 1e280}) {
+    for (double u0 : {10.0, -kMaxAction, kMaxAction}) {
       std::vector<double> u(static_cast<size_t>(2 * w.n_agents()));
       for (size_t k = 0; k < u.size(); ++k) u[k] = (k % 3 == 0 ? -u0 : u0);
       for (int t = 0; t < 5; ++t) ASSERT_NO_THROW(w.step(u.data())) << "u " << u0;
@@ -234,20 +260,21 @@ TEST(WorldPhysics, StaysFiniteAtTheBoundsWithLargeActions) {
   }
 }
 
-TEST(WorldPhysics, AnOverflowingStepIsRefusedAndChangesNothing) {
+TEST(WorldPhysics, AnOutOfBoundActionIsRefusedAndChangesNothing) {
   World w(extreme_physics());
   Rng rng(5);
   w.step(random_actions(rng, w.n_agents()).data());
   const auto pos = w.positions(), vel = w.velocities();
   const auto rewards = w.rewards(), obs = observe(w);
   auto u = random_actions(rng, w.n_agents());
-  u[5] = 1e300;  // agent 2: u * accel / mass * dt overflows
+  u[5] = 1e300;  // agent 2: u * accel / mass * dt would overflow
   try {
     w.step(u.data());
-    ADD_FAILURE() << "an overflowing step succeeded";
+    ADD_FAILURE() << "an action of 1e300 was taken";
   } catch (const Error& e) {
-    EXPECT_EQ(e.code(), Errc::state);
-    EXPECT_NE(std::string(e.what()).find("agent 2"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code(), Errc::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("actions[5] = 1e+300 is outside [-1000000, 1000000]"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(w.steps(), 1);
   for (int32_t i = 0; i < w.n_agents(); ++i) {
@@ -261,6 +288,38 @@ TEST(WorldPhysics, AnOverflowingStepIsRefusedAndChangesNothing) {
   u[5] = 0.5;  // the world goes on with sane actions
   EXPECT_NO_THROW(w.step(u.data()));
   EXPECT_TRUE(all_finite(w));
+}
+
+// At every bound at once (state, action, physics, reward weights), for each observation mode,
+// network and reward form, on the all-pairs and the grid paths: observations, rewards and the
+// next states stay finite.
+TEST(WorldPhysics, EverythingStaysFiniteAtAllTheBounds) {
+  for (int32_t variant = 0; variant < 8; ++variant) {
+    WorldConfig cfg = extreme_physics();
+    cfg.obs_mode = variant & 1 ? ObsMode::local : ObsMode::mpe;
+    cfg.protocol = variant & 2 ? dener::core::Protocol::cr : dener::core::Protocol::knn;
+    cfg.bound_form = variant & 4 ? dener::core::BoundForm::mpe_scaled : dener::core::BoundForm::exp;
+    cfg.d_cr = cfg.sensing_range = 1e300;
+    cfg.np_weights = {kMaxRewardWeight, -kMaxRewardWeight, kMaxRewardWeight};
+    cfg.bound_cap = cfg.w_collision = cfg.w_capture = cfg.w_distance = kMaxRewardWeight;
+    if (variant >= 4) cfg.n_pursuers = 80;
+    World w(cfg);
+    std::vector<Vec2> pos(static_cast<size_t>(w.n_agents())), vel(pos.size()), obstacles(2);
+    for (size_t i = 0; i < pos.size(); ++i) {
+      const double s = i % 2 ? kMaxState : -kMaxState;
+      pos[i] = i % 3 ? Vec2{s, -s} : Vec2{0.0, 0.0};
+      vel[i] = Vec2{-s, s};
+    }
+    obstacles[0] = Vec2{kMaxState, kMaxState};
+    obstacles[1] = Vec2{-kMaxState, 0.0};
+    w.set_state(pos.data(), vel.data(), obstacles.data());
+    ASSERT_TRUE(all_finite(w)) << "variant " << variant;
+    std::vector<double> u(static_cast<size_t>(2 * w.n_agents()));
+    for (size_t k = 0; k < u.size(); ++k) u[k] = k % 3 ? kMaxAction : -kMaxAction;
+    for (int t = 0; t < 3; ++t) ASSERT_NO_THROW(w.step(u.data())) << "variant " << variant;
+    EXPECT_TRUE(all_finite(w)) << "variant " << variant;
+    for (double term : w.terms()) EXPECT_TRUE(std::isfinite(term)) << "variant " << variant;
+  }
 }
 
 // The grid never converts a non-finite or out-of-range double to int (grid.cpp; UBSan's

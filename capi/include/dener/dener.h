@@ -313,11 +313,11 @@ typedef struct dener_world_config {
                          * number of other agents means "all others" */
   int32_t hops;         /* terms of eq. 1 used, 1 .. 3; default 3 */
   int32_t np_semantics; /* dener_np_semantics; default DENER_NP_WALKS */
-  double np_weights[3]; /* c1, c2, c3 (finite); default 1, 0.7, 0.4 */
+  double np_weights[3]; /* c1, c2, c3, each in [-1e6, 1e6]; default 1, 0.7, 0.4 */
 
-  /* Table I weights (finite). */
+  /* Table I weights, each in [-1e6, 1e6] (so that no reward can overflow). */
   int32_t bound_form;   /* dener_bound_form; default DENER_BOUND_EXP */
-  double bound_cap;     /* per-axis cap of the exp form (>= 0); default 10 */
+  double bound_cap;     /* per-axis cap of the exp form, 0 .. 1e6; default 10 */
   double w_collision;   /* C = -w_collision per overlapping teammate or obstacle; default 1 */
   double w_capture;     /* CR per pursuer-evader contact; default 10 */
   int32_t capture_mode; /* dener_capture_mode; default DENER_CAPTURE_SHARED */
@@ -385,13 +385,14 @@ DENER_API dener_status dener_world_reset(dener_world* world);
  * The episode counter restarts at 0. */
 DENER_API dener_status dener_world_reset_seeded(dener_world* world, uint64_t seed);
 
-/* Advance one step. actions holds u for every agent, [n_agents][2], finite (MPE does not clip
- * u; the trainer's actors give u in [-1, 1]). n_actions >= 2 * n_agents. After the call the
- * rewards and reward terms of this step are available. Errors: DENER_ERR_BUFFER_TOO_SMALL,
- * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index);
- * DENER_ERR_STATE if an action is so large that a velocity would overflow (with the config's
- * physics bounds, only for |u| beyond about 1e280; the message names the agent). The world is
- * not stepped then. */
+/* Advance one step. actions holds u for every agent, [n_agents][2], each in [-1e6, 1e6] (MPE
+ * does not clip u; the trainer's actors give u in [-1, 1]). n_actions >= 2 * n_agents. After the
+ * call the rewards and reward terms of this step are available. Within the bounds of the config,
+ * the state (dener_world_state_set) and the actions, no step can make a state, observation or
+ * reward NaN/Inf. Errors: DENER_ERR_BUFFER_TOO_SMALL, DENER_ERR_INVALID_ARGUMENT for a NaN/Inf
+ * action or |u| > 1e6 (the message gives its index). The world is not stepped then. (Were a
+ * non-finite state to arise anyway, the step would be DENER_ERR_STATE naming the agent, the
+ * world unchanged: a guard, not expected.) */
 DENER_API dener_status dener_world_step(dener_world* world, const double* actions, size_t n_actions);
 
 /* Write every agent's observation into obs, [n_agents][obs_stride] (rows zero-padded; the
@@ -421,9 +422,10 @@ DENER_API dener_status dener_world_state_get(const dener_world* world,
                                              double* obstacle_pos, size_t n_obstacle_pos);
 
 /* Inject a state (tests, deployment, replays). Each pointer may be NULL to keep that part.
- * Every value must be finite; |velocity| is not clamped here (the next step clamps it).
- * The step counter is kept; rewards become zero. Errors: DENER_ERR_BUFFER_TOO_SMALL,
- * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf value; on error nothing changes. */
+ * Every value must be finite and at most 1e150 in magnitude (so that squared distances stay
+ * finite); |velocity| is not clamped here (the next step clamps it). The step counter is kept;
+ * rewards become zero. Errors: DENER_ERR_BUFFER_TOO_SMALL, DENER_ERR_INVALID_ARGUMENT for a
+ * NaN/Inf or too large value (the message names it); on error nothing changes. */
 DENER_API dener_status dener_world_state_set(dener_world* world,
                                              const double* agent_pos, size_t n_agent_pos,
                                              const double* agent_vel, size_t n_agent_vel,
@@ -512,7 +514,7 @@ DENER_API dener_status dener_vecenv_info_get(const dener_vecenv* env, dener_worl
  * (nothing is reset then). */
 DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, double* obs, size_t n_obs);
 
-/* Step every world. actions [B][n_agents][2] (finite). Outputs (any may be NULL):
+/* Step every world. actions [B][n_agents][2], each in [-1e6, 1e6]. Outputs (any may be NULL):
  *   obs       [B][n_agents][obs_stride]: observations after the step (after auto-reset: the
  *             new episode's first observation)
  *   rewards   [B][n_agents]
@@ -521,8 +523,8 @@ DENER_API dener_status dener_vecenv_reset(dener_vecenv* env, uint64_t seed, doub
  *   final_obs [B][n_agents][obs_stride]: the observation at the end of the step, before any
  *             auto-reset (what a replay buffer stores as the next observation)
  * Errors: DENER_ERR_BUFFER_TOO_SMALL for actions or a given output whose count is short,
- * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action (the message gives its index and world); no
- * world is stepped then. */
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf action or |u| > 1e6 (the message gives its index and
+ * world): every action is checked before any world steps, so no world is stepped then. */
 DENER_API dener_status dener_vecenv_step(dener_vecenv* env,
                                          const double* actions, size_t n_actions,
                                          double* obs, size_t n_obs,

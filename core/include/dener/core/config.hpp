@@ -44,6 +44,16 @@ inline constexpr double kMinMass = 1e-6;           // mass: below it force / mas
 inline constexpr double kMaxMass = 1e6;
 inline constexpr double kMaxContactForce = 1e9;    // contact_force (stiffness)
 inline constexpr double kMinContactMargin = 1e-9;  // contact_margin: gap / margin stays finite
+// Actions: MPE does not clip u and the actors give [-1, 1]; beyond 1e6 an action is a bug, and
+// with it bounded no step from a state within kMaxState can overflow (World::step).
+inline constexpr double kMaxAction = 1e6;
+// An injected state (World::set_state: a caller's, a checkpoint's): |position| and |velocity|
+// per axis at most this, so a squared distance, (2e150)^2 * 2, stays finite. Steps cannot leave
+// it: a position moves at most kMaxSpeed * kMaxDt = 1e9 per step.
+inline constexpr double kMaxState = 1e150;
+// Reward weights (w_*, np_weights, bound_cap): each term is a weight times a count (< 1e13
+// walks), a distance (< 1e151) or a capped bound, so with |weight| <= 1e6 every reward is finite.
+inline constexpr double kMaxRewardWeight = 1e6;
 
 // clang-format off
 #define DENER_WORLD_FIELDS(X) \
@@ -75,13 +85,13 @@ inline constexpr double kMinContactMargin = 1e-9;  // contact_margin: gap / marg
   X(int32_t, knn_k, 2, 1, 2 * kMaxAgents, closed, kNoNames, "kNN: neighbours per agent (>= the other agents: all of them)") \
   X(int32_t, hops, 3, 1, 3, closed, kNoNames, "terms of eq. 1 used") \
   X(NpSemantics, np_semantics, NpSemantics::walks, 0, 0, closed, kNpSemanticsNames, "walks: eq. 1 literally; shortest: c_h of the fewest hops") \
-  X(Real3, np_weights, (Real3{1.0, 0.7, 0.4}), 0, 0, any, kNoNames, "c1, c2, c3 of eq. 1") \
+  X(Real3, np_weights, (Real3{1.0, 0.7, 0.4}), -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "c1, c2, c3 of eq. 1") \
   X(BoundForm, bound_form, BoundForm::exp, 0, 0, closed, kBoundFormNames, "exp: min(exp(5(|x| - L)), cap); mpe_scaled: bound(|x| / L)") \
-  X(double, bound_cap, 10.0, 0, kInf, closed, kNoNames, "per-axis cap of the exp bound") \
-  X(double, w_collision, 1.0, 0, 0, any, kNoNames, "C = -w_collision per overlapping teammate or obstacle") \
-  X(double, w_capture, 10.0, 0, 0, any, kNoNames, "CR per pursuer-evader contact") \
+  X(double, bound_cap, 10.0, 0, kMaxRewardWeight, closed, kNoNames, "per-axis cap of the exp bound") \
+  X(double, w_collision, 1.0, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "C = -w_collision per overlapping teammate or obstacle") \
+  X(double, w_capture, 10.0, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "CR per pursuer-evader contact") \
   X(CaptureMode, capture_mode, CaptureMode::shared, 0, 0, closed, kCaptureModeNames, "shared: the team's contacts; individual: one's own") \
-  X(double, w_distance, 0.1, 0, 0, any, kNoNames, "DR_P = w_distance * distance to the nearest evader")
+  X(double, w_distance, 0.1, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "DR_P = w_distance * distance to the nearest evader")
 // clang-format on
 
 struct WorldConfig {
