@@ -9,6 +9,7 @@ add_executable(dener_cli
   main.cpp
   config_file.cpp
   toml_guard.cpp
+  text_file.cpp
   sim.cpp
   train.cpp
   progress_view.cpp

@@ -27,8 +27,8 @@
 #include "commands.hpp"
 #include "dds_support.hpp"
 #include "errors.hpp"
-#include "evaluate.hpp"
 #include "policy_file.hpp"
+#include "text_file.hpp"
 
 namespace dener_cli {
 

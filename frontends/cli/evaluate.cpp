@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "commands.hpp"
@@ -13,6 +12,7 @@
 #include "errors.hpp"
 #include "policy_file.hpp"
 #include "render_episode.hpp"
+#include "text_file.hpp"
 
 namespace dener_cli {
 namespace fs = std::filesystem;
@@ -103,24 +103,6 @@ std::string eval_json_text(const EvalReport& r) {
   dener::EvalReport report = r.result;
   report.summary.seconds = r.seconds;  // loading the policy included, as `dener train`'s eval.json has it
   return dener::eval_report_json(r.policy_path, r.world, report);
-}
-
-void write_text_file(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text << std::flush;
-    return;
-  }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw RuntimeError("cannot open '" + tmp + "' for writing");
-    f << text;
-    f.close();
-    if (!f) throw RuntimeError("cannot write '" + tmp + "'");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw RuntimeError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
 }
 
 int run_eval(const EvalOptions& opt) {

@@ -46,7 +46,4 @@ void print_eval_table(std::ostream& out, const EvalReport& r);
 // settings, the means (and standard deviations), the per-episode arrays; seconds is r.seconds.
 std::string eval_json_text(const EvalReport& r);
 
-// Writes text to path atomically enough for reports (temp file, then rename); "-" is stdout.
-void write_text_file(const std::string& path, const std::string& text);
-
 }  // namespace dener_cli

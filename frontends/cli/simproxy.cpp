@@ -33,8 +33,8 @@
 #include "commands.hpp"
 #include "dds_support.hpp"
 #include "errors.hpp"
-#include "evaluate.hpp"
 #include "policy_file.hpp"
+#include "text_file.hpp"
 #include "splitmix.hpp"
 
 namespace dener_cli {

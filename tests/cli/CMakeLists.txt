@@ -134,6 +134,10 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/chase_vs_random.py $<TARGET_FILE:dener_cli>
             ${DENER_CONFIGS}/paper_2m_none.toml ${CMAKE_CURRENT_BINARY_DIR}/chase_vs_random)
   list(APPEND dener_cli_tests cli.sim_json cli.chase_beats_random)
+  add_test(NAME cli.report_files
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_files_cli.py $<TARGET_FILE:dener_cli>
+            ${DENER_TEST_DATA_DIR}/compat/v0.1.0/policy.safetensors ${CMAKE_CURRENT_BINARY_DIR}/report_files)
+  list(APPEND dener_cli_tests cli.report_files)
   # dener train / eval on tiny runs of quick_knn.toml. run -> resume -> eval share one run
   # directory (fixtures order them); the others have their own.
   set(train_work ${CMAKE_CURRENT_BINARY_DIR}/train_cli)
