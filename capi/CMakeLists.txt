@@ -29,6 +29,6 @@ set_target_properties(dener PROPERTIES
 target_link_options(dener PRIVATE
   "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener.map"
   "LINKER:--exclude-libs,ALL"
-  "LINKER:--no-undefined")
+  ${DENER_NO_UNDEFINED})
 set_property(TARGET dener APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener.map)
 dener_warnings(dener)

@@ -35,7 +35,7 @@ set_target_properties(dener_dds PROPERTIES
   INSTALL_RPATH "$ORIGIN")
 target_link_options(dener_dds PRIVATE
   "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map"
-  "LINKER:--no-undefined")
+  ${DENER_NO_UNDEFINED})
 set_property(TARGET dener_dds APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map)
 dener_warnings(dener_dds)
 # The generated C is Cyclone's, not ours: compiled into the library without our warning flags.

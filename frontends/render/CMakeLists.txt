@@ -31,7 +31,7 @@ set_target_properties(dener_render PROPERTIES
 target_link_options(dener_render PRIVATE
   "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener_render.map"
   "LINKER:--exclude-libs,ALL"
-  "LINKER:--no-undefined")
+  ${DENER_NO_UNDEFINED})
 set_property(TARGET dener_render APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener_render.map)
 dener_warnings(dener_render)
 
