@@ -4,6 +4,7 @@
 #include <cstring>
 #include <unordered_map>
 
+#include "decode.hpp"
 #include "dener_native.h"
 #include "dener_ros2.h"
 #include "internal.hpp"
@@ -214,45 +215,16 @@ bool Node::take_setpoint(int32_t drone, dener_dds_setpoint* out) {
   };
   if (mode_ == DENER_DDS_NATIVE) {
     take_all<dener_msg_Setpoint>(d.setpoint_reader, [&](const dener_msg_Setpoint& m, const dds_sample_info_t&) {
-      dener_dds_setpoint sp{};
-      sp.x = m.x;
-      sp.y = m.y;
-      sp.z = m.z;
-      sp.yaw = m.yaw;
-      sp.vx = m.vx;
-      sp.vy = m.vy;
-      sp.vz = m.vz;
-      sp.mode = m.mode;
-      sp.type = DENER_DDS_SETPOINT_POSITION;
-      sp.stamp = 1e-9 * static_cast<double>(m.stamp_ns);
-      sp.seq = m.seq;
-      offer(sp);
+      offer(setpoint_from_wire(m));
     });
   } else {
     take_all<crazyflie_interfaces_msg_dds__Position_>(
         d.setpoint_reader, [&](const crazyflie_interfaces_msg_dds__Position_& m, const dds_sample_info_t&) {
-          dener_dds_setpoint sp{};
-          sp.x = m.x;
-          sp.y = m.y;
-          sp.z = m.z;
-          sp.yaw = radians(m.yaw);
-          sp.type = DENER_DDS_SETPOINT_POSITION;
-          sp.stamp = ros_seconds(m.header.stamp);
-          offer(sp);
+          offer(setpoint_from_wire(m));
         });
     take_all<crazyflie_interfaces_msg_dds__FullState_>(
         d.full_state_reader, [&](const crazyflie_interfaces_msg_dds__FullState_& m, const dds_sample_info_t&) {
-          dener_dds_setpoint sp{};
-          sp.x = m.pose.position.x;
-          sp.y = m.pose.position.y;
-          sp.z = m.pose.position.z;
-          sp.yaw = quaternion_yaw(m.pose.orientation);
-          sp.vx = m.twist.linear.x;
-          sp.vy = m.twist.linear.y;
-          sp.vz = m.twist.linear.z;
-          sp.type = DENER_DDS_SETPOINT_FULL_STATE;
-          sp.stamp = ros_seconds(m.header.stamp);
-          offer(sp);
+          offer(setpoint_from_wire(m));
         });
   }
   if (!have) return false;
@@ -295,22 +267,12 @@ bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
   dener_dds_pose p{};
   if (mode_ == DENER_DDS_NATIVE) {
     have = take_all<dener_msg_Pose>(d.pose_reader, [&](const dener_msg_Pose& m, const dds_sample_info_t&) {
-             p.x = m.x;
-             p.y = m.y;
-             p.z = m.z;
-             p.yaw = m.yaw;
-             p.stamp = 1e-9 * static_cast<double>(m.stamp_ns);
-             p.seq = m.seq;
+             p = pose_from_wire(m);
            }) > 0;
   } else {
     have = take_all<geometry_msgs_msg_dds__PoseStamped_>(
                d.pose_reader, [&](const geometry_msgs_msg_dds__PoseStamped_& m, const dds_sample_info_t&) {
-                 p.x = m.pose.position.x;
-                 p.y = m.pose.position.y;
-                 p.z = m.pose.position.z;
-                 p.yaw = quaternion_yaw(m.pose.orientation);
-                 p.stamp = ros_seconds(m.header.stamp);
-                 p.seq = 0;
+                 p = pose_from_wire(m);
                }) > 0;
   }
   if (!have) return false;
@@ -342,11 +304,11 @@ void Node::take_estop(bool* engaged, bool* released) {
   *released = false;
   if (mode_ == DENER_DDS_NATIVE) {
     take_all<dener_msg_EmergencyStop>(estop_reader_, [&](const dener_msg_EmergencyStop& m, const dds_sample_info_t&) {
-      (m.engaged ? *engaged : *released) = true;
+      (estop_engaged(m) ? *engaged : *released) = true;
     });
   } else {
     take_all<std_msgs_msg_dds__Bool_>(estop_reader_, [&](const std_msgs_msg_dds__Bool_& m, const dds_sample_info_t&) {
-      (m.data ? *engaged : *released) = true;
+      (estop_engaged(m) ? *engaged : *released) = true;
     });
   }
 }
@@ -377,12 +339,7 @@ bool Node::take_status(int32_t* estop, int32_t* modes) {
   take_all<dener_msg_FleetStatus>(status_reader_, [&](const dener_msg_FleetStatus& m, const dds_sample_info_t&) {
     have = true;
     *estop = m.estop ? 1 : 0;
-    for (size_t i = 0; i < drones_.size(); ++i) modes[i] = -1;
-    for (uint32_t k = 0; k < m.drones._length; ++k) {
-      const char* name = m.drones._buffer[k].drone ? m.drones._buffer[k].drone : "";
-      for (size_t i = 0; i < drones_.size(); ++i)
-        if (drones_[i].name == name) modes[i] = m.drones._buffer[k].mode;
-    }
+    status_modes(m, drones_.size(), [&](size_t i) -> const std::string& { return drones_[i].name; }, modes);
   });
   return have;
 }
