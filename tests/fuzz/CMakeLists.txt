@@ -39,3 +39,17 @@ if(DENER_BUILD_DDS)
   target_compile_definitions(fuzz_make_seeds PRIVATE DENER_FUZZ_WITH_DDS)
 endif()
 dener_warnings(fuzz_make_seeds)
+
+# The CLI's TOML run-config loader with toml++ compiled in from its headers (not Debian's
+# shared library) so that it is instrumented and UBSan sees its TOML_UNREACHABLE. NDEBUG as in
+# Debian's build: with assertions on, toml++ 3.3.0 asserts on "[#" (parse_key) where the
+# release build reports a parse error (tests/fuzz/regressions/fuzz_run_config_toml/).
+find_package(tomlplusplus REQUIRED)
+get_target_property(_fuzz_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+add_library(dener_fuzz_cli_config STATIC
+  ${PROJECT_SOURCE_DIR}/frontends/cli/config_file.cpp
+  ${PROJECT_SOURCE_DIR}/frontends/cli/toml_guard.cpp)
+target_include_directories(dener_fuzz_cli_config PUBLIC ${PROJECT_SOURCE_DIR}/frontends/cli ${_fuzz_toml_includes})
+target_compile_definitions(dener_fuzz_cli_config PRIVATE TOML_HEADER_ONLY=1)
+target_link_libraries(dener_fuzz_cli_config PUBLIC dener::cpp)
+dener_fuzzer(fuzz_run_config_toml dener_fuzz_cli_config)
