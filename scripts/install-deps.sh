@@ -19,6 +19,8 @@ packages=(
   cargo rustc  # bindings/rust: Debian 12 has rustc 1.63, which the crates are written for
   # ABI check
   abigail-tools
+  # fuzzing (scripts/fuzz.sh, preset fuzz): clang++-14 and its libFuzzer/sanitizer runtimes
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

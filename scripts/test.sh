@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test of dener: installs the Debian packages it needs, then builds and tests twice,
-# in Release with warnings as errors (preset ci) and under ASan + UBSan (preset ci-asan).
-# Usage: scripts/test.sh            (both builds)
-#        DENER_TEST_PRESETS=ci scripts/test.sh   (only the Release build)
+# in Release with warnings as errors (preset ci) and under ASan + UBSan (preset ci-asan), then
+# builds the libFuzzer targets (preset fuzz, clang) and runs each for DENER_FUZZ_SECONDS.
+# Usage: scripts/test.sh            (both builds, then 30 s of each fuzz target)
+#        DENER_TEST_PRESETS=ci scripts/test.sh   (only the Release build, then the fuzzers)
+#        DENER_FUZZ_SECONDS=0 scripts/test.sh    (no fuzzing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,3 +24,12 @@ for preset in $presets; do
   ctest --preset "$preset" -j "$jobs"
 done
 echo "==> all test builds passed: $presets"
+
+# Fuzzing (scripts/fuzz.sh): any crash, sanitizer report, leak, OOM or timeout fails the run.
+fuzz_seconds=${DENER_FUZZ_SECONDS:-30}
+if [ "$fuzz_seconds" -gt 0 ]; then
+  echo "==> [fuzz] configure, build, and every target for ${fuzz_seconds}s"
+  DENER_FUZZ_JOBS=$jobs DENER_FUZZ_FRESH=1 bash scripts/fuzz.sh all "$fuzz_seconds"
+else
+  echo "==> [fuzz] skipped (DENER_FUZZ_SECONDS=0)"
+fi
