@@ -517,6 +517,50 @@ TEST(CheckpointFile, RejectsNonFiniteParameters) {
   }
 }
 
+// fuzz_checkpoint_load's finding: a checkpoint whose parameters are finite but huge (target
+// networks and Adam moments near 1e37, as in tests/fuzz/regressions/fuzz_checkpoint_load/)
+// loads, and its first update rounds overflow into NaN. Saving or exporting that trainer must
+// then be refused (Errc::state, nothing written), not write a file that load refuses.
+TEST(CheckpointFile, ATrainerWhoseTrainingDivergedIsNotSaved) {
+  TempDir dir;
+  auto t = trained(false);
+  const std::string ckpt = dir.file("c.safetensors");
+  save_checkpoint(*t, ckpt, true);
+  Parts p = Parts::read(ckpt);
+  for (auto& [name, tensor] : p.tensors) {
+    if (tensor.dtype != Dtype::F32 || !(name.starts_with("adam.") || name.find("_target.") != std::string::npos)) continue;
+    const float huge = 1e37f;
+    for (size_t i = 0; i + sizeof huge <= tensor.data.size(); i += sizeof huge) std::memcpy(&tensor.data[i], &huge, sizeof huge);
+  }
+  const std::string huge_path = dir.file("huge.safetensors");
+  p.write(huge_path);
+  auto loaded = load_checkpoint(huge_path);  // finite: it loads
+  try {
+    loaded->train(4, nullptr);
+  } catch (const Error&) {
+    // The diverged actors' NaN actions stop training; the trainer keeps its NaN parameters.
+  }
+  for (const std::string& out : {dir.file("again.safetensors"), dir.file("policy.safetensors")}) {
+    const bool is_policy = out == dir.file("policy.safetensors");
+    try {
+      if (is_policy)
+        export_policy(*loaded, out);
+      else
+        save_checkpoint(*loaded, out, true);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), Errc::state) << e.what();
+      EXPECT_NE(std::string(e.what()).find("no longer finite"), std::string::npos) << e.what();
+      EXPECT_FALSE(fs::exists(out)) << out;
+      continue;
+    }
+    // Written: then it loads.
+    if (is_policy)
+      EXPECT_NO_THROW((void)Policy::load(out));
+    else
+      EXPECT_NO_THROW((void)load_checkpoint(out));
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Checkpoints.
 

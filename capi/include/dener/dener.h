@@ -690,7 +690,8 @@ DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer,
  * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). The
  * directory must exist. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO
  * when the file cannot be written (the message has the system's reason; an existing file is
- * kept as it was). */
+ * kept as it was), DENER_ERR_STATE when a parameter is no longer finite (training diverged:
+ * the file would not load; nothing is written, the message names the tensor). */
 DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const char* path,
                                           int32_t include_replay);
 

@@ -25,16 +25,35 @@ void require_finite(const std::string& source, const std::string& name, const st
   }
 }
 
+// The writing side of the same rule: a trainer whose update rounds overflowed into NaN/Inf
+// (finite but huge parameters or Adam moments, from a tampered checkpoint say) would otherwise
+// write a checkpoint or policy file that read_mlp then refuses. Refused before anything is
+// written (the caller writes the file only after every tensor was added).
+void require_finite_to_save(const std::string& name, const float* v, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) {
+      fail(Errc::state, "tensor '" + name + "': element " + std::to_string(i) + " is " +
+                            (std::isnan(v[i]) ? "NaN" : "infinite") +
+                            ": the trainer's parameters are no longer finite (its training diverged); nothing "
+                            "was written");
+    }
+  }
+}
+
 }  // namespace
 
 void TensorWriter::add_mlp(const std::string& prefix, const MlpParams& p) {
   for (int32_t l = 0; l < p.n_layers(); ++l) {
     const Mat& w = p.w[static_cast<size_t>(l)];
+    const std::string wname = layer_name(prefix, 'w', l);
+    require_finite_to_save(wname, w.data(), static_cast<size_t>(w.size()));
     std::vector<float> rm(static_cast<size_t>(w.size()));
     Eigen::Map<RowMajor>(rm.data(), w.rows(), w.cols()) = w;
-    add(layer_name(prefix, 'w', l), {w.rows(), w.cols()}, std::move(rm));
+    add(wname, {w.rows(), w.cols()}, std::move(rm));
     const Vec& b = p.b[static_cast<size_t>(l)];
-    add(layer_name(prefix, 'b', l), {b.size()}, std::vector<float>(b.data(), b.data() + b.size()));
+    const std::string bname = layer_name(prefix, 'b', l);
+    require_finite_to_save(bname, b.data(), static_cast<size_t>(b.size()));
+    add(bname, {b.size()}, std::vector<float>(b.data(), b.data() + b.size()));
   }
 }
 
