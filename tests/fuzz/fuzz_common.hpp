@@ -67,6 +67,22 @@ class Input {
     if (sel < 244) return sign * std::ldexp(1.0, int_in(0, 1023));
     return sign * std::ldexp(1.0, int_in(-1074, -1000));
   }
+  // The edges of the double range, either sign: the largest, powers of two near it, the
+  // smallest normal and denormal, zero, Inf and NaN.
+  double extreme_double() {
+    const uint8_t sel = byte();
+    const double sign = (sel & 1) ? -1.0 : 1.0;
+    switch ((sel >> 1) % 8) {
+      case 0: return sign * 1.7976931348623157e308;
+      case 1: return sign * std::ldexp(1.0, int_in(960, 1023));
+      case 2: return sign * 1e154;  // squares to about DBL_MAX
+      case 3: return sign * 2.2250738585072014e-308;
+      case 4: return sign * 4.9406564584124654e-324;
+      case 5: return sign * 0.0;
+      case 6: return sign * HUGE_VAL;
+      default: return std::nan("");
+    }
+  }
   int32_t int_in(int32_t lo, int32_t hi) {  // [lo, hi]
     const uint32_t span = static_cast<uint32_t>(hi - lo) + 1u;
     return lo + static_cast<int32_t>(raw<uint32_t>() % (span == 0 ? 1u : span));

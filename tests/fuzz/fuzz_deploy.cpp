@@ -18,8 +18,9 @@ dener_policy* g_policy = nullptr;
 double field(Input& in, double def) {
   const uint8_t sel = in.byte();
   if (sel < 128) return def;
-  if (sel < 220) return def * std::ldexp(1.0, in.int_in(-6, 6)) * (1.0 + static_cast<double>(in.raw<int8_t>()) / 128.0);
-  if (sel < 240) return in.finite_double(1.0);
+  if (sel < 200) return def * std::ldexp(1.0, in.int_in(-6, 6)) * (1.0 + static_cast<double>(in.raw<int8_t>()) / 128.0);
+  if (sel < 220) return in.finite_double(1.0);
+  if (sel < 240) return in.extreme_double();
   return in.any_double();
 }
 

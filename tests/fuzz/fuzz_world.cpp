@@ -37,8 +37,9 @@ double limit(double v, double bound) {
 double field(Input& in, double def) {
   const uint8_t sel = in.byte();
   if (sel < 96) return def;
-  if (sel < 200) return def * std::ldexp(1.0, in.int_in(-8, 8)) * (1.0 + static_cast<double>(in.raw<int8_t>()) / 128.0);
-  if (sel < 230) return in.finite_double(1.0);
+  if (sel < 170) return def * std::ldexp(1.0, in.int_in(-8, 8)) * (1.0 + static_cast<double>(in.raw<int8_t>()) / 128.0);
+  if (sel < 200) return in.finite_double(1.0);
+  if (sel < 240) return in.extreme_double();
   return in.any_double();
 }
 
