@@ -38,6 +38,17 @@ target_compile_options(dener_trainer_c_test PRIVATE -std=c99 -Wall -Wextra -peda
 add_test(NAME capi_trainer_c99 COMMAND dener_trainer_c_test ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(capi_trainer_c99 PROPERTIES LABELS capi)
 
+# A trainer whose training diverged (fuzz_checkpoint_load's input, a checkpoint of huge finite
+# parameters): no NaN action as DENER_OK, no file written that would not load.
+add_executable(dener_trainer_diverged_c_test test_trainer_diverged_c.c)
+target_link_libraries(dener_trainer_diverged_c_test PRIVATE dener m)
+set_target_properties(dener_trainer_diverged_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_trainer_diverged_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_trainer_diverged_c99 COMMAND dener_trainer_diverged_c_test
+  ${PROJECT_SOURCE_DIR}/tests/fuzz/regressions/fuzz_checkpoint_load/diverging_huge_parameters.safetensors
+  ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(capi_trainer_diverged_c99 PROPERTIES LABELS capi)
+
 # Evaluation (dener_eval_config_default, dener_policy_evaluate) from plain C99: every error path,
 # outputs untouched on error, the callback's contract; a policy file in a scratch directory.
 add_executable(dener_eval_c_test test_eval_c.c)

@@ -673,7 +673,9 @@ DENER_API dener_status dener_trainer_progress_get(const dener_trainer* trainer, 
  * actions [n_agents][2]. explore = 0: deterministic actors; non-zero: with the current
  * exploration noise (drawn from a stream separate from training's). n_obs >= n_agents *
  * obs_stride, n_actions >= 2 * n_agents; obs must be finite. Errors: DENER_ERR_BUFFER_TOO_SMALL,
- * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf observation; actions is not written then. */
+ * DENER_ERR_INVALID_ARGUMENT for a NaN/Inf observation, DENER_ERR_STATE if an actor's action is
+ * NaN/Inf (its parameters overflowed: training diverged; the message names the agent); actions
+ * is not written then. */
 DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* obs, size_t n_obs,
                                          double* actions, size_t n_actions, int32_t explore);
 
