@@ -21,6 +21,7 @@
 #include "dener/core/error.hpp"
 #include "dener/core/learn/checkpoint.hpp"
 #include "dener/core/learn/maddpg/maddpg_learner.hpp"
+#include "dener/core/learn/policy.hpp"
 #include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
@@ -575,6 +576,119 @@ TEST(TrainerConfigValidation, RejectsBadFieldsByName) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("replay_capacity"), std::string::npos) << e.what();
   }
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// The stop poll (Trainer::set_stop_poll): finer-grained than the episode callback, and without a
+// request it changes nothing.
+
+// Polled at every check (poll_seconds 0) and never finishing a partial episode (grace 0): the
+// n-th check asks to stop.
+StopTiming every_check() { return StopTiming{0.0, 0.0}; }
+
+// Trains `episodes` with the poll stopping at its n-th check, then (poll cleared) on to the same
+// total; returns every reported episode. `paused_between_rounds`: the stop left update rounds due.
+std::vector<EpisodeMetrics> train_with_pause(Trainer& t, int64_t episodes, int64_t n, bool& paused_mid,
+                                             bool& paused_between_rounds) {
+  int64_t checks = 0;
+  t.set_stop_poll([&] { return ++checks == n; }, every_check());
+  std::vector<EpisodeMetrics> out = train_collect(t, episodes);
+  EXPECT_TRUE(t.stopped_by_poll()) << "check " << n;
+  EXPECT_LT(t.episodes(), episodes);
+  paused_mid = t.mid_episode();
+  paused_between_rounds = paused_mid && t.learner().update_ready();
+  t.set_stop_poll({});
+  const auto rest = train_collect(t, episodes - t.episodes());
+  EXPECT_FALSE(t.stopped_by_poll());
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
+}
+
+TEST(TrainerStop, APauseMidEpisodeThenTrainingOnIsBitIdenticalToAnUninterruptedRun) {
+  TrainerConfig cfg = small_trainer();
+  cfg.update_every = 2;  // 2 update rounds per vector step (4 worlds) once learning started
+  const int64_t episodes = 24;
+  Trainer whole(small_world(), cfg);
+  const auto m_whole = train_collect(whole, episodes);
+  ASSERT_GT(whole.update_rounds(), 100);
+  // Which checks fall between update rounds (rounds due) and which between vector steps.
+  std::vector<int64_t> at_round, at_step;
+  {
+    Trainer probe(small_world(), cfg);
+    int64_t checks = 0;
+    probe.set_stop_poll([&] {
+      (probe.learner().update_ready() ? at_round : at_step).push_back(++checks);
+      return false;
+    }, every_check());
+    train_collect(probe, episodes);
+  }
+  ASSERT_GT(at_round.size(), 100u);
+  ASSERT_GT(at_step.size(), 100u);
+  const std::vector<int64_t> picks = {at_step[0],     at_step[5],      at_step[at_step.size() / 2],
+                                      at_step.back(), at_round[0],     at_round[1],
+                                      at_round[at_round.size() / 2 + 1], at_round.back()};
+  int between_rounds = 0, between_steps = 0;
+  for (const int64_t n : picks) {
+    SCOPED_TRACE("pause at check " + std::to_string(n));
+    Trainer t(small_world(), cfg);
+    bool mid = false, rounds = false;
+    const auto m = train_with_pause(t, episodes, n, mid, rounds);
+    between_rounds += rounds ? 1 : 0;
+    between_steps += mid && !rounds ? 1 : 0;
+    expect_same_metrics(m_whole, m);
+    expect_same_learner(whole, t);
+    expect_same_replay(replay_of(whole), replay_of(t));
+    expect_same_worlds(whole, t);
+    EXPECT_EQ(whole.counters().rng, t.counters().rng);
+    EXPECT_EQ(whole.env_steps(), t.env_steps());
+  }
+  EXPECT_EQ(between_rounds, 4) << "pauses between update rounds";
+  EXPECT_GE(between_steps, 2) << "pauses between vector steps, mid-episode";
+}
+
+TEST(TrainerStop, AStopAtABoundaryStopsThereAndAPollThatNeverStopsChangesNothing) {
+  Trainer a(small_world(), small_trainer()), b(small_world(), small_trainer());
+  a.set_stop_poll([] { return true; });
+  EXPECT_TRUE(train_collect(a, 8).empty()) << "the first check is at the boundary: nothing runs";
+  EXPECT_TRUE(a.stopped_by_poll());
+  EXPECT_FALSE(a.mid_episode());
+  int64_t polls = 0;
+  a.set_stop_poll([&] { return ++polls < 0; }, every_check());
+  const auto ma = train_collect(a, 40);
+  const auto mb = train_collect(b, 40);
+  EXPECT_GT(polls, 250);  // every vector step and update round
+  EXPECT_FALSE(a.stopped_by_poll());
+  expect_same_metrics(ma, mb);
+  expect_same_learner(a, b);
+}
+
+TEST(TrainerStop, AStopNearTheEpisodeEndFinishesTheEpisode) {
+  // The default timing: a stop asked mid-episode whose end is well under 0.5 s away (these
+  // episodes take milliseconds) ends at that boundary, every world's episode reported.
+  Trainer t(small_world(), small_trainer());
+  train_collect(t, 4);
+  t.set_stop_poll([&] { return t.env_steps() >= 4 * 25 + 4 * 10; }, StopTiming{0.0, kStopGraceSeconds});
+  const auto m = train_collect(t, 400);
+  EXPECT_TRUE(t.stopped_by_poll());
+  EXPECT_FALSE(t.mid_episode());
+  EXPECT_EQ(t.episodes(), 8);
+  EXPECT_EQ(m.size(), 4u);
+}
+
+TEST(TrainerStop, APausedTrainerCannotBeCheckpointedButExportsItsPolicy) {
+  TempDir dir;
+  Trainer t(small_world(), small_trainer());
+  int64_t checks = 0;
+  t.set_stop_poll([&] { return ++checks == 10; }, every_check());
+  train_collect(t, 8);
+  ASSERT_TRUE(t.mid_episode());
+  export_policy(t, dir.file("policy.safetensors"));
+  EXPECT_TRUE(fs::exists(dir.file("policy.safetensors")));
+  t.set_stop_poll({});
+  train_collect(t, 4);
+  EXPECT_FALSE(t.mid_episode());
+  EXPECT_EQ(t.episodes(), 4);
 }
 
 }  // namespace

@@ -143,16 +143,21 @@ void Trainer::act(const double* obs, double* actions, bool explore) {
 
 void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
   if (episodes <= 0) invalid("episodes = " + std::to_string(episodes) + " must be > 0");
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const int32_t nw = env_.n_worlds();
-  const size_t obs_w = static_cast<size_t>(layout_.n_agents) * layout_.obs_stride;
   const size_t sl = state_.empty() ? 0 : state_.size() / static_cast<size_t>(nw);
   // Saturate: train(INT64_MAX) means "until the callback stops it".
   const int64_t target =
       episodes > std::numeric_limits<int64_t>::max() - episodes_ ? std::numeric_limits<int64_t>::max() : episodes_ + episodes;
-  bool stop = false;
-  while (!stop && episodes_ < target) {
+  stop_.requested = stop_.stopped = false;
+  stop_.next_poll = stop_.measured_from = start;  // the first check polls
+  stop_.measured_steps = steps_in_episode_[0];
+  const bool polled = static_cast<bool>(stop_.poll);
+  // A train() that paused between update rounds left the rest of that step to do.
+  if (tail_pending_ && finish_step(callback, start) != Tail::done) return;
+  while (episodes_ < target) {
     if (steps_in_episode_[0] == 0) batch_episode_ = episodes_;  // exploration is fixed per episode
+    if (polled && stop_now(steps_in_episode_[0] == 0)) return;
     learner_->act(obs_.data(), nw, ActMode::rollout, batch_episode_, rng_, actions_.data());
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
@@ -166,21 +171,66 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
                                   terminated_.data(), done_.data()});
     env_steps_ += nw;
     record_step();
-    while (learner_->update_ready()) learner_->update(rng_);
-
-    std::swap(obs_, next_obs_);
-    for (int32_t b = 0; b < nw; ++b) {
-      if (!done_[b]) continue;
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const EpisodeMetrics m = finish_episode(b, seconds);
-      // Every finished episode is reported, also those that finish together with the one whose
-      // callback asked to stop (all worlds end their episodes at the same step).
-      if (callback && callback(m)) stop = true;
-      World& w = env_.world(b);
-      w.reset();
-      w.observe(obs_.data() + b * obs_w, layout_.obs_stride);
-    }
+    tail_pending_ = true;
+    if (finish_step(callback, start) != Tail::done) return;
   }
+}
+
+// The rest of a vector step after its transitions are stored: the update rounds due (the stop
+// poll is asked before each; paused: the rest waits for the next train()), then the finished
+// episodes. stopped: the callback asked to stop.
+Trainer::Tail Trainer::finish_step(const EpisodeCallback& callback, Clock::time_point start) {
+  const bool polled = static_cast<bool>(stop_.poll);
+  while (learner_->update_ready()) {
+    if (polled && stop_now(false)) return Tail::paused;
+    learner_->update(rng_);
+  }
+  tail_pending_ = false;
+  std::swap(obs_, next_obs_);
+  const size_t obs_w = static_cast<size_t>(layout_.n_agents) * layout_.obs_stride;
+  bool stop = false;
+  for (int32_t b = 0; b < env_.n_worlds(); ++b) {
+    if (!done_[b]) continue;
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const EpisodeMetrics m = finish_episode(b, seconds);
+    // Every finished episode is reported, also those that finish together with the one whose
+    // callback asked to stop (all worlds end their episodes at the same step).
+    if (callback && callback(m)) stop = true;
+    World& w = env_.world(b);
+    w.reset();
+    w.observe(obs_.data() + b * obs_w, layout_.obs_stride);
+  }
+  return stop ? Tail::stopped : Tail::done;
+}
+
+// Whether train() stops here: at_boundary between two episodes, else mid-episode (between vector
+// steps or update rounds). Polls at most every poll_seconds. Once a stop is asked for, it is
+// taken at the episode boundary if that is estimated within grace_seconds (from this episode's
+// pace in this call) and comes within twice that; otherwise at once, mid-episode.
+bool Trainer::stop_now(bool at_boundary) {
+  const Clock::time_point now = Clock::now();
+  const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  if (at_boundary) {  // the pace of the episode starting now is measured from here
+    stop_.measured_from = now;
+    stop_.measured_steps = 0;
+  }
+  if (!stop_.requested) {
+    if (now < stop_.next_poll) return false;
+    stop_.next_poll = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stop_.timing.poll_seconds));
+    if (!stop_.poll()) return false;
+    stop_.requested = true;
+    stop_.requested_at = now;
+    if (!at_boundary) {
+      const int64_t done = steps_in_episode_[0], measured = done - stop_.measured_steps;
+      const int64_t left = std::max<int64_t>(world_cfg_.episode_length - done, 0);
+      const double per_step = measured > 0 ? seconds(now - stop_.measured_from) / static_cast<double>(measured) : 0.0;
+      if (per_step * static_cast<double>(left) < stop_.timing.grace_seconds) return false;  // finish the episode
+    }
+  } else if (!at_boundary && seconds(now - stop_.requested_at) <= 2 * stop_.timing.grace_seconds) {
+    return false;
+  }
+  stop_.stopped = true;
+  return true;
 }
 
 void Trainer::record_step() {

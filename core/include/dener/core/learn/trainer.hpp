@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -40,6 +41,18 @@ struct EpisodeMetrics {
 // Returns true to stop training after this episode.
 using EpisodeCallback = std::function<bool(const EpisodeMetrics&)>;
 
+// Asked by train() between vector steps and between update rounds, at most once every
+// kStopPollSeconds: true asks training to stop (see Trainer::set_stop_poll).
+using StopPoll = std::function<bool()>;
+inline constexpr double kStopPollSeconds = 0.05;
+// A stop that lands mid-episode finishes the episode if its end is estimated within
+// kStopGraceSeconds (and is reached within twice that); otherwise the trainer pauses mid-episode.
+inline constexpr double kStopGraceSeconds = 0.5;
+struct StopTiming {
+  double poll_seconds = kStopPollSeconds;
+  double grace_seconds = kStopGraceSeconds;  // tests set 0: every mid-episode stop pauses
+};
+
 // Per-step distance statistics of one world, shared by training and evaluation.
 struct StepStats {
   double dist_min = 0.0, dist_mean = 0.0, dist_max = 0.0;  // pursuers to their nearest evader
@@ -66,8 +79,25 @@ class Trainer {
   static AgentLayout layout_for(const WorldConfig& world_cfg, const TrainerConfig& cfg);
 
   // Runs whole episodes (all worlds finish together) until at least `episodes` more have
-  // finished, or the callback asks to stop.
+  // finished, or the callback asks to stop, or the stop poll does (stopped_by_poll()).
   void train(int64_t episodes, const EpisodeCallback& callback);
+
+  // The stop poll of the train() calls to come (empty: none; the default). A stop it asks for
+  // takes effect within about kStopGraceSeconds plus one update round: at the episode boundary
+  // when that is near (kStopGraceSeconds), else at once, between two vector steps or two update
+  // rounds, leaving the trainer paused mid-episode (mid_episode()). A paused trainer is whole in
+  // memory: the next train() continues the episode exactly where it paused (the results are
+  // those of an uninterrupted train()), but it cannot be checkpointed until the episode ends.
+  // Without a stop request train() is unchanged, bit for bit.
+  void set_stop_poll(StopPoll poll, StopTiming timing = {}) {
+    stop_.poll = std::move(poll);
+    stop_.timing = timing;
+  }
+  // The last train() returned because the stop poll asked (at a boundary or mid-episode).
+  bool stopped_by_poll() const { return stop_.stopped; }
+  // Between the start and the end of the worlds' episodes (a stop poll paused it there): the
+  // state is not one a checkpoint can hold (checkpoints hold whole episodes).
+  bool mid_episode() const { return steps_in_episode_[0] != 0 || tail_pending_; }
 
   // Actions for one world's observations [A][obs_stride] -> [A][2].
   void act(const double* obs, double* actions, bool explore);
@@ -93,7 +123,10 @@ class Trainer {
   void restore(const Counters& c);
 
  private:
-  void begin_episodes();
+  using Clock = std::chrono::steady_clock;
+  enum class Tail { done, stopped, paused };
+  Tail finish_step(const EpisodeCallback& callback, Clock::time_point start);
+  bool stop_now(bool at_boundary);
   void record_step();
   EpisodeMetrics finish_episode(int32_t world, double seconds);
 
@@ -106,6 +139,16 @@ class Trainer {
   Rng act_rng_;  // noise of act(explore = true), kept apart so that it does not shift training
   int64_t episodes_ = 0, env_steps_ = 0;
   int64_t batch_episode_ = 0;  // episodes_ when the episodes now running began (their exploration)
+  bool tail_pending_ = false;  // paused between the update rounds of a step (finish_step resumes)
+
+  // The stop poll and where a request stands (train() resets all but poll).
+  struct StopState {
+    StopPoll poll;
+    StopTiming timing;
+    Clock::time_point next_poll{}, requested_at{}, measured_from{};
+    int64_t measured_steps = 0;  // steps_in_episode_[0] at measured_from
+    bool requested = false, stopped = false;
+  } stop_;
 
   // Step buffers, [W][A][...].
   std::vector<double> obs_, next_obs_, actions_, rewards_, terms_, state_, next_state_;
