@@ -92,6 +92,16 @@ DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episo
   });
 }
 
+DENER_API dener_status dener_trainer_stop_callback_set(dener_trainer* trainer, dener_stop_callback callback, void* user) {
+  return guard(__func__, [&] {
+    learn::Trainer& t = trainer_of(trainer);
+    if (callback)
+      t.set_stop_poll([callback, user] { return callback(user) != 0; });
+    else
+      t.set_stop_poll({});
+  });
+}
+
 DENER_API dener_status dener_trainer_progress_get(const dener_trainer* trainer, int64_t* episodes, int64_t* env_steps,
                                               int64_t* update_rounds) {
   return guard(__func__, [&] {
@@ -135,6 +145,10 @@ DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const ch
   return guard(__func__, [&] {
     const learn::Trainer& t = trainer_of(trainer);
     require_path(path);
+    if (t.mid_episode())
+      dener::core::fail(dener::core::Errc::state,
+                        "the trainer is paused mid-episode (its stop callback stopped it there) and a checkpoint holds "
+                        "whole episodes only: train on to the episode's end, or keep the previous checkpoint");
     learn::save_checkpoint(t, path, include_replay != 0);
   });
 }

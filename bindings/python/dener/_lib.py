@@ -56,6 +56,8 @@ _vp, _sz, _i32, _i64, _u64, _str = C.c_void_p, C.c_size_t, C.c_int32, C.c_int64,
 EPISODE_CALLBACK = C.CFUNCTYPE(C.c_int32, P(S.EpisodeMetrics), C.c_void_p)
 # int32_t (*)(int64_t episode, int64_t episodes, void*)
 EVAL_CALLBACK = C.CFUNCTYPE(C.c_int32, C.c_int64, C.c_int64, C.c_void_p)
+# int32_t (*)(void*)
+STOP_CALLBACK = C.CFUNCTYPE(C.c_int32, C.c_void_p)
 
 # name: (returns a dener_status?, restype, argtypes). Handles and bulk buffers are void*
 # (NumPy arrays pass their data address); sizes are element counts. Config structs are void*
@@ -99,6 +101,7 @@ DENER_FUNCTIONS = {
     "dener_trainer_create": (True, _status, [_vp, _vp, P(_vp)]),
     "dener_trainer_destroy": (False, None, [_vp]),
     "dener_trainer_train": (True, _status, [_vp, _i64, EPISODE_CALLBACK, _vp]),
+    "dener_trainer_stop_callback_set": (True, _status, [_vp, STOP_CALLBACK, _vp]),
     "dener_trainer_progress_get": (True, _status, [_vp, P(_i64), P(_i64), P(_i64)]),
     "dener_trainer_act": (True, _status, [_vp, _vp, _sz, _vp, _sz, _i32]),
     "dener_trainer_config_get": (True, _status, [_vp, _vp, _vp]),

@@ -658,11 +658,37 @@ DENER_API void dener_trainer_destroy(dener_trainer* trainer);
 
 /* Train until at least `episodes` (> 0) more episodes have finished, counted over all worlds:
  * episodes finish n_worlds at a time, so the count can overshoot to the next multiple of
- * n_worlds. Blocks until then, or until the callback (may be NULL) asks to stop; user is passed
- * to it unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs),
+ * n_worlds. Blocks until then, or until the callback (may be NULL) asks to stop, or the stop
+ * callback (dener_trainer_stop_callback_set) does; user is passed to the episode callback
+ * unchanged. Errors: DENER_ERR_INVALID_ARGUMENT for episodes <= 0 (nothing runs),
  * DENER_ERR_STATE for a run's trainer (dener_run_trainer_get: train it with dener_run_train). */
 DENER_API dener_status dener_trainer_train(dener_trainer* trainer, int64_t episodes,
                                            dener_episode_callback callback, void* user);
+
+/* Polled while training runs (dener_trainer_train, dener_run_train), to stop it within about a
+ * second however long an episode is: return 0 to go on, non-zero to stop. It runs on the
+ * training thread, between vector steps and between update rounds, at most every 0.05 s; user
+ * is dener_trainer_stop_callback_set's. It must not call the library on this trainer or its run,
+ * nor unwind through it. Ctrl-C handling is its use: a signal handler sets a flag, this returns it. */
+typedef int32_t (*dener_stop_callback)(void* user);
+
+/* Set (callback not NULL) or clear (NULL) the trainer's stop callback for the training calls to
+ * come; also on a run's trainer (dener_run_trainer_get), for dener_run_train. Without a stop
+ * request training is unchanged, bit for bit. When the callback asks to stop:
+ *  - between two episodes, training stops there, as if the episode callback had asked;
+ *  - mid-episode, if the episodes' end is estimated within 0.5 s (from their pace so far) it is
+ *    trained to and training stops there (unless it has not come 1 s after the request);
+ *  - otherwise training stops at once, between two vector steps or two update rounds (so the
+ *    delay is at most about a second plus one update round). The trainer is then paused
+ *    mid-episode: a later dener_trainer_train continues the episode exactly where it paused (the
+ *    results are those of an uninterrupted call), but dener_trainer_save is DENER_ERR_STATE until
+ *    the episode ends, since a checkpoint holds whole episodes (paused mid-episode: env_steps !=
+ *    episodes x episode_length in dener_trainer_progress_get); dener_trainer_export_policy
+ *    works. dener_run_train writes no checkpoint or policy then.
+ * Each training call polls anew (a callback that keeps returning non-zero stops every call at
+ * once). Errors: only a NULL trainer. */
+DENER_API dener_status dener_trainer_stop_callback_set(dener_trainer* trainer, dener_stop_callback callback,
+                                                       void* user);
 
 /* Counters: finished episodes, stored transitions, update rounds (any pointer may be NULL).
  * Only a NULL trainer is an error. */
@@ -918,13 +944,17 @@ DENER_API dener_status dener_run_config_validate(const dener_run_config* cfg);
  * made as dener_trainer_create makes it, config.toml, run.json and metrics.csv's header.
  * note_json (may be NULL) is a JSON object whose keys are added to run.json's top level (a
  * front end's command line and machine, say); it may not use the keys the library writes.
- * Nothing is trained yet. Errors (found before anything is made or written):
+ * Nothing is trained yet. A directory with run files but no checkpoint (a run interrupted
+ * before its first checkpoint: killed, a full disk, or stopped mid-episode) is started over:
+ * config.toml, metrics.csv and run.json are replaced (run.json keeps the old one's record under
+ * "restarted_from"), stale temporary files removed. Errors (found before anything is made or
+ * written):
  *   those of dener_world_config_validate, dener_trainer_config_validate and
  *   dener_run_config_validate (the message names the config and the field);
  *   DENER_ERR_INVALID_ARGUMENT for an empty dir, or a note_json that is not a JSON object or
  *     uses a key of the library's;
- *   DENER_ERR_STATE if dir already holds a run (a checkpoint.safetensors or metrics.csv):
- *     continue it with dener_run_open;
+ *   DENER_ERR_STATE if dir already holds a run (a checkpoint.safetensors): continue it with
+ *     dener_run_open;
  *   DENER_ERR_IO if dir is a file, or the directory or a file cannot be made.
  * On error *out is set to NULL. */
 DENER_API dener_status dener_run_create(const char* dir, const dener_world_config* world_cfg,
@@ -938,14 +968,20 @@ DENER_API dener_status dener_run_create(const char* dir, const dener_world_confi
  * and destroy it, leaving no trace. The first dener_run_train then cuts metrics.csv to the rows
  * of the checkpoint's episodes 0, 1, ... (up to the first torn, malformed or out-of-order row),
  * rewrites config.toml, and adds a resume entry (with note_json's keys, may be NULL) to
- * run.json (a missing or unreadable run.json is started anew). Errors:
+ * run.json (a missing or unreadable run.json is started anew). A directory without a checkpoint
+ * but with a run.json (a run interrupted before its first checkpoint) starts over from episode 0
+ * with the world and trainer configs run.json records: it trains as a new run of that seed
+ * would (its first dener_run_train restarts metrics.csv and adds a resume entry with
+ * from_episode 0). Loading a checkpoint reads the whole file and cannot be interrupted (it takes
+ * time in proportion to the file's size). Errors:
  *   DENER_ERR_STRUCT_SIZE / DENER_ERR_INVALID_ARGUMENT for cfg (as dener_run_config_validate);
  *   DENER_ERR_INVALID_ARGUMENT for an empty dir or a bad note_json (as dener_run_create);
- *   DENER_ERR_IO if dir has no checkpoint.safetensors, or cfg is NULL and dir has no readable
- *     run.json, or a file cannot be read;
+ *   DENER_ERR_IO if dir has neither checkpoint.safetensors nor a readable run.json, or cfg is
+ *     NULL and dir has no readable run.json, or a file cannot be read;
  *   DENER_ERR_FORMAT for a checkpoint dener_trainer_load refuses, a metrics.csv that does not
- *     start with the header this library writes, or (cfg NULL) a run.json without a valid run
- *     config (the message names the file).
+ *     start with the header this library writes, a run.json that is not a JSON object, or one
+ *     without a valid run config (cfg NULL) or, without a checkpoint, without valid world and
+ *     trainer configs (the message names the file).
  * On error *out is set to NULL. */
 DENER_API dener_status dener_run_open(const char* dir, const dener_run_config* cfg, const char* note_json,
                                       dener_run** out);
@@ -964,7 +1000,14 @@ DENER_API void dener_run_destroy(dener_run* run);
  * policy are written all the same: the call returns DENER_OK and dener_run_info_get reports
  * stopped = 1. Inside the callback only dener_run_info_get may be called on this run (to see a
  * new checkpoint, say); it runs on the calling thread and must not unwind through the library.
- * A run already at `until` trains nothing and writes the policy. Errors:
+ * A run already at `until` trains nothing and writes the policy. The trainer's stop callback
+ * (dener_trainer_stop_callback_set on dener_run_trainer_get's trainer) stops it within about a
+ * second: at an episode boundary it ends as the callback's stop does (final checkpoint, policy,
+ * stopped = 1); mid-episode the partial episode is not saved: no checkpoint or policy is
+ * written, so the files stay those of the newest checkpoint (the last consistent state) and
+ * stopped = 1 (the trainer's env_steps != episodes x episode_length tells). dener_run_open then
+ * continues from that checkpoint (without one, from episode 0) and trains the episodes after it
+ * again, to the same results. Errors:
  *   DENER_ERR_INVALID_ARGUMENT for until > the run config's episodes (nothing runs);
  *   DENER_ERR_IO when a file cannot be written (training stops at the end of the step; the rows
  *     and the checkpoint already written stay valid: dener_run_open continues from them). */

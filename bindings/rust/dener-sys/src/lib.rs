@@ -370,6 +370,7 @@ pub struct dener_episode_metrics {
 /// Return 0 to go on, non-zero to stop. Must not unwind (a Rust panic must be caught first).
 pub type dener_episode_callback =
     Option<unsafe extern "C" fn(metrics: *const dener_episode_metrics, user: *mut c_void) -> i32>;
+pub type dener_stop_callback = Option<unsafe extern "C" fn(user: *mut c_void) -> i32>;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -618,6 +619,11 @@ extern "C" {
         trainer: *mut dener_trainer,
         episodes: i64,
         callback: dener_episode_callback,
+        user: *mut c_void,
+    ) -> dener_status;
+    pub fn dener_trainer_stop_callback_set(
+        trainer: *mut dener_trainer,
+        callback: dener_stop_callback,
         user: *mut c_void,
     ) -> dener_status;
     pub fn dener_trainer_progress_get(

@@ -25,7 +25,7 @@ fn declared() -> Vec<(&'static str, *const ())> {
         dener_vecenv_config_default, dener_vecenv_create, dener_vecenv_destroy,
         dener_vecenv_info_get, dener_vecenv_reset, dener_vecenv_step, dener_vecenv_world_get,
         dener_trainer_config_default, dener_trainer_config_validate, dener_trainer_create,
-        dener_trainer_destroy, dener_trainer_train, dener_trainer_progress_get, dener_trainer_act,
+        dener_trainer_destroy, dener_trainer_train, dener_trainer_stop_callback_set, dener_trainer_progress_get, dener_trainer_act,
         dener_trainer_config_get, dener_trainer_save, dener_trainer_load,
         dener_trainer_export_policy,
         dener_policy_load, dener_policy_destroy, dener_policy_world_config_get, dener_policy_act,
