@@ -44,8 +44,14 @@ void Run::train(int64_t until, const learn::EpisodeCallback& callback) {
     int64_t chunk = target - done;
     if (every > 0) chunk = std::min(chunk, every - done % every);
     train_interval(chunk, callback);
+    if (trainer_->stopped_by_poll()) stopped_ = true;
     if (trainer_->episodes() < target && !stopped_) save_checkpoint();
   }
+  // Stopped mid-episode (the trainer's stop poll): no checkpoint can hold that state, so the
+  // files stay those of the newest checkpoint, the last consistent state (open() continues from
+  // it and trains the episodes after it again, to the same results). The handle itself may
+  // train on: its trainer continues the episode where it paused.
+  if (trainer_->mid_episode()) return;
   if (checkpoint_episode_ != trainer_->episodes()) save_checkpoint();
   learn::export_policy(*trainer_, path("policy.safetensors"));
 }
@@ -78,6 +84,7 @@ void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callbac
 }
 
 void Run::save_checkpoint() {
+  if (trainer_->mid_episode()) fail(Errc::state, "the trainer is paused mid-episode: a checkpoint holds whole episodes");
   const bool replay = replay_bytes(*trainer_) <= kReplayLimitBytes;
   const Clock::time_point t0 = Clock::now();
   learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), replay);

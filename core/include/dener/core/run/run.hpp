@@ -11,6 +11,9 @@
 // the trainer one checkpoint interval at a time, so a checkpoint is always written between
 // episodes, never from inside the trainer's callback.
 //
+// A stop the trainer's stop poll asks for mid-episode (learn::Trainer::set_stop_poll) ends
+// train() without a checkpoint or policy: the files stay those of the newest checkpoint.
+//
 // create() writes config.toml, run.json and metrics.csv's header at once. open() only reads
 // (the checkpoint, run.json, metrics.csv), so a caller may look at the run and drop it without
 // a trace; its first train() records the resume in run.json, rewrites config.toml and cuts
