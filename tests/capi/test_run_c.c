@@ -138,13 +138,22 @@ static void test_create_refuses_a_run(void) {
   const dener_trainer_config t = run_trainer();
   const dener_run_config c = tiny_run();
   dener_run* r = new_run("twice");
-  dener_run* out = (dener_run*)&out;
+  dener_run* out = NULL;
   char* before = NULL;
   char* after = NULL;
   if (!r) return;
   dener_run_destroy(r);
+  /* A run stopped before its first checkpoint (run.json, metrics.csv, no checkpoint) holds
+   * nothing to continue: a new run starts over there, keeping the old record in run.json. */
+  if (!CHECK_OK(dener_run_create(run_dir("twice"), &w, &t, &c, "{\"who\": \"second\"}", &out))) return;
   before = read_all(path_in(run_dir("twice"), "run.json"), NULL);
-  /* metrics.csv alone makes a run (a run stopped before its first checkpoint). */
+  CHECK(before && strstr(before, "\"restarted_from\"") != NULL && strstr(before, "\"who\": \"second\"") != NULL);
+  free(before);
+  CHECK_OK(dener_run_train(out, EVERY, NULL, NULL));
+  dener_run_destroy(out);
+  out = (dener_run*)&out;
+  before = read_all(path_in(run_dir("twice"), "run.json"), NULL);
+  /* A checkpoint makes a run. */
   CHECK_ERROR(dener_run_create(run_dir("twice"), &w, &t, &c, NULL, &out), DENER_ERR_STATE, "dir");
   CHECK(out == NULL);
   after = read_all(path_in(run_dir("twice"), "run.json"), NULL);

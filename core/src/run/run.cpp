@@ -28,15 +28,22 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-// Refuses a path that is a file, and a directory that already holds a run.
+bool file_exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+// Refuses a path that is a file, and a directory that already holds a run: one with a
+// checkpoint. A directory whose run stopped before its first checkpoint (run files, no
+// checkpoint) holds nothing to continue from, so a new run may start over in it.
 void require_no_run(const std::string& dir) {
   const fs::path d(dir);
   std::error_code ec;
   if (fs::exists(d, ec) && !fs::is_directory(d, ec)) fail(Errc::io, "dir: '" + dir + "' exists and is not a directory");
-  for (const char* f : {"checkpoint.safetensors", "metrics.csv"})
-    if (fs::exists(d / f, ec))
-      fail(Errc::state, "dir: '" + dir + "' already holds a run (it has " + f +
-                            "): continue it with dener_run_open, or choose another directory");
+  if (file_exists(d / "checkpoint.safetensors"))
+    fail(Errc::state, "dir: '" + dir +
+                          "' already holds a run (it has checkpoint.safetensors): continue it with dener_run_open, "
+                          "or choose another directory");
 }
 
 }  // namespace
@@ -57,10 +64,13 @@ std::unique_ptr<Run> Run::create(const std::string& dir, const WorldConfig& worl
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) fail(Errc::io, "cannot create the run directory '" + dir + "': " + ec.message());
-  // metrics.csv last: a directory without it (or a checkpoint) holds no run yet.
+  // A directory holds a run to continue once it has a checkpoint (require_no_run, open).
   const Session s{dir, utc_now(), 0, note};
+  // A run that stopped before its first checkpoint is replaced; its run.json's history stays
+  // in the new one ("restarted_from").
+  const std::string previous = read_text(fs::path(dir) / "run.json");
   r->write_config_toml(s.start_time);
-  write_file_atomic(r->path("run.json"), new_run_json(s, r->configs()));
+  write_file_atomic(r->path("run.json"), new_run_json(s, r->configs(), previous));
   r->csv_.start(r->path("metrics.csv"), MetricsCsv::header() + "\n");
   return r;
 }
@@ -71,16 +81,18 @@ std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, con
   check_note(note, kResumeKeys, "note_json");
   const fs::path d(dir);
   const std::string ckpt = (d / "checkpoint.safetensors").string();
-  std::error_code ec;
-  if (!fs::exists(ckpt, ec)) fail(Errc::io, "dir: '" + ckpt + "' does not exist: there is no run to continue");
   auto pending = std::make_unique<Pending>();
   pending->run_json = read_text(d / "run.json");
+  const bool has_checkpoint = file_exists(ckpt);
+  if (!has_checkpoint && pending->run_json.empty())
+    fail(Errc::io, "dir: '" + ckpt + "' does not exist and there is no readable run.json: there is no run to continue");
   if (!cfg && pending->run_json.empty())
     fail(Errc::io, "dir: '" + (d / "run.json").string() + "' is missing or unreadable: pass the run config");
   // A run.json that is there but not a run's record is refused rather than silently replaced:
   // it holds the run's history (sessions, notes), which a new file would lose.
-  if (fs::exists(d / "run.json", ec)) check_run_json(pending->run_json, (d / "run.json").string());
+  if (file_exists(d / "run.json")) check_run_json(pending->run_json, (d / "run.json").string());
   const RunConfig rc = cfg ? *cfg : run_config_from_run_json(pending->run_json, (d / "run.json").string());
+  if (!has_checkpoint) return restart(dir, rc, std::move(pending), note);
   std::unique_ptr<Run> r(new Run(dir, learn::load_checkpoint(ckpt), rc));
   const MetricsCsv::Kept kept = MetricsCsv::read_kept(r->path("metrics.csv"), r->trainer_->episodes());
   r->start_episode_ = r->checkpoint_episode_ = r->trainer_->episodes();
@@ -88,6 +100,21 @@ std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, con
   r->elapsed_ = kept.elapsed;
   pending->metrics = kept.text;
   pending->session = Session{dir, utc_now(), r->start_episode_, note};
+  r->pending_ = std::move(pending);
+  return r;
+}
+
+// A run stopped before its first checkpoint (killed, or its disk full, while writing it; or
+// stopped mid-episode before it): it starts over from episode 0 with the world and trainer
+// configs its run.json records, so it trains as a new run of that seed would. Its first train()
+// restarts metrics.csv and records the session as a resume from episode 0.
+std::unique_ptr<Run> Run::restart(const std::string& dir, const RunConfig& rc, std::unique_ptr<Pending> pending,
+                                  const std::string& note) {
+  const std::string source = (fs::path(dir) / "run.json").string();
+  const Configs recorded = configs_from_run_json(pending->run_json, source);
+  std::unique_ptr<Run> r(new Run(dir, std::make_unique<learn::Trainer>(recorded.world, recorded.trainer), rc));
+  pending->metrics = MetricsCsv::header() + "\n";
+  pending->session = Session{dir, utc_now(), 0, note};
   r->pending_ = std::move(pending);
   return r;
 }

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <limits>
 #include <type_traits>
+#include <vector>
 
 #include "../json_value.hpp"
 #include "dener/core/config_visit.hpp"
@@ -96,7 +97,82 @@ ordered_json new_object(const Session& s) {
   return j;
 }
 
+// ----- reading run.json's config ---------------------------------------------------------------
+
+template <class F>
+void visit_mutable(WorldConfig& c, F&& f) {
+  DENER_WORLD_FIELDS(DENER_FIELD_VISIT)
+}
+template <class F>
+void visit_mutable(learn::TrainerConfig& c, F&& f) {
+  using namespace learn;  // the table's enum names
+  DENER_TRAINER_FIELDS(DENER_FIELD_VISIT)
+}
+
+// v from a value json_value wrote (enums by name).
+template <class T>
+void from_json_value(const ordered_json& j, T& v, Names names, const std::string& what) {
+  if constexpr (std::is_enum_v<T>) {
+    const std::string s = j.get<std::string>();
+    const auto at = std::find(names.begin(), names.end(), s);
+    if (at == names.end()) fail(Errc::format, what + " has unknown value '" + s + "'");
+    v = static_cast<T>(at - names.begin());
+  } else {
+    v = j.get<T>();
+  }
+}
+
+// Reads the keys of `table` into cfg; a key cfg does not have is refused.
+template <class Cfg>
+void read_table(const ordered_json& tables, const char* table, Cfg& cfg, const std::string& source,
+                std::span<const std::string_view> also = {}) {
+  const auto t = tables.find(table);
+  if (t == tables.end()) return;
+  if (!t->is_object()) fail(Errc::format, source + ": config." + table + " is not an object");
+  size_t known = 0;
+  visit_mutable(cfg, [&](const char* name, auto& v, Names names) {
+    const auto it = t->find(name);
+    if (it == t->end()) return;
+    ++known;
+    const std::string what = source + ": config." + table + "." + name;
+    try {
+      from_json_value(*it, v, names, what);
+    } catch (const ordered_json::exception&) {
+      fail(Errc::format, what + " has the wrong type");
+    }
+  });
+  for (const auto& item : t->items())
+    if (std::find(also.begin(), also.end(), item.key()) != also.end()) ++known;
+  if (known != t->size())
+    fail(Errc::format, source + ": config." + table + " has a key this dener (" + std::string(kVersion) + ") does not know");
+}
+
 }  // namespace
+
+Configs configs_from_run_json(const std::string& text, const std::string& source) {
+  Configs c;
+  c.run = run_config_from_run_json(text, source);
+  try {
+    const ordered_json j = ordered_json::parse(text);
+    const ordered_json& tables = j.at("config");
+    if (!tables.is_object()) fail(Errc::format, source + ": \"config\" is not an object");
+    read_table(tables, "world", c.world, source);
+    std::vector<std::string_view> run_train_keys;  // [train] also holds the run config's train keys
+    visit_fields(c.run, [&](const char* name, const auto&, Names) {
+      if (const TableKey k = table_key(name); k.table == "train") run_train_keys.push_back(k.key);
+    });
+    read_table(tables, "train", c.trainer, source, run_train_keys);
+  } catch (const ordered_json::exception& e) {
+    fail(Errc::format, source + ": has no readable config (" + e.what() + ")");
+  }
+  try {
+    validate(c.world);
+    learn::validate(c.trainer);
+  } catch (const Error& e) {
+    fail(Errc::format, source + ": " + e.what());
+  }
+  return c;
+}
 
 std::string config_toml(const Configs& cfg, const std::vector<std::string>& comment) {
   std::string out;
@@ -124,11 +200,20 @@ void check_note(const std::string& note, std::span<const std::string_view> reser
       invalid(std::string(arg) + ": key '" + item.key() + "' is one the library writes itself");
 }
 
-std::string new_run_json(const Session& s, const Configs& cfg) {
+std::string new_run_json(const Session& s, const Configs& cfg, const std::string& previous) {
   ordered_json j = new_object(s);
   put_note(j, s.note);
   j["resumes"] = ordered_json::array();
   put_state(j, cfg);
+  if (!previous.empty()) {
+    ordered_json old;
+    try {
+      old = ordered_json::parse(previous);
+    } catch (const ordered_json::exception&) {
+      old = nullptr;
+    }
+    if (old.is_object()) j["restarted_from"] = std::move(old);
+  }
   return j.dump(2) + "\n";
 }
 

@@ -124,6 +124,10 @@ fn errors_name_the_argument() {
     assert!(e.message().contains("until"), "{}", e);
     assert_eq!(run.info().unwrap().dir, dir);
     drop(run);
+    // No checkpoint yet (a run stopped before its first): a new run starts over there.
+    let mut run = new_run(&dir);
+    run.train(Some(4), |_| ControlFlow::Continue(())).unwrap();
+    drop(run);
     let e = Run::create(&dir, &world_cfg(), &trainer_cfg(), &run_cfg(), None).unwrap_err();
     assert_eq!(e.status(), sys::DENER_ERR_STATE);
 }

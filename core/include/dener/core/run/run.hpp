@@ -52,14 +52,19 @@ struct Info {
 class Run {
  public:
   // A new run in `dir` (made if it does not exist). Throws Errc::state if dir already holds a
-  // run (checkpoint.safetensors or metrics.csv), Errc::invalid_argument for a bad note (see
-  // check_note) or config, Errc::io when the directory or a file cannot be made.
+  // run (checkpoint.safetensors), Errc::invalid_argument for a bad note (see check_note) or
+  // config, Errc::io when the directory or a file cannot be made. A directory with run files
+  // but no checkpoint (a run stopped before its first) is started over: its files are replaced,
+  // run.json keeping the old one as "restarted_from".
   static std::unique_ptr<Run> create(const std::string& dir, const WorldConfig& world, const learn::TrainerConfig& trainer,
                                      const RunConfig& cfg, const std::string& note);
 
   // The run in `dir`, from its checkpoint; `cfg` null: the run config run.json records.
-  // Throws Errc::io without a checkpoint, Errc::format for a corrupt checkpoint, a metrics.csv
-  // with another header or (cfg null) a run.json without a run config.
+  // Without a checkpoint (a run stopped before its first), the run starts over from episode 0
+  // with the world and trainer configs run.json records (restart). Throws Errc::io without a
+  // checkpoint and a readable run.json, Errc::format for a corrupt checkpoint, a metrics.csv
+  // with another header, a run.json that is not a JSON object, or one without a (valid) config
+  // where it is needed.
   static std::unique_ptr<Run> open(const std::string& dir, const RunConfig* cfg, const std::string& note);
 
   // Trains until `until` episodes have finished (cfg's episodes when until <= 0; at most that),
@@ -81,6 +86,9 @@ class Run {
 
  private:
   Run(std::string dir, std::unique_ptr<learn::Trainer> trainer, const RunConfig& cfg);
+  struct Pending;
+  static std::unique_ptr<Run> restart(const std::string& dir, const RunConfig& rc, std::unique_ptr<Pending> pending,
+                                      const std::string& note);
   Configs configs() const;
   void write_config_toml(const std::string& start_time) const;
   void begin_session();

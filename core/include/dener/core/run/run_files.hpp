@@ -29,7 +29,7 @@ std::string config_toml(const Configs& cfg, const std::vector<std::string>& comm
 // The keys run.json's top level and a resume entry get from the library: a caller's note may
 // not use them.
 inline constexpr std::string_view kRunJsonKeys[] = {
-    "dener_version", "abi_version", "run_dir", "start_time", "resumes", "seed", "episodes", "config"};
+    "dener_version", "abi_version", "run_dir", "start_time", "resumes", "seed", "episodes", "config", "restarted_from"};
 inline constexpr std::string_view kResumeKeys[] = {"dener_version", "start_time", "from_episode"};
 
 // Throws Error(invalid_argument) "<arg>: ..." unless `note` is empty or a JSON object none of
@@ -45,8 +45,10 @@ struct Session {
 };
 
 // run.json of a new run: versions, dir, start time, the note's keys, an empty "resumes", the
-// seeds, the total episodes and the config.
-std::string new_run_json(const Session& s, const Configs& cfg);
+// seeds, the total episodes and the config. `previous`: the run.json of a run that stopped
+// before its first checkpoint in the same directory and is restarted by this one; when it is a
+// JSON object it is kept as "restarted_from" (its history: start time, note, resumes, config).
+std::string new_run_json(const Session& s, const Configs& cfg, const std::string& previous = "");
 
 // run.json after a resume: `existing` (its text; "" or text that is not a JSON object starts a
 // new one) with a resume entry (version, start time, from_episode and the note's keys) and the
@@ -60,6 +62,12 @@ void check_run_json(const std::string& text, const std::string& source);
 // The run config a run.json records (keys it lacks keep their defaults). Throws Errc::format
 // naming `source` when the text is not a run.json with a config.
 RunConfig run_config_from_run_json(const std::string& text, const std::string& source);
+
+// The world, trainer and run configs a run.json records (its "config" tables; keys it lacks keep
+// their defaults), validated: what a run interrupted before its first checkpoint starts over
+// with. Throws Errc::format naming `source` (and the key) when the text is not a run.json with
+// a config, or a key is unknown or of the wrong type.
+Configs configs_from_run_json(const std::string& text, const std::string& source);
 
 // Now, as run.json writes it.
 std::string utc_now();
