@@ -1,8 +1,11 @@
 // SIGINT/SIGTERM for the long-running commands (train, deploy, simproxy): while a SignalGuard
-// lives, either signal stores its number in g_signal, which the command's loop polls; the
-// command then winds down (train writes its checkpoint and policy, deploy lands the drones) and
-// exits 128 + signal. SA_RESETHAND: a second Ctrl-C gets the default action and ends the
-// program at once (files are written atomically, so that never leaves a torn one).
+// lives, either signal stores its number in g_signal, which the command's loop polls (train:
+// the library's stop callback polls it between vector steps and update rounds); the command
+// then winds down (train stops within about a second and writes its checkpoint and policy if
+// it stopped between episodes, deploy lands the drones) and exits 128 + signal. SA_RESETHAND:
+// a second signal gets the default action and ends the program at once (files are written
+// atomically, so that never leaves a torn one: a checkpoint being written stays a temp file,
+// the previous checkpoint stays whole, and the next session removes the temp file).
 #pragma once
 
 #include <csignal>

@@ -4,9 +4,14 @@
 // progress, and after training prints the evaluation table and leaves the pictures of
 // evaluation episode 0 (snapshot.png, trajectory.png) in the run directory.
 //
-// SIGINT/SIGTERM set a flag; the episode callback then asks the run to stop at the end of the
-// current step of its worlds, the library writes the final checkpoint and the policy, and the
-// program exits 130 (SIGINT) or 143 (SIGTERM).
+// SIGINT/SIGTERM set a flag, which the trainer's stop callback (dener_trainer_stop_callback_set)
+// hands to the library between vector steps and update rounds, so training stops within about
+// a second however long an episode is: at the episode boundary if it is that near (then the
+// library writes the final checkpoint and the policy), else at once, mid-episode, leaving the
+// newest checkpoint as it is (the partial episode and those after that checkpoint are trained
+// again by --resume). The program exits 130 (SIGINT) or 143 (SIGTERM). A second signal, while
+// the final checkpoint is written, ends the program at once (SA_RESETHAND): the checkpoint is
+// written atomically, so the previous one stays whole (the next session removes the temp file).
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -135,6 +140,13 @@ Session create_session(const TrainOptions& opt) {
   if (!opt.overrides.empty()) origin += " with --set";
   validate_config(cfg, origin);
   fs::path dir = opt.out_dir.empty() ? default_run_dir(opt.config_path) : fs::path(opt.out_dir);
+  std::error_code ec;
+  if (!fs::exists(dir / "checkpoint.safetensors", ec) &&
+      (fs::exists(dir / "metrics.csv", ec) || fs::exists(dir / "run.json", ec)))
+    std::fprintf(stderr,
+                 "dener train: %s holds a run that stopped before its first checkpoint: starting a new run there "
+                 "(run.json keeps the old record as \"restarted_from\")\n",
+                 dir.c_str());
   dener::Run run = create_run(opt, dir, cfg, origin);
   return Session{std::move(cfg), std::move(origin), std::move(dir), std::move(run), {}};
 }
@@ -188,20 +200,29 @@ Session open_session(const TrainOptions& opt) {
   fs::path dir = opt.out_dir;
   const fs::path ckpt = dir / "checkpoint.safetensors";
   std::error_code ec;
-  if (!fs::exists(ckpt, ec)) throw UsageError("--resume: " + ckpt.string() + " does not exist: there is no run to continue");
+  // Without a checkpoint, a run.json means a run stopped before its first one: the library
+  // starts it over from episode 0 with the configs run.json records.
+  const bool has_checkpoint = fs::exists(ckpt, ec);
+  if (!has_checkpoint && !fs::exists(dir / "run.json", ec))
+    throw UsageError("--resume: " + ckpt.string() + " does not exist: there is no run to continue");
+  if (!has_checkpoint)
+    std::fprintf(stderr,
+                 "dener train: %s has no checkpoint (the run stopped before its first): starting it over from "
+                 "episode 0 with its recorded config\n",
+                 dir.c_str());
   Config cfg = default_config();
   std::string origin;
   const bool from_file = load_resume_config(opt, dir, cfg, origin);
   apply_command_line(opt, cfg);
-  if (!from_file) origin = ckpt.string();
+  if (!from_file) origin = has_checkpoint ? ckpt.string() : (dir / "run.json").string();
   if (!opt.overrides.empty()) origin += " with --set";
   validate_config(cfg, origin);
   const bool had_metrics = fs::exists(dir / "metrics.csv", ec);
   const dener::RunConfig run_cfg(cfg.run);
-  dener::Run run = with_context("cannot resume from " + ckpt.string(),
+  dener::Run run = with_context("cannot resume from " + (has_checkpoint ? ckpt : dir).string(),
                                 [&] { return dener::Run::open(dir, &run_cfg, resume_note(opt)); });
   check_resume_config(opt, run, from_file, cfg, origin);
-  std::string warning = metrics_warning(dir, had_metrics, run.info());
+  std::string warning = has_checkpoint ? metrics_warning(dir, had_metrics, run.info()) : std::string();
   return Session{std::move(cfg), std::move(origin), std::move(dir), std::move(run), std::move(warning)};
 }
 
@@ -256,12 +277,15 @@ void note_checkpoint(CheckpointNotes& c) {
                fmt("%.1f", info.checkpoint_seconds) + " s" + (info.checkpoint_replay ? "" : ", without replay") + ")");
 }
 
+extern "C" int32_t dener_cli_stop_requested(void*) { return g_signal != 0 ? 1 : 0; }
+
 // Trains to the run's total, then prints the summary line. After every finished episode (its
 // row is in metrics.csv already) the progress and any new checkpoint are shown; a signal asks
-// the run to stop.
+// the run to stop, through the trainer's stop callback (within about a second).
 void train_run(Session& s, ProgressView& view) {
   CheckpointNotes notes{&s.run, &view, s.run.info().checkpoint_episode};
   const dener::TrainerProgress p0 = s.run.trainer().progress();
+  dener::check(dener_trainer_stop_callback_set(s.run.trainer().get(), dener_cli_stop_requested, nullptr));
   const auto t0 = Clock::now();
   s.run.train(0, [&](const dener_episode_metrics& m) {
     note_checkpoint(notes);
@@ -285,10 +309,23 @@ void train_run(Session& s, ProgressView& view) {
 
 int report_interrupt(const Session& s, ProgressView& view) {
   const int sig = g_signal;
-  view.message(std::string("dener: interrupted by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + " at episode " +
-               std::to_string(s.run.info().episodes) + ": wrote " +
-               (s.dir / "checkpoint.safetensors").string() + " and " + (s.dir / "policy.safetensors").string() +
-               "; continue with: dener train --resume --out " + s.dir.string());
+  const dener_run_info info = s.run.info();
+  const dener::TrainerProgress p = s.run.trainer().progress();
+  const std::string by = std::string("dener: interrupted by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM");
+  const std::string resume = "; continue with: dener train --resume --out " + s.dir.string();
+  // Stopped mid-episode (dener_trainer_stop_callback_set): steps of unfinished episodes.
+  const bool mid_episode = p.env_steps != p.episodes * static_cast<int64_t>(s.cfg.world.episode_length);
+  if (!mid_episode) {
+    view.message(by + " at episode " + std::to_string(info.episodes) + ": wrote " +
+                 (s.dir / "checkpoint.safetensors").string() + " and " + (s.dir / "policy.safetensors").string() + resume);
+  } else {  // stopped mid-episode: the library wrote nothing
+    const std::string kept = info.checkpoint_episode < 0
+                                 ? std::string("there is no checkpoint yet: the run starts over from episode 0")
+                                 : "the checkpoint at episode " + std::to_string(info.checkpoint_episode) +
+                                       " is the run's last consistent state (the episodes after it are trained again)";
+    view.message(by + " during episode " + std::to_string(info.episodes) + ": the partial episode is not saved; " +
+                 kept + resume);
+  }
   return 128 + sig;
 }
 

@@ -12,6 +12,12 @@ usage: train_cli.py DENER CONFIG WORKDIR PHASE
            then --resume continues the rows; SIGTERM: exit 143
   eval_signal  SIGINT during the evaluation after training: exit 130 within seconds, the
            message to evaluate the run later, no eval.json
+  long_stop  SIGTERM during an episode that takes tens of seconds (big batch and networks, an
+           update round per transition): exit 143 within 5 s, the partial episode not saved, the
+           checkpoint before it kept; --resume continues from that checkpoint (and stops as fast)
+  restart  a directory interrupted before its first checkpoint (run.json, config.toml, rows, a
+           dead writer's temp file, no checkpoint): --resume and a new `dener train --out` both
+           start it over, to the rows of a fresh run
   tty      on a terminal the progress is one redrawn bar line
   learns   2,000 episodes of the config (a few seconds): the evaluation distance is clearly
            below the untrained policy's on the same seeds
@@ -294,6 +300,120 @@ def phase_eval_signal(dener, config, work):
     expect(not os.path.exists(os.path.join(d, "eval.json")), "eval.json after an interrupted evaluation")
 
 
+# Episodes 0..3 (4 worlds of 60 steps) store the 240 transitions learning needs and take about
+# 1.5 s; from then on every transition is an update round of 4096 rows through 2 x 128 units for
+# 4 agents (0.1 - 0.2 s each, 240 rounds per episode): episodes 4..7 took 37 s on this
+# machine's 2 cores, so an exit within 5 s of the signal shows that the stop landed inside the
+# episode, between update rounds, not at its end; the 5 s leave room for a loaded machine.
+LONG = ["--set", "world.episode_length=60", "--set", "train.n_worlds=4", "--set", "train.learning_starts=240",
+        "--set", "train.update_every=1", "--set", "train.batch_size=4096", "--set", "train.hidden=128",
+        "--set", "train.checkpoint_every=4", "--set", "train.replay_capacity=5000", "--set", "train.episodes=40",
+        "--set", "eval.episodes=0"]
+
+
+def signal_long_episode(dener, cmd, d, wait_for):
+    """Starts cmd, waits until wait_for() and 1.5 s more (inside the long episode), sends SIGTERM;
+    returns (rc, stderr, seconds from the signal to the exit)."""
+    print("$", " ".join(cmd), "&")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while not wait_for() and time.monotonic() - t0 < 60 and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(1.5)
+    if proc.poll() is not None:
+        sys.exit(f"FAIL: training ended before the signal: {proc.communicate()}")
+    t1 = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    try:
+        out, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        sys.exit("FAIL: no exit within 120 s of SIGTERM")
+    took = time.monotonic() - t1
+    print(f"  SIGTERM -> {proc.returncode} after {took:.2f} s\n{err[-800:]}")
+    return proc.returncode, err, took
+
+
+def phase_long_stop(dener, config, work):
+    d = os.path.join(work, "long_stop")
+    shutil.rmtree(d, ignore_errors=True)
+    ckpt = os.path.join(d, "checkpoint.safetensors")
+    rc, err, took = signal_long_episode(dener, [dener, "train", config] + LONG + ["--out", d],
+                                        d, lambda: os.path.exists(ckpt))
+    expect(rc == 143, f"exit status {rc} after SIGTERM, expected 143")
+    expect(took < 5, f"exit {took:.1f} s after SIGTERM: the stop waited for the episode's end")
+    expect("during episode 4: the partial episode is not saved" in err and "--resume" in err,
+           "no message on the stop mid-episode")
+    expect(checkpoint_counters(ckpt)[0] == 4, "the checkpoint before the long episode is not the one kept")
+    check_rows(rows_of(os.path.join(d, "metrics.csv")), 4, "metrics.csv after SIGTERM mid-episode")
+    expect(not os.path.exists(os.path.join(d, "policy.safetensors")), "a policy of the partial episode")
+    # --resume continues from episode 4: into the same long episode, which stops as fast.
+    header = os.path.join(d, "run.json")
+    before = os.path.getmtime(header)
+    rc, err, took = signal_long_episode(dener, [dener, "train", "--resume", "--out", d], d,
+                                        lambda: os.path.getmtime(header) != before)
+    expect("episodes 4 -> 40" in err, "the resumed run does not start from the checkpoint's episode 4")
+    expect(rc == 143 and took < 5, f"resumed run: exit {rc} {took:.1f} s after SIGTERM")
+    r = load_json(header)
+    expect([s["from_episode"] for s in r["resumes"]] == [4], f"run.json resumes {r['resumes']}")
+    expect(checkpoint_counters(ckpt)[0] == 4, "the checkpoint changed")
+
+
+def dead_pid():
+    for pid in range(4194000, 300000, -1):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return pid
+        except PermissionError:
+            pass
+    sys.exit("FAIL: no free pid")
+
+
+def interrupted_before_first_checkpoint(dener, config, d):
+    """What a kill -9 or a full disk during the first checkpoint leaves."""
+    shutil.rmtree(d, ignore_errors=True)
+    run(dener, ["train", config] + TINY + ["--set", "train.episodes=12", "--set", "eval.episodes=0", "--out", d])
+    for f in ("checkpoint.safetensors", "policy.safetensors"):
+        os.remove(os.path.join(d, f))
+    with open(os.path.join(d, f"checkpoint.safetensors.tmp.{dead_pid()}.0"), "wb") as f:
+        f.write(b"torn")
+    expect(len(rows_of(os.path.join(d, "metrics.csv"))) == 12, "rows of the interrupted run")
+
+
+def rows_without_time(path):
+    return [{k: v for k, v in r.items() if k != "elapsed_seconds"} for r in rows_of(path)]
+
+
+def phase_restart(dener, config, work):
+    ref = os.path.join(work, "restart_ref")
+    shutil.rmtree(ref, ignore_errors=True)
+    args = TINY + ["--set", "train.episodes=24", "--set", "eval.episodes=0"]
+    run(dener, ["train", config] + args + ["--out", ref])
+    fresh = rows_without_time(os.path.join(ref, "metrics.csv"))
+    d = os.path.join(work, "restart")
+    # --resume: from episode 0 with the recorded config (run.json, config.toml).
+    interrupted_before_first_checkpoint(dener, config, d)
+    p = run(dener, ["train", "--resume", "--out", d, "--episodes", "24"])
+    expect("has no checkpoint" in p.stderr and "starting it over from episode 0" in p.stderr, "no message on stderr")
+    expect(rows_without_time(os.path.join(d, "metrics.csv")) == fresh, "the restarted run differs from a fresh one")
+    expect(checkpoint_counters(os.path.join(d, "checkpoint.safetensors"))[0] == 24, "checkpoint episodes")
+    expect(not any(".tmp." in f for f in os.listdir(d)), f"a temp file stays: {os.listdir(d)}")
+    r = load_json(os.path.join(d, "run.json"))
+    expect([s["from_episode"] for s in r["resumes"]] == [0], f"run.json resumes {r['resumes']}")
+    # A new run into it: accepted, the old run.json kept inside the new one.
+    interrupted_before_first_checkpoint(dener, config, d)
+    p = run(dener, ["train", config] + args + ["--out", d])
+    expect("stopped before its first checkpoint" in p.stderr, "no message on stderr")
+    expect(rows_without_time(os.path.join(d, "metrics.csv")) == fresh, "the new run differs from a fresh one")
+    r = load_json(os.path.join(d, "run.json"))
+    expect(r["resumes"] == [] and r["restarted_from"]["config"]["train"]["episodes"] == 12,
+           "run.json does not keep the restarted run's record")
+    # With its checkpoint, the directory is a run again: a new run is refused.
+    p = run(dener, ["train", config, "--out", d], rc=2)
+    expect("already holds a run" in p.stderr, "a run with a checkpoint was replaced")
+
+
 def phase_tty(dener, config, work):
     import pty
     d = os.path.join(work, "tty")
@@ -347,6 +467,7 @@ def main():
     os.makedirs(work, exist_ok=True)
     {"run": phase_run, "resume": phase_resume, "eval": phase_eval, "corrupt": phase_corrupt,
      "signal": phase_signal, "eval_signal": phase_eval_signal, "tty": phase_tty,
+     "long_stop": phase_long_stop, "restart": phase_restart,
      "learns": phase_learns}[phase](dener, config, work)
     print("OK")
 
