@@ -111,6 +111,51 @@ def test_sigint_during_train_stops_cleanly_and_keeps_the_checkpoint(tmp_path):
     assert p.env_steps == p.episodes * 10
 
 
+# Episodes 0..3 (4 worlds of 25 steps) store the 100 transitions learning needs; then every
+# transition is an update round of 4096 rows through 2 x 256 units (100 rounds per episode):
+# episodes 4..7 take about 30 s on 2 cores, so a KeyboardInterrupt within 5 s of SIGINT shows
+# that the library polled for it inside the episode.
+LONG_CHILD = r"""
+import sys, dener
+t = dener.Trainer(dener.WorldConfig(n_pursuers=2, n_obstacles=1, episode_length=25),
+                  hidden=256, batch_size=4096, replay_capacity=5000, learning_starts=100, update_every=1,
+                  n_worlds=4, n_threads=1)
+t.train(4, checkpoint=sys.argv[1])
+print("training", flush=True)
+try:
+    t.train(10**12, checkpoint=sys.argv[1])
+except KeyboardInterrupt:
+    print("interrupted", t.progress().episodes, t.progress().env_steps, flush=True)
+    raise
+"""
+
+
+def test_sigint_during_a_long_episode_stops_within_seconds_and_keeps_the_previous_checkpoint(tmp_path):
+    import time
+    ckpt = tmp_path / "long.safetensors"
+    child = subprocess.Popen([sys.executable, "-c", LONG_CHILD, str(ckpt)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ)
+    try:
+        line = child.stdout.readline()
+        if line.strip() != "training":
+            child.kill()
+            pytest.fail("the child did not start training: %r %s" % (line, child.communicate()[1]))
+        time.sleep(1.5)  # inside episode 4's batch, which takes far longer than the 5 s below
+        t0 = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+        took = time.monotonic() - t0
+    finally:
+        child.kill()
+    assert child.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err
+    assert "Exception ignored" not in err
+    assert took < 5, "KeyboardInterrupt %.1f s after SIGINT: the stop waited for the episode's end" % took
+    _, episodes, env_steps = [ln for ln in out.splitlines() if ln.startswith("interrupted")][0].split()
+    assert episodes == "4" and int(env_steps) < 200, out  # stopped inside episodes 4..7
+    # Mid-episode no checkpoint can be written: the one of episode 4 stays.
+    assert dener.Trainer.load(ckpt).progress().episodes == 4
+
+
 def test_resume_from_a_checkpoint_is_bit_identical(tmp_path):
     a = tiny()
     a.train(4)

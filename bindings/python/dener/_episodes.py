@@ -6,11 +6,19 @@ from . import _records as R
 from ._sigint import SigintFlag
 
 
-def call_with_episodes(c_call, callback):
+def call_with_episodes(c_call, callback, trainer):
     """Runs c_call(c_callback). `callback` (may be None) gets one dener.EpisodeMetrics record per
-    finished episode; a true return stops training. Returns (the first exception the callback
-    raised or None, whether Ctrl-C came); the caller raises them once its own cleanup is done."""
+    finished episode; a true return stops training. `trainer` (the dener_trainer* trained) gets
+    a stop callback for the call (dener_trainer_stop_callback_set), polled by the library between
+    vector steps and update rounds: it lets Python run its SIGINT handler, so Ctrl-C stops
+    training within about a second even inside a long episode. Returns (the first exception the
+    callback raised or None, whether Ctrl-C came); the caller raises them once its own cleanup
+    is done."""
     raised = []
+
+    def on_poll(user):
+        # Python runs the SIGINT handler (which sets sigint.caught) when the library calls back.
+        return 1 if raised or sigint.caught else 0
 
     def on_episode(metrics_p, user):
         try:
@@ -24,8 +32,14 @@ def call_with_episodes(c_call, callback):
             return 1
 
     c_callback = _lib.EPISODE_CALLBACK(on_episode)  # kept alive for the whole call
+    c_poll = _lib.STOP_CALLBACK(on_poll)
+    lib = _lib.dener_lib()
     with SigintFlag() as sigint:
-        c_call(c_callback)
+        lib.dener_trainer_stop_callback_set(trainer, c_poll, None)
+        try:
+            c_call(c_callback)
+        finally:
+            lib.dener_trainer_stop_callback_set(trainer, _lib.STOP_CALLBACK(), None)
     return (raised[0] if raised else None), sigint.caught
 
 

@@ -18,7 +18,10 @@ episode (its row is in metrics.csv already; metrics.elapsed_seconds is the run's
 value stops training after that step's episodes, and the library still writes the final
 checkpoint and the policy (info().stopped is then True). An exception raised by the callback
 stops training the same way and is raised again after the C call; Ctrl-C too
-(KeyboardInterrupt), so an interrupted run can always be continued with Run.open.
+(KeyboardInterrupt, within about a second: the library polls for it between vector steps and
+update rounds), so an interrupted run can always be continued with Run.open. Ctrl-C mid-episode
+(its end over 0.5 s away) writes no checkpoint or policy: the newest checkpoint is the run's
+last consistent state, and Run.open continues from it (without one, from episode 0).
 """
 import collections
 import ctypes as C
@@ -108,7 +111,8 @@ class Run(OwnedHandle):
         episodes), then write the final checkpoint and the policy. Returns info()."""
         until = 0 if until is None else _integer(until, "until", 1, 2**63 - 1)
         raised, caught = call_with_episodes(
-            lambda c_callback: self._lib.dener_run_train(self.handle, until, c_callback, None), callback)
+            lambda c_callback: self._lib.dener_run_train(self.handle, until, c_callback, None), callback,
+            self._trainer)
         if raised:
             raise raised
         if caught:

@@ -7,12 +7,15 @@ has been reported (the C ABI's rule: all worlds end their episodes together).
 Exceptions never unwind through C: an exception raised by the callback is caught, training is
 asked to stop, and the exception is raised again after the C call has returned. Ctrl-C is the
 same: while train() runs in the main thread, SIGINT only sets a flag (so no KeyboardInterrupt
-can fire inside the ctypes callback); the trainer stops after the current episode, and
-KeyboardInterrupt is raised once train has returned. A C call cannot be interrupted from
-Python, so Ctrl-C takes effect at the next episode end. If train() was given a `checkpoint`
-path, the checkpoint is written after the C call returns, whether training ended, was stopped
-by the callback, by Ctrl-C or by an exception, so an interrupted run can be resumed with
-Trainer.load.
+can fire inside the ctypes callback), the library polls that flag between vector steps and
+update rounds (dener_trainer_stop_callback_set), and KeyboardInterrupt is raised once train has
+returned: within about a second, however long an episode is. The trainer stops at the episode
+end if that is near (under 0.5 s away), else at once, paused mid-episode: train() again
+continues the episode exactly, but no checkpoint can be saved until it ends. If train() was
+given a `checkpoint` path, the checkpoint is written after the C call returns, whether training
+ended, was stopped by the callback, by Ctrl-C or by an exception, so an interrupted run can be
+resumed with Trainer.load; after Ctrl-C mid-episode the previous checkpoint file stays as it
+was instead.
 """
 import ctypes as C
 import weakref
@@ -81,10 +84,16 @@ class Trainer(OwnedHandle):
             raise InvalidArgument("episodes = %r must be an integer > 0" % (episodes,))
         before = self.progress().episodes
         raised, caught = call_with_episodes(
-            lambda c_callback: self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None), callback)
+            lambda c_callback: self._lib.dener_trainer_train(self.handle, int(episodes), c_callback, None), callback,
+            self.handle)
         if checkpoint is not None:
             try:
                 self.save(checkpoint, include_replay=include_replay)
+            except StateError:
+                # Ctrl-C mid-episode pauses the trainer there (dener_trainer_stop_callback_set),
+                # where no checkpoint can be written: the previous checkpoint file stays.
+                if not caught:
+                    raise
             except BaseException as e:
                 # A failed save is reported; what stopped training stays attached to it.
                 if raised:
