@@ -20,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "dener/dener.h"
 
@@ -648,6 +649,56 @@ static void test_destroy_null(void) {
   dener_policy_destroy(NULL);
 }
 
+/* dener_trainer_stop_callback_set: the n-th poll asks to stop. Each poll busy-waits 100 ms of
+ * CPU time, longer than the 0.05 s between polls, so every check polls and the episode's pace
+ * looks slow (its end over 0.5 s away): a stop mid-episode pauses there. */
+typedef struct {
+  int calls, stop_at;
+} stop_state;
+
+static int32_t stop_at_call(void* user) {
+  stop_state* s = (stop_state*)user;
+  const clock_t end = clock() + (clock_t)(CLOCKS_PER_SEC / 10);
+  while (clock() < end) {
+  }
+  return ++s->calls >= s->stop_at ? 1 : 0;
+}
+
+static void test_trainer_stop_callback(void) {
+  dener_world_config w = tiny_world();
+  dener_trainer_config tc = tiny_trainer();
+  dener_trainer* t = NULL;
+  stop_state s = {0, 1};
+  int64_t episodes = -1, steps = -1;
+  char ckpt[4096];
+  scratch_path(ckpt, sizeof ckpt, "test_trainer_c_paused.safetensors");
+  remove(ckpt);
+  CHECK_ERROR(dener_trainer_stop_callback_set(NULL, stop_at_call, &s), DENER_ERR_NULL_POINTER, "trainer");
+  if (!CHECK_OK(dener_trainer_create(&w, &tc, &t))) return;
+  /* The first check is at an episode boundary: nothing runs. */
+  CHECK_OK(dener_trainer_stop_callback_set(t, stop_at_call, &s));
+  CHECK_OK(dener_trainer_train(t, 4, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &episodes, &steps, NULL));
+  CHECK(episodes == 0 && steps == 0 && s.calls == 1);
+  /* The third check is at the start of step 2 of 10: training pauses mid-episode. */
+  s.calls = 0;
+  s.stop_at = 3;
+  CHECK_OK(dener_trainer_train(t, 4, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &episodes, &steps, NULL));
+  CHECK(episodes == 0 && steps == 2 && s.calls == 3);
+  CHECK_ERROR(dener_trainer_save(t, ckpt, 1), DENER_ERR_STATE, "mid-episode");
+  CHECK(!file_exists(ckpt));
+  CHECK_OK(dener_trainer_export_policy(t, g_policy));
+  /* Cleared, training goes on from the paused step; whole episodes can be saved again. */
+  CHECK_OK(dener_trainer_stop_callback_set(t, NULL, NULL));
+  CHECK_OK(dener_trainer_train(t, 1, NULL, NULL));
+  CHECK_OK(dener_trainer_progress_get(t, &episodes, &steps, NULL));
+  CHECK(episodes == 1 && steps == 10);
+  CHECK_OK(dener_trainer_save(t, ckpt, 1));
+  dener_trainer_destroy(t);
+  remove(ckpt);
+}
+
 int main(int argc, char** argv) {
   dener_trainer* t;
   if (argc > 1) g_dir = argv[1];
@@ -670,6 +721,7 @@ int main(int argc, char** argv) {
     test_policy_overflowing_act();
     test_policy_calls();
   }
+  test_trainer_stop_callback();
   test_destroy_null();
   remove(g_checkpoint);
   remove(g_policy);
