@@ -123,7 +123,7 @@ if(Python3_Interpreter_FOUND)
   set(train_work ${CMAKE_CURRENT_BINARY_DIR}/train_cli)
   # learns trains 2,000 episodes (a few seconds in Release): it checks learning, not memory
   # safety, and takes minutes under the sanitizers, so those builds leave it out.
-  set(train_phases run resume eval corrupt signal eval_signal tty long_stop restart)
+  set(train_phases run resume eval corrupt signal eval_signal tty long_stop restart second_signal)
   if(NOT DENER_SANITIZE)
     list(APPEND train_phases learns)
   endif()

@@ -15,6 +15,9 @@ usage: train_cli.py DENER CONFIG WORKDIR PHASE
   long_stop  SIGTERM during an episode that takes tens of seconds (big batch and networks, an
            update round per transition): exit 143 within 5 s, the partial episode not saved, the
            checkpoint before it kept; --resume continues from that checkpoint (and stops as fast)
+  second_signal  a second SIGINT while the final checkpoint (a few hundred MB of replay) is
+           being written: the program dies at once, the previous checkpoint stays whole and
+           loads, and the next session removes the temp file
   restart  a directory interrupted before its first checkpoint (run.json, config.toml, rows, a
            dead writer's temp file, no checkpoint): --resume and a new `dener train --out` both
            start it over, to the rows of a fresh run
@@ -359,6 +362,50 @@ def phase_long_stop(dener, config, work):
     expect(checkpoint_counters(ckpt)[0] == 4, "the checkpoint changed")
 
 
+def phase_second_signal(dener, config, work):
+    d = os.path.join(work, "second_signal")
+    shutil.rmtree(d, ignore_errors=True)
+    ckpt = os.path.join(d, "checkpoint.safetensors")
+    # 1024 worlds, no update round: 25,600 transitions (about 19 MB of replay) per 1024 episodes.
+    # A first session leaves the checkpoint of episode 4096; the second writes no checkpoint
+    # until the final one (checkpoint_every = 0), so the only checkpoint temp file that appears
+    # after the first signal is the final save's. (Two signals sent while the process sits in
+    # an fsync would merge into one: the second is sent once the final save has begun.)
+    big = ["--set", "train.n_worlds=1024", "--set", "train.learning_starts=2000000",
+           "--set", "train.replay_capacity=2000000", "--set", "eval.episodes=0"]
+    run(dener, ["train", config] + big + ["--set", "train.episodes=4096", "--set", "train.checkpoint_every=0",
+                                          "--out", d])
+    cmd = [dener, "train", "--resume", "--out", d, "--episodes", "1000000"]
+    print("$", " ".join(cmd), "&")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    expect(proc.poll() is None, "training ended before the signal")
+    expect(not any(f.startswith("checkpoint.safetensors.tmp.") for f in os.listdir(d)), "a checkpoint before the stop")
+    proc.send_signal(signal.SIGINT)
+    temp = None
+    t1 = time.monotonic()
+    while temp is None and proc.poll() is None and time.monotonic() - t1 < 60:
+        temp = next((f for f in os.listdir(d) if f.startswith("checkpoint.safetensors.tmp.")), None)
+        time.sleep(0.002)
+    if temp is None:
+        proc.communicate(timeout=60)
+        sys.exit("FAIL: the final checkpoint was written before its temp file was seen")
+    t2 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    took = time.monotonic() - t2
+    print(f"  second SIGINT during the final save ({temp}) -> {proc.returncode} after {took:.2f} s")
+    expect(proc.returncode == -signal.SIGINT, f"exit {proc.returncode}: not ended by the second SIGINT")
+    expect(took < 2, f"{took:.1f} s after the second SIGINT")
+    expect(checkpoint_counters(ckpt)[0] == 4096, "the previous checkpoint was replaced")
+    expect(os.path.exists(os.path.join(d, temp)), "the temp file of the interrupted save is gone already")
+    # The previous checkpoint loads, and the next session removes the dead writer's temp file.
+    p = run(dener, ["train", "--resume", "--out", d, "--episodes", "4096"])
+    expect("nothing to train" in p.stderr, "the run is not at the previous checkpoint's episode 4096")
+    expect(not any(".tmp." in f for f in os.listdir(d)), f"a temp file stays: {os.listdir(d)}")
+    shutil.rmtree(d, ignore_errors=True)
+
+
 def dead_pid():
     for pid in range(4194000, 300000, -1):
         try:
@@ -467,7 +514,7 @@ def main():
     os.makedirs(work, exist_ok=True)
     {"run": phase_run, "resume": phase_resume, "eval": phase_eval, "corrupt": phase_corrupt,
      "signal": phase_signal, "eval_signal": phase_eval_signal, "tty": phase_tty,
-     "long_stop": phase_long_stop, "restart": phase_restart,
+     "long_stop": phase_long_stop, "restart": phase_restart, "second_signal": phase_second_signal,
      "learns": phase_learns}[phase](dener, config, work)
     print("OK")
 
