@@ -17,8 +17,13 @@ def call_with_episodes(c_call, callback, trainer):
     raised = []
 
     def on_poll(user):
-        # Python runs the SIGINT handler (which sets sigint.caught) when the library calls back.
-        return 1 if raised or sigint.caught else 0
+        # Python runs the SIGINT handler (which sets sigint.caught) when the library calls back;
+        # a program's own handler may raise here instead, which must not reach ctypes either.
+        try:
+            return 1 if raised or sigint.caught else 0
+        except BaseException as e:  # noqa: B902 - KeyboardInterrupt and SystemExit too
+            raised.append(e)
+            return 1
 
     def on_episode(metrics_p, user):
         try:
