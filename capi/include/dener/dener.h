@@ -686,7 +686,8 @@ typedef int32_t (*dener_stop_callback)(void* user);
  *    episodes x episode_length in dener_trainer_progress_get); dener_trainer_export_policy
  *    works. dener_run_train writes no checkpoint or policy then.
  * Each training call polls anew (a callback that keeps returning non-zero stops every call at
- * once). Errors: only a NULL trainer. */
+ * once). dener_run_train does not poll while it writes a checkpoint: a stop asked for then
+ * takes effect once the file is complete. Errors: only a NULL trainer. */
 DENER_API dener_status dener_trainer_stop_callback_set(dener_trainer* trainer, dener_stop_callback callback,
                                                        void* user);
 
