@@ -366,19 +366,27 @@ def phase_second_signal(dener, config, work):
     d = os.path.join(work, "second_signal")
     shutil.rmtree(d, ignore_errors=True)
     ckpt = os.path.join(d, "checkpoint.safetensors")
-    # 1024 worlds, no update round: 25,600 transitions (about 19 MB of replay) per 1024 episodes.
-    # A first session leaves the checkpoint of episode 4096; the second writes no checkpoint
-    # until the final one (checkpoint_every = 0), so the only checkpoint temp file that appears
-    # after the first signal is the final save's. (Two signals sent while the process sits in
-    # an fsync would merge into one: the second is sent once the final save has begun.)
-    big = ["--set", "train.n_worlds=1024", "--set", "train.learning_starts=2000000",
+    # 256 worlds, no update round: 6,400 transitions (about 5 MB of replay) per 256 episodes,
+    # whose end is always near (tens of ms), so the stop is at an episode's end and writes the
+    # final checkpoint. A first session leaves the checkpoint of episode 4096; the second writes
+    # no checkpoint until the final one (checkpoint_every = 0), so the only checkpoint temp file
+    # that appears after the first signal is the final save's. (Two signals sent while the
+    # process sits in an fsync would merge into one: the second is sent once that save began.)
+    big = ["--set", "train.n_worlds=256", "--set", "train.learning_starts=2000000",
            "--set", "train.replay_capacity=2000000", "--set", "eval.episodes=0"]
     run(dener, ["train", config] + big + ["--set", "train.episodes=4096", "--set", "train.checkpoint_every=0",
                                           "--out", d])
     cmd = [dener, "train", "--resume", "--out", d, "--episodes", "1000000"]
     print("$", " ".join(cmd), "&")
+    run_json = os.path.join(d, "run.json")
+    before = os.path.getmtime(run_json)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)
+    # Training has begun once the session rewrote run.json (loading the checkpoint comes before,
+    # and a signal then ends the program at once: nothing is written yet).
+    t0 = time.monotonic()
+    while os.path.getmtime(run_json) == before and proc.poll() is None and time.monotonic() - t0 < 60:
+        time.sleep(0.01)
+    time.sleep(1.0)
     expect(proc.poll() is None, "training ended before the signal")
     expect(not any(f.startswith("checkpoint.safetensors.tmp.") for f in os.listdir(d)), "a checkpoint before the stop")
     proc.send_signal(signal.SIGINT)
@@ -388,8 +396,8 @@ def phase_second_signal(dener, config, work):
         temp = next((f for f in os.listdir(d) if f.startswith("checkpoint.safetensors.tmp.")), None)
         time.sleep(0.002)
     if temp is None:
-        proc.communicate(timeout=60)
-        sys.exit("FAIL: the final checkpoint was written before its temp file was seen")
+        _, err = proc.communicate(timeout=60)
+        sys.exit(f"FAIL: no final checkpoint write was seen (exit {proc.returncode}): {err[-400:]}")
     t2 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)
