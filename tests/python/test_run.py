@@ -5,6 +5,7 @@ import csv
 import dataclasses
 import json
 import os
+import shutil
 import signal
 
 import pytest
@@ -85,6 +86,38 @@ def test_a_stopped_and_continued_run_equals_a_straight_one(tmp_path):
         assert read(stopped, f) == read(straight, f), f
     assert rows(stopped) == rows(straight)
     assert json.loads(read(stopped, "run.json"))["resumes"][0]["session"] == 2
+
+
+def interrupted_before_first_checkpoint(d):
+    """What a kill -9 or a full disk during the first checkpoint leaves: run.json, config.toml,
+    metrics.csv rows and the dead writer's temp file (pid 2147483647 is past any pid_max)."""
+    shutil.rmtree(d, ignore_errors=True)
+    with new_run(d) as run:
+        run.train(callback=lambda m: m.episode == 3)
+    for f in ("checkpoint.safetensors", "policy.safetensors"):
+        os.remove(os.path.join(d, f))
+    with open(os.path.join(d, "checkpoint.safetensors.tmp.2147483647.0"), "wb") as f:
+        f.write(b"torn")
+
+
+def test_a_run_interrupted_before_its_first_checkpoint_restarts_by_open_or_create(tmp_path):
+    straight, d = str(tmp_path / "straight"), str(tmp_path / "run")
+    with new_run(straight) as run:
+        run.train()
+    interrupted_before_first_checkpoint(d)
+    with dener.Run.open(d) as run:  # from episode 0, with the configs run.json records
+        assert run.info().start_episode == 0 and run.info().checkpoint_episode == -1
+        run.train()
+    for f in ("checkpoint.safetensors", "policy.safetensors"):
+        assert read(d, f) == read(straight, f), f
+    assert rows(d) == rows(straight)
+    assert not any(".tmp." in f for f in os.listdir(d))
+    assert [r["from_episode"] for r in json.loads(read(d, "run.json"))["resumes"]] == [0]
+    interrupted_before_first_checkpoint(d)
+    with new_run(d) as run:  # a new run there
+        run.train()
+    assert rows(d) == rows(straight)
+    assert json.loads(read(d, "run.json"))["restarted_from"]["by"] == "pytest"
 
 
 def test_open_with_more_episodes_and_a_torn_row(tmp_path):
