@@ -120,6 +120,53 @@ def test_a_run_interrupted_before_its_first_checkpoint_restarts_by_open_or_creat
     assert json.loads(read(d, "run.json"))["restarted_from"]["by"] == "pytest"
 
 
+# Episodes 0..3 (4 worlds of 25 steps) fill the 100 transitions learning needs; then every
+# transition is an update round of 4096 rows through 2 x 256 units: episodes 4..7 take about
+# 30 s on 2 cores, so KeyboardInterrupt within 5 s of SIGINT means the stop came mid-episode.
+LONG_RUN_CHILD = r"""
+import sys, dener
+run = dener.Run.create(sys.argv[1], dener.WorldConfig(n_pursuers=2, n_obstacles=1, episode_length=25),
+                       dict(hidden=256, batch_size=4096, replay_capacity=5000, learning_starts=100, update_every=1,
+                            n_worlds=4, n_threads=1), dict(episodes=40, checkpoint_every=4, eval_episodes=0))
+def cb(m):
+    if m.episode == 3:
+        print("training", flush=True)
+try:
+    run.train(callback=cb)
+except KeyboardInterrupt:
+    i = run.info()
+    print("interrupted", i.episodes, i.checkpoint_episode, int(i.stopped), flush=True)
+    raise
+"""
+
+
+def test_ctrl_c_during_a_long_episode_stops_within_seconds_and_open_continues(tmp_path):
+    import subprocess
+    import sys
+    import time
+    d = str(tmp_path / "long")
+    child = subprocess.Popen([sys.executable, "-c", LONG_RUN_CHILD, d], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ)
+    try:
+        line = child.stdout.readline()
+        if line.strip() != "training":
+            child.kill()
+            pytest.fail("the child did not start training: %r %s" % (line, child.communicate()[1]))
+        time.sleep(1.5)
+        t0 = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+        took = time.monotonic() - t0
+    finally:
+        child.kill()
+    assert child.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err
+    assert took < 5, "KeyboardInterrupt %.1f s after SIGINT" % took
+    assert [ln for ln in out.splitlines() if ln.startswith("interrupted")] == ["interrupted 4 4 1"], out
+    assert not os.path.exists(os.path.join(d, "policy.safetensors"))  # nothing of the partial episode
+    with dener.Run.open(d) as run:
+        assert run.info().start_episode == 4
+
+
 def test_open_with_more_episodes_and_a_torn_row(tmp_path):
     d = str(tmp_path / "run")
     with new_run(d, episodes=8) as run:
