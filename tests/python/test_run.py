@@ -5,6 +5,7 @@ import csv
 import dataclasses
 import json
 import os
+import shutil
 import signal
 
 import pytest
@@ -85,6 +86,85 @@ def test_a_stopped_and_continued_run_equals_a_straight_one(tmp_path):
         assert read(stopped, f) == read(straight, f), f
     assert rows(stopped) == rows(straight)
     assert json.loads(read(stopped, "run.json"))["resumes"][0]["session"] == 2
+
+
+def interrupted_before_first_checkpoint(d):
+    """What a kill -9 or a full disk during the first checkpoint leaves: run.json, config.toml,
+    metrics.csv rows and the dead writer's temp file (pid 2147483647 is past any pid_max)."""
+    shutil.rmtree(d, ignore_errors=True)
+    with new_run(d) as run:
+        run.train(callback=lambda m: m.episode == 3)
+    for f in ("checkpoint.safetensors", "policy.safetensors"):
+        os.remove(os.path.join(d, f))
+    with open(os.path.join(d, "checkpoint.safetensors.tmp.2147483647.0"), "wb") as f:
+        f.write(b"torn")
+
+
+def test_a_run_interrupted_before_its_first_checkpoint_restarts_by_open_or_create(tmp_path):
+    straight, d = str(tmp_path / "straight"), str(tmp_path / "run")
+    with new_run(straight) as run:
+        run.train()
+    interrupted_before_first_checkpoint(d)
+    with dener.Run.open(d) as run:  # from episode 0, with the configs run.json records
+        assert run.info().start_episode == 0 and run.info().checkpoint_episode == -1
+        run.train()
+    for f in ("checkpoint.safetensors", "policy.safetensors"):
+        assert read(d, f) == read(straight, f), f
+    assert rows(d) == rows(straight)
+    assert not any(".tmp." in f for f in os.listdir(d))
+    assert [r["from_episode"] for r in json.loads(read(d, "run.json"))["resumes"]] == [0]
+    interrupted_before_first_checkpoint(d)
+    with new_run(d) as run:  # a new run there
+        run.train()
+    assert rows(d) == rows(straight)
+    assert json.loads(read(d, "run.json"))["restarted_from"]["by"] == "pytest"
+
+
+# Episodes 0..3 (4 worlds of 25 steps) fill the 100 transitions learning needs; then every
+# transition is an update round of 4096 rows through 2 x 256 units: episodes 4..7 take about
+# 30 s on 2 cores, so KeyboardInterrupt within 5 s of SIGINT means the stop came mid-episode.
+LONG_RUN_CHILD = r"""
+import sys, dener
+run = dener.Run.create(sys.argv[1], dener.WorldConfig(n_pursuers=2, n_obstacles=1, episode_length=25),
+                       dict(hidden=256, batch_size=4096, replay_capacity=5000, learning_starts=100, update_every=1,
+                            n_worlds=4, n_threads=1), dict(episodes=40, checkpoint_every=4, eval_episodes=0))
+def cb(m):
+    if m.episode == 3:
+        print("training", flush=True)
+try:
+    run.train(callback=cb)
+except KeyboardInterrupt:
+    i = run.info()
+    print("interrupted", i.episodes, i.checkpoint_episode, int(i.stopped), flush=True)
+    raise
+"""
+
+
+def test_ctrl_c_during_a_long_episode_stops_within_seconds_and_open_continues(tmp_path):
+    import subprocess
+    import sys
+    import time
+    d = str(tmp_path / "long")
+    child = subprocess.Popen([sys.executable, "-c", LONG_RUN_CHILD, d], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ)
+    try:
+        line = child.stdout.readline()
+        if line.strip() != "training":
+            child.kill()
+            pytest.fail("the child did not start training: %r %s" % (line, child.communicate()[1]))
+        time.sleep(1.5)
+        t0 = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+        took = time.monotonic() - t0
+    finally:
+        child.kill()
+    assert child.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err
+    assert took < 5, "KeyboardInterrupt %.1f s after SIGINT" % took
+    assert [ln for ln in out.splitlines() if ln.startswith("interrupted")] == ["interrupted 4 4 1"], out
+    assert not os.path.exists(os.path.join(d, "policy.safetensors"))  # nothing of the partial episode
+    with dener.Run.open(d) as run:
+        assert run.info().start_episode == 4
 
 
 def test_open_with_more_episodes_and_a_torn_row(tmp_path):
