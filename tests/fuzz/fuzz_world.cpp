@@ -7,11 +7,8 @@
 // input stays fast; the ranges beyond are the validators' business, not the physics'.
 // Asserts: when a call returns DENER_OK, every observation, reward, reward term, state value
 // and metric it produced is finite.
-//
-// Issues the lead is fixing (issue 12) are kept out unless DENER_FUZZ_KNOWN=1: reward weights
-// and bound_cap are limited to |w| <= 1e100, and dener_world_state_set positions to |x| <= 1e9
-// (unbounded weights and +-1e308 positions overflow the reward; known).
-#include <cstdlib>
+// Reward weights, bound_cap and injected states are not limited here: the world's own bounds
+// (core/config.hpp: weights 1e6, states 1e150) must refuse whatever would overflow.
 #include <vector>
 
 #include "fuzz_common.hpp"
@@ -19,19 +16,6 @@
 using namespace dener_fuzz;
 
 namespace {
-
-bool known_issues_on() {
-  static const bool on = [] {
-    const char* v = std::getenv("DENER_FUZZ_KNOWN");
-    return v != nullptr && v[0] == '1';
-  }();
-  return on;
-}
-
-double limit(double v, double bound) {
-  if (known_issues_on() || !std::isfinite(v)) return v;
-  return v > bound ? bound : v < -bound ? -bound : v;
-}
 
 // A double field: mostly near its default, sometimes any bit pattern.
 double field(Input& in, double def) {
@@ -84,13 +68,13 @@ dener_world_config make_config(Input& in) {
   c.knn_k = pick(in, c.knn_k, 0, 40);
   c.hops = pick(in, c.hops, 0, 4);
   c.np_semantics = enum_field(in, c.np_semantics, 2);
-  for (double& w : c.np_weights) w = limit(field(in, w), 1e100);
+  for (double& w : c.np_weights) w = field(in, w);
   c.bound_form = enum_field(in, c.bound_form, 2);
-  c.bound_cap = limit(field(in, c.bound_cap), 1e100);
-  c.w_collision = limit(field(in, c.w_collision), 1e100);
-  c.w_capture = limit(field(in, c.w_capture), 1e100);
+  c.bound_cap = field(in, c.bound_cap);
+  c.w_collision = field(in, c.w_collision);
+  c.w_capture = field(in, c.w_capture);
   c.capture_mode = enum_field(in, c.capture_mode, 2);
-  c.w_distance = limit(field(in, c.w_distance), 1e100);
+  c.w_distance = field(in, c.w_distance);
   return c;
 }
 
@@ -116,9 +100,9 @@ void world_ops(dener_world* w, const dener_world_info& info, Input& in) {
         break;
       case 2: {
         const bool set_obstacles = in.flag();
-        for (double& x : pos) x = limit(in.finite_double(2.0), 1e9);
+        for (double& x : pos) x = in.finite_double(2.0);
         for (double& x : vel) x = in.finite_double(1.0);
-        for (double& x : opos) x = limit(in.finite_double(2.0), 1e9);
+        for (double& x : opos) x = in.finite_double(2.0);
         (void)dener_world_state_set(w, pos.data(), pos.size(), vel.data(), vel.size(),
                                     set_obstacles ? opos.data() : nullptr, opos.size());
         break;
