@@ -157,10 +157,6 @@ DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const ch
   return guard(__func__, [&] {
     const learn::Trainer& t = trainer_of(trainer);
     require_path(path);
-    if (t.mid_episode())
-      dener::core::fail(dener::core::Errc::state,
-                        "the trainer is paused mid-episode (its stop callback stopped it there) and a checkpoint holds "
-                        "whole episodes only: train on to the episode's end, or keep the previous checkpoint");
     learn::save_checkpoint(t, path, include_replay != 0);
   });
 }

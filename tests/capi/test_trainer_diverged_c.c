@@ -4,7 +4,8 @@
  *
  * The checkpoint tests/fuzz/regressions/fuzz_checkpoint_load/diverging_huge_parameters.safetensors
  * has finite parameters and Adam moments up to 1e37: it loads, and its first update rounds
- * overflow into NaN actor weights. After that no call may hand out a NaN as DENER_OK or write a
+ * overflow into NaN actor weights. dener_trainer_train stops with DENER_ERR_STATE ("training
+ * diverged"). After that no call may hand out a NaN as DENER_OK or write a
  * file the library refuses to load: dener_trainer_act is DENER_ERR_STATE (actions unwritten),
  * dener_trainer_save and dener_trainer_export_policy are DENER_ERR_STATE and write nothing.
  *
@@ -48,8 +49,8 @@ int main(int argc, char** argv) {
   remove(policy);
 
   if (!CHECK_OK(dener_trainer_load(argv[1], &t))) return 1;
-  /* Training stops once the diverged actors act; how it says so is the trainer's business. */
-  CHECK(dener_trainer_train(t, 2, NULL, NULL) != DENER_OK);
+  /* Training stops once the diverged actors act, as the trainer's state (not a bad action). */
+  CHECK_ERROR(dener_trainer_train(t, 2, NULL, NULL), DENER_ERR_STATE, "training diverged");
 
   wc.struct_size = sizeof wc;
   tc.struct_size = sizeof tc;
@@ -67,9 +68,9 @@ int main(int argc, char** argv) {
     CHECK_ERROR(dener_trainer_act(t, obs, n_obs, u, 2 * (size_t)info.n_agents, explore), DENER_ERR_STATE, "agent");
     for (i = 0; i < 2 * (size_t)info.n_agents; ++i) CHECK(u[i] == 7.0);
   }
-  CHECK_ERROR(dener_trainer_save(t, saved, 1), DENER_ERR_STATE, "actor.0.w0");
+  CHECK_ERROR(dener_trainer_save(t, saved, 1), DENER_ERR_STATE, "training diverged");
   CHECK(!file_exists(saved));
-  CHECK_ERROR(dener_trainer_save(t, saved, 0), DENER_ERR_STATE, "actor.0.w0");
+  CHECK_ERROR(dener_trainer_save(t, saved, 0), DENER_ERR_STATE, "training diverged");
   CHECK(!file_exists(saved));
   CHECK_ERROR(dener_trainer_export_policy(t, policy), DENER_ERR_STATE, "actor.0.w0");
   CHECK(!file_exists(policy));

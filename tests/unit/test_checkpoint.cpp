@@ -535,10 +535,14 @@ TEST(CheckpointFile, ATrainerWhoseTrainingDivergedIsNotSaved) {
   const std::string huge_path = dir.file("huge.safetensors");
   p.write(huge_path);
   auto loaded = load_checkpoint(huge_path);  // finite: it loads
+  // The diverged actors' NaN actions stop training as the trainer's state; it keeps its NaN
+  // parameters.
   try {
     loaded->train(4, nullptr);
-  } catch (const Error&) {
-    // The diverged actors' NaN actions stop training; the trainer keeps its NaN parameters.
+    ADD_FAILURE() << "training on from 1e37 moments did not diverge: the test input no longer tests anything";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), Errc::state) << e.what();
+    EXPECT_NE(std::string(e.what()).find("training diverged"), std::string::npos) << e.what();
   }
   for (const std::string& out : {dir.file("again.safetensors"), dir.file("policy.safetensors")}) {
     const bool is_policy = out == dir.file("policy.safetensors");

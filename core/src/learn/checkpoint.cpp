@@ -229,6 +229,13 @@ void read_worlds(const TensorReader& r, VecEnv& env, const WorldConfig& wc, cons
 }  // namespace
 
 void save_checkpoint(const Trainer& t, const std::string& path, bool include_replay) {
+  // A checkpoint holds whole episodes of a trainer that can train on; nothing is written else.
+  if (t.diverged())
+    fail(Errc::state, "training diverged (an actor gave a non-finite action): the trainer's parameters are no longer "
+                      "finite and a checkpoint of them would not load; nothing was written");
+  if (t.mid_episode())
+    fail(Errc::state, "the trainer is paused mid-episode (its stop callback stopped it there) and a checkpoint holds "
+                      "whole episodes only: train on to the episode's end, or keep the previous checkpoint");
   TensorWriter w;
   t.learner().save(w, include_replay);
   write_counters(w, t.counters());

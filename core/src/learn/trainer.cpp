@@ -137,6 +137,19 @@ Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const L
     env_.world(b).observe(obs_.data() + static_cast<size_t>(b) * a * layout_.obs_stride, layout_.obs_stride);
 }
 
+// An actor whose parameters overflowed in the update rounds (training diverged) acts NaN/Inf:
+// that is the trainer's state, not a bad argument to the world, and it stops training here.
+void Trainer::require_finite_actions() {
+  const auto n_agents = static_cast<size_t>(layout_.n_agents);
+  for (size_t i = 0; i < actions_.size(); ++i) {
+    if (std::isfinite(actions_[i])) continue;
+    diverged_ = true;
+    fail(Errc::state, "training diverged: the actor of agent " + std::to_string(i / 2 % n_agents) +
+                          " gave a non-finite action in world " + std::to_string(i / 2 / n_agents) + " at episode " +
+                          std::to_string(episodes_) + " (its parameters are no longer finite)");
+  }
+}
+
 void Trainer::act(const double* obs, double* actions, bool explore) {
   learner_->act(obs, 1, explore ? ActMode::explore : ActMode::deterministic, episodes_, act_rng_, actions);
 }
@@ -159,6 +172,7 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
     if (steps_in_episode_[0] == 0) batch_episode_ = episodes_;  // exploration is fixed per episode
     if (polled && stop_now(steps_in_episode_[0] == 0)) return;
     learner_->act(obs_.data(), nw, ActMode::rollout, batch_episode_, rng_, actions_.data());
+    require_finite_actions();
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
     env_.step(actions_.data(),

@@ -84,7 +84,6 @@ void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callbac
 }
 
 void Run::save_checkpoint() {
-  if (trainer_->mid_episode()) fail(Errc::state, "the trainer is paused mid-episode: a checkpoint holds whole episodes");
   const bool replay = replay_bytes(*trainer_) <= kReplayLimitBytes;
   const Clock::time_point t0 = Clock::now();
   learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), replay);

@@ -98,6 +98,9 @@ class Trainer {
   // Between the start and the end of the worlds' episodes (a stop poll paused it there): the
   // state is not one a checkpoint can hold (checkpoints hold whole episodes).
   bool mid_episode() const { return steps_in_episode_[0] != 0 || tail_pending_; }
+  // A train() stopped because an actor gave a non-finite action: its update rounds overflowed
+  // into NaN/Inf parameters (training diverged). Such a trainer cannot be checkpointed.
+  bool diverged() const { return diverged_; }
 
   // Actions for one world's observations [A][obs_stride] -> [A][2].
   void act(const double* obs, double* actions, bool explore);
@@ -128,6 +131,7 @@ class Trainer {
   Tail finish_step(const EpisodeCallback& callback, Clock::time_point start);
   bool stop_now(bool at_boundary);
   void record_step();
+  void require_finite_actions();  // after the actors acted: Errc::state if one diverged
   EpisodeMetrics finish_episode(int32_t world, double seconds);
 
   WorldConfig world_cfg_;
@@ -140,6 +144,7 @@ class Trainer {
   int64_t episodes_ = 0, env_steps_ = 0;
   int64_t batch_episode_ = 0;  // episodes_ when the episodes now running began (their exploration)
   bool tail_pending_ = false;  // paused between the update rounds of a step (finish_step resumes)
+  bool diverged_ = false;      // see diverged()
 
   // The stop poll and where a request stands (train() resets all but poll).
   struct StopState {
