@@ -10,6 +10,7 @@ add_library(dener_core STATIC
   src/thread_pool.cpp
   src/vecenv.cpp
   src/atomic_file.cpp
+  src/regular_file.cpp
   src/learn/safetensors.cpp
   src/learn/tensor_io.cpp
   src/learn/checkpoint.cpp

@@ -8,7 +8,7 @@ dener_warnings(dener_unit_tests)
 gtest_discover_tests(dener_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 # The FIFO test hangs if the open-before-stat bug comes back: run it once more under a timeout.
 add_test(NAME unit.non_regular_files
-  COMMAND dener_unit_tests --gtest_filter=SafetensorsReject.NonRegularFilesAreRefusedBeforeOpening)
+  COMMAND dener_unit_tests --gtest_filter=SafetensorsReject.NonRegularFilesAreRefusedBeforeOpening:RunDirectory.AFifoInPlaceOfRunJsonOrMetricsCsvIsRefusedNotOpened)
 set_tests_properties(unit.non_regular_files PROPERTIES LABELS unit TIMEOUT 60)
 
 # NumPy interop of safetensors files (python3-numpy; the pyenv python3 may lack it).

@@ -3,11 +3,17 @@
 // its first checkpoint (run.json, config.toml, metrics.csv rows, a dead writer's temp file, no
 // checkpoint) is started over by both Run::open and Run::create, to the results of a new run.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -255,6 +261,55 @@ TEST(RunRestart, WithoutACheckpointOrARunJsonThereIsNothingToContinue) {
     EXPECT_EQ(e.code(), Errc::format);
     EXPECT_NE(std::string(e.what()).find("run.json"), std::string::npos) << e.what();
   }
+}
+
+// What Run::open (or Run::create) finds in place of run.json or metrics.csv may be a FIFO: it is
+// refused (Errc::io, naming the file) instead of opened, which would block until a writer comes.
+// A watchdog opens the FIFO's writing end after 20 s so that a regression fails instead of
+// hanging (ctest's TIMEOUT on unit.non_regular_files backs it up).
+std::string refusal_without_blocking(const fs::path& fifo, const std::function<void()>& open_run) {
+  auto refused = std::async(std::launch::async, [&]() -> std::string {
+    try {
+      open_run();
+      return "accepted";
+    } catch (const Error& e) {
+      return std::string(e.code() == Errc::io ? "io: " : "other: ") + e.what();
+    }
+  });
+  if (refused.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "blocked opening the FIFO " << fifo;
+    const int w = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (w >= 0) ::close(w);
+  }
+  return refused.get();
+}
+
+TEST(RunDirectory, AFifoInPlaceOfRunJsonOrMetricsCsvIsRefusedNotOpened) {
+  const test::TempDir tmp;
+  const fs::path dir = tmp.path() / "run";
+  train_reference(dir, 8);  // a checkpoint at episode 8
+  const RunConfig rc = run_config(16, 8);
+  for (const char* name : {"run.json", "metrics.csv"}) {
+    SCOPED_TRACE(name);
+    const fs::path file = dir / name, kept = dir / (std::string(name) + ".kept");
+    fs::rename(file, kept);
+    ASSERT_EQ(::mkfifo(file.c_str(), 0600), 0) << std::strerror(errno);
+    const std::string message = refusal_without_blocking(file, [&] { (void)Run::open(dir.string(), &rc, ""); });
+    EXPECT_NE(message.find("io: " + file.string() + ": not a regular file (a FIFO)"), std::string::npos) << message;
+    fs::remove(file);
+    fs::rename(kept, file);
+  }
+  // A run.json FIFO in a directory without a checkpoint (which Run::create starts over).
+  fs::remove(dir / "checkpoint.safetensors");
+  fs::rename(dir / "run.json", dir / "run.json.kept");
+  ASSERT_EQ(::mkfifo((dir / "run.json").c_str(), 0600), 0) << std::strerror(errno);
+  const std::string message = refusal_without_blocking(
+      dir / "run.json", [&] { (void)Run::create(dir.string(), small_world(), small_trainer(), rc, ""); });
+  EXPECT_NE(message.find("not a regular file (a FIFO)"), std::string::npos) << message;
+  // Everything else still opens.
+  fs::remove(dir / "run.json");
+  fs::rename(dir / "run.json.kept", dir / "run.json");
+  EXPECT_EQ(Run::open(dir.string(), nullptr, "")->info().start_episode, 0);
 }
 
 }  // namespace

@@ -1,9 +1,5 @@
 #include "dener/core/learn/safetensors.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -13,6 +9,7 @@
 #include <optional>
 #include <utility>
 
+#include "../regular_file.hpp"
 #include "dener/core/atomic_file.hpp"
 #include "dener/core/error.hpp"
 
@@ -594,16 +591,6 @@ void check_coverage(const std::string& source, std::vector<TensorEntry> by_offse
   }
 }
 
-// What a path that is not a regular file is, for the message that refuses it.
-std::string file_kind(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "an unknown file type";
-}
-
 }  // namespace
 
 SafetensorsFile parse_safetensors(std::vector<std::byte> file, std::string source) {
@@ -629,40 +616,9 @@ SafetensorsFile parse_safetensors(std::vector<std::byte> file, std::string sourc
 }
 
 SafetensorsFile load_safetensors(const std::string& path) {
-  // stat before open: opening a FIFO for reading blocks until a writer comes (`dener eval FIFO`
-  // hung), and opening some devices has effects. O_NONBLOCK and the fstat comparison below
-  // cover a path swapped for one of those between the two calls.
-  struct stat before {};
-  if (::stat(path.c_str(), &before) != 0) fail(Errc::io, path + ": cannot open: " + std::strerror(errno));
-  if (!S_ISREG(before.st_mode)) fail(Errc::io, path + ": not a regular file (" + file_kind(before.st_mode) + ")");
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) fail(Errc::io, path + ": cannot open: " + std::strerror(errno));
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) fail(Errc::io, path + ": cannot stat: " + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) fail(Errc::io, path + ": not a regular file (" + file_kind(st.st_mode) + ")");
-  if (st.st_dev != before.st_dev || st.st_ino != before.st_ino)
-    fail(Errc::io, path + ": the file was replaced while being opened");
-  const auto file_size = static_cast<uint64_t>(st.st_size);
-
-  const auto read_fully = [&](std::byte* dst, size_t len, uint64_t at) {
-    size_t done = 0;
-    while (done < len) {
-      const ssize_t r = ::pread(fd, dst + done, len - done, static_cast<off_t>(at + done));
-      if (r < 0) {
-        if (errno == EINTR) continue;
-        fail(Errc::io, path + ": cannot read: " + std::strerror(errno));
-      }
-      if (r == 0) {
-        fail(Errc::io, path + ": file shrank while being read (" + std::to_string(at + done) +
-                           " of " + std::to_string(file_size) + " bytes)");
-      }
-      done += static_cast<size_t>(r);
-    }
-  };
+  const RegularFile f(path);  // refuses FIFOs and devices before opening them
+  const uint64_t file_size = f.size();
+  const auto read_fully = [&](std::byte* dst, size_t len, uint64_t at) { f.read(dst, len, at); };
 
   // Validate the header length before allocating the file.
   std::byte prefix[8] = {};

@@ -5,10 +5,9 @@
 #include <cinttypes>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
+#include "../regular_file.hpp"
 #include "dener/core/atomic_file.hpp"
 #include "dener/core/error.hpp"
 
@@ -47,17 +46,17 @@ const std::string& MetricsCsv::header() {
   return h;
 }
 
+// One row per episode, ~300 bytes: millions of episodes fit; more is not a metrics file.
+constexpr uint64_t kMaxMetricsBytes = uint64_t{4} << 30;
+
 MetricsCsv::Kept MetricsCsv::read_kept(const std::string& path, int64_t episodes) {
   Kept k;
   k.text = header() + "\n";
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return k;  // a new file is started
-  std::ifstream in(path, std::ios::binary);
-  if (!in) io_error("read", path);
+  // A FIFO or a device in its place is refused (Errc::io), not opened: a FIFO would block.
+  const std::string text = read_regular_file(path, kMaxMetricsBytes);
   k.existed = true;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
   size_t pos = text.find('\n');
   if (pos == std::string::npos || text.substr(0, pos) != header())
     fail(Errc::format, path + " does not start with the header this dener writes; move it away to resume");

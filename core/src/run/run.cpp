@@ -1,10 +1,10 @@
 // Making and opening run directories, and the files each session writes (run.hpp).
 #include "dener/core/run/run.hpp"
 
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "../regular_file.hpp"
 #include "dener/core/atomic_file.hpp"
 #include "dener/core/error.hpp"
 #include "dener/core/learn/checkpoint.hpp"
@@ -19,18 +19,19 @@ void require_dir_name(const std::string& dir) {
   if (dir.empty()) invalid("dir is empty");
 }
 
-// The text of a file, or "" if it does not exist or cannot be read.
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  if (!f) return "";
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 bool file_exists(const fs::path& p) {
   std::error_code ec;
   return fs::exists(p, ec);
+}
+
+// run.json is a few kB per session; anything near this is not a run's record.
+constexpr uint64_t kMaxRunJsonBytes = uint64_t{64} << 20;
+
+// The text of run.json, or "" if it does not exist. A FIFO, a directory or a device in its place
+// is refused (Errc::io) rather than opened: a FIFO would block Run::open forever.
+std::string read_text(const fs::path& p) {
+  if (!file_exists(p)) return "";
+  return read_regular_file(p.string(), kMaxRunJsonBytes);
 }
 
 // Refuses a path that is a file, and a directory that already holds a run: one with a
