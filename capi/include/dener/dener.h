@@ -721,8 +721,10 @@ DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer,
  * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). The
  * directory must exist. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO
  * when the file cannot be written (the message has the system's reason; an existing file is
- * kept as it was), DENER_ERR_STATE when a parameter is no longer finite (training diverged:
- * the file would not load; nothing is written, the message names the tensor). */
+ * kept as it was), DENER_ERR_STATE with nothing written when training diverged (a
+ * dener_trainer_train stopped on "training diverged", or a parameter is no longer finite: the
+ * message names the tensor; the file would not load) or the trainer is paused mid-episode
+ * (dener_trainer_stop_callback_set). */
 DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const char* path,
                                           int32_t include_replay);
 
@@ -734,7 +736,9 @@ DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const ch
 DENER_API dener_status dener_trainer_load(const char* path, dener_trainer** out);
 
 /* Write the actors (and the world config) as a policy file, safetensors, atomically (see
- * dener_policy_load). Errors: as dener_trainer_save. */
+ * dener_policy_load). Errors: as dener_trainer_save, except that a trainer paused mid-episode
+ * exports its actors as they are, and a diverged one is refused only if a parameter is no longer
+ * finite (the message names the tensor). */
 DENER_API dener_status dener_trainer_export_policy(const dener_trainer* trainer, const char* path);
 
 /* ---------------------------------------------------------------------------------------------
@@ -974,7 +978,7 @@ DENER_API dener_status dener_run_create(const char* dir, const dener_world_confi
  * and destroy it, leaving no trace. The first dener_run_train then cuts metrics.csv to the rows
  * of the checkpoint's episodes 0, 1, ... (up to the first torn, malformed or out-of-order row),
  * rewrites config.toml, and adds a resume entry (with note_json's keys, may be NULL) to
- * run.json (a missing or unreadable run.json is started anew). A directory without a checkpoint
+ * run.json (a missing run.json is started anew). A directory without a checkpoint
  * but with a run.json (a run interrupted before its first checkpoint) starts over from episode 0
  * with the world and trainer configs run.json records: it trains as a new run of that seed
  * would (its first dener_run_train restarts metrics.csv and adds a resume entry with
@@ -983,7 +987,8 @@ DENER_API dener_status dener_run_create(const char* dir, const dener_world_confi
  *   DENER_ERR_STRUCT_SIZE / DENER_ERR_INVALID_ARGUMENT for cfg (as dener_run_config_validate);
  *   DENER_ERR_INVALID_ARGUMENT for an empty dir or a bad note_json (as dener_run_create);
  *   DENER_ERR_IO if dir has neither checkpoint.safetensors nor a readable run.json, or cfg is
- *     NULL and dir has no readable run.json, or a file cannot be read;
+ *     NULL and dir has no readable run.json, or a file cannot be read, or one of its files is
+ *     not a regular file (a FIFO, a directory: refused before it is opened, never waited on);
  *   DENER_ERR_FORMAT for a checkpoint dener_trainer_load refuses, a metrics.csv that does not
  *     start with the header this library writes, a run.json that is not a JSON object, or one
  *     without a valid run config (cfg NULL) or, without a checkpoint, without valid world and
