@@ -102,6 +102,34 @@ double vecenv_steps_per_second(const dener::WorldConfig& cfg, int32_t n_worlds, 
   return calls * static_cast<double>(B);
 }
 
+// Training in the paper's 2 m kNN setting (paper_2m_knn.toml's trainer: 11 units of 2 x 64,
+// batch 1024, a round every 100 steps), with `n_threads` threads: episodes per second once
+// learning has started, and the update rounds per second within them.
+struct TrainingRate {
+  double episodes_per_second = 0.0, rounds_per_second = 0.0;
+};
+TrainingRate training_rate(int32_t n_threads, double seconds) {
+  const auto tcfg = dener::TrainerConfig{}
+                        .set(&dener_trainer_config::hidden, 64)
+                        .set(&dener_trainer_config::batch_size, 1024)
+                        .set(&dener_trainer_config::update_every, 100)
+                        .set(&dener_trainer_config::learning_starts, 1024)
+                        .set(&dener_trainer_config::replay_capacity, 100000)
+                        .set(&dener_trainer_config::n_threads, n_threads);
+  dener::Trainer trainer(paper_world(true), tcfg);
+  trainer.train(48);  // past learning_starts: every call below has its update rounds
+  const dener::TrainerProgress p0 = trainer.progress();
+  const auto start = Clock::now();
+  double elapsed = 0.0;
+  do {
+    trainer.train(8);  // 200 steps: 2 update rounds
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (elapsed < seconds);
+  const dener::TrainerProgress p1 = trainer.progress();
+  return TrainingRate{static_cast<double>(p1.episodes - p0.episodes) / elapsed,
+                      static_cast<double>(p1.update_rounds - p0.update_rounds) / elapsed};
+}
+
 std::string grouped(double v) {
   std::string s = std::to_string(static_cast<long long>(std::llround(v)));
   for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
@@ -136,6 +164,16 @@ int run_bench(const BenchOptions& opt) {
     }
     std::printf("\n");
   }
+
+  std::printf("training, paper 2 m kNN setting (11 units of 2 x 64, batch 1024, a round per 100 steps):\n");
+  for (int32_t threads : {1, 2}) {
+    const TrainingRate r = training_rate(threads, 2.0 * seconds);
+    const std::string label = std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+    std::printf("  %-44s %12.1f episodes/s  (%.1f update rounds/s, %.1f ms/round with its steps)\n", label.c_str(),
+                r.episodes_per_second, r.rounds_per_second, 1e3 / r.rounds_per_second);
+    std::fflush(stdout);
+  }
+  std::printf("\n");
 
   std::printf("per-agent cost at constant density (L = 50 sqrt(N/10000)), local obs, DeNeR reward, no network:\n");
   for (int32_t n : {100, 1000, 10000}) {

@@ -14,6 +14,7 @@
 // written atomically, so the previous one stays whole (the next session removes the temp file).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <csignal>
@@ -243,11 +244,14 @@ void print_header(const Session& s, ProgressView& view) {
   const dener_run_info info = s.run.info();
   const dener_trainer_config& t = s.cfg.trainer;
   if (!s.csv_warning.empty()) view.message("dener: warning: " + s.csv_warning);
+  // n_threads = 0 is one per core, as the library's thread pool counts them.
+  const int32_t threads =
+      t.n_threads > 0 ? t.n_threads : static_cast<int32_t>(std::max(1u, std::thread::hardware_concurrency()));
   std::fprintf(stderr,
                "dener train: %s\n  %s\n  config %s\n  episodes %" PRId64 " -> %" PRId64
                " (%d world%s, %d thread%s), checkpoint every %" PRId64 " episodes\n",
                s.dir.c_str(), describe_world(s.cfg.world).c_str(), s.origin.c_str(), info.start_episode,
-               s.cfg.run.episodes, t.n_worlds, t.n_worlds == 1 ? "" : "s", t.n_threads, t.n_threads == 1 ? "" : "s",
+               s.cfg.run.episodes, t.n_worlds, t.n_worlds == 1 ? "" : "s", threads, threads == 1 ? "" : "s",
                s.cfg.run.checkpoint_every);
   if (info.start_episode >= s.cfg.run.episodes)
     view.message("train: the run is at episode " + std::to_string(info.start_episode) + " of " +

@@ -22,8 +22,9 @@
 //   actor backward (grads, no dx)                     2F - 2 s_0 s_1 C     (actor)
 // i.e. 4 F(actor) - 2 d_o h C + 6 F(critic) - 2 d_c h C per unit. gemm_list() below builds the
 // exact (m, n, k, transpose) list in that order; both benchmarks count FLOPs from it.
-// Without sharing that is ~1.6 GFLOP per round, with sharing ~1.8. Rates are per CPU second
-// (the machine is shared; Eigen runs single-threaded here), so the two columns compare.
+// Without sharing that is ~1.6 GFLOP per round, with sharing ~1.8. The rounds and
+// BM_LargeSgemm run on 1 and 2 threads and are timed in wall time; BM_EigenSgemm* (one thread)
+// in CPU time, which equals wall time on a quiet machine.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -36,6 +37,7 @@
 #include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/rng.hpp"
+#include "dener/core/thread_pool.hpp"
 #include "dener/core/world.hpp"
 
 namespace {
@@ -166,26 +168,53 @@ Bench make_bench(bool share, int64_t rows) {
   return b;
 }
 
+// state.range(0): threads of the round (the Trainer's pool; units are updated in parallel).
 void update_round(benchmark::State& state, bool share) {
   Bench b = make_bench(share, 50000);
   const double f = flops(gemm_list(*b.learner, kBatch));
+  dener::core::ThreadPool pool(static_cast<int32_t>(state.range(0)));
   Rng rng(3);
   std::vector<int64_t> idx;
   // Warm-up: scratch matrices reach their sizes.
   b.replay->sample(rng, kBatch, idx);
-  b.learner->update(*b.replay, idx, rng);
+  b.learner->update(*b.replay, idx, rng, pool);
   for (auto _ : state) {
     b.replay->sample(rng, kBatch, idx);
-    const Maddpg::Losses l = b.learner->update(*b.replay, idx, rng);
+    const Maddpg::Losses l = b.learner->update(*b.replay, idx, rng, pool);
     benchmark::DoNotOptimize(l);
   }
   state.counters["GFLOP/round"] = f / 1e9;
   state.counters["GFLOP/s"] = benchmark::Counter(f / 1e9, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["units"] = static_cast<double>(b.learner->units().size());
+  state.counters["threads"] = static_cast<double>(pool.size());
 }
 
 void BM_UpdateRound(benchmark::State& state) { update_round(state, false); }
 void BM_UpdateRoundShared(benchmark::State& state) { update_round(state, true); }
+
+// The hardware's reference: one large sgemm C = A B (1024^3), its columns split over
+// state.range(0) threads of a ThreadPool (Eigen runs single-threaded in dener). Issue 13's goal
+// is a round whose useful FLOP rate is >= 70% of this one with 2 threads.
+void BM_LargeSgemm(benchmark::State& state) {
+  constexpr Eigen::Index n = 1024;
+  dener::core::ThreadPool pool(static_cast<int32_t>(state.range(0)));
+  Rng rng(5);
+  Mat a(n, n), b(n, n), c = Mat::Zero(n, n);
+  for (Mat* m : {&a, &b})
+    for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = static_cast<float>(rng.uniform(-1.0, 1.0));
+  const int64_t parts = pool.size();
+  for (auto _ : state) {
+    pool.parallel_for(parts, [&](int64_t p) {
+      const Eigen::Index begin = n * p / parts, end = n * (p + 1) / parts;
+      c.middleCols(begin, end - begin).noalias() = a * b.middleCols(begin, end - begin);
+    });
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  const double f = 2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
+  state.counters["GFLOP/s"] = benchmark::Counter(f / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = static_cast<double>(pool.size());
+}
 
 // The same (m, n, k, transpose) products with plain Eigen float matrices.
 void eigen_sgemm(benchmark::State& state, bool share) {
@@ -232,9 +261,11 @@ void eigen_sgemm(benchmark::State& state, bool share) {
 void BM_EigenSgemm(benchmark::State& state) { eigen_sgemm(state, false); }
 void BM_EigenSgemmShared(benchmark::State& state) { eigen_sgemm(state, true); }
 
-BENCHMARK(BM_UpdateRound)->Unit(benchmark::kMillisecond);
+// Wall time (UseRealTime): with 2 threads the CPU time of the calling thread alone says nothing.
+BENCHMARK(BM_UpdateRound)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EigenSgemm)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_UpdateRoundShared)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateRoundShared)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EigenSgemmShared)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LargeSgemm)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

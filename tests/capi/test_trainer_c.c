@@ -197,7 +197,7 @@ static void test_trainer_config_default(void) {
   CHECK(c.batch_size == 1024 && c.update_every == 100 && c.learning_starts == 25600);
   CHECK(c.replay_capacity == 1000000 && c.grad_clip == 0.5 && c.actor_reg == 1e-3);
   CHECK(c.critic_input == DENER_CRITIC_STATE && c.share_pursuers == 0 && c.twin_critics == 0);
-  CHECK(c.policy_delay == 1 && c.n_worlds == 1 && c.n_threads == 1 && c.seed == 0);
+  CHECK(c.policy_delay == 1 && c.n_worlds == 1 && c.n_threads == 0 && c.seed == 0);
   CHECK_OK(dener_trainer_config_validate(&c));
 }
 

@@ -28,6 +28,7 @@ namespace {
 using dener::core::Errc;
 using dener::core::Error;
 using dener::core::Rng;
+using dener::core::ThreadPool;
 using dener::core::WorldConfig;
 using namespace dener::core::learn;
 using dener::test::TempDir;
@@ -106,7 +107,7 @@ class FakeLearner final : public Learner {
     since_update_ += s.n_worlds;
   }
   bool update_ready() const override { return since_update_ >= kUpdateEvery * kWorlds; }
-  void update(Rng&) override {
+  void update(Rng&, ThreadPool&) override {
     calls.push_back(Call{'u', ActMode::rollout, 0, 0, {}});
     since_update_ -= kUpdateEvery * kWorlds;
     ++rounds_;

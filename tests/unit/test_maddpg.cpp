@@ -32,6 +32,13 @@ using namespace dener::core::learn::maddpg;
 using MatD = Eigen::MatrixXd;
 using VecD = Eigen::VectorXd;
 
+// The rounds of these tests run on two threads, the parallel path (units updated at once);
+// MaddpgThreads checks that 1, 2 and 3 threads give the same bits.
+dener::core::ThreadPool& pool() {
+  static dener::core::ThreadPool p(2);
+  return p;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A hand-made world layout and a buffer of random transitions.
 
@@ -261,7 +268,7 @@ TEST_P(MaddpgLosses, MatchIndependentComputation) {
     const double want_critic = expected_critic_loss(m, buf, idx, cfg.gamma);
     std::vector<MlpParams> actors;
     for (const Unit& u : m.units()) actors.push_back(u.actor);
-    const Maddpg::Losses got = m.update(buf, idx, noise);
+    const Maddpg::Losses got = m.update(buf, idx, noise, pool());
     EXPECT_NEAR(got.critic, want_critic, 1e-4 * std::abs(want_critic) + 1e-6) << v.name << " round " << round;
     double want_actor = 0.0;
     for (size_t u = 0; u < m.units().size(); ++u)
@@ -299,7 +306,7 @@ void check_actor_step(bool share) {
   std::vector<MlpParams> before;
   for (const Unit& u : m.units()) before.push_back(u.actor);
   Rng noise(1);
-  m.update(buf, idx, noise);
+  m.update(buf, idx, noise, pool());
 
   int checked = 0;
   for (size_t ui = 0; ui < m.units().size(); ++ui) {
@@ -366,7 +373,7 @@ TEST(MaddpgCritic, LossDecreasesOnAFixedBatchWithAFixedTarget) {
   const auto idx = sample(buf, 6, 64);
   Rng noise(0);
   std::vector<double> losses;
-  for (int r = 0; r < 300; ++r) losses.push_back(m.update(buf, idx, noise).critic);
+  for (int r = 0; r < 300; ++r) losses.push_back(m.update(buf, idx, noise, pool()).critic);
   // The reported loss of round r is the loss before round r's step: check it independently at
   // the end, then that it fell.
   const double final_loss = expected_critic_loss(m, buf, idx, 0.0);
@@ -442,7 +449,7 @@ TEST(MaddpgTd3, PolicyDelayFreezesActorsAndTargetsOnOffRounds) {
   for (int r = 0; r < 7; ++r) {
     std::vector<Unit> before(m.units().begin(), m.units().end());
     const auto idx = sample(buf, 50 + r, cfg.batch_size);
-    const Maddpg::Losses losses = m.update(buf, idx, noise);
+    const Maddpg::Losses losses = m.update(buf, idx, noise, pool());
     EXPECT_EQ(m.rounds(), r + 1);
     const bool actor_round = r % 3 == 0;
     for (size_t u = 0; u < m.units().size(); ++u) {
@@ -479,7 +486,7 @@ TEST(MaddpgTd3, TargetSmoothingNoiseDrawsAndClip) {
     cfg.target_noise_clip = clip;
     Rng init(5);
     auto m = std::make_unique<Maddpg>(s.layout, cfg, init);
-    const Maddpg::Losses l = m->update(buf, idx, noise);
+    const Maddpg::Losses l = m->update(buf, idx, noise, pool());
     return std::make_pair(std::move(m), l);
   };
   Rng quiet(1000), clipped(1000), noisy(1000);
@@ -534,8 +541,8 @@ TEST(MaddpgUpdate, ReadsOnlyTheSampledRows) {
   Rng ia(21), ib(21), na(22), nb(22);
   Maddpg a(s.layout, cfg, ia), b(s.layout, cfg, ib);
   for (int r = 0; r < 3; ++r) {
-    const auto la = a.update(big, big_idx, na);
-    const auto lb = b.update(compact, compact_idx, nb);
+    const auto la = a.update(big, big_idx, na, pool());
+    const auto lb = b.update(compact, compact_idx, nb, pool());
     EXPECT_TRUE(std::isfinite(la.critic) && std::isfinite(la.actor));
     EXPECT_EQ(la.critic, lb.critic);
     EXPECT_EQ(la.actor, lb.actor);
@@ -658,6 +665,63 @@ TEST(ReplayBuffer, RestoreCursorRejectsImpossibleCursors) {
     }
   }
   EXPECT_EQ(buf.size(), 4);
+}
+
+// The units' updates run in parallel: 1, 2 and 3 threads give bit-identical networks, Adam
+// states and losses over rounds, with and without sharing, twin critics and smoothing noise.
+TEST(MaddpgThreads, AnyNumberOfThreadsGivesTheSameBits) {
+  struct Setting {
+    const char* name;
+    bool share, twin;
+    double target_noise;
+  };
+  for (const Setting v : {Setting{"per-agent", false, false, 0.0}, Setting{"shared", true, false, 0.0},
+                          Setting{"td3", false, true, 0.2}, Setting{"shared td3", true, true, 0.2}}) {
+    SCOPED_TRACE(v.name);
+    const Scene s = make_setup(4, 1, 5, 6, true);
+    TrainerConfig cfg = small_config();
+    cfg.share_pursuers = v.share;
+    cfg.twin_critics = v.twin;
+    cfg.target_noise = v.target_noise;
+    cfg.policy_delay = v.twin ? 2 : 1;
+    ReplayBuffer buf(cfg.replay_capacity, s.shape);
+    Rng data(21);
+    fill(buf, data, 300);
+    std::vector<std::unique_ptr<Maddpg>> runs;
+    std::vector<std::vector<Maddpg::Losses>> losses;
+    for (int32_t threads : {1, 2, 3}) {
+      dener::core::ThreadPool p(threads);
+      Rng init(5), noise(6);
+      auto m = std::make_unique<Maddpg>(s.layout, cfg, init);
+      std::vector<Maddpg::Losses> l;
+      for (int r = 0; r < 4; ++r) l.push_back(m->update(buf, sample(buf, 30 + r, cfg.batch_size), noise, p));
+      EXPECT_EQ(noise.state(), [&] {
+        Rng again(6);
+        if (v.target_noise > 0.0)
+          for (int k = 0; k < 4 * 2 * 2 * 5 * cfg.batch_size; ++k) again.next_u64();
+        return again.state();
+      }()) << threads << " threads: the same draws";
+      runs.push_back(std::move(m));
+      losses.push_back(std::move(l));
+    }
+    for (size_t t = 1; t < runs.size(); ++t) {
+      for (size_t r = 0; r < losses[0].size(); ++r) {
+        EXPECT_EQ(losses[t][r].critic, losses[0][r].critic) << "round " << r;
+        EXPECT_EQ(losses[t][r].actor, losses[0][r].actor) << "round " << r;
+      }
+      for (size_t u = 0; u < runs[0]->units().size(); ++u) {
+        const Unit& a = runs[0]->units()[u];
+        const Unit& b = runs[t]->units()[u];
+        EXPECT_TRUE(same(a.actor, b.actor)) << "unit " << u;
+        EXPECT_TRUE(same(a.actor_target, b.actor_target)) << "unit " << u;
+        for (size_t c = 0; c < a.critic.size(); ++c) {
+          EXPECT_TRUE(same(a.critic[c], b.critic[c])) << "unit " << u;
+          EXPECT_TRUE(same(a.critic_target[c], b.critic_target[c])) << "unit " << u;
+          EXPECT_EQ(a.critic_opt[c].t, b.critic_opt[c].t);
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

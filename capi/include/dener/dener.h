@@ -590,10 +590,11 @@ typedef struct dener_trainer_config {
   int32_t policy_delay;   /* actors and targets update every this many rounds, 1 .. 1000;
                            * default 1 */
 
-  /* Parallel worlds feeding one replay buffer, and the threads stepping them. Results are
-   * bit-identical for the same seed and config whatever n_threads is. */
+  /* Parallel worlds feeding one replay buffer, and the threads stepping them and running the
+   * update rounds (the agents' networks are updated in parallel). Results are bit-identical
+   * for the same seed and config whatever n_threads is. */
   int32_t n_worlds;  /* 1 .. 65536; default 1 */
-  int32_t n_threads; /* 0 .. 1024, 0 = one per core; default 1 */
+  int32_t n_threads; /* 0 .. 1024, 0 = one per core; default 0 */
 
   uint64_t seed; /* network initialisation, noise and replay sampling; default 0 */
 

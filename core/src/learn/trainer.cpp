@@ -197,7 +197,7 @@ Trainer::Tail Trainer::finish_step(const EpisodeCallback& callback, Clock::time_
   const bool polled = static_cast<bool>(stop_.poll);
   while (learner_->update_ready()) {
     if (polled && stop_now(false)) return Tail::paused;
-    learner_->update(rng_);
+    learner_->update(rng_, env_.pool());
   }
   tail_pending_ = false;
   std::swap(obs_, next_obs_);

@@ -42,6 +42,8 @@ class VecEnv {
 
   int32_t n_worlds() const { return static_cast<int32_t>(worlds_.size()); }
   int32_t n_threads() const { return pool_.size(); }
+  // The worker threads, for work between steps (a Trainer's update rounds).
+  ThreadPool& pool() { return pool_; }
   World& world(int32_t b) { return worlds_[static_cast<size_t>(b)]; }
   const World& world(int32_t b) const { return worlds_[static_cast<size_t>(b)]; }
   int32_t n_agents() const { return worlds_.front().n_agents(); }

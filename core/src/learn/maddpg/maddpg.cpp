@@ -63,6 +63,7 @@ Maddpg::Maddpg(const AgentLayout& layout, const TrainerConfig& cfg, Rng& rng) : 
       u.critic_grad.push_back(zeros_like(u.critic.back()));
     }
   }
+  unit_losses_.assign(units_.size(), Losses{});
 }
 
 void Maddpg::act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng, double* actions) {
@@ -128,12 +129,19 @@ void Maddpg::gather_joint_actions(const ReplayBuffer& buf, const std::vector<int
   for (Eigen::Index b = 0; b < n; ++b) std::copy(buf.act(idx[b]), buf.act(idx[b]) + 2 * na, &act_buf_(0, b));
 }
 
-void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool) {
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   next_act_.resize(2 * layout_.n_agents, n);
+  // The target actors' forward passes in parallel (each unit writes only its own scratch); the
+  // TD3 smoothing noise after them, in the units' order: one stream of draws whatever the threads.
+  const RoundJob job{this, &buf, &idx, false};
+  pool.parallel_for(static_cast<int64_t>(units_.size()), [&job](int64_t i) {
+    Unit& u = job.self->units_[static_cast<size_t>(i)];
+    job.self->gather_obs(*job.buf, *job.idx, u, true, u.next_obs);
+    mlp_forward(u.actor_target, u.next_obs, u.target_cache);
+  });
   for (Unit& u : units_) {
-    gather_obs(buf, idx, u, true, u.next_obs);
-    const Mat& pre = mlp_forward(u.actor_target, u.next_obs, u.target_cache);
+    const Mat& pre = u.target_cache.z.back();
     for (size_t k = 0; k < u.agents.size(); ++k)
       for (Eigen::Index b = 0; b < n; ++b)
         for (int d = 0; d < 2; ++d) {
@@ -214,26 +222,37 @@ void Maddpg::update_targets(Unit& u) {
   for (size_t c = 0; c < u.critic.size(); ++c) u.critic_target[c].polyak_from(u.critic[c], tau);
 }
 
-Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng) {
+void Maddpg::update_unit(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool update_actors, size_t i) {
+  Unit& u = units_[i];
+  build_critic_input(buf, idx, u, false, act_buf_, u.x);
+  build_critic_input(buf, idx, u, true, next_act_, u.x_next);
+  td_targets(buf, idx, u);
+  unit_losses_[i].critic = update_critics(u);
+  if (!update_actors) return;
+  unit_losses_[i].actor = update_actor(buf, idx, u);
+  update_targets(u);
+}
+
+Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool) {
   const bool update_actors = rounds_ % cfg_.policy_delay == 0;
   gather_joint_actions(buf, idx);
-  target_joint_actions(buf, idx, rng);
+  target_joint_actions(buf, idx, rng, pool);
 
+  // The units' updates share nothing they write (each reads the batch and the joint actions,
+  // and writes its own networks and scratch), so they run in parallel; their losses are summed
+  // afterwards in the units' order, so the result is the same whatever the threads.
+  const RoundJob job{this, &buf, &idx, update_actors};
+  pool.parallel_for(static_cast<int64_t>(units_.size()), [&job](int64_t i) {
+    job.self->update_unit(*job.buf, *job.idx, job.update_actors, static_cast<size_t>(i));
+  });
   Losses losses;
-  int32_t actor_updates = 0;
-  for (Unit& u : units_) {
-    build_critic_input(buf, idx, u, false, act_buf_, u.x);
-    build_critic_input(buf, idx, u, true, next_act_, u.x_next);
-    td_targets(buf, idx, u);
-    losses.critic += update_critics(u);
-    if (!update_actors) continue;
-    losses.actor += update_actor(buf, idx, u);
-    ++actor_updates;
-    update_targets(u);
+  for (const Losses& l : unit_losses_) {
+    losses.critic += l.critic;
+    if (update_actors) losses.actor += l.actor;
   }
   losses.critic /= static_cast<double>(units_.size());
-  if (actor_updates > 0)
-    losses.actor /= actor_updates;
+  if (update_actors)
+    losses.actor /= static_cast<double>(units_.size());
   else
     losses.actor = last_.actor;
   last_ = losses;

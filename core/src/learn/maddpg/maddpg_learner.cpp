@@ -60,10 +60,10 @@ void MaddpgLearner::store(const VecTransition& s) {
   if (replay_.size() < std::max<int64_t>(cfg_.learning_starts, 1)) since_update_ %= cfg_.update_every;
 }
 
-void MaddpgLearner::update(Rng& rng) {
+void MaddpgLearner::update(Rng& rng, ThreadPool& pool) {
   since_update_ -= cfg_.update_every;
   replay_.sample(rng, cfg_.batch_size, batch_);
-  maddpg_.update(replay_, batch_, rng);
+  maddpg_.update(replay_, batch_, rng, pool);
 }
 
 LearnerProgress MaddpgLearner::progress() const {

@@ -44,6 +44,7 @@
 #include "dener/core/learn/tensor_io.hpp"
 #include "dener/core/learn/trainer_config.hpp"
 #include "dener/core/rng.hpp"
+#include "dener/core/thread_pool.hpp"
 
 namespace dener::core::learn {
 
@@ -118,8 +119,10 @@ class Learner {
   virtual void store(const VecTransition& step) = 0;
   // True while an update round is due; each true answer is followed by one update().
   virtual bool update_ready() const = 0;
-  // One update round; rng is the Trainer's training stream.
-  virtual void update(Rng& rng) = 0;
+  // One update round; rng is the Trainer's training stream. pool holds the Trainer's threads
+  // (the worlds' steps use them too, never at the same time); a learner may spread the round
+  // over them, but its results must not depend on pool.size().
+  virtual void update(Rng& rng, ThreadPool& pool) = 0;
 
   virtual LearnerProgress progress() const = 0;
   // From a checkpoint: Errc::format (the caller adds the file's name), changing nothing, for

@@ -39,7 +39,7 @@ inline constexpr const char* kAlgorithmNames[] = {"maddpg"};
   X(double, target_noise_clip, 0.5, 0, kInf, closed, kNoNames, "the smoothing noise is clipped to +-this") \
   X(int32_t, policy_delay, 1, 1, 1000, closed, kNoNames, "actors and targets update every this many rounds") \
   X(int32_t, n_worlds, 1, 1, 65536, closed, kNoNames, "parallel worlds feeding the learner") \
-  X(int32_t, n_threads, 1, 0, 1024, closed, kNoNames, "threads stepping the worlds (0 = one per core)") \
+  X(int32_t, n_threads, 0, 0, 1024, closed, kNoNames, "threads stepping the worlds and updating the agents (0 = one per core)") \
   X(uint64_t, seed, 0, 0, 0, any, kNoNames, "network initialisation, noise and sampling") \
   X(Algorithm, algorithm, Algorithm::maddpg, 0, 0, closed, kAlgorithmNames, "the learner")
 // clang-format on

@@ -20,6 +20,7 @@
 #include "dener/core/learn/mlp.hpp"
 #include "dener/core/learn/trainer_config.hpp"
 #include "dener/core/rng.hpp"
+#include "dener/core/thread_pool.hpp"
 
 namespace dener::core::learn::maddpg {
 
@@ -68,8 +69,10 @@ class Maddpg {
   // critic: mean over units of the (first) critic's TD loss; actor: mean over units of the
   // actor loss (of the last actor update).
   using Losses = learn::Losses;
-  // One update round on the transitions idx of buf. rng draws TD3 target-smoothing noise.
-  Losses update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng);
+  // One update round on the transitions idx of buf. rng draws TD3 target-smoothing noise. The
+  // units' networks are updated in parallel on pool's threads; the result does not depend on
+  // how many there are.
+  Losses update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool);
 
   int64_t rounds() const { return rounds_; }
   void set_rounds(int64_t r) { rounds_ = r; }
@@ -85,7 +88,7 @@ class Maddpg {
   // act_buf_: the stored joint actions of the batch.
   void gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx);
   // next_act_: every agent's target action on the next observations (with TD3's smoothing).
-  void target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng);
+  void target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool);
   // u.y: the TD targets r + gamma (1 - done) min_c Q'_c(s', a'), from u.x_next.
   void td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
   // One Adam step of each critic towards u.y; returns the first critic's TD loss.
@@ -95,12 +98,23 @@ class Maddpg {
   double update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
   // The Polyak step of the unit's target networks.
   void update_targets(Unit& u);
+  // Unit i's part of a round, from u.x on (the steps above in their order); its losses go to
+  // unit_losses_[i]. Touches only unit i's networks and scratch: units run in parallel.
+  void update_unit(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool update_actors, size_t i);
+  // What the pool's jobs need, behind one pointer (a std::function holds it without allocating).
+  struct RoundJob {
+    Maddpg* self;
+    const ReplayBuffer* buf;
+    const std::vector<int64_t>* idx;
+    bool update_actors;
+  };
 
   AgentLayout layout_;
   TrainerConfig cfg_;
   std::vector<Unit> units_;
   int64_t rounds_ = 0;
   Mat act_buf_, next_act_, act_obs_, act_out_;  // joint actions [2A x B], act() scratch
+  std::vector<Losses> unit_losses_;              // of this round, per unit
   Losses last_;
 };
 

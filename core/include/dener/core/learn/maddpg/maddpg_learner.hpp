@@ -34,7 +34,7 @@ class MaddpgLearner final : public Learner {
   bool needs_state() const override { return cfg_.critic_input == CriticInput::state; }
   void store(const VecTransition& step) override;
   bool update_ready() const override { return since_update_ >= cfg_.update_every; }
-  void update(Rng& rng) override;
+  void update(Rng& rng, ThreadPool& pool) override;
 
   LearnerProgress progress() const override;
   void restore_progress(const LearnerProgress& p) override;
