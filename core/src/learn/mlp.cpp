@@ -45,22 +45,20 @@ MlpParams zeros_like(const MlpParams& p) {
 
 const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c) {
   const size_t n = p.w.size();
-  c.z.resize(n);
   c.h.resize(n - 1);
   for (size_t l = 0; l < n; ++l) {
-    Mat& z = c.z[l];
+    Mat& z = l + 1 < n ? c.h[l] : c.out;
     z.resize(p.w[l].rows(), x.cols());
+    // The bias first and the product added to it: Eigen's `z = W x` would zero z first, a
+    // memset of every output (10% of an update round), and the bias another pass.
+    z.colwise() = p.b[l];
     if (l == 0)
-      z.noalias() = p.w[l] * x;
+      z.noalias() += p.w[l] * x;
     else
-      z.noalias() = p.w[l] * c.h[l - 1];
-    z.colwise() += p.b[l];
-    if (l + 1 < n) {
-      c.h[l].resize(z.rows(), z.cols());
-      c.h[l] = z.cwiseMax(0.0f);
-    }
+      z.noalias() += p.w[l] * c.h[l - 1];
+    if (l + 1 < n) z = z.cwiseMax(0.0f);  // ReLU in place
   }
-  return c.z.back();
+  return c.out;
 }
 
 void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c,
@@ -81,7 +79,7 @@ void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& 
       Mat& prev = c.dz[l - 1];
       prev.resize(p.w[l].cols(), dz.cols());
       prev.noalias() = p.w[l].transpose() * dz;
-      prev.array() *= (c.z[l - 1].array() > 0.0f).cast<float>();
+      prev.array() *= (c.h[l - 1].array() > 0.0f).cast<float>();
     } else if (dx) {
       dx->resize(p.w[0].cols(), dz.cols());
       dx->noalias() = p.w[0].transpose() * dz;

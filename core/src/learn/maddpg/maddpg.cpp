@@ -141,7 +141,7 @@ void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int
     mlp_forward(u.actor_target, u.next_obs, u.target_cache);
   });
   for (Unit& u : units_) {
-    const Mat& pre = u.target_cache.z.back();
+    const Mat& pre = u.target_cache.out;
     for (size_t k = 0; k < u.agents.size(); ++k)
       for (Eigen::Index b = 0; b < n; ++b)
         for (int d = 0; d < 2; ++d) {

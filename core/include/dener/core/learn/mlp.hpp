@@ -40,12 +40,12 @@ MlpParams zeros_like(const MlpParams& p);
 
 // Activations kept for the backward pass.
 struct MlpCache {
-  std::vector<Mat> z;  // pre-activations per layer (z.back() is the output)
-  std::vector<Mat> h;  // post-ReLU outputs of the hidden layers
+  std::vector<Mat> h;  // the hidden layers' outputs, after ReLU (h > 0 is where z > 0)
+  Mat out;             // the last layer's output (no activation)
   std::vector<Mat> dz; // backward scratch
 };
 
-// y = mlp(x). x: in x batch. Returns a reference to cache.z.back() (out x batch).
+// y = mlp(x). x: in x batch. Returns a reference to cache.out (out x batch).
 const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache);
 
 // Backward of the last forward through `cache` with x its input. If grads is not null, adds
