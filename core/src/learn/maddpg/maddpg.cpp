@@ -189,24 +189,27 @@ double Maddpg::update_actor(const ReplayBuffer& buf, const std::vector<int64_t>&
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
   const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
-  // The critic's input with each of the unit's agents' stored action replaced by mu(o).
+  // The critic's input with each of the unit's agents' stored action replaced by mu(o): u.x
+  // in place (the critics' update is done with it; the next round rebuilds it).
   gather_obs(buf, idx, u, false, u.obs);
   u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
   u.act = u.pre.array().tanh();
-  u.x_actor = u.x;
   const Eigen::Index act_row = critic_dim(u) - 2 * layout_.n_agents;
   for (size_t k = 0; k < u.agents.size(); ++k)
-    u.x_actor.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
+    u.x.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
         u.act.middleCols(static_cast<Eigen::Index>(k) * n, n);
-  const Mat& q = mlp_forward(u.critic[0], u.x_actor, u.critic_cache);
+  const Mat& q = mlp_forward(u.critic[0], u.x, u.critic_cache);
   const double loss = -q.mean() + reg * u.pre.squaredNorm() / static_cast<double>(u.pre.size());
-  // Back through the critic to the actions, through tanh and the penalty to the actor.
+  // Back through the critic to its first layer (dz_0), then to the actions: of dL/dx = W_0^T dz_0
+  // only the 2 rows of each agent's own action are needed, for that agent's columns.
   u.dq.setConstant(1, cols, -1.0f / static_cast<float>(cols));
-  mlp_backward(u.critic[0], u.x_actor, u.critic_cache, u.dq, nullptr, &u.dx);
+  mlp_backward(u.critic[0], u.x, u.critic_cache, u.dq, nullptr, nullptr);
+  const Mat& dz0 = u.critic_cache.dz[0];
+  const Mat& w0 = u.critic[0].w[0];
   u.dpre.resize(2, cols);
   for (size_t k = 0; k < u.agents.size(); ++k)
-    u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n) =
-        u.dx.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n);
+    u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n).noalias() =
+        w0.middleCols(act_row + 2 * u.agents[k], 2).transpose() * dz0.middleCols(static_cast<Eigen::Index>(k) * n, n);
   u.dpre.array() = u.dpre.array() * (1.0f - u.act.array().square()) +
                    (2.0f * reg / static_cast<float>(u.pre.size())) * u.pre.array();
   u.actor_grad.set_zero();

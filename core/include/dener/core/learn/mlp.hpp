@@ -50,7 +50,9 @@ const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCa
 
 // Backward of the last forward through `cache` with x its input. If grads is not null, adds
 // dL/dparams into it (grads += ...); if dx is not null, writes dL/dx (in x batch).
-// dy: out x batch. The cache's activations are kept; its dz scratch is overwritten.
+// dy: out x batch. The cache's activations are kept; its dz scratch is overwritten, and
+// cache.dz[0] is then dL/dz_0, z_0 = W_0 x + b_0 the first layer's pre-activation (a caller
+// that needs only some rows of dL/dx = W_0^T dz_0 computes them from it, with dx null).
 void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache,
                   const Eigen::Ref<const Mat>& dy, MlpParams* grads, Mat* dx);
 

@@ -38,7 +38,7 @@ struct Unit {
   MlpCache actor_cache, critic_cache, target_cache;
   MlpParams actor_grad;
   std::vector<MlpParams> critic_grad;
-  Mat obs, next_obs, x, x_next, x_actor, dx, y, q_next, dq, pre, act, dpre, act_target;
+  Mat obs, next_obs, x, x_next, y, q_next, dq, pre, act, dpre;
 };
 
 // A unit as the constructor makes it, without its networks: agents and layer sizes (from the
