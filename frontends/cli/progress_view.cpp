@@ -62,6 +62,11 @@ void ProgressView::finish() {
 double ProgressView::rate() const {
   if (window_.size() >= 2 && window_.back().t - window_.front().t > 0.05)
     return static_cast<double>(window_.size() - 1) / (window_.back().t - window_.front().t);
+  return session_rate();
+}
+
+// Episodes per second over this session, checkpoints included.
+double ProgressView::session_rate() const {
   if (elapsed_ - elapsed_base_ > 0.0) return static_cast<double>(episodes_ - start_) / (elapsed_ - elapsed_base_);
   return 0.0;
 }
@@ -74,7 +79,10 @@ void ProgressView::draw() {
   }
   const double n = static_cast<double>(std::max<size_t>(window_.size(), 1));
   const double r = rate();
-  const double eta = r > 0.0 ? static_cast<double>(std::max<int64_t>(total_ - episodes_, 0)) / r : NAN;
+  // The ETA from the session's mean rate: the recent one drops to a sixth around each
+  // checkpoint, and an ETA from it jumped from 2m to 15m after every one of them.
+  const double mean = session_rate();
+  const double eta = mean > 0.0 ? static_cast<double>(std::max<int64_t>(total_ - episodes_, 0)) / mean : NAN;
   const std::string tail = "  " + fmt("%.0f", r) + " ep/s  ETA " + duration_text(eta) + "  R_p " +
                            fmt("%.3g", reward / n) + "  dist " + fmt("%.3f", dist / n);
   if (tty_) {

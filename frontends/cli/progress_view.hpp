@@ -40,6 +40,7 @@ class ProgressView {
 
   void draw();
   double rate() const;
+  double session_rate() const;
 
   bool tty_;
   int64_t start_, total_;
