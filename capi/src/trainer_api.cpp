@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <vector>
 
 #include "convert.hpp"
 #include "dener/core/learn/checkpoint.hpp"
@@ -125,18 +124,7 @@ DENER_API dener_status dener_trainer_act(dener_trainer* trainer, const double* o
     const size_t n = static_cast<size_t>(l.n_agents) * l.obs_stride;
     for (size_t i = 0; i < n; ++i)
       if (!std::isfinite(obs[i])) dener::core::invalid("obs[" + std::to_string(i) + "] is not finite");
-    // A trainer whose update rounds overflowed into NaN/Inf parameters (fuzz_checkpoint_load:
-    // a checkpoint with huge finite weights and Adam moments) gives NaN actions: never as
-    // DENER_OK (as dener_policy_act), and actions stays unwritten.
-    std::vector<double> u(static_cast<size_t>(l.n_agents) * 2);
-    t.act(obs, u.data(), explore != 0);
-    for (size_t i = 0; i < u.size(); ++i)
-      if (!std::isfinite(u[i]))
-        dener::core::fail(dener::core::Errc::state,
-                          "the actor of agent " + std::to_string(i / 2) +
-                              " gave a non-finite action (its parameters are no longer finite or overflow "
-                              "float32: training diverged)");
-    std::copy(u.begin(), u.end(), actions);
+    t.act(obs, actions, explore != 0);  // DENER_ERR_STATE, actions unwritten, for a NaN action
   });
 }
 

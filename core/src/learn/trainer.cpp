@@ -120,6 +120,7 @@ Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const L
   obs_.assign(w * a * layout_.obs_stride, 0.0);
   next_obs_.assign(obs_.size(), 0.0);
   actions_.assign(w * a * 2, 0.0);
+  act_out_.assign(a * 2, 0.0);
   rewards_.assign(w * a, 0.0);
   terms_.assign(w * a * kRewardTerms, 0.0);
   if (learner_->needs_state()) {
@@ -138,20 +139,24 @@ Trainer::Trainer(const WorldConfig& world_cfg, const TrainerConfig& cfg, const L
 }
 
 // An actor whose parameters overflowed in the update rounds (training diverged) acts NaN/Inf:
-// that is the trainer's state, not a bad argument to the world, and it stops training here.
-void Trainer::require_finite_actions() {
+// that is the trainer's state, not a bad argument to the world; it stops training, and act()
+// never hands such an action out.
+void Trainer::require_finite_actions(const std::vector<double>& actions, bool in_training) {
   const auto n_agents = static_cast<size_t>(layout_.n_agents);
-  for (size_t i = 0; i < actions_.size(); ++i) {
-    if (std::isfinite(actions_[i])) continue;
-    diverged_ = true;
+  for (size_t i = 0; i < actions.size(); ++i) {
+    if (std::isfinite(actions[i])) continue;
+    if (in_training) diverged_ = true;
+    const std::string where = in_training ? " in world " + std::to_string(i / 2 / n_agents) : std::string();
     fail(Errc::state, "training diverged: the actor of agent " + std::to_string(i / 2 % n_agents) +
-                          " gave a non-finite action in world " + std::to_string(i / 2 / n_agents) + " at episode " +
-                          std::to_string(episodes_) + " (its parameters are no longer finite)");
+                          " gave a non-finite action" + where + " at episode " + std::to_string(episodes_) +
+                          " (its parameters are no longer finite or overflow float32)");
   }
 }
 
 void Trainer::act(const double* obs, double* actions, bool explore) {
-  learner_->act(obs, 1, explore ? ActMode::explore : ActMode::deterministic, episodes_, act_rng_, actions);
+  learner_->act(obs, 1, explore ? ActMode::explore : ActMode::deterministic, episodes_, act_rng_, act_out_.data());
+  require_finite_actions(act_out_, false);
+  std::copy(act_out_.begin(), act_out_.end(), actions);
 }
 
 void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
@@ -172,7 +177,7 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
     if (steps_in_episode_[0] == 0) batch_episode_ = episodes_;  // exploration is fixed per episode
     if (polled && stop_now(steps_in_episode_[0] == 0)) return;
     learner_->act(obs_.data(), nw, ActMode::rollout, batch_episode_, rng_, actions_.data());
-    require_finite_actions();
+    require_finite_actions(actions_, true);
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
     env_.step(actions_.data(),

@@ -102,7 +102,8 @@ class Trainer {
   // into NaN/Inf parameters (training diverged). Such a trainer cannot be checkpointed.
   bool diverged() const { return diverged_; }
 
-  // Actions for one world's observations [A][obs_stride] -> [A][2].
+  // Actions for one world's observations [A][obs_stride] -> [A][2]. Errc::state, actions
+  // unwritten, if an actor's action is NaN/Inf (its parameters overflowed: training diverged).
   void act(const double* obs, double* actions, bool explore);
 
   int64_t episodes() const { return episodes_; }
@@ -131,7 +132,9 @@ class Trainer {
   Tail finish_step(const EpisodeCallback& callback, Clock::time_point start);
   bool stop_now(bool at_boundary);
   void record_step();
-  void require_finite_actions();  // after the actors acted: Errc::state if one diverged
+  // After the actors acted into `actions` (worlds x agents x 2): Errc::state naming the agent
+  // if one gave NaN/Inf; in training (`in_training`) that also marks the trainer diverged.
+  void require_finite_actions(const std::vector<double>& actions, bool in_training);
   EpisodeMetrics finish_episode(int32_t world, double seconds);
 
   WorldConfig world_cfg_;
@@ -157,6 +160,7 @@ class Trainer {
 
   // Step buffers, [W][A][...].
   std::vector<double> obs_, next_obs_, actions_, rewards_, terms_, state_, next_state_;
+  std::vector<double> act_out_;  // act()'s actions, checked before the caller's buffer is written
   std::vector<uint8_t> done_, terminated_;  // terminated_ stays 0: episodes end by time limit
   // Per-world episode accumulators.
   std::vector<double> reward_sum_, term_sum_;  // [W][A], [W][A][T]
