@@ -11,9 +11,11 @@ add_library(dener_core STATIC
   src/vecenv.cpp
   src/atomic_file.cpp
   src/regular_file.cpp
+  src/kill_point.cpp
   src/learn/safetensors.cpp
   src/learn/tensor_io.cpp
   src/learn/checkpoint.cpp
+  src/learn/storage_log.cpp
   src/learn/config_json.cpp
   src/learn/make_learner.cpp
   src/learn/mlp.cpp
@@ -38,4 +40,7 @@ target_link_libraries(dener_core PUBLIC $<BUILD_INTERFACE:dener_field>)
 # JSON headers of the safetensors checkpoints (header-only; not part of core's interface).
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(dener_core PRIVATE nlohmann_json::nlohmann_json)
+# CRC-32 of the replay log's segments (storage_log.cpp).
+find_package(ZLIB REQUIRED)
+target_link_libraries(dener_core PRIVATE ZLIB::ZLIB)
 dener_warnings(dener_core)

@@ -7,7 +7,7 @@ packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
   # core
-  libeigen3-dev libnanoflann-dev
+  libeigen3-dev libnanoflann-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # CLI and config files

@@ -153,6 +153,12 @@ if(Python3_Interpreter_FOUND)
               ${DENER_CONFIGS}/quick_knn.toml ${train_work} ${phase})
     list(APPEND dener_cli_tests cli.train.${phase})
   endforeach()
+  # SIGKILL at every step of the checkpoint protocol and at random moments, 20+ times: every
+  # resume finishes bit-identical (a minute or two: its own, longer timeout below).
+  add_test(NAME cli.checkpoint_kill
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_kill.py $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/quick_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_kill)
+  list(APPEND dener_cli_tests cli.checkpoint_kill)
   # dener render and the run folder's pictures, decoded and checked pixel by pixel.
   add_test(NAME cli.render
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render_cli.py $<TARGET_FILE:dener_cli>
@@ -188,3 +194,6 @@ dener_warnings(dener_toml_guard_tests)
 gtest_discover_tests(dener_toml_guard_tests TEST_PREFIX cli. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)
+if(TEST cli.checkpoint_kill)
+  set_tests_properties(cli.checkpoint_kill PROPERTIES TIMEOUT 600)
+endif()

@@ -608,7 +608,7 @@ TEST(ReplayBuffer, RingOverwritesTheOldestRowsAndConvertsToFloat) {
     const double obs[2] = {v, -v}, act[2] = {v / 10, 0}, rew[1] = {10 * v}, nobs[2] = {v + 1, 0}, st[1] = {v}, nst[1] = {-v};
     buf.add(obs, act, rew, nobs, st, nst, k == 5);
     EXPECT_EQ(buf.size(), std::min(k + 1, 5));
-    EXPECT_EQ(buf.next(), (k + 1) % 5);
+    EXPECT_EQ(buf.rows_added(), k + 1);
   }
   // Rows 0 and 1 hold transitions 5 and 6, rows 2..4 transitions 2..4.
   const int expect_k[5] = {5, 6, 2, 3, 4};
@@ -649,22 +649,27 @@ TEST(ReplayBuffer, SamplingIsUniformOverStoredRowsAndReproducible) {
   EXPECT_EQ(ia.size(), 100u);
 }
 
-TEST(ReplayBuffer, RestoreCursorRejectsImpossibleCursors) {
-  ReplayBuffer buf(10, ReplayShape{1, 2, 1, 0});
-  buf.restore_cursor(10, 3);
-  EXPECT_EQ(buf.size(), 10);
-  EXPECT_EQ(buf.next(), 3);
-  buf.restore_cursor(4, 4);
+TEST(ReplayBuffer, RestoreColumnsRejectsImpossibleCursors) {
+  const ReplayShape shape{1, 2, 1, 0};
+  ReplayBuffer full(10, shape);
+  const double z[2] = {0, 0};
+  for (int k = 0; k < 13; ++k) full.add(z, z, z, z, nullptr, nullptr, false);
+  const ReplayBuffer::Columns c = full.columns();
+  ReplayBuffer ok(10, shape);
+  ok.restore_columns(c, 10, 3);
+  EXPECT_EQ(ok.size(), 10);
+  EXPECT_EQ(ok.rows_added() % 10, 3);
   for (auto [size, next] : {std::pair<int64_t, int64_t>{11, 0}, {-1, 0}, {4, 5}, {10, 10}, {3, -1}}) {
+    ReplayBuffer buf(10, shape);
     try {
-      buf.restore_cursor(size, next);
+      buf.restore_columns(c, size, next);
       ADD_FAILURE() << "accepted size " << size << " next " << next;
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), Errc::format);
       EXPECT_NE(std::string(e.what()).find("capacity 10"), std::string::npos) << e.what();
     }
+    EXPECT_EQ(buf.size(), 0);
   }
-  EXPECT_EQ(buf.size(), 4);
 }
 
 // The units' updates run in parallel: 1, 2 and 3 threads give bit-identical networks, Adam

@@ -144,21 +144,26 @@ void expect_same_learner(const Trainer& a, const Trainer& b) {
   }
 }
 
+// Every slot's rows as update rounds read them (next observations through the buffer's
+// sharing), the row count and the cursor.
 void expect_same_replay(const ReplayBuffer& a, const ReplayBuffer& b) {
   ASSERT_EQ(a.size(), b.size());
-  ASSERT_EQ(a.next(), b.next());
+  ASSERT_EQ(a.rows_added(), b.rows_added());
   const ReplayShape& s = a.shape();
-  const auto rows = [&](const float* x, const float* y, int32_t len, const char* what) {
-    if (len == 0) return;
-    EXPECT_EQ(std::memcmp(x, y, sizeof(float) * static_cast<size_t>(a.size()) * static_cast<size_t>(len)), 0) << what;
+  int bad = 0;
+  const auto row = [&](const float* x, const float* y, int32_t len, const char* what, int64_t i) {
+    if (len == 0 || std::memcmp(x, y, sizeof(float) * static_cast<size_t>(len)) == 0) return;
+    if (++bad <= 5) ADD_FAILURE() << what << " of slot " << i << " differs";
   };
-  rows(a.raw_obs(), b.raw_obs(), s.obs_len, "obs");
-  rows(a.raw_next_obs(), b.raw_next_obs(), s.obs_len, "next_obs");
-  rows(a.raw_act(), b.raw_act(), s.act_len, "act");
-  rows(a.raw_rew(), b.raw_rew(), s.rew_len, "rew");
-  rows(a.raw_state(), b.raw_state(), s.state_len, "state");
-  rows(a.raw_next_state(), b.raw_next_state(), s.state_len, "next_state");
-  rows(a.raw_done(), b.raw_done(), 1, "done");
+  for (int64_t i = 0; i < a.size(); ++i) {
+    row(a.obs(i), b.obs(i), s.obs_len, "obs", i);
+    row(a.next_obs(i), b.next_obs(i), s.obs_len, "next_obs", i);
+    row(a.act(i), b.act(i), s.act_len, "act", i);
+    row(a.rew(i), b.rew(i), s.rew_len, "rew", i);
+    row(a.state(i), b.state(i), s.state_len, "state", i);
+    row(a.next_state(i), b.next_state(i), s.state_len, "next_state", i);
+    if (a.done(i) != b.done(i) && ++bad <= 5) ADD_FAILURE() << "done of slot " << i << " differs";
+  }
 }
 
 void expect_same_worlds(const Trainer& a, const Trainer& b) {
@@ -230,6 +235,7 @@ TEST(TrainerDeterminism, SameResultsWithOneAndTwoThreads) {
 struct ResumeCase {
   const char* name;
   bool td3_shared;
+  bool log = false;  // a run's checkpoints: the replay in a log, appended to at every checkpoint
   friend void PrintTo(const ResumeCase& c, std::ostream* os) { *os << c.name; }
 };
 
@@ -258,15 +264,28 @@ TEST_P(TrainerResume, BitIdenticalToAnUninterruptedRun) {
   std::vector<EpisodeMetrics> m_parts;
   {
     Trainer first(small_world(), cfg);
-    m_parts = train_collect(first, e1);
+    StorageLog log = checkpoint_log(ckpt, cfg);
+    if (GetParam().log) {
+      // Checkpoints every 40 episodes (1000 rows, a fifth of the ring) append to the log, whose
+      // segments (625 rows each) the ring leaves behind and the commits remove.
+      for (int64_t e = 0; e < e1; e += 40) {
+        const auto part = train_collect(first, 40);
+        m_parts.insert(m_parts.end(), part.begin(), part.end());
+        save_checkpoint(first, ckpt, log);
+      }
+      EXPECT_GT(log.segments().front().first, 0) << "segments of evicted rows are gone";
+      EXPECT_LE(log.segments().size(), 10u);
+    } else {
+      m_parts = train_collect(first, e1);
+    }
     ASSERT_EQ(first.env_steps(), e1 * 25);
     ASSERT_EQ(replay_of(first).size(), cfg.replay_capacity);
-    ASSERT_NE(replay_of(first).next(), 0) << "the checkpoint should fall mid-ring";
+    ASSERT_NE(replay_of(first).rows_added() % cfg.replay_capacity, 0) << "the checkpoint should fall mid-ring";
     ASSERT_GT(first.update_rounds(), 0);
     if (cfg.policy_delay > 1) {
       ASSERT_NE(first.update_rounds() % cfg.policy_delay, 0);
     }
-    save_checkpoint(first, ckpt, true);
+    if (!GetParam().log) save_checkpoint(first, ckpt, true);
   }
   const std::unique_ptr<Trainer> resumed = load_checkpoint(ckpt);
   EXPECT_EQ(resumed->episodes(), e1);
@@ -295,7 +314,8 @@ TEST_P(TrainerResume, BitIdenticalToAnUninterruptedRun) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Configs, TrainerResume,
-                         ::testing::Values(ResumeCase{"defaults", false}, ResumeCase{"td3_shared_obs", true}),
+                         ::testing::Values(ResumeCase{"defaults", false}, ResumeCase{"td3_shared_obs", true},
+                                           ResumeCase{"defaults_log", false, true}, ResumeCase{"td3_shared_obs_log", true, true}),
                          [](const ::testing::TestParamInfo<ResumeCase>& p) { return std::string(p.param.name); });
 
 TEST(TrainerResumeNoReplay, TheBufferStartsEmptyAndTrainingGoesOn) {

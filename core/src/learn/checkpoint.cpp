@@ -1,5 +1,6 @@
 #include "dener/core/learn/checkpoint.hpp"
 
+#include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -8,6 +9,7 @@
 #include "dener/core/learn/policy.hpp"
 #include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/tensor_io.hpp"
+#include "../kill_point.hpp"
 #include "dener/core/version.hpp"
 
 namespace dener::core::learn {
@@ -228,28 +230,63 @@ void read_worlds(const TensorReader& r, VecEnv& env, const WorldConfig& wc, cons
 
 }  // namespace
 
-void save_checkpoint(const Trainer& t, const std::string& path, bool include_replay) {
-  // A checkpoint holds whole episodes of a trainer that can train on; nothing is written else.
+namespace {
+
+// Checkpoints hold whole episodes of a trainer that can train on; nothing is written else.
+void require_saveable(const Trainer& t) {
   if (t.diverged())
     fail(Errc::state, "training diverged (an actor gave a non-finite action): the trainer's parameters are no longer "
                       "finite and a checkpoint of them would not load; nothing was written");
   if (t.mid_episode())
     fail(Errc::state, "the trainer is paused mid-episode (its stop callback stopped it there) and a checkpoint holds "
                       "whole episodes only: train on to the episode's end, or keep the previous checkpoint");
+}
+
+void write_checkpoint(const Trainer& t, const std::string& path, const TensorWriter& w, const char* replay,
+                      const std::string* log_json) {
+  std::map<std::string, std::string> meta = {{"format", kCheckpointFormat},
+                                             {"dener_version", kVersion},
+                                             {"world_config", to_json(t.world_config())},
+                                             {"trainer_config", to_json(t.config())},
+                                             {"units", units_json(t.learner().actor_units())},
+                                             {"replay", replay}};
+  if (log_json) meta["replay_log"] = *log_json;
+  save_safetensors(path, w.views(), meta);
+}
+
+}  // namespace
+
+StorageLog checkpoint_log(const std::string& path, const TrainerConfig& cfg) {
+  // About 8 live segments for a full ring: a checkpoint appends to the newest, and a segment
+  // goes once the ring has moved past all of its rows.
+  return StorageLog(path, std::max<int64_t>(cfg.replay_capacity / 8, 1));
+}
+
+void save_checkpoint(const Trainer& t, const std::string& path, bool include_replay) {
+  require_saveable(t);
   TensorWriter w;
   t.learner().save(w, include_replay);
   write_counters(w, t.counters());
   write_worlds(w, t.env(), t.world_config().n_obstacles);
-  save_safetensors(path, w.views(),
-                   {{"format", kCheckpointFormat},
-                    {"dener_version", kVersion},
-                    {"world_config", to_json(t.world_config())},
-                    {"trainer_config", to_json(t.config())},
-                    {"units", units_json(t.learner().actor_units())},
-                    {"replay", include_replay ? "included" : "omitted"}});
+  write_checkpoint(t, path, w, include_replay ? "included" : "omitted", nullptr);
 }
 
-std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerFactory& make) {
+void save_checkpoint(const Trainer& t, const std::string& path, StorageLog& log) {
+  const Learner& learner = t.learner();
+  if (!learner.storage_as_records()) return save_checkpoint(t, path, true);
+  require_saveable(t);
+  const std::string listed = log.append(learner);
+  TensorWriter w;
+  learner.save(w, false);
+  learner.save_storage_tail(w);
+  write_counters(w, t.counters());
+  write_worlds(w, t.env(), t.world_config().n_obstacles);
+  write_checkpoint(t, path, w, "log", &listed);
+  kill_point("checkpoint-committed");
+  log.commit();
+}
+
+std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerFactory& make, StorageLog* log_out) {
   const SafetensorsFile f = load_safetensors(path);
   require_format(f, {kCheckpointFormat});
   const std::string by = written_by(f);
@@ -261,6 +298,14 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerF
   const TensorReader reader(f);
   const Trainer::Counters counters = read_counters(reader);
   check_counters(path, counters, tc);
+  StorageLog log = checkpoint_log(path, tc);
+  const bool logged = f.metadata().count("replay") && f.metadata_value("replay") == "log";
+  if (logged) {
+    if (!f.metadata().count("replay_log"))
+      fail(Errc::format, path + ": its replay is in a log ('replay' = 'log') but __metadata__ has no 'replay_log'");
+    log.set_committed(f.metadata_value("replay_log"), path);
+    log.read_into(t->learner());
+  }
   t->learner().load(reader);
   read_worlds(reader, t->env(), wc, counters);
   try {
@@ -269,6 +314,7 @@ std::unique_ptr<Trainer> load_checkpoint(const std::string& path, const LearnerF
     if (e.code() != Errc::format) throw;
     fail(Errc::format, path + ": " + e.what());
   }
+  if (log_out) *log_out = std::move(log);
   return t;
 }
 

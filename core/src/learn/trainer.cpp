@@ -21,6 +21,7 @@ AgentLayout layout_of(const World& w, const TrainerConfig& cfg) {
   l.obs_stride = w.obs_stride();
   for (int32_t i = 0; i < w.n_agents(); ++i) l.obs_dim.push_back(w.obs_dim(i));
   l.state_len = cfg.critic_input == CriticInput::state ? state_len(w.config()) : w.n_agents() * w.obs_stride();
+  l.episode_length = w.config().episode_length;
   return l;
 }
 

@@ -50,7 +50,10 @@ void require_no_run(const std::string& dir) {
 }  // namespace
 
 Run::Run(std::string dir, std::unique_ptr<learn::Trainer> trainer, const RunConfig& cfg)
-    : dir_(std::move(dir)), trainer_(std::move(trainer)), cfg_(cfg) {}
+    : dir_(std::move(dir)),
+      trainer_(std::move(trainer)),
+      log_(learn::checkpoint_log(path("checkpoint.safetensors"), trainer_->config())),
+      cfg_(cfg) {}
 
 std::unique_ptr<Run> Run::create(const std::string& dir, const WorldConfig& world, const learn::TrainerConfig& trainer,
                                  const RunConfig& cfg, const std::string& note) {
@@ -94,7 +97,9 @@ std::unique_ptr<Run> Run::open(const std::string& dir, const RunConfig* cfg, con
   if (file_exists(d / "run.json")) check_run_json(pending->run_json, (d / "run.json").string());
   const RunConfig rc = cfg ? *cfg : run_config_from_run_json(pending->run_json, (d / "run.json").string());
   if (!has_checkpoint) return restart(dir, rc, std::move(pending), note);
-  std::unique_ptr<Run> r(new Run(dir, learn::load_checkpoint(ckpt), rc));
+  learn::StorageLog log = learn::checkpoint_log(ckpt, learn::TrainerConfig{});
+  std::unique_ptr<Run> r(new Run(dir, learn::load_checkpoint(ckpt, learn::make_learner, &log), rc));
+  r->log_ = std::move(log);  // the next checkpoint appends to the log this one committed
   const MetricsCsv::Kept kept = MetricsCsv::read_kept(r->path("metrics.csv"), r->trainer_->episodes());
   r->start_episode_ = r->checkpoint_episode_ = r->trainer_->episodes();
   r->rows_ = kept.rows;
@@ -125,6 +130,7 @@ void Run::begin_session() {
   // The session starts writing here (open only reads): temp files of writes that an earlier
   // session's kill interrupted go first, or they would stay forever.
   remove_stale_temp_files(dir_);
+  log_.collect();
   write_config_toml(pending_->session.start_time);
   write_file_atomic(path("run.json"), resumed_run_json(pending_->run_json, pending_->session, configs()));
   csv_.start(path("metrics.csv"), pending_->metrics);

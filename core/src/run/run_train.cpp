@@ -18,18 +18,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Bytes of the replay rows a checkpoint would hold: float32 observations and next observations,
-// actions, rewards, critic states and next states, and the done flags.
-double replay_bytes(const learn::Trainer& t) {
-  const learn::AgentLayout& l = t.layout();
-  const double agents = l.n_agents;
-  const double rows = static_cast<double>(std::min<int64_t>(t.env_steps(), t.config().replay_capacity));
-  const double obs = agents * l.obs_stride;
-  const double state =
-      t.config().critic_input == learn::CriticInput::state ? 4.0 * agents + 2.0 * t.world_config().n_obstacles : 0.0;
-  return rows * 4.0 * (2.0 * obs + 2.0 * agents + agents + 2.0 * state + 1.0);
-}
-
 }  // namespace
 
 void Run::train(int64_t until, const learn::EpisodeCallback& callback) {
@@ -84,13 +72,13 @@ void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callbac
 }
 
 void Run::save_checkpoint() {
-  const bool replay = replay_bytes(*trainer_) <= kReplayLimitBytes;
   const Clock::time_point t0 = Clock::now();
-  learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), replay);
+  // Only the rows stored since the previous checkpoint are written (to the replay log).
+  learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), log_);
   checkpoint_seconds_ = seconds_since(t0);
   elapsed_ += checkpoint_seconds_;
   checkpoint_episode_ = trainer_->episodes();
-  checkpoint_replay_ = replay ? 1 : 0;
+  checkpoint_replay_ = 1;
 }
 
 eval::Report Run::evaluate(const eval::Options& opt, const eval::StopRequest& stop) {

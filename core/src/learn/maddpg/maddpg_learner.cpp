@@ -14,8 +14,14 @@ Maddpg make_maddpg(const AgentLayout& layout, const TrainerConfig& cfg) {
 }
 
 ReplayShape replay_shape(const AgentLayout& l, const TrainerConfig& cfg) {
-  return ReplayShape{l.n_agents * l.obs_stride, 2 * l.n_agents, l.n_agents,
-                     cfg.critic_input == CriticInput::state ? l.state_len : 0};
+  ReplayShape s;
+  s.obs_len = l.n_agents * l.obs_stride;
+  s.act_len = 2 * l.n_agents;
+  s.rew_len = l.n_agents;
+  s.state_len = cfg.critic_input == CriticInput::state ? l.state_len : 0;
+  s.n_worlds = cfg.n_worlds;
+  s.episode_hint = std::max(l.episode_length, 1);
+  return s;
 }
 
 std::vector<int32_t> layer_sizes(const MlpParams& p) {
@@ -46,15 +52,13 @@ void MaddpgLearner::act(const double* obs, int32_t n_worlds, ActMode mode, int64
 }
 
 void MaddpgLearner::store(const VecTransition& s) {
-  const AgentLayout& l = maddpg_.layout();
-  const size_t na = static_cast<size_t>(l.n_agents);
-  const size_t obs_w = na * static_cast<size_t>(l.obs_stride);
-  const size_t sl = static_cast<size_t>(replay_.shape().state_len);
-  for (size_t b = 0; b < static_cast<size_t>(s.n_worlds); ++b)
-    // Truncated episodes are not terminal: their done stays 0 and the critic bootstraps (as
-    // openai/maddpg does for its time limit).
-    replay_.add(s.obs + b * obs_w, s.actions + b * na * 2, s.rewards + b * na, s.next_obs + b * obs_w,
-                sl ? s.state + b * sl : nullptr, sl ? s.next_state + b * sl : nullptr, s.terminated[b] != 0);
+  ended_.resize(static_cast<size_t>(s.n_worlds));
+  for (size_t b = 0; b < ended_.size(); ++b) ended_[b] = (s.terminated[b] || s.truncated[b]) ? 1 : 0;
+  // Truncated episodes are not terminal: their done stays 0 and the critic bootstraps (as
+  // openai/maddpg does for its time limit); either way the world is reset (ended).
+  const bool st = replay_.shape().state_len > 0;
+  replay_.add_step(s.obs, s.actions, s.rewards, s.next_obs, st ? s.state : nullptr, st ? s.next_state : nullptr,
+                   s.terminated, ended_.data());
   since_update_ += s.n_worlds;
   // Rounds that fall due before learning_starts transitions are stored are skipped, not saved up.
   if (replay_.size() < std::max<int64_t>(cfg_.learning_starts, 1)) since_update_ %= cfg_.update_every;
@@ -150,24 +154,23 @@ void MaddpgLearner::load(const TensorReader& r) {
     }
   }
   if (r.has("replay.cursor")) load_replay(r);
+  else if (r.has("replay.log_rows")) load_storage_tail(r);
 }
 
 void MaddpgLearner::save_replay(TensorWriter& w) const {
   const ReplayShape& s = replay_.shape();
   const int64_t n = replay_.size();
-  const auto rows = [&](const char* name, const float* data, int32_t len) {
-    w.add_view<float>(name, {n, len}, std::span<const float>(data, static_cast<size_t>(n * len)));
-  };
-  w.add<int64_t>("replay.cursor", {2}, {replay_.size(), replay_.next()});
-  rows("replay.obs", replay_.raw_obs(), s.obs_len);
-  rows("replay.next_obs", replay_.raw_next_obs(), s.obs_len);
-  rows("replay.act", replay_.raw_act(), s.act_len);
-  rows("replay.rew", replay_.raw_rew(), s.rew_len);
+  ReplayBuffer::Columns c = replay_.columns();
+  w.add<int64_t>("replay.cursor", {2}, {n, n == 0 ? 0 : replay_.rows_added() % replay_.capacity()});
+  w.add<float>("replay.obs", {n, s.obs_len}, std::move(c.obs));
+  w.add<float>("replay.next_obs", {n, s.obs_len}, std::move(c.next_obs));
+  w.add<float>("replay.act", {n, s.act_len}, std::move(c.act));
+  w.add<float>("replay.rew", {n, s.rew_len}, std::move(c.rew));
   if (s.state_len > 0) {
-    rows("replay.state", replay_.raw_state(), s.state_len);
-    rows("replay.next_state", replay_.raw_next_state(), s.state_len);
+    w.add<float>("replay.state", {n, s.state_len}, std::move(c.state));
+    w.add<float>("replay.next_state", {n, s.state_len}, std::move(c.next_state));
   }
-  w.add_view<float>("replay.done", {n}, std::span<const float>(replay_.raw_done(), static_cast<size_t>(n)));
+  w.add<float>("replay.done", {n}, std::move(c.done));
 }
 
 void MaddpgLearner::load_replay(const TensorReader& r) {
@@ -177,18 +180,44 @@ void MaddpgLearner::load_replay(const TensorReader& r) {
   if (n < 0 || n > replay_.capacity())
     fail(Errc::format, r.source() + ": replay holds " + std::to_string(n) + " rows, capacity is " +
                            std::to_string(replay_.capacity()));
-  const auto rows = [&](const char* name, float* dst, int32_t len) {
+  ReplayBuffer::Columns c;
+  const auto rows = [&](const char* name, std::vector<float>& dst, int32_t len) {
     if (len == 0) return;
-    r.read_into<float>(name, {n, len}, std::span<float>(dst, static_cast<size_t>(n * len)));
+    dst = r.read<float>(name, {n, len});
   };
-  rows("replay.obs", replay_.raw_obs(), s.obs_len);
-  rows("replay.next_obs", replay_.raw_next_obs(), s.obs_len);
-  rows("replay.act", replay_.raw_act(), s.act_len);
-  rows("replay.rew", replay_.raw_rew(), s.rew_len);
-  rows("replay.state", replay_.raw_state(), s.state_len);
-  rows("replay.next_state", replay_.raw_next_state(), s.state_len);
-  r.read_into<float>("replay.done", {n}, std::span<float>(replay_.raw_done(), static_cast<size_t>(n)));
-  replay_.restore_cursor(n, cursor[1]);
+  rows("replay.obs", c.obs, s.obs_len);
+  rows("replay.next_obs", c.next_obs, s.obs_len);
+  rows("replay.act", c.act, s.act_len);
+  rows("replay.rew", c.rew, s.rew_len);
+  rows("replay.state", c.state, s.state_len);
+  rows("replay.next_state", c.next_state, s.state_len);
+  c.done = r.read<float>("replay.done", {n});
+  try {
+    replay_.restore_columns(c, n, cursor[1]);
+  } catch (const Error& e) {
+    fail(Errc::format, r.source() + ": " + e.what());
+  }
+}
+
+// With a log: the rows are in its records; the file holds the row count and the successors of
+// the newest rows (pending), so that load can check the records against it.
+void MaddpgLearner::save_storage_tail(TensorWriter& w) const {
+  const ReplayShape& s = replay_.shape();
+  w.add<int64_t>("replay.log_rows", {2}, {replay_.oldest_row(), replay_.rows_added()});
+  w.add<float>("replay.pending_obs", {s.n_worlds, s.obs_len}, replay_.pending_obs());
+  if (s.state_len > 0) w.add<float>("replay.pending_state", {s.n_worlds, s.state_len}, replay_.pending_state());
+}
+
+void MaddpgLearner::load_storage_tail(const TensorReader& r) {
+  const ReplayShape& s = replay_.shape();
+  const auto rows = r.read<int64_t>("replay.log_rows", {2});
+  if (rows[0] != replay_.oldest_row() || rows[1] != replay_.rows_added())
+    fail(Errc::format, r.source() + ": its replay log holds rows [" + std::to_string(replay_.oldest_row()) + ", " +
+                           std::to_string(replay_.rows_added()) + "), the checkpoint counts [" + std::to_string(rows[0]) +
+                           ", " + std::to_string(rows[1]) + ")");
+  const auto obs = r.read<float>("replay.pending_obs", {s.n_worlds, s.obs_len});
+  const auto state = s.state_len > 0 ? r.read<float>("replay.pending_state", {s.n_worlds, s.state_len}) : std::vector<float>{};
+  replay_.restore_pending(obs, state);
 }
 
 void MaddpgLearner::save_actors(TensorWriter& w) const {

@@ -37,7 +37,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,7 @@ struct AgentLayout {
   int32_t obs_stride = 0;
   std::vector<int32_t> obs_dim;  // per agent
   int32_t state_len = 0;         // critic base: 4A + 2M (state) or A * obs_stride (obs)
+  int32_t episode_length = 0;    // steps per episode (sizes storage kept per episode)
 };
 
 // One actor network of an exported policy and the agents that use it (the policy file's
@@ -134,6 +137,30 @@ class Learner {
   // otherwise) into a learner made from the same layout and config. Errc::format on mismatch.
   virtual void save(TensorWriter& w, bool include_storage) const = 0;
   virtual void load(const TensorReader& r) = 0;
+
+  // Storage as numbered records, for a run's checkpoints, which append only the records
+  // stored since the previous checkpoint to their log (storage_log.hpp) instead of rewriting a
+  // million-row replay ring every time. A learner that keeps little (a rollout) says false and
+  // its storage goes into the checkpoint file (save with include_storage).
+  //   storage_rows: the rows kept, numbered in the order stored: [first, end).
+  //   write_storage_records: the records of rows [from, end) in order, to sink.
+  //   save_storage_tail: what goes with a log into the checkpoint file (the learner's cursor
+  //     and anything not in records); load() reads it back after read_storage_records.
+  //   read_storage_records: restores rows from records (as written), appended after those
+  //     restored so far; the first call on an empty learner numbers its first row first_row.
+  //     Returns the rows read; Errc::format (naming source) for records that do not parse.
+  using RecordSink = std::function<void(std::span<const float>)>;
+  virtual bool storage_as_records() const { return false; }
+  struct StorageRows {
+    int64_t first = 0, end = 0;
+  };
+  virtual StorageRows storage_rows() const { return {}; }
+  virtual void write_storage_records(int64_t /*from*/, const RecordSink& /*sink*/) const {}
+  virtual void save_storage_tail(TensorWriter& /*w*/) const {}
+  virtual int64_t read_storage_records(std::span<const float> /*records*/, int64_t /*first_row*/,
+                                       const std::string& /*source*/) {
+    return 0;
+  }
 
   // Policy file: the actors as "actor.<u>.w<l>" / "actor.<u>.b<l>", unit u of actor_units().
   virtual void save_actors(TensorWriter& w) const = 0;

@@ -4,6 +4,8 @@
 //   run.json                 versions, start time, seeds, config, the caller's note, resumes
 //   metrics.csv              one row per finished episode (metrics_csv.hpp)
 //   checkpoint.safetensors   every checkpoint_every episodes and at the end of train()
+//   checkpoint.replay/       the replay rows of the checkpoint, appended to by each
+//                            (learn/storage_log.hpp): a checkpoint writes only the new rows
 //   policy.safetensors       the actors, at the end of train()
 //   eval.json                evaluate()'s report (eval/report_json.hpp)
 //
@@ -26,6 +28,7 @@
 #include <string>
 
 #include "dener/core/eval/evaluate.hpp"
+#include "dener/core/learn/storage_log.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/run/metrics_csv.hpp"
 #include "dener/core/run/run_config.hpp"
@@ -33,17 +36,13 @@
 
 namespace dener::core::run {
 
-// Checkpoints leave the replay buffer out above this size (a resumed run then refills it and is
-// no longer bit-identical to an uninterrupted one).
-inline constexpr double kReplayLimitBytes = 1024.0 * 1024.0 * 1024.0;
-
 struct Info {
   int64_t episodes = 0;            // finished episodes (the trainer's count)
   int64_t start_episode = 0;       // episodes when the run was made or opened
   int64_t metrics_rows = 0;        // rows metrics.csv holds (after open: the rows it keeps)
   int64_t checkpoint_episode = -1; // episodes of checkpoint.safetensors; -1: none yet
-  int32_t checkpoint_replay = -1;  // the newest checkpoint written here: 1 with the replay
-                                   // buffer, 0 without; -1: none written here
+  int32_t checkpoint_replay = -1;  // the newest checkpoint written here: 1 (with the replay
+                                   // buffer, always since 0.2); -1: none written here
   bool stopped = false;            // the last train() stopped because its callback asked
   double elapsed_seconds = 0.0;    // training wall time of the run, all sessions
   double checkpoint_seconds = 0.0; // wall time of the newest checkpoint written here
@@ -97,6 +96,7 @@ class Run {
 
   std::string dir_;
   std::unique_ptr<learn::Trainer> trainer_;
+  learn::StorageLog log_;  // the checkpoint's replay log
   RunConfig cfg_;
   MetricsCsv csv_;
   int64_t start_episode_ = 0, rows_ = 0, checkpoint_episode_ = -1;

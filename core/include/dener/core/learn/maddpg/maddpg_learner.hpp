@@ -10,7 +10,10 @@
 // Checkpoint tensors, per unit u (and critic c): "actor.<u>", "actor_target.<u>",
 // "adam.actor.<u>.{m,v,t}", "critic.<u>.<c>", "critic_target.<u>.<c>", "adam.critic.<u>.<c>.{m,v,t}"
 // (MLPs as TensorWriter::add_mlp), and with the storage "replay.cursor" (size, next) and
-// "replay.{obs,next_obs,act,rew,state,next_state,done}" (F32, the stored rows).
+// "replay.{obs,next_obs,act,rew,state,next_state,done}" (F32, the stored rows in slot order).
+// A run's checkpoints keep the rows in their log instead (storage_log.hpp; records as
+// ReplayBuffer::write_records) and the file holds "replay.log_rows" (oldest kept, rows stored)
+// and "replay.pending_obs" / "replay.pending_state" (the newest rows' successors).
 #pragma once
 
 #include <cstdint>
@@ -44,6 +47,13 @@ class MaddpgLearner final : public Learner {
 
   void save(TensorWriter& w, bool include_storage) const override;
   void load(const TensorReader& r) override;
+  bool storage_as_records() const override { return true; }
+  StorageRows storage_rows() const override { return {replay_.oldest_row(), replay_.rows_added()}; }
+  void write_storage_records(int64_t from, const RecordSink& sink) const override { replay_.write_records(from, sink); }
+  void save_storage_tail(TensorWriter& w) const override;
+  int64_t read_storage_records(std::span<const float> records, int64_t first_row, const std::string& source) override {
+    return replay_.read_records(records, first_row, source);
+  }
   void save_actors(TensorWriter& w) const override;
   std::vector<ActorUnit> actor_units() const override;
 
@@ -56,12 +66,14 @@ class MaddpgLearner final : public Learner {
  private:
   void save_replay(TensorWriter& w) const;
   void load_replay(const TensorReader& r);
+  void load_storage_tail(const TensorReader& r);
 
   TrainerConfig cfg_;
   Maddpg maddpg_;
   ReplayBuffer replay_;
   int64_t since_update_ = 0;  // stored transitions not yet paid for by an update round
   std::vector<int64_t> batch_;
+  std::vector<uint8_t> ended_;  // store(): per world, reset after this step
 };
 
 }  // namespace dener::core::learn::maddpg
