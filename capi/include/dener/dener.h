@@ -718,9 +718,11 @@ DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer,
 
 /* Checkpoint: every network, optimiser state, counter, RNG state and both configs, as a
  * safetensors file. The write is atomic (temp file, fsync, rename): a crash leaves the old
- * file or the new one, never a torn one. The replay buffer is saved too unless
- * include_replay = 0 (then a resumed run refills it and is no longer bit-identical). The
- * directory must exist. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO
+ * file or the new one, never a torn one. The replay buffer is saved too, inside the file,
+ * unless include_replay = 0 (then a resumed run refills it and is no longer bit-identical); the
+ * file is self-contained (a run's checkpoints, dener_run_train's, keep the buffer in segment
+ * files next to theirs instead, so that each writes only what is new). The directory must
+ * exist. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO
  * when the file cannot be written (the message has the system's reason; an existing file is
  * kept as it was), DENER_ERR_STATE with nothing written when training diverged (a
  * dener_trainer_train stopped on "training diverged", or a parameter is no longer finite: the
@@ -729,10 +731,12 @@ DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer,
 DENER_API dener_status dener_trainer_save(const dener_trainer* trainer, const char* path,
                                           int32_t include_replay);
 
-/* Make a trainer from a checkpoint (dener_trainer_save): training continues exactly where it
- * stopped. Errors: DENER_ERR_INVALID_ARGUMENT for an empty path, DENER_ERR_IO for a missing or
- * unreadable file or one that is not a regular file, DENER_ERR_FORMAT for a truncated or
- * corrupt file, a policy file or another format version (the message says which); on error
+/* Make a trainer from a checkpoint (dener_trainer_save's, or a run's checkpoint.safetensors,
+ * whose replay segments are read from the checkpoint.replay directory beside it; any older
+ * version's): training continues exactly where it stopped. Errors: DENER_ERR_INVALID_ARGUMENT
+ * for an empty path, DENER_ERR_IO for a missing or unreadable file (or replay segment) or one
+ * that is not a regular file, DENER_ERR_FORMAT for a truncated or corrupt file (a segment whose
+ * CRC-32 differs), a policy file or another format version (the message says which); on error
  * *out is set to NULL. */
 DENER_API dener_status dener_trainer_load(const char* path, dener_trainer** out);
 
@@ -895,17 +899,23 @@ DENER_API dener_status dener_eval_report_json(const char* policy_name, const den
  *                            arrays as pursuer_<term> and evader_<term> columns, terms bound,
  *                            collision, capture, distance, network), then elapsed_seconds (the
  *                            run's training time, over all sessions)
- *   checkpoint.safetensors   dener_trainer_save's file, every checkpoint_every episodes and at
- *                            the end of every dener_run_train (with the replay buffer while it
- *                            is under 1 GiB)
+ *   checkpoint.safetensors   the trainer's checkpoint (as dener_trainer_load reads), every
+ *                            checkpoint_every episodes and at the end of every dener_run_train
+ *   checkpoint.replay/       its replay buffer: segment files to which every checkpoint appends
+ *                            only the transitions stored since the previous one (a checkpoint of
+ *                            a full 1e6-row buffer writes tens of MB, not GBs); the checkpoint
+ *                            file names the segments with their lengths and CRC-32s, so a
+ *                            checkpoint is complete only with them (copy the two together)
  *   policy.safetensors       dener_trainer_export_policy's file, at the end of dener_run_train
  *   eval.json                dener_run_evaluate's report (dener_eval_report_json's format)
- * Whole files are replaced atomically (temp file, fsync, rename). metrics.csv rows are appended
+ * Whole files are replaced atomically (temp file, fsync, rename); replay segments are appended
+ * to and synced before the checkpoint file that counts them replaces the old one, so a crash at
+ * any moment leaves the previous checkpoint or the new one. metrics.csv rows are appended
  * and flushed every few rows and at least once a second, so a crash loses at most a few rows
  * (and may leave a torn last line); every checkpoint is written after the rows it counts.
- * dener_run_open continues from the checkpoint: with the replay buffer in it, the run goes on
- * bit for bit as if it had never stopped (the same checkpoint, policy and metrics.csv rows but
- * elapsed_seconds). A run's handle is used by one thread at a time.
+ * dener_run_open continues from the checkpoint: the run goes on bit for bit as if it had never
+ * stopped (the same checkpoint, policy and metrics.csv rows but elapsed_seconds), whatever the
+ * size of the replay buffer. A run's handle is used by one thread at a time.
  * ------------------------------------------------------------------------------------------- */
 
 typedef struct dener_run dener_run;
@@ -935,8 +945,8 @@ typedef struct dener_run_info {
                                 * the file was short or missing) */
   int64_t checkpoint_episode;  /* episodes of checkpoint.safetensors (-1: none yet) */
   int32_t checkpoint_replay;   /* the newest checkpoint this handle wrote: 1 with the replay
-                                * buffer, 0 without it (a resume is then no longer bit-identical);
-                                * -1 if it wrote none */
+                                * buffer (always, since 0.2; 0.1 left it out above 1 GiB and
+                                * said 0); -1 if it wrote none */
   int32_t stopped;             /* 1 if the last dener_run_train ended because its callback asked
                                 * to stop, else 0 */
   double elapsed_seconds;      /* the run's training wall time over all sessions */
