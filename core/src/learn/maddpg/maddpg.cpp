@@ -102,19 +102,20 @@ void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx
     }
 }
 
-void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
                                 const Mat& joint, Mat& out) const {
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   const bool from_state = buf.shape().state_len > 0;
-  out.resize(critic_dim(u), static_cast<Eigen::Index>(u.agents.size()) * n);
-  for (size_t k = 0; k < u.agents.size(); ++k)
+  const size_t blocks = own ? own->agents.size() : 1;
+  out.resize(own ? critic_dim(*own) : layout_.state_len + 2 * layout_.n_agents, static_cast<Eigen::Index>(blocks) * n);
+  for (size_t k = 0; k < blocks; ++k)
     for (Eigen::Index b = 0; b < n; ++b) {
       float* col = &out(0, static_cast<Eigen::Index>(k) * n + b);
       const int64_t t = idx[b];
       const float* o = next ? buf.next_obs(t) : buf.obs(t);
-      if (u.own_obs_in_critic) {
-        const float* own = o + static_cast<size_t>(u.agents[k]) * layout_.obs_stride;
-        col = std::copy(own, own + u.obs_dim, col);
+      if (own) {
+        const float* mine = o + static_cast<size_t>(own->agents[k]) * layout_.obs_stride;
+        col = std::copy(mine, mine + own->obs_dim, col);
       }
       const float* base = from_state ? (next ? buf.next_state(t) : buf.state(t)) : o;
       col = std::copy(base, base + layout_.state_len, col);
@@ -153,12 +154,12 @@ void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int
   }
 }
 
-void Maddpg::td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u) {
+void Maddpg::td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x_next) {
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   const float gamma = static_cast<float>(cfg_.gamma);
-  u.q_next = mlp_forward(u.critic_target[0], u.x_next, u.target_cache);
+  u.q_next = mlp_forward(u.critic_target[0], x_next, u.target_cache);
   for (size_t c = 1; c < u.critic_target.size(); ++c)
-    u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], u.x_next, u.target_cache));
+    u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], x_next, u.target_cache));
   u.y.resize(1, static_cast<Eigen::Index>(u.agents.size()) * n);
   for (size_t k = 0; k < u.agents.size(); ++k)
     for (Eigen::Index b = 0; b < n; ++b) {
@@ -168,29 +169,31 @@ void Maddpg::td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx
     }
 }
 
-double Maddpg::update_critics(Unit& u) {
-  const Eigen::Index cols = u.x.cols();
+double Maddpg::update_critics(Unit& u, const Mat& x) {
+  const Eigen::Index cols = x.cols();
   const float clip = static_cast<float>(cfg_.grad_clip);
   double loss = 0.0;
   for (size_t c = 0; c < u.critic.size(); ++c) {
-    const Mat& q = mlp_forward(u.critic[c], u.x, u.critic_cache);
+    const Mat& q = mlp_forward(u.critic[c], x, u.critic_cache);
     u.dq = q - u.y;
     if (c == 0) loss = u.dq.squaredNorm() / static_cast<double>(cols);
     u.dq *= 2.0f / static_cast<float>(cols);
     u.critic_grad[c].set_zero();
-    mlp_backward(u.critic[c], u.x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
+    mlp_backward(u.critic[c], x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
     clip_grad_norm_per_tensor(u.critic_grad[c], clip);
     u.critic_opt[c].step(u.critic[c], u.critic_grad[c]);
   }
   return loss;
 }
 
-double Maddpg::update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u) {
+double Maddpg::update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x) {
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
   const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
-  // The critic's input with each of the unit's agents' stored action replaced by mu(o): u.x
-  // in place (the critics' update is done with it; the next round rebuilds it).
+  // The critic's input with each of the unit's agents' stored action replaced by mu(o): in u.x
+  // (the unit's own input, changed in place: the critics' update is done with it; the next round
+  // rebuilds it), or a copy of the shared one.
+  if (&x != &u.x) u.x = x;
   gather_obs(buf, idx, u, false, u.obs);
   u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
   u.act = u.pre.array().tanh();
@@ -227,12 +230,16 @@ void Maddpg::update_targets(Unit& u) {
 
 void Maddpg::update_unit(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool update_actors, size_t i) {
   Unit& u = units_[i];
-  build_critic_input(buf, idx, u, false, act_buf_, u.x);
-  build_critic_input(buf, idx, u, true, next_act_, u.x_next);
-  td_targets(buf, idx, u);
-  unit_losses_[i].critic = update_critics(u);
+  if (u.own_obs_in_critic) {
+    build_critic_input(buf, idx, &u, false, act_buf_, u.x);
+    build_critic_input(buf, idx, &u, true, next_act_, u.x_next);
+  }
+  const Mat& x = u.own_obs_in_critic ? u.x : x_joint_;
+  const Mat& x_next = u.own_obs_in_critic ? u.x_next : x_joint_next_;
+  td_targets(buf, idx, u, x_next);
+  unit_losses_[i].critic = update_critics(u, x);
   if (!update_actors) return;
-  unit_losses_[i].actor = update_actor(buf, idx, u);
+  unit_losses_[i].actor = update_actor(buf, idx, u, x);
   update_targets(u);
 }
 
@@ -240,6 +247,15 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   const bool update_actors = rounds_ % cfg_.policy_delay == 0;
   gather_joint_actions(buf, idx);
   target_joint_actions(buf, idx, rng, pool);
+  // The critic inputs the units without their own observation share, built once (both at once).
+  if (std::any_of(units_.begin(), units_.end(), [](const Unit& u) { return !u.own_obs_in_critic; })) {
+    const RoundJob job{this, &buf, &idx, false};
+    pool.parallel_for(2, [&job](int64_t next) {
+      Maddpg& m = *job.self;
+      m.build_critic_input(*job.buf, *job.idx, nullptr, next != 0, next ? m.next_act_ : m.act_buf_,
+                           next ? m.x_joint_next_ : m.x_joint_);
+    });
+  }
 
   // The units' updates share nothing they write (each reads the batch and the joint actions,
   // and writes its own networks and scratch), so they run in parallel; their losses are summed

@@ -82,20 +82,22 @@ class Maddpg {
 
  private:
   void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next, Mat& out) const;
-  void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+  // A critic's input [own obs; state; joint actions] for the unit's columns; own = null: the
+  // input of every unit whose critic does not see its own observation, one column per row.
+  void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
                           const Mat& joint_actions, Mat& out) const;
   // The parts of update(), in its order.
   // act_buf_: the stored joint actions of the batch.
   void gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx);
   // next_act_: every agent's target action on the next observations (with TD3's smoothing).
   void target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool);
-  // u.y: the TD targets r + gamma (1 - done) min_c Q'_c(s', a'), from u.x_next.
-  void td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
-  // One Adam step of each critic towards u.y; returns the first critic's TD loss.
-  double update_critics(Unit& u);
+  // u.y: the TD targets r + gamma (1 - done) min_c Q'_c(s', a'), from the critic input x_next.
+  void td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x_next);
+  // One Adam step of each critic on input x towards u.y; returns the first critic's TD loss.
+  double update_critics(Unit& u, const Mat& x);
   // One Adam step of the actor, maximising Q_0(s, a_1 .. mu(o_i) .. a_n) with a small penalty
-  // on the pre-tanh values; returns its loss.
-  double update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u);
+  // on the pre-tanh values (x with the unit's actions replaced, in u.x); returns its loss.
+  double update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x);
   // The Polyak step of the unit's target networks.
   void update_targets(Unit& u);
   // Unit i's part of a round, from u.x on (the steps above in their order); its losses go to
@@ -114,6 +116,10 @@ class Maddpg {
   std::vector<Unit> units_;
   int64_t rounds_ = 0;
   Mat act_buf_, next_act_, act_obs_, act_out_;  // joint actions [2A x B], act() scratch
+  // [state; joint actions] and [next state; next joint actions] of the batch, built once per
+  // round for all the units whose critic does not see the own observation (without sharing:
+  // all 11), which read them in parallel; only the actor step copies x to change its actions.
+  Mat x_joint_, x_joint_next_;
   std::vector<Losses> unit_losses_;              // of this round, per unit
   Losses last_;
 };
