@@ -16,6 +16,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dener/core/error.hpp"
@@ -515,6 +516,39 @@ TEST(TrainerTrain, MetricsAreConsistent) {
   EXPECT_GT(last_rounds, 50);
   // Noise decays.
   EXPECT_GT(ms.front().noise_std, ms.back().noise_std);
+}
+
+// The time profile (Trainer::time_profile): zero when made or loaded, every phase >= 0, the
+// update rounds and the worlds' steps > 0 once they ran, the callback's time in `episode`, and
+// the phases (which do not overlap) within the wall time of the train() calls. No timing
+// thresholds: the sleep in the callback lasts at least its duration on any machine.
+TEST(TrainerTrain, TimeProfileSplitsTheWallTimeOfTrainCalls) {
+  TempDir dir;
+  Trainer t(small_world(), small_trainer());
+  const auto sum = [](const Trainer::TimeProfile& p) { return p.act + p.env + p.store + p.update + p.episode; };
+  EXPECT_EQ(sum(t.time_profile()), 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  bool slept = false;
+  t.train(40, [&](const EpisodeMetrics&) {
+    if (!slept) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    slept = true;
+    return false;
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_GT(t.update_rounds(), 0);
+  const Trainer::TimeProfile p = t.time_profile();
+  for (const double s : {p.act, p.env, p.store, p.update, p.episode}) EXPECT_GE(s, 0.0);
+  EXPECT_GT(p.update, 0.0);
+  EXPECT_GT(p.env, 0.0);
+  EXPECT_GE(p.episode, 0.020) << "the callback's sleep is not in the episode phase";
+  EXPECT_LE(sum(p), wall);
+  // act() outside train() is not training time.
+  std::vector<double> obs(static_cast<size_t>(t.layout().n_agents) * t.layout().obs_stride, 0.0), actions(6);
+  t.act(obs.data(), actions.data(), false);
+  EXPECT_EQ(t.time_profile().act, p.act);
+  // A checkpoint does not hold the profile: the loaded trainer starts at zero.
+  save_checkpoint(t, dir.file("p.safetensors"), false);
+  EXPECT_EQ(sum(load_checkpoint(dir.file("p.safetensors"))->time_profile()), 0.0);
 }
 
 // The metric's noise_std is documented as "exploration noise used in this episode". Measure the

@@ -177,20 +177,25 @@ void Trainer::train(int64_t episodes, const EpisodeCallback& callback) {
   while (episodes_ < target) {
     if (steps_in_episode_[0] == 0) batch_episode_ = episodes_;  // exploration is fixed per episode
     if (polled && stop_now(steps_in_episode_[0] == 0)) return;
+    Clock::time_point mark = Clock::now();
     learner_->act(obs_.data(), nw, ActMode::rollout, batch_episode_, rng_, actions_.data());
     require_finite_actions(actions_, true);
+    lap(time_.act, mark);
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), state_.data() + b * sl);
     env_.step(actions_.data(),
               VecStepOutput{nullptr, rewards_.data(), terms_.data(), done_.data(), next_obs_.data()});
     if (sl > 0)
       for (int32_t b = 0; b < nw; ++b) write_state(env_.world(b), next_state_.data() + b * sl);
+    lap(time_.env, mark);
     // Every episode ends by the time limit: a truncation (done_), never a terminal state.
     learner_->store(VecTransition{nw, obs_.data(), actions_.data(), rewards_.data(), next_obs_.data(),
                                   sl ? state_.data() : nullptr, sl ? next_state_.data() : nullptr,
                                   terminated_.data(), done_.data()});
+    lap(time_.store, mark);
     env_steps_ += nw;
     record_step();
+    lap(time_.episode, mark);
     tail_pending_ = true;
     if (finish_step(callback, start) != Tail::done) return;
   }
@@ -203,7 +208,10 @@ Trainer::Tail Trainer::finish_step(const EpisodeCallback& callback, Clock::time_
   const bool polled = static_cast<bool>(stop_.poll);
   while (learner_->update_ready()) {
     if (polled && stop_now(false)) return Tail::paused;
+    // Timed per round (a round takes milliseconds), so the stop poll is in no phase.
+    Clock::time_point mark = Clock::now();
     learner_->update(rng_, env_.pool());
+    lap(time_.update, mark);
   }
   tail_pending_ = false;
   std::swap(obs_, next_obs_);
@@ -211,14 +219,17 @@ Trainer::Tail Trainer::finish_step(const EpisodeCallback& callback, Clock::time_
   bool stop = false;
   for (int32_t b = 0; b < env_.n_worlds(); ++b) {
     if (!done_[b]) continue;
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    Clock::time_point mark = Clock::now();
+    const double seconds = std::chrono::duration<double>(mark - start).count();
     const EpisodeMetrics m = finish_episode(b, seconds);
     // Every finished episode is reported, also those that finish together with the one whose
     // callback asked to stop (all worlds end their episodes at the same step).
     if (callback && callback(m)) stop = true;
+    lap(time_.episode, mark);
     World& w = env_.world(b);
     w.reset();
     w.observe(obs_.data() + b * obs_w, layout_.obs_stride);
+    lap(time_.env, mark);
   }
   return stop ? Tail::stopped : Tail::done;
 }

@@ -110,6 +110,21 @@ class Trainer {
   int64_t env_steps() const { return env_steps_; }
   int64_t update_rounds() const { return learner_->progress().rounds; }
 
+  // Where the wall time of this trainer's train() calls went (steady_clock seconds, summed
+  // since the trainer was made; a checkpoint does not hold it, so a loaded trainer starts at
+  // zero). The phases do not overlap, so their sum is at most the calls' wall time; the rest
+  // (stop polls, the loop itself) is in none of them. act() outside train() is not counted.
+  struct TimeProfile {
+    double act = 0.0;      // the actors' forward pass for every world (Learner::act)
+    double env = 0.0;      // the worlds' step, the critic's global state before and after it,
+                           // and resetting the worlds whose episode ended
+    double store = 0.0;    // handing the vector step's transitions to the learner (Learner::store)
+    double update = 0.0;   // update rounds (Learner::update)
+    double episode = 0.0;  // episode bookkeeping: each step's metrics summed per world, the
+                           // finished episodes' metrics, and the episode callback's calls
+  };
+  const TimeProfile& time_profile() const { return time_; }
+
   Learner& learner() { return *learner_; }
   const Learner& learner() const { return *learner_; }
   VecEnv& env() { return env_; }
@@ -130,6 +145,12 @@ class Trainer {
   using Clock = std::chrono::steady_clock;
   enum class Tail { done, stopped, paused };
   Tail finish_step(const EpisodeCallback& callback, Clock::time_point start);
+  // Adds the time since `mark` to `phase` and moves the mark to now: one clock read per phase.
+  static void lap(double& phase, Clock::time_point& mark) {
+    const Clock::time_point now = Clock::now();
+    phase += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  }
   bool stop_now(bool at_boundary);
   void record_step();
   // After the actors acted into `actions` (worlds x agents x 2): Errc::state naming the agent
@@ -148,6 +169,7 @@ class Trainer {
   int64_t batch_episode_ = 0;  // episodes_ when the episodes now running began (their exploration)
   bool tail_pending_ = false;  // paused between the update rounds of a step (finish_step resumes)
   bool diverged_ = false;      // see diverged()
+  TimeProfile time_;           // see time_profile()
 
   // The stop poll and where a request stands (train() resets all but poll).
   struct StopState {
