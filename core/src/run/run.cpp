@@ -1,6 +1,7 @@
 // Making and opening run directories, and the files each session writes (run.hpp).
 #include "dener/core/run/run.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 
@@ -158,6 +159,16 @@ Info Run::info() const {
   i.stopped = stopped_;
   i.elapsed_seconds = elapsed_;
   i.checkpoint_seconds = checkpoint_seconds_;
+  const learn::Trainer::TimeProfile& t = trainer_->time_profile();
+  i.time.act = t.act;
+  i.time.env = t.env;
+  i.time.store = t.store;
+  i.time.update = t.update;
+  // The appends ran inside the trainer's episode callbacks: counted once, as logging (the max
+  // only absorbs rounding).
+  i.time.episode = std::max(t.episode - csv_append_seconds_, 0.0);
+  i.time.checkpoint = checkpoint_seconds_total_;
+  i.time.logging = csv_append_seconds_ + csv_flush_seconds_;
   return i;
 }
 

@@ -53,8 +53,10 @@ void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callbac
   const learn::EpisodeCallback on_episode = [&](const learn::EpisodeMetrics& m) {
     try {
       learn::EpisodeMetrics row = m;
-      row.elapsed_seconds = base + seconds_since(t0);
+      const Clock::time_point a0 = Clock::now();
+      row.elapsed_seconds = base + std::chrono::duration<double>(a0 - t0).count();
       csv_.append(row);
+      csv_append_seconds_ += seconds_since(a0);
       ++rows_;
       if (callback && callback(row)) stopped_ = true;
     } catch (...) {
@@ -67,8 +69,13 @@ void Run::train_interval(int64_t episodes, const learn::EpisodeCallback& callbac
   trainer_->train(episodes, on_episode);
   elapsed_ = base + seconds_since(t0);
   if (error) std::rethrow_exception(error);
-  // Rows reach the file before the checkpoint that counts them.
+  // Rows reach the file before the checkpoint that counts them. The flush is training time
+  // too: elapsed counts it, so the phases of Info::time stay within elapsed.
+  const Clock::time_point f0 = Clock::now();
   csv_.flush();
+  const double flush = seconds_since(f0);
+  csv_flush_seconds_ += flush;
+  elapsed_ += flush;
 }
 
 void Run::save_checkpoint() {
@@ -76,6 +83,7 @@ void Run::save_checkpoint() {
   // Only the rows stored since the previous checkpoint are written (to the replay log).
   learn::save_checkpoint(*trainer_, path("checkpoint.safetensors"), log_);
   checkpoint_seconds_ = seconds_since(t0);
+  checkpoint_seconds_total_ += checkpoint_seconds_;
   elapsed_ += checkpoint_seconds_;
   checkpoint_episode_ = trainer_->episodes();
   checkpoint_replay_ = 1;

@@ -36,6 +36,18 @@
 
 namespace dener::core::run {
 
+// Where the wall time of a handle's train() calls went, in seconds summed over them (not saved:
+// an opened run starts at zero). The phases do not overlap, so their sum is at most the part of
+// elapsed_seconds this handle trained; the rest (writing run.json and the policy, the loop) is
+// in none of them.
+struct TimeProfile {
+  double act = 0.0, env = 0.0, store = 0.0, update = 0.0;  // the trainer's (learn::Trainer::TimeProfile)
+  double episode = 0.0;     // the trainer's episode bookkeeping and callbacks, metrics.csv's rows
+                            // aside (the caller's callback is in it)
+  double checkpoint = 0.0;  // every checkpoint this handle wrote
+  double logging = 0.0;     // metrics.csv: appending the rows and flushing them
+};
+
 struct Info {
   int64_t episodes = 0;            // finished episodes (the trainer's count)
   int64_t start_episode = 0;       // episodes when the run was made or opened
@@ -46,6 +58,7 @@ struct Info {
   bool stopped = false;            // the last train() stopped because its callback asked
   double elapsed_seconds = 0.0;    // training wall time of the run, all sessions
   double checkpoint_seconds = 0.0; // wall time of the newest checkpoint written here
+  TimeProfile time;                // where this handle's training time went
 };
 
 class Run {
@@ -103,6 +116,9 @@ class Run {
   int32_t checkpoint_replay_ = -1;
   bool stopped_ = false;
   double elapsed_ = 0.0, checkpoint_seconds_ = 0.0;
+  // This handle's totals for Info::time: every checkpoint, and metrics.csv's appends (inside the
+  // trainer's episode callbacks) and flushes (after each interval).
+  double checkpoint_seconds_total_ = 0.0, csv_append_seconds_ = 0.0, csv_flush_seconds_ = 0.0;
 
   // An opened run's session, written by its first train().
   struct Pending {
