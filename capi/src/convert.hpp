@@ -21,9 +21,10 @@ inline constexpr size_t kWorldConfigV1Size = sizeof(dener_world_config);
 inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
 inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
 inline constexpr size_t kDeployConfigV1Size = sizeof(dener_deploy_config);
-// Appended in 0.2: their first published sizes are today's.
+// Appended in 0.2: their first published sizes are today's, but dener_run_info's, which
+// ended at checkpoint_seconds before the time_*_seconds fields were appended.
 inline constexpr size_t kRunConfigV1Size = sizeof(dener_run_config);
-inline constexpr size_t kRunInfoV1Size = sizeof(dener_run_info);
+inline constexpr size_t kRunInfoV1Size = offsetof(dener_run_info, time_act_seconds);
 inline constexpr size_t kWorldInfoV1Size = sizeof(dener_world_info);
 inline constexpr size_t kNetworkStatsV1Size = sizeof(dener_network_stats);
 

@@ -47,6 +47,13 @@ dener_run_info to_c(const run::Run& r) {
   c.stopped = i.stopped ? 1 : 0;
   c.elapsed_seconds = i.elapsed_seconds;
   c.checkpoint_seconds = i.checkpoint_seconds;
+  c.time_act_seconds = i.time.act;
+  c.time_env_seconds = i.time.env;
+  c.time_store_seconds = i.time.store;
+  c.time_update_seconds = i.time.update;
+  c.time_episode_seconds = i.time.episode;
+  c.time_checkpoint_seconds = i.time.checkpoint;
+  c.time_logging_seconds = i.time.logging;
   return c;
 }
 

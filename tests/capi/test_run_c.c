@@ -3,12 +3,14 @@
  * every error path, with what a rejected call must leave as it was (no directory or file made,
  * outputs not written, the run's state), and the contract of the happy paths (the files a run
  * writes, that open only reads, the borrowed trainer, eval.json equal to
- * dener_eval_report_json's text). test_run_resume_c.c checks that resuming is exact.
+ * dener_eval_report_json's text, dener_run_info's time_*_seconds). test_run_resume_c.c checks
+ * that resuming is exact.
  *
  * Usage: dener_run_c_test <scratch dir>   (run directories are made and removed there)
  * Compiled with -std=c99 -Wall -Wextra -pedantic -Werror; links only libdener (and libm).
  * The last line of the output is "N passed, M failed"; the exit status is non-zero on failure.
  */
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -501,6 +503,69 @@ static void test_resume_records(const char* dir) {
   dener_run_destroy(r);
 }
 
+/* =============================================================================================
+ * dener_run_info's time_*_seconds: where a handle's training time went
+ * =========================================================================================== */
+
+static double time_sum(const dener_run_info* i) {
+  return i->time_act_seconds + i->time_env_seconds + i->time_store_seconds + i->time_update_seconds +
+         i->time_episode_seconds + i->time_checkpoint_seconds + i->time_logging_seconds;
+}
+
+static int time_all_zero(const dener_run_info* i) {
+  return i->time_act_seconds == 0.0 && i->time_env_seconds == 0.0 && i->time_store_seconds == 0.0 &&
+         i->time_update_seconds == 0.0 && i->time_episode_seconds == 0.0 && i->time_checkpoint_seconds == 0.0 &&
+         i->time_logging_seconds == 0.0;
+}
+
+/* Structural facts only (no timing thresholds): zero on a new handle, every phase >= 0 after
+ * training, update rounds, the worlds and the checkpoints > 0, the sum within elapsed_seconds;
+ * the struct_size without the fields is accepted and they are left alone; an opened handle
+ * starts at zero again. */
+static void test_time_profile(void) {
+  const char* dir = run_dir("profile");
+  dener_run* r = new_run("profile");
+  dener_run* opened = NULL;
+  dener_trainer* t = NULL;
+  int64_t rounds = 0;
+  dener_run_info info, old;
+  const size_t old_size = offsetof(dener_run_info, time_act_seconds);
+  unsigned char fill[sizeof old];
+  if (!r) return;
+  info = run_info(r);
+  CHECK(time_all_zero(&info));
+  CHECK_OK(dener_run_train(r, 0, NULL, NULL));
+  CHECK_OK(dener_run_trainer_get(r, &t));
+  CHECK_OK(dener_trainer_progress_get(t, NULL, NULL, &rounds));
+  CHECK(rounds > 0);
+  info = run_info(r);
+  CHECK(info.episodes == TOTAL && info.checkpoint_episode == TOTAL);
+  CHECK(info.time_act_seconds >= 0.0 && info.time_env_seconds >= 0.0 && info.time_store_seconds >= 0.0 &&
+        info.time_update_seconds >= 0.0 && info.time_episode_seconds >= 0.0 &&
+        info.time_checkpoint_seconds >= 0.0 && info.time_logging_seconds >= 0.0);
+  CHECK(info.time_update_seconds > 0.0 && info.time_env_seconds > 0.0);
+  /* TOTAL / EVERY checkpoints: the total holds the newest. */
+  CHECK(info.time_checkpoint_seconds >= info.checkpoint_seconds && info.checkpoint_seconds > 0.0);
+  CHECK(time_sum(&info) <= info.elapsed_seconds + 1e-9);
+
+  /* The first published size ends at checkpoint_seconds: accepted, and nothing past it written. */
+  memset(&old, kFill, sizeof old);
+  old.struct_size = (uint32_t)old_size;
+  memcpy(fill, &old, sizeof old);
+  CHECK_OK(dener_run_info_get(r, &old));
+  CHECK(old.struct_size == old_size && old.episodes == TOTAL && old.checkpoint_seconds == info.checkpoint_seconds);
+  CHECK(memcmp((const unsigned char*)&old + old_size, fill + old_size, sizeof old - old_size) == 0);
+  dener_run_destroy(r);
+
+  /* The profile is the handle's: an opened run starts at zero, its elapsed_seconds does not. */
+  if (CHECK_OK(dener_run_open(dir, NULL, NULL, &opened))) {
+    info = run_info(opened);
+    CHECK(time_all_zero(&info) && info.elapsed_seconds > 0.0);
+  }
+  dener_run_destroy(opened);
+  remove_run(dir);
+}
+
 int main(int argc, char** argv) {
   dener_run* r;
   dener_run* fresh;
@@ -513,6 +578,7 @@ int main(int argc, char** argv) {
   test_create_arguments();
   test_create_refuses_a_run();
   test_report_json_arguments();
+  test_time_profile();
   r = make_first_run();
   fresh = new_run("fresh");
   if (r && fresh) {

@@ -951,6 +951,22 @@ typedef struct dener_run_info {
                                 * to stop, else 0 */
   double elapsed_seconds;      /* the run's training wall time over all sessions */
   double checkpoint_seconds;   /* wall time of writing the newest checkpoint this handle wrote */
+  /* Where the training wall time went: seconds over this handle's dener_run_train calls (0
+   * after dener_run_create or dener_run_open; runs do not save them). The phases do not overlap,
+   * so their sum is at most the part of elapsed_seconds this handle trained; the rest (run.json,
+   * policy.safetensors, the stop callback, the loop around the phases) is in none of them.
+   * Appended after checkpoint_seconds: a caller whose struct_size ends there (a dener.h without
+   * them) is accepted and gets the fields above only. */
+  double time_act_seconds;        /* the actors choosing the actions of every world's agents */
+  double time_env_seconds;        /* the worlds' steps, the critics' global state before and after
+                                   * each, and resetting the worlds whose episodes ended */
+  double time_store_seconds;      /* storing the transitions in the replay buffer */
+  double time_update_seconds;     /* update rounds (the critics' and actors' training) */
+  double time_episode_seconds;    /* episode bookkeeping: each step's metrics summed per world, the
+                                   * finished episodes' metrics, and dener_run_train's callback
+                                   * (its time is in here) */
+  double time_checkpoint_seconds; /* writing every checkpoint (checkpoint_seconds: the newest) */
+  double time_logging_seconds;    /* appending metrics.csv's rows and flushing them */
 } dener_run_info;
 
 /* Fill *cfg with the defaults (60000 episodes, a checkpoint every 1000, 100 evaluation episodes
