@@ -92,7 +92,10 @@ int main(void) {
   F(dener_run_info, struct_size); F(dener_run_info, dir); F(dener_run_info, episodes);
   F(dener_run_info, start_episode); F(dener_run_info, metrics_rows); F(dener_run_info, checkpoint_episode);
   F(dener_run_info, checkpoint_replay); F(dener_run_info, stopped); F(dener_run_info, elapsed_seconds);
-  F(dener_run_info, checkpoint_seconds);
+  F(dener_run_info, checkpoint_seconds); F(dener_run_info, time_act_seconds); F(dener_run_info, time_env_seconds);
+  F(dener_run_info, time_store_seconds); F(dener_run_info, time_update_seconds);
+  F(dener_run_info, time_episode_seconds); F(dener_run_info, time_checkpoint_seconds);
+  F(dener_run_info, time_logging_seconds);
   END();
   printf("}\n");
   return 0;

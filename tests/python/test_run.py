@@ -50,6 +50,10 @@ def test_create_train_evaluate(tmp_path):
         info = run.train(callback=seen.append)
         assert [m.episode for m in seen] == list(range(12))
         assert info.episodes == 12 and info.checkpoint_episode == 12 and not info.stopped
+        # Where the time went: the mirrored fields reach Python (structural facts only).
+        times = [getattr(info, f) for f in dener.RunInfo._fields if f.startswith("time_")]
+        assert len(times) == 7 and min(times) >= 0 and info.time_update_seconds > 0
+        assert sum(times) <= info.elapsed_seconds + 1e-9
         with open(os.path.join(d, "metrics.csv")) as f:
             last = list(csv.reader(f))[-1]
         assert seen[-1].elapsed_seconds == pytest.approx(float(last[-1]), rel=1e-6)  # the run's time

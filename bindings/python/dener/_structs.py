@@ -345,6 +345,14 @@ class RunInfo(C.Structure):
         ("stopped", C.c_int32),
         ("elapsed_seconds", C.c_double),
         ("checkpoint_seconds", C.c_double),
+        # Where this handle's training time went (dener.h: time_*_seconds).
+        ("time_act_seconds", C.c_double),
+        ("time_env_seconds", C.c_double),
+        ("time_store_seconds", C.c_double),
+        ("time_update_seconds", C.c_double),
+        ("time_episode_seconds", C.c_double),
+        ("time_checkpoint_seconds", C.c_double),
+        ("time_logging_seconds", C.c_double),
     ]
 
 

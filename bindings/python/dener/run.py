@@ -39,7 +39,9 @@ from .world import World
 
 RunInfo = collections.namedtuple("RunInfo", [f for f, _ in S.RunInfo._fields_ if f != "struct_size"])
 RunInfo.__doc__ = ("dener_run_info: dir, episodes, start_episode, metrics_rows, checkpoint_episode, "
-                   "checkpoint_replay, stopped (a bool), elapsed_seconds, checkpoint_seconds.")
+                   "checkpoint_replay, stopped (a bool), elapsed_seconds, checkpoint_seconds, and where "
+                   "this handle's training time went: time_act_seconds, time_env_seconds, time_store_seconds, "
+                   "time_update_seconds, time_episode_seconds, time_checkpoint_seconds, time_logging_seconds.")
 
 
 def _note(note):

@@ -444,6 +444,14 @@ pub struct dener_run_info {
     pub stopped: i32,
     pub elapsed_seconds: f64,
     pub checkpoint_seconds: f64,
+    // Where this handle's training time went (dener.h: time_*_seconds).
+    pub time_act_seconds: f64,
+    pub time_env_seconds: f64,
+    pub time_store_seconds: f64,
+    pub time_update_seconds: f64,
+    pub time_episode_seconds: f64,
+    pub time_checkpoint_seconds: f64,
+    pub time_logging_seconds: f64,
 }
 
 config_struct! {

@@ -97,7 +97,9 @@ fn rust_layouts() -> Vec<Layout> {
         }),
         layout!(dener_run_info {
             struct_size, dir, episodes, start_episode, metrics_rows, checkpoint_episode,
-            checkpoint_replay, stopped, elapsed_seconds, checkpoint_seconds,
+            checkpoint_replay, stopped, elapsed_seconds, checkpoint_seconds, time_act_seconds,
+            time_env_seconds, time_store_seconds, time_update_seconds, time_episode_seconds,
+            time_checkpoint_seconds, time_logging_seconds,
         }),
     ];
     #[cfg(feature = "render")]

@@ -155,6 +155,13 @@ int main(void) {
   FIELD(dener_run_info, stopped);
   FIELD(dener_run_info, elapsed_seconds);
   FIELD(dener_run_info, checkpoint_seconds);
+  FIELD(dener_run_info, time_act_seconds);
+  FIELD(dener_run_info, time_env_seconds);
+  FIELD(dener_run_info, time_store_seconds);
+  FIELD(dener_run_info, time_update_seconds);
+  FIELD(dener_run_info, time_episode_seconds);
+  FIELD(dener_run_info, time_checkpoint_seconds);
+  FIELD(dener_run_info, time_logging_seconds);
 
   STRUCT(dener_render_options);
   FIELD(dener_render_options, struct_size);

@@ -34,6 +34,22 @@ pub struct RunInfo {
     pub elapsed_seconds: f64,
     /// Wall time of the newest checkpoint this handle wrote.
     pub checkpoint_seconds: f64,
+    /// Where this handle's training time went, in seconds over its `train` calls (0 after
+    /// create or open); the `time_*` phases do not overlap, so their sum is at most the
+    /// handle's share of `elapsed_seconds`. This one: the actors choosing the actions.
+    pub time_act_seconds: f64,
+    /// The worlds' steps, the critics' global state, resetting the worlds.
+    pub time_env_seconds: f64,
+    /// Storing the transitions in the replay buffer.
+    pub time_store_seconds: f64,
+    /// Update rounds.
+    pub time_update_seconds: f64,
+    /// Episode bookkeeping, the `train` closure included.
+    pub time_episode_seconds: f64,
+    /// Writing every checkpoint.
+    pub time_checkpoint_seconds: f64,
+    /// Appending and flushing metrics.csv's rows.
+    pub time_logging_seconds: f64,
 }
 
 /// A run directory's handle (destroyed on drop; the files stay). `Send`, not `Sync`.
@@ -179,6 +195,13 @@ impl Run {
             stopped: i.stopped != 0,
             elapsed_seconds: i.elapsed_seconds,
             checkpoint_seconds: i.checkpoint_seconds,
+            time_act_seconds: i.time_act_seconds,
+            time_env_seconds: i.time_env_seconds,
+            time_store_seconds: i.time_store_seconds,
+            time_update_seconds: i.time_update_seconds,
+            time_episode_seconds: i.time_episode_seconds,
+            time_checkpoint_seconds: i.time_checkpoint_seconds,
+            time_logging_seconds: i.time_logging_seconds,
         })
     }
 

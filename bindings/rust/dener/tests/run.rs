@@ -62,6 +62,18 @@ fn a_stopped_and_continued_run_equals_a_straight_one() {
     let (straight, stopped) = (temp_path("straight"), temp_path("stopped"));
     let info = new_run(&straight).train(None, |_| ControlFlow::Continue(())).unwrap();
     assert_eq!((info.episodes, info.checkpoint_episode, info.checkpoint_replay), (12, 12, Some(true)));
+    // Where the time went: the mirrored fields reach Rust (structural facts only).
+    let times = [
+        info.time_act_seconds,
+        info.time_env_seconds,
+        info.time_store_seconds,
+        info.time_update_seconds,
+        info.time_episode_seconds,
+        info.time_checkpoint_seconds,
+        info.time_logging_seconds,
+    ];
+    assert!(times.iter().all(|&t| t >= 0.0) && info.time_update_seconds > 0.0, "{:?}", times);
+    assert!(times.iter().sum::<f64>() <= info.elapsed_seconds + 1e-9, "{:?}", info);
     {
         let mut run = new_run(&stopped);
         let info =
