@@ -1,8 +1,9 @@
 // `dener train`: a thin front end over the library's run directories (dener_run_*, dener.h's
 // "Runs" section), which write config.toml, run.json, metrics.csv, the checkpoints, the policy
 // and eval.json. This file reads the config (TOML, --set), makes or opens the run, shows the
-// progress, and after training prints the evaluation table and leaves the pictures of
-// evaluation episode 0 (snapshot.png, trajectory.png) in the run directory.
+// progress, and after training prints where the time went (the library's phases), the
+// evaluation table, and leaves the pictures of evaluation episode 0 (snapshot.png,
+// trajectory.png) in the run directory.
 //
 // SIGINT/SIGTERM set a flag, which the trainer's stop callback (dener_trainer_stop_callback_set)
 // hands to the library between vector steps and update rounds, so training stops within about
@@ -22,6 +23,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <utility>
@@ -283,11 +285,41 @@ void note_checkpoint(CheckpointNotes& c) {
 
 extern "C" int32_t dener_cli_stop_requested(void*) { return g_signal != 0 ? 1 : 0; }
 
+// "where the time went": the library's phases of this session's training (dener_run_info's
+// time_*_seconds, after minus before), largest first, and the rest of `seconds` (the wall time
+// of the dener_run_train call: run.json, the policy, the loop) as "other".
+void print_time_profile(const dener_run_info& before, const dener_run_info& after, double seconds) {
+  struct Phase {
+    const char* name;
+    double seconds;
+  };
+  Phase phases[] = {
+      {"acting", after.time_act_seconds - before.time_act_seconds},
+      {"environment", after.time_env_seconds - before.time_env_seconds},
+      {"storing", after.time_store_seconds - before.time_store_seconds},
+      {"update rounds", after.time_update_seconds - before.time_update_seconds},
+      {"episode bookkeeping", after.time_episode_seconds - before.time_episode_seconds},
+      {"metrics logging", after.time_logging_seconds - before.time_logging_seconds},
+      {"checkpoints", after.time_checkpoint_seconds - before.time_checkpoint_seconds},
+  };
+  std::stable_sort(std::begin(phases), std::end(phases),
+                   [](const Phase& a, const Phase& b) { return a.seconds > b.seconds; });
+  double accounted = 0.0;
+  for (const Phase& p : phases) accounted += p.seconds;
+  const auto line = [&](const char* name, double s) {
+    std::printf("  %-20s %9.2f s %6.1f%%\n", name, s, 100.0 * s / seconds);
+  };
+  std::printf("where the time went (%.2f s of training):\n", seconds);
+  for (const Phase& p : phases) line(p.name, p.seconds);
+  line("other", std::max(seconds - accounted, 0.0));
+}
+
 // Trains to the run's total, then prints the summary line. After every finished episode (its
 // row is in metrics.csv already) the progress and any new checkpoint are shown; a signal asks
 // the run to stop, through the trainer's stop callback (within about a second).
 void train_run(Session& s, ProgressView& view) {
-  CheckpointNotes notes{&s.run, &view, s.run.info().checkpoint_episode};
+  const dener_run_info info0 = s.run.info();
+  CheckpointNotes notes{&s.run, &view, info0.checkpoint_episode};
   const dener::TrainerProgress p0 = s.run.trainer().progress();
   dener::check(dener_trainer_stop_callback_set(s.run.trainer().get(), dener_cli_stop_requested, nullptr));
   const auto t0 = Clock::now();
@@ -305,6 +337,8 @@ void train_run(Session& s, ProgressView& view) {
               s.dir.c_str(), p0.episodes, p1.episodes, duration_text(seconds).c_str(),
               seconds > 0 ? static_cast<double>(p1.episodes - p0.episodes) / seconds : 0.0, p1.env_steps,
               p1.update_rounds);
+  // Also after a signal (the run stopped early); not when there was nothing to train.
+  if (p1.env_steps > p0.env_steps && seconds > 0) print_time_profile(info0, s.run.info(), seconds);
   std::fflush(stdout);
 }
 

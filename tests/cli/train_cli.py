@@ -3,7 +3,8 @@
 
 usage: train_cli.py DENER CONFIG WORKDIR PHASE
   run      a tiny run: exit 0, metrics.csv (40 rows, the columns), run.json, config.toml,
-           checkpoint.safetensors, policy.safetensors, eval.json; progress lines on a pipe
+           checkpoint.safetensors, policy.safetensors, eval.json; progress lines on a pipe;
+           the "where the time went" block (also after SIGINT, in phase signal)
   resume   --resume to 60 episodes: rows 0..59, and the rows equal an uninterrupted 60-episode
            run's (bit-identical resume; elapsed_seconds aside)
   eval     `dener eval` on the run, on its policy and on its checkpoint: sane, identical numbers
@@ -30,6 +31,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import struct
@@ -103,6 +105,30 @@ def load_json(path):
         return json.load(f)
 
 
+PHASES = ["acting", "environment", "storing", "update rounds", "episode bookkeeping", "metrics logging",
+          "checkpoints", "other"]
+
+
+def check_time_block(out, where):
+    """The "where the time went" block after training: a line per phase (and "other"), seconds and
+    percent of the session's training time, which add up to it (up to the rounding of each line)."""
+    lines = out.splitlines()
+    head = [i for i, line in enumerate(lines) if line.startswith("where the time went (")]
+    expect(len(head) == 1, f"{where}: no (single) 'where the time went' block in:\n{out}")
+    total = float(lines[head[0]].split("(")[1].split()[0])
+    rows = {}
+    for line in lines[head[0] + 1:head[0] + 1 + len(PHASES)]:
+        m = re.match(r"^  (\S.*?) +(\d+\.\d+) s +(\d+\.\d)%$", line)
+        expect(m, f"{where}: time line {line!r}")
+        rows[m.group(1)] = (float(m.group(2)), float(m.group(3)))
+    expect(sorted(rows) == sorted(PHASES), f"{where}: phases {list(rows)}, expected {PHASES}")
+    expect(all(sec >= 0 and pct >= 0 for sec, pct in rows.values()), f"{where}: a negative time {rows}")
+    expect(abs(sum(sec for sec, _ in rows.values()) - total) <= 0.05 * len(rows) + 0.05,
+           f"{where}: the phases do not add up to {total} s: {rows}")
+    expect(abs(sum(pct for _, pct in rows.values()) - 100) <= 0.05 * len(rows) + 0.05,
+           f"{where}: the percentages do not add up to 100: {rows}")
+
+
 def check_eval(j, episodes, where):
     expect(j["episodes"] == episodes, f"{where}: episodes {j['episodes']}")
     d = j["distance"]
@@ -124,6 +150,7 @@ def phase_run(dener, config, work):
         expect(os.path.isfile(os.path.join(d, f)), f"{d}/{f} missing")
     check_rows(rows_of(os.path.join(d, "metrics.csv")), 40, "metrics.csv")
     expect("train: episode 40/40" in p.stderr, "no plain progress line on a pipe")
+    check_time_block(p.stdout, "train")
     expect("Min" in p.stdout and "Ave" in p.stdout and "Max" in p.stdout and "capture rate" in p.stdout,
            "no evaluation table on stdout")
     r = load_json(os.path.join(d, "run.json"))
@@ -177,6 +204,7 @@ def phase_resume(dener, config, work):
     # Resuming a finished run trains nothing and succeeds.
     p = run(dener, ["train", "--resume", "--out", d, "--set", "eval.episodes=1"])
     expect("nothing to train" in p.stderr, "no note for a finished run")
+    expect("where the time went" not in p.stdout, "a time profile of a session that trained nothing")
     check_rows(rows_of(os.path.join(d, "metrics.csv")), 60, "metrics.csv after a no-op resume")
 
 
@@ -260,6 +288,7 @@ def phase_signal(dener, config, work):
     rc, out, err = interrupt(dener, config, d, signal.SIGINT)
     expect(rc == 130, f"exit status {rc} after SIGINT, expected 130")
     expect("interrupted by SIGINT" in err and "--resume" in err, "no message on how to continue")
+    check_time_block(out, "train after SIGINT")
     expect(os.path.isfile(os.path.join(d, "policy.safetensors")), "no policy after SIGINT")
     expect(not os.path.exists(os.path.join(d, "eval.json")), "evaluated after SIGINT")
     rows = rows_of(os.path.join(d, "metrics.csv"))
