@@ -265,22 +265,15 @@ struct CheckpointNotes {
   const dener::Run* run = nullptr;
   ProgressView* view = nullptr;
   int64_t noted_checkpoint = -1;  // the newest checkpoint announced
-  bool warned_replay = false;
 };
 
-// A note for a checkpoint the run wrote since the last one announced (and, once, the warning
-// that checkpoints no longer hold the replay buffer).
+// A note for a checkpoint the run wrote since the last one announced.
 void note_checkpoint(CheckpointNotes& c) {
   const dener_run_info info = c.run->info();
   if (info.checkpoint_replay < 0 || info.checkpoint_episode == c.noted_checkpoint) return;
   c.noted_checkpoint = info.checkpoint_episode;
-  if (info.checkpoint_replay == 0 && !c.warned_replay) {
-    c.view->message("dener: warning: the replay buffer holds more than 1 GiB: checkpoints leave it out from now on, "
-                    "so a resumed run refills it and is no longer bit-identical to an uninterrupted one");
-    c.warned_replay = true;
-  }
   c.view->note("train: checkpoint at episode " + std::to_string(info.checkpoint_episode) + " (" +
-               fmt("%.1f", info.checkpoint_seconds) + " s" + (info.checkpoint_replay ? "" : ", without replay") + ")");
+               fmt("%.1f", info.checkpoint_seconds) + " s)");
 }
 
 extern "C" int32_t dener_cli_stop_requested(void*) { return g_signal != 0 ? 1 : 0; }

@@ -16,9 +16,10 @@ usage: train_cli.py DENER CONFIG WORKDIR PHASE
   long_stop  SIGTERM during an episode that takes tens of seconds (big batch and networks, an
            update round per transition): exit 143 within 5 s, the partial episode not saved, the
            checkpoint before it kept; --resume continues from that checkpoint (and stops as fast)
-  second_signal  a second SIGINT while the final checkpoint (a few hundred MB of replay) is
-           being written: the program dies at once, the previous checkpoint stays whole and
-           loads, and the next session removes the temp file
+  second_signal  a second SIGINT while the final checkpoint (a few hundred MB of new replay
+           rows) is being written: the program dies at once, the previous checkpoint stays whole
+           and loads (the interrupted append's bytes past its committed length are ignored), and
+           the next session removes any temp file
   restart  a directory interrupted before its first checkpoint (run.json, config.toml, rows, a
            dead writer's temp file, no checkpoint): --resume and a new `dener train --out` both
            start it over, to the rows of a fresh run
@@ -395,16 +396,24 @@ def phase_second_signal(dener, config, work):
     d = os.path.join(work, "second_signal")
     shutil.rmtree(d, ignore_errors=True)
     ckpt = os.path.join(d, "checkpoint.safetensors")
-    # 256 worlds, no update round: 6,400 transitions (about 5 MB of replay) per 256 episodes,
-    # whose end is always near (tens of ms), so the stop is at an episode's end and writes the
-    # final checkpoint. A first session leaves the checkpoint of episode 4096; the second writes
-    # no checkpoint until the final one (checkpoint_every = 0), so the only checkpoint temp file
-    # that appears after the first signal is the final save's. (Two signals sent while the
-    # process sits in an fsync would merge into one: the second is sent once that save began.)
+    # 256 worlds, no update round: 6,400 transitions per 256 episodes, whose end is always near
+    # (tens of ms), so the stop is at an episode's end and writes the final checkpoint. A first
+    # session leaves the checkpoint of episode 4096; the second writes no checkpoint until the
+    # final one (checkpoint_every = 0), which begins by appending the second's transitions
+    # (hundreds of MB after a second) to the replay log's newest segment, then replaces
+    # checkpoint.safetensors through a temp file. The second signal is sent once either is seen
+    # (two signals sent while the process sits in an fsync would merge into one).
     big = ["--set", "train.n_worlds=256", "--set", "train.learning_starts=2000000",
            "--set", "train.replay_capacity=2000000", "--set", "eval.episodes=0"]
     run(dener, ["train", config] + big + ["--set", "train.episodes=4096", "--set", "train.checkpoint_every=0",
                                           "--out", d])
+    log_dir = os.path.join(d, "checkpoint.replay")
+
+    def segment_sizes():
+        return {f: os.path.getsize(os.path.join(log_dir, f)) for f in os.listdir(log_dir)}
+
+    committed = segment_sizes()
+    expect(committed, "the first session's checkpoint has no replay log")
     cmd = [dener, "train", "--resume", "--out", d, "--episodes", "1000000"]
     print("$", " ".join(cmd), "&")
     run_json = os.path.join(d, "run.json")
@@ -418,24 +427,26 @@ def phase_second_signal(dener, config, work):
     time.sleep(1.0)
     expect(proc.poll() is None, "training ended before the signal")
     expect(not any(f.startswith("checkpoint.safetensors.tmp.") for f in os.listdir(d)), "a checkpoint before the stop")
+    expect(segment_sizes() == committed, "the replay log was written before the stop")
     proc.send_signal(signal.SIGINT)
-    temp = None
+    seen = None
     t1 = time.monotonic()
-    while temp is None and proc.poll() is None and time.monotonic() - t1 < 60:
+    while seen is None and proc.poll() is None and time.monotonic() - t1 < 60:
         temp = next((f for f in os.listdir(d) if f.startswith("checkpoint.safetensors.tmp.")), None)
+        grown = [f for f, n in segment_sizes().items() if n > committed.get(f, 0)]
+        seen = (f"temp file {temp}" if temp else None) or (f"replay segment {grown[0]} growing" if grown else None)
         time.sleep(0.002)
-    if temp is None:
+    if seen is None:
         _, err = proc.communicate(timeout=60)
         sys.exit(f"FAIL: no final checkpoint write was seen (exit {proc.returncode}): {err[-400:]}")
     t2 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)
     took = time.monotonic() - t2
-    print(f"  second SIGINT during the final save ({temp}) -> {proc.returncode} after {took:.2f} s")
+    print(f"  second SIGINT during the final save ({seen}) -> {proc.returncode} after {took:.2f} s")
     expect(proc.returncode == -signal.SIGINT, f"exit {proc.returncode}: not ended by the second SIGINT")
     expect(took < 2, f"{took:.1f} s after the second SIGINT")
     expect(checkpoint_counters(ckpt)[0] == 4096, "the previous checkpoint was replaced")
-    expect(os.path.exists(os.path.join(d, temp)), "the temp file of the interrupted save is gone already")
     # The previous checkpoint loads, and the next session removes the dead writer's temp file.
     p = run(dener, ["train", "--resume", "--out", d, "--episodes", "4096"])
     expect("nothing to train" in p.stderr, "the run is not at the previous checkpoint's episode 4096")
