@@ -23,6 +23,7 @@
 #include "dener/core/learn/maddpg/maddpg_learner.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/rng.hpp"
+#include "paper_setting.hpp"
 
 namespace {
 
@@ -78,14 +79,7 @@ class Filler {
   std::vector<double> obs_, next_obs_, act_, rew_, state_, next_state_;
 };
 
-WorldConfig paper_world() {
-  WorldConfig w;
-  w.n_pursuers = 10;
-  w.n_evaders = 1;
-  w.n_obstacles = 3;
-  w.obs_mode = dener::core::ObsMode::mpe;
-  return w;
-}
+using dener::bench::paper_world;
 
 TrainerConfig paper_trainer() {
   TrainerConfig c;  // defaults: 2 x 64, replay 1e6, state critic

@@ -37,6 +37,7 @@
 #include "dener/core/learn/maddpg/replay.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/rng.hpp"
+#include "paper_setting.hpp"
 #include "dener/core/thread_pool.hpp"
 #include "dener/core/world.hpp"
 
@@ -50,14 +51,7 @@ using namespace dener::core::learn::maddpg;
 
 constexpr int32_t kBatch = 1024;
 
-WorldConfig paper_world() {
-  WorldConfig w;
-  w.n_pursuers = 10;
-  w.n_evaders = 1;
-  w.n_obstacles = 3;
-  w.obs_mode = dener::core::ObsMode::mpe;
-  return w;
-}
+using dener::bench::paper_world;
 
 TrainerConfig paper_trainer(bool share) {
   TrainerConfig c;  // defaults: 2 x 64, batch 1024, critic on the state

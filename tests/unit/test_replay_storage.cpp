@@ -118,6 +118,18 @@ int compare(const ReplayBuffer& buf, const PlainRing& plain, const std::string& 
   return bad;
 }
 
+// The original and the restored buffer take the same 40 more steps; the restored one must still
+// read as the plain ring (its pending successors and row numbers must be right for that).
+void expect_goes_on_as_the_original(ReplayBuffer& buf, ReplayBuffer& back, PlainRing& plain, Feeder& feed) {
+  PlainRing plain2 = plain;
+  Feeder feed2 = feed;
+  for (int step = 0; step < 40; ++step) {
+    feed.step(buf, plain);
+    feed2.step(back, plain2);
+  }
+  EXPECT_EQ(compare(back, plain, "restored and continued"), 0);
+}
+
 struct Case {
   const char* name;
   int32_t worlds, state_len, length;
@@ -175,14 +187,7 @@ TEST_P(ReplayStorage, RecordsRestoreTheRowsAndTheBufferGoesOnAsTheOriginal) {
   back.restore_pending(buf.pending_obs(), buf.pending_state());
   EXPECT_EQ(back.rows_added(), buf.rows_added());
   ASSERT_EQ(compare(back, plain, "restored"), 0);
-  // Both go on with the same steps (the pending successors must be right for that).
-  PlainRing plain2 = plain;
-  Feeder feed2 = feed;
-  for (int step = 0; step < 40; ++step) {
-    feed.step(buf, plain);
-    feed2.step(back, plain2);
-  }
-  ASSERT_EQ(compare(back, plain, "restored and continued"), 0);
+  expect_goes_on_as_the_original(buf, back, plain, feed);
 }
 
 TEST_P(ReplayStorage, ColumnsRestoreTheRowsAndTheBufferGoesOnAsTheOriginal) {
@@ -195,13 +200,7 @@ TEST_P(ReplayStorage, ColumnsRestoreTheRowsAndTheBufferGoesOnAsTheOriginal) {
   ReplayBuffer back(kCapacity, s);
   back.restore_columns(c, buf.size(), buf.rows_added() % kCapacity);
   ASSERT_EQ(compare(back, plain, "restored"), 0);
-  PlainRing plain2 = plain;
-  Feeder feed2 = feed;
-  for (int step = 0; step < 40; ++step) {
-    feed.step(buf, plain);
-    feed2.step(back, plain2);
-  }
-  ASSERT_EQ(compare(back, plain, "restored and continued"), 0);
+  expect_goes_on_as_the_original(buf, back, plain, feed);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, ReplayStorage,
