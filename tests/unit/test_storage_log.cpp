@@ -186,3 +186,23 @@ TEST_F(StorageLogDamage, TheSegmentListCannotNameFilesElsewhere) {
 }
 
 }  // namespace
+
+namespace {
+
+// A log that holds rows a trainer does not have (another trainer's) is never overwritten: the
+// checkpoint it belongs to must keep loading.
+TEST(StorageLog, AnotherTrainersLogIsRefusedNotOverwritten) {
+  TempDir dir;
+  const std::string ckpt = dir.file("checkpoint.safetensors");
+  Trainer a(world(), trainer());
+  StorageLog log = checkpoint_log(ckpt, a.config());
+  a.train(4, nullptr);
+  save_checkpoint(a, ckpt, log);
+  Trainer b(world(), trainer());
+  b.train(2, nullptr);  // fewer rows than the log holds
+  expect_error([&] { save_checkpoint(b, ckpt, log); }, Errc::state, {"replay log", "write the checkpoint elsewhere"},
+               "another trainer");
+  EXPECT_EQ(load_checkpoint(ckpt)->episodes(), 4) << "the first trainer's checkpoint still loads";
+}
+
+}  // namespace

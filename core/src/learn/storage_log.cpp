@@ -196,7 +196,13 @@ std::string StorageLog::append(const Learner& learner) {
     if (s.first + s.rows > kept.first) staged_.push_back(s);
   int64_t from = staged_.empty() ? kept.first : staged_.back().first + staged_.back().rows;
   if (!staged_.empty() && (staged_.front().first > kept.first || from > kept.end)) {
-    // Not this learner's log (rows it does not have, or a gap before them): start over.
+    // Not this learner's log (rows it does not have, or a gap before them): start over, but
+    // never by overwriting a file the committed checkpoint still needs.
+    for (const LogSegment& s : committed_)
+      if (s.file == segment_name(kept.first))
+        fail(Errc::state, dir_ + ": the replay log holds rows this trainer does not (its newest ends at row " +
+                              std::to_string(end()) + ", the trainer keeps [" + std::to_string(kept.first) + ", " +
+                              std::to_string(kept.end) + ")); write the checkpoint elsewhere");
     staged_.clear();
     from = kept.first;
   }
