@@ -33,7 +33,7 @@ FrameRing::FrameRing(int64_t capacity, int32_t len, const ReplayShape& shape)
   // About one final per episode and world, and the newest rows of every world.
   const int64_t expected = capacity / std::max(shape.episode_hint, 1) + 2 * int64_t{world_count_} + 1;
   final_cap_ = static_cast<int64_t>(std::bit_ceil(static_cast<uint64_t>(std::min(expected, capacity + world_count_))));
-  finals_.resize(static_cast<size_t>(final_cap_) * len_);
+  finals_ = rows(final_cap_, len_);
   final_of_.assign(static_cast<size_t>(capacity), -1);
 }
 
@@ -41,15 +41,15 @@ float* FrameRing::push_final() {
   if (final_count_ == final_cap_) {
     // More episodes ended than expected (terminal states): double the ring. Entry e moves from
     // slot e mod cap to e mod 2cap; final_of_ keeps the numbers. Rare, so an allocation here.
-    std::vector<float> grown(finals_.size() * 2);
+    std::unique_ptr<float[]> grown = rows(2 * final_cap_, len_);
     for (int64_t e = final_head_; e < final_head_ + final_count_; ++e)
-      std::copy_n(finals_.data() + static_cast<size_t>(e & (final_cap_ - 1)) * len_, len_,
-                  grown.data() + static_cast<size_t>(e & (2 * final_cap_ - 1)) * len_);
-    finals_.swap(grown);
+      std::copy_n(finals_.get() + static_cast<size_t>(e & (final_cap_ - 1)) * len_, len_,
+                  grown.get() + static_cast<size_t>(e & (2 * final_cap_ - 1)) * len_);
+    finals_ = std::move(grown);
     final_cap_ *= 2;
   }
   const int64_t e = final_head_ + final_count_++;
-  return finals_.data() + static_cast<size_t>(e & (final_cap_ - 1)) * len_;
+  return finals_.get() + static_cast<size_t>(e & (final_cap_ - 1)) * len_;
 }
 
 template <class T>

@@ -66,7 +66,7 @@ class FrameRing {
   const float* pending(int32_t world) const { return pending_.get() + static_cast<size_t>(world) * len_; }
 
  private:
-  const float* final_at(int64_t e) const { return finals_.data() + static_cast<size_t>(e & (final_cap_ - 1)) * len_; }
+  const float* final_at(int64_t e) const { return finals_.get() + static_cast<size_t>(e & (final_cap_ - 1)) * len_; }
   float* push_final();
 
   int64_t capacity_;
@@ -75,7 +75,7 @@ class FrameRing {
   std::unique_ptr<float[]> pending_;  // [W][len]
   // Finals: a FIFO ring whose entries are numbered (e, stored in final_of_) and live in slot
   // e mod final_cap_ (a power of two), so that growing it never renumbers an entry.
-  std::vector<float> finals_;
+  std::unique_ptr<float[]> finals_;  // [final_cap_][len], uninitialised like rows_
   int64_t final_cap_ = 0, final_head_ = 0, final_count_ = 0;
   std::vector<int64_t> final_of_;  // per slot: the row's final entry (rows that ended)
 };
