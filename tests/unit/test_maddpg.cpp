@@ -288,6 +288,131 @@ INSTANTIATE_TEST_SUITE_P(Variants, MaddpgLosses,
                                            Variant{"twin", true, false, true, 0.95}),
                          [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
 
+// ---------------------------------------------------------------------------------------------
+// The round's gradients against the plain formulation: per transition, in double, with the
+// critic's input copied and the agent's action replaced (not the round's blocks of columns and
+// rank-2 correction of the shared input), and summed over the whole batch at once.
+
+// Adds dy^T d mlp(x) / d params into g (same shapes as p); returns dL/dx.
+VecD backprop_d(const MlpD& p, const VecD& x, const VecD& dy, MlpD& g) {
+  std::vector<VecD> in{x}, z;
+  for (size_t l = 0; l < p.w.size(); ++l) {
+    z.push_back(p.w[l] * in.back() + p.b[l]);
+    if (l + 1 < p.w.size()) in.push_back(z.back().cwiseMax(0.0));
+  }
+  VecD d = dy;
+  for (size_t l = p.w.size(); l-- > 0;) {
+    g.w[l] += d * in[l].transpose();
+    g.b[l] += d;
+    d = p.w[l].transpose() * d;
+    if (l > 0) d = d.cwiseProduct((z[l - 1].array() > 0.0).cast<double>().matrix());
+  }
+  return d;
+}
+
+MlpD zeros_d(const MlpD& p) {
+  MlpD g = p;
+  for (auto& w : g.w) w.setZero();
+  for (auto& b : g.b) b.setZero();
+  return g;
+}
+
+// Every entry of got within 1e-4 of the tensor's largest reference entry (float sums of a few
+// hundred columns against double).
+void expect_grads_near(const MlpParams& got, const MlpD& want, const std::string& what) {
+  for (size_t l = 0; l < want.w.size(); ++l)
+    for (int kind = 0; kind < 2; ++kind) {
+      const MatD w = kind == 0 ? want.w[l] : MatD(want.b[l]);
+      const MatD g = kind == 0 ? got.w[l].cast<double>() : MatD(got.b[l].cast<double>());
+      const double tol = 1e-4 * w.cwiseAbs().maxCoeff() + 1e-7;
+      ASSERT_EQ(g.size(), w.size());
+      for (Eigen::Index k = 0; k < w.size(); ++k)
+        ASSERT_NEAR(g.data()[k], w.data()[k], tol) << what << " layer " << l << (kind ? " b" : " w") << " entry " << k;
+    }
+}
+
+class MaddpgRound : public ::testing::TestWithParam<Variant> {};
+
+// One round on a batch of 300 (more than one block of columns per unit, blocks that straddle
+// two agents of a shared unit): each critic's gradient of its TD loss from the networks before
+// the round, and the actor's gradient through the stepped critic, as the round summed them.
+TEST_P(MaddpgRound, GradientsMatchThePlainFormulation) {
+  const Variant v = GetParam();
+  const Scene s = make_setup(3, 1, 5, 3, v.state_critic);
+  TrainerConfig cfg = small_config();
+  cfg.share_pursuers = v.share;
+  cfg.twin_critics = v.twin;
+  cfg.gamma = v.gamma;
+  cfg.batch_size = 300;
+  cfg.grad_clip = 0.0;  // the raw sums
+  Rng init(31);
+  Maddpg m(s.layout, cfg, init);
+  ReplayBuffer buf(cfg.replay_capacity, s.shape);
+  Rng data(32);
+  fill(buf, data, 500);
+  Rng noise(33);
+  m.update(buf, sample(buf, 34, cfg.batch_size), noise, pool());  // networks away from their init
+  const auto idx = sample(buf, 35, cfg.batch_size);
+  std::vector<Unit> before = m.units();
+  m.update(buf, idx, noise, pool());
+
+  for (size_t ui = 0; ui < m.units().size(); ++ui) {
+    const Unit& u = m.units()[ui];
+    const Unit& b = before[ui];
+    const double cols = static_cast<double>(u.agents.size() * idx.size());
+    std::vector<MlpD> critic_grad;
+    for (const MlpParams& c : b.critic) critic_grad.push_back(zeros_d(to_double(c)));
+    const MlpD critic_after = to_double(u.critic[0]), actor_before = to_double(b.actor);
+    MlpD actor_grad = zeros_d(actor_before), unused = zeros_d(critic_after);
+    for (int32_t agent : u.agents)
+      for (int64_t t : idx) {
+        // Critics: d/dtheta of mean (Q_c(x) - y)^2, y from the targets before the round.
+        VecD target_joint(2 * s.layout.n_agents);
+        for (int32_t j = 0; j < s.layout.n_agents; ++j) {
+          const Unit& owner = before[static_cast<size_t>(unit_of(m, j))];
+          const VecD pre = forward_d(to_double(owner.actor_target), own_obs(m, buf, t, j, true));
+          target_joint[2 * j] = std::tanh(pre[0]);
+          target_joint[2 * j + 1] = std::tanh(pre[1]);
+        }
+        const VecD x_next = critic_input(m, b, buf, t, agent, true, target_joint);
+        double q_next = std::numeric_limits<double>::infinity();
+        for (const MlpParams& c : b.critic_target) q_next = std::min(q_next, forward_d(to_double(c), x_next)[0]);
+        const double y = buf.rew(t)[agent] + cfg.gamma * (1.0 - buf.done(t)) * q_next;
+        const VecD x = critic_input(m, b, buf, t, agent, false, stored_actions(buf, t));
+        for (size_t c = 0; c < b.critic.size(); ++c) {
+          const MlpD q = to_double(b.critic[c]);
+          const VecD dy = VecD::Constant(1, 2.0 * (forward_d(q, x)[0] - y) / cols);
+          backprop_d(q, x, dy, critic_grad[c]);
+        }
+        // Actor: d/dtheta of -mean Q_0'(x with a_agent = tanh(mu(o))) + reg mean(pre^2).
+        const VecD o = own_obs(m, buf, t, agent, false);
+        const VecD pre = forward_d(actor_before, o);
+        VecD joint = stored_actions(buf, t);
+        const Eigen::Index act_row = x.size() - 2 * s.layout.n_agents + 2 * agent;
+        joint[2 * agent] = std::tanh(pre[0]);
+        joint[2 * agent + 1] = std::tanh(pre[1]);
+        const VecD dx = backprop_d(critic_after, critic_input(m, b, buf, t, agent, false, joint),
+                                   VecD::Constant(1, -1.0 / cols), unused);
+        VecD dpre(2);
+        for (int d = 0; d < 2; ++d)
+          dpre[d] = dx[act_row + d] * (1.0 - joint[2 * agent + d] * joint[2 * agent + d]) +
+                    cfg.actor_reg * 2.0 * pre[d] / (2.0 * cols);
+        backprop_d(actor_before, o, dpre, actor_grad);
+      }
+    for (size_t c = 0; c < b.critic.size(); ++c)
+      expect_grads_near(u.critic_grad[c], critic_grad[c], std::string(v.name) + " unit " + std::to_string(ui) + " critic");
+    expect_grads_near(u.actor_grad, actor_grad, std::string(v.name) + " unit " + std::to_string(ui) + " actor");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, MaddpgRound,
+                         ::testing::Values(Variant{"state", true, false, false, 0.95},
+                                           Variant{"obs", false, false, false, 0.95},
+                                           Variant{"shared", true, true, false, 0.95},
+                                           Variant{"shared_obs_twin", false, true, true, 0.9},
+                                           Variant{"twin", true, false, true, 0.95}),
+                         [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+
 // The first Adam step moves every actor parameter by lr against the sign of dJ/dtheta (Adam's
 // first step is sign descent), with dJ/dtheta from central differences of the actor loss in
 // double; and the loss then drops by about lr * sum |dJ/dtheta|.
@@ -672,7 +797,7 @@ TEST(ReplayBuffer, RestoreColumnsRejectsImpossibleCursors) {
   }
 }
 
-// The units' updates run in parallel: 1, 2 and 3 threads give bit-identical networks, Adam
+// The round's blocks run in parallel: 1, 2 and 3 threads give bit-identical networks, Adam
 // states and losses over rounds, with and without sharing, twin critics and smoothing noise.
 TEST(MaddpgThreads, AnyNumberOfThreadsGivesTheSameBits) {
   struct Setting {
@@ -689,6 +814,7 @@ TEST(MaddpgThreads, AnyNumberOfThreadsGivesTheSameBits) {
     cfg.twin_critics = v.twin;
     cfg.target_noise = v.target_noise;
     cfg.policy_delay = v.twin ? 2 : 1;
+    cfg.batch_size = 300;  // several blocks of columns per unit (the round's tasks)
     ReplayBuffer buf(cfg.replay_capacity, s.shape);
     Rng data(21);
     fill(buf, data, 300);

@@ -3,6 +3,19 @@
 #include <cmath>
 
 namespace dener::core::learn {
+namespace {
+
+// d *= (h > 0), the ReLU's derivative. Eigen's `d.array() *= (h.array() > 0).cast<float>()`
+// compiles to a scalar loop (the bool cast does not vectorise) that took 12% of an update round;
+// this loop is vectorised, and multiplying by 1 or 0 gives the same bits as that expression.
+void relu_mask(const Mat& h, Mat& d) {
+  const float* hp = h.data();
+  float* dp = d.data();
+  const Eigen::Index n = d.size();
+  for (Eigen::Index i = 0; i < n; ++i) dp[i] *= hp[i] > 0.0f ? 1.0f : 0.0f;
+}
+
+}  // namespace
 
 int64_t MlpParams::n_params() const {
   int64_t n = 0;
@@ -13,6 +26,13 @@ int64_t MlpParams::n_params() const {
 void MlpParams::set_zero() {
   for (auto& m : w) m.setZero();
   for (auto& v : b) v.setZero();
+}
+
+void MlpParams::add(const MlpParams& other) {
+  for (size_t l = 0; l < w.size(); ++l) {
+    w[l] += other.w[l];
+    b[l] += other.b[l];
+  }
 }
 
 void MlpParams::polyak_from(const MlpParams& other, float tau) {
@@ -43,22 +63,32 @@ MlpParams zeros_like(const MlpParams& p) {
   return z;
 }
 
-const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c) {
+Mat& mlp_first_layer(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c) {
+  c.h.resize(p.w.size() - 1);
+  Mat& z = p.w.size() > 1 ? c.h[0] : c.out;
+  z.resize(p.w[0].rows(), x.cols());
+  // The bias first and the product added to it: Eigen's `z = W x` would zero z first, a
+  // memset of every output (10% of an update round), and the bias another pass.
+  z.colwise() = p.b[0];
+  z.noalias() += p.w[0] * x;
+  return z;
+}
+
+const Mat& mlp_finish_forward(const MlpParams& p, MlpCache& c) {
   const size_t n = p.w.size();
-  c.h.resize(n - 1);
-  for (size_t l = 0; l < n; ++l) {
+  for (size_t l = 1; l < n; ++l) {
+    c.h[l - 1] = c.h[l - 1].cwiseMax(0.0f);  // ReLU in place
     Mat& z = l + 1 < n ? c.h[l] : c.out;
-    z.resize(p.w[l].rows(), x.cols());
-    // The bias first and the product added to it: Eigen's `z = W x` would zero z first, a
-    // memset of every output (10% of an update round), and the bias another pass.
+    z.resize(p.w[l].rows(), c.h[l - 1].cols());
     z.colwise() = p.b[l];
-    if (l == 0)
-      z.noalias() += p.w[l] * x;
-    else
-      z.noalias() += p.w[l] * c.h[l - 1];
-    if (l + 1 < n) z = z.cwiseMax(0.0f);  // ReLU in place
+    z.noalias() += p.w[l] * c.h[l - 1];
   }
   return c.out;
+}
+
+const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c) {
+  mlp_first_layer(p, x, c);
+  return mlp_finish_forward(p, c);
 }
 
 void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& c,
@@ -79,7 +109,7 @@ void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& 
       Mat& prev = c.dz[l - 1];
       prev.resize(p.w[l].cols(), dz.cols());
       prev.noalias() = p.w[l].transpose() * dz;
-      prev.array() *= (c.h[l - 1].array() > 0.0f).cast<float>();
+      relu_mask(c.h[l - 1], prev);
     } else if (dx) {
       dx->resize(p.w[0].cols(), dz.cols());
       dx->noalias() = p.w[0].transpose() * dz;

@@ -77,7 +77,7 @@ void Maddpg::act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng
         const double* o = obs + (static_cast<size_t>(w) * na + u.agents[k]) * stride;
         for (int32_t d = 0; d < u.obs_dim; ++d) act_obs_(d, k * n_worlds + w) = static_cast<float>(o[d]);
       }
-    const Mat& pre = mlp_forward(u.actor, act_obs_, u.actor_cache);
+    const Mat& pre = mlp_forward(u.actor, act_obs_, u.act_cache);
     for (int32_t k = 0; k < k_agents; ++k)
       for (int32_t w = 0; w < n_worlds; ++w) {
         double* a = actions + (static_cast<size_t>(w) * na + u.agents[k]) * 2;
@@ -90,180 +90,271 @@ void Maddpg::act(const double* obs, int32_t n_worlds, double noise_std, Rng& rng
   }
 }
 
-void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
-                        Mat& out) const {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  out.resize(u.obs_dim, static_cast<Eigen::Index>(u.agents.size()) * n);
-  for (size_t k = 0; k < u.agents.size(); ++k)
-    for (Eigen::Index b = 0; b < n; ++b) {
-      const float* row = (next ? buf.next_obs(idx[b]) : buf.obs(idx[b])) +
-                         static_cast<size_t>(u.agents[k]) * layout_.obs_stride;
-      std::copy(row, row + u.obs_dim, &out(0, static_cast<Eigen::Index>(k) * n + b));
+Eigen::Index Maddpg::unit_cols(const Unit& u) const {
+  return static_cast<Eigen::Index>(u.agents.size()) * batch_;
+}
+
+void Maddpg::prepare(Eigen::Index n) {
+  if (n == batch_) return;
+  batch_ = n;
+  const Eigen::Index joint_rows = layout_.state_len + 2 * layout_.n_agents;
+  act_buf_.resize(2 * layout_.n_agents, n);
+  next_act_.resize(2 * layout_.n_agents, n);
+  x_joint_.resize(joint_rows, n);
+  x_joint_next_.resize(joint_rows, n);
+  blocks_.clear();
+  unit_blocks_.assign(units_.size(), 0);
+  blocks_left_ = std::make_unique<std::atomic<int32_t>[]>(units_.size());
+  for (size_t i = 0; i < units_.size(); ++i) {
+    Unit& u = units_[i];
+    const Eigen::Index cols = unit_cols(u);
+    u.obs.resize(u.obs_dim, cols);
+    u.next_obs.resize(u.obs_dim, cols);
+    if (u.own_obs_in_critic) {
+      u.x.resize(critic_dim(u), cols);
+      u.x_next.resize(critic_dim(u), cols);
     }
+    u.y.resize(1, cols);
+    u.next_tanh.resize(2, cols);
+    u.pre.resize(2, cols);
+    u.act.resize(2, cols);
+    for (Eigen::Index b = 0; b < cols; b += kBlockCols) {
+      ColumnBlock& blk = blocks_.emplace_back();
+      ++unit_blocks_[i];
+      blk.unit = i;
+      blk.begin = b;
+      blk.end = std::min(cols, b + kBlockCols);
+      blk.actor_grad = zeros_like(u.actor);
+      for (const MlpParams& c : u.critic) blk.critic_grad.push_back(zeros_like(c));
+    }
+  }
+}
+
+// Calls fn(k, begin, end) for every agent k of a unit with columns in [c0, c1): [begin, end) is
+// that part, column c is agent k on transition c - k n (without a division per column).
+template <class Fn>
+void for_each_agent(Eigen::Index c0, Eigen::Index c1, Eigen::Index n, Fn fn) {
+  for (Eigen::Index k = c0 / n, begin = c0; begin < c1; ++k) {
+    const Eigen::Index end = std::min(c1, (k + 1) * n);
+    fn(k, begin, end);
+    begin = end;
+  }
+}
+
+void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+                        Eigen::Index begin, Eigen::Index end, Mat& out) const {
+  for_each_agent(begin, end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    const size_t offset = static_cast<size_t>(u.agents[static_cast<size_t>(k)]) * layout_.obs_stride;
+    for (Eigen::Index c = c0; c < c1; ++c) {
+      const int64_t t = idx[static_cast<size_t>(c - k * batch_)];
+      const float* row = (next ? buf.next_obs(t) : buf.obs(t)) + offset;
+      std::copy(row, row + u.obs_dim, &out(0, c));
+    }
+  });
 }
 
 void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
-                                const Mat& joint, Mat& out) const {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+                                const Mat& joint, Eigen::Index begin, Eigen::Index end, Mat& out) const {
   const bool from_state = buf.shape().state_len > 0;
-  const size_t blocks = own ? own->agents.size() : 1;
-  out.resize(own ? critic_dim(*own) : layout_.state_len + 2 * layout_.n_agents, static_cast<Eigen::Index>(blocks) * n);
-  for (size_t k = 0; k < blocks; ++k)
-    for (Eigen::Index b = 0; b < n; ++b) {
-      float* col = &out(0, static_cast<Eigen::Index>(k) * n + b);
-      const int64_t t = idx[b];
+  for_each_agent(begin, end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    for (Eigen::Index c = c0; c < c1; ++c) {
+      const Eigen::Index b = c - k * batch_;
+      const int64_t t = idx[static_cast<size_t>(b)];
+      float* col = &out(0, c);
       const float* o = next ? buf.next_obs(t) : buf.obs(t);
       if (own) {
-        const float* mine = o + static_cast<size_t>(own->agents[k]) * layout_.obs_stride;
+        const float* mine = o + static_cast<size_t>(own->agents[static_cast<size_t>(k)]) * layout_.obs_stride;
         col = std::copy(mine, mine + own->obs_dim, col);
       }
       const float* base = from_state ? (next ? buf.next_state(t) : buf.state(t)) : o;
       col = std::copy(base, base + layout_.state_len, col);
       std::copy(&joint(0, b), &joint(0, b) + 2 * layout_.n_agents, col);
     }
-}
-
-void Maddpg::gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx) {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  const int32_t na = layout_.n_agents;
-  act_buf_.resize(2 * na, n);
-  for (Eigen::Index b = 0; b < n; ++b) std::copy(buf.act(idx[b]), buf.act(idx[b]) + 2 * na, &act_buf_(0, b));
-}
-
-void Maddpg::target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool) {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  next_act_.resize(2 * layout_.n_agents, n);
-  // The target actors' forward passes in parallel (each unit writes only its own scratch); the
-  // TD3 smoothing noise after them, in the units' order: one stream of draws whatever the threads.
-  const RoundJob job{this, &buf, &idx, false};
-  pool.parallel_for(static_cast<int64_t>(units_.size()), [&job](int64_t i) {
-    Unit& u = job.self->units_[static_cast<size_t>(i)];
-    job.self->gather_obs(*job.buf, *job.idx, u, true, u.next_obs);
-    mlp_forward(u.actor_target, u.next_obs, u.target_cache);
   });
-  for (Unit& u : units_) {
-    const Mat& pre = u.target_cache.out;
+}
+
+void Maddpg::target_actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
+  Unit& u = units_[blk.unit];
+  const Eigen::Index len = blk.end - blk.begin;
+  gather_obs(buf, idx, u, true, blk.begin, blk.end, u.next_obs);
+  u.next_tanh.middleCols(blk.begin, len) =
+      mlp_forward(u.actor_target, u.next_obs.middleCols(blk.begin, len), blk.target_cache).cast<double>().array().tanh();
+}
+
+void Maddpg::target_joint_actions(Rng& rng) {
+  const Eigen::Index n = batch_;
+  const Eigen::Index act_rows = layout_.state_len;
+  for (Unit& u : units_)
     for (size_t k = 0; k < u.agents.size(); ++k)
       for (Eigen::Index b = 0; b < n; ++b)
         for (int d = 0; d < 2; ++d) {
-          double a = std::tanh(static_cast<double>(pre(d, static_cast<Eigen::Index>(k) * n + b)));
+          double a = u.next_tanh(d, static_cast<Eigen::Index>(k) * n + b);
           if (cfg_.target_noise > 0.0)
             a += std::clamp(cfg_.target_noise * rng.normal(), -cfg_.target_noise_clip, cfg_.target_noise_clip);
-          next_act_(2 * u.agents[k] + d, b) = clip1(a);
+          const Eigen::Index row = 2 * u.agents[k] + d;
+          next_act_(row, b) = clip1(a);
+          x_joint_next_(act_rows + row, b) = next_act_(row, b);
         }
+}
+
+void Maddpg::critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
+  Unit& u = units_[blk.unit];
+  const Eigen::Index len = blk.end - blk.begin, cols = unit_cols(u);
+  // Without the own observation, a unit has one column per transition: its columns are the
+  // shared inputs' columns.
+  if (u.own_obs_in_critic) {
+    build_critic_input(buf, idx, &u, false, act_buf_, blk.begin, blk.end, u.x);
+    build_critic_input(buf, idx, &u, true, next_act_, blk.begin, blk.end, u.x_next);
+  }
+  const auto x = (u.own_obs_in_critic ? u.x : x_joint_).middleCols(blk.begin, len);
+  const auto x_next = (u.own_obs_in_critic ? u.x_next : x_joint_next_).middleCols(blk.begin, len);
+  blk.q_next = mlp_forward(u.critic_target[0], x_next, blk.target_cache);
+  for (size_t c = 1; c < u.critic_target.size(); ++c)
+    blk.q_next = blk.q_next.cwiseMin(mlp_forward(u.critic_target[c], x_next, blk.target_cache));
+  const float gamma = static_cast<float>(cfg_.gamma);
+  for_each_agent(blk.begin, blk.end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    const int32_t agent = u.agents[static_cast<size_t>(k)];
+    for (Eigen::Index c = c0; c < c1; ++c) {
+      const int64_t t = idx[static_cast<size_t>(c - k * batch_)];
+      u.y(0, c) = buf.rew(t)[agent] + gamma * (1.0f - buf.done(t)) * blk.q_next(0, c - blk.begin);
+    }
+  });
+  for (size_t c = 0; c < u.critic.size(); ++c) {
+    blk.dq = mlp_forward(u.critic[c], x, blk.critic_cache) - u.y.middleCols(blk.begin, len);
+    if (c == 0) blk.critic_sq = blk.dq.squaredNorm();
+    blk.dq *= 2.0f / static_cast<float>(cols);
+    blk.critic_grad[c].set_zero();
+    mlp_backward(u.critic[c], x, blk.critic_cache, blk.dq, &blk.critic_grad[c], nullptr);
   }
 }
 
-void Maddpg::td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x_next) {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  const float gamma = static_cast<float>(cfg_.gamma);
-  u.q_next = mlp_forward(u.critic_target[0], x_next, u.target_cache);
-  for (size_t c = 1; c < u.critic_target.size(); ++c)
-    u.q_next = u.q_next.cwiseMin(mlp_forward(u.critic_target[c], x_next, u.target_cache));
-  u.y.resize(1, static_cast<Eigen::Index>(u.agents.size()) * n);
-  for (size_t k = 0; k < u.agents.size(); ++k)
-    for (Eigen::Index b = 0; b < n; ++b) {
-      const Eigen::Index col = static_cast<Eigen::Index>(k) * n + b;
-      const float r = buf.rew(idx[b])[u.agents[k]];
-      u.y(0, col) = r + gamma * (1.0f - buf.done(idx[b])) * u.q_next(0, col);
-    }
+bool Maddpg::last_block_of_unit(size_t i) {
+  // acq_rel: the last block sees every other block's writes (their gradients) before its step.
+  return blocks_left_[i].fetch_sub(1, std::memory_order_acq_rel) == 1;
 }
 
-double Maddpg::update_critics(Unit& u, const Mat& x) {
-  const Eigen::Index cols = x.cols();
+void Maddpg::step_critics(size_t i) {
+  Unit& u = units_[i];
   const float clip = static_cast<float>(cfg_.grad_clip);
-  double loss = 0.0;
+  double sq = 0.0;
+  for (const ColumnBlock& blk : blocks_)
+    if (blk.unit == i) sq += blk.critic_sq;
+  unit_losses_[i].critic = sq / static_cast<double>(unit_cols(u));
   for (size_t c = 0; c < u.critic.size(); ++c) {
-    const Mat& q = mlp_forward(u.critic[c], x, u.critic_cache);
-    u.dq = q - u.y;
-    if (c == 0) loss = u.dq.squaredNorm() / static_cast<double>(cols);
-    u.dq *= 2.0f / static_cast<float>(cols);
+    // The blocks' gradients in their order (blocks_ holds each unit's contiguously): the same
+    // sum whatever thread computed which block.
     u.critic_grad[c].set_zero();
-    mlp_backward(u.critic[c], x, u.critic_cache, u.dq, &u.critic_grad[c], nullptr);
+    for (const ColumnBlock& blk : blocks_)
+      if (blk.unit == i) u.critic_grad[c].add(blk.critic_grad[c]);
     clip_grad_norm_per_tensor(u.critic_grad[c], clip);
     u.critic_opt[c].step(u.critic[c], u.critic_grad[c]);
   }
-  return loss;
 }
 
-double Maddpg::update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x) {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  const Eigen::Index cols = static_cast<Eigen::Index>(u.agents.size()) * n;
-  const float clip = static_cast<float>(cfg_.grad_clip), reg = static_cast<float>(cfg_.actor_reg);
-  // The critic's input with each of the unit's agents' stored action replaced by mu(o): in u.x
-  // (the unit's own input, changed in place: the critics' update is done with it; the next round
-  // rebuilds it), or a copy of the shared one.
-  if (&x != &u.x) u.x = x;
-  gather_obs(buf, idx, u, false, u.obs);
-  u.pre = mlp_forward(u.actor, u.obs, u.actor_cache);
-  u.act = u.pre.array().tanh();
-  const Eigen::Index act_row = critic_dim(u) - 2 * layout_.n_agents;
-  for (size_t k = 0; k < u.agents.size(); ++k)
-    u.x.block(act_row + 2 * u.agents[k], static_cast<Eigen::Index>(k) * n, 2, n) =
-        u.act.middleCols(static_cast<Eigen::Index>(k) * n, n);
-  const Mat& q = mlp_forward(u.critic[0], u.x, u.critic_cache);
-  const double loss = -q.mean() + reg * u.pre.squaredNorm() / static_cast<double>(u.pre.size());
+void Maddpg::actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
+  Unit& u = units_[blk.unit];
+  const Eigen::Index len = blk.end - blk.begin, cols = unit_cols(u), n = batch_;
+  const float reg = static_cast<float>(cfg_.actor_reg);
+  gather_obs(buf, idx, u, false, blk.begin, blk.end, u.obs);
+  const auto obs = u.obs.middleCols(blk.begin, len);
+  auto pre = u.pre.middleCols(blk.begin, len);
+  auto act = u.act.middleCols(blk.begin, len);
+  pre = mlp_forward(u.actor, obs, blk.actor_cache);
+  act = pre.array().tanh();
+  // Q_0 on the critic input with each column's agent's stored action a replaced by mu(o): the
+  // input's first-layer product plus W_0[:, a's rows] (mu - a), a rank-2 correction per agent,
+  // so the input (shared by the units) is neither copied nor changed.
+  const Mat& x_all = u.own_obs_in_critic ? u.x : x_joint_;
+  const auto x = x_all.middleCols(blk.begin, len);
+  const Mat& w0 = u.critic[0].w[0];
+  Mat& z0 = mlp_first_layer(u.critic[0], x, blk.critic_cache);
+  for_each_agent(blk.begin, blk.end, n, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    const Eigen::Index row = act_row(u) + 2 * u.agents[static_cast<size_t>(k)];
+    blk.delta = u.act.middleCols(c0, c1 - c0) - x_all.block(row, c0, 2, c1 - c0);
+    z0.middleCols(c0 - blk.begin, c1 - c0).noalias() += w0.middleCols(row, 2) * blk.delta;
+  });
+  const Mat& q = mlp_finish_forward(u.critic[0], blk.critic_cache);
+  blk.q_sum = q.sum();
+  blk.pre_sq = pre.squaredNorm();
   // Back through the critic to its first layer (dz_0), then to the actions: of dL/dx = W_0^T dz_0
   // only the 2 rows of each agent's own action are needed, for that agent's columns.
-  u.dq.setConstant(1, cols, -1.0f / static_cast<float>(cols));
-  mlp_backward(u.critic[0], u.x, u.critic_cache, u.dq, nullptr, nullptr);
-  const Mat& dz0 = u.critic_cache.dz[0];
-  const Mat& w0 = u.critic[0].w[0];
-  u.dpre.resize(2, cols);
-  for (size_t k = 0; k < u.agents.size(); ++k)
-    u.dpre.middleCols(static_cast<Eigen::Index>(k) * n, n).noalias() =
-        w0.middleCols(act_row + 2 * u.agents[k], 2).transpose() * dz0.middleCols(static_cast<Eigen::Index>(k) * n, n);
-  u.dpre.array() = u.dpre.array() * (1.0f - u.act.array().square()) +
-                   (2.0f * reg / static_cast<float>(u.pre.size())) * u.pre.array();
-  u.actor_grad.set_zero();
-  mlp_backward(u.actor, u.obs, u.actor_cache, u.dpre, &u.actor_grad, nullptr);
-  clip_grad_norm_per_tensor(u.actor_grad, clip);
-  u.actor_opt[0].step(u.actor, u.actor_grad);
-  return loss;
+  blk.dq.setConstant(1, len, -1.0f / static_cast<float>(cols));
+  mlp_backward(u.critic[0], x, blk.critic_cache, blk.dq, nullptr, nullptr);
+  const Mat& dz0 = blk.critic_cache.dz[0];
+  blk.dpre.resize(2, len);
+  for_each_agent(blk.begin, blk.end, n, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    const Eigen::Index row = act_row(u) + 2 * u.agents[static_cast<size_t>(k)];
+    blk.dpre.middleCols(c0 - blk.begin, c1 - c0).noalias() =
+        w0.middleCols(row, 2).transpose() * dz0.middleCols(c0 - blk.begin, c1 - c0);
+  });
+  blk.dpre.array() = blk.dpre.array() * (1.0f - act.array().square()) +
+                     (2.0f * reg / static_cast<float>(2 * cols)) * pre.array();
+  blk.actor_grad.set_zero();
+  mlp_backward(u.actor, obs, blk.actor_cache, blk.dpre, &blk.actor_grad, nullptr);
 }
 
-void Maddpg::update_targets(Unit& u) {
+void Maddpg::step_actor(size_t i) {
+  Unit& u = units_[i];
+  const Eigen::Index cols = unit_cols(u);
+  double q_sum = 0.0, pre_sq = 0.0;
+  for (const ColumnBlock& blk : blocks_)
+    if (blk.unit == i) q_sum += blk.q_sum, pre_sq += blk.pre_sq;
+  unit_losses_[i].actor =
+      -q_sum / static_cast<double>(cols) + cfg_.actor_reg * pre_sq / static_cast<double>(2 * cols);
+  u.actor_grad.set_zero();
+  for (const ColumnBlock& blk : blocks_)
+    if (blk.unit == i) u.actor_grad.add(blk.actor_grad);
+  clip_grad_norm_per_tensor(u.actor_grad, static_cast<float>(cfg_.grad_clip));
+  u.actor_opt[0].step(u.actor, u.actor_grad);
   const float tau = static_cast<float>(cfg_.tau);
   u.actor_target.polyak_from(u.actor, tau);
   for (size_t c = 0; c < u.critic.size(); ++c) u.critic_target[c].polyak_from(u.critic[c], tau);
 }
 
-void Maddpg::update_unit(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool update_actors, size_t i) {
-  Unit& u = units_[i];
-  if (u.own_obs_in_critic) {
-    build_critic_input(buf, idx, &u, false, act_buf_, u.x);
-    build_critic_input(buf, idx, &u, true, next_act_, u.x_next);
-  }
-  const Mat& x = u.own_obs_in_critic ? u.x : x_joint_;
-  const Mat& x_next = u.own_obs_in_critic ? u.x_next : x_joint_next_;
-  td_targets(buf, idx, u, x_next);
-  unit_losses_[i].critic = update_critics(u, x);
-  if (!update_actors) return;
-  unit_losses_[i].actor = update_actor(buf, idx, u, x);
-  update_targets(u);
-}
-
 Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool) {
   const bool update_actors = rounds_ % cfg_.policy_delay == 0;
-  gather_joint_actions(buf, idx);
-  target_joint_actions(buf, idx, rng, pool);
-  // The critic inputs the units without their own observation share, built once (both at once).
-  if (std::any_of(units_.begin(), units_.end(), [](const Unit& u) { return !u.own_obs_in_critic; })) {
-    const RoundJob job{this, &buf, &idx, false};
-    pool.parallel_for(2, [&job](int64_t next) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  prepare(n);
+  for (Eigen::Index b = 0; b < n; ++b)
+    std::copy(buf.act(idx[static_cast<size_t>(b)]), buf.act(idx[static_cast<size_t>(b)]) + 2 * layout_.n_agents,
+              &act_buf_(0, b));
+  const bool joint = std::any_of(units_.begin(), units_.end(), [](const Unit& u) { return !u.own_obs_in_critic; });
+  const RoundJob job{this, &buf, &idx};
+  // Each phase's tasks write disjoint columns of the units' scratch, or their own block's.
+  // The target actors, and (as tasks after the blocks) the shared critic inputs but for the
+  // next joint actions, which target_joint_actions writes.
+  const int64_t n_blocks = static_cast<int64_t>(blocks_.size());
+  const int64_t joint_tasks = joint ? 2 * ((n + kBlockCols - 1) / kBlockCols) : 0;
+  pool.parallel_for(n_blocks + joint_tasks, [&job, n_blocks](int64_t i) {
+    Maddpg& m = *job.self;
+    if (i < n_blocks) return m.target_actor_block(*job.buf, *job.idx, m.blocks_[static_cast<size_t>(i)]);
+    const int64_t t = i - n_blocks;
+    const bool next = t % 2 == 1;
+    const Eigen::Index begin = (t / 2) * kBlockCols, end = std::min<Eigen::Index>(m.batch_, begin + kBlockCols);
+    // x_joint_next_'s action rows are written after this (with the target actions); here they
+    // are the stored ones, overwritten.
+    m.build_critic_input(*job.buf, *job.idx, nullptr, next, m.act_buf_, begin, end, next ? m.x_joint_next_ : m.x_joint_);
+  });
+  target_joint_actions(rng);
+  auto reset_counters = [this] {
+    for (size_t i = 0; i < units_.size(); ++i) blocks_left_[i].store(unit_blocks_[i], std::memory_order_relaxed);
+  };
+  reset_counters();
+  pool.parallel_for(n_blocks, [&job](int64_t i) {
+    Maddpg& m = *job.self;
+    ColumnBlock& blk = m.blocks_[static_cast<size_t>(i)];
+    m.critic_block(*job.buf, *job.idx, blk);
+    if (m.last_block_of_unit(blk.unit)) m.step_critics(blk.unit);
+  });
+  if (update_actors) {
+    reset_counters();
+    pool.parallel_for(n_blocks, [&job](int64_t i) {
       Maddpg& m = *job.self;
-      m.build_critic_input(*job.buf, *job.idx, nullptr, next != 0, next ? m.next_act_ : m.act_buf_,
-                           next ? m.x_joint_next_ : m.x_joint_);
+      ColumnBlock& blk = m.blocks_[static_cast<size_t>(i)];
+      m.actor_block(*job.buf, *job.idx, blk);
+      if (m.last_block_of_unit(blk.unit)) m.step_actor(blk.unit);
     });
   }
-
-  // The units' updates share nothing they write (each reads the batch and the joint actions,
-  // and writes its own networks and scratch), so they run in parallel; their losses are summed
-  // afterwards in the units' order, so the result is the same whatever the threads.
-  const RoundJob job{this, &buf, &idx, update_actors};
-  pool.parallel_for(static_cast<int64_t>(units_.size()), [&job](int64_t i) {
-    job.self->update_unit(*job.buf, *job.idx, job.update_actors, static_cast<size_t>(i));
-  });
   Losses losses;
   for (const Losses& l : unit_losses_) {
     losses.critic += l.critic;

@@ -29,6 +29,7 @@ struct MlpParams {
   int64_t n_params() const;
 
   void set_zero();  // same shapes, all zeros (gradients, Adam moments)
+  void add(const MlpParams& other);  // this += other (same shapes)
   // this = (1 - tau) this + tau other (Polyak averaging of target networks)
   void polyak_from(const MlpParams& other, float tau);
 };
@@ -47,6 +48,13 @@ struct MlpCache {
 
 // y = mlp(x). x: in x batch. Returns a reference to cache.out (out x batch).
 const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache);
+
+// mlp_forward in two steps, for a caller that changes the first layer's pre-activation
+// z_0 = W_0 x + b_0 in between (a low-rank correction instead of a changed copy of x):
+// mlp_first_layer returns z_0 (in cache.h[0], before its ReLU; cache.out without hidden
+// layers), mlp_finish_forward applies the ReLU and the other layers and returns cache.out.
+Mat& mlp_first_layer(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache);
+const Mat& mlp_finish_forward(const MlpParams& p, MlpCache& cache);
 
 // Backward of the last forward through `cache` with x its input. If grads is not null, adds
 // dL/dparams into it (grads += ...); if dx is not null, writes dL/dx (in x batch).

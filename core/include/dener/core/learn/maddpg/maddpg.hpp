@@ -12,7 +12,9 @@
 // earlier agents' targets moved by tau; the difference is one Polyak step).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "dener/core/learn/learner.hpp"
@@ -34,11 +36,14 @@ struct Unit {
   std::vector<Adam> critic_opt;
   std::vector<Adam> actor_opt;  // exactly one (a vector only to allow default construction)
 
-  // Scratch of this unit's update (sizes fixed by the unit, so reuse never reallocates).
-  MlpCache actor_cache, critic_cache, target_cache;
-  MlpParams actor_grad;
+  // Scratch of this unit's update, one column per (agent, transition) pair: column k B + b is
+  // the unit's k-th agent on transition b of a batch of B. Each block of columns (ColumnBlock)
+  // writes only its own columns; sizes are fixed by the unit, so reuse never reallocates.
+  Mat obs, next_obs, x, x_next, y, pre, act;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> next_tanh;  // tanh of the target actor's output
+  MlpCache act_cache;                 // act()'s, on the worlds' observations
+  MlpParams actor_grad;               // the round's gradients, summed over the blocks
   std::vector<MlpParams> critic_grad;
-  Mat obs, next_obs, x, x_next, y, q_next, dq, pre, act, dpre;
 };
 
 // A unit as the constructor makes it, without its networks: agents and layer sizes (from the
@@ -81,34 +86,60 @@ class Maddpg {
   void set_last_losses(const Losses& l) { last_ = l; }
 
  private:
-  void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next, Mat& out) const;
-  // A critic's input [own obs; state; joint actions] for the unit's columns; own = null: the
-  // input of every unit whose critic does not see its own observation, one column per row.
+  // A round is done on blocks of at most kBlockCols columns of one unit: a block's activations
+  // stay in the L2 cache through its forward and backward passes (a whole unit's do not), and
+  // the round's work splits into equal tasks for the threads (11 units do not split evenly
+  // over 2 threads). The blocks depend on the batch size only, and their gradients are summed
+  // in their order, so the result does not depend on the number of threads.
+  static constexpr Eigen::Index kBlockCols = 256;
+  struct ColumnBlock {
+    size_t unit = 0;
+    Eigen::Index begin = 0, end = 0;  // the unit's columns [begin, end)
+    MlpCache actor_cache, critic_cache, target_cache;
+    MlpParams actor_grad;  // this block's share of the unit's gradients
+    std::vector<MlpParams> critic_grad;
+    Mat q_next, dq, dpre, delta;
+    double critic_sq = 0.0, q_sum = 0.0, pre_sq = 0.0;  // sums for the losses
+  };
+  // Sizes the units' scratch and the blocks for a batch of n (allocates only when n changes).
+  void prepare(Eigen::Index n);
+  // The unit's observations (next: of the next step) for columns [begin, end) of out.
+  void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
+                  Eigen::Index begin, Eigen::Index end, Mat& out) const;
+  // A critic's input [own obs; state; joint actions] for columns [begin, end) of the unit's;
+  // own = null: the input of every unit whose critic does not see its own observation, one
+  // column per transition.
   void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
-                          const Mat& joint_actions, Mat& out) const;
-  // The parts of update(), in its order.
-  // act_buf_: the stored joint actions of the batch.
-  void gather_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx);
-  // next_act_: every agent's target action on the next observations (with TD3's smoothing).
-  void target_joint_actions(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Rng& rng, ThreadPool& pool);
-  // u.y: the TD targets r + gamma (1 - done) min_c Q'_c(s', a'), from the critic input x_next.
-  void td_targets(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x_next);
-  // One Adam step of each critic on input x towards u.y; returns the first critic's TD loss.
-  double update_critics(Unit& u, const Mat& x);
-  // One Adam step of the actor, maximising Q_0(s, a_1 .. mu(o_i) .. a_n) with a small penalty
-  // on the pre-tanh values (x with the unit's actions replaced, in u.x); returns its loss.
-  double update_actor(const ReplayBuffer& buf, const std::vector<int64_t>& idx, Unit& u, const Mat& x);
-  // The Polyak step of the unit's target networks.
-  void update_targets(Unit& u);
-  // Unit i's part of a round, from u.x on (the steps above in their order); its losses go to
-  // unit_losses_[i]. Touches only unit i's networks and scratch: units run in parallel.
-  void update_unit(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool update_actors, size_t i);
+                          const Mat& joint_actions, Eigen::Index begin, Eigen::Index end, Mat& out) const;
+  // The phases of update(), in its order; the block phases run in parallel over the blocks,
+  // the unit phases over the units.
+  // Block: the target actor on the next observations (tanh of its output into u.next_tanh).
+  void target_actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
+  // next_act_ and the action rows of x_joint_next_: every agent's target action, with TD3's
+  // smoothing noise drawn in the units' and columns' order (one stream whatever the threads).
+  void target_joint_actions(Rng& rng);
+  // Block: the TD targets r + gamma (1 - done) min_c Q'_c(s', a') and each critic's gradient
+  // of its TD loss.
+  void critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
+  // Unit: the critics' gradients summed over the blocks, clipped, one Adam step; done by the
+  // task that finishes the unit's last block (a barrier less, and the units' steps spread).
+  void step_critics(size_t i);
+  // Block: the actor's gradient of -Q_0(s, a_1 .. mu(o_i) .. a_n) plus a small penalty on the
+  // pre-tanh values, with Q_0 the stepped critic.
+  void actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
+  // Unit: the actor's gradient summed, clipped, one Adam step; the targets' Polyak step (as
+  // step_critics, by the unit's last block).
+  void step_actor(size_t i);
+  // Counts a finished block of unit i in this phase; true for the one that finishes it.
+  bool last_block_of_unit(size_t i);
+  // The columns of unit u (agents x batch) and the critic row where the joint actions start.
+  Eigen::Index unit_cols(const Unit& u) const;
+  Eigen::Index act_row(const Unit& u) const { return critic_dim(u) - 2 * layout_.n_agents; }
   // What the pool's jobs need, behind one pointer (a std::function holds it without allocating).
   struct RoundJob {
     Maddpg* self;
     const ReplayBuffer* buf;
     const std::vector<int64_t>* idx;
-    bool update_actors;
   };
 
   AgentLayout layout_;
@@ -118,8 +149,13 @@ class Maddpg {
   Mat act_buf_, next_act_, act_obs_, act_out_;  // joint actions [2A x B], act() scratch
   // [state; joint actions] and [next state; next joint actions] of the batch, built once per
   // round for all the units whose critic does not see the own observation (without sharing:
-  // all 11), which read them in parallel; only the actor step copies x to change its actions.
+  // all 11), which read them in parallel; the actor step changes its agent's actions by a
+  // rank-2 correction of the critic's first layer, not in a copy.
   Mat x_joint_, x_joint_next_;
+  Eigen::Index batch_ = -1;                      // the batch size prepare() sized for
+  std::vector<ColumnBlock> blocks_;              // every unit's, in the units' order
+  std::vector<int32_t> unit_blocks_;             // blocks per unit
+  std::unique_ptr<std::atomic<int32_t>[]> blocks_left_;  // per unit, in the current phase
   std::vector<Losses> unit_losses_;              // of this round, per unit
   Losses last_;
 };
