@@ -154,7 +154,7 @@ void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx
 }
 
 void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
-                                const Mat& joint, Eigen::Index begin, Eigen::Index end, Mat& out) const {
+                                const Mat* joint, Eigen::Index begin, Eigen::Index end, Mat& out) const {
   const bool from_state = buf.shape().state_len > 0;
   for_each_agent(begin, end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
     for (Eigen::Index c = c0; c < c1; ++c) {
@@ -168,7 +168,7 @@ void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64
       }
       const float* base = from_state ? (next ? buf.next_state(t) : buf.state(t)) : o;
       col = std::copy(base, base + layout_.state_len, col);
-      std::copy(&joint(0, b), &joint(0, b) + 2 * layout_.n_agents, col);
+      if (joint) std::copy(&(*joint)(0, b), &(*joint)(0, b) + 2 * layout_.n_agents, col);
     }
   });
 }
@@ -179,22 +179,21 @@ void Maddpg::target_actor_block(const ReplayBuffer& buf, const std::vector<int64
   gather_obs(buf, idx, u, true, blk.begin, blk.end, u.next_obs);
   u.next_tanh.middleCols(blk.begin, len) =
       mlp_forward(u.actor_target, u.next_obs.middleCols(blk.begin, len), blk.target_cache).cast<double>().array().tanh();
+  if (cfg_.target_noise == 0.0) set_target_actions(u, blk.begin, blk.end, nullptr);
 }
 
-void Maddpg::target_joint_actions(Rng& rng) {
-  const Eigen::Index n = batch_;
+void Maddpg::set_target_actions(const Unit& u, Eigen::Index begin, Eigen::Index end, Rng* rng) {
   const Eigen::Index act_rows = layout_.state_len;
-  for (Unit& u : units_)
-    for (size_t k = 0; k < u.agents.size(); ++k)
-      for (Eigen::Index b = 0; b < n; ++b)
-        for (int d = 0; d < 2; ++d) {
-          double a = u.next_tanh(d, static_cast<Eigen::Index>(k) * n + b);
-          if (cfg_.target_noise > 0.0)
-            a += std::clamp(cfg_.target_noise * rng.normal(), -cfg_.target_noise_clip, cfg_.target_noise_clip);
-          const Eigen::Index row = 2 * u.agents[k] + d;
-          next_act_(row, b) = clip1(a);
-          x_joint_next_(act_rows + row, b) = next_act_(row, b);
-        }
+  for_each_agent(begin, end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
+    for (Eigen::Index c = c0; c < c1; ++c)
+      for (int d = 0; d < 2; ++d) {
+        double a = u.next_tanh(d, c);
+        if (rng) a += std::clamp(cfg_.target_noise * rng->normal(), -cfg_.target_noise_clip, cfg_.target_noise_clip);
+        const Eigen::Index row = 2 * u.agents[static_cast<size_t>(k)] + d, b = c - k * batch_;
+        next_act_(row, b) = clip1(a);
+        x_joint_next_(act_rows + row, b) = next_act_(row, b);
+      }
+  });
 }
 
 void Maddpg::critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
@@ -203,8 +202,8 @@ void Maddpg::critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& i
   // Without the own observation, a unit has one column per transition: its columns are the
   // shared inputs' columns.
   if (u.own_obs_in_critic) {
-    build_critic_input(buf, idx, &u, false, act_buf_, blk.begin, blk.end, u.x);
-    build_critic_input(buf, idx, &u, true, next_act_, blk.begin, blk.end, u.x_next);
+    build_critic_input(buf, idx, &u, false, &act_buf_, blk.begin, blk.end, u.x);
+    build_critic_input(buf, idx, &u, true, &next_act_, blk.begin, blk.end, u.x_next);
   }
   const auto x = (u.own_obs_in_critic ? u.x : x_joint_).middleCols(blk.begin, len);
   const auto x_next = (u.own_obs_in_critic ? u.x_next : x_joint_next_).middleCols(blk.begin, len);
@@ -322,7 +321,7 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   const RoundJob job{this, &buf, &idx};
   // Each phase's tasks write disjoint columns of the units' scratch, or their own block's.
   // The target actors, and (as tasks after the blocks) the shared critic inputs but for the
-  // next joint actions, which target_joint_actions writes.
+  // next joint actions, which set_target_actions writes.
   const int64_t n_blocks = static_cast<int64_t>(blocks_.size());
   const int64_t joint_tasks = joint ? 2 * ((n + kBlockCols - 1) / kBlockCols) : 0;
   pool.parallel_for(n_blocks + joint_tasks, [&job, n_blocks](int64_t i) {
@@ -331,11 +330,13 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
     const int64_t t = i - n_blocks;
     const bool next = t % 2 == 1;
     const Eigen::Index begin = (t / 2) * kBlockCols, end = std::min<Eigen::Index>(m.batch_, begin + kBlockCols);
-    // x_joint_next_'s action rows are written after this (with the target actions); here they
-    // are the stored ones, overwritten.
-    m.build_critic_input(*job.buf, *job.idx, nullptr, next, m.act_buf_, begin, end, next ? m.x_joint_next_ : m.x_joint_);
+    m.build_critic_input(*job.buf, *job.idx, nullptr, next, next ? nullptr : &m.act_buf_, begin, end,
+                         next ? m.x_joint_next_ : m.x_joint_);
   });
-  target_joint_actions(rng);
+  // With TD3's smoothing noise, the draws in the units' and columns' order: one stream
+  // whatever the threads (without, the blocks wrote the target actions themselves).
+  if (cfg_.target_noise > 0.0)
+    for (const Unit& u : units_) set_target_actions(u, 0, unit_cols(u), &rng);
   auto reset_counters = [this] {
     for (size_t i = 0; i < units_.size(); ++i) blocks_left_[i].store(unit_blocks_[i], std::memory_order_relaxed);
   };

@@ -108,16 +108,17 @@ class Maddpg {
                   Eigen::Index begin, Eigen::Index end, Mat& out) const;
   // A critic's input [own obs; state; joint actions] for columns [begin, end) of the unit's;
   // own = null: the input of every unit whose critic does not see its own observation, one
-  // column per transition.
+  // column per transition; joint_actions = null: the action rows are left as they are.
   void build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
-                          const Mat& joint_actions, Eigen::Index begin, Eigen::Index end, Mat& out) const;
+                          const Mat* joint_actions, Eigen::Index begin, Eigen::Index end, Mat& out) const;
   // The phases of update(), in its order; the block phases run in parallel over the blocks,
   // the unit phases over the units.
-  // Block: the target actor on the next observations (tanh of its output into u.next_tanh).
+  // Block: the target actor on the next observations (tanh of its output into u.next_tanh),
+  // and without TD3's smoothing noise the block's target actions (set_target_actions).
   void target_actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
-  // next_act_ and the action rows of x_joint_next_: every agent's target action, with TD3's
-  // smoothing noise drawn in the units' and columns' order (one stream whatever the threads).
-  void target_joint_actions(Rng& rng);
+  // next_act_ and the action rows of x_joint_next_ for unit u's columns [begin, end): its
+  // agents' target actions, with smoothing noise from rng (null: none), clipped to [-1, 1].
+  void set_target_actions(const Unit& u, Eigen::Index begin, Eigen::Index end, Rng* rng);
   // Block: the TD targets r + gamma (1 - done) min_c Q'_c(s', a') and each critic's gradient
   // of its TD loss.
   void critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
