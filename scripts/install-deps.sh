@@ -21,6 +21,8 @@ packages=(
   abigail-tools
   # fuzzing (scripts/fuzz.sh, preset fuzz): clang++-14 and its libFuzzer/sanitizer runtimes
   clang-14 libclang-rt-14-dev
+  # dener sweep --executor slurm and its test (scripts/slurm-local.sh: a one-node Slurm 22.05)
+  slurm-wlm munge
 )
 
 missing=()

@@ -9,6 +9,7 @@ add_executable(dener_cli
   main.cpp
   config_file.cpp
   toml_guard.cpp
+  toml_file.cpp
   text_file.cpp
   sim.cpp
   train.cpp
@@ -18,6 +19,9 @@ add_executable(dener_cli
   render.cpp
   render_episode.cpp
   bench.cpp
+  sweep.cpp
+  sweep_spec.cpp
+  sweep_state.cpp
 )
 target_link_libraries(dener_cli PRIVATE dener::cpp dener::render CLI11::CLI11 tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json)

@@ -34,6 +34,33 @@ struct TrainOptions {
 };
 int run_train(const TrainOptions& opt);
 
+// `dener sweep SPEC --out DIR` (sweep.cpp; the spec: sweep_spec.hpp, the folder: sweep_state.hpp).
+struct SweepOptions {
+  std::string spec_path;
+  std::string out_dir;
+  std::string executor = "local";        // local | slurm
+  int jobs = 0;                          // local: runs at a time; 0: one per core
+  bool dry_run = false;                  // list the points (and print the job script), run nothing
+  bool wait = false;                     // slurm: sbatch --wait, then report
+  std::string partition, time, mem;      // slurm: #SBATCH --partition, --time, --mem when given
+  int cpus_per_task = 2;                 // slurm: #SBATCH --cpus-per-task, the run's train.n_threads
+  int max_parallel = 0;                  // slurm: --array=...%M; 0: no limit
+  std::vector<std::string> sbatch_lines; // slurm: more "#SBATCH <line>"s
+};
+int run_sweep(const SweepOptions& opt);
+
+struct SweepRunOneOptions {
+  std::string dir;
+  int64_t index = 0;
+  int threads = 0;  // train.n_threads of a new run (0: the config's)
+};
+int run_sweep_one(const SweepRunOneOptions& opt);
+
+struct SweepStatusOptions {
+  std::string dir;
+};
+int run_sweep_status(const SweepStatusOptions& opt);
+
 struct EvalOptions {
   std::string path;                 // a run directory, a policy file or a checkpoint
   std::optional<int64_t> episodes;  // default: the run's eval.episodes, else 100

@@ -8,9 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
-#include <cerrno>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <limits>
 #include <span>
@@ -19,6 +17,7 @@
 #include <utility>
 
 #include "errors.hpp"
+#include "toml_file.hpp"
 #include "toml_guard.hpp"
 
 namespace dener_cli {
@@ -377,42 +376,10 @@ std::vector<std::string> known_keys() {
 namespace {
 
 // A run config is a few kB; a larger file is a mistake (a checkpoint given as the config).
-constexpr size_t kMaxConfigBytes = size_t{16} << 20;
-
-// The whole text of a config file: toml++ is given text the guard has checked, never the file.
-std::string read_config_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  std::string text;
-  char buf[1 << 16];
-  while (f.read(buf, sizeof buf) || f.gcount() > 0) {
-    text.append(buf, static_cast<size_t>(f.gcount()));
-    if (text.size() > kMaxConfigBytes)
-      fail(path, "is larger than " + std::to_string(kMaxConfigBytes >> 20) + " MiB: not a run config");
-  }
-  if (f.bad()) fail(path, std::string("cannot read: ") + std::strerror(errno));
-  return text;
-}
-
 }  // namespace
 
 void load_config_file(const std::string& path, Config& cfg) {
-  // toml++ reads whatever it opens: a directory read as an empty document (`dener train DIR`
-  // started a default run of 60,000 episodes) and a FIFO blocks the open. Only a regular file
-  // is a config; a missing one is left to toml++'s message.
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-    fail(path, std::filesystem::is_directory(st) ? "is a directory, not a config file" : "is not a regular file");
-  const std::string text = read_config_text(path);
-  if (const std::optional<TomlGuardError> bad = toml_guard(text))
-    fail(path + ":" + std::to_string(bad->line) + ":" + std::to_string(bad->column), bad->what);
-  toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(text), std::string_view(path));
-  } catch (const toml::parse_error& e) {
-    fail(where(path, e.source(), true), std::string(e.description()));
-  }
+  const toml::table doc = read_toml_file(path, "config");
   for (auto&& [name, node] : doc) {
     const std::string at = where(path, node.source(), true);
     const std::string_view sname = name.str();

@@ -4,6 +4,7 @@
 //   dener train [CONFIG.toml] [--set key=value]... [--out DIR] [--resume] [--episodes N]
 //   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
 //   dener render RUN_DIR|POLICY [--seed S] [--out FILE.png|FILE.mp4] [--what snapshot|trajectory|video]
+//   dener sweep SPEC.toml --out DIR [--executor local|slurm] [-j N] [--dry-run] ...; sweep run-one|status DIR
 //   dener bench [--quick]
 //   dener deploy --policy FILE --pursuers cf1,.. --evader cf6 [--mode native|ros2] ...   (with DDS)
 //   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
@@ -198,6 +199,59 @@ Command add_render_command(CLI::App& app) {
   };
 }
 
+Command add_sweep_command(CLI::App& app) {
+  struct State {
+    SweepOptions opt;
+    SweepRunOneOptions one;
+    SweepStatusOptions status;
+  };
+  auto s = std::make_shared<State>();
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Train a grid of runs (a spec's axes) into one folder, on this machine or as a Slurm job array");
+  sweep->footer(
+      "A spec (TOML) names a base config, [axes] (config keys, each with a list of values: every combination is "
+      "a point) and [set] (overrides of every point). Running the same command again skips finished points and "
+      "resumes the others from their checkpoints; failed points are retried.");
+  sweep->add_option("spec", s->opt.spec_path, "The sweep spec")->type_name("SPEC.toml");
+  sweep->add_option("--out", s->opt.out_dir, "The sweep's folder (its manifest, one run folder per point, logs)")
+      ->type_name("DIR");
+  sweep->add_option("--executor", s->opt.executor, "local: a process pool here (default); slurm: one sbatch array job")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  sweep->add_option("-j,--jobs", s->opt.jobs, "local: runs at a time (default: one per core)")
+      ->check(CLI::Range(1, 4096));
+  sweep->add_flag("--dry-run", s->opt.dry_run, "List the points (and, for slurm, print the job script); run nothing");
+  sweep->add_flag("--wait", s->opt.wait, "slurm: wait for the job to end (sbatch --wait), then report");
+  sweep->add_option("--partition", s->opt.partition, "slurm: #SBATCH --partition")->type_name("NAME");
+  sweep->add_option("--time", s->opt.time, "slurm: #SBATCH --time, per point (e.g. 02:00:00)")->type_name("TIME");
+  sweep->add_option("--mem", s->opt.mem, "slurm: #SBATCH --mem, per point (e.g. 8G)")->type_name("SIZE");
+  sweep->add_option("--cpus-per-task", s->opt.cpus_per_task, "slurm: CPUs per point, its train.n_threads (default 2)")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_option("--max-parallel", s->opt.max_parallel, "slurm: at most M points at once (--array=...%M)")
+      ->type_name("M")
+      ->check(CLI::Range(1, 100000));
+  sweep->add_option("--sbatch", s->opt.sbatch_lines, "slurm: another #SBATCH line, e.g. --sbatch=--qos=long (repeatable)")
+      ->type_name("LINE")
+      ->allow_extra_args(false);
+
+  CLI::App* one = sweep->add_subcommand("run-one", "Run one point of a sweep (what each local process and array task runs)");
+  one->add_option("dir", s->one.dir, "The sweep's folder")->type_name("DIR")->required();
+  one->add_option("--index", s->one.index, "The point")->type_name("K")->required()->check(CLI::NonNegativeNumber);
+  one->add_option("--threads", s->one.threads, "train.n_threads of a new run (default: the config's)")
+      ->check(CLI::Range(0, 1024));
+  CLI::App* status = sweep->add_subcommand("status", "Each point's state (done, running, failed, interrupted, pending), "
+                                                     "with squeue/sacct for a Slurm sweep");
+  status->add_option("dir", s->status.dir, "The sweep's folder")->type_name("DIR")->required();
+  sweep->require_subcommand(0, 1);
+  return [s, sweep, one, status]() -> std::optional<int> {
+    if (!*sweep) return std::nullopt;
+    if (*one) return run_sweep_one(s->one);
+    if (*status) return run_sweep_status(s->status);
+    if (s->opt.spec_path.empty()) throw UsageError("sweep: a spec is required (dener sweep SPEC.toml --out DIR)");
+    if (s->opt.out_dir.empty()) throw UsageError("sweep: --out DIR is required: the sweep's folder");
+    return run_sweep(s->opt);
+  };
+}
+
 Command add_bench_command(CLI::App& app) {
   auto opt = std::make_shared<BenchOptions>();
   CLI::App* bench = app.add_subcommand("bench", "Time env steps per second through the C ABI (printed, not asserted)");
@@ -217,6 +271,7 @@ std::vector<Command> add_commands(CLI::App& app, int argc, char** argv) {
   commands.push_back(add_train_command(app, std::vector<std::string>(argv, argv + argc)));
   commands.push_back(add_eval_command(app));
   commands.push_back(add_render_command(app));
+  commands.push_back(add_sweep_command(app));
   commands.push_back(add_bench_command(app));
   commands.push_back(add_version_command(app));
 #ifdef DENER_CLI_WITH_DDS

@@ -164,6 +164,20 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render_cli.py $<TARGET_FILE:dener_cli>
             ${DENER_CONFIGS}/quick_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/render_cli)
   list(APPEND dener_cli_tests cli.render)
+  # dener sweep with the local executor: specs, a grid, a retry, SIGINT and resume.
+  foreach(phase spec run retry interrupt)
+    add_test(NAME cli.sweep.${phase}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.py $<TARGET_FILE:dener_cli>
+              ${DENER_CONFIGS}/quick_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/sweep_cli ${phase})
+    list(APPEND dener_cli_tests cli.sweep.${phase})
+  endforeach()
+  # ... and as a Slurm job array, on a real Slurm ($SLURM_CONF's, or one it starts with
+  # scripts/slurm-local.sh): label slurm; skipped (77) only where slurm-wlm is not installed.
+  add_test(NAME cli.sweep.slurm
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm.py $<TARGET_FILE:dener_cli>
+            ${DENER_CONFIGS}/quick_knn.toml ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh
+            ${CMAKE_CURRENT_BINARY_DIR}/sweep_slurm)
+  set_tests_properties(cli.sweep.slurm PROPERTIES LABELS "cli;slurm" TIMEOUT 1200 SKIP_RETURN_CODE 77)
   set_tests_properties(cli.train.run PROPERTIES FIXTURES_SETUP dener_cli_run)
   set_tests_properties(cli.train.resume PROPERTIES FIXTURES_REQUIRED dener_cli_run FIXTURES_SETUP dener_cli_resumed)
   set_tests_properties(cli.train.eval PROPERTIES FIXTURES_REQUIRED "dener_cli_run;dener_cli_resumed")
@@ -196,4 +210,5 @@ gtest_discover_tests(dener_toml_guard_tests TEST_PREFIX cli. DISCOVERY_TIMEOUT 6
 set_tests_properties(${dener_cli_tests} PROPERTIES LABELS cli TIMEOUT 120)
 if(TEST cli.checkpoint_kill)
   set_tests_properties(cli.checkpoint_kill PROPERTIES TIMEOUT 600)
+  set_tests_properties(cli.sweep.interrupt cli.sweep.run PROPERTIES TIMEOUT 600)
 endif()
