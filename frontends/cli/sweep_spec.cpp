@@ -92,26 +92,56 @@ SweepSpec read_sweep_spec(const std::string& path) {
   if (spec.base.empty()) fail(path, "no 'base': the run config every point starts from");
   if (!fs::is_regular_file(spec.base, ec)) fail(path, "base '" + spec.base + "' is not a file");
 
-  std::vector<std::vector<const toml::node*>> nodes;
+  // Per axis and value: its overrides ("key=value") and the name points show for it.
+  std::vector<std::vector<std::vector<std::string>>> axis_overrides;
+  std::vector<std::vector<std::string>> axis_names;
   std::set<std::string> axis_set;
   if (axes)
     for (const Entry& e : entries_of(*axes)) {
       const std::string at = toml_where(path, e.node->source());
       const toml::array* a = e.node->as_array();
       if (!a || a->empty()) fail(at, "axis '" + e.key + "' must be a non-empty array of values");
+      const bool grouped = a->front().is_table();
       spec.axis_keys.push_back(e.key);
-      axis_set.insert(e.key);
-      std::vector<std::string> texts;
-      std::vector<const toml::node*> vals;
-      for (const toml::node& v : *a) {
-        const std::string t = toml_text_of(v);
-        if (std::find(texts.begin(), texts.end(), t) != texts.end())
-          fail(at, "axis '" + e.key + "' lists " + t + " twice");
-        texts.push_back(t);
-        vals.push_back(&v);
+      std::vector<std::string> texts, names;
+      std::vector<std::vector<std::string>> overrides;
+      for (size_t k = 0; k < a->size(); ++k) {
+        const toml::node& v = *a->get(k);
+        if (v.is_table() != grouped)
+          fail(at, "axis '" + e.key + "' mixes tables and values: a grouped axis is a list of tables of keys");
+        std::vector<std::string> o;
+        std::string name;
+        if (grouped) {
+          // A grouped axis: each value is a table of keys set together ({ name = "10m",
+          // "world.arena_half_size" = 5.0, "world.episode_length" = 125 }); `name` names it.
+          for (const Entry& g : entries_of(*v.as_table())) {
+            if (g.key == "name") {
+              if (!g.node->is_string()) fail(at, "axis '" + e.key + "': 'name' must be a string");
+              name = std::string(g.node->as_string()->get());
+              continue;
+            }
+            if (axis_set.count(g.key)) fail(at, "'" + g.key + "' is set by two axes");
+            o.push_back(g.key + "=" + toml_text_of(*g.node));
+          }
+          if (o.empty()) fail(at, "axis '" + e.key + "': value " + std::to_string(k) + " sets no key");
+          if (name.empty()) name = std::to_string(k);
+        } else {
+          if (axis_set.count(e.key)) fail(at, "'" + e.key + "' is set by two axes");
+          o.push_back(e.key + "=" + toml_text_of(v));
+          name = short_text(v);
+        }
+        const std::string text = grouped ? name : toml_text_of(v);
+        if (std::find(texts.begin(), texts.end(), text) != texts.end())
+          fail(at, "axis '" + e.key + "' lists " + (grouped ? "the name '" + text + "'" : text) + " twice");
+        texts.push_back(text);
+        names.push_back(name);
+        overrides.push_back(std::move(o));
       }
+      for (const auto& o : overrides)
+        for (const std::string& kv : o) axis_set.insert(kv.substr(0, kv.find('=')));
       spec.axis_values.push_back(std::move(texts));
-      nodes.push_back(std::move(vals));
+      axis_names.push_back(std::move(names));
+      axis_overrides.push_back(std::move(overrides));
     }
   if (set)
     for (const Entry& e : entries_of(*set)) {
@@ -137,10 +167,9 @@ SweepSpec read_sweep_spec(const std::string& path) {
       rest /= static_cast<int64_t>(spec.axis_values[a].size());
     }
     for (size_t a = 0; a < spec.axis_keys.size(); ++a) {
-      const std::string& text = spec.axis_values[a][pick[a]];
-      const std::string shown = short_text(*nodes[a][pick[a]]);
-      p.values.push_back(text);
-      p.overrides.push_back(spec.axis_keys[a] + "=" + text);
+      const std::string& shown = axis_names[a][pick[a]];
+      p.values.push_back(spec.axis_values[a][pick[a]]);
+      for (const std::string& o : axis_overrides[a][pick[a]]) p.overrides.push_back(o);
       p.name += (a ? " " : "") + last_part(spec.axis_keys[a]) + "=" + shown;
       folder += (a ? "_" : "") + folder_safe(last_part(spec.axis_keys[a]) + "-" + shown);
     }

@@ -40,6 +40,14 @@ foreach(cfg IN LISTS example_configs)
   endif()
 endforeach()
 
+# Every example sweep expands: its points' configs are built and checked (--dry-run).
+file(GLOB example_sweeps CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/sweeps/*.toml)
+foreach(spec IN LISTS example_sweeps)
+  get_filename_component(stem ${spec} NAME_WE)
+  dener_cli_test(example_sweep.${stem} 0 "[0-9]+ points from .*configs/" sweep ${spec}
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/never_made --dry-run --executor slurm)
+endforeach()
+
 # Bad configs: exit status 2 and a message naming the key.
 dener_cli_test(config.unknown_key 2
   "dener: error: config: .*unknown_key\\.toml:3:[0-9]+: unknown key 'world\\.n_pursuer' \\(did you mean 'world\\.n_pursuers'\\?\\)"

@@ -97,6 +97,26 @@ def phase_spec(dener, config, work):
         p = run([dener, "sweep", spec, "--out", os.path.join(work, "never"), "--dry-run"], rc=2)
         expect(re.search(pattern, p.stderr), f"the message {p.stderr!r} does not match {pattern!r}")
         expect(not os.path.exists(os.path.join(work, "never")), "a bad spec made the sweep folder")
+    # Grouped axes: tables of keys set together; not mixed with plain values, names unique.
+    for body, pattern in [
+        ('arena = [{ name = "a", "world.arena_half_size" = 1.0 }, 2.0]', "mixes tables and values"),
+        ('arena = [{ name = "a", "world.arena_half_size" = 1.0 }, { name = "a", "world.arena_half_size" = 2.0 }]',
+         "lists the name 'a' twice"),
+        ('arena = [{ name = "a" }]', "sets no key"),
+        ('arena = [{ "world.arena_half_size" = 1.0 }]\n"world.arena_half_size" = [2.0]', "set by two axes"),
+        ('arena = [{ "world.arena_half_size" = -1.0 }]', "point 0 \\(arena=0\\)"),
+    ]:
+        with open(spec, "w") as f:
+            f.write(f'base = "{config}"\n[axes]\n{body}\n')
+        p = run([dener, "sweep", spec, "--out", os.path.join(work, "never"), "--dry-run"], rc=2)
+        expect(re.search(pattern, p.stderr), f"the message {p.stderr!r} does not match {pattern!r}")
+    with open(spec, "w") as f:
+        f.write(f'base = "{config}"\n[axes]\narena = [{{ name = "small", "world.arena_half_size" = 1.0, '
+                f'"world.episode_length" = 25 }}, {{ name = "big", "world.arena_half_size" = 2.0, '
+                f'"world.episode_length" = 50 }}]\n"train.seed" = [0, 1]\n')
+    p = run([dener, "sweep", spec, "--out", os.path.join(work, "never"), "--dry-run"])
+    expect("4 points" in p.stdout and "arena=big seed=1" in p.stdout and "points/003-arena-big_seed-1" in p.stdout
+           and "--set world.arena_half_size=2.0 --set world.episode_length=50 --set train.seed=1" in p.stdout, p.stdout)
     with open(spec, "w") as f:
         f.write(f'base = "{config}"\ncolour = "red"\n')
     p = run([dener, "sweep", spec, "--out", os.path.join(work, "never")], rc=2)
