@@ -61,6 +61,16 @@ struct SweepStatusOptions {
 };
 int run_sweep_status(const SweepStatusOptions& opt);
 
+// `dener report SWEEP_DIR` (report.cpp).
+struct ReportOptions {
+  std::string dir;
+  std::string out_dir;        // default: the sweep's folder
+  int64_t skip_first = 2000;  // training episodes left out of the paper's measure
+  std::string compare;        // "" | "paper"
+  bool no_figures = false;
+};
+int run_report(const ReportOptions& opt);
+
 struct EvalOptions {
   std::string path;                 // a run directory, a policy file or a checkpoint
   std::optional<int64_t> episodes;  // default: the run's eval.episodes, else 100

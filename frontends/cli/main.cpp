@@ -5,6 +5,7 @@
 //   dener eval RUN_DIR|POLICY.safetensors [--episodes N] [--seed S] [--json FILE]
 //   dener render RUN_DIR|POLICY [--seed S] [--out FILE.png|FILE.mp4] [--what snapshot|trajectory|video]
 //   dener sweep SPEC.toml --out DIR [--executor local|slurm] [-j N] [--dry-run] ...; sweep run-one|status DIR
+//   dener report SWEEP_DIR [--out DIR] [--compare paper] [--skip-first N] [--no-figures]
 //   dener bench [--quick]
 //   dener deploy --policy FILE --pursuers cf1,.. --evader cf6 [--mode native|ros2] ...   (with DDS)
 //   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
@@ -252,6 +253,22 @@ Command add_sweep_command(CLI::App& app) {
   };
 }
 
+Command add_report_command(CLI::App& app) {
+  auto opt = std::make_shared<ReportOptions>();
+  CLI::App* report = app.add_subcommand(
+      "report", "Tables (report.md, table.csv) and figures of a sweep: mean ± std over seeds per group of points");
+  report->add_option("dir", opt->dir, "The sweep's folder (dener sweep --out)")->type_name("SWEEP_DIR")->required();
+  report->add_option("--out", opt->out_dir, "Where the report goes (default: the sweep's folder)")->type_name("DIR");
+  report->add_option("--skip-first", opt->skip_first,
+                     "Training episodes left out of the training averages (default 2000, as the paper)")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);
+  report->add_option("--compare", opt->compare, "paper: the paper's Table II/III numbers beside dener's")
+      ->check(CLI::IsMember({"paper"}));
+  report->add_flag("--no-figures", opt->no_figures, "Tables only (the figures need python3 with matplotlib)");
+  return [opt, report]() -> std::optional<int> { return *report ? std::optional<int>(run_report(*opt)) : std::nullopt; };
+}
+
 Command add_bench_command(CLI::App& app) {
   auto opt = std::make_shared<BenchOptions>();
   CLI::App* bench = app.add_subcommand("bench", "Time env steps per second through the C ABI (printed, not asserted)");
@@ -272,6 +289,7 @@ std::vector<Command> add_commands(CLI::App& app, int argc, char** argv) {
   commands.push_back(add_eval_command(app));
   commands.push_back(add_render_command(app));
   commands.push_back(add_sweep_command(app));
+  commands.push_back(add_report_command(app));
   commands.push_back(add_bench_command(app));
   commands.push_back(add_version_command(app));
 #ifdef DENER_CLI_WITH_DDS

@@ -5,6 +5,7 @@
 // retry after a failure all do the same: finished points are skipped, the others continue.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -382,6 +383,11 @@ int run_sweep_one(const SweepRunOneOptions& opt) {
     s.message = message;
     s.finished = utc_now();
     s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    s.total_seconds += s.seconds;
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);  // this process trained only this point
+    s.cpu_seconds += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     write_point_status(dir, p, s);
   };
   int rc = 0;

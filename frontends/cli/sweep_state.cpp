@@ -163,6 +163,8 @@ PointStatus read_point_status(const std::string& dir, const SweepPoint& p) {
   s.started = j->value("started", "");
   s.finished = j->value("finished", "");
   s.seconds = j->value("seconds", 0.0);
+  s.total_seconds = j->value("total_seconds", 0.0);
+  s.cpu_seconds = j->value("cpu_seconds", 0.0);
   s.message = j->value("message", "");
   s.slurm_job = j->value("slurm_job", "");
   s.attempts = j->value("attempts", int64_t{0});
@@ -176,7 +178,8 @@ PointStatus read_point_status(const std::string& dir, const SweepPoint& p) {
 void write_point_status(const std::string& dir, const SweepPoint& p, const PointStatus& s) {
   const json j = {{"state", point_state_name(s.state)}, {"exit_code", s.exit_code}, {"host", s.host},
                   {"pid", s.pid},         {"started", s.started},  {"finished", s.finished},
-                  {"seconds", s.seconds}, {"message", s.message},  {"slurm_job", s.slurm_job},
+                  {"seconds", s.seconds}, {"total_seconds", s.total_seconds}, {"cpu_seconds", s.cpu_seconds},
+                  {"message", s.message},  {"slurm_job", s.slurm_job},
                   {"attempts", s.attempts}};
   write_text_file(status_path(dir, p), j.dump(2) + "\n");
 }

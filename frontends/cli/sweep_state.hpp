@@ -34,6 +34,8 @@ struct PointStatus {
   int64_t pid = 0;
   std::string started, finished;  // UTC, ISO 8601
   double seconds = 0.0;           // wall time of the attempt
+  double total_seconds = 0.0;     // wall time of every attempt
+  double cpu_seconds = 0.0;       // CPU time (user + system) of every attempt
   std::string message;            // why it failed
   std::string slurm_job;          // SLURM_JOB_ID (array: <array job>_<task>), if any
   int64_t attempts = 0;

@@ -48,6 +48,9 @@ foreach(spec IN LISTS example_sweeps)
                  --out ${CMAKE_CURRENT_BINARY_DIR}/never_made --dry-run --executor slurm)
 endforeach()
 
+dener_cli_test(report.no_sweep 2 "dener: error: .*no_such_sweep/sweep\\.json: no sweep here" report
+               ${CMAKE_CURRENT_BINARY_DIR}/no_such_sweep)
+
 # Bad configs: exit status 2 and a message naming the key.
 dener_cli_test(config.unknown_key 2
   "dener: error: config: .*unknown_key\\.toml:3:[0-9]+: unknown key 'world\\.n_pursuer' \\(did you mean 'world\\.n_pursuers'\\?\\)"

@@ -12,7 +12,9 @@ PHASE is one of:
   interrupt SIGINT stops the sweep (exit 130), the runs keep their checkpoints, the next
             invocation resumes them and they finish bit-identical to uninterrupted runs
 """
+import csv
 import json
+import math
 import os
 import shutil
 import signal
@@ -73,6 +75,51 @@ def direct_train(dener, config, out, overrides):
     for o in overrides:
         cmd += ["--set", o]
     run(cmd)
+
+
+def mean_std(v):
+    m = sum(v) / len(v)
+    return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0)
+
+
+def check_report(dener, out, skip, groups):
+    """dener report: table.csv's groups (all axes but the seed) hold the mean and std over their
+    points of what the run folders say, computed here from metrics.csv and eval.json."""
+    p = run([dener, "report", out, "--skip-first", str(skip), "--compare", "paper"])
+    with open(os.path.join(out, "table.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    expect(len(rows) == len(groups), f"table.csv has {len(rows)} groups, expected {len(groups)}")
+    m = manifest(out)
+    for row in rows:
+        proto = row["world.protocol"]
+        expect(int(row["done"]) == groups[proto], row)
+        dirs = [os.path.join(out, pt["dir"]) for pt in m["points"] if pt["values"][0].strip('"') == proto]
+        evals, trains = [], []
+        for d in dirs:
+            with open(os.path.join(d, "eval.json")) as f:
+                evals.append(json.load(f)["distance"]["ave"]["mean"])
+            with open(os.path.join(d, "metrics.csv"), newline="") as f:
+                kept = [float(r["dist_mean"]) for r in csv.DictReader(f) if int(r["episode"]) >= skip]
+            trains.append(sum(kept) / len(kept))
+        for name, values in (("eval_ave", evals), ("train_ave", trains)):
+            mean, sd = mean_std(values)
+            expect(abs(float(row[name + "_mean"]) - mean) < 1e-5 and abs(float(row[name + "_std"]) - sd) < 1e-5,
+                   f"{proto}: {name} {row[name + '_mean']} ± {row[name + '_std']}, expected {mean} ± {sd}")
+        expect(row["paper_ave"] == "", f"quick_knn's 3 pursuers must not be matched to the paper's table: {row}")
+    with open(os.path.join(out, "report.md")) as f:
+        md = f.read()
+    expect("| protocol=none | " in md and "| protocol=knn | " in md, md)
+    try:
+        import matplotlib  # noqa: F401
+        have_mpl = True
+    except ImportError:
+        have_mpl = os.path.exists("/usr/bin/python3") and subprocess.run(
+            ["/usr/bin/python3", "-c", "import matplotlib"], capture_output=True).returncode == 0
+    if have_mpl:
+        png = os.path.join(out, "learning_curves_2m.png")
+        expect(os.path.exists(png) and read(png)[:8] == b"\x89PNG\r\n\x1a\n", f"no figure {png}:\n{p.stdout}{p.stderr}")
+        expect("learning_curves_2m.png" in md, "report.md does not show the figure")
+    print("ok  dener report: the groups' means and stds are the run folders'")
 
 
 def phase_spec(dener, config, work):
@@ -163,6 +210,7 @@ def phase_run(dener, config, work):
     expect(read(os.path.join(ref, "policy.safetensors")) ==
            read(os.path.join(out, m["points"][3]["dir"], "policy.safetensors")),
            "point 3's policy differs from dener train's with the same --set")
+    check_report(dener, out, skip=20, groups={"none": 2, "knn": 2})
     p = run([dener, "sweep", spec, "--out", out])
     expect("nothing to run" in p.stdout and "4 done" in p.stdout, p.stdout)
     p = run([dener, "sweep", "status", out])

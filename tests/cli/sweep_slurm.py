@@ -93,6 +93,11 @@ def the_sweep(dener, config, work):
         expect(os.path.exists(os.path.join(run_dir, "eval.json")), f"{run_dir}: no eval.json")
     p = run([dener, "sweep", "status", out])
     expect("4 done" in p.stdout and "squeue" in p.stdout, p.stdout)
+    p = run([dener, "report", out, "--skip-first", "50", "--no-figures"])
+    with open(os.path.join(out, "table.csv")) as f:
+        rows = f.read().splitlines()
+    expect(len(rows) == 3 and rows[1].startswith("none,2,2,") and rows[2].startswith("knn,2,2,"),
+           "table.csv: " + "\n".join(rows))
     p = run([dener, "sweep", spec, "--out", out, "--executor", "slurm"])
     expect("nothing to run" in p.stdout, p.stdout)
     print("ok  a 4-point sweep as one Slurm array job: every run finished")
