@@ -31,24 +31,14 @@ except ImportError:
     print("matplotlib is not installed (Debian: python3-matplotlib)")
     sys.exit(3)
 
-PROTOCOLS = [("none", "no network"), ("cr", "CR-DeNeR"), ("knn", "kNN-DeNeR")]
-COLOURS = {"none": "#7f7f7f", "cr": "#1f77b4", "knn": "#d62728"}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_runs import COLOURS, PROTOCOLS, moving_average  # noqa: E402  (the same names and colours)
 
 
 def read_curve(run, column):
     with open(os.path.join(run, "metrics.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     return [float(r["episode"]) for r in rows], [float(r[column]) for r in rows]
-
-
-def moving_average(v, n):
-    out, acc = [], 0.0
-    for i, x in enumerate(v):
-        acc += x
-        if i >= n:
-            acc -= v[i - n]
-        out.append(acc / min(i + 1, n))
-    return out
 
 
 def band(runs, column, smooth, skip):

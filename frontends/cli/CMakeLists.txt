@@ -40,7 +40,8 @@ dener_warnings(dener_cli)
 # dener report draws its figures with this tree's examples/plots/plot_sweep.py (an installed
 # dener uses <prefix>/share/dener/plot_sweep.py).
 target_compile_definitions(dener_cli PRIVATE DENER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-install(FILES ${PROJECT_SOURCE_DIR}/examples/plots/plot_sweep.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dener)
+install(FILES ${PROJECT_SOURCE_DIR}/examples/plots/plot_sweep.py ${PROJECT_SOURCE_DIR}/examples/plots/plot_runs.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/dener)
 # GCC 12's -Wrestrict misfires inside libstdc++'s std::string concatenation at -O3 (GCC bugs
 # 105329, 105651): a false positive, not a bug here.
 target_compile_options(dener_cli PRIVATE $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,14>>:-Wno-restrict>)

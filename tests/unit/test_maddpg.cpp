@@ -246,6 +246,22 @@ struct Variant {
   friend void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 };
 
+// Every variant of the round: critic on the state or the observations, sharing, twin critics.
+std::vector<Variant> variants() {
+  return {Variant{"state", true, false, false, 0.95}, Variant{"obs", false, false, false, 0.95},
+          Variant{"shared", true, true, false, 0.95}, Variant{"shared_obs_twin", false, true, true, 0.9},
+          Variant{"twin", true, false, true, 0.95}};
+}
+std::string variant_name(const ::testing::TestParamInfo<Variant>& p) { return p.param.name; }
+
+TrainerConfig config_of(const Variant& v) {
+  TrainerConfig cfg = small_config();
+  cfg.share_pursuers = v.share;
+  cfg.twin_critics = v.twin;
+  cfg.gamma = v.gamma;
+  return cfg;
+}
+
 class MaddpgLosses : public ::testing::TestWithParam<Variant> {};
 
 // The losses update() reports are the documented TD and actor losses, computed here from the
@@ -253,10 +269,7 @@ class MaddpgLosses : public ::testing::TestWithParam<Variant> {};
 TEST_P(MaddpgLosses, MatchIndependentComputation) {
   const Variant v = GetParam();
   const Scene s = make_setup(3, 1, 5, 3, v.state_critic);
-  TrainerConfig cfg = small_config();
-  cfg.share_pursuers = v.share;
-  cfg.twin_critics = v.twin;
-  cfg.gamma = v.gamma;
+  TrainerConfig cfg = config_of(v);
   Rng init(7);
   Maddpg m(s.layout, cfg, init);
   ReplayBuffer buf(cfg.replay_capacity, s.shape);
@@ -280,13 +293,7 @@ TEST_P(MaddpgLosses, MatchIndependentComputation) {
   EXPECT_EQ(m.rounds(), 3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, MaddpgLosses,
-                         ::testing::Values(Variant{"state", true, false, false, 0.95},
-                                           Variant{"obs", false, false, false, 0.95},
-                                           Variant{"shared", true, true, false, 0.95},
-                                           Variant{"shared_obs_twin", false, true, true, 0.9},
-                                           Variant{"twin", true, false, true, 0.95}),
-                         [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Variants, MaddpgLosses, ::testing::ValuesIn(variants()), variant_name);
 
 // ---------------------------------------------------------------------------------------------
 // The round's gradients against the plain formulation: per transition, in double, with the
@@ -339,10 +346,7 @@ class MaddpgRound : public ::testing::TestWithParam<Variant> {};
 TEST_P(MaddpgRound, GradientsMatchThePlainFormulation) {
   const Variant v = GetParam();
   const Scene s = make_setup(3, 1, 5, 3, v.state_critic);
-  TrainerConfig cfg = small_config();
-  cfg.share_pursuers = v.share;
-  cfg.twin_critics = v.twin;
-  cfg.gamma = v.gamma;
+  TrainerConfig cfg = config_of(v);
   cfg.batch_size = 300;
   cfg.grad_clip = 0.0;  // the raw sums
   Rng init(31);
@@ -405,13 +409,7 @@ TEST_P(MaddpgRound, GradientsMatchThePlainFormulation) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, MaddpgRound,
-                         ::testing::Values(Variant{"state", true, false, false, 0.95},
-                                           Variant{"obs", false, false, false, 0.95},
-                                           Variant{"shared", true, true, false, 0.95},
-                                           Variant{"shared_obs_twin", false, true, true, 0.9},
-                                           Variant{"twin", true, false, true, 0.95}),
-                         [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Variants, MaddpgRound, ::testing::ValuesIn(variants()), variant_name);
 
 // The first Adam step moves every actor parameter by lr against the sign of dJ/dtheta (Adam's
 // first step is sign descent), with dJ/dtheta from central differences of the actor loss in
