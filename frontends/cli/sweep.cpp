@@ -174,8 +174,24 @@ int run_capture(const std::vector<std::string>& args, std::string& out, bool qui
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// The ids of the Slurm jobs this sweep submitted (slurm/jobs), comma-separated; "" if none.
+std::string sweep_job_ids(const std::string& dir) {
+  std::ifstream jobs(fs::path(dir) / "slurm" / "jobs");
+  std::string list;
+  for (std::string line; std::getline(jobs, line);)
+    if (!line.empty()) list += (list.empty() ? "" : ",") + line.substr(0, line.find(' '));
+  return list;
+}
+
 int submit_slurm(const SweepOptions& opt, const std::string& dir, const SweepSpec& spec,
                  const std::vector<const SweepPoint*>& todo) {
+  // A job of this sweep still queued or running would run its points again after this one.
+  if (const std::string ids = sweep_job_ids(dir); !ids.empty()) {
+    std::string queued;
+    if (run_capture({"squeue", "-h", "-j", ids, "-o", "%i %T"}, queued, true) == 0 && !queued.empty())
+      throw UsageError("a job of this sweep is still in the queue:\n" + queued +
+                       "wait for it (dener sweep status " + dir + ") or cancel it (scancel) first");
+  }
   const std::string script = slurm_script(opt, dir, spec, todo);
   const fs::path slurm_dir = fs::path(dir) / "slurm";
   std::error_code ec;
@@ -413,13 +429,8 @@ int run_sweep_status(const SweepStatusOptions& opt) {
               count(dir, spec).text().c_str());
   print_points(dir, spec);
   // The Slurm jobs of this sweep, as squeue (queued, running) and sacct (ended) see them.
-  std::ifstream jobs(fs::path(dir) / "slurm" / "jobs");
-  std::vector<std::string> ids;
-  for (std::string line; std::getline(jobs, line);)
-    if (!line.empty()) ids.push_back(line.substr(0, line.find(' ')));
-  if (ids.empty()) return 0;
-  std::string list;
-  for (const std::string& id : ids) list += (list.empty() ? "" : ",") + id;
+  const std::string list = sweep_job_ids(dir);
+  if (list.empty()) return 0;
   std::string out;
   if (run_capture({"squeue", "-h", "-j", list, "-o", "%i %T %M %R"}, out, true) == 0) {
     std::printf("\nsqueue (job, state, time, reason):\n%s", out.empty() ? "  nothing queued or running\n" : out.c_str());

@@ -108,6 +108,10 @@ def requeued(dener, config, work):
     write_spec(spec, config, {"train.seed": [5]}, {"train.episodes": 1200, "train.checkpoint_every": 20})
     run([dener, "sweep", spec, "--out", out, "--executor", "slurm", "--cpus-per-task", "1"])
     job = open(os.path.join(out, "slurm", "jobs")).read().split()[0]
+    # While its job is in the queue, the sweep is not submitted again.
+    p = run([dener, "sweep", spec, "--out", out, "--executor", "slurm"], rc=None)
+    expect(p.returncode == 0 and "nothing to run" in p.stdout or
+           p.returncode == 2 and "still in the queue" in p.stderr, p.stdout + p.stderr)
     pt = manifest(out)["points"][0]
     run_dir = os.path.join(out, pt["dir"])
     deadline = time.monotonic() + 300
