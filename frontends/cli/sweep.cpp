@@ -264,17 +264,18 @@ int run_local(const SweepOptions& opt, const std::string& dir, const SweepSpec& 
   size_t next = 0, finished = 0;
   int failed = 0;
   bool stopping = false;
-  while (next < todo.size() || !running.empty()) {
-    while (!stopping && g_signal == 0 && next < todo.size() && static_cast<int>(running.size()) < jobs) {
-      const SweepPoint* p = todo[next++];
-      running[spawn_point(dir, *p, threads)] = {p, std::chrono::steady_clock::now()};
-    }
+  for (;;) {
     if (g_signal != 0 && !stopping) {
       stopping = true;  // the runs write their checkpoints (dener train on SIGTERM) and stop
       std::fprintf(stderr, "dener sweep: %s: stopping %zu run%s (they keep their checkpoints)\n", signal_name(g_signal),
                    running.size(), running.size() == 1 ? "" : "s");
       for (const auto& r : running) kill(r.first, SIGTERM);
     }
+    while (!stopping && next < todo.size() && static_cast<int>(running.size()) < jobs) {
+      const SweepPoint* p = todo[next++];
+      running[spawn_point(dir, *p, threads)] = {p, std::chrono::steady_clock::now()};
+    }
+    if (running.empty()) break;  // all run, or stopped with the rest not started
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid <= 0) {

@@ -251,7 +251,8 @@ def phase_retry(dener, config, work):
 def phase_interrupt(dener, config, work):
     spec, out = os.path.join(work, "stop.toml"), os.path.join(work, "stop")
     longer = {"train.episodes": 1200, "train.checkpoint_every": 20}
-    write_spec(spec, config, {"train.seed": [3, 4]}, longer)
+    # Three points, two at a time: the third has not started when the signal comes.
+    write_spec(spec, config, {"train.seed": [3, 4, 5]}, longer)
     proc = subprocess.Popen([dener, "sweep", spec, "--out", out, "-j", "2"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     # Wait until both runs have a checkpoint, then interrupt the sweep.
@@ -259,7 +260,7 @@ def phase_interrupt(dener, config, work):
     runs = []
     while time.monotonic() < deadline:
         if os.path.exists(os.path.join(out, "sweep.json")):
-            runs = [os.path.join(out, pt["dir"]) for pt in manifest(out)["points"]]
+            runs = [os.path.join(out, pt["dir"]) for pt in manifest(out)["points"][:2]]
             if all(os.path.exists(os.path.join(r, "checkpoint.safetensors")) for r in runs):
                 break
         time.sleep(0.05)
@@ -273,13 +274,14 @@ def phase_interrupt(dener, config, work):
         for name in sorted(os.listdir(os.path.join(out, "logs"))):
             print(f"--- {name}\n" + open(os.path.join(out, "logs", name)).read()[-2000:])
     expect(proc.returncode == 130, f"exit {proc.returncode} after SIGINT, expected 130")
-    expect("stopping 2 runs" in stderr, stderr)
-    for pt in manifest(out)["points"]:
+    expect("stopping 2 runs" in stderr and "0 done, 0 running, 0 failed, 2 interrupted, 1 pending" in stdout,
+           stdout + stderr)
+    for pt in manifest(out)["points"][:2]:
         st = status(out, pt)
         expect(st["state"] == "interrupted", f"point {pt['index']}: {st}")
     p = run([dener, "sweep", spec, "--out", out])
-    expect("2 of 2 points to run" in p.stdout and "2 done" in p.stdout, p.stdout)
-    for pt in manifest(out)["points"]:
+    expect("3 of 3 points to run" in p.stdout and "3 done" in p.stdout, p.stdout)
+    for pt in manifest(out)["points"][:2]:
         log = open(os.path.join(out, "logs", os.path.basename(pt["dir"]).split("-")[0] + ".log")).read()
         expect("resuming" in log, f"point {pt['index']} did not resume:\n{log[-2000:]}")
         ref = os.path.join(work, f"direct-{pt['index']}")
