@@ -66,6 +66,7 @@ struct ReportOptions {
   std::string dir;
   std::string out_dir;        // default: the sweep's folder
   int64_t skip_first = 2000;  // training episodes left out of the paper's measure
+  int64_t window = 1000;      // episodes of the moving average whose convergence is reported
   std::string compare;        // "" | "paper"
   bool no_figures = false;
 };

@@ -263,6 +263,11 @@ Command add_report_command(CLI::App& app) {
                      "Training episodes left out of the training averages (default 2000, as the paper)")
       ->type_name("N")
       ->check(CLI::NonNegativeNumber);
+  report->add_option("--window", opt->window,
+                     "Episodes of the moving average whose convergence (within 5% of its final value) is reported "
+                     "(default 1000)")
+      ->type_name("N")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   report->add_option("--compare", opt->compare, "paper: the paper's Table II/III numbers beside dener's")
       ->check(CLI::IsMember({"paper"}));
   report->add_flag("--no-figures", opt->no_figures, "Tables only (the figures need python3 with matplotlib)");

@@ -7,8 +7,8 @@
 //                      --skip-first (2,000), from metrics.csv
 //   eval_min/ave/max   the library's evaluation after training (eval.json: deterministic actors)
 //   capture_rate       of the evaluation episodes
-//   converged_episode  the first episode from which the moving average (1,000 episodes) of the
-//                      average distance stays within 5% of its final value
+//   converged_episode  the first episode from which the moving average (--window, 1,000
+//                      episodes) of the average distance stays within 5% of its final value
 //   wall_seconds, cpu_seconds   of every attempt at the point (status/NNN.json)
 // --compare paper puts the paper's Table II (2 m) / III (10 m) training averages beside them.
 // The figures are drawn by examples/plots/plot_sweep.py (matplotlib) from report.json.
@@ -40,7 +40,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int64_t kConvergenceWindow = 1000;
 constexpr double kConvergenceBand = 0.05;
 
 struct Metric {
@@ -136,10 +135,10 @@ double mean_after(const std::vector<double>& v, const std::vector<double>& episo
 }
 
 // The first episode from which the trailing moving average stays within the band of its last value.
-double converged_episode(const Curves& c) {
+double converged_episode(const Curves& c, int64_t window) {
   const size_t n = c.dist_mean.size();
   if (n == 0) return kNaN;
-  const size_t w = static_cast<size_t>(std::min<int64_t>(kConvergenceWindow, std::max<int64_t>(1, static_cast<int64_t>(n) / 10)));
+  const size_t w = static_cast<size_t>(std::min<int64_t>(window, std::max<int64_t>(1, static_cast<int64_t>(n) / 10)));
   std::vector<double> ma(n);
   double acc = 0.0;
   for (size_t i = 0; i < n; ++i) {
@@ -157,7 +156,7 @@ double converged_episode(const Curves& c) {
   return first < n ? c.episode[first] : kNaN;
 }
 
-PointResult result_of(const std::string& dir, const SweepPoint& p, double skip) {
+PointResult result_of(const std::string& dir, const SweepPoint& p, double skip, int64_t window) {
   PointResult r;
   r.point = &p;
   std::fill(std::begin(r.m), std::end(r.m), kNaN);
@@ -187,7 +186,7 @@ PointResult result_of(const std::string& dir, const SweepPoint& p, double skip) 
     } catch (const json::exception&) {
     }
   }
-  r.m[7] = converged_episode(c);
+  r.m[7] = converged_episode(c, window);
   r.m[8] = st.total_seconds > 0 ? st.total_seconds : st.seconds;
   r.m[9] = st.cpu_seconds > 0 ? st.cpu_seconds : kNaN;
   return r;
@@ -249,7 +248,7 @@ int run_report(const ReportOptions& opt) {
   if (ec) throw RuntimeError("cannot create " + out.string() + ": " + ec.message());
 
   std::vector<PointResult> results;
-  for (const SweepPoint& p : spec.points) results.push_back(result_of(dir, p, static_cast<double>(opt.skip_first)));
+  for (const SweepPoint& p : spec.points) results.push_back(result_of(dir, p, static_cast<double>(opt.skip_first), opt.window));
   std::vector<size_t> group_axes;
   for (size_t a = 0; a < spec.axis_keys.size(); ++a)
     if (!is_seed_axis(spec.axis_keys[a])) group_axes.push_back(a);
@@ -370,8 +369,8 @@ int run_report(const ReportOptions& opt) {
         "(min / average / max over pursuers) averaged over the training episodes after the first "
      << opt.skip_first
      << " (the paper's measure, with exploration); *eval*: the library's evaluation after training "
-        "(deterministic actors, `eval.json`); *converged*: the first episode from which the 1,000-episode moving "
-        "average of the average distance stays within 5% of its final value.\n\n";
+        "(deterministic actors, `eval.json`); *converged*: the first episode from which the "
+     << opt.window << "-episode moving average of the average distance stays within 5% of its final value.\n\n";
   md << "| group | n |";
   for (const Metric& m : kMetrics) md << " " << m.title << " |";
   if (opt.compare == "paper") md << " paper min / ave / max (m) |";
