@@ -48,6 +48,7 @@ find_package(tomlplusplus REQUIRED)
 get_target_property(_fuzz_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
 add_library(dener_fuzz_cli_config STATIC
   ${PROJECT_SOURCE_DIR}/frontends/cli/config_file.cpp
+  ${PROJECT_SOURCE_DIR}/frontends/cli/toml_file.cpp
   ${PROJECT_SOURCE_DIR}/frontends/cli/toml_guard.cpp)
 target_include_directories(dener_fuzz_cli_config PUBLIC ${PROJECT_SOURCE_DIR}/frontends/cli ${_fuzz_toml_includes})
 target_compile_definitions(dener_fuzz_cli_config PRIVATE TOML_HEADER_ONLY=1)
