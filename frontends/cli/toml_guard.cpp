@@ -45,6 +45,14 @@ enum class In { value, comment, basic, literal, ml_basic, ml_literal };
 
 bool starts(std::string_view s, size_t i, std::string_view what) { return s.substr(i, what.size()) == what; }
 
+// Whether s[i] begins a token: where a TOML string can start (a key, a value, an array or
+// inline-table element, a dotted key's part).
+bool starts_token(std::string_view s, size_t i) {
+  if (i == 0) return true;
+  const char p = s[i - 1];
+  return p == ' ' || p == '\t' || p == '\n' || p == '\r' || p == '=' || p == '[' || p == '{' || p == ',' || p == '.';
+}
+
 std::string code_point_name(uint32_t cp) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "U+%04X", static_cast<unsigned>(cp));
@@ -69,11 +77,16 @@ std::optional<TomlGuardError> toml_guard(std::string_view text) {
     size_t step = n;
     switch (in) {
       case In::value:
-        if (c == '#') in = In::comment;
-        else if (starts(text, i, "\"\"\"")) in = In::ml_basic, step = 3;
-        else if (c == '"') in = In::basic;
-        else if (starts(text, i, "'''")) in = In::ml_literal, step = 3;
-        else if (c == '\'') in = In::literal;
+        if (c == '#') {
+          in = In::comment;
+        } else if ((c == '"' || c == '\'') && starts_token(text, i)) {
+          if (starts(text, i, "\"\"\"")) in = In::ml_basic, step = 3;
+          else if (c == '"') in = In::basic;
+          else if (starts(text, i, "'''")) in = In::ml_literal, step = 3;
+          else in = In::literal;
+        }
+        // A quote inside a token (`x = 0"kn...`) opens no string: toml++ reads it as part of a
+        // bad value and, on a non-ASCII character there, reaches the same TOML_UNREACHABLE.
         break;
       case In::comment:
         if (c == '\n') in = In::value;

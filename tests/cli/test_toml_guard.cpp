@@ -41,6 +41,15 @@ TEST(TomlGuard, StringsAndCommentsEndWhereTomlEndsThem) {
   expect_refused("m = \"\"\"x\"\"\"\xc3\xa9", 1, 12, "outside a string");
 }
 
+// A quote in the middle of a token opens no string in TOML: toml++ reads `0"kn...` as one bad
+// value, so non-ASCII there is refused (fuzz_run_config_toml found toml++ reaching
+// TOML_UNREACHABLE on it: tests/fuzz/regressions/fuzz_run_config_toml/quote_inside_a_value.toml).
+TEST(TomlGuard, AQuoteInsideATokenOpensNoString) {
+  expect_refused("protocol =0\"kn\xc5\x84\"\n", 1, 15, "U+0144 outside a string");
+  expect_refused("a = x'\xc3\xa9'\n", 1, 7, "U+00E9");
+  EXPECT_FALSE(toml_guard("a=\"\xc3\xa9\"\nb = [\"\xc3\xa9\",'\xc3\xa9']\nc = {d=\"\xc3\xa9\"}\n[e.\"\xc3\xa9\"]\n"));
+}
+
 TEST(TomlGuard, NulBytesAreRefusedEverywhere) {
   expect_refused(std::string("[wor\0ld]\n", 9), 1, 5, "NUL");
   expect_refused(std::string("# \0\n", 4), 1, 3, "NUL");
