@@ -1,6 +1,7 @@
 #include "dener/core/run/run_files.hpp"
 
 #include <algorithm>
+#include <utility>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -117,6 +118,14 @@ void from_json_value(const ordered_json& j, T& v, Names names, const std::string
     const auto at = std::find(names.begin(), names.end(), s);
     if (at == names.end()) fail(Errc::format, what + " has unknown value '" + s + "'");
     v = static_cast<T>(at - names.begin());
+  } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // nlohmann converts a float to an integer by static_cast, undefined out of range (1e308
+    // for a seed: found by fuzz_run_json): only JSON integers, and only in T's range.
+    const bool fits = j.is_number_unsigned()  ? std::in_range<T>(j.get<uint64_t>())
+                      : j.is_number_integer() ? std::in_range<T>(j.get<int64_t>())
+                                              : false;
+    if (!fits) fail(Errc::format, what + " is not an integer in range");
+    v = j.is_number_unsigned() ? static_cast<T>(j.get<uint64_t>()) : static_cast<T>(j.get<int64_t>());
   } else {
     v = j.get<T>();
   }
@@ -253,7 +262,8 @@ RunConfig run_config_from_run_json(const std::string& text, const std::string& s
       const TableKey k = table_key(name);
       const auto t = tables.find(std::string(k.table));
       if (t == tables.end()) return;
-      if (const auto it = t->find(std::string(k.key)); it != t->end()) out = it->get<std::remove_reference_t<decltype(out)>>();
+      if (const auto it = t->find(std::string(k.key)); it != t->end())
+        from_json_value(*it, out, Names{}, source + ": config." + std::string(k.table) + "." + std::string(k.key));
     };
 #define DENER_FIELD_READ(type, name, def, lo, hi, range, names, doc) get(#name, c.name);
     DENER_RUN_FIELDS(DENER_FIELD_READ)
