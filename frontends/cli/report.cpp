@@ -81,16 +81,6 @@ bool is_seed_axis(const std::string& key) {
   return last.size() >= 4 && last.compare(last.size() - 4, 4, "seed") == 0;
 }
 
-std::optional<json> read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return std::nullopt;
-  try {
-    return json::parse(f);
-  } catch (const json::exception&) {
-    return std::nullopt;
-  }
-}
-
 // metrics.csv's columns we need: per row, the episode and the distances.
 struct Curves {
   std::vector<double> episode, dist_min, dist_mean, dist_max;
@@ -163,7 +153,7 @@ PointResult result_of(const std::string& dir, const SweepPoint& p, double skip, 
   const PointStatus st = read_point_status(dir, p);
   r.state = st.state;
   const fs::path run = point_run_dir(dir, p);
-  if (const auto j = read_json(run / "run.json")) {
+  if (const auto j = read_json_file((run / "run.json").string())) {
     try {
       const json& w = j->at("config").at("world");
       r.arena_side = 2.0 * w.at("arena_half_size").get<double>();
@@ -177,7 +167,7 @@ PointResult result_of(const std::string& dir, const SweepPoint& p, double skip, 
   r.m[0] = mean_after(c.dist_min, c.episode, skip);
   r.m[1] = mean_after(c.dist_mean, c.episode, skip);
   r.m[2] = mean_after(c.dist_max, c.episode, skip);
-  if (const auto e = read_json(run / "eval.json")) {
+  if (const auto e = read_json_file((run / "eval.json").string())) {
     try {
       r.m[3] = e->at("distance").at("min").at("mean").get<double>();
       r.m[4] = e->at("distance").at("ave").at("mean").get<double>();

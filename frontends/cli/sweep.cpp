@@ -22,6 +22,7 @@
 
 #include "commands.hpp"
 #include "errors.hpp"
+#include "progress_view.hpp"
 #include "signals.hpp"
 #include "sweep_spec.hpp"
 #include "sweep_state.hpp"
@@ -51,14 +52,6 @@ int cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurr
 std::string absolute(const std::string& p) {
   std::error_code ec;
   return fs::absolute(p, ec).lexically_normal().string();
-}
-
-std::string duration_text(double s) {
-  char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0f s", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm %02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh %02dm", static_cast<int>(s) / 3600, static_cast<int>(s) / 60 % 60);
-  return buf;
 }
 
 struct Counts {

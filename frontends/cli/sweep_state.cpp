@@ -41,18 +41,6 @@ void make_dirs(const fs::path& p) {
   if (ec) throw RuntimeError("cannot create " + p.string() + ": " + ec.message());
 }
 
-std::optional<json> read_json(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return std::nullopt;
-  std::stringstream s;
-  s << f.rdbuf();
-  try {
-    return json::parse(s.str());
-  } catch (const json::exception&) {
-    return std::nullopt;
-  }
-}
-
 json manifest_json(const SweepSpec& spec) {
   json points = json::array();
   for (const SweepPoint& p : spec.points)
@@ -66,6 +54,18 @@ json manifest_json(const SweepSpec& spec) {
 
 }  // namespace
 
+std::optional<json> read_json_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return std::nullopt;
+  std::stringstream s;
+  s << f.rdbuf();
+  try {
+    return json::parse(s.str());
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
 std::string utc_now() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
@@ -77,7 +77,7 @@ std::string utc_now() {
 
 SweepSpec read_manifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "sweep.json").string();
-  const std::optional<json> j = read_json(path);
+  const std::optional<json> j = read_json_file(path);
   if (!j) throw UsageError(path + ": no sweep here (missing or not JSON): make one with dener sweep SPEC --out " + dir);
   try {
     if (j->at("format") != kFormat) throw UsageError(path + ": not a dener sweep manifest");
@@ -151,7 +151,7 @@ std::string point_run_dir(const std::string& dir, const SweepPoint& p) { return 
 
 PointStatus read_point_status(const std::string& dir, const SweepPoint& p) {
   PointStatus s;
-  const std::optional<json> j = read_json(status_path(dir, p));
+  const std::optional<json> j = read_json_file(status_path(dir, p));
   if (!j) return s;
   const std::string state = j->value("state", "pending");
   for (PointState k : {PointState::pending, PointState::running, PointState::done, PointState::failed,

@@ -8,6 +8,8 @@
 //   slurm/              the job scripts and the ids of submitted jobs (the slurm executor)
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,5 +68,8 @@ class PointLock {
 };
 
 std::string utc_now();
+
+// A JSON file's contents; nullopt if it is missing or not JSON.
+std::optional<nlohmann::json> read_json_file(const std::string& path);
 
 }  // namespace dener_cli
