@@ -12,6 +12,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # CLI and config files
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  # dener keystore (DDS Security keys, certificates, signed governance and permissions)
+  libssl-dev openssl
   # front ends
   libopencv-dev cyclonedds-dev cyclonedds-tools
   # bindings and plots

@@ -4,6 +4,7 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)   # Debian: libtomlplusplus-dev, a shared library
 find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL 3 REQUIRED)      # Debian: libssl-dev; dener keystore
 
 add_executable(dener_cli
   main.cpp
@@ -23,9 +24,10 @@ add_executable(dener_cli
   sweep_spec.cpp
   sweep_state.cpp
   report.cpp
+  keystore.cpp
 )
 target_link_libraries(dener_cli PRIVATE dener::cpp dener::render CLI11::CLI11 tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json OpenSSL::Crypto)
 set_target_properties(dener_cli PROPERTIES
   OUTPUT_NAME dener
   # The installed program finds libdener next to it in any prefix.

@@ -97,6 +97,18 @@ int run_bench(const BenchOptions& opt);
 
 int run_version();
 
+// `dener keystore init DIR` / `create-enclave DIR ENCLAVE --role ROLE` (keystore.cpp): a DDS
+// Security keystore in SROS2's layout, written with OpenSSL.
+struct KeystoreOptions {
+  std::string action;   // init | create-enclave
+  std::string dir;      // the keystore
+  std::string enclave;  // create-enclave: "/dener/ground"
+  std::string role;     // create-enclave: ground | proxy | observer | any
+  int64_t domain = -1;  // the governance's and the grant's domain; -1: ROS_DOMAIN_ID, else 0
+};
+int run_keystore(const KeystoreOptions& opt);
+std::string keystore_roles_help();  // "ground: ...; proxy: ..."
+
 // `dener deploy` (frontends/cli/deploy.cpp) and `dener simproxy` (simproxy.cpp), built with
 // libdener_dds only (DENER_BUILD_DDS); their options are defined in dds_commands.cpp.
 struct DeployOptions {
@@ -114,6 +126,7 @@ struct DeployOptions {
   std::string setpoint = "position";   // position | full_state (ros2 topic)
   std::string dds_config;              // Cyclone XML file; empty: CYCLONEDDS_URI / defaults
   int64_t domain = -1;                 // -1: ROS_DOMAIN_ID, else 0
+  std::string security;                // DDS Security: the enclave folder; empty: unsecured
   std::string pose_time = "source";    // source | receive: which time a pose is stamped with
   double duration = 0.0;               // seconds, then land and exit 0; 0: until a signal
   std::string log_path, summary_path;
@@ -126,6 +139,7 @@ struct SimproxyOptions {
   std::string mode = "native";
   std::string dds_config;
   int64_t domain = -1;
+  std::string security;                // DDS Security: the enclave folder; empty: unsecured
   double rate = 50.0;                  // Hz of the simulation and of the poses
   double duration = 0.0;
   std::string evader_policy;           // an exported policy for the evader, or empty: scripted

@@ -27,7 +27,7 @@ struct DdsCommandState {
 
 const auto kPositive = CLI::PositiveNumber;
 
-void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain) {
+void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain, std::string& security) {
   c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
                                 "Crazyswarm2) (default native)")
       ->check(CLI::IsMember(dds_enum_names("mode")));
@@ -38,6 +38,10 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
   c->add_option("--domain", domain, "DDS domain id 0 .. 232 (default: ROS_DOMAIN_ID, else 0)")
       ->type_name("ID")
       ->check(CLI::Range(int64_t{0}, int64_t{232}));
+  c->add_option("--security", security,
+                "DDS Security (authentication, access control, encryption): this program's enclave folder, "
+                "from dener keystore create-enclave or ros2 security create_enclave (default: unsecured)")
+      ->type_name("DIR");
 }
 
 void add_deploy_command(CLI::App& app, DdsCommandState* s) {
@@ -86,7 +90,7 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   dc->add_option("--obstacles", d.obstacles, "Obstacle positions in metres: x1,y1,x2,y2,...")
       ->type_name("XY")
       ->delimiter(',');
-  add_dds_options(dc, d.mode, d.dds_config, d.domain);
+  add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security);
   dc->add_option("--setpoint", d.setpoint,
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
@@ -116,7 +120,7 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
       ->delimiter(',')
       ->required();
   sc->add_option("--evader", p.evaders, "Which drone(s) the evader is")->type_name("NAME")->delimiter(',')->required();
-  add_dds_options(sc, p.mode, p.dds_config, p.domain);
+  add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security);
   sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
   sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
       ->type_name("S")

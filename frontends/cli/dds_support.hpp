@@ -78,8 +78,10 @@ inline uint32_t dds_domain(int64_t option) {
   return static_cast<uint32_t>(v);
 }
 
+// security: the enclave folder of --security, or "" (unsecured).
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
-                                const std::string& config_uri, const std::vector<std::string>& names) {
+                                const std::string& config_uri, const std::vector<std::string>& names,
+                                const std::string& security) {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -91,9 +93,14 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.config = config_uri.empty() ? nullptr : config_uri.c_str();
   o.drone_names = ptrs.data();
   o.n_drones = static_cast<int32_t>(ptrs.size());
+  o.security = security.empty() ? nullptr : security.c_str();
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
-  if (st == DENER_ERR_INVALID_ARGUMENT) throw UsageError(std::string("drone names: ") + dener_dds_last_error());
+  if (st == DENER_ERR_INVALID_ARGUMENT) {
+    const std::string msg = dener_dds_last_error();
+    if (msg.rfind("security", 0) == 0) throw UsageError("--" + msg);
+    throw UsageError("drone names: " + msg);
+  }
   check_dds(st, "cannot start DDS");
   return DdsNodePtr(n);
 }

@@ -236,12 +236,20 @@ class GroundStation {
     }
   }
 
-  // Drone i's newest pose, if a new one came, into the controller.
+  // Every pose of drone i that came since the last tick into the controller, oldest first:
+  // each is checked there on its own, so a flood of bad samples (from a faulty or hostile
+  // writer) cannot hide the good ones between them.
   void take_pose(size_t i, double now, double t) {
-    dener_dds_pose p{};
-    int32_t fresh = 0;
-    check_dds(dener_dds_pose_take(node_, static_cast<int32_t>(i), &p, &fresh), "dener_dds_pose_take");
-    if (!fresh) return;
+    dener_dds_pose batch[DENER_DDS_POSE_HISTORY];
+    size_t n = 0;
+    do {
+      check_dds(dener_dds_pose_take_all(node_, static_cast<int32_t>(i), batch, DENER_DDS_POSE_HISTORY, &n),
+                "dener_dds_pose_take_all");
+      for (size_t k = 0; k < n; ++k) offer_pose(i, batch[k], now, t);
+    } while (n == DENER_DDS_POSE_HISTORY);
+  }
+
+  void offer_pose(size_t i, const dener_dds_pose& p, double now, double t) {
     DroneRecord& d = drones_[i];
     dener_deploy_pose dp{};
     // The measurement time on this process's clock: the receive time minus the age the stamp
@@ -421,7 +429,7 @@ int run_deploy(const DeployOptions& opt) {
   // 2. DDS.
   const int32_t sp_type = dds_enum_value("setpoint_type", opt.setpoint);
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
-                                        dds_config_uri(opt.dds_config), names);
+                                        dds_config_uri(opt.dds_config), names, opt.security);
   EventLog log(opt.log_path, "dener deploy", t0);
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
 

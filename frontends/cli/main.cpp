@@ -7,6 +7,7 @@
 //   dener sweep SPEC.toml --out DIR [--executor local|slurm] [-j N] [--dry-run] ...; sweep run-one|status DIR
 //   dener report SWEEP_DIR [--out DIR] [--compare paper] [--skip-first N] [--no-figures]
 //   dener bench [--quick]
+//   dener keystore init DIR; keystore create-enclave DIR ENCLAVE --role ground|proxy|observer|any
 //   dener deploy --policy FILE --pursuers cf1,.. --evader cf6 [--mode native|ros2] ...   (with DDS)
 //   dener simproxy --drones cf1,..,cf6 --evader cf6 [--mode native|ros2] ...             (with DDS)
 //   dener version
@@ -274,6 +275,31 @@ Command add_report_command(CLI::App& app) {
   return [opt, report]() -> std::optional<int> { return *report ? std::optional<int>(run_report(*opt)) : std::nullopt; };
 }
 
+Command add_keystore_command(CLI::App& app) {
+  auto opt = std::make_shared<KeystoreOptions>();
+  CLI::App* ks = app.add_subcommand("keystore", "A DDS Security keystore (SROS2 layout) for deploy --security");
+  ks->footer("init makes the CA and the signed governance; create-enclave one identity with the permissions of its "
+             "role. The files are those of ros2 security create_keystore / create_enclave.");
+  ks->require_subcommand(1);
+  CLI::App* init = ks->add_subcommand("init", "Make a keystore: its CA and the signed governance of the domain");
+  init->add_option("dir", opt->dir, "The keystore folder")->type_name("DIR")->required();
+  CLI::App* enc = ks->add_subcommand("create-enclave", "Make one identity (certificate and key) and sign its permissions");
+  enc->add_option("dir", opt->dir, "The keystore folder")->type_name("DIR")->required();
+  enc->add_option("enclave", opt->enclave, "The enclave's name, e.g. /dener/ground")->type_name("ENCLAVE")->required();
+  enc->add_option("--role", opt->role, "What it may publish and subscribe: " + keystore_roles_help())
+      ->required()
+      ->check(CLI::IsMember({"ground", "proxy", "observer", "any"}));
+  for (CLI::App* c : {init, enc})
+    c->add_option("--domain", opt->domain, "The DDS domain granted (default: ROS_DOMAIN_ID, else 0)")
+        ->type_name("ID")
+        ->check(CLI::Range(int64_t{0}, int64_t{232}));
+  return [opt, ks, init]() -> std::optional<int> {
+    if (!*ks) return std::nullopt;
+    opt->action = *init ? "init" : "create-enclave";
+    return run_keystore(*opt);
+  };
+}
+
 Command add_bench_command(CLI::App& app) {
   auto opt = std::make_shared<BenchOptions>();
   CLI::App* bench = app.add_subcommand("bench", "Time env steps per second through the C ABI (printed, not asserted)");
@@ -296,6 +322,7 @@ std::vector<Command> add_commands(CLI::App& app, int argc, char** argv) {
   commands.push_back(add_sweep_command(app));
   commands.push_back(add_report_command(app));
   commands.push_back(add_bench_command(app));
+  commands.push_back(add_keystore_command(app));
   commands.push_back(add_version_command(app));
 #ifdef DENER_CLI_WITH_DDS
   commands.push_back(add_dds_commands(app));  // deploy, simproxy (dds_commands.cpp)

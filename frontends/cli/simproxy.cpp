@@ -457,7 +457,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
 
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
-                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones);
+                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
   log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s .., setpoints from %s ..",

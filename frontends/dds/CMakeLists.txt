@@ -17,8 +17,15 @@ add_library(dener_dds SHARED
   src/api.cpp
   src/node.cpp
   src/options.cpp
+  src/security.cpp
   src/support.cpp
 )
+# DDS Security: Cyclone dlopens its plugins by name, and Debian installs them off the loader's
+# path (libddsc0debian/); the folder found here is tried first (security.cpp). Without the
+# plugins, a secured node fails to create its participant, saying so.
+find_file(DENER_DDS_SECURITY_AUTH_PLUGIN libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/lib
+  NO_DEFAULT_PATH)
 add_library(dener::dds ALIAS dener_dds)
 target_include_directories(dener_dds PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -28,6 +35,12 @@ target_link_libraries(dener_dds
   PUBLIC dener
   PRIVATE $<BUILD_INTERFACE:dener_dds_idl> $<BUILD_INTERFACE:dener_boundary> CycloneDDS::ddsc)
 target_compile_definitions(dener_dds PRIVATE DENER_DDS_BUILDING_LIBRARY)
+if(DENER_DDS_SECURITY_AUTH_PLUGIN)
+  get_filename_component(_dener_dds_plugin_dir ${DENER_DDS_SECURITY_AUTH_PLUGIN} DIRECTORY)
+  target_compile_definitions(dener_dds PRIVATE DENER_DDS_SECURITY_PLUGIN_DIR="${_dener_dds_plugin_dir}")
+else()
+  message(WARNING "Cyclone DDS's security plugins (libdds_security_auth.so) not found: secured DDS nodes will fail")
+endif()
 set_target_properties(dener_dds PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${DENER_DDS_ABI_VERSION}

@@ -278,6 +278,7 @@ static const expected_field kDdsFields[] = {
     D(setpoint_type, DENER_FIELD_ENUM, 1), D(domain_id, DENER_FIELD_UINT32, 1),
     D(config, DENER_FIELD_STRING, 1),      D(drone_names, DENER_FIELD_STRING_LIST, 1),
     D(n_drones, DENER_FIELD_INT32, 1),     D(frame_id, DENER_FIELD_STRING, 1),
+    D(security, DENER_FIELD_STRING, 1),
 };
 #undef D
 
@@ -304,7 +305,8 @@ static void test_dds(void) {
   CHECK(dener_dds_options_default(&o, sizeof o) == DENER_OK);
   /* The defaults dds.h documents. */
   CHECK(o.mode == DENER_DDS_NATIVE && o.role == DENER_DDS_GROUND && o.setpoint_type == DENER_DDS_SETPOINT_POSITION &&
-        o.domain_id == 0 && o.config == NULL && o.drone_names == NULL && o.n_drones == 0 && o.frame_id == NULL);
+        o.domain_id == 0 && o.config == NULL && o.drone_names == NULL && o.n_drones == 0 && o.frame_id == NULL &&
+        o.security == NULL);
 
   check_fields(&r, &o);
   check_errors(&r);
@@ -316,6 +318,7 @@ static void test_dds(void) {
   CHECK(find(&r, "n_drones", &f) && f.min == 1 && f.max == 1024);
   CHECK(find(&r, "drone_names", &f) && f.min == 1 && f.max == 63);
   CHECK(find(&r, "frame_id", &f) && f.range == DENER_RANGE_CLOSED && f.max == 255);
+  CHECK(find(&r, "security", &f) && f.range == DENER_RANGE_CLOSED && f.max == 4095);
 
   o.drone_names = names;
   o.n_drones = 1;

@@ -24,6 +24,13 @@ target_compile_options(dener_dds_c99_test PRIVATE -std=c99 -Wall -Wextra -pedant
 add_test(NAME dds_c99 COMMAND dener_dds_c99_test)
 set_tests_properties(dds_c99 PROPERTIES LABELS dds TIMEOUT 60)
 
+# A hostile participant for the secured loop (secure_loop.py), written against dds.h alone.
+add_executable(dener_dds_rogue dds_rogue.c)
+target_link_libraries(dener_dds_rogue PRIVATE dener_dds dener)
+set_target_properties(dener_dds_rogue PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_dds_rogue PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+target_link_libraries(dener_dds_rogue PRIVATE m)
+
 # libdener_dds exports dener_dds_* symbols only (plus the version node DENER_DDS_2), and every
 # function dds.h declares.
 add_test(NAME dds_exported_symbols
@@ -60,6 +67,16 @@ if(Python3_Interpreter_FOUND)
     else()
       set_tests_properties(dds.loop.${phase} PROPERTIES FIXTURES_REQUIRED dds_policy)
     endif()
+  endforeach()
+  # DDS Security (secure_loop.py): a keystore from dener keystore, secured deploy + simproxy
+  # chasing while rogues without a valid identity, with a foreign CA's, with a valid identity
+  # but no grant, and with forged permissions spoof setpoints, poses and the emergency stop;
+  # then, unsecured, a 50 Hz flood of bad and future-stamped poses that must not stop the chase.
+  foreach(phase secure flood)
+    add_test(NAME dds.secure.${phase}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/secure_loop.py $<TARGET_FILE:dener_cli>
+              $<TARGET_FILE:dener_dds_rogue> ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
+    set_tests_properties(dds.secure.${phase} PROPERTIES LABELS dds TIMEOUT 300 FIXTURES_REQUIRED dds_policy)
   endforeach()
 else()
   message(WARNING "python3 not found: the deploy + simproxy loop tests (dds.loop.*) are skipped")

@@ -11,6 +11,8 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
+#include <cstddef>
 
 #include <unistd.h>
 
@@ -410,6 +412,80 @@ TEST(DdsNodes, SharedDomainSurvivesTheFirstNode) {
     EXPECT_EQ(dener_dds_setpoint_take(b.get(), 0, &s, &f), DENER_OK) << dener_dds_last_error();
     return f == 1 && s.z == 0.25;
   }));
+}
+
+}  // namespace
+
+namespace {
+
+// Every pose published since the last take, oldest first, and nothing lost behind a burst:
+// DENER_DDS_POSE_HISTORY samples fit between two takes, cap bounds each call, the rest stays.
+TEST_P(DdsModes, PoseTakeAllKeepsEverySampleInOrder) {
+  const int32_t mode = GetParam();
+  NodePtr g = make(options(mode, DENER_DDS_GROUND));
+  NodePtr p = make(options(mode, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  ASSERT_TRUE(wait_matched(g.get(), p.get(), 0));
+  constexpr int kBurst = 20;  // below the history, above anything a single-sample reader keeps
+  for (int k = 0; k < kBurst; ++k) {
+    dener_dds_pose pose{};
+    pose.x = k;  // which sample it was
+    pose.y = k % 2 ? std::numeric_limits<double>::quiet_NaN() : 0.5;  // bad and good in turn
+    pose.z = 0.5;
+    ASSERT_EQ(dener_dds_pose_publish(p.get(), 0, &pose), DENER_OK) << dener_dds_last_error();
+  }
+  std::vector<double> seen;
+  ASSERT_TRUE(eventually([&] {
+    dener_dds_pose batch[7];
+    size_t n = 0;
+    EXPECT_EQ(dener_dds_pose_take_all(g.get(), 0, batch, 7, &n), DENER_OK) << dener_dds_last_error();
+    EXPECT_LE(n, 7u);
+    for (size_t i = 0; i < n; ++i) seen.push_back(batch[i].x);
+    return seen.size() >= static_cast<size_t>(kBurst);
+  }));
+  ASSERT_EQ(seen.size(), static_cast<size_t>(kBurst));
+  for (int k = 0; k < kBurst; ++k) EXPECT_EQ(seen[static_cast<size_t>(k)], k);
+  size_t n = 99;
+  ASSERT_EQ(dener_dds_pose_take_all(g.get(), 0, nullptr, 0, &n), DENER_OK);
+  EXPECT_EQ(n, 0u);
+  dener_dds_pose one{};
+  EXPECT_EQ(dener_dds_pose_take_all(g.get(), 0, nullptr, 1, &n), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_pose_take_all(g.get(), 0, &one, 1, nullptr), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_pose_take_all(g.get(), 3, &one, 1, &n), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_pose_take_all(p.get(), 0, &one, 1, &n), DENER_ERR_STATE);  // a proxy reads no poses
+}
+
+// A caller compiled against 0.2's dds.h (struct_size ends before `security`) gets an unsecured
+// node; a security folder that does not exist, or lacks a file, is refused before any DDS.
+TEST(DdsSecurity, OptionsAndMissingFiles) {
+  dener_dds_options o = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  const size_t v02 = offsetof(dener_dds_options, security);
+  dener_dds_options old = o;
+  old.struct_size = static_cast<uint32_t>(v02);
+  old.security = "/no/such/enclave";  // beyond the caller's struct: never read
+  NodePtr n = make(old);
+  EXPECT_TRUE(n);
+  n.reset();
+  dener_dds_options def;
+  ASSERT_EQ(dener_dds_options_default(&def, v02), DENER_OK);
+  EXPECT_EQ(def.struct_size, v02);
+
+  dener_dds_node* out = nullptr;
+  o.security = "/no/such/enclave";
+  EXPECT_EQ(dener_dds_node_create(&o, &out), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("'/no/such/enclave' is not a folder"), std::string::npos)
+      << dener_dds_last_error();
+  EXPECT_EQ(out, nullptr);
+  o.security = "";
+  EXPECT_EQ(dener_dds_node_create(&o, &out), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("security"), std::string::npos);
+  char dir[] = "/tmp/dener-enclave-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  o.security = dir;
+  EXPECT_EQ(dener_dds_node_create(&o, &out), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("identity_ca.cert.pem' is missing"), std::string::npos)
+      << dener_dds_last_error();
+  rmdir(dir);
 }
 
 }  // namespace

@@ -184,6 +184,18 @@ DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t dro
   });
 }
 
+DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t drone, dener_dds_pose* poses,
+                                                   size_t cap, size_t* n) {
+  return guard(__func__, [&] {
+    node_of(node);
+    check_drone(node, drone);
+    require_not_null(n, "n");
+    *n = 0;
+    if (cap > 0) require_not_null(poses, "poses");
+    *n = node->impl.take_poses(drone, poses, cap);
+  });
+}
+
 DENER_DDS_API dener_status dener_dds_estop_publish(dener_dds_node* node, int32_t engaged, const char* reason) {
   return guard(__func__, [&] {
     node_of(node);

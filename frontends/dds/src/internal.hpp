@@ -51,8 +51,9 @@ dener_status guard(const char* function, F&& body) noexcept {
   return dener::boundary::guard<LastError>(function, std::forward<F>(body), CycloneErrors{});
 }
 
-// The first published size of dener_dds_options (the smallest struct_size accepted).
-inline constexpr size_t kOptionsV1Size = sizeof(dener_dds_options);
+// The first published size of dener_dds_options (the smallest struct_size accepted): 0.2's,
+// before `security`.
+inline constexpr size_t kOptionsV1Size = offsetof(dener_dds_options, security);
 
 int64_t realtime_ns();
 double realtime_s();
@@ -62,6 +63,10 @@ double monotonic_s();
 // creates it (dds_create_domain), the last one to leave deletes it, so a node's destroy never
 // pulls the domain from under another node.
 void acquire_domain(uint32_t domain_id, const char* config);
+
+// DDS Security (security.cpp): the QoS properties of an SROS2 enclave folder, as rmw_cyclonedds
+// sets them, and Cyclone's plugins. A missing folder or file is DENER_ERR_INVALID_ARGUMENT.
+void set_security_properties(dds_qos_t* qos, const std::string& enclave_dir);
 void release_domain(uint32_t domain_id);
 
 // The Cyclone entities of one drone. 0 is "none".
@@ -97,6 +102,7 @@ class Node {
   bool take_setpoint(int32_t drone, dener_dds_setpoint* sp);
   void publish_pose(int32_t drone, const dener_dds_pose& pose);
   bool take_pose(int32_t drone, dener_dds_pose* pose);
+  size_t take_poses(int32_t drone, dener_dds_pose* poses, size_t cap);  // oldest first
   void publish_estop(bool engaged, const char* reason);
   void take_estop(bool* engaged, bool* released);
   void publish_status(bool estop, const int32_t* modes);
@@ -105,14 +111,18 @@ class Node {
 
  private:
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
-  dds_entity_t writer(dds_entity_t topic);
-  dds_entity_t reader(dds_entity_t topic, int32_t depth);
+  // name: the topic's, for messages. optional: a writer the permissions refuse is 0, not an error.
+  dds_entity_t writer(dds_entity_t topic, const std::string& name, bool optional = false);
+  dds_entity_t reader(dds_entity_t topic, int32_t depth, const std::string& name);
+  [[noreturn]] void refused(dds_return_t rc, const char* what, const std::string& name) const;
 
   int32_t mode_;
   int32_t role_;
   int32_t setpoint_type_;
   uint32_t domain_id_;
   std::string frame_id_;
+  bool secured_ = false;
+  std::string security_dir_;  // the enclave folder, when secured_
   dds_entity_t participant_ = 0;
   std::vector<DroneEndpoints> drones_;
   std::string estop_topic_, status_topic_;

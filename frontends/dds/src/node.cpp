@@ -70,6 +70,25 @@ int take_all(dds_entity_t reader, F&& f) {
   return valid;
 }
 
+// Takes valid samples of a reader, oldest first, until `cap` of them were handed to f(sample)
+// or the reader is empty; invalid ones (disposals) are dropped on the way.
+template <class T, class F>
+void take_up_to(dds_entity_t reader, size_t cap, F&& f) {
+  size_t given = 0;
+  while (given < cap) {
+    void* samples[1] = {};
+    dds_sample_info_t info;
+    const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
+    check_dds(n, "dds_take");
+    if (n == 0) break;
+    if (info.valid_data) {
+      f(*static_cast<const T*>(samples[0]));
+      ++given;
+    }
+    check_dds(dds_return_loan(reader, samples, n), "dds_return_loan");
+  }
+}
+
 char* mutable_str(const std::string& s) { return const_cast<char*>(s.c_str()); }
 
 }  // namespace
@@ -82,7 +101,23 @@ Node::Node(const dener_dds_options& opts)
       frame_id_(opts.frame_id ? opts.frame_id : "world") {
   acquire_domain(domain_id_, opts.config);
   try {
-    participant_ = check_dds(dds_create_participant(domain_id_, nullptr, nullptr), "dds_create_participant");
+    if (opts.security) {
+      secured_ = true;
+      security_dir_ = opts.security;
+      Qos q;
+      set_security_properties(q.get(), security_dir_);
+      participant_ = dds_create_participant(domain_id_, q.get(), nullptr);
+      if (participant_ < 0)
+        fail(DENER_ERR_IO, "dds_create_participant with the enclave '" + security_dir_ +
+                               "': Cyclone's DDS Security refused it (Cyclone DDS return code " +
+                               std::to_string(participant_) + ": " + dds_strretcode(participant_) +
+                               "); a certificate not signed by identity_ca.cert.pem, a governance or permissions "
+                               "file not signed by permissions_ca.cert.pem, a key that is not the certificate's, an "
+                               "expired grant or a domain the governance or grant does not cover; Cyclone's trace "
+                               "(CYCLONEDDS_URI with <Tracing>) says which");
+    } else {
+      participant_ = check_dds(dds_create_participant(domain_id_, nullptr, nullptr), "dds_create_participant");
+    }
     const bool ros2 = mode_ == DENER_DDS_ROS2;
     const bool ground = role_ == DENER_DDS_GROUND;
     drones_.resize(static_cast<size_t>(opts.n_drones));
@@ -105,31 +140,35 @@ Node::Node(const dener_dds_options& opts)
                                                 : setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE
                                                     ? &crazyflie_interfaces_msg_dds__FullState__desc
                                                     : &crazyflie_interfaces_msg_dds__Position__desc;
-        d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic));
-        d.pose_reader = reader(pose_topic, 1);
+        d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic), d.setpoint_topic);
+        d.pose_reader = reader(pose_topic, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), d.pose_topic);
       } else {
         if (ros2) {
-          d.setpoint_reader = reader(topic(&crazyflie_interfaces_msg_dds__Position__desc, d.setpoint_topic), 1);
-          d.full_state_reader =
-              reader(topic(&crazyflie_interfaces_msg_dds__FullState__desc, d.full_state_topic), 1);
+          d.setpoint_reader =
+              reader(topic(&crazyflie_interfaces_msg_dds__Position__desc, d.setpoint_topic), 1, d.setpoint_topic);
+          d.full_state_reader = reader(topic(&crazyflie_interfaces_msg_dds__FullState__desc, d.full_state_topic), 1,
+                                       d.full_state_topic);
         } else {
-          d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1);
+          d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1, d.setpoint_topic);
         }
-        d.pose_writer = writer(pose_topic);
+        d.pose_writer = writer(pose_topic, d.pose_topic);
       }
     }
     estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
     const dds_entity_t estop =
         topic(ros2 ? &std_msgs_msg_dds__Bool__desc : &dener_msg_EmergencyStop_desc, estop_topic_);
-    estop_writer_ = writer(estop);
-    estop_reader_ = reader(estop, static_cast<int32_t>(kMaxTake));
+    // With security, only the identities whose permissions grant it may publish the
+    // emergency stop (dener keystore: the ground station's): a node without the grant has no
+    // writer for it, rather than no node at all.
+    estop_writer_ = writer(estop, estop_topic_, /*optional=*/secured_);
+    estop_reader_ = reader(estop, static_cast<int32_t>(kMaxTake), estop_topic_);
     if (!ros2) {
       status_topic_ = "dener/fleet_status";
       const dds_entity_t status = topic(&dener_msg_FleetStatus_desc, status_topic_);
       if (ground)
-        status_writer_ = writer(status);
+        status_writer_ = writer(status, status_topic_);
       else
-        status_reader_ = reader(status, 1);
+        status_reader_ = reader(status, 1, status_topic_);
     }
   } catch (...) {
     if (participant_ > 0) dds_delete(participant_);
@@ -149,16 +188,31 @@ dds_entity_t Node::topic(const dds_topic_descriptor_t* desc, const std::string& 
                    "dds_create_topic '" + name + "'");
 }
 
-dds_entity_t Node::writer(dds_entity_t topic) {
-  Qos q;
-  endpoint_qos(q.get(), 1, true);
-  return check_dds(dds_create_writer(participant_, topic, q.get(), nullptr), "dds_create_writer");
+// An endpoint Cyclone refused: with security, because the node's permissions do not grant
+// the topic (DENER_ERR_STATE, naming it); else a Cyclone failure (DENER_ERR_IO).
+void Node::refused(dds_return_t rc, const char* what, const std::string& name) const {
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+    fail(DENER_ERR_STATE, std::string(what) + " '" + name + "': the permissions of the enclave '" + security_dir_ +
+                              "' do not grant it (dener keystore create-enclave --role names what each role may "
+                              "publish and subscribe)");
+  throw CycloneError(rc, std::string(what) + " '" + name + "'");
 }
 
-dds_entity_t Node::reader(dds_entity_t topic, int32_t depth) {
+dds_entity_t Node::writer(dds_entity_t topic, const std::string& name, bool optional) {
+  Qos q;
+  endpoint_qos(q.get(), 1, true);
+  const dds_entity_t w = dds_create_writer(participant_, topic, q.get(), nullptr);
+  if (w >= 0) return w;
+  if (optional && w == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) return 0;
+  refused(w, "dds_create_writer", name);
+}
+
+dds_entity_t Node::reader(dds_entity_t topic, int32_t depth, const std::string& name) {
   Qos q;
   endpoint_qos(q.get(), depth, false);
-  return check_dds(dds_create_reader(participant_, topic, q.get(), nullptr), "dds_create_reader");
+  const dds_entity_t r = dds_create_reader(participant_, topic, q.get(), nullptr);
+  if (r < 0) refused(r, "dds_create_reader", name);
+  return r;
 }
 
 void Node::publish_setpoint(int32_t drone, const dener_dds_setpoint& sp) {
@@ -261,28 +315,39 @@ void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
 }
 
 bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
+  dener_dds_pose p{};
+  bool have = false;
+  // Every sample is taken (so the next call sees only newer ones); the newest is kept.
+  while (take_poses(drone, &p, 1) == 1) have = true;
+  if (have) *out = p;
+  return have;
+}
+
+size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
   if (!d.pose_reader) throw Error(DENER_ERR_STATE, "a proxy node does not read poses");
-  bool have = false;
-  dener_dds_pose p{};
+  size_t n = 0;
+  const double received = monotonic_s();
+  const double now = realtime_s();
+  auto keep = [&](dener_dds_pose p) {
+    p.received = received;
+    p.age = now - p.stamp;
+    out[n++] = p;
+  };
+  // Oldest first, at most cap: dds_take with a bound leaves the rest in the reader.
   if (mode_ == DENER_DDS_NATIVE) {
-    have = take_all<dener_msg_Pose>(d.pose_reader, [&](const dener_msg_Pose& m, const dds_sample_info_t&) {
-             p = pose_from_wire(m);
-           }) > 0;
+    take_up_to<dener_msg_Pose>(d.pose_reader, cap, [&](const dener_msg_Pose& m) { keep(pose_from_wire(m)); });
   } else {
-    have = take_all<geometry_msgs_msg_dds__PoseStamped_>(
-               d.pose_reader, [&](const geometry_msgs_msg_dds__PoseStamped_& m, const dds_sample_info_t&) {
-                 p = pose_from_wire(m);
-               }) > 0;
+    take_up_to<geometry_msgs_msg_dds__PoseStamped_>(
+        d.pose_reader, cap, [&](const geometry_msgs_msg_dds__PoseStamped_& m) { keep(pose_from_wire(m)); });
   }
-  if (!have) return false;
-  p.received = monotonic_s();
-  p.age = realtime_s() - p.stamp;
-  *out = p;
-  return true;
+  return n;
 }
 
 void Node::publish_estop(bool engaged, const char* reason) {
+  if (!estop_writer_)
+    throw Error(DENER_ERR_STATE, "the permissions of the enclave '" + security_dir_ + "' do not grant publishing '" +
+                                     estop_topic_ + "' (only the ground station's identity may)");
   ++estop_seq_;
   if (mode_ == DENER_DDS_NATIVE) {
     std::string why = reason ? reason : "";

@@ -71,6 +71,7 @@ void validate(const dener_dds_options& o) {
   }
   if (o.frame_id) check_text(o.frame_id, kMaxFrameIdBytes, "frame_id");
   if (o.config && o.config[0] == '\0') invalid("config is \"\": pass NULL for Cyclone's default rule");
+  if (o.security && o.security[0] == '\0') invalid("security is \"\": pass NULL for an unsecured node");
 }
 
 const dener::boundary::ReflectedTable& options_reflection() {

@@ -4,7 +4,8 @@
 // _field_info_get); the build fails if a member of dds.h's struct is missing from it, has another
 // type or another place (options.cpp). The fields' meaning is documented at dener_dds_options in
 // dds.h. Rules the table cannot state stay in validate, after its checks: drone_names against
-// n_drones, each name's characters and their distinctness, frame_id's characters, config "".
+// n_drones, each name's characters and their distinctness, frame_id's characters, config "",
+// security "".
 #pragma once
 
 #include <cstddef>
@@ -39,6 +40,7 @@ inline constexpr uint32_t kMaxDomainId = 232;
 inline constexpr int32_t kMaxDrones = 1024;
 inline constexpr int32_t kMaxNameBytes = 63;     // a drone's name becomes part of topic names
 inline constexpr int32_t kMaxFrameIdBytes = 255;
+inline constexpr int32_t kMaxPathBytes = 4095;  // PATH_MAX less the NUL
 
 // clang-format off
 #define DENER_DDS_OPTIONS_FIELDS(X) \
@@ -49,7 +51,8 @@ inline constexpr int32_t kMaxFrameIdBytes = 255;
   X(String, config, nullptr, 0, 0, any, kNoNames, "Cyclone DDS configuration, XML or file:// URIs; NULL: CYCLONEDDS_URI, else Cyclone's defaults") \
   X(StringList, drone_names, nullptr, 1, kMaxNameBytes, closed, kNoNames, "n_drones distinct names, [A-Za-z][A-Za-z0-9_]* (they become topic names)") \
   X(int32_t, n_drones, 0, 1, kMaxDrones, closed, kNoNames, "the number of drone_names (must be set)") \
-  X(String, frame_id, nullptr, 0, kMaxFrameIdBytes, closed, kNoNames, "ros2: header.frame_id of what this node writes (printable ASCII); NULL: \"world\"")
+  X(String, frame_id, nullptr, 0, kMaxFrameIdBytes, closed, kNoNames, "ros2: header.frame_id of what this node writes (printable ASCII); NULL: \"world\"") \
+  X(String, security, nullptr, 0, kMaxPathBytes, closed, kNoNames, "DDS Security: this node's enclave folder (SROS2 layout); NULL: unsecured")
 // clang-format on
 
 // The table's values as C++ members with their defaults.

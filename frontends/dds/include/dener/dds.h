@@ -12,7 +12,8 @@
  *
  * Wire modes (every type @final, keyless, serialised as XCDR1; every writer RELIABLE,
  * VOLATILE, KEEP_LAST 1; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the
- * emergency-stop reader, which keeps the last 32 so that no engage is lost):
+ * emergency-stop reader and the pose readers, which keep the last 32 so that no engage is lost
+ * and no good pose is hidden by a flood of bad ones):
  *  - DENER_DDS_NATIVE: dener's own types (idl/dener_native.idl), one topic per drone:
  *      dener/<name>/setpoint  dener::msg::Setpoint
  *      dener/<name>/pose      dener::msg::Pose
@@ -39,8 +40,8 @@
  *    covers. The rule is dener.h's, for every struct of the three libraries: a struct_size
  *    (the argument of dener_dds_options_default, opts->struct_size of dener_dds_node_create)
  *    is accepted if it is a size this library has published for dener_dds_options (the first
- *    one or today's; so far one, its sizeof in this header), anything else is
- *    DENER_ERR_STRUCT_SIZE.
+ *    one or today's: 0.2's, which ends before `security`, and its sizeof in this header),
+ *    anything else is DENER_ERR_STRUCT_SIZE.
  *  - Every pointer, index, size and enum is checked; nothing throws or aborts across the
  *    boundary.
  *  - Thread safety: distinct nodes may be used from distinct threads at once; one node must
@@ -138,6 +139,23 @@ typedef struct dener_dds_options {
   /* ros2: header.frame_id of what this node writes (ASCII, at most 255 bytes); default
    * "world", Crazyswarm2's. Copied. */
   const char* frame_id;
+
+  /* Appended in 0.3 (a caller compiled against 0.2's header passes the smaller struct_size and
+   * gets the default).
+   * DDS Security (authentication, access control, encryption; OMG DDS Security 1.1 with the
+   * plugins Cyclone DDS ships), SROS2-compatible: the folder of this node's enclave, as
+   * `dener keystore create-enclave` or ROS 2's `ros2 security create_enclave` writes it
+   * (<keystore>/enclaves/<enclave>): identity_ca.cert.pem, cert.pem, key.pem,
+   * permissions_ca.cert.pem, governance.p7s, permissions.p7s (crl.pem if present). The
+   * participant then talks only to participants whose certificate the identity CA signed and
+   * whose permissions the permissions CA signed, and only on the topics those permissions
+   * grant; a writer or reader the node's own permissions do not grant fails creation
+   * (DENER_ERR_STATE naming the topic), except the emergency-stop writer, which is left out
+   * (dener_dds_estop_publish is then DENER_ERR_STATE). A missing file is
+   * DENER_ERR_INVALID_ARGUMENT; files Cyclone refuses (a certificate or signature that does
+   * not verify, an expired grant, a domain the governance does not cover) are DENER_ERR_IO.
+   * NULL (the default): no security; every participant of the domain is trusted. Copied. */
+  const char* security;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -243,6 +261,16 @@ DENER_DDS_API dener_status dener_dds_pose_publish(dener_dds_node* node, int32_t 
  * newest, exactly as received (NaN included). *fresh as for dener_dds_setpoint_take. */
 DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
                                                int32_t* fresh);
+
+/* Ground: take every pose of drone `drone` that arrived since the last call, oldest first, up
+ * to cap of them, into poses[0 .. *n): the reader keeps the last DENER_DDS_POSE_HISTORY samples
+ * of the topic (all writers together), so that a flood of bad samples from one writer cannot
+ * hide the good ones of another between two calls, as keeping only the newest would. Samples
+ * beyond cap stay for the next call. *n = 0 when none came. Samples as received (NaN
+ * included); received and age as for dener_dds_pose_take. */
+#define DENER_DDS_POSE_HISTORY 32
+DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t drone, dener_dds_pose* poses,
+                                                   size_t cap, size_t* n);
 
 /* ---------------------------------------------------------------------------------------------
  * Emergency stop and fleet status
