@@ -185,7 +185,10 @@ void write_signed(const fs::path& path, const std::string& document, X509* cert,
 void link(const fs::path& target, const fs::path& dst) {
   std::error_code ec;
   fs::remove(dst, ec);
-  fs::create_symlink(fs::relative(target, dst.parent_path()), dst, ec);
+  // Lexically (as SROS2's os.path.relpath): links to links stay links, not their targets.
+  const fs::path rel = fs::absolute(target).lexically_normal().lexically_relative(
+      fs::absolute(dst.parent_path()).lexically_normal());
+  fs::create_symlink(rel, dst, ec);
   if (ec) throw RuntimeError("cannot link '" + dst.string() + "': " + ec.message());
 }
 

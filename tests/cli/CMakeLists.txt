@@ -182,6 +182,11 @@ if(Python3_Interpreter_FOUND)
               ${DENER_CONFIGS}/quick_knn.toml ${CMAKE_CURRENT_BINARY_DIR}/sweep_cli ${phase})
     list(APPEND dener_cli_tests cli.sweep.${phase})
   endforeach()
+  # dener keystore, its files checked with the openssl command line.
+  add_test(NAME cli.keystore
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/keystore_cli.py $<TARGET_FILE:dener_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/keystore_cli)
+  list(APPEND dener_cli_tests cli.keystore)
   # ... and as a Slurm job array, on a real Slurm ($SLURM_CONF's, or one it starts with
   # scripts/slurm-local.sh): label slurm; skipped (77) only where slurm-wlm is not installed.
   add_test(NAME cli.sweep.slurm
