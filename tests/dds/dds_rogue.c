@@ -12,8 +12,9 @@
  * SECURITY is the enclave folder it presents ("-": none). Either node may fail to be created
  * (its permissions do not grant the topics); the other still runs. At the end it prints one JSON
  * line: for each node whether it was created (and the error if not), how many samples
- * dds.h accepted for sending, and the most remote endpoints its writers ever matched (a
- * secured peer never matches an unauthenticated or unauthorised writer: 0). */
+ * dds.h accepted for sending, how many it could read (poses as a ground station, setpoints as
+ * a proxy), and the most remote endpoints its writers ever matched (a secured peer never
+ * matches an unauthenticated or unauthorised writer: 0). */
 #define _POSIX_C_SOURCE 200809L /* nanosleep under -std=c99 */
 
 #include <math.h>
@@ -29,6 +30,7 @@ typedef struct rogue_node {
   dener_dds_node* node;
   char error[512];
   long published;
+  long received; /* what it could read: poses (as a ground station) or setpoints (as a proxy) */
   long estops;
   int matched_max;
 } rogue_node;
@@ -39,7 +41,7 @@ static void make_node(rogue_node* r, int32_t role, uint32_t domain, const char* 
   r->role = role == DENER_DDS_GROUND ? "ground" : "proxy";
   r->node = NULL;
   r->error[0] = '\0';
-  r->published = r->estops = 0;
+  r->published = r->received = r->estops = 0;
   r->matched_max = 0;
   if (!wanted) {
     snprintf(r->error, sizeof r->error, "not asked for");
@@ -113,7 +115,16 @@ int main(int argc, char** argv) {
           sp.z = 1.45;
           sp.mode = DENER_DEPLOY_CHASE;
           if (dener_dds_setpoint_publish(r->node, i, &sp) == DENER_OK) ++r->published;
+          {
+            dener_dds_pose in[DENER_DDS_POSE_HISTORY];
+            size_t got = 0;
+            if (dener_dds_pose_take_all(r->node, i, in, DENER_DDS_POSE_HISTORY, &got) == DENER_OK)
+              r->received += (long)got;
+          }
         } else {
+          dener_dds_setpoint in;
+          int32_t fresh = 0;
+          if (dener_dds_setpoint_take(r->node, i, &in, &fresh) == DENER_OK && fresh) ++r->received;
           dener_dds_pose p;
           const double now = dener_dds_clock_realtime();
           memset(&p, 0, sizeof p);
@@ -141,7 +152,8 @@ int main(int argc, char** argv) {
     rogue_node* r = &nodes[k];
     printf("%s\"%s\": {\"created\": %s, \"error\": ", k ? ", " : "", r->role, r->node ? "true" : "false");
     json_text(r->error);
-    printf(", \"published\": %ld, \"estops\": %ld, \"matched_max\": %d}", r->published, r->estops, r->matched_max);
+    printf(", \"published\": %ld, \"received\": %ld, \"estops\": %ld, \"matched_max\": %d}", r->published,
+           r->received, r->estops, r->matched_max);
     dener_dds_node_destroy(r->node);
   }
   printf("}\n");

@@ -14,12 +14,14 @@ usage: secure_loop.py DENER ROGUE LOOPBACK_XML WORKDIR PHASE [--sanitizers]
                      its own, granting every topic.
           Not one spoofed sample may be accepted: deploy rejects no pose and never sees an
           emergency stop, simproxy receives exactly the setpoints deploy sent and no stop, no
-          rogue writer ever matches a reader, and the honest observer cannot even create its
+          rogue writer ever matches a reader, no rogue reads a sample of the secured nodes,
+          and the honest observer cannot even create its
           writers (the permissions refuse them, naming the topic). The pursuers chase as
           unsecured (the distance falls, Release builds).
   flood   unsecured, the control: the same rogue, as a proxy only, floods every pursuer's pose
           topic at 50 Hz (NaN, 1e6 away, 10 s old, and plausible poses stamped 30 s ahead).
-          Its samples do arrive (deploy rejects hundreds of them), yet every pursuer keeps
+          Its samples do arrive (deploy rejects every one of them, and the rogue reads deploy's
+          setpoints), yet every pursuer keeps
           chasing from take-off to the landing: no HOLD, no LAND, no spoofed pose accepted.
 The policy is deploy_loop.py's fixture (WORKDIR/policy). --sanitizers: that policy is barely
 trained and the distance is not checked.
@@ -130,6 +132,7 @@ class SecureLoop(Loop):
                 r = reports[f"{name}_{role}"][role]
                 expect(r["created"] and r["published"] > 50, f"rogue {name} {role} did not run: {r}")
                 expect(r["matched_max"] == 0, f"rogue {name} {role}'s writers matched {r['matched_max']} readers")
+                expect(r["received"] == 0, f"rogue {name} {role} read {r['received']} samples of the secured nodes")
             expect(reports[f"{name}_ground"]["ground"]["estops"] >= 2, f"rogue {name} sent too few emergency stops")
         # Not one spoofed sample accepted.
         expect(dep["poses_rejected"] == 0, f"deploy rejected {dep['poses_rejected']} poses: spoofed ones arrived")
@@ -151,6 +154,7 @@ class SecureLoop(Loop):
         dep, sim, reports = self.chase([], [], {"flood": ("-", "proxy", 2.5, 7.0)})
         r = reports["flood"]["proxy"]
         expect(r["created"] and r["matched_max"] >= 1, f"the flooding rogue did not reach deploy: {r}")
+        expect(r["received"] > 0, f"the flooding rogue read none of deploy's setpoints: {r}")
         # Its samples arrive, and deploy rejects every one of them (each of the four kinds), one by
         # one: 95% allows for those still in flight when deploy stopped reading.
         expect(dep["poses_rejected"] >= 0.95 * r["published"],
