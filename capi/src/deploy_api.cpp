@@ -18,7 +18,16 @@ struct dener_deploy {
 
 namespace {
 
+// dener_deploy_status grew twice: 0.1 ended before setpoints_rejected, the abi/ baseline (and
+// every caller built before issue 15) before tracking_failures; both stay accepted.
 constexpr size_t kDeployStatusV1Size = offsetof(dener_deploy_status, setpoints_rejected);
+constexpr size_t kDeployStatusV2Size = offsetof(dener_deploy_status, tracking_failures);
+
+size_t status_size(const dener_deploy_status* status) {
+  dener::capi::require_not_null(status, "status");
+  if (status->struct_size == kDeployStatusV2Size) return kDeployStatusV2Size;
+  return dener::capi::output_size(status, kDeployStatusV1Size, "status");
+}
 
 static_assert(DENER_DEPLOY_MODE_COUNT == core::kDeployModes, "deploy mode count differs between C ABI and core");
 static_assert(DENER_DEPLOY_ESTOP == static_cast<int>(core::DeployMode::estop), "deploy modes differ");
@@ -132,7 +141,7 @@ DENER_API dener_status dener_deploy_tick(dener_deploy* deploy, double now, dener
 DENER_API dener_status dener_deploy_status_get(const dener_deploy* deploy, dener_deploy_status* status) {
   return guard(__func__, [&] {
     const core::Deployment& d = deploy_of(deploy);
-    const size_t size = dener::capi::output_size(status, kDeployStatusV1Size, "status");
+    const size_t size = status_size(status);
     const core::DeployStatus s = d.status();
     dener_deploy_status o{};
     o.ticks = s.ticks;
@@ -141,6 +150,7 @@ DENER_API dener_status dener_deploy_status_get(const dener_deploy* deploy, dener
     o.estop = s.estop ? 1 : 0;
     for (int k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k) o.n_mode[k] = s.n_mode[static_cast<size_t>(k)];
     o.setpoints_rejected = s.setpoints_rejected;
+    o.tracking_failures = s.tracking_failures;
     dener::capi::write_sized(status, o, size);
   });
 }

@@ -54,6 +54,8 @@ void validate(const DeployConfig& c) {
   require(c.altitude > c.fence_min[2] && c.altitude <= c.fence_max[2], "altitude", c.altitude,
           "must lie above fence_min[2] (the ground) and at most fence_max[2]");
   require(c.stale_land_s >= c.stale_hold_s, "stale_land_s", c.stale_land_s, "must be finite and >= stale_hold_s");
+  require(c.fence_min[2] + c.landed_z < c.altitude, "landed_z", c.landed_z,
+          "must be below altitude - fence_min[2] (a drone at the altitude would count as on the ground)");
 }
 
 Vec2 predict_position(const WorldConfig& w, bool evader, Vec2 p, Vec2 v, const double* u, int32_t steps) {
@@ -121,6 +123,24 @@ void Deployment::set_pose(int32_t drone, const DronePose& p) {
   Drone& d = drones_[static_cast<size_t>(drone)];
   if (d.has_pose && p.t < d.pose.t)
     reject("time stamp t = " + num(p.t) + " is older than the previous pose's " + num(d.pose.t));
+  // The controller's clock is the latest tick's now; poses set between two ticks may be stamped
+  // up to one period later (the caller reads its clock for the next tick, then sets the poses).
+  // Before the first tick there is no clock: the first tick drops what lies beyond it.
+  if (have_tick_ && p.t > last_now_ + 1.0 / cfg_.rate_hz + cfg_.max_pose_lead_s)
+    reject("time stamp t = " + num(p.t) + " is in the future: later than the latest tick's now " + num(last_now_) +
+           " + one period " + num(1.0 / cfg_.rate_hz) + " s + max_pose_lead_s " + num(cfg_.max_pose_lead_s));
+  if (d.has_pose) {
+    // No drone moves faster than max_pose_speed: over any gap, however long, the pose can lie at
+    // most max_pose_speed * gap from the previous accepted one. So a spoofed pose cannot teleport
+    // a drone, and a true source that was rejected for a while is accepted again once the gap
+    // covers the distance (the previous accepted pose does not move meanwhile).
+    const double dx = p.x - d.pose.x, dy = p.y - d.pose.y, dz = p.z - d.pose.z;
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double gap = p.t - d.pose.t;
+    if (dist > cfg_.max_pose_speed * gap)
+      reject("moved " + num(dist) + " m in " + num(gap) + " s from its previous pose: faster than max_pose_speed " +
+             num(cfg_.max_pose_speed) + " m/s");
+  }
 
   if (!d.has_pose) {
     d.vel = Vec2{};
@@ -151,13 +171,18 @@ void Deployment::takeoff() {
   if (status_.estop) fail(Errc::state, "takeoff refused: the emergency stop is engaged (release it first)");
   for (int32_t i = 0; i < n_pursuers(); ++i) {
     Drone& d = drones_[static_cast<size_t>(i)];
-    if (d.mode == DeployMode::waiting || d.mode == DeployMode::landed) d.takeoff_pending = true;
+    // A LANDED pursuer is re-armed only while its pose is fresh: one that landed because its
+    // pose was lost must not take off by itself when the pose comes back later.
+    if (d.mode == DeployMode::waiting || (d.mode == DeployMode::landed && have_tick_ && fresh(d, last_now_)))
+      d.takeoff_pending = true;
   }
 }
 
 void Deployment::begin_land(Drone& d) {
   d.mode = DeployMode::land;
   d.takeoff_pending = false;
+  d.tracking_failed = false;
+  d.off_track_since = std::numeric_limits<double>::quiet_NaN();
 }
 
 void Deployment::land() {
@@ -174,14 +199,33 @@ void Deployment::estop(bool engaged) {
       Drone& d = drones_[static_cast<size_t>(i)];
       d.mode = DeployMode::estop;
       d.takeoff_pending = false;
+      d.tracking_failed = false;
+      d.off_track_since = std::numeric_limits<double>::quiet_NaN();
     }
   } else if (status_.estop) {
-    for (int32_t i = 0; i < n_pursuers(); ++i) {
-      Drone& d = drones_[static_cast<size_t>(i)];
-      d.mode = d.has_pose ? DeployMode::landed : DeployMode::waiting;
-    }
+    for (int32_t i = 0; i < n_pursuers(); ++i) release_estop(drones_[static_cast<size_t>(i)]);
   }
   status_.estop = engaged;
+}
+
+void Deployment::release_estop(Drone& d) {
+  if (!d.has_pose) {
+    d.mode = DeployMode::waiting;
+    return;
+  }
+  const bool is_fresh = have_tick_ && fresh(d, last_now_);
+  if (is_fresh && pose_down(d)) {
+    d.mode = DeployMode::landed;
+    return;
+  }
+  // Airborne, or unknown: never LANDED on the setpoints' word. LAND from where the drone is
+  // (a fresh pose), or with the setpoint on the ground (a stale pose may be a frozen source over
+  // a drone that is down: ramping from its z would lift it).
+  begin_land(d);
+  d.has_setpoint = true;
+  d.sx = std::clamp(d.pose.x, cfg_.fence_min[0], cfg_.fence_max[0]);
+  d.sy = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
+  d.sz = is_fresh ? std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]) : cfg_.fence_min[2];
 }
 
 bool Deployment::step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out) {
@@ -243,8 +287,19 @@ void Deployment::check_tick(double now, const DeploySetpoint* out, size_t n_out)
                                      std::to_string(n_pursuers()));
 }
 
+void Deployment::drop_future_poses(double now) {
+  for (Drone& d : drones_) {
+    if (d.has_pose && d.pose.t > now + cfg_.max_pose_lead_s) {
+      d.has_pose = false;
+      d.vel = Vec2{};
+      ++status_.poses_rejected;
+    }
+  }
+}
+
 void Deployment::tick(double now, DeploySetpoint* out, size_t n_out) {
   check_tick(now, out, n_out);
+  if (!have_tick_) drop_future_poses(now);
   have_tick_ = true;
   last_now_ = now;
   ++status_.ticks;
@@ -257,13 +312,43 @@ void Deployment::tick_pursuer(int32_t i, double now, DeploySetpoint& sp) {
   sp = DeploySetpoint{};
   sp.drone = i;
   const double age = d.has_pose ? now - d.pose.t : std::numeric_limits<double>::infinity();
-  start_takeoff_when_due(d, age <= cfg_.stale_hold_s);
+  const bool is_fresh = age <= cfg_.stale_hold_s;
+  start_takeoff_when_due(d, is_fresh, now);
+  if (d.tracking_failed && d.mode == DeployMode::hold) begin_land(d);  // held one tick: now land
   follow_pose_age(d, age);
-  sp.mode = move_setpoint(i, d, sp);
+  if (is_fresh) {
+    check_tracking(d, now);
+  } else {
+    d.off_track_since = std::numeric_limits<double>::quiet_NaN();  // nothing to compare with
+  }
+  sp.mode = move_setpoint(i, d, sp, now);
   report_position(d, sp);
 }
 
-void Deployment::start_takeoff_when_due(Drone& d, bool fresh) {
+void Deployment::check_tracking(Drone& d, double now) {
+  if (d.mode != DeployMode::takeoff && d.mode != DeployMode::chase) {
+    d.off_track_since = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  bool failed = now > d.airborne_by && pose_down(d);  // never left the ground (or fell back)
+  if (!failed && d.mode == DeployMode::chase) {
+    const double dx = d.pose.x - d.sx, dy = d.pose.y - d.sy, dz = d.pose.z - d.sz;
+    if (std::sqrt(dx * dx + dy * dy + dz * dz) <= cfg_.max_tracking_error) {
+      d.off_track_since = std::numeric_limits<double>::quiet_NaN();
+    } else if (std::isnan(d.off_track_since)) {
+      d.off_track_since = now;
+    } else {
+      failed = now - d.off_track_since > cfg_.tracking_timeout_s;
+    }
+  }
+  if (!failed) return;
+  d.mode = DeployMode::hold;
+  d.tracking_failed = true;
+  d.off_track_since = std::numeric_limits<double>::quiet_NaN();
+  ++status_.tracking_failures;
+}
+
+void Deployment::start_takeoff_when_due(Drone& d, bool fresh, double now) {
   if (d.mode != DeployMode::waiting && d.mode != DeployMode::landed) return;
   if (d.has_pose) d.mode = DeployMode::landed;
   if (!d.takeoff_pending || !fresh) return;
@@ -274,6 +359,10 @@ void Deployment::start_takeoff_when_due(Drone& d, bool fresh) {
   d.sy = std::clamp(d.pose.y, cfg_.fence_min[1], cfg_.fence_max[1]);
   d.sz = std::clamp(d.pose.z, cfg_.fence_min[2], cfg_.fence_max[2]);
   d.has_setpoint = true;
+  // It must be airborne once the ramp could have lifted it, plus tracking_timeout_s of slack.
+  d.airborne_by = now + std::max(cfg_.altitude - d.sz, 0.0) / cfg_.takeoff_speed + cfg_.tracking_timeout_s;
+  d.off_track_since = std::numeric_limits<double>::quiet_NaN();
+  d.tracking_failed = false;
 }
 
 void Deployment::follow_pose_age(Drone& d, double age) {
@@ -288,7 +377,7 @@ void Deployment::follow_pose_age(Drone& d, double age) {
   }
 }
 
-DeployMode Deployment::move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp) {
+DeployMode Deployment::move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp, double now) {
   switch (d.mode) {
     case DeployMode::takeoff: {
       const double z = std::min(d.sz + cfg_.takeoff_speed / cfg_.rate_hz, cfg_.altitude);
@@ -313,7 +402,8 @@ DeployMode Deployment::move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp) {
     case DeployMode::land: {
       const double z = std::max(d.sz - cfg_.land_speed / cfg_.rate_hz, cfg_.fence_min[2]);
       step_limited(d, d.sx, d.sy, z, sp);
-      if (d.sz <= cfg_.fence_min[2]) d.mode = DeployMode::landed;
+      // Down when the ramp is and a fresh pose says so; with stale poses it stays LAND.
+      if (d.sz <= cfg_.fence_min[2] && fresh(d, now) && pose_down(d)) d.mode = DeployMode::landed;
       return DeployMode::land;
     }
     default:  // waiting, landed, hold, estop: no motion

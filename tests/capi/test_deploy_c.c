@@ -130,14 +130,22 @@ static dener_deploy_config default_cfg(const dener_policy* p) {
   return c;
 }
 
+/* The drones' heights: on the ground at first; follow() makes each pursuer's the z of its last
+ * setpoint (drones that do what they are told: the controller checks that they do). */
+static double g_z[ND] = {0.05, 0.05, 0.05, 0.5};
+static void follow(const dener_deploy_setpoint* sp) {
+  int i;
+  for (i = 0; i < NP; ++i) g_z[i] = sp[i].z > 0.05 ? sp[i].z : 0.05;
+}
+
 /* Drone i's pose at time t: pursuers on a circle that turns slowly, the evader crossing. */
 static dener_deploy_pose pose_at(int i, double t) {
   dener_deploy_pose p;
   const double a = 0.4 * t + 2.1 * i;
   p.t = t;
-  p.x = i < NP ? 1.2 * cos(a) : -1.5 + 0.3 * t;
+  p.x = i < NP ? 1.2 * cos(a) : -1.5 + 0.2 * t;
   p.y = i < NP ? 1.2 * sin(a) : 0.2;
-  p.z = 0.05;
+  p.z = g_z[i];
   p.yaw = 0.0;
   return p;
 }
@@ -158,6 +166,7 @@ static int same_tick(dener_deploy* a, dener_deploy* b, double t) {
   memset(sb, 0, sizeof sb);
   if (!feed_all(a, t) || !feed_all(b, t)) return 0;
   if (dener_deploy_tick(a, t, sa, NP) != DENER_OK || dener_deploy_tick(b, t, sb, NP) != DENER_OK) return 0;
+  follow(sa);
   return memcmp(sa, sb, sizeof sa) == 0;
 }
 
@@ -265,6 +274,11 @@ static void test_create(dener_policy* p) {
   BAD_FIELD(pose_margin, NAN, "pose_margin");
   BAD_FIELD(horizon_steps, 0, "horizon_steps");
   BAD_FIELD(horizon_steps, 1001, "horizon_steps");
+  BAD_FIELD(max_pose_lead_s, -0.5, "max_pose_lead_s");
+  BAD_FIELD(max_pose_speed, 0.0, "max_pose_speed");
+  BAD_FIELD(max_tracking_error, INFINITY, "max_tracking_error");
+  BAD_FIELD(tracking_timeout_s, -1.0, "tracking_timeout_s");
+  BAD_FIELD(landed_z, 0.5, "landed_z"); /* not below the altitude 0.5 */
 #undef BAD_FIELD
 
   c = default_cfg(p);
@@ -276,6 +290,52 @@ static void test_create(dener_policy* p) {
   CHECK_OK(dener_deploy_counts_get(d, NULL, NULL, NULL));
   dener_deploy_destroy(d);
   dener_deploy_destroy(NULL);
+}
+
+/* A caller compiled against the header before issue 15 passes the struct up to horizon_steps:
+ * accepted by every call that takes the config, the bytes past it neither read nor written, and
+ * the appended fields (max_pose_lead_s .. landed_z) take their defaults. */
+static void test_config_before_issue15(dener_policy* p) {
+  const size_t old_size = offsetof(dener_deploy_config, max_pose_lead_s);
+  dener_deploy_config c, ref;
+  dener_deploy* d = NULL;
+  dener_deploy_setpoint sp[NP];
+  dener_deploy_pose pose;
+  int i;
+  /* dener_deploy_config_default and dener_policy_deploy_config_get write only old_size bytes. */
+  memset(&c, 0xAB, sizeof c);
+  CHECK_OK(dener_deploy_config_default(&c, old_size));
+  CHECK(c.struct_size == old_size && c.rate_hz == 20.0 && c.horizon_steps == 1);
+  memset(&ref, 0xAB, sizeof ref);
+  CHECK(memcmp(&c.max_pose_lead_s, &ref.max_pose_lead_s, sizeof c - old_size) == 0);
+  memset(&c, 0xAB, sizeof c);
+  c.struct_size = (uint32_t)old_size;
+  CHECK_OK(dener_policy_deploy_config_get(p, &c));
+  CHECK(c.struct_size == old_size && c.fence_max[0] == 2.0);
+  CHECK(memcmp(&c.max_pose_lead_s, &ref.max_pose_lead_s, sizeof c - old_size) == 0);
+  /* Create: the bytes past old_size are garbage (landed_z NaN, max_pose_speed -1 would be
+   * refused if read); the defaults apply. */
+  c.max_pose_speed = -1.0;
+  c.landed_z = NAN;
+  if (!CHECK_OK(dener_deploy_create(p, &c, &d))) return;
+  /* The default max_pose_speed (5 m/s) is in force: 0.3 m in 0.05 s (6 m/s) is rejected,
+   * 0.2 m (4 m/s) accepted. */
+  for (i = 0; i < ND; ++i) {
+    pose = pose_at(i, 0.0);
+    CHECK_OK(dener_deploy_pose_set(d, i, &pose));
+  }
+  CHECK_OK(dener_deploy_tick(d, 0.0, sp, NP));
+  pose = pose_at(0, 0.0);
+  pose.t = 0.05;
+  pose.x += 0.3;
+  CHECK_ERROR(dener_deploy_pose_set(d, 0, &pose), DENER_ERR_INVALID_ARGUMENT, "max_pose_speed");
+  pose.x -= 0.1;
+  CHECK_OK(dener_deploy_pose_set(d, 0, &pose));
+  dener_deploy_destroy(d);
+  /* A size between the old and today's is none the library knows. */
+  c.struct_size = (uint32_t)old_size + 8;
+  CHECK_ERROR(dener_deploy_create(p, &c, &d), DENER_ERR_STRUCT_SIZE, "cfg");
+  CHECK(d == NULL);
 }
 
 /* Every rejected call on `a` leaves it the twin of `b`. */
@@ -323,9 +383,15 @@ static void test_rejections(dener_policy* p) {
   CHECK_ERROR(dener_deploy_pose_set(a, 2, &pose), DENER_ERR_INVALID_ARGUMENT, "z");
   pose = pose_at(3, t - 0.1); /* the evader's previous pose is at t - 0.05 */
   CHECK_ERROR(dener_deploy_pose_set(a, 3, &pose), DENER_ERR_INVALID_ARGUMENT, "t");
+  /* Issue 15: a stamp 30 s ahead of the controller's clock; a teleport (1 m in 0.05 s). */
+  pose = pose_at(0, t + 30.0);
+  CHECK_ERROR(dener_deploy_pose_set(a, 0, &pose), DENER_ERR_INVALID_ARGUMENT, "max_pose_lead_s");
+  pose = pose_at(0, t);
+  pose.x += 1.0;
+  CHECK_ERROR(dener_deploy_pose_set(a, 0, &pose), DENER_ERR_INVALID_ARGUMENT, "max_pose_speed");
   sa = status_of(a);
   sb = status_of(b);
-  CHECK(sa.poses_rejected == sb.poses_rejected + 9); /* every rejection with a handle counts */
+  CHECK(sa.poses_rejected == sb.poses_rejected + 11); /* every rejection with a handle counts */
   CHECK(sa.poses_accepted == sb.poses_accepted);
   CHECK(same_tick(a, b, t));
   t += 0.05;
@@ -365,6 +431,15 @@ static void test_rejections(dener_policy* p) {
   CHECK_OK(dener_deploy_status_get(a, &sa));
   memset(&sb, 0xAB, sizeof sb);
   CHECK(memcmp(&sa.setpoints_rejected, &sb.setpoints_rejected, sizeof sa.setpoints_rejected) == 0);
+  CHECK(sa.ticks == status_of(a).ticks);
+  /* The struct before issue 15, without tracking_failures: accepted, that field not written. */
+  memset(&sa, 0xAB, sizeof sa);
+  sa.struct_size = (uint32_t)offsetof(dener_deploy_status, tracking_failures);
+  CHECK_OK(dener_deploy_status_get(a, &sa));
+  CHECK(sa.setpoints_rejected == 0);
+  CHECK(memcmp(&sa.tracking_failures, &sb.tracking_failures, sizeof sa.tracking_failures) == 0);
+  sa.struct_size = (uint32_t)offsetof(dener_deploy_status, tracking_failures) + 4; /* no such size */
+  CHECK_ERROR(dener_deploy_status_get(a, &sa), DENER_ERR_STRUCT_SIZE, "status");
   CHECK(same_tick(a, b, t));
   t += 0.05;
 
@@ -391,6 +466,7 @@ static void test_flight(dener_policy* p) {
   c.fence_max[0] = 1.0;
   c.max_step = 0.05;
   if (!CHECK_OK(dener_deploy_create(p, &c, &d))) return;
+  for (i = 0; i < NP; ++i) g_z[i] = 0.05;
 
   /* WAITING until a pose; nothing flies before takeoff. */
   CHECK_OK(dener_deploy_tick(d, t, sp, NP + 2));
@@ -399,7 +475,8 @@ static void test_flight(dener_policy* p) {
   CHECK_OK(dener_deploy_tick(d, t, sp, NP));
   CHECK(sp[0].mode == DENER_DEPLOY_LANDED);
   s = status_of(d);
-  CHECK(s.ticks == 2 && s.poses_accepted == ND && s.poses_rejected == 0 && s.estop == 0 && s.setpoints_rejected == 0);
+  CHECK(s.ticks == 2 && s.poses_accepted == ND && s.poses_rejected == 0 && s.estop == 0 && s.setpoints_rejected == 0 &&
+        s.tracking_failures == 0);
   CHECK(s.n_mode[DENER_DEPLOY_LANDED] == NP);
 
   CHECK_OK(dener_deploy_takeoff(d));
@@ -407,6 +484,7 @@ static void test_flight(dener_policy* p) {
     t += 0.05;
     CHECK(feed_all(d, t));
     CHECK_OK(dener_deploy_tick(d, t, sp, NP));
+    follow(sp);
     for (i = 0; i < NP; ++i) {
       if (sp[i].x < c.fence_min[0] || sp[i].x > c.fence_max[0] || sp[i].z < 0.0 || sp[i].z > 1.5) fence_ok = 0;
       if (have_prev) {
@@ -431,10 +509,18 @@ static void test_flight(dener_policy* p) {
   CHECK(feed_all(d, t));
   CHECK_OK(dener_deploy_tick(d, t, sp, NP));
   CHECK(sp[0].mode == DENER_DEPLOY_ESTOP && sp[1].mode == DENER_DEPLOY_ESTOP && sp[2].mode == DENER_DEPLOY_ESTOP);
+  /* Released while the poses say airborne: LAND, not LANDED (no chase either). */
   CHECK_OK(dener_deploy_estop(d, 0));
-  t += 0.05;
-  CHECK(feed_all(d, t));
-  CHECK_OK(dener_deploy_tick(d, t, sp, NP));
+  s = status_of(d);
+  CHECK(s.n_mode[DENER_DEPLOY_LAND] == NP && s.n_mode[DENER_DEPLOY_LANDED] == 0);
+  /* The drones follow the landing ramp down: LANDED once their poses are on the ground. */
+  for (k = 0; k < 60; ++k) {
+    t += 0.05;
+    CHECK(feed_all(d, t));
+    CHECK_OK(dener_deploy_tick(d, t, sp, NP));
+    follow(sp);
+    CHECK(sp[0].mode == DENER_DEPLOY_LAND || sp[0].mode == DENER_DEPLOY_LANDED);
+  }
   CHECK(sp[0].mode == DENER_DEPLOY_LANDED); /* no chase until takeoff again */
 
   /* Fly again, then pursuer 0's pose stops: HOLD after stale_hold_s. */
@@ -443,6 +529,7 @@ static void test_flight(dener_policy* p) {
     t += 0.05;
     CHECK(feed_all(d, t));
     CHECK_OK(dener_deploy_tick(d, t, sp, NP));
+    follow(sp);
   }
   CHECK(sp[0].mode == DENER_DEPLOY_CHASE);
   for (k = 0; k < 8; ++k) { /* 0.4 s > 0.3 s */
@@ -452,8 +539,10 @@ static void test_flight(dener_policy* p) {
       CHECK_OK(dener_deploy_pose_set(d, i, &ps));
     }
     CHECK_OK(dener_deploy_tick(d, t, sp, NP));
+    follow(sp);
   }
   CHECK(sp[0].mode == DENER_DEPLOY_HOLD && sp[1].mode == DENER_DEPLOY_CHASE);
+  CHECK(status_of(d).tracking_failures == 0);
   CHECK(sp[0].vx == 0.0 && sp[0].vy == 0.0);
   CHECK_OK(dener_deploy_land(d));
   CHECK(status_of(d).n_mode[DENER_DEPLOY_LAND] == NP);
@@ -480,8 +569,10 @@ static void test_no_allocation(dener_policy* p) {
   if (!CHECK(ok)) return;
   CHECK(g_allocations >= 3);
   CHECK_OK(dener_deploy_takeoff(d));
+  for (i = 0; i < NP; ++i) g_z[i] = 0.05;
   /* Warm-up outside the window: the first call on this thread sets up its error string. */
   ok = feed_all(d, t) && dener_deploy_tick(d, t, sp, NP) == DENER_OK;
+  follow(sp);
 
   g_allocations = 0;
   g_counting = 1;
@@ -494,12 +585,13 @@ static void test_no_allocation(dener_policy* p) {
   g_counting = 1;
   for (k = 0; k < 150; ++k) {
     t += 0.05;
-    /* Pursuer 0's pose stops after tick 100: HOLD, then LAND, then LANDED inside the window. */
+    /* Pursuer 0's pose stops after tick 100: HOLD, then LAND inside the window. */
     for (i = (k < 100 ? 0 : 1); i < ND; ++i) {
       const dener_deploy_pose ps = pose_at(i, t);
       ok = ok && dener_deploy_pose_set(d, i, &ps) == DENER_OK;
     }
     ok = ok && dener_deploy_tick(d, t, sp, NP) == DENER_OK;
+    follow(sp);
     modes_seen |= 1 << sp[0].mode;
   }
   g_counting = 0;
@@ -519,6 +611,7 @@ int main(void) {
     test_config_default();
     test_policy_config(p);
     test_create(p);
+    test_config_before_issue15(p);
     test_rejections(p);
     test_flight(p);
     test_no_allocation(p);

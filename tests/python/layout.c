@@ -79,7 +79,7 @@ int main(void) {
   BEGIN(dener_deploy_status);
   F(dener_deploy_status, struct_size); F(dener_deploy_status, ticks); F(dener_deploy_status, poses_accepted);
   F(dener_deploy_status, poses_rejected); F(dener_deploy_status, estop); F(dener_deploy_status, n_mode);
-  F(dener_deploy_status, setpoints_rejected);
+  F(dener_deploy_status, setpoints_rejected); F(dener_deploy_status, tracking_failures);
   END();
   BEGIN(dener_render_layout);
   F(dener_render_layout, struct_size); F(dener_render_layout, width); F(dener_render_layout, height);

@@ -69,9 +69,11 @@ def test_fence_and_max_step_clamp(policy):
     feed(dep, 0.0, far)
     dep.takeoff()
     prev = None
+    z = 0.0
     for k in range(30):
-        feed(dep, 0.1 * k, far)
+        feed(dep, 0.1 * k, far, z)  # drones that climb as told (the controller checks they do)
         sp = dep.tick(0.1 * k).copy()
+        z = float(sp["z"][0])
         pts = np.c_[sp["x"], sp["y"], sp["z"]]
         assert np.all(pts >= np.array(dep.config.fence_min) - 1e-12)
         assert np.all(pts <= np.array(dep.config.fence_max) + 1e-12)

@@ -82,22 +82,26 @@ class DeployTest : public ::testing::Test {
     DeployConfig c = dener::core::default_deploy_config(1.0);
     c.fence_min = {-3.0, -3.0, 0.0};
     c.fence_max = {3.0, 3.0, 1.5};
-    c.max_step = 10.0;  // no step limit unless a test sets one
+    c.max_step = 10.0;         // no step limit unless a test sets one
+    c.max_pose_speed = 1000.0;  // no speed limit on poses unless a test sets one
     return c;
   }
 
-  // Poses of every drone at time t (x, y only; z = 0).
-  static void feed(Deployment& d, double t, const std::vector<Vec2>& xy, double z = 0.0) {
+  // Poses of every drone at time t, all at height z (the default altitude: flying).
+  static void feed(Deployment& d, double t, const std::vector<Vec2>& xy, double z = 0.5) {
     for (size_t i = 0; i < xy.size(); ++i) d.set_pose(static_cast<int32_t>(i), DronePose{t, xy[i].x, xy[i].y, z, 0.0});
   }
 
-  // Takes off and climbs to the altitude with static poses; returns the time after the climb.
+  // Takes off and climbs to the altitude with poses at x, y that follow the setpoints' z (drones
+  // that do what they are told); returns the time after the climb.
   static double fly_up(Deployment& d, const std::vector<Vec2>& xy, double t = 0.0) {
     std::vector<DeploySetpoint> sp(static_cast<size_t>(d.n_pursuers()));
     d.takeoff();
+    double z = 0.0;
     for (int k = 0; k < 200; ++k, t += 0.05) {
-      feed(d, t, xy);
+      feed(d, t, xy, z);
       d.tick(t, sp.data(), sp.size());
+      z = sp[0].z;
       bool all = true;
       for (int32_t i = 0; i < d.n_pursuers(); ++i) all = all && d.mode(i) == DeployMode::chase;
       if (all) return t + 0.05;
@@ -240,6 +244,7 @@ TEST_F(DeployTest, EverySetpointStaysInTheFenceAndMovesAtMostMaxStep) {
   c.altitude = 0.4;
   c.stale_hold_s = 10.0;
   c.stale_land_s = 20.0;
+  c.max_tracking_error = 1e9;  // the poses wander off the setpoints on purpose
   Deployment d(policy, c);
   const std::vector<Vec2> start = {{-0.4, -0.3}, {0.4, -0.3}, {-0.4, 0.2}, {0.4, 0.2}};
   d.takeoff();
@@ -254,7 +259,7 @@ TEST_F(DeployTest, EverySetpointStaysInTheFenceAndMovesAtMostMaxStep) {
     for (size_t i = 0; i < 4; ++i)
       xy[i] = Vec2{1.2 * std::sin(0.37 * k + 1.3 * static_cast<double>(i)),
                    1.1 * std::cos(0.29 * k + 0.7 * static_cast<double>(i))};
-    feed(d, t, xy, 0.1);
+    feed(d, t, xy, 0.15);  // above landed_z: the drones count as airborne
     d.tick(t, sp.data(), sp.size());
     for (size_t i = 0; i < 3; ++i) {
       SCOPED_TRACE("tick " + std::to_string(k) + " pursuer " + std::to_string(i));
@@ -305,6 +310,9 @@ TEST_F(DeployTest, ChaseStepIsCutToMaxStepTowardsThePrediction) {
 // ---------------------------------------------------------------------------------------------
 // Stale poses.
 
+// A lost pose: HOLD, then LAND, and LAND it stays while the pose is lost, the ramp long done
+// (never LANDED on the setpoints' word); when the pose returns on the ground, LANDED, and it
+// does not take off by itself: only a takeoff call while its pose is fresh re-arms it.
 TEST_F(DeployTest, StalePoseHoldsThenLandsThenStaysLanded) {
   Policy policy = load();
   DeployConfig c = cfg();
@@ -324,8 +332,7 @@ TEST_F(DeployTest, StalePoseHoldsThenLandsThenStaysLanded) {
   // From now on only pursuer 0's pose stops; the others keep chasing.
   std::vector<DeployMode> seen;
   double prev_z = last.z;
-  bool landed = false;
-  for (int k = 1; k < 200 && !landed; ++k) {
+  for (int k = 1; k < 200; ++k) {
     const double now = last_pose_t + 0.05 * k;
     for (int32_t i = 1; i < 4; ++i)
       d.set_pose(i, DronePose{now, kSpread[static_cast<size_t>(i)].x, kSpread[static_cast<size_t>(i)].y, 0.5, 0.0});
@@ -340,7 +347,7 @@ TEST_F(DeployTest, StalePoseHoldsThenLandsThenStaysLanded) {
     } else if (age < 1.0) {
       EXPECT_EQ(sp[0].mode, DeployMode::hold) << "age " << age;
     } else {
-      EXPECT_TRUE(sp[0].mode == DeployMode::land || sp[0].mode == DeployMode::landed) << "age " << age;
+      EXPECT_EQ(sp[0].mode, DeployMode::land) << "age " << age;
     }
     if (sp[0].mode != DeployMode::chase) {
       // Hold and land keep the last commanded x, y.
@@ -355,28 +362,64 @@ TEST_F(DeployTest, StalePoseHoldsThenLandsThenStaysLanded) {
     if (sp[0].mode == DeployMode::land) {
       EXPECT_NEAR(sp[0].z, std::max(prev_z - 0.2 / 20.0, 0.0), 1e-12);
     }
-    if (sp[0].mode == DeployMode::landed) {
-      EXPECT_EQ(sp[0].z, 0.0);
-      landed = true;
-    }
     prev_z = sp[0].z;
     if (seen.empty() || seen.back() != sp[0].mode) seen.push_back(sp[0].mode);
   }
-  const std::vector<DeployMode> want = {DeployMode::chase, DeployMode::hold, DeployMode::land, DeployMode::landed};
+  // 10 s without a pose, the ramp down since 3.5 s: still LAND, the setpoint on the ground.
+  const std::vector<DeployMode> want = {DeployMode::chase, DeployMode::hold, DeployMode::land};
   EXPECT_EQ(seen, want);
+  EXPECT_EQ(sp[0].z, 0.0);
+  EXPECT_EQ(d.mode(0), DeployMode::land);
 
-  // The pose comes back: the drone stays on the ground until takeoff is asked for again.
-  double now = last_pose_t + 20.0;
-  for (int k = 0; k < 10; ++k, now += 0.05) {
-    feed(d, now, kSpread);
+  // Takeoff while the pose is lost: the drone is not in the air and not on the ground by its
+  // pose; nothing changes.
+  d.takeoff();
+  // The pose comes back, on the ground (the others fly on): LANDED, and it stays on the ground.
+  double now = last_pose_t + 10.0;  // the tick after the loop's last
+  auto feed_back = [&](double at) {
+    d.set_pose(0, DronePose{at, kSpread[0].x, kSpread[0].y, 0.0, 0.0});
+    for (int32_t i = 1; i < 4; ++i)
+      d.set_pose(i, DronePose{at, kSpread[static_cast<size_t>(i)].x, kSpread[static_cast<size_t>(i)].y, 0.5, 0.0});
+  };
+  for (int k = 0; k < 40; ++k, now += 0.05) {
+    feed_back(now);
     d.tick(now, sp.data(), 3);
-    EXPECT_EQ(sp[0].mode, DeployMode::landed);
+    EXPECT_EQ(sp[0].mode, k == 0 ? DeployMode::land : DeployMode::landed) << "tick " << k;
   }
   d.takeoff();
-  feed(d, now, kSpread);
+  feed_back(now);
   d.tick(now, sp.data(), 3);
   EXPECT_EQ(sp[0].mode, DeployMode::takeoff);
   EXPECT_EQ(sp[1].mode, DeployMode::chase);  // takeoff does not touch drones in the air
+}
+
+// A LANDED drone whose pose is stale when takeoff is called is not armed: its pose coming back
+// later does not make it take off.
+TEST_F(DeployTest, TakeoffDoesNotArmALandedDroneWithoutAFreshPose) {
+  Policy policy = load();
+  Deployment d(policy, cfg());
+  std::vector<DeploySetpoint> sp(3);
+  feed(d, 0.0, kSpread, 0.0);
+  d.tick(0.0, sp.data(), 3);
+  ASSERT_EQ(sp[0].mode, DeployMode::landed);
+  // Only pursuer 0's pose stops; at 1 s it is stale, the others fresh.
+  for (double now = 0.05; now < 1.01; now += 0.05) {
+    for (int32_t i = 1; i < 4; ++i)
+      d.set_pose(i, DronePose{now, kSpread[static_cast<size_t>(i)].x, kSpread[static_cast<size_t>(i)].y, 0.0, 0.0});
+    d.tick(now, sp.data(), 3);
+  }
+  d.takeoff();
+  double now = 1.05;
+  for (int k = 0; k < 20; ++k, now += 0.05) {
+    feed(d, now, kSpread, 0.0);
+    d.tick(now, sp.data(), 3);
+    EXPECT_EQ(sp[0].mode, DeployMode::landed) << "tick " << k;
+    EXPECT_NE(sp[1].mode, DeployMode::landed) << "the control: a fresh LANDED drone was armed";
+  }
+  d.takeoff();  // now its pose is fresh
+  feed(d, now, kSpread, 0.0);
+  d.tick(now, sp.data(), 3);
+  EXPECT_EQ(sp[0].mode, DeployMode::takeoff);
 }
 
 TEST_F(DeployTest, HoldKeepsTheLastCommandedPositionAndResumesWhenThePoseReturns) {
@@ -567,10 +610,14 @@ TEST_F(DeployTest, EstopStopsEveryPursuerAtOnceUntilReleasedAndTakenOffAgain) {
   d.tick(t, sp.data(), 3);
   EXPECT_EQ(sp[0].mode, DeployMode::estop);
 
+  // The motors stopped: the poses say the drones are on the ground when the stop is released.
+  feed(d, t, kSpread, 0.0);
+  d.tick(t, sp.data(), 3);
+  t += 0.05;
   d.estop(false);
   EXPECT_FALSE(d.status().estop);
   for (int k = 0; k < 10; ++k, t += 0.05) {
-    feed(d, t, kSpread);
+    feed(d, t, kSpread, 0.0);
     d.tick(t, sp.data(), 3);
     for (int i = 0; i < 3; ++i) EXPECT_EQ(sp[i].mode, DeployMode::landed);
   }
@@ -602,7 +649,7 @@ TEST_F(DeployTest, TakeoffAndLandRampZAtTheirSpeedsWithXYHeld) {
   double t = 0.0, z = 0.02;
   int climbing = 0;
   for (; climbing < 200; ++climbing, t += 0.04) {
-    feed(d, t, kSpread, 0.02);
+    feed(d, t, kSpread, 0.02);  // no climb by the poses: the ramp is the setpoints' alone
     d.tick(t, sp.data(), 3);
     if (sp[0].mode != DeployMode::takeoff) break;
     z = std::min(z + 0.25 / 25.0, 0.6);
@@ -617,10 +664,11 @@ TEST_F(DeployTest, TakeoffAndLandRampZAtTheirSpeedsWithXYHeld) {
 
   d.land();
   for (int i = 0; i < 3; ++i) EXPECT_EQ(d.mode(i), DeployMode::land);
+  t += 0.04;
   const DeploySetpoint top = sp[0];
   z = top.z;
   for (int k = 0; k < 200; ++k, t += 0.04) {
-    feed(d, t, kSpread, 0.5);
+    feed(d, t, kSpread, sp[0].z);  // drones that follow their setpoints down
     d.tick(t, sp.data(), 3);
     if (sp[0].mode == DeployMode::landed) break;
     ASSERT_EQ(sp[0].mode, DeployMode::land);
@@ -653,6 +701,232 @@ TEST_F(DeployTest, TakeoffWaitsForAFreshPose) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Poses that cannot be true (issue 15): stamped in the future, or a drone faster than it flies.
+
+void expect_rejected(Deployment& d, int32_t drone, const DronePose& p, const char* says) {
+  const auto before = d.status();
+  try {
+    d.set_pose(drone, p);
+    ADD_FAILURE() << "accepted a pose that should be rejected (" << says << ")";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), Errc::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("drone " + std::to_string(drone)), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(d.status().poses_rejected, before.poses_rejected + 1);
+  EXPECT_EQ(d.status().poses_accepted, before.poses_accepted);
+}
+
+TEST_F(DeployTest, APoseStampedInTheFutureIsRejected) {
+  Policy policy = load();
+  DeployConfig c = cfg();  // 20 Hz: one period 0.05 s, max_pose_lead_s 0.05
+  Deployment d(policy, c);
+  double t = fly_up(d, kSpread);
+  std::vector<DeploySetpoint> sp(3);
+  feed(d, t, kSpread);
+  d.tick(t, sp.data(), 3);
+  ASSERT_EQ(sp[0].mode, DeployMode::chase);
+  const DeploySetpoint before = sp[0];
+  // The spoof of the issue: +30 s, far away. And just past the tolerance.
+  expect_rejected(d, 0, DronePose{t + 30.0, 2.0, 2.0, 0.5, 0.0}, "future");
+  expect_rejected(d, 0, DronePose{t + 0.05 + 0.05 + 1e-6, kSpread[0].x, kSpread[0].y, 0.5, 0.0}, "max_pose_lead_s");
+  // Within one period plus the lead: accepted (a pose set before the next tick carries its time).
+  d.set_pose(0, DronePose{t + 0.05 + 0.049, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
+  // The rejected poses steered nothing.
+  d.tick(t + 0.05, sp.data(), 3);
+  EXPECT_EQ(sp[0].mode, DeployMode::chase);
+  EXPECT_LT(std::hypot(sp[0].x - before.x, sp[0].y - before.y), 0.2);
+}
+
+TEST_F(DeployTest, APoseFromTheFutureSetBeforeTheFirstTickIsDroppedThere) {
+  Policy policy = load();
+  Deployment d(policy, cfg());
+  std::vector<DeploySetpoint> sp(3);
+  d.takeoff();
+  d.set_pose(0, DronePose{30.0, 0.0, 0.0, 0.0, 0.0});  // no clock yet: accepted
+  d.set_pose(1, DronePose{0.0, 0.5, 0.0, 0.0, 0.0});
+  EXPECT_EQ(d.status().poses_accepted, 2);
+  d.tick(0.0, sp.data(), 3);
+  EXPECT_EQ(d.status().poses_rejected, 1);
+  EXPECT_EQ(sp[0].mode, DeployMode::waiting) << "a pose 30 s ahead must not count as fresh";
+  EXPECT_EQ(sp[1].mode, DeployMode::takeoff);
+  // Its true poses are taken at once (nothing "newer" is left to be older than).
+  d.set_pose(0, DronePose{0.05, 0.0, 0.0, 0.0, 0.0});
+  d.tick(0.05, sp.data(), 3);
+  EXPECT_EQ(sp[0].mode, DeployMode::takeoff);
+}
+
+TEST_F(DeployTest, APoseFasterThanMaxPoseSpeedIsRejected) {
+  Policy policy = load();
+  DeployConfig c = cfg();
+  c.max_pose_speed = 5.0;
+  Deployment d(policy, c);
+  double t = fly_up(d, kSpread);
+  std::vector<DeploySetpoint> sp(3);
+  feed(d, t, kSpread);
+  d.tick(t, sp.data(), 3);
+  const DeploySetpoint before = sp[0];
+  const Vec2 p0 = kSpread[0];
+  // A teleport: 1 m in 0.05 s (20 m/s), in x, and in z alone (3-D).
+  expect_rejected(d, 0, DronePose{t + 0.05, p0.x + 1.0, p0.y, 0.5, 0.0}, "max_pose_speed");
+  expect_rejected(d, 0, DronePose{t + 0.05, p0.x, p0.y, 1.5, 0.0}, "max_pose_speed");
+  // The same time stamp must repeat the position.
+  expect_rejected(d, 0, DronePose{t, p0.x + 0.01, p0.y, 0.5, 0.0}, "max_pose_speed");
+  d.tick(t + 0.05, sp.data(), 3);
+  EXPECT_LT(std::hypot(sp[0].x - before.x, sp[0].y - before.y), 0.2) << "a rejected pose steered the setpoint";
+  // 2 m/s: accepted.
+  d.set_pose(0, DronePose{t + 0.1, p0.x + 0.2, p0.y, 0.5, 0.0});
+  // After a gap (stale: HOLD), the allowance grows with the gap's time: 2 m in 0.48 s is
+  // 4.2 m/s (accepted), 2.97 m is 6.2 m/s (rejected), both from the last accepted pose.
+  d.tick(t + 0.5, sp.data(), 3);
+  EXPECT_EQ(sp[0].mode, DeployMode::hold);
+  expect_rejected(d, 0, DronePose{t + 0.58, p0.x + 0.2 + 2.8, p0.y + 1.0, 0.5, 0.0}, "max_pose_speed");
+  d.set_pose(0, DronePose{t + 0.58, p0.x + 0.2 + 1.6, p0.y + 1.2, 0.5, 0.0});
+  EXPECT_EQ(d.status().poses_rejected, 4);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tracking (issue 15): the poses, not the setpoints, say what a drone does.
+
+TEST_F(DeployTest, ATrackingFailureHoldsThenLandsAndIsCounted) {
+  Policy policy = load();
+  DeployConfig c = cfg();
+  c.max_tracking_error = 0.3;
+  c.tracking_timeout_s = 1.0;
+  Deployment d(policy, c);
+  double t = fly_up(d, kSpread);
+  std::vector<DeploySetpoint> sp(3);
+  // Pursuer 1 sags to z 0.25 (0.25 m off, within the bound): it flies on, however long.
+  // Pursuer 0 sags to z 0.15 (0.35 m off its setpoint at 0.5, still airborne).
+  auto feed_sagging = [&](double at, double z0) {
+    const double z[4] = {z0, 0.25, 0.5, 0.5};
+    for (int32_t i = 0; i < 4; ++i)
+      d.set_pose(i, DronePose{at, kSpread[static_cast<size_t>(i)].x, kSpread[static_cast<size_t>(i)].y, z[i], 0.0});
+  };
+  std::vector<DeployMode> seen;
+  for (int k = 0; k < 100; ++k, t += 0.05) {
+    feed_sagging(t, 0.15);
+    d.tick(t, sp.data(), 3);
+    if (seen.empty() || seen.back() != sp[0].mode) {
+      seen.push_back(sp[0].mode);
+      if (sp[0].mode == DeployMode::hold) {
+        // The first tick off the bound is k = 0; failed once more than 1 s has passed.
+        EXPECT_GE(k, 20);
+        EXPECT_LE(k, 22);
+      }
+    }
+    EXPECT_EQ(sp[1].mode, DeployMode::chase) << "tick " << k;
+    EXPECT_EQ(sp[2].mode, DeployMode::chase) << "tick " << k;
+  }
+  const std::vector<DeployMode> want = {DeployMode::chase, DeployMode::hold, DeployMode::land};
+  EXPECT_EQ(seen, want);
+  EXPECT_EQ(d.status().tracking_failures, 1);
+  EXPECT_EQ(sp[0].z, 0.0) << "the landing ramp is down";
+  // Its pose says 0.15 m: not on the ground, so not LANDED; at 0.05 m it is.
+  EXPECT_EQ(d.mode(0), DeployMode::land);
+  feed_sagging(t, 0.05);
+  d.tick(t, sp.data(), 3);
+  EXPECT_EQ(d.mode(0), DeployMode::landed);
+  EXPECT_EQ(d.status().tracking_failures, 1);
+}
+
+TEST_F(DeployTest, ADroneThatDoesNotLeaveTheGroundLands) {
+  // The user's server that never moved the drones: TAKEOFF -> CHASE -> LANDED before; now each
+  // pursuer fails once the ramp's time (0.5 m at 0.3 m/s) plus tracking_timeout_s has passed.
+  Policy policy = load();
+  DeployConfig c = cfg();
+  c.tracking_timeout_s = 1.0;
+  Deployment d(policy, c);
+  std::vector<DeploySetpoint> sp(3);
+  d.takeoff();
+  std::vector<DeployMode> seen;
+  double failed_at = -1.0;
+  for (int k = 0; k < 120; ++k) {
+    const double t = 0.05 * k;
+    feed(d, t, kSpread, 0.0);
+    d.tick(t, sp.data(), 3);
+    if (seen.empty() || seen.back() != sp[0].mode) seen.push_back(sp[0].mode);
+    if (sp[0].mode == DeployMode::hold && failed_at < 0) failed_at = t;
+  }
+  const std::vector<DeployMode> want = {DeployMode::takeoff, DeployMode::chase, DeployMode::hold, DeployMode::land,
+                                        DeployMode::landed};
+  EXPECT_EQ(seen, want);
+  EXPECT_GT(failed_at, 0.5 / 0.3 + 1.0);
+  EXPECT_LT(failed_at, 0.5 / 0.3 + 1.0 + 0.1);
+  EXPECT_EQ(d.status().tracking_failures, 3);
+  EXPECT_EQ(d.status().n_mode[static_cast<size_t>(DeployMode::landed)], 3);
+}
+
+TEST_F(DeployTest, LandedComesFromThePosesNotFromTheRamp) {
+  Policy policy = load();
+  DeployConfig c = cfg();
+  c.land_speed = 0.5;
+  Deployment d(policy, c);
+  double t = fly_up(d, kSpread);
+  std::vector<DeploySetpoint> sp(3);
+  d.land();
+  // 3 s of fresh poses that stay at 0.5 m: the ramp is down after 1 s, the drones are not.
+  for (int k = 0; k < 60; ++k, t += 0.05) {
+    feed(d, t, kSpread);
+    d.tick(t, sp.data(), 3);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(sp[i].mode, DeployMode::land) << "tick " << k;
+  }
+  EXPECT_EQ(sp[0].z, 0.0);
+  // Poses lost while landing: LAND, however long.
+  for (int k = 0; k < 60; ++k, t += 0.05) {
+    d.tick(t, sp.data(), 3);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(sp[i].mode, DeployMode::land) << "tick " << k;
+  }
+  // Fresh poses on the ground: LANDED.
+  for (int k = 0; k < 3; ++k, t += 0.05) {
+    feed(d, t, kSpread, 0.0);
+    d.tick(t, sp.data(), 3);
+  }
+  EXPECT_EQ(d.status().n_mode[static_cast<size_t>(DeployMode::landed)], 3);
+}
+
+TEST_F(DeployTest, EstopReleaseWithAnAirbornePoseIsNotLanded) {
+  Policy policy = load();
+  Deployment d(policy, cfg());
+  double t = fly_up(d, kSpread);
+  std::vector<DeploySetpoint> sp(3);
+  d.estop(true);
+  // Pursuer 0 stays in the air (a proxy that ignored the stop), pursuer 1 is down, and pursuer
+  // 2's pose is lost.
+  feed(d, t, kSpread);
+  d.tick(t, sp.data(), 3);
+  for (int k = 0; k < 10; ++k) {
+    t += 0.05;
+    d.set_pose(0, DronePose{t, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
+    d.set_pose(1, DronePose{t, kSpread[1].x, kSpread[1].y, 0.02, 0.0});
+    d.tick(t, sp.data(), 3);
+  }
+  d.estop(false);
+  EXPECT_EQ(d.mode(0), DeployMode::land) << "airborne by its pose";
+  EXPECT_EQ(d.mode(1), DeployMode::landed);
+  EXPECT_EQ(d.mode(2), DeployMode::land) << "stale: unknown, so not LANDED";
+  t += 0.05;
+  d.set_pose(0, DronePose{t, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
+  d.set_pose(1, DronePose{t, kSpread[1].x, kSpread[1].y, 0.02, 0.0});
+  d.tick(t, sp.data(), 3);
+  // Pursuer 0 ramps down from where it is; pursuer 2's setpoint is on the ground (a frozen pose
+  // source must not lift a drone that is down).
+  EXPECT_EQ(sp[0].mode, DeployMode::land);
+  EXPECT_NEAR(sp[0].z, 0.5 - 0.3 / 20.0, 1e-12);
+  EXPECT_EQ(sp[0].x, kSpread[0].x);
+  EXPECT_EQ(sp[2].mode, DeployMode::land);
+  EXPECT_EQ(sp[2].z, 0.0);
+  EXPECT_EQ(sp[1].mode, DeployMode::landed);
+  // LANDED once the poses say so.
+  for (int k = 0; k < 60; ++k) {
+    t += 0.05;
+    feed(d, t, kSpread, 0.0);
+    d.tick(t, sp.data(), 3);
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(sp[i].mode, DeployMode::landed);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Arguments.
 
 TEST_F(DeployTest, InvalidConfigsNameTheField) {
@@ -676,6 +950,12 @@ TEST_F(DeployTest, InvalidConfigsNameTheField) {
       {"land_speed", [](DeployConfig& c) { c.land_speed = std::nan(""); }},
       {"pose_margin", [](DeployConfig& c) { c.pose_margin = -0.1; }},
       {"horizon_steps", [](DeployConfig& c) { c.horizon_steps = 0; }},
+      {"max_pose_lead_s", [](DeployConfig& c) { c.max_pose_lead_s = -0.01; }},
+      {"max_pose_speed", [](DeployConfig& c) { c.max_pose_speed = 0.0; }},
+      {"max_tracking_error", [](DeployConfig& c) { c.max_tracking_error = std::nan(""); }},
+      {"tracking_timeout_s", [](DeployConfig& c) { c.tracking_timeout_s = 0.0; }},
+      {"landed_z", [](DeployConfig& c) { c.landed_z = 0.0; }},
+      {"landed_z", [](DeployConfig& c) { c.landed_z = c.altitude; }},  // a flying drone would be down
   };
   for (const Case& k : cases) {
     DeployConfig c = cfg();

@@ -226,6 +226,7 @@ class DeployStatus(C.Structure):
         ("estop", C.c_int32),
         ("n_mode", C.c_int32 * DEPLOY_MODE_COUNT),
         ("setpoints_rejected", C.c_int64),
+        ("tracking_failures", C.c_int64),
     ]
 
 

@@ -92,9 +92,10 @@ class Deployment(OwnedHandle):
         return self._setpoints_view
 
     def status(self):
-        """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected)
-        with n_mode the number of pursuers per mode, in MODE_NAMES order, and setpoints_rejected
-        the non-finite CHASE setpoints replaced by HOLD."""
+        """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected,
+        tracking_failures) with n_mode the number of pursuers per mode, in MODE_NAMES order,
+        setpoints_rejected the non-finite CHASE setpoints replaced by HOLD, and
+        tracking_failures the pursuers that did not follow their setpoints (HOLD, then LAND)."""
         s = S.sized(S.DeployStatus)
         self._lib.dener_deploy_status_get(self.handle, C.byref(s))
         return R.to_record(R.DeployStatus, s)

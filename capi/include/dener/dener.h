@@ -1102,13 +1102,32 @@ DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** tra
  *  - every setpoint lies inside [fence_min, fence_max] and moves at most max_step (3-D) from
  *    the previous one; the first is the drone's pose (clamped to the fence);
  *  - a pose older than stale_hold_s: HOLD (the last commanded position); older than
- *    stale_land_s: LAND. A drone that landed this way stays LANDED until the next takeoff call;
- *  - NaN/Inf poses, poses more than pose_margin outside the fence and time stamps older than
- *    the drone's previous pose are rejected with a message and counted; nothing else changes;
+ *    stale_land_s: LAND. A drone that landed this way does not take off again by itself when its
+ *    poses return: only a dener_deploy_takeoff call made while its pose is fresh re-arms it;
+ *  - NaN/Inf poses, poses more than pose_margin outside the fence, time stamps older than the
+ *    drone's previous pose or in the future (later than the latest tick's now + 1/rate_hz +
+ *    max_pose_lead_s: poses set between two ticks may carry the next tick's time), and poses
+ *    farther from the drone's previous accepted pose than max_pose_speed times the time between
+ *    their stamps (whatever the gap: after a long one the drone may have flown farther, never
+ *    faster; so a spoofed pose cannot teleport a drone, and a true source rejected for a while
+ *    is accepted again once the gap covers the distance) are rejected with a message and
+ *    counted; nothing else changes. Before the first tick there is no clock: poses are
+ *    accepted, and the first tick drops (counts as rejected) any stamped later than its now +
+ *    max_pose_lead_s;
+ *  - tracking: the poses say what the drones do, the setpoints only what they were told. A
+ *    CHASE pursuer whose fresh pose stays farther than max_tracking_error from its last setpoint
+ *    for longer than tracking_timeout_s, or a TAKEOFF/CHASE pursuer whose fresh pose is still on
+ *    the ground (z <= fence_min[2] + landed_z) once the takeoff ramp's time plus
+ *    tracking_timeout_s has passed since its takeoff began, fails: HOLD on that tick, LAND from
+ *    the next, counted in tracking_failures;
+ *  - LAND becomes LANDED only when the ramp has reached the ground AND a fresh pose says the
+ *    drone is on it; with stale poses it stays LAND (setpoint on the ground) however long;
  *  - a setpoint is never NaN/Inf: a non-finite CHASE target (the policy's action NaN/Inf) is
  *    HOLD at the last setpoint for that tick, counted in setpoints_rejected;
  *  - dener_deploy_estop(d, 1): every pursuer is ESTOP at once, no chase setpoint until the
- *    stop is released (-> LANDED) and dener_deploy_takeoff is called again;
+ *    stop is released and dener_deploy_takeoff is called again. The release makes a pursuer
+ *    whose fresh pose is on the ground LANDED; one whose pose is airborne or stale LAND (see
+ *    dener_deploy_estop) until a fresh pose says it is down;
  *  - takeoff and landing stream setpoints: z ramps at takeoff_speed / land_speed (x, y held)
  *    between the ground (fence_min[2]) and altitude. Crazyswarm2's takeoff/land are ROS
  *    services, so a setpoint stream is how dener does both.
@@ -1122,10 +1141,13 @@ typedef enum dener_deploy_mode {
   DENER_DEPLOY_WAITING = 0, /* no valid pose yet for this drone: no setpoint should be sent   */
   DENER_DEPLOY_TAKEOFF = 1, /* ramping z up to the altitude at takeoff_speed, x/y held         */
   DENER_DEPLOY_CHASE = 2,   /* the policy's setpoint (clamped)                                 */
-  DENER_DEPLOY_HOLD = 3,    /* pose stale (> stale_hold_s): hold the last commanded position   */
-  DENER_DEPLOY_LAND = 4,    /* pose stale (> stale_land_s) or land requested: ramp z down      */
-  DENER_DEPLOY_LANDED = 5,  /* on the ground (or has a pose but was never flown): send nothing
-                             * more, or a stop setpoint                                        */
+  DENER_DEPLOY_HOLD = 3,    /* pose stale (> stale_hold_s), or the tick of a tracking failure
+                             * (LAND next): hold the last commanded position                   */
+  DENER_DEPLOY_LAND = 4,    /* pose stale (> stale_land_s), land requested, a tracking failure
+                             * or an e-stop release while airborne: ramp z down, then stay on
+                             * the ground until a fresh pose says the drone is down            */
+  DENER_DEPLOY_LANDED = 5,  /* on the ground by its pose (or has a pose but was never flown):
+                             * send nothing more, or a stop setpoint                           */
   DENER_DEPLOY_ESTOP = 6    /* emergency stop engaged: no chase setpoint ever; caller sends stop */
 } dener_deploy_mode;
 
@@ -1151,6 +1173,20 @@ typedef struct dener_deploy_config {
   double land_speed;    /* m/s of the z ramp down (> 0); default 0.3 */
   double pose_margin;   /* poses farther than this outside the fence are rejected (>= 0); default 1.0 */
   int32_t horizon_steps; /* world steps of the prediction, 1 .. 1000; default 1 */
+  /* Appended in 0.2 (issue 15): a caller compiled against the older header passes the smaller
+   * struct_size and these keep their defaults. */
+  double max_pose_lead_s;    /* a pose stamped later than the latest tick's now + 1/rate_hz +
+                              * this is rejected (>= 0, seconds); default 0.05 */
+  double max_pose_speed;     /* a pose farther (3-D) from the drone's previous accepted pose than
+                              * this * (the time between their stamps) is rejected (> 0, m/s);
+                              * default 5 (a Crazyflie flies at most ~3 m/s) */
+  double max_tracking_error; /* a CHASE pursuer whose pose stays farther (3-D) than this from its
+                              * setpoint for longer than tracking_timeout_s fails (> 0, metres);
+                              * default 0.3 */
+  double tracking_timeout_s; /* that time; also the slack after the takeoff ramp's time by which
+                              * a pursuer's pose must have left the ground (> 0, s); default 1 */
+  double landed_z;           /* a pose at most this above fence_min[2] is on the ground (> 0,
+                              * fence_min[2] + landed_z < altitude, metres); default 0.1 */
 } dener_deploy_config;
 
 typedef struct dener_deploy_pose {
@@ -1173,7 +1209,8 @@ typedef struct dener_deploy_status {
   uint32_t struct_size;   /* set by the caller to sizeof(dener_deploy_status) */
   int64_t ticks;          /* successful dener_deploy_tick calls so far */
   int64_t poses_accepted; /* dener_deploy_pose_set calls that succeeded */
-  int64_t poses_rejected; /* bad drone index, NaN/Inf, out of range, time going backwards */
+  int64_t poses_rejected; /* bad drone index, NaN/Inf, out of range, time going backwards or
+                           * into the future, a move faster than max_pose_speed */
   int32_t estop;          /* non-zero while engaged */
   int32_t n_mode[DENER_DEPLOY_MODE_COUNT]; /* pursuers in each dener_deploy_mode now (after
                                             * the last tick, takeoff, land or estop call) */
@@ -1182,6 +1219,10 @@ typedef struct dener_deploy_status {
   int64_t setpoints_rejected; /* CHASE setpoints that were not finite (a policy whose action is
                                * NaN/Inf): that tick the pursuer reports HOLD at its last
                                * finite setpoint instead; one per pursuer and tick */
+  /* Appended in 0.2 (issue 15): a caller compiled against the header before it passes the
+   * smaller struct_size and does not get it. */
+  int64_t tracking_failures; /* pursuers that did not follow their setpoints (see Tracking
+                              * above): each went HOLD, then LAND; one per failure */
 } dener_deploy_status;
 
 typedef struct dener_deploy dener_deploy;
@@ -1210,10 +1251,13 @@ DENER_API dener_status dener_deploy_counts_get(const dener_deploy* deploy, int32
                                            int32_t* n_evaders, int32_t* n_obstacles);
 
 /* The latest pose of drone `drone` (0 .. n_pursuers + n_evaders - 1). A bad index, NaN/Inf,
- * a position more than pose_margin outside the fence, or a time stamp older than the drone's
- * previous pose -> DENER_ERR_INVALID_ARGUMENT with a message, counted in poses_rejected,
- * nothing else changed. An equal time stamp replaces the pose and keeps the velocity; after a
- * gap longer than stale_hold_s the velocity restarts at 0. */
+ * a position more than pose_margin outside the fence, a time stamp older than the drone's
+ * previous pose or later than the latest tick's now + 1/rate_hz + max_pose_lead_s, or a move
+ * from the previous accepted pose faster than max_pose_speed (distance > max_pose_speed * the
+ * time between the stamps, so an equal stamp must repeat the position) ->
+ * DENER_ERR_INVALID_ARGUMENT with a message, counted in poses_rejected, nothing else changed.
+ * An equal time stamp replaces the pose and keeps the velocity; after a gap longer than
+ * stale_hold_s the velocity restarts at 0. */
 DENER_API dener_status dener_deploy_pose_set(dener_deploy* deploy, int32_t drone,
                                              const dener_deploy_pose* pose);
 
@@ -1221,17 +1265,24 @@ DENER_API dener_status dener_deploy_pose_set(dener_deploy* deploy, int32_t drone
  * call the obstacles are invisible to the pursuers. */
 DENER_API dener_status dener_deploy_obstacles_set(dener_deploy* deploy, const double* xy, size_t n);
 
-/* Start flying: every WAITING or LANDED pursuer takes off on the first tick at which its pose
- * is fresh (TAKEOFF from its pose, then CHASE at altitude). Pursuers already in the air or
- * landing are not affected. DENER_ERR_STATE while the emergency stop is engaged. */
+/* Start flying: every WAITING pursuer, and every LANDED one whose pose is fresh (at most
+ * stale_hold_s old at the latest tick's now), takes off on the first tick at which its pose is
+ * fresh (TAKEOFF from its pose, then CHASE at altitude). A LANDED pursuer whose pose is stale is
+ * not armed (call again once its pose is back: nothing takes off by itself when a lost pose
+ * source returns). Pursuers already in the air or landing are not affected. DENER_ERR_STATE
+ * while the emergency stop is engaged. */
 DENER_API dener_status dener_deploy_takeoff(dener_deploy* deploy);
 
 /* Land all: TAKEOFF/CHASE/HOLD pursuers -> LAND -> LANDED; pending takeoffs are cancelled. */
 DENER_API dener_status dener_deploy_land(dener_deploy* deploy);
 
 /* Engage (non-zero) or release (0) the emergency stop. Engaging makes every pursuer ESTOP at
- * once; releasing leaves them LANDED (WAITING without a pose): dener_deploy_takeoff is needed
- * to fly again. */
+ * once. Releasing makes each pursuer LANDED if its pose is fresh (at the latest tick's now) and
+ * on the ground (z <= fence_min[2] + landed_z), WAITING without a pose, and otherwise LAND, never
+ * LANDED on the setpoints' word: a fresh airborne pose ramps down from where the drone is, a
+ * stale one gets its setpoint on the ground at its last x, y (a frozen source over a drone that
+ * is down must not lift it); LAND ends in LANDED once a fresh pose says it is down.
+ * dener_deploy_takeoff is needed to fly again. */
 DENER_API dener_status dener_deploy_estop(dener_deploy* deploy, int32_t engaged);
 
 /* One control tick at time `now` (finite, the poses' clock, not earlier than the previous

@@ -469,6 +469,11 @@ config_struct! {
         pub land_speed: f64,
         pub pose_margin: f64,
         pub horizon_steps: i32,
+        pub max_pose_lead_s: f64,
+        pub max_pose_speed: f64,
+        pub max_tracking_error: f64,
+        pub tracking_timeout_s: f64,
+        pub landed_z: f64,
     }
 }
 
@@ -505,6 +510,7 @@ pub struct dener_deploy_status {
     pub estop: i32,
     pub n_mode: [i32; DENER_DEPLOY_MODE_COUNT_USIZE],
     pub setpoints_rejected: i64,
+    pub tracking_failures: i64,
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -93,7 +93,8 @@ fn rust_layouts() -> Vec<Layout> {
         layout!(dener_deploy_pose { t, x, y, z, yaw }),
         layout!(dener_deploy_setpoint { drone, mode, x, y, z, yaw, vx, vy }),
         layout!(dener_deploy_status {
-            struct_size, ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected
+            struct_size, ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected,
+            tracking_failures,
         }),
         layout!(dener_run_info {
             struct_size, dir, episodes, start_episode, metrics_rows, checkpoint_episode,

@@ -143,6 +143,7 @@ int main(void) {
   FIELD(dener_deploy_status, estop);
   FIELD(dener_deploy_status, n_mode);
   FIELD(dener_deploy_status, setpoints_rejected);
+  FIELD(dener_deploy_status, tracking_failures);
 
   STRUCT(dener_run_info);
   FIELD(dener_run_info, struct_size);

@@ -16,12 +16,20 @@
 // pursuer sees only what lies within its sensing range. With ObsMode::mpe the observation holds
 // every agent: the controller accepts such policies, but they are not decentralised.
 //
+// Tracking: the poses say what the drones do, the setpoints only what they were told. A CHASE
+// pursuer whose pose stays farther than max_tracking_error from its setpoint for longer than
+// tracking_timeout_s, or a pursuer still on the ground (z <= fence_min[2] + landed_z) once the
+// takeoff ramp's time plus tracking_timeout_s has passed, fails: HOLD that tick, then LAND,
+// counted in tracking_failures. LAND becomes LANDED only when the ramp is down and a fresh pose
+// says the drone is on the ground: with stale poses it stays LAND.
+//
 // tick() allocates nothing: every buffer is sized in the constructor.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "dener/core/learn/policy.hpp"
@@ -34,8 +42,9 @@ inline constexpr int32_t kDeployModes = 7;
 
 // One row per field of dener_deploy_config (field.hpp). The fence defaults are for an arena
 // half size of 1: default_deploy_config(L) fits them to the policy's arena. The rules between
-// fields (fence_max > fence_min, altitude inside the fence, stale_land_s >= stale_hold_s) are
-// checked by validate().
+// fields (fence_max > fence_min, altitude inside the fence, stale_land_s >= stale_hold_s,
+// fence_min[2] + landed_z < altitude) are checked by validate(). The rows from max_pose_lead_s
+// on were appended in 0.2 for issue 15 (a caller's older struct gives them their defaults).
 // clang-format off
 #define DENER_DEPLOY_FIELDS(X) \
   X(double, rate_hz, 20.0, 0, 1000, above, kNoNames, "ticks per second (stream at >= 10 Hz for a Crazyflie)") \
@@ -49,7 +58,12 @@ inline constexpr int32_t kDeployModes = 7;
   X(double, takeoff_speed, 0.3, 0, kInf, above, kNoNames, "m/s of the z ramp up") \
   X(double, land_speed, 0.3, 0, kInf, above, kNoNames, "m/s of the z ramp down") \
   X(double, pose_margin, 1.0, 0, kInf, closed, kNoNames, "poses farther outside the fence are rejected, metres") \
-  X(int32_t, horizon_steps, 1, 1, 1000, closed, kNoNames, "world steps of the prediction")
+  X(int32_t, horizon_steps, 1, 1, 1000, closed, kNoNames, "world steps of the prediction") \
+  X(double, max_pose_lead_s, 0.05, 0, kInf, closed, kNoNames, "poses stamped later than the latest tick's now + 1/rate_hz + this are rejected, seconds") \
+  X(double, max_pose_speed, 5.0, 0, kInf, above, kNoNames, "poses implying a faster move (3-D) from the drone's previous accepted pose are rejected, m/s") \
+  X(double, max_tracking_error, 0.3, 0, kInf, above, kNoNames, "a CHASE pursuer farther (3-D) from its setpoint for longer than tracking_timeout_s holds, then lands, metres") \
+  X(double, tracking_timeout_s, 1.0, 0, kInf, above, kNoNames, "tracking error allowed this long; also the slack after the takeoff ramp before a drone must be airborne, seconds") \
+  X(double, landed_z, 0.1, 0, kInf, above, kNoNames, "a pose at most this above fence_min[2] is on the ground, metres (below altitude)")
 // clang-format on
 
 struct DeployConfig {
@@ -85,6 +99,10 @@ struct DeployStatus {
   // Setpoints that came out non-finite (a policy whose actions are NaN/Inf) and were replaced
   // by HOLD at the last finite setpoint: one per pursuer and tick.
   int64_t setpoints_rejected = 0;
+  // Pursuers that did not follow their setpoints (tracking error above max_tracking_error for
+  // longer than tracking_timeout_s, or still on the ground after the takeoff ramp plus
+  // tracking_timeout_s): each went HOLD, then LAND. One per failure.
+  int64_t tracking_failures = 0;
 };
 
 // The free-flight prediction of the mapping above, in world units: `steps` world steps of
@@ -103,14 +121,24 @@ class Deployment {
   int32_t n_drones() const { return world_.n_agents(); }
 
   // Throws Error(invalid_argument) for a bad index, NaN/Inf, a pose outside the fence by more
-  // than pose_margin, or a time stamp older than the drone's previous pose; a rejected pose is
-  // counted and changes nothing else.
+  // than pose_margin, a time stamp older than the drone's previous pose or in the future (later
+  // than the latest tick's now + 1/rate_hz + max_pose_lead_s), or a move from the drone's
+  // previous accepted pose faster than max_pose_speed over the time between the two stamps
+  // (whatever that gap: a pose after a long gap may lie farther away, but never farther than the
+  // drone could have flown); a rejected pose is counted and changes nothing else.
   void set_pose(int32_t drone, const DronePose& pose);
   // xy: 2 * n_obstacles metres, finite. Until the first call the obstacles are invisible.
   void set_obstacles(const double* xy, size_t n);
 
-  void takeoff();                // Error(state) while the emergency stop is engaged
+  // Arms every WAITING pursuer and every LANDED one whose pose is fresh at the latest tick's
+  // now (a LANDED drone without a fresh pose is not armed: call again once it is back); each
+  // takes off at the first tick with a fresh pose. Error(state) while the emergency stop is
+  // engaged.
+  void takeoff();
   void land();
+  // Release: a pursuer whose fresh pose says it is down is LANDED; one that is airborne, or
+  // whose pose is stale, is LAND (ramping from its pose if fresh, else with the setpoint on the
+  // ground at its last x, y) until a fresh pose says it is down; one without a pose WAITING.
   void estop(bool engaged);
 
   // One setpoint per pursuer into out[0 .. n_pursuers). `now` must be finite and not earlier
@@ -134,9 +162,16 @@ class Deployment {
     bool takeoff_pending = false;  // takeoff() asked for it; consumed when TAKEOFF starts
     bool has_setpoint = false;
     double sx = 0.0, sy = 0.0, sz = 0.0;  // the last setpoint sent (pursuers)
+    // Tracking (pursuers): the time by which a drone that took off must be airborne (the ramp's
+    // time plus tracking_timeout_s), since when its tracking error has been above the bound
+    // (NaN: not above), and whether it failed (HOLD this tick, LAND from the next).
+    double airborne_by = 0.0;
+    double off_track_since = std::numeric_limits<double>::quiet_NaN();
+    bool tracking_failed = false;
   };
 
   void begin_land(Drone& d);
+  void release_estop(Drone& d);
   // Moves the setpoint towards (x, y, z) within the fence and max_step; returns false and
   // leaves it where it was (counted in setpoints_rejected) if the target is not finite.
   bool step_limited(Drone& d, double x, double y, double z, DeploySetpoint& out);
@@ -147,11 +182,19 @@ class Deployment {
   // setpoint moved by that mode, and the position the setpoint reports.
   void check_tick(double now, const DeploySetpoint* out, size_t n_out) const;
   void tick_pursuer(int32_t i, double now, DeploySetpoint& sp);
-  void start_takeoff_when_due(Drone& d, bool fresh);
+  void start_takeoff_when_due(Drone& d, bool fresh, double now);
   void follow_pose_age(Drone& d, double age);
+  // A fresh pose against the last setpoint: a CHASE pursuer off its setpoint for too long, or a
+  // TAKEOFF/CHASE pursuer still on the ground past airborne_by, fails: HOLD now, LAND next tick.
+  void check_tracking(Drone& d, double now);
+  bool pose_down(const Drone& d) const { return d.pose.z <= cfg_.fence_min[2] + cfg_.landed_z; }
+  bool fresh(const Drone& d, double now) const { return d.has_pose && now - d.pose.t <= cfg_.stale_hold_s; }
+  // Before the first tick there is no clock: poses are accepted, and the first tick drops any
+  // stamped beyond its now + max_pose_lead_s (counted in poses_rejected).
+  void drop_future_poses(double now);
   // Returns the mode the setpoint reports: the one it was moved in (TAKEOFF and LAND report
   // themselves on the tick that ends them).
-  DeployMode move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp);
+  DeployMode move_setpoint(int32_t i, Drone& d, DeploySetpoint& sp, double now);
   void report_position(const Drone& d, DeploySetpoint& sp) const;
 
   learn::Policy& policy_;
