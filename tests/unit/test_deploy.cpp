@@ -836,6 +836,7 @@ TEST_F(DeployTest, ADroneThatDoesNotLeaveTheGroundLands) {
   Policy policy = load();
   DeployConfig c = cfg();
   c.tracking_timeout_s = 1.0;
+  c.max_tracking_error = 1.0;  // more than the altitude: the ground rule alone must catch it
   Deployment d(policy, c);
   std::vector<DeploySetpoint> sp(3);
   d.takeoff();
