@@ -109,7 +109,8 @@ struct DeployOptions {
   std::vector<double> fence;           // xmin,ymin,zmin,xmax,ymax,zmax; empty: the arena, z 0 .. 1.5
   std::optional<double> max_step, stale_hold, stale_land, takeoff_speed, land_speed;
   std::optional<int32_t> horizon;
-  std::vector<double> obstacles;       // x,y per obstacle, metres
+  std::optional<double> max_pose_lead, max_pose_speed, max_tracking_error, tracking_timeout, landed_z;
+  std::vector<double> obstacles;       // x,y per obstacle, metres; required if the policy has obstacles
   std::string mode = "native";         // native | ros2
   std::string setpoint = "position";   // position | full_state (ros2 topic)
   std::string dds_config;              // Cyclone XML file; empty: CYCLONEDDS_URI / defaults

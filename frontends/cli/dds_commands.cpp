@@ -23,6 +23,10 @@ struct DdsCommandState {
   int32_t horizon = 0;
   CLI::Option *max_step_opt = nullptr, *stale_hold_opt = nullptr, *stale_land_opt = nullptr,
               *takeoff_opt = nullptr, *land_opt = nullptr, *horizon_opt = nullptr;
+  // The pose and tracking checks (issue 15).
+  double max_pose_lead = 0, max_pose_speed = 0, max_tracking_error = 0, tracking_timeout = 0, landed_z = 0;
+  CLI::Option *max_pose_lead_opt = nullptr, *max_pose_speed_opt = nullptr, *max_tracking_error_opt = nullptr,
+              *tracking_timeout_opt = nullptr, *landed_z_opt = nullptr;
 };
 
 const auto kPositive = CLI::PositiveNumber;
@@ -48,8 +52,12 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   dc->footer(
       "Each pursuer's setpoint comes from its own local observation and actor (dener.h's deployment controller), "
       "clamped to the geofence and to --max-step per tick; a drone whose pose is older than --stale-hold is held, "
-      "older than --stale-land landed; NaN/Inf or out-of-range poses are rejected and logged; an emergency-stop "
-      "message stops every chase setpoint. Takeoff and landing are streamed (z ramps). SIGINT/SIGTERM land "
+      "older than --stale-land landed; NaN/Inf, out-of-range, future-stamped (--max-pose-lead) and too fast "
+      "(--max-pose-speed) poses are rejected and logged; a pursuer that does not follow its setpoints "
+      "(--max-tracking-error, --tracking-timeout) or does not leave the ground is held, then landed; a drone counts "
+      "as landed only when its pose says so (--landed-z). An emergency-stop message stops every chase setpoint. "
+      "Takeoff and landing are streamed (z ramps). SIGUSR1 takes off again the landed pursuers whose poses are "
+      "fresh (after a stale-pose landing, a tracking failure or a released emergency stop). SIGINT/SIGTERM land "
       "every pursuer, then exit 130/143.");
   dc->add_option("--policy", d.policy, "The exported policy (policy.safetensors) or a run directory")
       ->type_name("FILE")
@@ -83,7 +91,30 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   s->horizon_opt =
       dc->add_option("--horizon", s->horizon, "World steps the setpoint looks ahead, 1 .. 1000 (default 1)")
           ->check(CLI::Range(1, 1000));
-  dc->add_option("--obstacles", d.obstacles, "Obstacle positions in metres: x1,y1,x2,y2,...")
+  s->max_pose_lead_opt =
+      dc->add_option("--max-pose-lead", s->max_pose_lead,
+                     "Reject poses stamped more than this after the controller's clock (the last tick + one "
+                     "period), seconds (default 0.05)")
+          ->check(CLI::NonNegativeNumber);
+  s->max_pose_speed_opt =
+      dc->add_option("--max-pose-speed", s->max_pose_speed,
+                     "Reject poses implying a faster move from the drone's previous pose, m/s (default 5)")
+          ->check(kPositive);
+  s->max_tracking_error_opt =
+      dc->add_option("--max-tracking-error", s->max_tracking_error,
+                     "A pursuer farther than this from its setpoint for longer than --tracking-timeout holds, "
+                     "then lands, metres (default 0.3)")
+          ->check(kPositive);
+  s->tracking_timeout_opt =
+      dc->add_option("--tracking-timeout", s->tracking_timeout,
+                     "That time; also the slack after the takeoff ramp by which a pursuer must be off the "
+                     "ground, seconds (default 1)")
+          ->check(kPositive);
+  s->landed_z_opt = dc->add_option("--landed-z", s->landed_z,
+                                   "A pose at most this above the fence's floor is on the ground, metres (default 0.1)")
+                        ->check(kPositive);
+  dc->add_option("--obstacles", d.obstacles,
+                 "Obstacle positions in metres: x1,y1,x2,y2,... (required if the policy's world has obstacles)")
       ->type_name("XY")
       ->delimiter(',');
   add_dds_options(dc, d.mode, d.dds_config, d.domain);
@@ -162,6 +193,11 @@ DeployOptions deploy_options(const DdsCommandState& s) {
   if (s.takeoff_opt->count()) o.takeoff_speed = s.takeoff_speed;
   if (s.land_opt->count()) o.land_speed = s.land_speed;
   if (s.horizon_opt->count()) o.horizon = s.horizon;
+  if (s.max_pose_lead_opt->count()) o.max_pose_lead = s.max_pose_lead;
+  if (s.max_pose_speed_opt->count()) o.max_pose_speed = s.max_pose_speed;
+  if (s.max_tracking_error_opt->count()) o.max_tracking_error = s.max_tracking_error;
+  if (s.tracking_timeout_opt->count()) o.tracking_timeout = s.tracking_timeout;
+  if (s.landed_z_opt->count()) o.landed_z = s.landed_z;
   return o;
 }
 

@@ -14,7 +14,13 @@
 //
 // Takeoff and landing are streamed (the controller ramps z), because Crazyswarm2's takeoff and
 // land are ROS services. SIGINT/SIGTERM or --duration: every pursuer lands (streamed), then the
-// program exits 0 (duration) or 130/143 (signal); a second signal ends it at once.
+// program exits 0 (duration) or 130/143 (signal); a second signal ends it at once. SIGUSR1 is
+// the operator's re-arm: dener_deploy_takeoff, which takes off the LANDED pursuers whose poses
+// are fresh (after a stale-pose landing, a tracking failure or a released emergency stop; a
+// drone never takes off again by itself).
+//
+// The log says when each drone's pose source is found (its first accepted pose), lost (no pose
+// for longer than stale_hold_s) and back, and which pursuer failed tracking and why.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -23,6 +29,9 @@
 #include <cstdio>
 #include <string>
 #include <vector>
+
+#include <csignal>
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "dds_support.hpp"
@@ -52,7 +61,32 @@ struct DroneRecord {
   int64_t sent[DENER_DEPLOY_MODE_COUNT] = {};
   bool have_pose = false;
   double x = 0, y = 0, z = 0;  // the latest accepted pose
+  double pose_t = 0;           // its time stamp (the controller's clock)
+  bool lost = false;           // no pose for longer than stale_hold_s (logged once)
   double prev_sp_z = NAN;      // for vz of full-state setpoints
+  double sp_x = NAN, sp_y = NAN, sp_z = NAN;  // the previous tick's setpoint (tracking reports)
+};
+
+// SIGUSR1: the operator asks the landed pursuers to take off again (polled once per tick).
+volatile std::sig_atomic_t g_rearm = 0;
+extern "C" void dener_cli_on_rearm(int) { g_rearm = 1; }
+
+class RearmSignal {
+ public:
+  RearmSignal() {
+    g_rearm = 0;
+    struct sigaction sa {};
+    sa.sa_handler = dener_cli_on_rearm;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGUSR1, &sa, &old_);
+  }
+  ~RearmSignal() { sigaction(SIGUSR1, &old_, nullptr); }
+  RearmSignal(const RearmSignal&) = delete;
+  RearmSignal& operator=(const RearmSignal&) = delete;
+
+ private:
+  struct sigaction old_ {};
 };
 
 struct DistanceSample {
@@ -81,6 +115,11 @@ dener::DeployConfig make_config(const DeployOptions& opt, const dener::Policy& p
   if (opt.takeoff_speed) cfg.takeoff_speed = *opt.takeoff_speed;
   if (opt.land_speed) cfg.land_speed = *opt.land_speed;
   if (opt.horizon) cfg.horizon_steps = *opt.horizon;
+  if (opt.max_pose_lead) cfg.max_pose_lead_s = *opt.max_pose_lead;
+  if (opt.max_pose_speed) cfg.max_pose_speed = *opt.max_pose_speed;
+  if (opt.max_tracking_error) cfg.max_tracking_error = *opt.max_tracking_error;
+  if (opt.tracking_timeout) cfg.tracking_timeout_s = *opt.tracking_timeout;
+  if (opt.landed_z) cfg.landed_z = *opt.landed_z;
   return config;
 }
 
@@ -97,6 +136,7 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   j["ticks"] = st.ticks;
   j["poses_accepted"] = st.poses_accepted;
   j["poses_rejected"] = st.poses_rejected;
+  j["tracking_failures"] = st.tracking_failures;
   j["estop"] = {{"engaged", st.estop != 0},
                 {"t", estop_t >= 0 ? nlohmann::ordered_json(estop_t) : nlohmann::ordered_json(nullptr)}};
   nlohmann::ordered_json ds = nlohmann::ordered_json::array();
@@ -138,6 +178,11 @@ std::vector<std::string> fleet_names(const DeployOptions& opt, const dener_world
   names.insert(names.end(), opt.evaders.begin(), opt.evaders.end());
   for (size_t i = 0; i < names.size(); ++i)
     if (index_of(names, names[i]) != static_cast<int32_t>(i)) throw UsageError("drone '" + names[i] + "' is named twice");
+  // A policy that learnt with obstacles must see them: without their positions it sees none
+  // (they sit far away), and its pursuers were seen parking in the fence's corners (issue 15).
+  if (wcfg.n_obstacles > 0 && opt.obstacles.empty())
+    throw UsageError("the policy's world has " + std::to_string(wcfg.n_obstacles) +
+                     " obstacles: give their positions with --obstacles x1,y1,... (metres)");
   if (!opt.obstacles.empty() && opt.obstacles.size() != 2 * static_cast<size_t>(wcfg.n_obstacles))
     throw UsageError("--obstacles gives " + std::to_string(opt.obstacles.size()) + " numbers; the policy's world has " +
                      std::to_string(wcfg.n_obstacles) + " obstacles (x,y each)");
@@ -170,9 +215,10 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
   log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s .., emergency stop on %s", opt.mode.c_str(),
            dds_domain(opt.domain), topic_name(node, DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
            topic_name(node, DENER_DDS_TOPIC_POSE, 0).c_str(), topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str());
-  if (wcfg.n_obstacles > 0 && opt.obstacles.empty())
-    log.line(true, "warning: the policy's world has %d obstacles and --obstacles gives none: the pursuers do not see any",
-             wcfg.n_obstacles);
+  log.line(false, "%d obstacles; poses: rejected if stamped > %.3g s ahead or faster than %.3g m/s; tracking: %.2f m "
+                  "for %.2g s; on the ground below %.2f m; SIGUSR1 (pid %ld) takes off the landed pursuers again",
+           wcfg.n_obstacles, cfg.max_pose_lead_s, cfg.max_pose_speed, cfg.max_tracking_error, cfg.tracking_timeout_s, cfg.landed_z,
+           static_cast<long>(getpid()));
 }
 
 // The ground station's loop: one tick() per period moves data between DDS and the controller
@@ -195,8 +241,12 @@ class GroundStation {
   // pursuer is down after the land command (or the landing timed out).
   bool tick(double now, double t) {
     take_estop(t);
-    for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, now, t);
+    rearm_when_asked(now);
+    for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, t);
+    const int64_t failures_before = deploy_.status().tracking_failures;
     deploy_.tick(now, sps_);
+    if (deploy_.status().tracking_failures != failures_before) report_tracking_failures(now);
+    for (size_t i = 0; i < drones_.size(); ++i) watch_pose_source(i, now);
     for (size_t i = 0; i < n_pursuers_; ++i) send_setpoint(i, t);
     if (t >= next_report_) {
       next_report_ += 1.0;
@@ -232,12 +282,67 @@ class GroundStation {
     } else if (released && !engaged && estop_) {
       deploy_.estop(false);
       estop_ = false;
-      log_.line(true, "emergency stop released: the drones stay landed (start dener deploy again to fly)");
+      log_.line(true, "emergency stop released: drones on the ground by their poses stay LANDED, the others LAND "
+                      "until their poses say they are down (SIGUSR1 takes off again)");
     }
   }
 
+  // SIGUSR1: dener_deploy_takeoff, which arms the LANDED pursuers whose poses are fresh (and
+  // the WAITING ones); logged with the pursuers it concerns.
+  void rearm_when_asked(double now) {
+    if (!g_rearm) return;
+    g_rearm = 0;
+    if (estop_ || landing_) {
+      log_.line(true, "SIGUSR1: takeoff refused, %s", estop_ ? "the emergency stop is engaged" : "landing to exit");
+      return;
+    }
+    std::string armed, not_armed;
+    for (size_t i = 0; i < n_pursuers_; ++i) {
+      const DroneRecord& d = drones_[i];
+      if (sps_[i].mode != DENER_DEPLOY_LANDED && sps_[i].mode != DENER_DEPLOY_WAITING) continue;
+      const bool fresh = d.have_pose && now - d.pose_t <= cfg_.stale_hold_s;
+      std::string& list = fresh || sps_[i].mode == DENER_DEPLOY_WAITING ? armed : not_armed;
+      list += (list.empty() ? "" : ", ") + d.name;
+    }
+    deploy_.takeoff();
+    log_.line(true, "SIGUSR1: takeoff for %s%s%s", armed.empty() ? "no pursuer" : armed.c_str(),
+              not_armed.empty() ? "" : "; not for ", not_armed.empty() ? "" : (not_armed + " (no fresh pose)").c_str());
+  }
+
+  // Which pursuers failed tracking on this tick, and why: those that went HOLD from TAKEOFF or
+  // CHASE with a fresh pose (the controller counted them in tracking_failures).
+  void report_tracking_failures(double now) {
+    for (size_t i = 0; i < n_pursuers_; ++i) {
+      const DroneRecord& d = drones_[i];
+      const int32_t was = d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode;
+      const bool fresh = d.have_pose && now - d.pose_t <= cfg_.stale_hold_s;
+      if (sps_[i].mode != DENER_DEPLOY_HOLD || (was != DENER_DEPLOY_CHASE && was != DENER_DEPLOY_TAKEOFF) || !fresh)
+        continue;
+      if (d.z <= cfg_.fence_min[2] + cfg_.landed_z) {
+        log_.line(true, "%s: tracking failure: still on the ground (pose z %.2f m) after the takeoff ramp and %.2g s; "
+                        "holding, then landing", d.name.c_str(), d.z, cfg_.tracking_timeout_s);
+      } else {
+        const double err = std::sqrt((d.x - d.sp_x) * (d.x - d.sp_x) + (d.y - d.sp_y) * (d.y - d.sp_y) +
+                                     (d.z - d.sp_z) * (d.z - d.sp_z));
+        log_.line(true, "%s: tracking failure: pose (%.2f, %.2f, %.2f) %.2f m from its setpoint (%.2f, %.2f, %.2f), "
+                        "over %.2f m for more than %.2g s; holding, then landing",
+                  d.name.c_str(), d.x, d.y, d.z, err, d.sp_x, d.sp_y, d.sp_z, cfg_.max_tracking_error,
+                  cfg_.tracking_timeout_s);
+      }
+    }
+  }
+
+  // A drone's pose source: found (its first accepted pose), lost (none for longer than
+  // stale_hold_s), back (a pose again after it was lost).
+  void watch_pose_source(size_t i, double now) {
+    DroneRecord& d = drones_[i];
+    if (!d.have_pose || d.lost || now - d.pose_t <= cfg_.stale_hold_s) return;
+    d.lost = true;
+    log_.line(true, "%s: pose source lost (no pose for %.2f s)", d.name.c_str(), now - d.pose_t);
+  }
+
   // Drone i's newest pose, if a new one came, into the controller.
-  void take_pose(size_t i, double now, double t) {
+  void take_pose(size_t i, double t) {
     dener_dds_pose p{};
     int32_t fresh = 0;
     check_dds(dener_dds_pose_take(node_, static_cast<int32_t>(i), &p, &fresh), "dener_dds_pose_take");
@@ -246,8 +351,9 @@ class GroundStation {
     dener_deploy_pose dp{};
     // The measurement time on this process's clock: the receive time minus the age the stamp
     // gives (never in the future: a sender's clock ahead of ours counts as age 0).
-    dp.t = opt_.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? std::max(p.age, 0.0) : 0.0);
-    dp.t = std::min(dp.t, now);
+    // A stamp ahead of our clock (negative age) stays ahead: the controller rejects one beyond
+    // max_pose_lead_s (a spoofed +30 s stamp used to count as age 0, issue 15).
+    dp.t = opt_.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? p.age : 0.0);
     dp.x = p.x;
     dp.y = p.y;
     dp.z = p.z;
@@ -259,7 +365,15 @@ class GroundStation {
       return;
     }
     ++d.poses_accepted;
+    if (!d.have_pose) {
+      log_.line(true, "pose source for %s found at (%.2f, %.2f, %.2f)", d.name.c_str(), p.x, p.y, p.z);
+    } else if (d.lost) {
+      log_.line(true, "%s: pose source back after %.2f s at (%.2f, %.2f, %.2f)", d.name.c_str(), dp.t - d.pose_t, p.x,
+                p.y, p.z);
+    }
     d.have_pose = true;
+    d.lost = false;
+    d.pose_t = dp.t;
     d.x = p.x;
     d.y = p.y;
     d.z = p.z;
@@ -284,6 +398,9 @@ class GroundStation {
     const dener_deploy_setpoint& s = sps_[i];
     DroneRecord& d = drones_[i];
     record_mode(d, s, t);
+    d.sp_x = s.x;
+    d.sp_y = s.y;
+    d.sp_z = s.z;
     const bool fly = s.mode == DENER_DEPLOY_TAKEOFF || s.mode == DENER_DEPLOY_CHASE || s.mode == DENER_DEPLOY_HOLD ||
                      s.mode == DENER_DEPLOY_LAND;
     const bool stop = s.mode == DENER_DEPLOY_LANDED || s.mode == DENER_DEPLOY_ESTOP;
@@ -429,6 +546,7 @@ int run_deploy(const DeployOptions& opt) {
   GroundStation station(opt, cfg.c(), names, deploy, node.get(), log);
   deploy.takeoff();
   const SignalGuard signals;
+  const RearmSignal rearm;
   RateClock clock(cfg->rate_hz);
   for (;;) {
     const double now = dener_dds_clock_monotonic();

@@ -90,6 +90,9 @@ dds_cli_test(deploy_bad_name 2 "drone names: .*drone_names\\[4\\] = \"cf-5\" may
   deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf-5 --evader cf6 --dds-config ${DENER_DDS_LOOPBACK_XML})
 dds_cli_test(deploy_bad_fence 2 "the controller rejects the options: .*fence"
   deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --fence 1,-1,0,-1,1,1.5)
+# A policy whose world has obstacles (0.1.0's compat policy: 2) needs --obstacles (issue 15).
+dds_cli_test(deploy_needs_obstacles 2 "the policy's world has 2 obstacles: give their positions with --obstacles"
+  deploy --policy ${PROJECT_SOURCE_DIR}/tests/data/compat/v0.1.0/policy.safetensors --pursuers cf1,cf2,cf3 --evader cf4)
 dds_cli_test(deploy_no_config 2 "--dds-config: '.*no_such\\.xml' is not a file"
   deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --dds-config ${CMAKE_CURRENT_BINARY_DIR}/no_such.xml)
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)

@@ -182,6 +182,8 @@ class Loop:
 
     def check_landed(self, dep, sim, end):
         expect(dep["end"] == end, f"deploy ended by {dep['end']}, expected {end}")
+        # simproxy's drones follow their setpoints: no tracking failure; LANDED comes from their poses.
+        expect(dep["tracking_failures"] == 0, f"{dep['tracking_failures']} tracking failures")
         for dr in dep["drones"]:
             if dr["role"] == "pursuer":
                 expect(dr["final_mode"] == "LANDED", f"{dr['name']} ended {dr['final_mode']}, expected LANDED")
@@ -252,6 +254,12 @@ class Loop:
         expect("not finite" in dd[nan]["first_rejection"], f"{nan}: rejection '{dd[nan]['first_rejection']}'")
         log = open(self.path("deploy.log")).read()
         expect(f"{nan}: pose rejected" in log, "deploy.log does not log the rejected poses")
+        # Pose sources: every drone's found, the stale one's (and the NaN one's) lost.
+        for n in self.names:
+            expect(f"pose source for {n} found" in log, f"deploy.log does not log {n}'s pose source found")
+        for n in (stale, nan):
+            expect(f"{n}: pose source lost" in log, f"deploy.log does not log {n}'s pose source lost")
+        expect(d["tracking_failures"] == 0, f"{d['tracking_failures']} tracking failures with drones that follow")
         for n in self.pursuers:
             if n != nan:
                 expect(dd[n]["poses_rejected"] == 0, f"{n}: {dd[n]['poses_rejected']} poses rejected")
