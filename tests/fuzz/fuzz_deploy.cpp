@@ -128,7 +128,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         s.struct_size = sizeof s;
         must(dener_deploy_status_get(d, &s), "dener_deploy_status_get");
         if (s.ticks < prev.ticks || s.poses_accepted < prev.poses_accepted || s.poses_rejected < prev.poses_rejected ||
-            s.setpoints_rejected < prev.setpoints_rejected)
+            s.setpoints_rejected < prev.setpoints_rejected || s.tracking_failures < prev.tracking_failures)
           finding("a dener_deploy_status counter went down");
         int32_t total = 0;
         for (int32_t m : s.n_mode) total += m;
