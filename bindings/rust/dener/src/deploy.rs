@@ -84,7 +84,8 @@ impl DeployConfig {
     setters! {
         rate_hz: f64, altitude: f64, world_scale: f64, fence_min: [f64; 3], fence_max: [f64; 3],
         max_step: f64, stale_hold_s: f64, stale_land_s: f64, takeoff_speed: f64, land_speed: f64,
-        pose_margin: f64, horizon_steps: i32,
+        pose_margin: f64, horizon_steps: i32, max_pose_lead_s: f64, max_pose_speed: f64,
+        max_tracking_error: f64, tracking_timeout_s: f64, landed_z: f64,
     }
 }
 
