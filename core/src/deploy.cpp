@@ -123,12 +123,13 @@ void Deployment::set_pose(int32_t drone, const DronePose& p) {
   Drone& d = drones_[static_cast<size_t>(drone)];
   if (d.has_pose && p.t < d.pose.t)
     reject("time stamp t = " + num(p.t) + " is older than the previous pose's " + num(d.pose.t));
-  // The controller's clock is the latest tick's now; poses set between two ticks may be stamped
-  // up to one period later (the caller reads its clock for the next tick, then sets the poses).
-  // Before the first tick there is no clock: the first tick drops what lies beyond it.
-  if (have_tick_ && p.t > last_now_ + 1.0 / cfg_.rate_hz + cfg_.max_pose_lead_s)
+  // The controller's clock is the latest tick's now, and a caller sets the poses before the tick
+  // whose now it has read, maybe after a stall: here, a pose stamped later than stale_hold_s +
+  // max_pose_lead_s past the latest tick is refused (after a stall that long the drones hold
+  // anyway); the next tick drops any pose stamped later than its own now + max_pose_lead_s.
+  if (have_tick_ && p.t > last_now_ + cfg_.stale_hold_s + cfg_.max_pose_lead_s)
     reject("time stamp t = " + num(p.t) + " is in the future: later than the latest tick's now " + num(last_now_) +
-           " + one period " + num(1.0 / cfg_.rate_hz) + " s + max_pose_lead_s " + num(cfg_.max_pose_lead_s));
+           " + stale_hold_s " + num(cfg_.stale_hold_s) + " + max_pose_lead_s " + num(cfg_.max_pose_lead_s));
   if (d.has_pose) {
     // No drone moves faster than max_pose_speed: over any gap, however long, the pose can lie at
     // most max_pose_speed * gap from the previous accepted one. So a spoofed pose cannot teleport
@@ -290,16 +291,21 @@ void Deployment::check_tick(double now, const DeploySetpoint* out, size_t n_out)
 void Deployment::drop_future_poses(double now) {
   for (Drone& d : drones_) {
     if (d.has_pose && d.pose.t > now + cfg_.max_pose_lead_s) {
-      d.has_pose = false;
-      d.vel = Vec2{};
+      // Back to the pose the previous tick used (none before the first tick).
+      d.has_pose = d.tick_has_pose;
+      d.pose = d.tick_pose;
+      d.vel = d.tick_vel;
       ++status_.poses_rejected;
     }
+    d.tick_has_pose = d.has_pose;
+    d.tick_pose = d.pose;
+    d.tick_vel = d.vel;
   }
 }
 
 void Deployment::tick(double now, DeploySetpoint* out, size_t n_out) {
   check_tick(now, out, n_out);
-  if (!have_tick_) drop_future_poses(now);
+  drop_future_poses(now);
   have_tick_ = true;
   last_now_ = now;
   ++status_.ticks;

@@ -93,8 +93,7 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
           ->check(CLI::Range(1, 1000));
   s->max_pose_lead_opt =
       dc->add_option("--max-pose-lead", s->max_pose_lead,
-                     "Reject poses stamped more than this after the controller's clock (the last tick + one "
-                     "period), seconds (default 0.05)")
+                     "Drop poses stamped more than this after the tick's clock, seconds (default 0.05)")
           ->check(CLI::NonNegativeNumber);
   s->max_pose_speed_opt =
       dc->add_option("--max-pose-speed", s->max_pose_speed,

@@ -243,9 +243,13 @@ class GroundStation {
     take_estop(t);
     rearm_when_asked(now);
     for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, t);
-    const int64_t failures_before = deploy_.status().tracking_failures;
+    const dener_deploy_status before = deploy_.status();
     deploy_.tick(now, sps_);
-    if (deploy_.status().tracking_failures != failures_before) report_tracking_failures(now);
+    const dener_deploy_status after = deploy_.status();
+    if (after.poses_rejected != before.poses_rejected)  // the tick dropped poses from the future
+      log_.line(true, "%" PRId64 " pose(s) stamped more than %.3g s after this tick's clock dropped",
+                after.poses_rejected - before.poses_rejected, cfg_.max_pose_lead_s);
+    if (after.tracking_failures != before.tracking_failures) report_tracking_failures(now);
     for (size_t i = 0; i < drones_.size(); ++i) watch_pose_source(i, now);
     for (size_t i = 0; i < n_pursuers_; ++i) send_setpoint(i, t);
     if (t >= next_report_) {

@@ -727,15 +727,29 @@ TEST_F(DeployTest, APoseStampedInTheFutureIsRejected) {
   d.tick(t, sp.data(), 3);
   ASSERT_EQ(sp[0].mode, DeployMode::chase);
   const DeploySetpoint before = sp[0];
-  // The spoof of the issue: +30 s, far away. And just past the tolerance.
+  // The spoof of the issue: +30 s, far away: refused at once (beyond stale_hold_s + the lead).
   expect_rejected(d, 0, DronePose{t + 30.0, 2.0, 2.0, 0.5, 0.0}, "future");
-  expect_rejected(d, 0, DronePose{t + 0.05 + 0.05 + 1e-6, kSpread[0].x, kSpread[0].y, 0.5, 0.0}, "max_pose_lead_s");
-  // Within one period plus the lead: accepted (a pose set before the next tick carries its time).
-  d.set_pose(0, DronePose{t + 0.05 + 0.049, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
-  // The rejected poses steered nothing.
+  expect_rejected(d, 0, DronePose{t + 0.3 + 0.05 + 1e-6, kSpread[0].x, kSpread[0].y, 0.5, 0.0}, "max_pose_lead_s");
+  // Just past the next tick's now + the lead: taken, then dropped by that tick, which uses the
+  // pose of the previous tick instead (counted; it moved nothing).
+  const auto rejected = d.status().poses_rejected;
+  d.set_pose(0, DronePose{t + 0.05 + 0.05 + 1e-6, kSpread[0].x + 0.1, kSpread[0].y, 0.5, 0.0});
   d.tick(t + 0.05, sp.data(), 3);
+  EXPECT_EQ(d.status().poses_rejected, rejected + 1);
   EXPECT_EQ(sp[0].mode, DeployMode::chase);
-  EXPECT_LT(std::hypot(sp[0].x - before.x, sp[0].y - before.y), 0.2);
+  EXPECT_LT(std::hypot(sp[0].x - before.x, sp[0].y - before.y), 0.05);
+  // The true source goes on (nothing "newer" is left to be older than).
+  d.set_pose(0, DronePose{t + 0.1, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
+  // Within the lead of the next tick: kept.
+  d.set_pose(0, DronePose{t + 0.1 + 0.049, kSpread[0].x, kSpread[0].y, 0.5, 0.0});
+  d.tick(t + 0.1, sp.data(), 3);
+  EXPECT_EQ(d.status().poses_rejected, rejected + 1);
+  // A caller whose loop stalled 0.3 s sets poses stamped 0.3 s after the latest tick: taken, and
+  // used by the tick that follows (the clean DDS loop rejected such poses under load once).
+  feed(d, t + 0.4, kSpread);
+  d.tick(t + 0.4, sp.data(), 3);
+  EXPECT_EQ(d.status().poses_rejected, rejected + 1);
+  EXPECT_EQ(sp[0].mode, DeployMode::chase);
 }
 
 TEST_F(DeployTest, APoseFromTheFutureSetBeforeTheFirstTickIsDroppedThere) {

@@ -1105,15 +1105,17 @@ DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** tra
  *    stale_land_s: LAND. A drone that landed this way does not take off again by itself when its
  *    poses return: only a dener_deploy_takeoff call made while its pose is fresh re-arms it;
  *  - NaN/Inf poses, poses more than pose_margin outside the fence, time stamps older than the
- *    drone's previous pose or in the future (later than the latest tick's now + 1/rate_hz +
- *    max_pose_lead_s: poses set between two ticks may carry the next tick's time), and poses
- *    farther from the drone's previous accepted pose than max_pose_speed times the time between
- *    their stamps (whatever the gap: after a long one the drone may have flown farther, never
- *    faster; so a spoofed pose cannot teleport a drone, and a true source rejected for a while
- *    is accepted again once the gap covers the distance) are rejected with a message and
- *    counted; nothing else changes. Before the first tick there is no clock: poses are
- *    accepted, and the first tick drops (counts as rejected) any stamped later than its now +
- *    max_pose_lead_s;
+ *    drone's previous pose or far in the future (later than the latest tick's now +
+ *    stale_hold_s + max_pose_lead_s), and poses farther from the drone's previous accepted pose
+ *    than max_pose_speed times the time between their stamps (whatever the gap: after a long
+ *    one the drone may have flown farther, never faster; so a spoofed pose cannot teleport a
+ *    drone, and a true source rejected for a while is accepted again once the gap covers the
+ *    distance) are rejected with a message and counted; nothing else changes;
+ *  - the controller's clock is the ticks' now, and a caller sets the poses before the tick
+ *    whose now it has read, perhaps after its loop stalled: so each tick drops a pose stamped
+ *    later than its own now + max_pose_lead_s (the drone keeps the pose the previous tick used,
+ *    or none before the first tick, when pose_set has no clock to compare with), counted in
+ *    poses_rejected; such a pose never counts as fresh;
  *  - tracking: the poses say what the drones do, the setpoints only what they were told. A
  *    CHASE pursuer whose fresh pose stays farther than max_tracking_error from its last setpoint
  *    for longer than tracking_timeout_s, or a TAKEOFF/CHASE pursuer whose fresh pose is still on
@@ -1175,8 +1177,9 @@ typedef struct dener_deploy_config {
   int32_t horizon_steps; /* world steps of the prediction, 1 .. 1000; default 1 */
   /* Appended in 0.2 (issue 15): a caller compiled against the older header passes the smaller
    * struct_size and these keep their defaults. */
-  double max_pose_lead_s;    /* a pose stamped later than the latest tick's now + 1/rate_hz +
-                              * this is rejected (>= 0, seconds); default 0.05 */
+  double max_pose_lead_s;    /* a tick drops a pose stamped later than its now + this (>= 0,
+                              * seconds); dener_deploy_pose_set refuses one later than the latest
+                              * tick's now + stale_hold_s + this; default 0.05 */
   double max_pose_speed;     /* a pose farther (3-D) from the drone's previous accepted pose than
                               * this * (the time between their stamps) is rejected (> 0, m/s);
                               * default 5 (a Crazyflie flies at most ~3 m/s) */
@@ -1252,7 +1255,8 @@ DENER_API dener_status dener_deploy_counts_get(const dener_deploy* deploy, int32
 
 /* The latest pose of drone `drone` (0 .. n_pursuers + n_evaders - 1). A bad index, NaN/Inf,
  * a position more than pose_margin outside the fence, a time stamp older than the drone's
- * previous pose or later than the latest tick's now + 1/rate_hz + max_pose_lead_s, or a move
+ * previous pose or later than the latest tick's now + stale_hold_s + max_pose_lead_s (and the
+ * next tick drops one later than its now + max_pose_lead_s, see above), or a move
  * from the previous accepted pose faster than max_pose_speed (distance > max_pose_speed * the
  * time between the stamps, so an equal stamp must repeat the position) ->
  * DENER_ERR_INVALID_ARGUMENT with a message, counted in poses_rejected, nothing else changed.

@@ -59,7 +59,7 @@ inline constexpr int32_t kDeployModes = 7;
   X(double, land_speed, 0.3, 0, kInf, above, kNoNames, "m/s of the z ramp down") \
   X(double, pose_margin, 1.0, 0, kInf, closed, kNoNames, "poses farther outside the fence are rejected, metres") \
   X(int32_t, horizon_steps, 1, 1, 1000, closed, kNoNames, "world steps of the prediction") \
-  X(double, max_pose_lead_s, 0.05, 0, kInf, closed, kNoNames, "poses stamped later than the latest tick's now + 1/rate_hz + this are rejected, seconds") \
+  X(double, max_pose_lead_s, 0.05, 0, kInf, closed, kNoNames, "a tick drops poses stamped later than its now + this, seconds (pose_set refuses those past the latest tick's now + stale_hold_s + this)") \
   X(double, max_pose_speed, 5.0, 0, kInf, above, kNoNames, "poses implying a faster move (3-D) from the drone's previous accepted pose are rejected, m/s") \
   X(double, max_tracking_error, 0.3, 0, kInf, above, kNoNames, "a CHASE pursuer farther (3-D) from its setpoint for longer than tracking_timeout_s holds, then lands, metres") \
   X(double, tracking_timeout_s, 1.0, 0, kInf, above, kNoNames, "tracking error allowed this long; also the slack after the takeoff ramp before a drone must be airborne, seconds") \
@@ -122,7 +122,8 @@ class Deployment {
 
   // Throws Error(invalid_argument) for a bad index, NaN/Inf, a pose outside the fence by more
   // than pose_margin, a time stamp older than the drone's previous pose or in the future (later
-  // than the latest tick's now + 1/rate_hz + max_pose_lead_s), or a move from the drone's
+  // than the latest tick's now + stale_hold_s + max_pose_lead_s; the next tick drops one later
+  // than its own now + max_pose_lead_s, counted too), or a move from the drone's
   // previous accepted pose faster than max_pose_speed over the time between the two stamps
   // (whatever that gap: a pose after a long gap may lie farther away, but never farther than the
   // drone could have flown); a rejected pose is counted and changes nothing else.
@@ -168,6 +169,10 @@ class Deployment {
     double airborne_by = 0.0;
     double off_track_since = std::numeric_limits<double>::quiet_NaN();
     bool tracking_failed = false;
+    // The pose the latest tick used, for drop_future_poses.
+    bool tick_has_pose = false;
+    DronePose tick_pose;
+    Vec2 tick_vel{};
   };
 
   void begin_land(Drone& d);
@@ -189,8 +194,9 @@ class Deployment {
   void check_tracking(Drone& d, double now);
   bool pose_down(const Drone& d) const { return d.pose.z <= cfg_.fence_min[2] + cfg_.landed_z; }
   bool fresh(const Drone& d, double now) const { return d.has_pose && now - d.pose.t <= cfg_.stale_hold_s; }
-  // Before the first tick there is no clock: poses are accepted, and the first tick drops any
-  // stamped beyond its now + max_pose_lead_s (counted in poses_rejected).
+  // Every tick drops (counts in poses_rejected) a pose stamped later than its now +
+  // max_pose_lead_s, going back to the pose the previous tick used (none before the first
+  // tick: set_pose has no clock then), and keeps the poses it uses for the next one.
   void drop_future_poses(double now);
   // Returns the mode the setpoint reports: the one it was moved in (TAKEOFF and LAND report
   // themselves on the tick that ends them).
