@@ -20,7 +20,7 @@ namespace dener::capi {
 inline constexpr size_t kWorldConfigV1Size = sizeof(dener_world_config);
 inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
 inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
-// dener_deploy_config ended at horizon_steps until issue 15 (max_pose_lead_s .. landed_z).
+// dener_deploy_config ended at horizon_steps in 0.2 (0.3 appended max_pose_lead_s .. landed_z).
 inline constexpr size_t kDeployConfigV1Size = offsetof(dener_deploy_config, max_pose_lead_s);
 // Appended in 0.2: their first published sizes are today's, but dener_run_info's, which
 // ended at checkpoint_seconds before the time_*_seconds fields were appended.

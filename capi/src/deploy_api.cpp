@@ -19,7 +19,7 @@ struct dener_deploy {
 namespace {
 
 // dener_deploy_status grew twice: 0.1 ended before setpoints_rejected, the abi/ baseline (and
-// every caller built before issue 15) before tracking_failures; both stay accepted.
+// every caller built against 0.2) before tracking_failures; both stay accepted.
 constexpr size_t kDeployStatusV1Size = offsetof(dener_deploy_status, setpoints_rejected);
 constexpr size_t kDeployStatusV2Size = offsetof(dener_deploy_status, tracking_failures);
 

@@ -307,7 +307,13 @@ class SimProxy {
   // unnoticed by the test).
   void publish_estop_when_due(double t) {
     if (!(opt_.estop_after >= 0 && t >= opt_.estop_after && estop_sent_ < 3)) return;
-    check_dds(dener_dds_estop_publish(node_, 1, "dener simproxy --estop-after"), "dener_dds_estop_publish");
+    const dener_status st = dener_dds_estop_publish(node_, 1, "dener simproxy --estop-after");
+    if (st == DENER_ERR_STATE) {  // --security: this enclave's permissions do not grant the stop
+      if (estop_sent_ == 0) log_.line(true, "--estop-after: not sent: %s", dener_dds_last_error());
+      estop_sent_ = 3;
+      return;
+    }
+    check_dds(st, "dener_dds_estop_publish");
     if (estop_sent_++ == 0) {
       estop_t_ = t;
       log_.line(true, "EMERGENCY STOP published on %s", topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());

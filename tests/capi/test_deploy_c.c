@@ -292,10 +292,10 @@ static void test_create(dener_policy* p) {
   dener_deploy_destroy(NULL);
 }
 
-/* A caller compiled against the header before issue 15 passes the struct up to horizon_steps:
+/* A caller compiled against 0.2's header passes the struct up to horizon_steps:
  * accepted by every call that takes the config, the bytes past it neither read nor written, and
  * the appended fields (max_pose_lead_s .. landed_z) take their defaults. */
-static void test_config_before_issue15(dener_policy* p) {
+static void test_config_of_0_2(dener_policy* p) {
   const size_t old_size = offsetof(dener_deploy_config, max_pose_lead_s);
   dener_deploy_config c, ref;
   dener_deploy* d = NULL;
@@ -432,7 +432,7 @@ static void test_rejections(dener_policy* p) {
   memset(&sb, 0xAB, sizeof sb);
   CHECK(memcmp(&sa.setpoints_rejected, &sb.setpoints_rejected, sizeof sa.setpoints_rejected) == 0);
   CHECK(sa.ticks == status_of(a).ticks);
-  /* The struct before issue 15, without tracking_failures: accepted, that field not written. */
+  /* 0.2's struct, without tracking_failures: accepted, that field not written. */
   memset(&sa, 0xAB, sizeof sa);
   sa.struct_size = (uint32_t)offsetof(dener_deploy_status, tracking_failures);
   CHECK_OK(dener_deploy_status_get(a, &sa));
@@ -611,7 +611,7 @@ int main(void) {
     test_config_default();
     test_policy_config(p);
     test_create(p);
-    test_config_before_issue15(p);
+    test_config_of_0_2(p);
     test_rejections(p);
     test_flight(p);
     test_no_allocation(p);

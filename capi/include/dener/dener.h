@@ -1175,8 +1175,8 @@ typedef struct dener_deploy_config {
   double land_speed;    /* m/s of the z ramp down (> 0); default 0.3 */
   double pose_margin;   /* poses farther than this outside the fence are rejected (>= 0); default 1.0 */
   int32_t horizon_steps; /* world steps of the prediction, 1 .. 1000; default 1 */
-  /* Appended in 0.2 (issue 15): a caller compiled against the older header passes the smaller
-   * struct_size and these keep their defaults. */
+  /* Appended in 0.3: a caller compiled against 0.2's header passes the smaller struct_size and
+   * these keep their defaults. */
   double max_pose_lead_s;    /* a tick drops a pose stamped later than its now + this (>= 0,
                               * seconds); dener_deploy_pose_set refuses one later than the latest
                               * tick's now + stale_hold_s + this; default 0.05 */
@@ -1222,8 +1222,8 @@ typedef struct dener_deploy_status {
   int64_t setpoints_rejected; /* CHASE setpoints that were not finite (a policy whose action is
                                * NaN/Inf): that tick the pursuer reports HOLD at its last
                                * finite setpoint instead; one per pursuer and tick */
-  /* Appended in 0.2 (issue 15): a caller compiled against the header before it passes the
-   * smaller struct_size and does not get it. */
+  /* Appended in 0.3 (a caller compiled against 0.2's header passes the smaller struct_size and
+   * does not get it). */
   int64_t tracking_failures; /* pursuers that did not follow their setpoints (see Tracking
                               * above): each went HOLD, then LAND; one per failure */
 } dener_deploy_status;

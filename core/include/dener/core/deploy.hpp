@@ -44,7 +44,7 @@ inline constexpr int32_t kDeployModes = 7;
 // half size of 1: default_deploy_config(L) fits them to the policy's arena. The rules between
 // fields (fence_max > fence_min, altitude inside the fence, stale_land_s >= stale_hold_s,
 // fence_min[2] + landed_z < altitude) are checked by validate(). The rows from max_pose_lead_s
-// on were appended in 0.2 for issue 15 (a caller's older struct gives them their defaults).
+// on were appended in 0.3 (a caller's older struct gives them their defaults).
 // clang-format off
 #define DENER_DEPLOY_FIELDS(X) \
   X(double, rate_hz, 20.0, 0, 1000, above, kNoNames, "ticks per second (stream at >= 10 Hz for a Crazyflie)") \
