@@ -67,28 +67,6 @@ struct DroneRecord {
   double sp_x = NAN, sp_y = NAN, sp_z = NAN;  // the previous tick's setpoint (tracking reports)
 };
 
-// SIGUSR1: the operator asks the landed pursuers to take off again (polled once per tick).
-volatile std::sig_atomic_t g_rearm = 0;
-extern "C" void dener_cli_on_rearm(int) { g_rearm = 1; }
-
-class RearmSignal {
- public:
-  RearmSignal() {
-    g_rearm = 0;
-    struct sigaction sa {};
-    sa.sa_handler = dener_cli_on_rearm;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;
-    sigaction(SIGUSR1, &sa, &old_);
-  }
-  ~RearmSignal() { sigaction(SIGUSR1, &old_, nullptr); }
-  RearmSignal(const RearmSignal&) = delete;
-  RearmSignal& operator=(const RearmSignal&) = delete;
-
- private:
-  struct sigaction old_ {};
-};
-
 struct DistanceSample {
   double t, min, mean;
 };

@@ -12,6 +12,15 @@
 
 namespace dener_cli {
 
+// Installs handler for sig with flags, keeping the previous action in *old.
+inline void install_handler(int sig, void (*handler)(int), int flags, struct sigaction* old) {
+  struct sigaction sa {};
+  sa.sa_handler = handler;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = flags;
+  sigaction(sig, &sa, old);
+}
+
 // The signal received while a SignalGuard lived, or 0.
 inline volatile std::sig_atomic_t g_signal = 0;
 
@@ -23,12 +32,8 @@ class SignalGuard {
  public:
   SignalGuard() {
     g_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = dener_cli_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
+    install_handler(SIGINT, dener_cli_on_signal, SA_RESETHAND, &old_int_);
+    install_handler(SIGTERM, dener_cli_on_signal, SA_RESETHAND, &old_term_);
   }
   ~SignalGuard() {
     sigaction(SIGINT, &old_int_, nullptr);
@@ -40,6 +45,26 @@ class SignalGuard {
  private:
   struct sigaction old_int_ {};
   struct sigaction old_term_ {};
+};
+
+// SIGUSR1 for dener deploy: while a RearmSignal lives, the operator's `kill -USR1` sets
+// g_rearm, which deploy polls once per tick (takeoff for the landed pursuers with fresh poses).
+inline volatile std::sig_atomic_t g_rearm = 0;
+
+extern "C" inline void dener_cli_on_rearm(int) { g_rearm = 1; }
+
+class RearmSignal {
+ public:
+  RearmSignal() {
+    g_rearm = 0;
+    install_handler(SIGUSR1, dener_cli_on_rearm, SA_RESTART, &old_);
+  }
+  ~RearmSignal() { sigaction(SIGUSR1, &old_, nullptr); }
+  RearmSignal(const RearmSignal&) = delete;
+  RearmSignal& operator=(const RearmSignal&) = delete;
+
+ private:
+  struct sigaction old_ {};
 };
 
 inline const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal"; }
