@@ -157,6 +157,7 @@ struct SimproxyOptions {
   std::vector<double> obstacles;
   std::string stale_drone, nan_drone;
   double stale_after = -1, nan_after = -1, estop_after = -1;
+  double stale_for = -1;               // s the stale drone's poses stay away; -1: for good
   double estop_grace = 0.25;           // s: setpoints in flight when the stop went out
   bool verbose = false;                // distances on stderr too
   std::string log_path, summary_path;

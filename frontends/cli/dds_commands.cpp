@@ -177,6 +177,9 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
       ->delimiter(',');
   sc->add_option("--stale-drone", p.stale_drone, "Fault: stop publishing this drone's pose ...")->type_name("NAME");
   sc->add_option("--stale-after", p.stale_after, "... after S seconds")->type_name("S")->check(CLI::NonNegativeNumber);
+  sc->add_option("--stale-for", p.stale_for, "... for S seconds, then publish it again (default: for good)")
+      ->type_name("S")
+      ->check(kPositive);
   sc->add_option("--nan-drone", p.nan_drone, "Fault: publish NaN poses of this drone ...")->type_name("NAME");
   sc->add_option("--nan-after", p.nan_after, "... after S seconds")->type_name("S")->check(CLI::NonNegativeNumber);
   sc->add_option("--estop-after", p.estop_after, "Fault: publish an emergency stop after S seconds")
@@ -210,6 +213,7 @@ std::optional<int> run_dds_command(const DdsCommandState& s) {
   if (*s.sim_cmd) {
     const SimproxyOptions& o = s.sim;
     if (o.stale_drone.empty() != (o.stale_after < 0)) throw UsageError("--stale-drone and --stale-after go together");
+    if (o.stale_for > 0 && o.stale_after < 0) throw UsageError("--stale-for needs --stale-drone and --stale-after");
     if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
     return run_simproxy(o);
   }

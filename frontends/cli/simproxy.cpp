@@ -15,7 +15,7 @@
 // of the world's physics).
 //
 // Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
-// pose; --nan-drone NAME --nan-after S publishes NaN for its x; --estop-after S publishes an
+// pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for its x; --estop-after S publishes an
 // emergency stop. Once a second it logs the pursuers' distances to the evader; --summary FILE
 // writes what happened as JSON on exit (distances, setpoints received per drone and mode, mode
 // changes, what arrived after the emergency stop).
@@ -165,7 +165,7 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   j["end"] = end;
   j["estop_t"] = estop_t >= 0 ? nlohmann::ordered_json(estop_t) : nlohmann::ordered_json(nullptr);
   j["estop_grace_s"] = opt.estop_grace;
-  j["faults"] = {{"stale_drone", opt.stale_drone}, {"stale_after", opt.stale_after},
+  j["faults"] = {{"stale_drone", opt.stale_drone}, {"stale_after", opt.stale_after}, {"stale_for", opt.stale_for},
                  {"nan_drone", opt.nan_drone}, {"nan_after", opt.nan_after}, {"estop_after", opt.estop_after}};
   nlohmann::ordered_json ds = nlohmann::ordered_json::array();
   for (const SimDrone& d : drones) {
@@ -402,9 +402,13 @@ class SimProxy {
   void publish_pose(size_t i, double t) {
     const SimDrone& d = drones_[i];
     if (static_cast<int32_t>(i) == stale_idx_ && opt_.stale_after >= 0 && t >= opt_.stale_after) {
-      if (!stale_logged_) log_.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
-      stale_logged_ = true;
-      return;
+      if (opt_.stale_for < 0 || t < opt_.stale_after + opt_.stale_for) {
+        if (!stale_logged_) log_.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
+        stale_logged_ = true;
+        return;
+      }
+      if (!stale_back_logged_) log_.line(true, "%s: pose published again (--stale-for)", d.name.c_str());
+      stale_back_logged_ = true;
     }
     dener_dds_pose p{};
     p.x = d.p[0];
@@ -448,7 +452,7 @@ class SimProxy {
   const double dt_;
   double estop_t_ = -1, next_report_ = 1.0;
   int estop_sent_ = 0;
-  bool stale_logged_ = false, nan_logged_ = false;
+  bool stale_logged_ = false, stale_back_logged_ = false, nan_logged_ = false;
   std::vector<std::array<double, 3>> distances_;
   std::string end_ = "duration";
   int exit_status_ = 0;

@@ -57,7 +57,7 @@ if(Python3_Interpreter_FOUND)
   if(DENER_SANITIZE)
     set(dds_loop_flags --sanitizers)
   endif()
-  foreach(phase train chase faults ros2 evader_policy)
+  foreach(phase train chase faults rearm ros2 evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})

@@ -13,6 +13,8 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
           cf3's poses are rejected and logged; cf2 and cf3 go CHASE -> HOLD -> LAND -> LANDED
           while the others keep chasing; the emergency stop turns every pursuer to ESTOP in the
           same tick and no chase setpoint reaches the proxy after it. --dds-config this time.
+  rearm   native mode: cf2's poses stop for 3 s: it holds, lands and stays LANDED when they
+          come back, until SIGUSR1 makes deploy take it off again (dener_deploy_takeoff).
   ros2    ros2 mode (rt/<name>/cmd_full_state, rt/<name>/pose): the distance falls; SIGTERM
           lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
@@ -31,7 +33,7 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "ros2", "evader_policy"]
+PHASES = ["train", "chase", "faults", "rearm", "ros2", "evader_policy"]
 
 
 def fail(msg):
@@ -295,6 +297,40 @@ class Loop:
             sent = dd[n]["setpoints_sent"]
             expect(sent["ESTOP"] > 0, f"{n}: no stop setpoint sent")
         self.check_distance_falls(s)
+
+    def run_rearm(self):
+        # cf2's poses stop at 4 s for 3 s: it holds, lands (the simulated drone comes down on
+        # the stream), and is LANDED once its poses, back at 7 s, say it is on the ground. It
+        # must stay there by itself; SIGUSR1 at 10 s takes it off again, and it chases.
+        stale = self.names[1]
+        sim, _ = self.start(self.simproxy_args(["--stale-drone", stale, "--stale-after", "4", "--stale-for", "3",
+                                                "--duration", "30"]), self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(["--duration", "16"]), self.env(), "deploy")
+        time.sleep(10.0)
+        expect(dep.poll() is None, "deploy ended early")
+        dep.send_signal(signal.SIGUSR1)
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, _ = self.load()
+        dd = {x["name"]: x for x in d["drones"]}
+        changes = dd[stale]["modes"]
+        modes = [m["mode"] for m in changes]
+        flown = modes[modes.index("CHASE"):]
+        expect(flown[:4] == ["CHASE", "HOLD", "LAND", "LANDED"] and flown[4:6] == ["TAKEOFF", "CHASE"],
+               f"{stale}: modes {modes}, expected CHASE, HOLD, LAND, LANDED, then TAKEOFF, CHASE after SIGUSR1")
+        log = open(self.path("deploy.log")).read()
+        usr1 = [ln for ln in log.splitlines() if f"SIGUSR1: takeoff for {stale}" in ln]
+        expect(usr1, "deploy.log does not log the re-arm")
+        t_usr1 = float(usr1[0].split("]")[0].strip("[ "))  # deploy's clock, as the modes' t
+        landed_t = [m["t"] for m in changes if m["mode"] == "LANDED"][0]
+        again_t = [m["t"] for m in changes if m["mode"] == "TAKEOFF"][1]
+        expect(landed_t < t_usr1 - 1.0, f"{stale} landed at {landed_t:.2f} s, SIGUSR1 came at {t_usr1:.2f} s")
+        expect(again_t >= t_usr1 - 0.001, f"{stale} took off again at {again_t:.2f} s, before SIGUSR1 ({t_usr1:.2f} s): by itself")
+        expect(f"{stale}: pose source back" in log, f"deploy.log does not log {stale}'s pose source back")
+        for n in self.pursuers:
+            if n != stale:
+                ms = [m["mode"] for m in dd[n]["modes"]]
+                expect(ms.count("TAKEOFF") == 1 and "HOLD" not in ms, f"{n}: modes {ms}")
 
     def run_evader_policy(self):
         sim, _ = self.start(self.simproxy_args(["--evader-policy", self.policy, "--duration", "3"]), self.env(),
