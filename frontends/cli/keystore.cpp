@@ -192,10 +192,15 @@ void link(const fs::path& target, const fs::path& dst) {
   if (ec) throw RuntimeError("cannot link '" + dst.string() + "': " + ec.message());
 }
 
+// --domain, else ROS_DOMAIN_ID (0 .. 232, digits only: it goes into the XML), else 0.
 std::string domain_text(int64_t domain) {
   if (domain >= 0) return std::to_string(domain);
   const char* env = std::getenv("ROS_DOMAIN_ID");
-  return env && *env ? env : "0";
+  if (!env || !*env) return "0";
+  const std::string v = env;
+  if (v.size() > 3 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) > 232)
+    throw UsageError("ROS_DOMAIN_ID='" + v + "' is not in 0 .. 232");
+  return std::to_string(std::stoi(v));
 }
 
 std::string governance_xml(const std::string& domain) {

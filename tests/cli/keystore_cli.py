@@ -112,6 +112,10 @@ def main():
                      ("/a-b", "letters, digits"), ("/1a", "must not start with a digit")):
         run([dener, "keystore", "create-enclave", ks, bad, "--role", "ground"], 2, why)
     run([dener, "keystore", "create-enclave", ks, "/x", "--role", "admin"], 2, "--role")
+    env_bad = dict(os.environ, ROS_DOMAIN_ID="1</id>")
+    p = subprocess.run([dener, "keystore", "create-enclave", ks, "/x", "--role", "ground"], capture_output=True,
+                       text=True, timeout=60, env=env_bad)
+    expect(p.returncode == 2 and "ROS_DOMAIN_ID" in p.stderr, f"a bad ROS_DOMAIN_ID: {p.returncode} {p.stderr}")
     print("PASS")
 
 
