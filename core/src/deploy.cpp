@@ -27,6 +27,12 @@ void require(bool ok, const std::string& field, double value, const char* rule) 
   if (!ok) invalid("deploy config: " + field + " = " + num(value) + " " + rule);
 }
 
+// The 3-D distance between (ax, ay, az) and (bx, by, bz), metres.
+double distance3(double ax, double ay, double az, double bx, double by, double bz) {
+  const double dx = ax - bx, dy = ay - by, dz = az - bz;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 bool finite_all(const DronePose& p) {
   return std::isfinite(p.t) && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
          std::isfinite(p.yaw);
@@ -135,8 +141,7 @@ void Deployment::set_pose(int32_t drone, const DronePose& p) {
     // most max_pose_speed * gap from the previous accepted one. So a spoofed pose cannot teleport
     // a drone, and a true source that was rejected for a while is accepted again once the gap
     // covers the distance (the previous accepted pose does not move meanwhile).
-    const double dx = p.x - d.pose.x, dy = p.y - d.pose.y, dz = p.z - d.pose.z;
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double dist = distance3(p.x, p.y, p.z, d.pose.x, d.pose.y, d.pose.z);
     const double gap = p.t - d.pose.t;
     if (dist > cfg_.max_pose_speed * gap)
       reject("moved " + num(dist) + " m in " + num(gap) + " s from its previous pose: faster than max_pose_speed " +
@@ -338,8 +343,7 @@ void Deployment::check_tracking(Drone& d, double now) {
   }
   bool failed = now > d.airborne_by && pose_down(d);  // never left the ground (or fell back)
   if (!failed && d.mode == DeployMode::chase) {
-    const double dx = d.pose.x - d.sx, dy = d.pose.y - d.sy, dz = d.pose.z - d.sz;
-    if (std::sqrt(dx * dx + dy * dy + dz * dz) <= cfg_.max_tracking_error) {
+    if (distance3(d.pose.x, d.pose.y, d.pose.z, d.sx, d.sy, d.sz) <= cfg_.max_tracking_error) {
       d.off_track_since = std::numeric_limits<double>::quiet_NaN();
     } else if (std::isnan(d.off_track_since)) {
       d.off_track_since = now;

@@ -30,8 +30,7 @@
 #include <string>
 #include <vector>
 
-#include <csignal>
-#include <unistd.h>
+#include <unistd.h>  // getpid, for the log's SIGUSR1 line
 
 #include "commands.hpp"
 #include "dds_support.hpp"
@@ -269,6 +268,9 @@ class GroundStation {
     }
   }
 
+  // Whether drone d's latest accepted pose is fresh at `now` (the controller's rule).
+  bool pose_fresh(const DroneRecord& d, double now) const { return d.have_pose && now - d.pose_t <= cfg_.stale_hold_s; }
+
   // SIGUSR1: dener_deploy_takeoff, which arms the LANDED pursuers whose poses are fresh (and
   // the WAITING ones); logged with the pursuers it concerns.
   void rearm_when_asked(double now) {
@@ -282,7 +284,7 @@ class GroundStation {
     for (size_t i = 0; i < n_pursuers_; ++i) {
       const DroneRecord& d = drones_[i];
       if (sps_[i].mode != DENER_DEPLOY_LANDED && sps_[i].mode != DENER_DEPLOY_WAITING) continue;
-      const bool fresh = d.have_pose && now - d.pose_t <= cfg_.stale_hold_s;
+      const bool fresh = pose_fresh(d, now);
       std::string& list = fresh || sps_[i].mode == DENER_DEPLOY_WAITING ? armed : not_armed;
       list += (list.empty() ? "" : ", ") + d.name;
     }
@@ -297,7 +299,7 @@ class GroundStation {
     for (size_t i = 0; i < n_pursuers_; ++i) {
       const DroneRecord& d = drones_[i];
       const int32_t was = d.modes.empty() ? DENER_DEPLOY_WAITING : d.modes.back().mode;
-      const bool fresh = d.have_pose && now - d.pose_t <= cfg_.stale_hold_s;
+      const bool fresh = pose_fresh(d, now);
       if (sps_[i].mode != DENER_DEPLOY_HOLD || (was != DENER_DEPLOY_CHASE && was != DENER_DEPLOY_TAKEOFF) || !fresh)
         continue;
       if (d.z <= cfg_.fence_min[2] + cfg_.landed_z) {
@@ -318,7 +320,7 @@ class GroundStation {
   // stale_hold_s), back (a pose again after it was lost).
   void watch_pose_source(size_t i, double now) {
     DroneRecord& d = drones_[i];
-    if (!d.have_pose || d.lost || now - d.pose_t <= cfg_.stale_hold_s) return;
+    if (!d.have_pose || d.lost || pose_fresh(d, now)) return;
     d.lost = true;
     log_.line(true, "%s: pose source lost (no pose for %.2f s)", d.name.c_str(), now - d.pose_t);
   }

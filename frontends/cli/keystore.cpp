@@ -137,31 +137,35 @@ Cert new_certificate(EVP_PKEY* key, const std::string& common_name, bool ca, X50
   return c;
 }
 
+// path opened for reading ("rb") or writing ("wb").
+Bio open_file(const fs::path& path, const char* mode) {
+  Bio b(BIO_new_file(path.c_str(), mode));
+  if (!b) throw RuntimeError(std::string(mode[0] == 'r' ? "cannot read '" : "cannot write '") + path.string() + "': " +
+                             ssl_error());
+  return b;
+}
+
 void write_pem_key(const fs::path& path, EVP_PKEY* key) {
-  Bio out(BIO_new_file(path.c_str(), "wb"));
-  if (!out) throw RuntimeError("cannot write '" + path.string() + "': " + ssl_error());
+  const Bio out = open_file(path, "wb");
   ::chmod(path.c_str(), 0600);  // before anything secret is in it
   ssl_check(PEM_write_bio_PrivateKey(out.get(), key, nullptr, nullptr, 0, nullptr, nullptr) == 1,
             "writing '" + path.string() + "'");
 }
 
 void write_pem_cert(const fs::path& path, X509* cert) {
-  Bio out(BIO_new_file(path.c_str(), "wb"));
-  if (!out) throw RuntimeError("cannot write '" + path.string() + "': " + ssl_error());
+  const Bio out = open_file(path, "wb");
   ssl_check(PEM_write_bio_X509(out.get(), cert) == 1, "writing '" + path.string() + "'");
 }
 
 Key read_pem_key(const fs::path& path) {
-  Bio in(BIO_new_file(path.c_str(), "rb"));
-  if (!in) throw RuntimeError("cannot read '" + path.string() + "': " + ssl_error());
+  const Bio in = open_file(path, "rb");
   Key k(PEM_read_bio_PrivateKey(in.get(), nullptr, nullptr, nullptr));
   ssl_check(k != nullptr, "reading the key '" + path.string() + "'");
   return k;
 }
 
 Cert read_pem_cert(const fs::path& path) {
-  Bio in(BIO_new_file(path.c_str(), "rb"));
-  if (!in) throw RuntimeError("cannot read '" + path.string() + "': " + ssl_error());
+  const Bio in = open_file(path, "rb");
   Cert c(PEM_read_bio_X509(in.get(), nullptr, nullptr, nullptr));
   ssl_check(c != nullptr, "reading the certificate '" + path.string() + "'");
   return c;
@@ -176,8 +180,7 @@ void write_signed(const fs::path& path, const std::string& document, X509* cert,
   Pkcs7 p7(PKCS7_sign(cert, key, nullptr, data.get(), flags));
   ssl_check(p7 != nullptr, "signing '" + path.string() + "'");
   Bio again(BIO_new_mem_buf(document.data(), static_cast<int>(document.size())));
-  Bio out(BIO_new_file(path.c_str(), "wb"));
-  if (!out) throw RuntimeError("cannot write '" + path.string() + "': " + ssl_error());
+  const Bio out = open_file(path, "wb");
   ssl_check(SMIME_write_PKCS7(out.get(), p7.get(), again.get(), flags) == 1, "writing '" + path.string() + "'");
 }
 

@@ -15,10 +15,10 @@
 // of the world's physics).
 //
 // Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
-// pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for its x; --estop-after S publishes an
-// emergency stop. Once a second it logs the pursuers' distances to the evader; --summary FILE
-// writes what happened as JSON on exit (distances, setpoints received per drone and mode, mode
-// changes, what arrived after the emergency stop).
+// pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for
+// its x; --estop-after S publishes an emergency stop. Once a second it logs the pursuers'
+// distances to the evader; --summary FILE writes what happened as JSON on exit (distances,
+// setpoints received per drone and mode, mode changes, what arrived after the emergency stop).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>

@@ -63,11 +63,11 @@ double monotonic_s();
 // creates it (dds_create_domain), the last one to leave deletes it, so a node's destroy never
 // pulls the domain from under another node.
 void acquire_domain(uint32_t domain_id, const char* config);
+void release_domain(uint32_t domain_id);
 
 // DDS Security (security.cpp): the QoS properties of an SROS2 enclave folder, as rmw_cyclonedds
 // sets them, and Cyclone's plugins. A missing folder or file is DENER_ERR_INVALID_ARGUMENT.
 void set_security_properties(dds_qos_t* qos, const std::string& enclave_dir);
-void release_domain(uint32_t domain_id);
 
 // The Cyclone entities of one drone. 0 is "none".
 struct DroneEndpoints {
@@ -121,8 +121,7 @@ class Node {
   int32_t setpoint_type_;
   uint32_t domain_id_;
   std::string frame_id_;
-  bool secured_ = false;
-  std::string security_dir_;  // the enclave folder, when secured_
+  std::string security_dir_;  // the enclave folder; empty: unsecured
   dds_entity_t participant_ = 0;
   std::vector<DroneEndpoints> drones_;
   std::string estop_topic_, status_topic_;

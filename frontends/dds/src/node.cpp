@@ -49,15 +49,17 @@ void endpoint_qos(dds_qos_t* q, int32_t depth, bool writer) {
 
 constexpr uint32_t kMaxTake = 32;
 
-// Takes every valid sample of a reader, calling f(sample, info) oldest first. Returns how many
-// valid samples there were.
+// Takes the valid samples of a reader, oldest first, calling f(sample, info) for each, until
+// the reader is empty or `cap` of them were handed over (the rest stay in the reader; invalid
+// ones, disposals, are dropped on the way). Returns how many were handed over.
 template <class T, class F>
-int take_all(dds_entity_t reader, F&& f) {
-  int valid = 0;
-  for (;;) {
+size_t take_all(dds_entity_t reader, F&& f, size_t cap = SIZE_MAX) {
+  size_t valid = 0;
+  while (valid < cap) {
+    const uint32_t want = static_cast<uint32_t>(std::min<size_t>(kMaxTake, cap - valid));
     void* samples[kMaxTake] = {};
     dds_sample_info_t infos[kMaxTake];
-    const dds_return_t n = dds_take(reader, samples, infos, kMaxTake, kMaxTake);
+    const dds_return_t n = dds_take(reader, samples, infos, want, want);
     check_dds(n, "dds_take");
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
@@ -65,28 +67,9 @@ int take_all(dds_entity_t reader, F&& f) {
       f(*static_cast<const T*>(samples[i]), infos[i]);
     }
     if (n > 0) check_dds(dds_return_loan(reader, samples, n), "dds_return_loan");
-    if (n < static_cast<dds_return_t>(kMaxTake)) break;
+    if (n < static_cast<dds_return_t>(want)) break;
   }
   return valid;
-}
-
-// Takes valid samples of a reader, oldest first, until `cap` of them were handed to f(sample)
-// or the reader is empty; invalid ones (disposals) are dropped on the way.
-template <class T, class F>
-void take_up_to(dds_entity_t reader, size_t cap, F&& f) {
-  size_t given = 0;
-  while (given < cap) {
-    void* samples[1] = {};
-    dds_sample_info_t info;
-    const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
-    check_dds(n, "dds_take");
-    if (n == 0) break;
-    if (info.valid_data) {
-      f(*static_cast<const T*>(samples[0]));
-      ++given;
-    }
-    check_dds(dds_return_loan(reader, samples, n), "dds_return_loan");
-  }
 }
 
 char* mutable_str(const std::string& s) { return const_cast<char*>(s.c_str()); }
@@ -102,7 +85,6 @@ Node::Node(const dener_dds_options& opts)
   acquire_domain(domain_id_, opts.config);
   try {
     if (opts.security) {
-      secured_ = true;
       security_dir_ = opts.security;
       Qos q;
       set_security_properties(q.get(), security_dir_);
@@ -160,7 +142,7 @@ Node::Node(const dener_dds_options& opts)
     // With security, only the identities whose permissions grant it may publish the
     // emergency stop (dener keystore: the ground station's): a node without the grant has no
     // writer for it, rather than no node at all.
-    estop_writer_ = writer(estop, estop_topic_, /*optional=*/secured_);
+    estop_writer_ = writer(estop, estop_topic_, /*optional=*/!security_dir_.empty());
     estop_reader_ = reader(estop, static_cast<int32_t>(kMaxTake), estop_topic_);
     if (!ros2) {
       status_topic_ = "dener/fleet_status";
@@ -315,11 +297,13 @@ void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
 }
 
 bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
-  dener_dds_pose p{};
-  bool have = false;
   // Every sample is taken (so the next call sees only newer ones); the newest is kept.
-  while (take_poses(drone, &p, 1) == 1) have = true;
-  if (have) *out = p;
+  dener_dds_pose batch[DENER_DDS_POSE_HISTORY];
+  bool have = false;
+  for (size_t n; (n = take_poses(drone, batch, DENER_DDS_POSE_HISTORY)) > 0;) {
+    *out = batch[n - 1];
+    have = true;
+  }
   return have;
 }
 
@@ -334,12 +318,13 @@ size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {
     p.age = now - p.stamp;
     out[n++] = p;
   };
-  // Oldest first, at most cap: dds_take with a bound leaves the rest in the reader.
   if (mode_ == DENER_DDS_NATIVE) {
-    take_up_to<dener_msg_Pose>(d.pose_reader, cap, [&](const dener_msg_Pose& m) { keep(pose_from_wire(m)); });
+    take_all<dener_msg_Pose>(
+        d.pose_reader, [&](const dener_msg_Pose& m, const dds_sample_info_t&) { keep(pose_from_wire(m)); }, cap);
   } else {
-    take_up_to<geometry_msgs_msg_dds__PoseStamped_>(
-        d.pose_reader, cap, [&](const geometry_msgs_msg_dds__PoseStamped_& m) { keep(pose_from_wire(m)); });
+    take_all<geometry_msgs_msg_dds__PoseStamped_>(
+        d.pose_reader,
+        [&](const geometry_msgs_msg_dds__PoseStamped_& m, const dds_sample_info_t&) { keep(pose_from_wire(m)); }, cap);
   }
   return n;
 }

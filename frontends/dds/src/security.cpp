@@ -2,11 +2,7 @@
 // the ones rmw_cyclonedds sets for an SROS2 enclave (so a dener node and a ROS 2 node on
 // Cyclone DDS secure themselves alike), with Cyclone's three plugins (authentication,
 // access control, cryptography) loaded from where Cyclone's package installed them.
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cstdlib>
-
+#include <filesystem>
 #include <string>
 
 #include "internal.hpp"
@@ -19,9 +15,11 @@ namespace dener_dds {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 bool is_file(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
 }
 
 // Cyclone dlopens a plugin by name ("dds_security_auth" -> libdds_security_auth.so on the
@@ -54,23 +52,30 @@ constexpr EnclaveFile kEnclaveFiles[] = {
     {"org.eclipse.cyclonedds.sec.auth.crl", "crl.pem", false},
 };
 
-std::string absolute(const std::string& dir) {
-  if (!dir.empty() && dir[0] == '/') return dir;
-  char* cwd = ::getcwd(nullptr, 0);
-  if (!cwd) fail(DENER_ERR_IO, "security: cannot resolve '" + dir + "' (getcwd failed)");
-  std::string out = std::string(cwd) + "/" + dir;
-  ::free(cwd);
-  return out;
-}
+// Cyclone's three plugins: dds.sec.<kind>.library.{path, init, finalize}.
+struct Plugin {
+  const char* kind;
+  const char* library;
+  const char* init;
+  const char* finalize;
+};
+
+constexpr Plugin kPlugins[] = {
+    {"auth", "dds_security_auth", "init_authentication", "finalize_authentication"},
+    {"crypto", "dds_security_crypto", "init_crypto", "finalize_crypto"},
+    {"access", "dds_security_ac", "init_access_control", "finalize_access_control"},
+};
 
 }  // namespace
 
 void set_security_properties(dds_qos_t* qos, const std::string& enclave_dir) {
-  struct stat st {};
-  if (::stat(enclave_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+  std::error_code ec;
+  if (!fs::is_directory(enclave_dir, ec))
     fail(DENER_ERR_INVALID_ARGUMENT, "security: '" + enclave_dir +
                                          "' is not a folder (an enclave folder: dener keystore create-enclave)");
-  const std::string dir = absolute(enclave_dir);
+  const fs::path abs = fs::absolute(enclave_dir, ec);
+  if (ec) fail(DENER_ERR_IO, "security: cannot resolve '" + enclave_dir + "': " + ec.message());
+  const std::string dir = abs.string();
   for (const EnclaveFile& f : kEnclaveFiles) {
     const std::string path = dir + "/" + f.file;
     if (!is_file(path)) {
@@ -80,15 +85,12 @@ void set_security_properties(dds_qos_t* qos, const std::string& enclave_dir) {
     }
     dds_qset_prop(qos, f.property, ("file:" + path).c_str());
   }
-  dds_qset_prop(qos, "dds.sec.auth.library.path", plugin("dds_security_auth").c_str());
-  dds_qset_prop(qos, "dds.sec.auth.library.init", "init_authentication");
-  dds_qset_prop(qos, "dds.sec.auth.library.finalize", "finalize_authentication");
-  dds_qset_prop(qos, "dds.sec.crypto.library.path", plugin("dds_security_crypto").c_str());
-  dds_qset_prop(qos, "dds.sec.crypto.library.init", "init_crypto");
-  dds_qset_prop(qos, "dds.sec.crypto.library.finalize", "finalize_crypto");
-  dds_qset_prop(qos, "dds.sec.access.library.path", plugin("dds_security_ac").c_str());
-  dds_qset_prop(qos, "dds.sec.access.library.init", "init_access_control");
-  dds_qset_prop(qos, "dds.sec.access.library.finalize", "finalize_access_control");
+  for (const Plugin& p : kPlugins) {
+    const std::string key = std::string("dds.sec.") + p.kind + ".library.";
+    dds_qset_prop(qos, (key + "path").c_str(), plugin(p.library).c_str());
+    dds_qset_prop(qos, (key + "init").c_str(), p.init);
+    dds_qset_prop(qos, (key + "finalize").c_str(), p.finalize);
+  }
 }
 
 }  // namespace dener_dds
