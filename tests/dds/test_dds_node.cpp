@@ -449,7 +449,9 @@ TEST_P(DdsModes, PoseTakeAllKeepsEverySampleInOrder) {
   ASSERT_EQ(dener_dds_pose_take_all(g.get(), 0, nullptr, 0, &n), DENER_OK);
   EXPECT_EQ(n, 0u);
   dener_dds_pose one{};
+  n = 99;
   EXPECT_EQ(dener_dds_pose_take_all(g.get(), 0, nullptr, 1, &n), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(n, 99u);  // untouched on error
   EXPECT_EQ(dener_dds_pose_take_all(g.get(), 0, &one, 1, nullptr), DENER_ERR_NULL_POINTER);
   EXPECT_EQ(dener_dds_pose_take_all(g.get(), 3, &one, 1, &n), DENER_ERR_INVALID_ARGUMENT);
   EXPECT_EQ(dener_dds_pose_take_all(p.get(), 0, &one, 1, &n), DENER_ERR_STATE);  // a proxy reads no poses

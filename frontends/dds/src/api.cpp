@@ -190,7 +190,6 @@ DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t
     node_of(node);
     check_drone(node, drone);
     require_not_null(n, "n");
-    *n = 0;
     if (cap > 0) require_not_null(poses, "poses");
     *n = node->impl.take_poses(drone, poses, cap);
   });
