@@ -2,11 +2,11 @@
 """Train a tiny swarm with dener from Python, evaluate it, save a snapshot PNG.
 
     PYTHONPATH=bindings/python DENER_LIBRARY=build/default/capi/libdener.so.2 \
-    DENER_RENDER_LIBRARY=build/default/frontends/render/libdener_render.so.2 \
     /usr/bin/python3 examples/python/train_and_render.py out/
 
-(With an installed dener, PYTHONPATH=<prefix>/share/dener/python is enough.) It trains for a
-few seconds only: the point is the calls, not a good policy; see examples/configs for runs
+(libdener_render is found in the build tree's frontends/render/ from DENER_LIBRARY; with an
+installed dener, no variable is needed: see the README, "Using it from Python".) It trains for
+a few seconds only: the point is the calls, not a good policy; see examples/configs for runs
 that learn.
 """
 import os

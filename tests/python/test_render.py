@@ -1,7 +1,11 @@
 """Rendering through libdener_render: pixels at the places render.h's geometry puts bodies,
-PNG files that decode to the RGB buffer, recorder frames, and the renderer's error messages."""
+PNG files that decode to the RGB buffer, recorder frames, the renderer's error messages, and a
+renderer found in the build tree from $DENER_LIBRARY (or $DENER_LIB_DIR) alone."""
 import gc
+import os
 import struct
+import subprocess
+import sys
 import zlib
 
 import numpy as np
@@ -177,3 +181,51 @@ def test_recorder_frames_trajectory_and_video(tmp_path):
     rec.close()
     with pytest.raises(dener.StateError):
         len(rec)
+
+
+# -- found without $DENER_RENDER_LIBRARY ----------------------------------------------------------
+
+RENDERS = r"""
+import os, sys
+import numpy as np
+import dener
+from dener import _lib
+w = dener.World(n_pursuers=2)
+w.step(np.zeros((w.n_agents, 2)))
+img = dener.render_snapshot(w, width=32, height=32, margin=2)
+assert img.shape == (32, 32, 3) and img.any()
+print(os.path.realpath(_lib.render_lib().path))
+"""
+
+
+def run_without_render_variable(**env):
+    environ = {k: v for k, v in os.environ.items() if k not in ("DENER_LIBRARY", "DENER_RENDER_LIBRARY",
+                                                                 "DENER_LIB_DIR")}
+    environ.update(env)
+    out = subprocess.run([sys.executable, "-c", RENDERS], env=environ, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
+def build_tree_libdener():
+    path = os.environ.get("DENER_LIBRARY")
+    if not path or not os.path.isfile(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(path))),
+                                                   "CMakeCache.txt")):
+        pytest.skip("$DENER_LIBRARY is not a build tree's libdener (ctest sets it to the build's)")
+    return path
+
+
+def test_render_from_the_build_tree_with_only_dener_library():
+    # The README's `export DENER_LIBRARY=$PWD/build/default/capi/libdener.so.2`, nothing else.
+    path = build_tree_libdener()
+    expected = os.environ.get("DENER_RENDER_LIBRARY")
+    found = run_without_render_variable(DENER_LIBRARY=path)
+    assert os.sep + os.path.join("frontends", "render") + os.sep in found, found
+    if expected:
+        assert found == os.path.realpath(expected)
+
+
+def test_render_from_the_build_tree_with_only_dener_lib_dir():
+    path = build_tree_libdener()
+    found = run_without_render_variable(DENER_LIB_DIR=os.path.dirname(os.path.realpath(path)))
+    assert os.sep + os.path.join("frontends", "render") + os.sep in found, found

@@ -6,8 +6,8 @@ MADDPG), through libdener's C ABI with ctypes and NumPy.
     obs = world.reset(seed=1)
     obs, rewards = world.step(np.zeros((world.n_agents, 2)))
 
-The library is found through $DENER_LIBRARY, $DENER_LIB_DIR, the install prefix or the system
-loader (see dener._lib), on first use; one of another ABI major is refused.
+The library is found through $DENER_LIBRARY, $DENER_LIB_DIR, the install prefix, the system
+loader or /usr/local/lib (see dener._lib), on first use; one of another ABI major is refused.
 
 Thread safety is the C ABI's: distinct objects may be used from distinct threads at once, one
 object by one thread at a time. Long C calls (VecEnv.step, Trainer.train) release the GIL.

@@ -4,13 +4,27 @@ Where libdener is looked for, first match wins:
   1. $DENER_LIBRARY: the full path of the library file (e.g. .../libdener.so.2);
   2. $DENER_LIB_DIR: a directory holding libdener.so.2;
   3. the install prefix, relative to this package (written into _install.py by
-     `cmake --install`, so an installed tree can be moved as a whole);
-  4. the system loader (ld.so.conf, LD_LIBRARY_PATH), by its SONAME.
+     `cmake --install`, so an installed tree can be moved as a whole; a pip-installed package
+     has no _install.py and skips this);
+  4. the system loader (LD_LIBRARY_PATH, ld.so.cache, /lib, /usr/lib), by its SONAME;
+  5. the library directories of the usual prefixes (STANDARD_LIB_DIRS: <sys.prefix>/lib,
+     /usr/local/lib/<multiarch>, /usr/local/lib): where `cmake --install` put libdener for a
+     pip-installed package, when ldconfig has not been run since (the loader only finds
+     /usr/local/lib through ld.so.cache).
 A path given by 1 or 2 that cannot be loaded is an error (it is never silently skipped).
-libdener_render: $DENER_RENDER_LIBRARY, then $DENER_LIB_DIR, the directory libdener was loaded
-from, the install prefix, the system loader. libdener is always loaded first, so the
-renderer's own dependency on libdener.so.2 binds to that very library (the loader matches it
-by SONAME), never to a second copy.
+
+libdener_render, first match wins:
+  1. $DENER_RENDER_LIBRARY: the full path of the file (an error if it cannot be loaded);
+  2. $DENER_LIB_DIR: libdener_render.so.2 in that directory, if it is there (an error if it is
+     there and cannot be loaded);
+  3. the directory libdener was loaded from (as given, and with symlinks resolved);
+  4. in a CMake build tree (that directory's parent holds CMakeCache.txt, as build/ci/capi/
+     does), the renderer's own output directory, ../frontends/render/: CMake builds each
+     library in its source directory's binary directory, so there libdener_render is never
+     next to libdener, and $DENER_LIBRARY alone is enough to render from a build tree;
+  5. the install prefix (_install.py), the system loader and STANDARD_LIB_DIRS, as for libdener.
+libdener is always loaded first, so the renderer's own dependency on libdener.so.2 binds to
+that very library (the loader matches it by SONAME), never to a second copy.
 
 A library whose ABI major differs from the one this package was written for is refused
 (AbiVersionError): its structs and functions may differ in ways ctypes cannot see.
@@ -21,6 +35,7 @@ return a dener_status raise the matching dener.Error subclass through ctypes' er
 import ctypes as C
 import os
 import sys
+import sysconfig
 
 from . import _structs as S
 from .errors import AbiVersionError, InvalidArgument, LibraryError, RenderUnavailable, error_for_status
@@ -31,7 +46,7 @@ RENDER_ABI_VERSION = 2
 
 try:  # written by `cmake --install`: where the libraries are, relative to this directory
     from ._install import LIBDIR as _INSTALL_LIBDIR
-except ImportError:
+except ImportError:  # the source tree, or a pip-installed package
     _INSTALL_LIBDIR = None
 
 _PKG_DIR = os.path.dirname(os.path.abspath(__file__))
@@ -47,6 +62,22 @@ def _file_name(stem, abi):
 
 DENER_FILE = _file_name("dener", ABI_VERSION)
 RENDER_FILE = _file_name("dener_render", RENDER_ABI_VERSION)
+
+
+def _standard_lib_dirs():
+    if os.name != "posix":
+        return []
+    multiarch = sysconfig.get_config_var("MULTIARCH")
+    dirs = []
+    for prefix in (sys.prefix, "/usr/local"):
+        if multiarch:
+            dirs.append(os.path.join(prefix, "lib", multiarch))
+        dirs.append(os.path.join(prefix, "lib"))
+    return [d for i, d in enumerate(dirs) if d not in dirs[:i]]
+
+
+# Tried after the system loader (see the module's docstring), in this order.
+STANDARD_LIB_DIRS = tuple(_standard_lib_dirs())
 
 P = C.POINTER
 _status = C.c_int32
@@ -164,6 +195,12 @@ RENDER_FUNCTIONS = {
 }
 
 
+# A candidate path: (path, how it is required). REQUIRED: missing or unloadable is an error;
+# IF_PRESENT: skipped when missing, an error when it exists and cannot be loaded; OPTIONAL:
+# skipped when missing or unloadable (a bare file name is the system loader's to find).
+REQUIRED, IF_PRESENT, OPTIONAL = "required", "if-present", "optional"
+
+
 class Library:
     """A loaded and checked library: its functions as attributes (raising on a bad status),
     `path` (what was loaded), `version` and `abi_version`."""
@@ -217,32 +254,46 @@ def _check_abi(cdll, path, symbol, expected, what):
                               % (path, actual, version, expected, expected))
 
 
-def _candidates(env_file, file_name, environ, extra_dirs=()):
-    """[(path, explicit)]: explicit ones are errors when they fail; the others may be skipped."""
+def _candidates(env_file, file_name, environ, extra_dirs=(), lib_dir_required=True):
+    """The paths to try, in order, with how each is required (see REQUIRED, IF_PRESENT, OPTIONAL).
+    $<env_file> alone when set; $DENER_LIB_DIR alone for libdener (lib_dir_required), first for
+    the renderer; then extra_dirs, the install prefix, the loader and STANDARD_LIB_DIRS."""
     if environ.get(env_file):
-        return [(environ[env_file], True)]
+        return [(environ[env_file], REQUIRED)]
+    out = []
     if environ.get("DENER_LIB_DIR"):
-        return [(os.path.join(environ["DENER_LIB_DIR"], file_name), True)]
-    out = [(os.path.join(d, file_name), False) for d in extra_dirs]
+        path = os.path.join(environ["DENER_LIB_DIR"], file_name)
+        if lib_dir_required:
+            return [(path, REQUIRED)]
+        out.append((path, IF_PRESENT))
+    out += [(os.path.join(d, file_name), OPTIONAL) for d in extra_dirs]
     if _INSTALL_LIBDIR is not None:
-        out.append((os.path.normpath(os.path.join(_PKG_DIR, _INSTALL_LIBDIR, file_name)), False))
-    out.append((file_name, False))  # the system loader
-    return out
+        out.append((os.path.normpath(os.path.join(_PKG_DIR, _INSTALL_LIBDIR, file_name)), OPTIONAL))
+    out.append((file_name, OPTIONAL))  # the system loader
+    out += [(os.path.join(d, file_name), OPTIONAL) for d in STANDARD_LIB_DIRS]
+    seen = set()
+    unique = []
+    for path, how in out:
+        if path not in seen:
+            seen.add(path)
+            unique.append((path, how))
+    return unique
 
 
-def _load(env_file, file_name, environ, extra_dirs, abi_symbol, abi, what, functions, last_error):
+def _load(env_file, file_name, environ, extra_dirs, abi_symbol, abi, what, functions, last_error,
+          lib_dir_required=True):
     tried = []
-    for path, explicit in _candidates(env_file, file_name, environ, extra_dirs):
-        if os.sep in path and not explicit and not os.path.exists(path):
-            tried.append(path)
-            continue
-        if explicit and not os.path.exists(path):
+    for path, how in _candidates(env_file, file_name, environ, extra_dirs, lib_dir_required):
+        if how == REQUIRED and not os.path.exists(path):
             source = "$" + env_file if environ.get(env_file) else "$DENER_LIB_DIR"
             raise LibraryError("%s: %s does not exist" % (source, path))
+        if os.sep in path and not os.path.exists(path):
+            tried.append(path)
+            continue
         try:
             cdll = _open(path)
         except LibraryError:
-            if explicit:
+            if how != OPTIONAL:
                 raise
             tried.append(path)
             continue
@@ -253,19 +304,38 @@ def _load(env_file, file_name, environ, extra_dirs, abi_symbol, abi, what, funct
 
 
 def load_dener(environ=None):
-    """Find, load and check libdener (a new Library each call; normally use dener_lib())."""
+    """Find, load and check libdener (a new Library each call; normally use dener_lib()).
+    `environ` (default os.environ) supplies $DENER_LIBRARY and $DENER_LIB_DIR."""
     return _load("DENER_LIBRARY", DENER_FILE, os.environ if environ is None else environ, (),
                  "dener_abi_version", ABI_VERSION, "libdener", DENER_FUNCTIONS, "dener_last_error")
 
 
+def render_dirs(dener_path):
+    """The directories libdener_render is looked for in because libdener was loaded from
+    `dener_path`: its directory, that directory with symlinks resolved, and, for each of these
+    that is in a CMake build tree (its parent holds CMakeCache.txt), the build tree's
+    frontends/render/ (see the module's docstring). Nothing for a bare SONAME."""
+    if os.sep not in dener_path:
+        return []
+    dirs = []
+    for d in (os.path.dirname(os.path.abspath(dener_path)), os.path.dirname(os.path.realpath(dener_path))):
+        here = [d]
+        build = os.path.dirname(d)
+        if os.path.isfile(os.path.join(build, "CMakeCache.txt")):
+            here.append(os.path.join(build, "frontends", "render"))
+        dirs += [c for c in here if c not in dirs]
+    return dirs
+
+
 def load_render(environ=None, dener=None):
-    """Find, load and check libdener_render, after libdener (see the module's docstring)."""
+    """Find, load and check libdener_render, after libdener (see the module's docstring);
+    RenderUnavailable if it cannot be found or loaded."""
     environ = os.environ if environ is None else environ
     dener = dener_lib() if dener is None else dener
-    dirs = [os.path.dirname(os.path.abspath(dener.path))] if os.sep in dener.path else []
     try:
-        return _load("DENER_RENDER_LIBRARY", RENDER_FILE, environ, dirs, "dener_render_abi_version",
-                     RENDER_ABI_VERSION, "libdener_render", RENDER_FUNCTIONS, "dener_render_last_error")
+        return _load("DENER_RENDER_LIBRARY", RENDER_FILE, environ, render_dirs(dener.path), "dener_render_abi_version",
+                     RENDER_ABI_VERSION, "libdener_render", RENDER_FUNCTIONS, "dener_render_last_error",
+                     lib_dir_required=False)
     except AbiVersionError:
         raise
     except LibraryError as e:
