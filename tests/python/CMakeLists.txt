@@ -1,7 +1,7 @@
 # The Python binding (bindings/python, package dener) under pytest, with the libraries of this
-# build: one ctest test per test file (label python), plus the example and an installed-tree
-# check. /usr/bin/python3 is Debian's interpreter, the one python3-numpy and python3-pytest
-# install into (a pyenv or venv python on PATH would not have them).
+# build: one ctest test per test file (label python), plus the example, the CMake-installed and
+# the pip-installed package. /usr/bin/python3 is Debian's interpreter, the one python3-numpy and
+# python3-pytest install into (a pyenv or venv python on PATH would not have them).
 set(DENER_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the binding's tests (needs numpy, pytest)")
 
 # Under the sanitizers libdener is ASan-instrumented, and loading it into an uninstrumented
@@ -68,5 +68,21 @@ set_tests_properties(${_dener_py_names} PROPERTIES
 add_test(NAME python.installed
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_prefix
           -DPYTHON=${DENER_PYTHON} -DPYDIR=${DENER_INSTALL_PYTHONDIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/installed.cmake)
-set_tests_properties(python.installed PROPERTIES LABELS python TIMEOUT 120
+set(_dener_py_install_tests python.installed)
+# `pip install` into a venv (offline, Debian's pip, setuptools and wheel), used with only
+# $DENER_LIBRARY set.
+execute_process(COMMAND ${DENER_PYTHON} -c "import importlib.util as u, sys
+sys.exit(any(u.find_spec(m) is None for m in ('pip', 'setuptools', 'wheel', 'venv')))"
+  RESULT_VARIABLE _dener_pip_rc OUTPUT_QUIET ERROR_QUIET)
+if(_dener_pip_rc EQUAL 0)
+  add_test(NAME python.pip_install
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pip_install
+            -DPYTHON=${DENER_PYTHON} -DDENER_LIBRARY=$<TARGET_FILE:dener>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.cmake)
+  list(APPEND _dener_py_install_tests python.pip_install)
+else()
+  message(STATUS "python.pip_install skipped: ${DENER_PYTHON} lacks pip, setuptools, wheel or venv "
+                 "(Debian: apt-get install python3-pip python3-setuptools python3-wheel python3-venv)")
+endif()
+set_tests_properties(${_dener_py_install_tests} PROPERTIES LABELS python TIMEOUT 120
   ENVIRONMENT_MODIFICATION "DENER_LIBRARY=unset:;DENER_RENDER_LIBRARY=unset:;DENER_LIB_DIR=unset:;PYTHONPATH=unset:")
