@@ -64,10 +64,12 @@ set_tests_properties(${_dener_py_names} PROPERTIES
   ENVIRONMENT "${_dener_py_env}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
-# The installed package finds the installed libraries by itself: no DENER_* variables.
+# The installed package finds the installed libraries by itself: no DENER_* variables; and
+# importlib.metadata finds its dist-info.
 add_test(NAME python.installed
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_prefix
-          -DPYTHON=${DENER_PYTHON} -DPYDIR=${DENER_INSTALL_PYTHONDIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/installed.cmake)
+          -DPYTHON=${DENER_PYTHON} -DPYDIR=${DENER_INSTALL_PYTHONDIR_RESOLVED} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/installed.cmake)
 set(_dener_py_install_tests python.installed)
 # `pip install` into a venv (offline, Debian's pip, setuptools and wheel), used with only
 # $DENER_LIBRARY set.
