@@ -18,8 +18,8 @@ packages=(
   libopencv-dev cyclonedds-dev cyclonedds-tools
   # bindings and plots
   python3 python3-numpy python3-pytest python3-matplotlib
-  # the Python package's install test (pip install, offline, into a venv)
-  python3-pip python3-setuptools python3-wheel python3-venv
+  # the Python package's install test (pip install, offline, into a venv) and its type check
+  python3-pip python3-setuptools python3-wheel python3-venv python3-mypy
   cargo rustc  # bindings/rust: Debian 12 has rustc 1.63, which the crates are written for
   # ABI check
   abigail-tools

@@ -128,7 +128,7 @@ file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/${_dener_distinfo}/INSTALLER"
 install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/dener"
   DESTINATION "${_dener_pydir}"
   COMPONENT python
-  FILES_MATCHING PATTERN "*.py"
+  FILES_MATCHING PATTERN "*.py" PATTERN "py.typed"
   PATTERN "__pycache__" EXCLUDE
   PATTERN "_install.py" EXCLUDE)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_install.py"

@@ -1,7 +1,8 @@
 # The Python binding (bindings/python, package dener) under pytest, with the libraries of this
 # build: one ctest test per test file (label python), plus the example, the CMake-installed and
-# the pip-installed package. /usr/bin/python3 is Debian's interpreter, the one python3-numpy and
-# python3-pytest install into (a pyenv or venv python on PATH would not have them).
+# the pip-installed package, and mypy. /usr/bin/python3 is Debian's interpreter, the one
+# python3-numpy and python3-pytest install into (a pyenv or venv python on PATH would not have
+# them).
 set(DENER_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the binding's tests (needs numpy, pytest)")
 
 # Under the sanitizers libdener is ASan-instrumented, and loading it into an uninstrumented
@@ -88,3 +89,18 @@ else()
 endif()
 set_tests_properties(${_dener_py_install_tests} PROPERTIES LABELS python TIMEOUT 120
   ENVIRONMENT_MODIFICATION "DENER_LIBRARY=unset:;DENER_RENDER_LIBRARY=unset:;DENER_LIB_DIR=unset:;PYTHONPATH=unset:")
+
+# mypy (Debian's python3-mypy) on the package, with bindings/python/pyproject.toml's [tool.mypy]
+# (its overrides skip the modules not typed yet, as test_typing.py's SKIP does); its cache goes
+# to the build tree.
+execute_process(COMMAND ${DENER_PYTHON} -m mypy --version RESULT_VARIABLE _dener_mypy_rc OUTPUT_QUIET ERROR_QUIET)
+if(_dener_mypy_rc EQUAL 0)
+  add_test(NAME python.mypy
+    COMMAND ${DENER_PYTHON} -m mypy --config-file ${PROJECT_SOURCE_DIR}/bindings/python/pyproject.toml
+            --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/mypy_cache ${PROJECT_SOURCE_DIR}/bindings/python/dener
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.mypy PROPERTIES LABELS python TIMEOUT 300
+    ENVIRONMENT_MODIFICATION "PYTHONPATH=unset:;MYPYPATH=unset:")
+else()
+  message(STATUS "python.mypy skipped: ${DENER_PYTHON} has no mypy (Debian: apt-get install python3-mypy)")
+endif()

@@ -50,6 +50,7 @@ lib = os.path.realpath(dener.library_path())
 assert lib.startswith(prefix + os.sep), "libdener came from %s, not from %s" % (lib, prefix)
 pkg = os.path.realpath(dener.__file__)
 assert pkg.startswith(prefix + os.sep), dener.__file__
+assert os.path.isfile(os.path.join(os.path.dirname(pkg), "py.typed")), "py.typed is not installed"
 w = dener.World(n_pursuers=2)
 obs, rewards = w.step(np.zeros((w.n_agents, 2)))
 img = dener.render_snapshot(w, width=32, height=32, margin=2)

@@ -49,6 +49,7 @@ venv = os.path.realpath(sys.argv[1])
 where = os.path.realpath(dener.__file__)
 assert where.startswith(venv + os.sep), "dener was imported from %s, not from the venv %s" % (where, venv)
 assert not os.path.exists(os.path.join(os.path.dirname(where), "_install.py")), "pip installed _install.py"
+assert os.path.isfile(os.path.join(os.path.dirname(where), "py.typed")), "py.typed is not installed"
 assert md.version("dener") == dener.__version__, (md.version("dener"), dener.__version__)
 dist = md.distribution("dener")
 assert os.path.realpath(str(dist.locate_file("dener"))).startswith(venv + os.sep)

@@ -12,6 +12,8 @@ loader or /usr/local/lib (see dener._lib), on first use; one of another ABI majo
 Thread safety is the C ABI's: distinct objects may be used from distinct threads at once, one
 object by one thread at a time. Long C calls (VecEnv.step, Trainer.train) release the GIL.
 """
+from __future__ import annotations
+
 from . import errors
 from ._lib import ABI_VERSION, RENDER_ABI_VERSION
 from ._records import (TERM_NAMES, DeployStatus, EpisodeMetrics, NetworkStats, Progress, RenderLayout, State,
@@ -32,19 +34,19 @@ from .world import World
 __version__ = "0.2.0"  # the DENER_VERSION this package was written with
 
 
-def version():
+def version() -> str:
     """The loaded libdener's version string, e.g. "0.2.0"."""
     from ._lib import dener_lib
     return dener_lib().dener_version().decode()
 
 
-def abi_version():
+def abi_version() -> int:
     """The loaded libdener's ABI major (always ABI_VERSION: another one is refused)."""
     from ._lib import dener_lib
     return dener_lib().dener_abi_version()
 
 
-def library_path():
+def library_path() -> str:
     """The path (or SONAME) libdener was loaded from."""
     from ._lib import dener_lib
     return dener_lib().path

@@ -32,10 +32,13 @@ A library whose ABI major differs from the one this package was written for is r
 Every function of both headers is declared here with its exact argument types; functions that
 return a dener_status raise the matching dener.Error subclass through ctypes' errcheck.
 """
+from __future__ import annotations
+
 import ctypes as C
 import os
 import sys
 import sysconfig
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _structs as S
 from .errors import AbiVersionError, InvalidArgument, LibraryError, RenderUnavailable, error_for_status
@@ -45,14 +48,14 @@ ABI_VERSION = 2
 RENDER_ABI_VERSION = 2
 
 try:  # written by `cmake --install`: where the libraries are, relative to this directory
-    from ._install import LIBDIR as _INSTALL_LIBDIR
+    from ._install import LIBDIR as _INSTALL_LIBDIR  # type: ignore[import]
 except ImportError:  # the source tree, or a pip-installed package
     _INSTALL_LIBDIR = None
 
 _PKG_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
-def _file_name(stem, abi):
+def _file_name(stem: str, abi: int) -> str:
     if sys.platform == "darwin":
         return "lib%s.%d.dylib" % (stem, abi)
     if sys.platform == "win32":
@@ -64,7 +67,7 @@ DENER_FILE = _file_name("dener", ABI_VERSION)
 RENDER_FILE = _file_name("dener_render", RENDER_ABI_VERSION)
 
 
-def _standard_lib_dirs():
+def _standard_lib_dirs() -> List[str]:
     if os.name != "posix":
         return []
     multiarch = sysconfig.get_config_var("MULTIARCH")
@@ -77,7 +80,7 @@ def _standard_lib_dirs():
 
 
 # Tried after the system loader (see the module's docstring), in this order.
-STANDARD_LIB_DIRS = tuple(_standard_lib_dirs())
+STANDARD_LIB_DIRS: Tuple[str, ...] = tuple(_standard_lib_dirs())
 
 P = C.POINTER
 _status = C.c_int32
@@ -94,7 +97,7 @@ STOP_CALLBACK = C.CFUNCTYPE(C.c_int32, C.c_void_p)
 # (NumPy arrays pass their data address); sizes are element counts. Config structs are void*
 # too: their ctypes types are built from the library's reflection after it is loaded
 # (_structs.config_struct), so callers pass C.byref(cfg).
-DENER_FUNCTIONS = {
+DENER_FUNCTIONS: Dict[str, Tuple[bool, Any, List[Any]]] = {
     "dener_version": (False, _str, []),
     "dener_abi_version": (False, _i32, []),
     "dener_last_error": (False, _str, []),
@@ -172,7 +175,7 @@ DENER_FUNCTIONS = {
 }
 
 # Options are void* (C.byref(opts.c)): RenderOptions is built from the renderer's reflection.
-RENDER_FUNCTIONS = {
+RENDER_FUNCTIONS: Dict[str, Tuple[bool, Any, List[Any]]] = {
     "dener_render_abi_version": (False, _i32, []),
     "dener_render_last_error": (False, _str, []),
     "dener_render_options_default": (True, _status, [_vp, _sz]),
@@ -199,19 +202,21 @@ RENDER_FUNCTIONS = {
 # IF_PRESENT: skipped when missing, an error when it exists and cannot be loaded; OPTIONAL:
 # skipped when missing or unloadable (a bare file name is the system loader's to find).
 REQUIRED, IF_PRESENT, OPTIONAL = "required", "if-present", "optional"
+Candidate = Tuple[str, str]
 
 
 class Library:
     """A loaded and checked library: its functions as attributes (raising on a bad status),
-    `path` (what was loaded), `version` and `abi_version`."""
+    `cdll` (the ctypes library) and `path` (what was loaded)."""
 
-    def __init__(self, cdll, path, functions, last_error_name):
+    def __init__(self, cdll: C.CDLL, path: str, functions: Mapping[str, Tuple[bool, Any, List[Any]]],
+                 last_error_name: str) -> None:
         self.cdll = cdll
         self.path = path
         last_error = getattr(cdll, last_error_name)
         last_error.restype, last_error.argtypes = _str, []
 
-        def errcheck(status, func, args):
+        def errcheck(status: int, func: Any, args: Any) -> int:
             if status != 0:
                 # Read the thread-local message at once: the next call on this thread replaces it.
                 message = (last_error() or b"").decode("utf-8", "replace")
@@ -229,15 +234,18 @@ class Library:
                 f.errcheck = errcheck
             setattr(self, name, f)
 
+    if TYPE_CHECKING:  # the C functions, set in __init__ from the tables above
+        def __getattr__(self, name: str) -> Any: ...
 
-def _open(path):
+
+def _open(path: str) -> C.CDLL:
     try:
         return C.CDLL(path)
     except OSError as e:
         raise LibraryError("cannot load %s: %s" % (path, e)) from None
 
 
-def _check_abi(cdll, path, symbol, expected, what):
+def _check_abi(cdll: C.CDLL, path: str, symbol: str, expected: int, what: str) -> None:
     try:
         f = getattr(cdll, symbol)
     except AttributeError:
@@ -254,13 +262,14 @@ def _check_abi(cdll, path, symbol, expected, what):
                               % (path, actual, version, expected, expected))
 
 
-def _candidates(env_file, file_name, environ, extra_dirs=(), lib_dir_required=True):
+def _candidates(env_file: str, file_name: str, environ: Mapping[str, str],
+                extra_dirs: Sequence[str] = (), lib_dir_required: bool = True) -> List[Candidate]:
     """The paths to try, in order, with how each is required (see REQUIRED, IF_PRESENT, OPTIONAL).
     $<env_file> alone when set; $DENER_LIB_DIR alone for libdener (lib_dir_required), first for
     the renderer; then extra_dirs, the install prefix, the loader and STANDARD_LIB_DIRS."""
     if environ.get(env_file):
         return [(environ[env_file], REQUIRED)]
-    out = []
+    out: List[Candidate] = []
     if environ.get("DENER_LIB_DIR"):
         path = os.path.join(environ["DENER_LIB_DIR"], file_name)
         if lib_dir_required:
@@ -280,8 +289,9 @@ def _candidates(env_file, file_name, environ, extra_dirs=(), lib_dir_required=Tr
     return unique
 
 
-def _load(env_file, file_name, environ, extra_dirs, abi_symbol, abi, what, functions, last_error,
-          lib_dir_required=True):
+def _load(env_file: str, file_name: str, environ: Mapping[str, str], extra_dirs: Sequence[str], abi_symbol: str,
+          abi: int, what: str, functions: Mapping[str, Tuple[bool, Any, List[Any]]], last_error: str,
+          lib_dir_required: bool = True) -> Library:
     tried = []
     for path, how in _candidates(env_file, file_name, environ, extra_dirs, lib_dir_required):
         if how == REQUIRED and not os.path.exists(path):
@@ -303,21 +313,21 @@ def _load(env_file, file_name, environ, extra_dirs, abi_symbol, abi, what, funct
                        % (file_name, ", ".join(tried), env_file))
 
 
-def load_dener(environ=None):
+def load_dener(environ: Optional[Mapping[str, str]] = None) -> Library:
     """Find, load and check libdener (a new Library each call; normally use dener_lib()).
     `environ` (default os.environ) supplies $DENER_LIBRARY and $DENER_LIB_DIR."""
     return _load("DENER_LIBRARY", DENER_FILE, os.environ if environ is None else environ, (),
                  "dener_abi_version", ABI_VERSION, "libdener", DENER_FUNCTIONS, "dener_last_error")
 
 
-def render_dirs(dener_path):
+def render_dirs(dener_path: str) -> List[str]:
     """The directories libdener_render is looked for in because libdener was loaded from
     `dener_path`: its directory, that directory with symlinks resolved, and, for each of these
     that is in a CMake build tree (its parent holds CMakeCache.txt), the build tree's
     frontends/render/ (see the module's docstring). Nothing for a bare SONAME."""
     if os.sep not in dener_path:
         return []
-    dirs = []
+    dirs: List[str] = []
     for d in (os.path.dirname(os.path.abspath(dener_path)), os.path.dirname(os.path.realpath(dener_path))):
         here = [d]
         build = os.path.dirname(d)
@@ -327,7 +337,7 @@ def render_dirs(dener_path):
     return dirs
 
 
-def load_render(environ=None, dener=None):
+def load_render(environ: Optional[Mapping[str, str]] = None, dener: Optional[Library] = None) -> Library:
     """Find, load and check libdener_render, after libdener (see the module's docstring);
     RenderUnavailable if it cannot be found or loaded."""
     environ = os.environ if environ is None else environ
@@ -342,11 +352,11 @@ def load_render(environ=None, dener=None):
         raise RenderUnavailable("rendering is unavailable: %s" % e) from None
 
 
-_dener = None
-_render = None
+_dener: Optional[Library] = None
+_render: Optional[Library] = None
 
 
-def dener_lib():
+def dener_lib() -> Library:
     """The process's libdener, loaded on first use."""
     global _dener
     if _dener is None:
@@ -354,7 +364,7 @@ def dener_lib():
     return _dener
 
 
-def render_lib():
+def render_lib() -> Library:
     """The process's libdener_render, loaded on first use; RenderUnavailable if it is absent."""
     global _render
     if _render is None:
@@ -362,7 +372,11 @@ def render_lib():
     return _render
 
 
-def path_arg(path):
+# A file path argument: str, bytes or a path object (pathlib.Path).
+PathArg = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
+
+
+def path_arg(path: PathArg) -> bytes:
     """A file path argument as the C functions take it (bytes, no NUL)."""
     b = os.fsencode(path)
     if b"\0" in b:

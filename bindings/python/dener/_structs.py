@@ -10,12 +10,21 @@ struct_size is always set from ctypes.sizeof, and the library rejects a size it 
 know, so a mirror that is too short or too long fails loudly; tests/python/test_layout.py
 compares every field's offset with a C program compiled against the headers.
 """
+from __future__ import annotations
+
 import ctypes as C
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Tuple, Type, TypeVar
+
+if TYPE_CHECKING:
+    from ._lib import Library
+
+_S = TypeVar("_S", bound=C.Structure)
 
 TERM_COUNT = 5  # DENER_TERM_COUNT
 
 
-class FieldInfo(C.Structure):  # dener_config_field_info
+class FieldInfo(C.Structure):
+    """dener_config_field_info: one field of a struct the libraries describe."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("name", C.c_char_p),
@@ -34,20 +43,21 @@ class FieldInfo(C.Structure):  # dener_config_field_info
 
 
 # dener_config_kind, and the name this package gives each config struct.
-CONFIG_KINDS = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3, "RunConfig": 4}
+CONFIG_KINDS: Dict[str, int] = {"WorldConfig": 0, "VecEnvConfig": 1, "TrainerConfig": 2, "DeployConfig": 3,
+                                "RunConfig": 4}
 # The structs of libdener_render that it describes itself: name -> its reflection's functions
 # (field count, field info) and its *_default, which checks the built struct's size.
-RENDER_REFLECTED = {
+RENDER_REFLECTED: Dict[str, Tuple[str, str, str]] = {
     "RenderOptions": ("dener_render_options_field_count", "dener_render_options_field_info_get",
                       "dener_render_options_default"),
 }
 # dener_field_type -> the ctypes type of one element.
-FIELD_CTYPES = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32,
+FIELD_CTYPES: Dict[int, Any] = {0: C.c_int32, 1: C.c_int64, 2: C.c_uint64, 3: C.c_double, 4: C.c_int32, 5: C.c_int32,
                 6: C.c_uint8, 7: C.c_uint32, 8: C.c_char_p, 9: C.POINTER(C.c_char_p)}
 FIELD_BOOL, FIELD_ENUM, FIELD_STRING = 4, 5, 8
 
 
-def _reflection(name):
+def _reflection(name: str) -> Tuple[Library, Callable[[Any], Any], Callable[[int, Any], Any]]:
     """(the library, count(byref n), info(i, byref info)) of a struct the libraries describe."""
     from . import _lib  # the libraries are loaded on first use, not at import
     if name in CONFIG_KINDS:
@@ -59,7 +69,7 @@ def _reflection(name):
     return lib, getattr(lib, count), getattr(lib, info)
 
 
-def field_infos(name):
+def field_infos(name: str) -> List[Dict[str, Any]]:
     """The library's description of struct `name` ("WorldConfig", ..., "RenderOptions"): one dict
     per field, in the struct's order: name, doc, type, count, offset, size, range, min, max,
     default (a number, or a tuple for arrays; strings: None), names (enums: the name of each
@@ -82,10 +92,10 @@ def field_infos(name):
     return out
 
 
-_config_structs = {}
+_config_structs: Dict[str, Type[C.Structure]] = {}
 
 
-def _check_size(name, cls):
+def _check_size(name: str, cls: Type[C.Structure]) -> None:
     """The built struct has the library's size: dener_config_kind_get's, or one the struct's
     *_default accepts."""
     from .errors import LibraryError, StructSizeError
@@ -102,7 +112,7 @@ def _check_size(name, cls):
         raise LibraryError("%s: the library refuses the ctypes size %d: %s" % (name, C.sizeof(cls), e)) from None
 
 
-def config_struct(name):
+def config_struct(name: str) -> Type[C.Structure]:
     """The ctypes struct of a struct the libraries describe ("WorldConfig", ..., "RenderOptions"),
     built from the library's own description and checked against it (every offset and the
     size)."""
@@ -124,13 +134,14 @@ def config_struct(name):
     return cls
 
 
-def __getattr__(name):  # S.WorldConfig, S.RenderOptions etc., built on first use
+def __getattr__(name: str) -> Any:  # S.WorldConfig, S.RenderOptions etc., built on first use
     if name in CONFIG_KINDS or name in RENDER_REFLECTED:
         return config_struct(name)
     raise AttributeError("module %r has no attribute %r" % (__name__, name))
 
 
 class WorldInfo(C.Structure):
+    """ctypes mirror of dener_world_info."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("n_agents", C.c_int32),
@@ -149,6 +160,7 @@ class WorldInfo(C.Structure):
 
 
 class NetworkStats(C.Structure):
+    """ctypes mirror of dener_network_stats."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("n_edges", C.c_int64),
@@ -159,6 +171,7 @@ class NetworkStats(C.Structure):
 
 
 class StepMetrics(C.Structure):
+    """ctypes mirror of dener_step_metrics."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("dist_min", C.c_double),
@@ -169,6 +182,7 @@ class StepMetrics(C.Structure):
 
 
 class EpisodeMetrics(C.Structure):
+    """ctypes mirror of dener_episode_metrics."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("episode", C.c_int64),
@@ -194,7 +208,8 @@ class EpisodeMetrics(C.Structure):
 DEPLOY_MODE_COUNT = 7  # DENER_DEPLOY_MODE_COUNT
 
 
-class DeployPose(C.Structure):  # no struct_size: a plain value type
+class DeployPose(C.Structure):
+    """ctypes mirror of dener_deploy_pose (no struct_size: a plain value type)."""
     _fields_ = [
         ("t", C.c_double),
         ("x", C.c_double),
@@ -204,7 +219,8 @@ class DeployPose(C.Structure):  # no struct_size: a plain value type
     ]
 
 
-class DeploySetpoint(C.Structure):  # no struct_size: a plain value type
+class DeploySetpoint(C.Structure):
+    """ctypes mirror of dener_deploy_setpoint (no struct_size: a plain value type)."""
     _fields_ = [
         ("drone", C.c_int32),
         ("mode", C.c_int32),
@@ -218,6 +234,7 @@ class DeploySetpoint(C.Structure):  # no struct_size: a plain value type
 
 
 class DeployStatus(C.Structure):
+    """ctypes mirror of dener_deploy_status."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("ticks", C.c_int64),
@@ -231,6 +248,7 @@ class DeployStatus(C.Structure):
 
 
 class RenderLayout(C.Structure):
+    """ctypes mirror of dener_render_layout."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("width", C.c_int32),
@@ -248,7 +266,7 @@ class RenderLayout(C.Structure):
 
 # The C name of each written-out mirror, for messages and the layout test (c_names() adds the
 # config structs built from the library's reflection).
-C_NAMES = {
+C_NAMES: Dict[Type[C.Structure], str] = {
     FieldInfo: "dener_config_field_info",
     WorldInfo: "dener_world_info",
     NetworkStats: "dener_network_stats",
@@ -261,20 +279,20 @@ C_NAMES = {
 }
 
 
-CONFIG_C_NAMES = {"WorldConfig": "dener_world_config", "VecEnvConfig": "dener_vecenv_config",
-                  "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config",
-                  "RunConfig": "dener_run_config"}
-RENDER_C_NAMES = {"RenderOptions": "dener_render_options"}
+CONFIG_C_NAMES: Dict[str, str] = {"WorldConfig": "dener_world_config", "VecEnvConfig": "dener_vecenv_config",
+                                  "TrainerConfig": "dener_trainer_config", "DeployConfig": "dener_deploy_config",
+                                  "RunConfig": "dener_run_config"}
+RENDER_C_NAMES: Dict[str, str] = {"RenderOptions": "dener_render_options"}
 
 
-def c_names():
+def c_names() -> Dict[Type[C.Structure], str]:
     """Every mirror with its C name: the written-out ones and the structs built from the
     libraries' reflection (loads both libraries)."""
     built = {config_struct(k): v for k, v in {**CONFIG_C_NAMES, **RENDER_C_NAMES}.items()}
     return {**built, **C_NAMES}
 
 
-def sized(struct_type):
+def sized(struct_type: Type[_S]) -> _S:
     """A zeroed struct with struct_size set (for output structs the caller sizes)."""
     s = struct_type()
     s.struct_size = C.sizeof(struct_type)
@@ -284,6 +302,7 @@ def sized(struct_type):
 # -- Evaluation (dener_policy_evaluate) ---------------------------------------------------------
 
 class EvalConfig(C.Structure):
+    """ctypes mirror of dener_eval_config."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("episodes", C.c_int64),
@@ -292,6 +311,7 @@ class EvalConfig(C.Structure):
 
 
 class EvalEpisode(C.Structure):
+    """ctypes mirror of dener_eval_episode."""
     _fields_ = [
         ("dist_min", C.c_double),
         ("dist_mean", C.c_double),
@@ -303,6 +323,7 @@ class EvalEpisode(C.Structure):
 
 
 class EvalReport(C.Structure):
+    """ctypes mirror of dener_eval_report."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("episodes", C.c_int64),
@@ -335,6 +356,7 @@ C_NAMES.update({
 # -- Runs (dener_run_*) ---------------------------------------------------------------------------
 
 class RunInfo(C.Structure):
+    """ctypes mirror of dener_run_info."""
     _fields_ = [
         ("struct_size", C.c_uint32),
         ("dir", C.c_char_p),

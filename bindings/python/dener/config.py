@@ -14,15 +14,20 @@ RenderOptions take their fields, enum names, flags, strings and docs from the li
 reflection (dener_config_field_info_get, dener_render_options_field_info_get), so they always
 match the loaded library; `WorldConfig.describe()` lists them.
 """
+from __future__ import annotations
+
 import ctypes as C
 import difflib
 import numbers
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Type, TypeVar, Union
 
 from . import _lib
 from . import _structs as S
 from .errors import InvalidArgument
 
-_INT_RANGES = {
+_C = TypeVar("_C", bound="_Config")
+
+_INT_RANGES: Dict[Any, Tuple[int, int]] = {
     C.c_int32: (-2**31, 2**31 - 1),
     C.c_int64: (-2**63, 2**63 - 1),
     C.c_uint32: (0, 2**32 - 1),
@@ -31,12 +36,12 @@ _INT_RANGES = {
 }
 
 
-def _suggest(name, names):
+def _suggest(name: str, names: List[str]) -> str:
     close = difflib.get_close_matches(name, names, n=1)
     return " (did you mean %r?)" % close[0] if close else ""
 
 
-def _to_int(field, value, ctype):
+def _to_int(field: str, value: Any, ctype: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError("%s must be an integer, not %s" % (field, type(value).__name__))
     lo, hi = _INT_RANGES[ctype]
@@ -46,7 +51,7 @@ def _to_int(field, value, ctype):
     return int(value)
 
 
-def _to_float(field, value):
+def _to_float(field: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError("%s must be a number, not %s" % (field, type(value).__name__))
     return float(value)  # NaN and Inf pass: the library rejects them with its own message
@@ -57,10 +62,10 @@ class _LibraryStruct:
     libraries describe, read from the reflection on first use (the library is loaded then, not
     at import)."""
 
-    def __set_name__(self, owner, name):
+    def __set_name__(self, owner: type, name: str) -> None:
         self.attr = name
 
-    def __get__(self, obj, owner):
+    def __get__(self, obj: Any, owner: Type[_Config]) -> Any:
         meta = owner.__dict__.get("_meta_cache")
         if meta is None:
             infos = S.field_infos(owner._struct_name)
@@ -81,15 +86,19 @@ class _Config:
     _enums, _flags, _strings and _render (which library); the configs the libraries describe set
     _struct_name and take the rest from the reflection (_LibraryStruct)."""
 
-    _struct = None
-    _default = None
-    _validate = None
-    _enums = {}
-    _flags = frozenset()
-    _strings = frozenset()
+    _struct_name: str  # set by the configs the libraries describe
+    _struct: Any = None
+    _default: str = ""
+    _validate: Optional[str] = None
+    _enums: Any = {}
+    _flags: Any = frozenset()
+    _strings: Any = frozenset()
+    _docs: Any = {}
     _render = False
+    _c: Any
+    _keep: Dict[str, bytes]
 
-    def __init__(self, _c=None, **overrides):
+    def __init__(self, _c: Optional[C.Structure] = None, **overrides: Any) -> None:
         object.__setattr__(self, "_keep", {})
         if _c is None:
             c = self._struct()
@@ -102,12 +111,12 @@ class _Config:
         self.update(**overrides)
 
     @classmethod
-    def fields(cls):
+    def fields(cls) -> List[str]:
         """The field names, in the C struct's order (struct_size excluded)."""
         return [f for f, _ in cls._struct._fields_ if f != "struct_size"]
 
     @classmethod
-    def describe(cls):
+    def describe(cls) -> List[Dict[str, Any]]:
         """The library's description of every field (name, doc, type, range, default, enum
         names), as dicts in the struct's order."""
         if "_struct_name" not in cls.__dict__:
@@ -115,17 +124,17 @@ class _Config:
         return [dict(cls._docs[f]) for f in cls.fields()]
 
     @property
-    def c(self):
+    def c(self) -> Any:
         """The ctypes struct (struct_size set), to pass to C functions."""
         return self._c
 
-    def _ctype(self, name):
+    def _ctype(self, name: str) -> Any:
         for f, t in self._struct._fields_:
             if f == name and f != "struct_size":
                 return t
         raise AttributeError("%s has no field %r%s" % (type(self).__name__, name, _suggest(name, self.fields())))
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         if name.startswith("_"):
             raise AttributeError(name)
         self._ctype(name)
@@ -143,7 +152,7 @@ class _Config:
             return tuple(raw)
         return raw
 
-    def __setattr__(self, name, value):
+    def __setattr__(self, name: str, value: Any) -> None:
         if name.startswith("_"):
             raise AttributeError("cannot set %r" % name)
         ctype = self._ctype(name)
@@ -186,7 +195,7 @@ class _Config:
             value = _to_int(name, value, ctype)
         setattr(self._c, name, value)
 
-    def update(self, **overrides):
+    def update(self: _C, **overrides: Any) -> _C:
         """Set several fields; returns self. An unknown name is a TypeError, as for a function's
         unexpected keyword argument."""
         for k, v in overrides.items():
@@ -196,17 +205,18 @@ class _Config:
             setattr(self, k, v)
         return self
 
-    def copy(self, **overrides):
+    def copy(self: _C, **overrides: Any) -> _C:
         """An independent copy, with overrides applied."""
         other = type(self)(_c=self._c)
         for name, value in self._keep.items():
             setattr(other, name, value.decode("utf-8"))
         return other.update(**overrides)
 
-    def as_dict(self):
+    def as_dict(self) -> Dict[str, Any]:
+        """Every field by name, as reading it gives it (enum names, bools, tuples, str)."""
         return {f: getattr(self, f) for f in self.fields()}
 
-    def validate(self):
+    def validate(self: _C) -> _C:
         """The library's checks without making anything; raises InvalidArgument naming the first
         offending field. Returns self."""
         if self._validate is None:
@@ -215,14 +225,14 @@ class _Config:
         getattr(lib, self._validate)(C.byref(self._c))
         return self
 
-    def __eq__(self, other):
-        return type(other) is type(self) and self.as_dict() == other.as_dict()
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _Config) and type(other) is type(self) and self.as_dict() == other.as_dict()
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return "%s(%s)" % (type(self).__name__, ", ".join("%s=%r" % kv for kv in self.as_dict().items()))
 
     @classmethod
-    def _coerce(cls, value, overrides):
+    def _coerce(cls: Type[_C], value: Union[_C, Dict[str, Any], None], overrides: Mapping[str, Any]) -> _C:
         """cls from None, an instance (copied) or a dict, with overrides applied."""
         if value is None:
             return cls(**overrides)

@@ -10,7 +10,10 @@ The safety rules (geofence, max step, stale-pose hold / land, e-stop) are the li
 dener.h. tick() writes into the Deployment's own setpoint array and returns a read-only view of
 it (overwritten by the next tick).
 """
+from __future__ import annotations
+
 import ctypes as C
+from typing import TYPE_CHECKING, Any, List, Optional, cast
 
 import numpy as np
 
@@ -21,9 +24,15 @@ from ._arrays import address, as_input, readonly
 from ._handle import OwnedHandle
 from .config import _LibraryConfig
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ._arrays import StructArray
+    from .trainer import Policy
+
 
 MODE_NAMES = ("waiting", "takeoff", "chase", "hold", "land", "landed", "estop")  # dener_deploy_mode
-SETPOINT_DTYPE = np.dtype(S.DeploySetpoint)  # the C struct's layout, field for field
+SETPOINT_DTYPE = cast("np.dtype[np.void]", np.dtype(S.DeploySetpoint))  # the C struct's layout, field for field
 
 
 class DeployConfig(_LibraryConfig):
@@ -31,7 +40,7 @@ class DeployConfig(_LibraryConfig):
     follows the policy's arena (L = 1 without one)."""
     _struct_name = "DeployConfig"
 
-    def __init__(self, policy=None, _c=None, **overrides):
+    def __init__(self, policy: Optional[Policy] = None, _c: Optional[C.Structure] = None, **overrides: Any) -> None:
         if _c is None:
             lib = _lib.dener_lib()
             if policy is None:
@@ -49,7 +58,7 @@ class Deployment(OwnedHandle):
 
     _kind, _destroy = "Deployment", "dener_deploy_destroy"
 
-    def __init__(self, policy, config=None, **overrides):
+    def __init__(self, policy: Policy, config: Optional[DeployConfig] = None, **overrides: Any) -> None:
         self._h = None
         cfg = DeployConfig(policy, **overrides) if config is None else config.copy(**overrides)
         lib = _lib.dener_lib()
@@ -64,34 +73,42 @@ class Deployment(OwnedHandle):
         self._setpoints_view = readonly(self._setpoints)
         self._pose = S.DeployPose()
 
-    def set_pose(self, drone, t, x, y, z=0.0, yaw=0.0):
+    def set_pose(self, drone: int, t: float, x: float, y: float, z: float = 0.0, yaw: float = 0.0) -> None:
         """The latest pose of drone `drone` (pursuers first, then evaders) at time t (seconds).
         A bad one raises InvalidArgument and is counted in status().poses_rejected."""
         p = self._pose
         p.t, p.x, p.y, p.z, p.yaw = float(t), float(x), float(y), float(z), float(yaw)
         self._lib.dener_deploy_pose_set(self.handle, int(drone), C.byref(p))
 
-    def set_obstacles(self, xy):
+    def set_obstacles(self, xy: ArrayLike) -> None:
         """Obstacle positions [n_obstacles][2] in metres."""
         a = as_input(xy, (self.n_obstacles, 2), "xy")
         self._lib.dener_deploy_obstacles_set(self.handle, address(a), a.size)
 
-    def takeoff(self):
+    def takeoff(self) -> None:
+        """Start flying (dener_deploy_takeoff): every waiting pursuer, and every landed one whose
+        pose is fresh, takes off on the first tick at which its pose is fresh (takeoff, then
+        chase at altitude). StateError while the emergency stop is engaged."""
         self._lib.dener_deploy_takeoff(self.handle)
 
-    def land(self):
+    def land(self) -> None:
+        """Land all (dener_deploy_land): takeoff, chase and hold pursuers land; pending takeoffs
+        are cancelled."""
         self._lib.dener_deploy_land(self.handle)
 
-    def estop(self, engaged=True):
+    def estop(self, engaged: bool = True) -> None:
+        """Engage (or, with engaged=False, release) the emergency stop (dener_deploy_estop):
+        engaging makes every pursuer estop at once; after a release, takeoff() is needed to fly
+        again (see dener.h for the modes a release leads to)."""
         self._lib.dener_deploy_estop(self.handle, 1 if engaged else 0)
 
-    def tick(self, now):
+    def tick(self, now: float) -> StructArray:
         """One control tick at time `now`: the setpoints of every pursuer, a structured array
         [n_pursuers] with fields drone, mode (index into MODE_NAMES), x, y, z, yaw, vx, vy."""
         self._lib.dener_deploy_tick(self.handle, float(now), address(self._setpoints), self._setpoints.size)
         return self._setpoints_view
 
-    def status(self):
+    def status(self) -> R.DeployStatus:
         """DeployStatus(ticks, poses_accepted, poses_rejected, estop, n_mode, setpoints_rejected,
         tracking_failures) with n_mode the number of pursuers per mode, in MODE_NAMES order,
         setpoints_rejected the non-finite CHASE setpoints replaced by HOLD, and
@@ -100,6 +117,6 @@ class Deployment(OwnedHandle):
         self._lib.dener_deploy_status_get(self.handle, C.byref(s))
         return R.to_record(R.DeployStatus, s)
 
-    def modes(self):
+    def modes(self) -> List[str]:
         """Each pursuer's mode name after the last tick."""
         return [MODE_NAMES[m] for m in self._setpoints["mode"]]

@@ -7,6 +7,9 @@ function and the offending field, e.g.
 The binding raises the same classes for mistakes it catches before calling C (a wrong array
 shape, an unknown enum name), with messages in the same style.
 """
+from __future__ import annotations
+
+from typing import Dict, Optional, Type
 
 # The status codes of dener.h (DENER_OK and DENER_ERR_*).
 OK = 0
@@ -20,7 +23,7 @@ ERR_FORMAT = -7
 ERR_STATE = -8
 ERR_INTERNAL = -9
 
-_STATUS_NAMES = {
+_STATUS_NAMES: Dict[int, str] = {
     OK: "DENER_OK",
     ERR_INVALID_ARGUMENT: "DENER_ERR_INVALID_ARGUMENT",
     ERR_NULL_POINTER: "DENER_ERR_NULL_POINTER",
@@ -38,16 +41,16 @@ class Error(Exception):
     """A failed dener call. ``status`` is the dener_status (None for errors that are not a C
     status, such as a library that cannot be loaded); ``message`` is the C message."""
 
-    status = None
+    status: Optional[int] = None
 
-    def __init__(self, message, status=None):
+    def __init__(self, message: str, status: Optional[int] = None) -> None:
         super().__init__(message)
         self.message = message
         if status is not None:
             self.status = status
 
     @property
-    def status_name(self):
+    def status_name(self) -> Optional[str]:
         """The constant's name, e.g. "DENER_ERR_BUFFER_TOO_SMALL" (None without a status)."""
         if self.status is None:
             return None
@@ -77,6 +80,7 @@ class StructSizeError(Error):
 
 
 class OutOfMemory(Error, MemoryError):
+    """The library could not allocate what the call needs."""
     status = ERR_OUT_OF_MEMORY
 
 
@@ -112,11 +116,12 @@ class RenderUnavailable(LibraryError):
     """libdener_render is not installed or cannot be loaded: rendering is unavailable."""
 
 
-_BY_STATUS = {cls.status: cls for cls in (InvalidArgument, NullPointer, BufferTooSmall, StructSizeError,
-                                          OutOfMemory, IoError, FormatError, StateError, InternalError)}
+_BY_STATUS: Dict[Optional[int], Type[Error]] = {
+    cls.status: cls for cls in (InvalidArgument, NullPointer, BufferTooSmall, StructSizeError, OutOfMemory, IoError,
+                                FormatError, StateError, InternalError)}
 
 
-def error_for_status(status, message):
+def error_for_status(status: int, message: str) -> Error:
     """The exception for a non-OK status (Error itself for a code this package does not know)."""
     cls = _BY_STATUS.get(status)
     if cls is None:

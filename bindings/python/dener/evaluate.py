@@ -14,9 +14,12 @@ Ctrl-C stops an evaluation between episodes (KeyboardInterrupt once the C call h
 as in Trainer.train; so does a `progress(episode, episodes)` callback returning True
 (StateError), and an exception it raises is raised again after the C call.
 """
+from __future__ import annotations
+
 import ctypes as C
 import dataclasses
 import numbers
+from typing import TYPE_CHECKING, Any, Dict, Optional, Union, cast
 
 import numpy as np
 
@@ -27,7 +30,12 @@ from .config import WorldConfig
 from .errors import InvalidArgument
 from .world import World
 
-EPISODE_DTYPE = np.dtype(S.EvalEpisode)  # dener_eval_episode, field for field
+if TYPE_CHECKING:
+    from ._arrays import StructArray
+    from ._episodes import ProgressCallback
+    from .trainer import Policy
+
+EPISODE_DTYPE = cast("np.dtype[np.void]", np.dtype(S.EvalEpisode))  # dener_eval_episode, field for field
 _SUMMARY_FIELDS = [f for f, _ in S.EvalReport._fields_ if f != "struct_size"]
 
 
@@ -54,10 +62,10 @@ class EvalReport:
     reach_share_mean: float
     reach_share_std: float
     seconds: float
-    per_episode: object = None
+    per_episode: Optional[StructArray] = None
 
 
-def _integer(value, name, lo, hi):
+def _integer(value: Any, name: str, lo: int, hi: int) -> int:
     """value as an int in [lo, hi]: ctypes would wrap one outside its field's range silently."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise InvalidArgument("%s = %r must be an integer" % (name, value))
@@ -66,7 +74,7 @@ def _integer(value, name, lo, hi):
     return int(value)
 
 
-def _world_arg(world):
+def _world_arg(world: Union[World, WorldConfig, Dict[str, Any], None]) -> Optional[WorldConfig]:
     if world is None:
         return None
     if isinstance(world, World):
@@ -74,8 +82,10 @@ def _world_arg(world):
     return WorldConfig._coerce(world, {})
 
 
-def evaluate(policy, episodes=100, seed=12345, world=None, per_episode=False, progress=None):
-    """See Policy.evaluate."""
+def evaluate(policy: Policy, episodes: int = 100, seed: int = 12345,
+             world: Union[World, WorldConfig, Dict[str, Any], None] = None, per_episode: bool = False,
+             progress: Optional[ProgressCallback] = None) -> EvalReport:
+    """Policy.evaluate(...): the evaluation of `policy` by dener_policy_evaluate (see there)."""
     lib = policy._lib
     cfg = S.EvalConfig()
     lib.dener_eval_config_default(C.byref(cfg), C.sizeof(cfg))

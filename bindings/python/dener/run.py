@@ -23,9 +23,13 @@ update rounds), so an interrupted run can always be continued with Run.open. Ctr
 (its end over 0.5 s away) writes no checkpoint or policy: the newest checkpoint is the run's
 last consistent state, and Run.open continues from it (without one, from episode 0).
 """
-import collections
+from __future__ import annotations
+
 import ctypes as C
 import json
+from typing import TYPE_CHECKING, Any, Dict, NamedTuple, Optional, Union
+
+import numpy as np
 
 from . import _lib
 from . import _records as R
@@ -37,14 +41,45 @@ from .errors import InvalidArgument
 from .evaluate import _SUMMARY_FIELDS, EvalReport, _integer
 from .world import World
 
-RunInfo = collections.namedtuple("RunInfo", [f for f, _ in S.RunInfo._fields_ if f != "struct_size"])
-RunInfo.__doc__ = ("dener_run_info: dir, episodes, start_episode, metrics_rows, checkpoint_episode, "
-                   "checkpoint_replay, stopped (a bool), elapsed_seconds, checkpoint_seconds, and where "
-                   "this handle's training time went: time_act_seconds, time_env_seconds, time_store_seconds, "
-                   "time_update_seconds, time_episode_seconds, time_checkpoint_seconds, time_logging_seconds.")
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ._episodes import EpisodeCallback, ProgressCallback
+    from ._lib import Library, PathArg
 
 
-def _note(note):
+class RunInfo(NamedTuple):
+    """dener_run_info: dir, episodes, start_episode, metrics_rows, checkpoint_episode,
+    checkpoint_replay, stopped (a bool), elapsed_seconds, checkpoint_seconds, and where this
+    handle's training time went: time_act_seconds, time_env_seconds, time_store_seconds,
+    time_update_seconds, time_episode_seconds, time_checkpoint_seconds, time_logging_seconds."""
+    dir: str
+    episodes: int
+    start_episode: int
+    metrics_rows: int
+    checkpoint_episode: int
+    checkpoint_replay: int
+    stopped: bool
+    elapsed_seconds: float
+    checkpoint_seconds: float
+    time_act_seconds: float
+    time_env_seconds: float
+    time_store_seconds: float
+    time_update_seconds: float
+    time_episode_seconds: float
+    time_checkpoint_seconds: float
+    time_logging_seconds: float
+
+
+R._check_fields(RunInfo, S.RunInfo)
+
+# A world argument: a WorldConfig, a dict of its fields, a World (its config) or None (defaults).
+WorldArg = Union[World, WorldConfig, Dict[str, Any], None]
+# A run.json note: a dict, a JSON object's text, or None.
+Note = Union[Dict[str, Any], str, None]
+
+
+def _note(note: Note) -> Optional[bytes]:
     """A note as the C call takes it: None, a JSON object's text, or a dict made into one."""
     if note is None:
         return None
@@ -55,7 +90,7 @@ def _note(note):
     return note.encode("utf-8")
 
 
-def _world_config(world):
+def _world_config(world: WorldArg) -> WorldConfig:
     return world.config if isinstance(world, World) else WorldConfig._coerce(world, {})
 
 
@@ -64,11 +99,13 @@ class Run(OwnedHandle):
 
     _kind, _destroy = "Run", "dener_run_destroy"
 
-    def __init__(self):
+    _trainer: Optional[int]
+
+    def __init__(self) -> None:
         raise TypeError("use Run.create(dir, ...) or Run.open(dir, ...)")
 
     @classmethod
-    def _adopt(cls, lib, handle):
+    def _adopt(cls, lib: Library, handle: Optional[int]) -> Run:
         r = cls.__new__(cls)
         r._lib, r._h = lib, handle
         t = C.c_void_p()
@@ -77,7 +114,9 @@ class Run(OwnedHandle):
         return r
 
     @classmethod
-    def create(cls, directory, world=None, trainer=None, config=None, note=None, **run_overrides):
+    def create(cls, directory: PathArg, world: WorldArg = None,
+               trainer: Union[TrainerConfig, Dict[str, Any], None] = None,
+               config: Union[RunConfig, Dict[str, Any], None] = None, note: Note = None, **run_overrides: Any) -> Run:
         """A new run in `directory` (made if needed; one that holds a run already is a
         StateError). world: a WorldConfig, a dict or a World; trainer: a TrainerConfig or a dict;
         config: a RunConfig or a dict, with keyword overrides (episodes=2000, ...); note: a dict
@@ -92,7 +131,8 @@ class Run(OwnedHandle):
         return cls._adopt(lib, h.value)
 
     @classmethod
-    def open(cls, directory, config=None, note=None, **run_overrides):
+    def open(cls, directory: PathArg, config: Union[RunConfig, Dict[str, Any], None] = None, note: Note = None,
+             **run_overrides: Any) -> Run:
         """The run in `directory`, to continue from its checkpoint (world and trainer configs are
         the checkpoint's). config/run_overrides: the run config (episodes may grow); neither:
         the one run.json records. Opening writes nothing until train()."""
@@ -102,13 +142,13 @@ class Run(OwnedHandle):
         lib.dener_run_open(_lib.path_arg(directory), None if rcfg is None else C.byref(rcfg.c), _note(note), C.byref(h))
         return cls._adopt(lib, h.value)
 
-    def close(self):
+    def close(self) -> None:
         """Destroy the handle now (the files stay). Idempotent."""
         self._trainer = None
         super().close()
 
     # -- training ------------------------------------------------------------------------------
-    def train(self, until=None, callback=None):
+    def train(self, until: Optional[int] = None, callback: Optional[EpisodeCallback] = None) -> RunInfo:
         """Train until `until` episodes of the run have finished (None: the run config's
         episodes), then write the final checkpoint and the policy. Returns info()."""
         until = 0 if until is None else _integer(until, "until", 1, 2**63 - 1)
@@ -121,7 +161,8 @@ class Run(OwnedHandle):
             raise KeyboardInterrupt
         return self.info()
 
-    def evaluate(self, episodes=None, seed=None, progress=None):
+    def evaluate(self, episodes: Optional[int] = None, seed: Optional[int] = None,
+                 progress: Optional[ProgressCallback] = None) -> EvalReport:
         """Evaluate policy.safetensors and write eval.json; episodes and seed default to the run
         config's eval_episodes and eval_seed. Returns a dener.EvalReport (without per-episode
         rows: eval.json has them). progress(episode, episodes) as in Policy.evaluate."""
@@ -140,7 +181,7 @@ class Run(OwnedHandle):
         return EvalReport(**{f: getattr(report, f) for f in _SUMMARY_FIELDS})
 
     # -- state ---------------------------------------------------------------------------------
-    def info(self):
+    def info(self) -> RunInfo:
         """RunInfo: the directory, episodes, checkpoint, stopped, elapsed seconds (dener.h)."""
         i = S.sized(S.RunInfo)
         self._lib.dener_run_info_get(self.handle, C.byref(i))
@@ -150,24 +191,25 @@ class Run(OwnedHandle):
         return RunInfo(**values)
 
     @property
-    def directory(self):
+    def directory(self) -> str:
+        """The run's directory (info().dir)."""
         return self.info().dir
 
     @property
-    def config(self):
+    def config(self) -> RunConfig:
         """The RunConfig the run trains with."""
         c = RunConfig()
         self._lib.dener_run_config_get(self.handle, C.byref(c.c))
         return c
 
-    def get_config(self):
+    def get_config(self) -> tuple[WorldConfig, TrainerConfig]:
         """(WorldConfig, TrainerConfig) of the run's trainer."""
         self.handle  # noqa: B018 - raises StateError once closed
         w, t = WorldConfig(), TrainerConfig()
         self._lib.dener_trainer_config_get(self._trainer, C.byref(w.c), C.byref(t.c))
         return w, t
 
-    def progress(self):
+    def progress(self) -> R.Progress:
         """Progress(episodes, env_steps, update_rounds) of the run's trainer."""
         self.handle  # noqa: B018
         e, s, u = C.c_int64(), C.c_int64(), C.c_int64()
@@ -175,10 +217,9 @@ class Run(OwnedHandle):
         return R.Progress(e.value, s.value, u.value)
 
 
-def report_json(policy_name, world, report, per_episode):
+def report_json(policy_name: str, world: WorldArg, report: EvalReport, per_episode: ArrayLike) -> str:
     """eval.json's text (dener_eval_report_json) for an evaluation of `policy_name` in `world`
     (a WorldConfig or dict): report a dener.EvalReport, per_episode its structured array."""
-    import numpy as np
     lib = _lib.dener_lib()
     wcfg = _world_config(world)
     rep = S.sized(S.EvalReport)

@@ -17,8 +17,11 @@ ended, was stopped by the callback, by Ctrl-C or by an exception, so an interrup
 resumed with Trainer.load; after Ctrl-C mid-episode the previous checkpoint file stays as it
 was instead.
 """
+from __future__ import annotations
+
 import ctypes as C
 import weakref
+from typing import TYPE_CHECKING, Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
@@ -32,8 +35,20 @@ from .config import TrainerConfig, WorldConfig
 from .errors import InvalidArgument, StateError
 from .world import World
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
-def _world_config(world):
+    from ._arrays import Float64Array
+    from ._episodes import EpisodeCallback, ProgressCallback
+    from ._lib import Library, PathArg
+    from .deploy import Deployment
+    from .evaluate import EvalReport
+
+# A world argument: a WorldConfig, a dict of its fields, a World (its config) or None (defaults).
+WorldArg = Union[World, WorldConfig, Dict[str, Any], None]
+
+
+def _world_config(world: WorldArg) -> WorldConfig:
     if isinstance(world, World):
         return world.config
     return WorldConfig._coerce(world, {})
@@ -46,7 +61,8 @@ class Trainer(OwnedHandle):
 
     _kind, _destroy = "Trainer", "dener_trainer_destroy"
 
-    def __init__(self, world=None, config=None, **overrides):
+    def __init__(self, world: WorldArg = None, config: Union[TrainerConfig, Dict[str, Any], None] = None,
+                 **overrides: Any) -> None:
         wcfg = _world_config(world)
         tcfg = TrainerConfig._coerce(config, overrides)
         lib = _lib.dener_lib()
@@ -55,7 +71,7 @@ class Trainer(OwnedHandle):
         self._setup(lib, h.value)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: PathArg) -> Trainer:
         """A trainer from a checkpoint: training continues exactly where it stopped."""
         lib = _lib.dener_lib()
         h = C.c_void_p()
@@ -64,7 +80,7 @@ class Trainer(OwnedHandle):
         t._setup(lib, h.value)
         return t
 
-    def _setup(self, lib, handle):
+    def _setup(self, lib: Library, handle: Optional[int]) -> None:
         self._lib, self._h = lib, handle
         wcfg, _ = self.get_config()
         w = World(wcfg)  # only to learn the sizes the trainer's observations have
@@ -74,7 +90,8 @@ class Trainer(OwnedHandle):
         self._actions_view = readonly(self._actions)
 
     # -- training ------------------------------------------------------------------------------
-    def train(self, episodes, callback=None, checkpoint=None, include_replay=True):
+    def train(self, episodes: int, callback: Optional[EpisodeCallback] = None, checkpoint: Optional[PathArg] = None,
+              include_replay: bool = True) -> int:
         """Train until at least `episodes` more episodes have finished (counted over all worlds:
         the count can overshoot to the next multiple of n_worlds). callback(metrics) is called
         per finished episode; a true return value stops training. With `checkpoint` (a path),
@@ -107,13 +124,13 @@ class Trainer(OwnedHandle):
             raise KeyboardInterrupt
         return self.progress().episodes - before
 
-    def progress(self):
+    def progress(self) -> R.Progress:
         """Progress(episodes, env_steps, update_rounds)."""
         e, s, u = C.c_int64(), C.c_int64(), C.c_int64()
         self._lib.dener_trainer_progress_get(self.handle, C.byref(e), C.byref(s), C.byref(u))
         return R.Progress(e.value, s.value, u.value)
 
-    def act(self, observations, explore=False):
+    def act(self, observations: ArrayLike, explore: bool = False) -> Float64Array:
         """Actions [n_agents][2] for one world's observations [n_agents][obs_stride] (as
         World.observations() gives them). explore=False: deterministic actors. Returns a
         read-only view of the trainer's own buffer (overwritten by the next act)."""
@@ -122,25 +139,27 @@ class Trainer(OwnedHandle):
                                     self._actions.size, 1 if explore else 0)
         return self._actions_view
 
-    def get_config(self):
+    def get_config(self) -> Tuple[WorldConfig, TrainerConfig]:
         """(WorldConfig, TrainerConfig) the trainer runs with."""
         w, t = WorldConfig(), TrainerConfig()
         self._lib.dener_trainer_config_get(self.handle, C.byref(w.c), C.byref(t.c))
         return w, t
 
     @property
-    def world_config(self):
+    def world_config(self) -> WorldConfig:
+        """The WorldConfig the trainer runs with (get_config()[0])."""
         return self.get_config()[0]
 
     @property
-    def config(self):
+    def config(self) -> TrainerConfig:
+        """The TrainerConfig the trainer runs with (get_config()[1])."""
         return self.get_config()[1]
 
-    def save(self, path, include_replay=True):
+    def save(self, path: PathArg, include_replay: bool = True) -> None:
         """Write a checkpoint (atomically: the old file or the new one, never a torn one)."""
         self._lib.dener_trainer_save(self.handle, _lib.path_arg(path), 1 if include_replay else 0)
 
-    def export_policy(self, path):
+    def export_policy(self, path: PathArg) -> None:
         """Write the actors and the world config as a policy file (safetensors)."""
         self._lib.dener_trainer_export_policy(self.handle, _lib.path_arg(path))
 
@@ -151,9 +170,10 @@ class Policy(OwnedHandle):
 
     _kind, _destroy = "Policy", "dener_policy_destroy"
 
-    def __init__(self, path):
+    def __init__(self, path: PathArg) -> None:
         self._h = None
-        self._borrowers = weakref.WeakSet()  # Deployments that use this policy's handle
+        # The Deployments that use this policy's handle.
+        self._borrowers: weakref.WeakSet[Deployment] = weakref.WeakSet()
         lib = _lib.dener_lib()
         h = C.c_void_p()
         lib.dener_policy_load(_lib.path_arg(path), C.byref(h))
@@ -164,23 +184,24 @@ class Policy(OwnedHandle):
         self._action_view = readonly(self._action)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: PathArg) -> Policy:
         """The same as Policy(path)."""
         return cls(path)
 
-    def close(self):
+    def close(self) -> None:
         """Destroy the C policy now (not while a Deployment borrows it). Idempotent."""
         if getattr(self, "_h", None) is not None and any(d._h is not None for d in self._borrowers):
             raise StateError("this Policy is used by an open Deployment: close the Deployment first")
         super().close()
 
-    def world_config(self):
+    def world_config(self) -> WorldConfig:
         """The WorldConfig the policy was trained in (its observation layout must be reproduced)."""
         cfg = WorldConfig()
         self._lib.dener_policy_world_config_get(self.handle, C.byref(cfg.c))
         return cfg
 
-    def evaluate(self, episodes=100, seed=12345, world=None, per_episode=False, progress=None):
+    def evaluate(self, episodes: int = 100, seed: int = 12345, world: WorldArg = None, per_episode: bool = False,
+                 progress: Optional[ProgressCallback] = None) -> EvalReport:
         """The paper's Table II evaluation by the library (dener_policy_evaluate): `episodes`
         episodes, episode k from seed + k, every agent acting deterministically on its own
         observation, in the world the policy was trained in, or in `world` (a WorldConfig, a dict
@@ -190,7 +211,7 @@ class Policy(OwnedHandle):
         value stops the evaluation (StateError). Ctrl-C stops it too (KeyboardInterrupt)."""
         return _evaluate(self, episodes=episodes, seed=seed, world=world, per_episode=per_episode, progress=progress)
 
-    def act(self, agent, observation):
+    def act(self, agent: int, observation: ArrayLike) -> Float64Array:
         """Agent `agent`'s action (2 values) for its observation (at least obs_dim(agent)
         values; a zero-padded row of World.observations() will do). A read-only view of the
         policy's own buffer."""
@@ -198,7 +219,7 @@ class Policy(OwnedHandle):
         self._lib.dener_policy_act(self.handle, int(agent), address(obs), obs.size, address(self._action), 2)
         return self._action_view
 
-    def act_all(self, observations):
+    def act_all(self, observations: ArrayLike) -> Float64Array:
         """Actions [n_agents][2] (a new array) for observations [n_agents][...], each agent on its
         own row."""
         obs = np.asarray(observations, dtype=np.float64)
