@@ -7,8 +7,8 @@ Where libdener is looked for, first match wins:
      `cmake --install`, so an installed tree can be moved as a whole; a pip-installed package
      has no _install.py and skips this);
   4. the system loader (LD_LIBRARY_PATH, ld.so.cache, /lib, /usr/lib), by its SONAME;
-  5. the library directories of the usual prefixes (STANDARD_LIB_DIRS: <sys.prefix>/lib,
-     /usr/local/lib/<multiarch>, /usr/local/lib): where `cmake --install` put libdener for a
+  5. the library directories of the usual prefixes (STANDARD_LIB_DIRS: <sys.prefix>/lib and
+     /usr/local/lib, each with <multiarch>/ first): where `cmake --install` put libdener for a
      pip-installed package, when ldconfig has not been run since (the loader only finds
      /usr/local/lib through ld.so.cache).
 A path given by 1 or 2 that cannot be loaded is an error (it is never silently skipped).
