@@ -1,7 +1,8 @@
 # The Python binding (bindings/python, package dener) under pytest, with the libraries of this
-# build: one ctest test per test file (label python), plus the example and an installed-tree
-# check. /usr/bin/python3 is Debian's interpreter, the one python3-numpy and python3-pytest
-# install into (a pyenv or venv python on PATH would not have them).
+# build: one ctest test per test file (label python), plus the example, the CMake-installed and
+# the pip-installed package, and mypy. /usr/bin/python3 is Debian's interpreter, the one
+# python3-numpy and python3-pytest install into (a pyenv or venv python on PATH would not have
+# them).
 set(DENER_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the binding's tests (needs numpy, pytest)")
 
 # Under the sanitizers libdener is ASan-instrumented, and loading it into an uninstrumented
@@ -64,9 +65,42 @@ set_tests_properties(${_dener_py_names} PROPERTIES
   ENVIRONMENT "${_dener_py_env}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
 
-# The installed package finds the installed libraries by itself: no DENER_* variables.
+# The installed package finds the installed libraries by itself: no DENER_* variables; and
+# importlib.metadata finds its dist-info.
 add_test(NAME python.installed
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_prefix
-          -DPYTHON=${DENER_PYTHON} -DPYDIR=${DENER_INSTALL_PYTHONDIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/installed.cmake)
-set_tests_properties(python.installed PROPERTIES LABELS python TIMEOUT 120
+          -DPYTHON=${DENER_PYTHON} -DPYDIR=${DENER_INSTALL_PYTHONDIR_RESOLVED} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/installed.cmake)
+set(_dener_py_install_tests python.installed)
+# `pip install` into a venv (offline, Debian's pip, setuptools and wheel), used with only
+# $DENER_LIBRARY set.
+execute_process(COMMAND ${DENER_PYTHON} -c "import importlib.util as u, sys
+sys.exit(any(u.find_spec(m) is None for m in ('pip', 'setuptools', 'wheel', 'venv')))"
+  RESULT_VARIABLE _dener_pip_rc OUTPUT_QUIET ERROR_QUIET)
+if(_dener_pip_rc EQUAL 0)
+  add_test(NAME python.pip_install
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pip_install
+            -DPYTHON=${DENER_PYTHON} -DDENER_LIBRARY=$<TARGET_FILE:dener>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.cmake)
+  list(APPEND _dener_py_install_tests python.pip_install)
+else()
+  message(STATUS "python.pip_install skipped: ${DENER_PYTHON} lacks pip, setuptools, wheel or venv "
+                 "(Debian: apt-get install python3-pip python3-setuptools python3-wheel python3-venv)")
+endif()
+set_tests_properties(${_dener_py_install_tests} PROPERTIES LABELS python TIMEOUT 120
   ENVIRONMENT_MODIFICATION "DENER_LIBRARY=unset:;DENER_RENDER_LIBRARY=unset:;DENER_LIB_DIR=unset:;PYTHONPATH=unset:")
+
+# mypy (Debian's python3-mypy) on the package, with bindings/python/pyproject.toml's [tool.mypy]
+# (its overrides skip the modules not typed yet, as test_typing.py's SKIP does); its cache goes
+# to the build tree.
+execute_process(COMMAND ${DENER_PYTHON} -m mypy --version RESULT_VARIABLE _dener_mypy_rc OUTPUT_QUIET ERROR_QUIET)
+if(_dener_mypy_rc EQUAL 0)
+  add_test(NAME python.mypy
+    COMMAND ${DENER_PYTHON} -m mypy --config-file ${PROJECT_SOURCE_DIR}/bindings/python/pyproject.toml
+            --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/mypy_cache ${PROJECT_SOURCE_DIR}/bindings/python/dener
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.mypy PROPERTIES LABELS python TIMEOUT 300
+    ENVIRONMENT_MODIFICATION "PYTHONPATH=unset:;MYPYPATH=unset:")
+else()
+  message(STATUS "python.mypy skipped: ${DENER_PYTHON} has no mypy (Debian: apt-get install python3-mypy)")
+endif()
