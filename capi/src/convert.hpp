@@ -17,7 +17,8 @@
 namespace dener::capi {
 
 // The sizes of the structs in ABI 1.0: the smallest struct_size accepted.
-inline constexpr size_t kWorldConfigV1Size = sizeof(dener_world_config);
+// dener_world_config ended at w_distance in 0.1 and 0.2 (0.3 appended integration).
+inline constexpr size_t kWorldConfigV1Size = offsetof(dener_world_config, integration);
 inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
 inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
 // dener_deploy_config ended at horizon_steps in 0.2 (0.3 appended max_pose_lead_s .. landed_z).

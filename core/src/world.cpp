@@ -158,6 +158,12 @@ void World::apply_contact_forces() {
 }
 
 void World::integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec2& pos, Vec2& vel) {
+  // MPE2's integrate_state moves the position with the velocity the step starts from.
+  const bool position_first = cfg.integration == Integration::mpe2;
+  if (position_first) {
+    pos.x += vel.x * cfg.dt;
+    pos.y += vel.y * cfg.dt;
+  }
   const double keep = 1.0 - cfg.damping;
   vel.x = vel.x * keep;
   vel.y = vel.y * keep;
@@ -181,8 +187,10 @@ void World::integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec
       vel.y = vel.y / speed * max_speed;
     }
   }
-  pos.x += vel.x * cfg.dt;
-  pos.y += vel.y * cfg.dt;
+  if (!position_first) {
+    pos.x += vel.x * cfg.dt;
+    pos.y += vel.y * cfg.dt;
+  }
 }
 
 void World::integrate() {

@@ -203,9 +203,10 @@ static dener_trainer_config small_trainer(void) {
 }
 
 static void test_struct_sizes(void) {
-  /* libdener's structs. The trainer config has grown since 0.1.0 (algorithm and after). */
-  const sized world_cfg = {"dener_world_config", sizeof(dener_world_config), sizeof(dener_world_config),
-                           dener_last_error};
+  /* libdener's structs. The trainer config has grown since 0.1.0 (algorithm and after), the
+   * world config in 0.3 (integration). */
+  const sized world_cfg = {"dener_world_config", sizeof(dener_world_config),
+                           offsetof(dener_world_config, integration), dener_last_error};
   const sized vecenv_cfg = {"dener_vecenv_config", sizeof(dener_vecenv_config), sizeof(dener_vecenv_config),
                             dener_last_error};
   const sized trainer_cfg = {"dener_trainer_config", sizeof(dener_trainer_config),

@@ -292,6 +292,7 @@ static void test_config_default(void) {
   CHECK(c.w_capture == 10.0);
   CHECK(c.capture_mode == DENER_CAPTURE_SHARED);
   CHECK(c.w_distance == 0.1);
+  CHECK(c.integration == DENER_INTEGRATION_OPENAI);
   CHECK_OK(dener_world_config_validate(&c));
 
   /* Errors: nothing is written into the caller's struct. */
@@ -494,6 +495,8 @@ static void test_config_validate(void) {
   BAD_FIELD("capture_mode", c_.capture_mode = -1);
   BAD_FIELD("capture_mode", c_.capture_mode = 2);
   BAD_FIELD("w_distance", c_.w_distance = -INFINITY);
+  BAD_FIELD("integration", c_.integration = -1);
+  BAD_FIELD("integration", c_.integration = 2);
   /* Bounded so that no reward can overflow (issue 12: a weight of 1e308 made rewards Inf). */
   BAD_FIELD("np_weights", c_.np_weights[1] = -2e6);
   BAD_FIELD("bound_cap", c_.bound_cap = 1e300);

@@ -96,6 +96,8 @@ dener_cli_test(set.wrong_type 2 "key 'world\\.arena_half_size' must be a number,
   sim --set world.arena_half_size=big)
 dener_cli_test(set.bad_enum 2 "key 'world\\.obs_mode' = \"global\" is not one of \"mpe\", \"local\""
   sim --set world.obs_mode=global)
+dener_cli_test(set.bad_integration 2 "key 'world\\.integration' = \"mpe3\" is not one of \"openai\", \"mpe2\""
+  sim --set world.integration=mpe3)
 dener_cli_test(set.invalid_value 2 "key 'world\\.n_pursuers'.*n_pursuers = 0"
   sim --set world.n_pursuers=0)
 dener_cli_test(set.out_of_range 2 "key 'world\\.n_pursuers' = 4294967296 does not fit a 32-bit integer"

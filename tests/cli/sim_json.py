@@ -72,6 +72,7 @@ def main():
     expect(w["n_pursuers"] == 10 and w["n_evaders"] == 1 and w["n_obstacles"] == 3, f"population {w}")
     expect(w["protocol"] == "knn" and w["knn_k"] == 2 and w["arena_half_size"] == 1.0, "paper_2m_knn settings")
     expect(w["np_weights"] == [1.0, 0.7, 0.4], "np_weights")
+    expect(w["integration"] == "openai", "integration: openai's order by default")
     expect(len(j["per_episode"]) == 2, "two episodes")
     for i, e in enumerate(j["per_episode"]):
         expect(e["episode"] == i and e["steps"] == w["episode_length"] == 25, f"episode {i} steps")
@@ -107,6 +108,20 @@ def main():
            and ws["arena_half_size"] == 2.0, f"--set overrides: {ws}")
     expect(js["mean"]["network"]["mean_degree"] == 0.0, "protocol none has no edges")
     expect(js["mean"]["reward"]["pursuer"]["network"] == 0.0, "protocol none has no network reward")
+
+    # The integration order, from --set and from a config file: the same seed gives other
+    # episodes under MPE2's order (the chase policy's actions follow the other positions).
+    sim(dener, [config, "--episodes", "2", "--set", "world.integration=mpe2"], os.path.join(workdir, "mpe2.json"))
+    jm = load(os.path.join(workdir, "mpe2.json"))
+    expect(jm["config"]["world"]["integration"] == "mpe2", "--set world.integration=mpe2")
+    expect(jm["per_episode"] != pe, "integration mpe2 gives other episodes than openai")
+    toml = os.path.join(workdir, "mpe2.toml")
+    with open(config) as f, open(toml, "w") as out:
+        out.write(f.read().replace("[world]\n", "[world]\nintegration = \"mpe2\"\n", 1))
+    sim(dener, [toml, "--episodes", "2"], os.path.join(workdir, "mpe2_file.json"))
+    jf = load(os.path.join(workdir, "mpe2_file.json"))
+    expect(jf["config"]["world"]["integration"] == "mpe2", "world.integration = \"mpe2\" in a config file")
+    expect(jf["per_episode"] == jm["per_episode"], "the file and --set give the same episodes")
 
     # --json - puts the JSON alone on stdout (the table goes to stderr).
     p = sim(dener, [config, "--episodes", "1", "--policy", "random"], "-")

@@ -30,6 +30,8 @@ void expect_quick_knn_world(const WorldConfig& w) {
   EXPECT_EQ(w.protocol, Protocol::knn);
   EXPECT_EQ(w.knn_k, 2);
   EXPECT_EQ(w.np_weights[1], 0.7);
+  // 0.1.0 had no integration key: the file loads with the default, openai's order.
+  EXPECT_EQ(w.integration, Integration::openai);
 }
 
 struct Distances {

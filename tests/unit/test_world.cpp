@@ -291,18 +291,20 @@ TEST(WorldPhysics, AnOutOfBoundActionIsRefusedAndChangesNothing) {
 }
 
 // At every bound at once (state, action, physics, reward weights), for each observation mode,
-// network and reward form, on the all-pairs and the grid paths: observations, rewards and the
-// next states stay finite.
+// network, reward form and integration order, on the all-pairs and the grid paths: observations,
+// rewards and the next states stay finite.
 TEST(WorldPhysics, EverythingStaysFiniteAtAllTheBounds) {
-  for (int32_t variant = 0; variant < 8; ++variant) {
+  for (int32_t variant = 0; variant < 16; ++variant) {
     WorldConfig cfg = extreme_physics();
+    // mpe2 moves the positions by the injected (unclamped) velocities first.
+    cfg.integration = variant & 8 ? dener::core::Integration::mpe2 : dener::core::Integration::openai;
     cfg.obs_mode = variant & 1 ? ObsMode::local : ObsMode::mpe;
     cfg.protocol = variant & 2 ? dener::core::Protocol::cr : dener::core::Protocol::knn;
     cfg.bound_form = variant & 4 ? dener::core::BoundForm::mpe_scaled : dener::core::BoundForm::exp;
     cfg.d_cr = cfg.sensing_range = 1e300;
     cfg.np_weights = {kMaxRewardWeight, -kMaxRewardWeight, kMaxRewardWeight};
     cfg.bound_cap = cfg.w_collision = cfg.w_capture = cfg.w_distance = kMaxRewardWeight;
-    if (variant >= 4) cfg.n_pursuers = 80;
+    if (variant & 4) cfg.n_pursuers = 80;
     World w(cfg);
     std::vector<Vec2> pos(static_cast<size_t>(w.n_agents())), vel(pos.size()), obstacles(2);
     for (size_t i = 0; i < pos.size(); ++i) {

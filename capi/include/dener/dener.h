@@ -250,6 +250,17 @@ typedef enum dener_capture_mode {
   DENER_CAPTURE_INDIVIDUAL = 1 /* a pursuer gets w_capture times its own contacts */
 } dener_capture_mode;
 
+/* The order of one step's integration (dener_world_config.integration). Both compute the force
+ * F = accel * u + the contact forces from the positions the step starts from. */
+typedef enum dener_integration {
+  /* openai/multiagent-particle-envs (core.py, what the paper used; the MPE reference vectors):
+   *   v <- v (1 - damping) + F/m dt, |v| clamped to max_speed, then p <- p + v dt (the new v). */
+  DENER_INTEGRATION_OPENAI = 0,
+  /* MPE2's and PettingZoo 1.25 mpe's integrate_state (simple_tag_v3): p <- p + v dt with the
+   * velocity the step starts from FIRST, then v <- v (1 - damping) + F/m dt, |v| clamped. */
+  DENER_INTEGRATION_MPE2 = 1
+} dener_integration;
+
 /* Indices of the per-term reward breakdown (dener_world_reward_terms_get). The terms of an agent
  * sum to its reward. In DENER_REWARD_MPE mode only BOUND and CAPTURE are non-zero. */
 enum {
@@ -322,6 +333,10 @@ typedef struct dener_world_config {
   double w_capture;     /* CR per pursuer-evader contact; default 10 */
   int32_t capture_mode; /* dener_capture_mode; default DENER_CAPTURE_SHARED */
   double w_distance;    /* DR_P = w_distance * distance to the nearest evader; default 0.1 */
+
+  /* Appended in 0.3: a caller compiled against 0.2's header passes the smaller struct_size and
+   * gets the default. */
+  int32_t integration; /* dener_integration; default DENER_INTEGRATION_OPENAI */
 } dener_world_config;
 
 /* Fill *cfg with the defaults (the values listed at each field above). struct_size must be

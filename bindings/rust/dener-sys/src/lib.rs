@@ -76,6 +76,10 @@ pub type dener_capture_mode = i32;
 pub const DENER_CAPTURE_SHARED: dener_capture_mode = 0;
 pub const DENER_CAPTURE_INDIVIDUAL: dener_capture_mode = 1;
 
+pub type dener_integration = i32;
+pub const DENER_INTEGRATION_OPENAI: dener_integration = 0;
+pub const DENER_INTEGRATION_MPE2: dener_integration = 1;
+
 /// Indices of the per-term reward breakdown.
 pub const DENER_TERM_BOUND: i32 = 0;
 pub const DENER_TERM_COLLISION: i32 = 1;
@@ -263,6 +267,7 @@ config_struct! {
         pub w_capture: f64,
         pub capture_mode: i32,
         pub w_distance: f64,
+        pub integration: i32,
     }
 }
 

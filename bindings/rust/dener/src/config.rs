@@ -71,6 +71,15 @@ enum_i32! {
     }
 }
 enum_i32! {
+    /// `dener_integration`: the order of a step's integration.
+    Integration {
+        /// openai/multiagent-particle-envs: velocity, then position with the new velocity.
+        Openai = sys::DENER_INTEGRATION_OPENAI,
+        /// MPE2 / PettingZoo's mpe: position with the old velocity first, then velocity.
+        Mpe2 = sys::DENER_INTEGRATION_MPE2,
+    }
+}
+enum_i32! {
     /// `dener_algorithm`: the learner.
     Algorithm {
         /// MADDPG, with the sharing and TD3 options of the config.
@@ -197,6 +206,7 @@ impl WorldConfig {
         np_semantics: NpSemantics => |v| v as i32,
         bound_form: BoundForm => |v| v as i32,
         capture_mode: CaptureMode => |v| v as i32,
+        integration: Integration => |v| v as i32,
     }
 }
 

@@ -89,8 +89,8 @@ mod world;
 pub mod render;
 
 pub use config::{
-    Algorithm, BoundForm, CaptureMode, CriticInput, NpSemantics, ObsMode, Protocol, RewardMode, RunConfig,
-    TrainerConfig, VecEnvConfig, WorldConfig,
+    Algorithm, BoundForm, CaptureMode, CriticInput, Integration, NpSemantics, ObsMode, Protocol, RewardMode,
+    RunConfig, TrainerConfig, VecEnvConfig, WorldConfig,
 };
 pub use deploy::{Deploy, DeployConfig, DeployMode, DeployStatus, Pose, Setpoint};
 pub use error::{Error, Result};

@@ -17,6 +17,7 @@ enum class Protocol : int32_t { none = 0, cr = 1, knn = 2 };
 enum class NpSemantics : int32_t { walks = 0, shortest = 1 };
 enum class BoundForm : int32_t { exp = 0, mpe_scaled = 1 };
 enum class CaptureMode : int32_t { shared = 0, individual = 1 };
+enum class Integration : int32_t { openai = 0, mpe2 = 1 };
 
 // The enums' names by value, as config files write them.
 inline constexpr const char* kObsModeNames[] = {"mpe", "local"};
@@ -25,6 +26,7 @@ inline constexpr const char* kProtocolNames[] = {"none", "cr", "knn"};
 inline constexpr const char* kNpSemanticsNames[] = {"walks", "shortest"};
 inline constexpr const char* kBoundFormNames[] = {"exp", "mpe_scaled"};
 inline constexpr const char* kCaptureModeNames[] = {"shared", "individual"};
+inline constexpr const char* kIntegrationNames[] = {"openai", "mpe2"};
 
 inline constexpr int32_t kMaxAgents = 10000;   // per team
 inline constexpr int32_t kMaxObstacles = 10000;
@@ -49,7 +51,9 @@ inline constexpr double kMinContactMargin = 1e-9;  // contact_margin: gap / marg
 inline constexpr double kMaxAction = 1e6;
 // An injected state (World::set_state: a caller's, a checkpoint's): |position| and |velocity|
 // per axis at most this, so a squared distance, (2e150)^2 * 2, stays finite. Steps cannot leave
-// it: a position moves at most kMaxSpeed * kMaxDt = 1e9 per step.
+// it: a position moves at most kMaxSpeed * kMaxDt = 1e9 per step. (Under integration = mpe2 the
+// first step after an injection moves a position by the injected, not yet clamped, velocity
+// times dt, up to kMaxState * kMaxDt = 1e153; (2e153)^2 * 2 is still finite.)
 inline constexpr double kMaxState = 1e150;
 // Reward weights (w_*, np_weights, bound_cap): each term is a weight times a count (< 1e13
 // walks), a distance (< 1e151) or a capped bound, so with |weight| <= 1e6 every reward is finite.
@@ -91,7 +95,8 @@ inline constexpr double kMaxRewardWeight = 1e6;
   X(double, w_collision, 1.0, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "C = -w_collision per overlapping teammate or obstacle") \
   X(double, w_capture, 10.0, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "CR per pursuer-evader contact") \
   X(CaptureMode, capture_mode, CaptureMode::shared, 0, 0, closed, kCaptureModeNames, "shared: the team's contacts; individual: one's own") \
-  X(double, w_distance, 0.1, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "DR_P = w_distance * distance to the nearest evader")
+  X(double, w_distance, 0.1, -kMaxRewardWeight, kMaxRewardWeight, closed, kNoNames, "DR_P = w_distance * distance to the nearest evader") \
+  X(Integration, integration, Integration::openai, 0, 0, closed, kIntegrationNames, "openai: velocity, then position (openai/multiagent-particle-envs); mpe2: position with the old velocity first (MPE2, PettingZoo's mpe)")
 // clang-format on
 
 struct WorldConfig {

@@ -1,8 +1,10 @@
 // One arena of the MPE simple_tag world, generalised to N pursuers, E evaders, M obstacles.
 //
 // Physics is openai/multiagent-particle-envs core.py, exactly (double precision):
-//   F_i = accel_i u_i + sum over colliding pairs of contact forces,
+//   F_i = accel_i u_i + sum over colliding pairs of contact forces (from the step's start),
 //   v <- v (1 - damping) + F/m dt, |v| clamped to max_speed, p <- p + v dt.
+// With integration = mpe2 the order is MPE2's (and PettingZoo 1.25 mpe's) integrate_state:
+//   p <- p + v dt with the velocity the step starts from, then the same velocity update.
 // The softplus contact force never reaches zero; pairs whose gap exceeds 50 contact_margin are
 // skipped: their force is below contact_force * margin * e^-50 (< 1e-22 at the defaults).
 #pragma once
@@ -82,7 +84,8 @@ class World {
   double radius(int32_t agent) const { return is_evader(agent) ? cfg_.evader_radius : cfg_.pursuer_radius; }
 
   // One agent's motion in one step under the total force on it: damping, force / mass, the
-  // speed cap, then the position (the header's formula). World::step runs it for every agent;
+  // speed cap, then the position, or the position first under Integration::mpe2 (the header's
+  // formulas, as cfg.integration says). World::step runs it for every agent;
   // the deployment's prediction runs the same function, so that its steps match World::step
   // bit for bit when no contact force acts.
   static void integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec2& pos, Vec2& vel);
