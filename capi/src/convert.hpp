@@ -27,7 +27,8 @@ inline constexpr size_t kDeployConfigV1Size = offsetof(dener_deploy_config, max_
 // ended at checkpoint_seconds before the time_*_seconds fields were appended.
 inline constexpr size_t kRunConfigV1Size = sizeof(dener_run_config);
 inline constexpr size_t kRunInfoV1Size = offsetof(dener_run_info, time_act_seconds);
-inline constexpr size_t kWorldInfoV1Size = sizeof(dener_world_info);
+// dener_world_info ended at episode in 0.1 and 0.2 (0.3 appended rng_state).
+inline constexpr size_t kWorldInfoV1Size = offsetof(dener_world_info, rng_state);
 inline constexpr size_t kNetworkStatsV1Size = sizeof(dener_network_stats);
 
 dener_world_config to_c(const WorldConfig& cfg);

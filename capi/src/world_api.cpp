@@ -38,6 +38,7 @@ void fill_info(const dener::core::World& w, dener_world_info& info) {
   info.episode_length = w.config().episode_length;
   info.steps = w.steps();
   info.episode = w.episode();
+  info.rng_state = w.rng_state();
 }
 
 }  // namespace
@@ -170,6 +171,16 @@ DENER_API dener_status dener_world_state_set(dener_world* world, const double* a
     static_assert(sizeof(dener::core::Vec2) == 2 * sizeof(double), "Vec2 must be two packed doubles");
     w.set_state(reinterpret_cast<const dener::core::Vec2*>(agent_pos), reinterpret_cast<const dener::core::Vec2*>(agent_vel),
                 reinterpret_cast<const dener::core::Vec2*>(obstacle_pos));
+  });
+}
+
+DENER_API dener_status dener_world_counters_set(dener_world* world, int64_t steps, int64_t episode,
+                                                uint64_t rng_state) {
+  return guard(__func__, [&] {
+    dener::core::World& w = world_of(world);
+    if (steps < 0) dener::core::invalid("steps = " + std::to_string(steps) + " is negative");
+    if (episode < 0) dener::core::invalid("episode = " + std::to_string(episode) + " is negative");
+    w.restore_counters(steps, episode, rng_state);
   });
 }
 

@@ -105,3 +105,13 @@ target_compile_options(dener_options_fields_c_test PRIVATE -std=c99 -Wall -Wextr
 add_test(NAME capi_options_fields_c99 COMMAND dener_options_fields_c_test)
 set_tests_properties(capi_options_fields_c99 PROPERTIES LABELS "${_dener_options_labels}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
+
+# Copying a world through the C ABI from plain C99 (issue 16): dener_world_counters_set's errors,
+# a copy made from config, state and counters continues bit-identically (steps and the next
+# reset) under both integration orders, and dener_world_info / dener_world_config at 0.2's sizes.
+add_executable(dener_world_copy_c_test test_world_copy_c.c)
+target_link_libraries(dener_world_copy_c_test PRIVATE dener m)
+set_target_properties(dener_world_copy_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(dener_world_copy_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME capi_world_copy_c99 COMMAND dener_world_copy_c_test)
+set_tests_properties(capi_world_copy_c99 PROPERTIES LABELS capi)

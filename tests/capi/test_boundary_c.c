@@ -204,7 +204,7 @@ static dener_trainer_config small_trainer(void) {
 
 static void test_struct_sizes(void) {
   /* libdener's structs. The trainer config has grown since 0.1.0 (algorithm and after), the
-   * world config in 0.3 (integration). */
+   * world config and info in 0.3 (integration, rng_state). */
   const sized world_cfg = {"dener_world_config", sizeof(dener_world_config),
                            offsetof(dener_world_config, integration), dener_last_error};
   const sized vecenv_cfg = {"dener_vecenv_config", sizeof(dener_vecenv_config), sizeof(dener_vecenv_config),
@@ -215,7 +215,8 @@ static void test_struct_sizes(void) {
                           dener_last_error};
   const sized deploy_cfg = {"dener_deploy_config", sizeof(dener_deploy_config), sizeof(dener_deploy_config),
                             dener_last_error};
-  const sized info = {"dener_world_info", sizeof(dener_world_info), sizeof(dener_world_info), dener_last_error};
+  const sized info = {"dener_world_info", sizeof(dener_world_info), offsetof(dener_world_info, rng_state),
+                      dener_last_error};
   const sized stats = {"dener_network_stats", sizeof(dener_network_stats), sizeof(dener_network_stats),
                        dener_last_error};
   const sized metrics = {"dener_step_metrics", sizeof(dener_step_metrics), sizeof(dener_step_metrics),

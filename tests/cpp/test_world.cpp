@@ -135,6 +135,26 @@ TEST(CppError, BadValuesAreRejectedWithoutChangingTheWorld) {
   EXPECT_EQ(expect_error([&] { (void)w.obs_dim(w.info().n_agents); }).status(), DENER_ERR_INVALID_ARGUMENT);
 }
 
+TEST(CppWorld, SetCountersMakesACopyThatContinuesIdentically) {
+  dener::WorldConfig cfg;
+  cfg->integration = DENER_INTEGRATION_MPE2;
+  dener::World a(cfg);
+  std::vector<double> u(8, 0.5);
+  a.step(u);
+  a.reset();
+  a.step(u);
+  dener::World b(a.config());
+  b.set_state(a.get_state());
+  const dener_world_info i = a.info();
+  EXPECT_EQ(expect_error([&] { b.set_counters(i.steps, -1, i.rng_state); }).status(), DENER_ERR_INVALID_ARGUMENT);
+  b.set_counters(i.steps, i.episode, i.rng_state);
+  EXPECT_EQ(b.info().rng_state, i.rng_state);
+  EXPECT_EQ(b.info().episode, 1);
+  a.reset();
+  b.reset();
+  EXPECT_TRUE(same_bits(a.get_state().agent_pos, b.get_state().agent_pos));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Config
 // ---------------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ int main(void) {
   F(dener_world_info, n_evaders); F(dener_world_info, n_obstacles); F(dener_world_info, action_dim);
   F(dener_world_info, obs_stride); F(dener_world_info, obs_dim_pursuer); F(dener_world_info, obs_dim_evader);
   F(dener_world_info, n_reward_terms); F(dener_world_info, episode_length); F(dener_world_info, steps);
-  F(dener_world_info, episode);
+  F(dener_world_info, episode); F(dener_world_info, rng_state);
   END();
   BEGIN(dener_network_stats);
   F(dener_network_stats, struct_size); F(dener_network_stats, n_edges); F(dener_network_stats, mean_degree);

@@ -86,6 +86,7 @@ DENER_FUNCTIONS = {
     "dener_world_reward_terms_get": (True, _status, [_vp, _vp, _sz]),
     "dener_world_state_get": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
     "dener_world_state_set": (True, _status, [_vp, _vp, _sz, _vp, _sz, _vp, _sz]),
+    "dener_world_counters_set": (True, _status, [_vp, _i64, _i64, _u64]),
     "dener_world_neighbours_get": (True, _status, [_vp, _vp, _sz, _vp, _sz, P(_sz)]),
     "dener_world_network_stats_get": (True, _status, [_vp, P(S.NetworkStats)]),
     "dener_world_metrics_get": (True, _status, [_vp, P(S.StepMetrics)]),

@@ -145,6 +145,7 @@ class WorldInfo(C.Structure):
         ("episode_length", C.c_int32),
         ("steps", C.c_int64),
         ("episode", C.c_int64),
+        ("rng_state", C.c_uint64),
     ]
 
 

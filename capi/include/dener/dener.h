@@ -373,6 +373,10 @@ typedef struct dener_world_info {
   int64_t steps;   /* steps since the last reset */
   int64_t episode; /* episodes started since create or the last reset_seeded (which starts
                    * episode 0 again); create starts episode 0 */
+  /* Appended in 0.3 (a caller compiled against 0.2's header passes the smaller struct_size and
+   * does not get it). */
+  uint64_t rng_state; /* the reset stream's state: what the next dener_world_reset draws from
+                       * (dener_world_counters_set restores it) */
 } dener_world_info;
 
 /* Make a world from *cfg (copied: cfg need not outlive the call) and reset it (episode 0 from
@@ -445,6 +449,18 @@ DENER_API dener_status dener_world_state_set(dener_world* world,
                                              const double* agent_pos, size_t n_agent_pos,
                                              const double* agent_vel, size_t n_agent_vel,
                                              const double* obstacle_pos, size_t n_obstacle_pos);
+
+/* Restore the counters dener_world_info_get reports: the step counter `steps` (>= 0), the
+ * episode counter `episode` (>= 0) and the reset stream's state `rng_state`; positions,
+ * velocities and rewards are kept. Together with dener_world_state_set this copies a world: one
+ * made from another's config (dener_world_config_get), given its state (dener_world_state_get)
+ * and these counters (dener_world_info's steps, episode and rng_state) continues
+ * bit-identically, with the same observations and rewards after the same actions and the same
+ * next dener_world_reset. (Until its first step the copy's rewards are zero, as after any
+ * dener_world_state_set.) Errors: DENER_ERR_INVALID_ARGUMENT for a negative steps or episode
+ * (the message names it); on error nothing changes. */
+DENER_API dener_status dener_world_counters_set(dener_world* world, int64_t steps, int64_t episode,
+                                                uint64_t rng_state);
 
 /* ---------------------------------------------------------------------------------------------
  * The network of the current state (paper section IV-A)

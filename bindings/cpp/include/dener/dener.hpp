@@ -401,6 +401,12 @@ class WorldOps {
   }
   void set_state(const State& s) { set_state(s.agent_pos, s.agent_vel, s.obstacle_pos); }
 
+  // Restores the counters of a dener_world_info (steps, episode, rng_state): with set_state a
+  // copy continues bit-identically. Negative steps or episode throw; nothing changes then.
+  void set_counters(int64_t steps, int64_t episode, uint64_t rng_state) {
+    check(dener_world_counters_set(w_, steps, episode, rng_state));
+  }
+
   // The network of the current positions. Two calls, as the C API intends: the first learns
   // the edge count, the second fills offsets and indices sized from it.
   Neighbours neighbours() const {

@@ -287,6 +287,7 @@ pub struct dener_world_info {
     pub episode_length: i32,
     pub steps: i64,
     pub episode: i64,
+    pub rng_state: u64,
 }
 
 #[repr(C)]
@@ -568,6 +569,12 @@ extern "C" {
         n_agent_vel: usize,
         obstacle_pos: *const f64,
         n_obstacle_pos: usize,
+    ) -> dener_status;
+    pub fn dener_world_counters_set(
+        world: *mut dener_world,
+        steps: i64,
+        episode: i64,
+        rng_state: u64,
     ) -> dener_status;
 
     pub fn dener_world_neighbours_get(

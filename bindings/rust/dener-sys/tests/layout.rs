@@ -74,6 +74,7 @@ fn rust_layouts() -> Vec<Layout> {
         layout!(dener_world_info {
             struct_size, n_agents, n_pursuers, n_evaders, n_obstacles, action_dim, obs_stride,
             obs_dim_pursuer, obs_dim_evader, n_reward_terms, episode_length, steps, episode,
+            rng_state,
         }),
         layout!(dener_network_stats { struct_size, n_edges, mean_degree, reach_share, mean_r_np }),
         layout!(dener_step_metrics { struct_size, dist_min, dist_mean, dist_max, captures }),

@@ -50,6 +50,7 @@ int main(void) {
   FIELD(dener_world_info, episode_length);
   FIELD(dener_world_info, steps);
   FIELD(dener_world_info, episode);
+  FIELD(dener_world_info, rng_state);
 
   STRUCT(dener_network_stats);
   FIELD(dener_network_stats, struct_size);

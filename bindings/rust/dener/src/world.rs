@@ -244,6 +244,13 @@ macro_rules! world_write_methods {
         pub fn set_full_state(&mut self, s: &State) -> Result<()> {
             self.set_state(Some(&s.agent_pos), Some(&s.agent_vel), Some(&s.obstacle_pos))
         }
+
+        /// Restores the counters of a [`WorldInfo`] (steps, episode, the reset stream's
+        /// `rng_state`): with [`set_full_state`](Self::set_full_state) a copy continues
+        /// bit-identically. Negative steps or episode are an error.
+        pub fn set_counters(&mut self, steps: i64, episode: i64, rng_state: u64) -> Result<()> {
+            check(unsafe { sys::dener_world_counters_set(self.raw.as_ptr(), steps, episode, rng_state) })
+        }
     };
 }
 

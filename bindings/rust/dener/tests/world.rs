@@ -1,6 +1,6 @@
 //! World through the safe API: errors, buffers, state, physics, network, configs.
 use dener::sys;
-use dener::{Error, ObsMode, Protocol, World, WorldConfig};
+use dener::{Error, Integration, ObsMode, Protocol, World, WorldConfig};
 
 fn small() -> WorldConfig {
     WorldConfig::new().unwrap().n_pursuers(3).n_evaders(1).n_obstacles(2).seed(11)
@@ -115,6 +115,32 @@ fn the_same_seed_gives_the_same_episode() {
     a.reset_seeded(11).unwrap();
     assert_eq!(a.state().unwrap(), b.state().unwrap());
     assert_eq!(a.info().unwrap().episode, 0);
+}
+
+#[test]
+fn a_copy_from_config_state_and_counters_continues_identically() {
+    let mut a = World::new(&small().integration(Integration::Mpe2)).unwrap();
+    let u: Vec<f64> = (0..8).map(|k| (0.3 * k as f64).sin()).collect();
+    a.step(&u).unwrap();
+    a.reset().unwrap();
+    a.step(&u).unwrap();
+    let mut b = World::new(&a.config().unwrap()).unwrap();
+    assert_eq!(b.config().unwrap().integration, sys::DENER_INTEGRATION_MPE2);
+    b.set_full_state(&a.state().unwrap()).unwrap();
+    let i = a.info().unwrap();
+    assert_ne!(b.info().unwrap().rng_state, i.rng_state);
+    assert!(b.set_counters(-1, 0, 0).is_err());
+    b.set_counters(i.steps, i.episode, i.rng_state).unwrap();
+    assert_eq!(b.info().unwrap(), i);
+    for _ in 0..3 {
+        a.step(&u).unwrap();
+        b.step(&u).unwrap();
+    }
+    assert_eq!(a.observe_vec().unwrap(), b.observe_vec().unwrap());
+    a.reset().unwrap();
+    b.reset().unwrap();
+    assert_eq!(a.state().unwrap(), b.state().unwrap());
+    assert_eq!(a.info().unwrap(), b.info().unwrap());
 }
 
 #[test]
