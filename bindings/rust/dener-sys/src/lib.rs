@@ -76,6 +76,10 @@ pub type dener_capture_mode = i32;
 pub const DENER_CAPTURE_SHARED: dener_capture_mode = 0;
 pub const DENER_CAPTURE_INDIVIDUAL: dener_capture_mode = 1;
 
+pub type dener_integration = i32;
+pub const DENER_INTEGRATION_OPENAI: dener_integration = 0;
+pub const DENER_INTEGRATION_MPE2: dener_integration = 1;
+
 /// Indices of the per-term reward breakdown.
 pub const DENER_TERM_BOUND: i32 = 0;
 pub const DENER_TERM_COLLISION: i32 = 1;
@@ -263,6 +267,7 @@ config_struct! {
         pub w_capture: f64,
         pub capture_mode: i32,
         pub w_distance: f64,
+        pub integration: i32,
     }
 }
 
@@ -282,6 +287,7 @@ pub struct dener_world_info {
     pub episode_length: i32,
     pub steps: i64,
     pub episode: i64,
+    pub rng_state: u64,
 }
 
 #[repr(C)]
@@ -563,6 +569,12 @@ extern "C" {
         n_agent_vel: usize,
         obstacle_pos: *const f64,
         n_obstacle_pos: usize,
+    ) -> dener_status;
+    pub fn dener_world_counters_set(
+        world: *mut dener_world,
+        steps: i64,
+        episode: i64,
+        rng_state: u64,
     ) -> dener_status;
 
     pub fn dener_world_neighbours_get(

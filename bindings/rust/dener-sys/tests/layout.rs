@@ -74,6 +74,7 @@ fn rust_layouts() -> Vec<Layout> {
         layout!(dener_world_info {
             struct_size, n_agents, n_pursuers, n_evaders, n_obstacles, action_dim, obs_stride,
             obs_dim_pursuer, obs_dim_evader, n_reward_terms, episode_length, steps, episode,
+            rng_state,
         }),
         layout!(dener_network_stats { struct_size, n_edges, mean_degree, reach_share, mean_r_np }),
         layout!(dener_step_metrics { struct_size, dist_min, dist_mean, dist_max, captures }),
@@ -130,7 +131,7 @@ fn rust_constants() -> Vec<(&'static str, i64)> {
         DENER_OBS_MPE, DENER_OBS_LOCAL, DENER_REWARD_MPE, DENER_REWARD_DENER,
         DENER_PROTOCOL_NONE, DENER_PROTOCOL_CR, DENER_PROTOCOL_KNN,
         DENER_NP_WALKS, DENER_NP_SHORTEST, DENER_BOUND_EXP, DENER_BOUND_MPE_SCALED,
-        DENER_CAPTURE_SHARED, DENER_CAPTURE_INDIVIDUAL,
+        DENER_CAPTURE_SHARED, DENER_CAPTURE_INDIVIDUAL, DENER_INTEGRATION_OPENAI, DENER_INTEGRATION_MPE2,
         DENER_TERM_BOUND, DENER_TERM_COLLISION, DENER_TERM_CAPTURE, DENER_TERM_DISTANCE,
         DENER_TERM_NETWORK, DENER_TERM_COUNT,
         DENER_CRITIC_STATE, DENER_CRITIC_OBS, DENER_ALGORITHM_MADDPG,

@@ -50,6 +50,7 @@ int main(void) {
   FIELD(dener_world_info, episode_length);
   FIELD(dener_world_info, steps);
   FIELD(dener_world_info, episode);
+  FIELD(dener_world_info, rng_state);
 
   STRUCT(dener_network_stats);
   FIELD(dener_network_stats, struct_size);
@@ -228,6 +229,8 @@ int main(void) {
   CONST(DENER_BOUND_MPE_SCALED);
   CONST(DENER_CAPTURE_SHARED);
   CONST(DENER_CAPTURE_INDIVIDUAL);
+  CONST(DENER_INTEGRATION_OPENAI);
+  CONST(DENER_INTEGRATION_MPE2);
   CONST(DENER_TERM_BOUND);
   CONST(DENER_TERM_COLLISION);
   CONST(DENER_TERM_CAPTURE);
