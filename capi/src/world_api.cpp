@@ -178,8 +178,11 @@ DENER_API dener_status dener_world_counters_set(dener_world* world, int64_t step
                                                 uint64_t rng_state) {
   return guard(__func__, [&] {
     dener::core::World& w = world_of(world);
-    if (steps < 0) dener::core::invalid("steps = " + std::to_string(steps) + " is negative");
-    if (episode < 0) dener::core::invalid("episode = " + std::to_string(episode) + " is negative");
+    using dener::core::World;
+    if (steps < 0 || steps > World::kMaxCounter)
+      dener::core::invalid("steps = " + std::to_string(steps) + " is outside 0 .. 2^53");
+    if (episode < 0 || episode > World::kMaxCounter)
+      dener::core::invalid("episode = " + std::to_string(episode) + " is outside 0 .. 2^53");
     w.restore_counters(steps, episode, rng_state);
   });
 }

@@ -122,14 +122,19 @@ static void test_counters_set_errors(void) {
   CHECK(after.steps == before.steps && after.episode == before.episode && after.rng_state == before.rng_state);
   CHECK(memcmp(&vb, &va, sizeof vb) == 0);
 
-  /* Accepted: 0 and large values; the counters read back; the state and rewards are kept. */
+  /* Accepted: 0 .. 2^53; the counters read back; the state and rewards are kept. */
   CHECK_OK(dener_world_counters_set(w, 0, 0, 0));
   after = info_of(w);
   CHECK(after.steps == 0 && after.episode == 0 && after.rng_state == 0);
   CHECK(strcmp(dener_last_error(), "") == 0);
-  CHECK_OK(dener_world_counters_set(w, INT64_MAX, INT64_MAX, UINT64_MAX));
+  CHECK_OK(dener_world_counters_set(w, (int64_t)1 << 53, (int64_t)1 << 53, UINT64_MAX));
   after = info_of(w);
-  CHECK(after.steps == INT64_MAX && after.episode == INT64_MAX && after.rng_state == UINT64_MAX);
+  CHECK(after.steps == (int64_t)1 << 53 && after.episode == (int64_t)1 << 53 && after.rng_state == UINT64_MAX);
+  /* Beyond 2^53 a later step or reset could overflow the counters: refused, nothing changes. */
+  CHECK_ERROR(dener_world_counters_set(w, ((int64_t)1 << 53) + 1, 0, 1), DENER_ERR_INVALID_ARGUMENT, "steps");
+  CHECK_ERROR(dener_world_counters_set(w, 0, INT64_MAX, 1), DENER_ERR_INVALID_ARGUMENT, "episode");
+  after = info_of(w);
+  CHECK(after.steps == (int64_t)1 << 53 && after.rng_state == UINT64_MAX);
   view_of(w, &va);
   CHECK(memcmp(&vb, &va, sizeof vb) == 0);
   dener_world_destroy(w);

@@ -457,8 +457,9 @@ DENER_API dener_status dener_world_state_set(dener_world* world,
  * and these counters (dener_world_info's steps, episode and rng_state) continues
  * bit-identically, with the same observations and rewards after the same actions and the same
  * next dener_world_reset. (Until its first step the copy's rewards are zero, as after any
- * dener_world_state_set.) Errors: DENER_ERR_INVALID_ARGUMENT for a negative steps or episode
- * (the message names it); on error nothing changes. */
+ * dener_world_state_set.) Errors: DENER_ERR_INVALID_ARGUMENT for a steps or episode outside
+ * 0 .. 2^53 (so that stepping on cannot overflow them; the message names it); on error nothing
+ * changes. */
 DENER_API dener_status dener_world_counters_set(dener_world* world, int64_t steps, int64_t episode,
                                                 uint64_t rng_state);
 

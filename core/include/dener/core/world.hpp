@@ -38,6 +38,9 @@ class World {
   void reset();                      // next episode from the world's seed stream
   void reset_seeded(uint64_t seed);  // restart the stream at seed, then reset
   uint64_t rng_state() const { return rng_.state(); }
+  // Counters restored from outside (restore_counters) stay below this, 2^53, so that stepping on
+  // can never overflow them (2^53 steps are 285 years at a million steps a second).
+  static constexpr int64_t kMaxCounter = int64_t{1} << 53;
   // Restores the counters and seed stream saved with a checkpoint (state via set_state).
   void restore_counters(int64_t steps, int64_t episode, uint64_t rng_state) {
     steps_ = steps;
