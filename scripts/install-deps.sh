@@ -20,6 +20,9 @@ packages=(
   python3 python3-numpy python3-pytest python3-matplotlib
   # the Python package's install test (pip install, offline, into a venv) and its type check
   python3-pip python3-setuptools python3-wheel python3-venv python3-mypy
+  # the Python conformance tests (PettingZoo/Gymnasium/MPE2 from ../shared/thirdparty need these),
+  # env copies with cloudpickle, and render_mode="human"'s window (pygame)
+  python3-cloudpickle python3-typing-extensions python3-pygame
   cargo rustc  # bindings/rust: Debian 12 has rustc 1.63, which the crates are written for
   # ABI check
   abigail-tools

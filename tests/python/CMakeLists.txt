@@ -104,3 +104,23 @@ if(_dener_mypy_rc EQUAL 0)
 else()
   message(STATUS "python.mypy skipped: ${DENER_PYTHON} has no mypy (Debian: apt-get install python3-mypy)")
 endif()
+
+# The ecosystem's own conformance checks (label conformance): PettingZoo's tests on ParallelEnv,
+# MPE2's simple_tag_v3 against dener.simple_tag_v3, Gymnasium's spaces against the stand-ins.
+# PettingZoo, Gymnasium and MPE2 are unmodified copies in ../shared/thirdparty, reached through
+# PYTHONPATH and never copied here; without them the tests skip (77) with a message, except
+# when CI is set, where that is a failure (tests/python/conformance/conftest.py).
+set(DENER_THIRDPARTY_DIR "${PROJECT_SOURCE_DIR}/../shared/thirdparty"
+  CACHE PATH "PettingZoo, Gymnasium and MPE2 for the conformance tests (../shared/thirdparty)")
+file(GLOB _dener_conformance_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_*.py)
+foreach(test_file IN LISTS _dener_conformance_tests)
+  get_filename_component(stem ${test_file} NAME_WE)
+  string(REGEX REPLACE "^test_" "" stem ${stem})
+  add_test(NAME python.conformance.${stem}
+    COMMAND ${DENER_PYTHON} -m pytest -q -p no:cacheprovider ${test_file}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.conformance.${stem} PROPERTIES
+    LABELS "python;conformance" TIMEOUT 600 SKIP_RETURN_CODE 77
+    ENVIRONMENT "${_dener_py_env};PYTHONPATH=${PROJECT_SOURCE_DIR}/bindings/python:${DENER_THIRDPARTY_DIR}"
+    ENVIRONMENT_MODIFICATION "DISPLAY=unset:;WAYLAND_DISPLAY=unset:;SDL_VIDEODRIVER=unset:")
+endforeach()

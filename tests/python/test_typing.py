@@ -17,9 +17,7 @@ from conftest import SOURCE_DIR
 PACKAGE_DIR = SOURCE_DIR / "bindings" / "python" / "dener"
 
 # module -> why it is not checked yet
-SKIP = {
-    "dener.parallel_env": "being rewritten for PettingZoo / Gymnasium (issue 16); typed once that lands",
-}
+SKIP: dict = {}
 
 
 def modules():

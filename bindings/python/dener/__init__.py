@@ -24,7 +24,10 @@ from .errors import (AbiVersionError, BufferTooSmall, Error, FormatError, Intern
                      StructSizeError)
 from .deploy import MODE_NAMES, SETPOINT_DTYPE, DeployConfig, Deployment
 from .evaluate import EPISODE_DTYPE, EvalReport
-from .parallel_env import Box, ParallelEnv
+from . import spaces, simple_tag_v3
+from .parallel_env import ParallelEnv
+from .spaces import Box, Discrete
+from .vec_parallel_env import VecParallelEnv
 from .render import Recorder, render_layout, render_snapshot, render_snapshot_png
 from .run import Run, RunInfo, report_json
 from .trainer import Policy, Trainer
@@ -53,7 +56,7 @@ def library_path() -> str:
 
 
 __all__ = [
-    "ABI_VERSION", "RENDER_ABI_VERSION", "TERM_NAMES", "World", "VecEnv", "VecStep", "ParallelEnv", "Box",
+    "ABI_VERSION", "RENDER_ABI_VERSION", "TERM_NAMES", "World", "VecEnv", "VecStep", "ParallelEnv", "VecParallelEnv", "Box", "Discrete", "spaces", "simple_tag_v3",
     "Trainer", "Policy", "WorldConfig", "VecEnvConfig", "TrainerConfig", "RenderOptions", "WorldInfo",
     "NetworkStats", "StepMetrics", "EpisodeMetrics", "RenderLayout", "State", "Progress", "render_snapshot",
     "render_snapshot_png", "render_layout", "Recorder", "Error", "InvalidArgument", "NullPointer",

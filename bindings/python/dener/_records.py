@@ -48,6 +48,7 @@ class WorldInfo(NamedTuple):
     episode_length: int
     steps: int
     episode: int
+    rng_state: int  # the reset stream's state (with steps and episode: what a copy restores)
 
 
 class NetworkStats(NamedTuple):

@@ -184,8 +184,26 @@ class World(OwnedHandle):
         self._lib.dener_world_metrics_get(self.handle, C.byref(s))
         return R.to_record(R.StepMetrics, s)
 
+    # -- copies --------------------------------------------------------------------------------
+    def __reduce__(self) -> Any:
+        """Pickling (and copy.deepcopy): a new World from the config, the state and the counters
+        (steps, episode, seed stream), so the copy continues exactly as this one would."""
+        info = self.info()
+        s = self.get_state()
+        return (_restore_world, (self.config.as_dict(), s.agent_pos.copy(), s.agent_vel.copy(),
+                                 s.obstacle_pos.copy(), info.steps, info.episode, info.rng_state))
+
     def __repr__(self) -> str:
         if self._h is None:
             return "<dener.World closed>"
         return "<dener.World %d pursuers, %d evaders, %d obstacles>" % (self.n_pursuers, self.n_evaders,
                                                                          self.n_obstacles)
+
+
+def _restore_world(config: Dict[str, Any], agent_pos: np.ndarray, agent_vel: np.ndarray, obstacle_pos: np.ndarray,
+                   steps: int, episode: int, rng_state: int) -> "World":
+    """The World that World.__reduce__ describes."""
+    w = World(config)
+    w.set_state(agent_pos, agent_vel, obstacle_pos)
+    w._lib.dener_world_counters_set(w.handle, steps, episode, rng_state)
+    return w
