@@ -1,10 +1,15 @@
 # The C ABI from plain C99 (every entry point, every error path), and the exported-symbol check.
 
-add_executable(dener_capi_test test_capi.c)
+# A test program in strict C99, warnings as errors: what a C caller of the headers compiles.
+function(dener_c99_test_executable target source)
+  add_executable(${target} ${source})
+  set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_compile_options(${target} PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+endfunction()
+
+dener_c99_test_executable(dener_capi_test test_capi.c)
 # Only the shared library: the test sees dener.h and nothing of core. libm for sqrt/sin.
 target_link_libraries(dener_capi_test PRIVATE dener m)
-set_target_properties(dener_capi_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_capi_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_c99 COMMAND dener_capi_test)
 # Pass/fail is the exit status (non-zero on any failed check, a crash, or a sanitizer report).
 set_tests_properties(capi_c99 PROPERTIES LABELS capi)
@@ -22,28 +27,22 @@ set_tests_properties(capi_exported_symbols PROPERTIES LABELS capi)
 
 # The deployment controller's C ABI from C99: every dener_deploy_* error path, rejected poses
 # leave the controller unchanged, and tick allocates nothing (this program's malloc counter).
-add_executable(dener_deploy_c_test test_deploy_c.c)
+dener_c99_test_executable(dener_deploy_c_test test_deploy_c.c)
 target_link_libraries(dener_deploy_c_test PRIVATE dener m)
-set_target_properties(dener_deploy_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_deploy_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_deploy_c99 COMMAND dener_deploy_c_test)
 set_tests_properties(capi_deploy_c99 PROPERTIES LABELS capi)
 
 # The learner's entry points (dener_trainer_*, dener_policy_*) from plain C99: every error path,
 # with files written to (and removed from) a scratch directory in the build tree.
-add_executable(dener_trainer_c_test test_trainer_c.c)
+dener_c99_test_executable(dener_trainer_c_test test_trainer_c.c)
 target_link_libraries(dener_trainer_c_test PRIVATE dener m)
-set_target_properties(dener_trainer_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_trainer_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_trainer_c99 COMMAND dener_trainer_c_test ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(capi_trainer_c99 PROPERTIES LABELS capi)
 
 # A trainer whose training diverged (fuzz_checkpoint_load's input, a checkpoint of huge finite
 # parameters): no NaN action as DENER_OK, no file written that would not load.
-add_executable(dener_trainer_diverged_c_test test_trainer_diverged_c.c)
+dener_c99_test_executable(dener_trainer_diverged_c_test test_trainer_diverged_c.c)
 target_link_libraries(dener_trainer_diverged_c_test PRIVATE dener m)
-set_target_properties(dener_trainer_diverged_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_trainer_diverged_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_trainer_diverged_c99 COMMAND dener_trainer_diverged_c_test
   ${PROJECT_SOURCE_DIR}/tests/fuzz/regressions/fuzz_checkpoint_load/diverging_huge_parameters.safetensors
   ${CMAKE_CURRENT_BINARY_DIR})
@@ -51,10 +50,8 @@ set_tests_properties(capi_trainer_diverged_c99 PROPERTIES LABELS capi)
 
 # Evaluation (dener_eval_config_default, dener_policy_evaluate) from plain C99: every error path,
 # outputs untouched on error, the callback's contract; a policy file in a scratch directory.
-add_executable(dener_eval_c_test test_eval_c.c)
+dener_c99_test_executable(dener_eval_c_test test_eval_c.c)
 target_link_libraries(dener_eval_c_test PRIVATE dener m)
-set_target_properties(dener_eval_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_eval_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_eval_c99 COMMAND dener_eval_c_test ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(capi_eval_c99 PROPERTIES LABELS capi)
 
@@ -63,10 +60,8 @@ set_tests_properties(capi_eval_c99 PROPERTIES LABELS capi)
 # leaves byte-identical checkpoint and policy files and the same metrics.csv rows as a run trained
 # in one go, with a torn metrics.csv row cut on resume.
 foreach(name run run_resume)
-  add_executable(dener_${name}_c_test test_${name}_c.c)
+  dener_c99_test_executable(dener_${name}_c_test test_${name}_c.c)
   target_link_libraries(dener_${name}_c_test PRIVATE dener m)
-  set_target_properties(dener_${name}_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_compile_options(dener_${name}_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
   add_test(NAME capi_${name}_c99 COMMAND dener_${name}_c_test ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(capi_${name}_c99 PROPERTIES LABELS capi)
 endforeach()
@@ -74,7 +69,7 @@ endforeach()
 # One boundary for the three libraries from plain C99: every *_default, output and input struct
 # of libdener, libdener_render and libdener_dds follows the same struct_size rule, and a failing
 # call of each sets only its own last error. libdener_dds only when it is built.
-add_executable(dener_boundary_c_test test_boundary_c.c)
+dener_c99_test_executable(dener_boundary_c_test test_boundary_c.c)
 target_link_libraries(dener_boundary_c_test PRIVATE dener dener_render)
 set(_dener_boundary_labels capi render)
 if(DENER_BUILD_DDS)
@@ -82,8 +77,6 @@ if(DENER_BUILD_DDS)
   target_compile_definitions(dener_boundary_c_test PRIVATE DENER_TEST_DDS)
   list(APPEND _dener_boundary_labels dds)
 endif()
-set_target_properties(dener_boundary_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_boundary_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_boundary_c99 COMMAND dener_boundary_c_test)
 set_tests_properties(capi_boundary_c99 PROPERTIES LABELS "${_dener_boundary_labels}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
@@ -92,7 +85,7 @@ set_tests_properties(capi_boundary_c99 PROPERTIES LABELS "${_dener_boundary_labe
 # dener_dds_options_field_* when libdener_dds is built) from plain C99: every member against
 # this compiler's offsetof and sizeof, the defaults against *_options_default, each bound, and
 # the error paths.
-add_executable(dener_options_fields_c_test test_options_fields_c.c)
+dener_c99_test_executable(dener_options_fields_c_test test_options_fields_c.c)
 target_link_libraries(dener_options_fields_c_test PRIVATE dener dener_render)
 set(_dener_options_labels capi render)
 if(DENER_BUILD_DDS)
@@ -100,8 +93,6 @@ if(DENER_BUILD_DDS)
   target_compile_definitions(dener_options_fields_c_test PRIVATE DENER_TEST_DDS)
   list(APPEND _dener_options_labels dds)
 endif()
-set_target_properties(dener_options_fields_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_options_fields_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_options_fields_c99 COMMAND dener_options_fields_c_test)
 set_tests_properties(capi_options_fields_c99 PROPERTIES LABELS "${_dener_options_labels}"
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:")
@@ -109,9 +100,7 @@ set_tests_properties(capi_options_fields_c99 PROPERTIES LABELS "${_dener_options
 # Copying a world through the C ABI from plain C99 (issue 16): dener_world_counters_set's errors,
 # a copy made from config, state and counters continues bit-identically (steps and the next
 # reset) under both integration orders, and dener_world_info / dener_world_config at 0.2's sizes.
-add_executable(dener_world_copy_c_test test_world_copy_c.c)
+dener_c99_test_executable(dener_world_copy_c_test test_world_copy_c.c)
 target_link_libraries(dener_world_copy_c_test PRIVATE dener m)
-set_target_properties(dener_world_copy_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(dener_world_copy_c_test PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME capi_world_copy_c99 COMMAND dener_world_copy_c_test)
 set_tests_properties(capi_world_copy_c99 PROPERTIES LABELS capi)
