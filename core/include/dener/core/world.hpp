@@ -90,7 +90,8 @@ class World {
   // speed cap, then the position, or the position first under Integration::mpe2 (the header's
   // formulas, as cfg.integration says). World::step runs it for every agent;
   // the deployment's prediction runs the same function, so that its steps match World::step
-  // bit for bit when no contact force acts.
+  // when no contact force acts (to an ulp or so: the compiler may contract the two call sites'
+  // arithmetic into FMAs differently).
   static void integrate_agent(const WorldConfig& cfg, bool evader, Vec2 force, Vec2& pos, Vec2& vel);
 
  private:
