@@ -1,5 +1,6 @@
 # Install rules: libdener (with its SOVERSION symlinks), the C and C++ headers, a relocatable
-# CMake package (find_package(dener) -> dener::dener, dener::cpp, ...) and dener.pc, dener-render.pc.
+# CMake package (find_package(dener) -> dener::dener, dener::cpp, ...) and dener.pc, dener-render.pc
+# and (when libdener_dds is built) dener-dds.pc.
 #
 # dener_core is a private static library linked into libdener through $<BUILD_INTERFACE:...>;
 # it is never installed and never appears in the exported targets.
@@ -64,7 +65,7 @@ else()
   string(REGEX REPLACE "/$" "" _dener_pc_up "${_dener_pc_up}")
   set(DENER_PC_PREFIX "\${pcfiledir}/${_dener_pc_up}")
 endif()
-foreach(_dener_dir LIBDIR INCLUDEDIR)
+foreach(_dener_dir LIBDIR INCLUDEDIR DATADIR)
   if(IS_ABSOLUTE "${CMAKE_INSTALL_${_dener_dir}}")
     set(DENER_PC_${_dener_dir} "${CMAKE_INSTALL_${_dener_dir}}")
   else()
@@ -77,3 +78,16 @@ configure_file("${PROJECT_SOURCE_DIR}/cmake/dener-render.pc.in" "${PROJECT_BINAR
 install(FILES "${PROJECT_BINARY_DIR}/dener.pc" "${PROJECT_BINARY_DIR}/dener-render.pc"
   DESTINATION "${DENER_INSTALL_PKGCONFIGDIR}"
   COMPONENT development)
+# dener-dds.pc: the DDS front end (it requires dener: dds.h includes dener.h). dds.h includes no
+# Cyclone header, so consumers need none of Cyclone's flags, and libdener_dds (shared only)
+# carries its own DT_NEEDED on libddsc: Cyclone is Libs.private (for --static), not
+# Requires.private, which would make every `pkg-config --cflags dener-dds` fail where Cyclone's
+# development files (CycloneDDS.pc) are not installed and hand its -DDDS_NDEBUG to consumers.
+if(TARGET dener_dds)
+  get_target_property(DENER_PC_DDS_ABI dener_dds SOVERSION)
+  get_target_property(DENER_PC_DDS_LIBS_PRIVATE dener_dds DENER_PC_LIBS_PRIVATE)  # frontends/dds
+  configure_file("${PROJECT_SOURCE_DIR}/cmake/dener-dds.pc.in" "${PROJECT_BINARY_DIR}/dener-dds.pc" @ONLY)
+  install(FILES "${PROJECT_BINARY_DIR}/dener-dds.pc"
+    DESTINATION "${DENER_INSTALL_PKGCONFIGDIR}"
+    COMPONENT development)
+endif()

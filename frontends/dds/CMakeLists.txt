@@ -50,6 +50,17 @@ target_link_options(dener_dds PRIVATE
   "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map"
   ${DENER_NO_UNDEFINED})
 set_property(TARGET dener_dds APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dener_dds.map)
+# dener-dds.pc's Libs.private (cmake/DenerInstall.cmake, where CycloneDDS::ddsc is not visible):
+# -lddsc, with its folder when the linker does not search it anyway.
+set(_dener_dds_libs_private "-lddsc")
+get_target_property(_dener_ddsc_location CycloneDDS::ddsc LOCATION)
+if(_dener_ddsc_location)
+  get_filename_component(_dener_ddsc_dir "${_dener_ddsc_location}" DIRECTORY)
+  if(NOT _dener_ddsc_dir IN_LIST CMAKE_C_IMPLICIT_LINK_DIRECTORIES)
+    set(_dener_dds_libs_private "-L${_dener_ddsc_dir} -lddsc")
+  endif()
+endif()
+set_property(TARGET dener_dds PROPERTY DENER_PC_LIBS_PRIVATE "${_dener_dds_libs_private}")
 dener_warnings(dener_dds)
 # The generated C is Cyclone's, not ours: compiled into the library without our warning flags.
 get_target_property(_dener_dds_idl_sources dener_dds_idl INTERFACE_SOURCES)

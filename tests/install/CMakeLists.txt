@@ -1,7 +1,9 @@
 # cmake --install into a fresh prefix under the build tree, then build examples/c and
 # examples/cpp against the installed copy, each twice: with CMake (find_package(dener)) and with
 # the compiler + pkg-config. All four programs must run, print finite evaluation distances and
-# write a valid snapshot PNG (checked by check_png.py).
+# write a valid snapshot PNG (checked by check_png.py). With libdener_dds built, dds_pkgconfig.c
+# is built with pkg-config's dener-dds flags alone and brings up a node on the installed
+# loopback configuration.
 find_program(DENER_PKG_CONFIG NAMES pkg-config pkgconf)
 if(NOT DENER_PKG_CONFIG)
   set(DENER_PKG_CONFIG pkg-config)  # the script reports that it is missing
@@ -31,6 +33,12 @@ if(DENER_SANITIZE)
   set(_dener_example_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
 endif()
 
+# DDS_ABI: libdener_dds's SOVERSION, or empty when it is not built (the script then skips it).
+set(_dener_dds_abi "")
+if(DENER_BUILD_DDS)
+  set(_dener_dds_abi "$<TARGET_PROPERTY:dener_dds,SOVERSION>")
+endif()
+
 add_test(NAME install_and_build_examples
   COMMAND ${CMAKE_COMMAND} -E env
     "CMAKE=${CMAKE_COMMAND}"
@@ -51,6 +59,7 @@ add_test(NAME install_and_build_examples
     "VERSION=${PROJECT_VERSION}"
     "ABI=${DENER_ABI_VERSION}"
     "RENDER_ABI=$<TARGET_PROPERTY:dener_render,SOVERSION>"
+    "DDS_ABI=${_dener_dds_abi}"
     "EXTRA_FLAGS=${_dener_example_flags}"
     sh ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_examples.sh)
 set_tests_properties(install_and_build_examples PROPERTIES

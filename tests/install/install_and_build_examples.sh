@@ -3,10 +3,12 @@
 # copy, each with CMake (find_package(dener): dener::dener, dener::cpp, dener::render) and with
 # pkg-config; run all four programs and check what they produce: the evaluation distances are
 # finite and ordered, and snapshot.png is a valid PNG of the size the examples ask for that
-# shows pursuers, the evader and obstacles. Called by ctest (tests/install/CMakeLists.txt),
+# shows pursuers, the evader and obstacles; with libdener_dds (DDS_ABI set), build
+# tests/install/dds_pkgconfig.c with pkg-config's dener-dds flags and run it on the installed
+# loopback configuration. Called by ctest (tests/install/CMakeLists.txt),
 # which passes everything through the environment:
 #   CMAKE GENERATOR MAKE_PROGRAM BUILD_DIR CONFIG WORK_DIR SOURCE_DIR CC CXX PKG_CONFIG PYTHON
-#   LIBDIR INCLUDEDIR PKGCONFIGDIR CMAKEDIR VERSION ABI RENDER_ABI EXTRA_FLAGS
+#   LIBDIR INCLUDEDIR PKGCONFIGDIR CMAKEDIR VERSION ABI RENDER_ABI DDS_ABI EXTRA_FLAGS
 # Exit status: 0 pass, anything else fail.
 set -eu
 
@@ -82,12 +84,18 @@ for f in "$INCDIR/dener/dener.h" "$INCDIR/dener/dener.hpp" "$INCDIR/dener/render
   [ -e "$f" ] || fail "not installed: $f"
   echo "ok  $f"
 done
+if [ -n "${DDS_ABI:-}" ]; then
+  for f in "$INCDIR/dener/dds.h" "$LIB/libdener_dds.so" "$LIB/libdener_dds.so.$DDS_ABI" "$PCDIR/dener-dds.pc"; do
+    [ -e "$f" ] || fail "not installed: $f"
+    echo "ok  $f"
+  done
+fi
 [ -L "$LIB/libdener.so" ] || fail "$LIB/libdener.so is not a symlink (namelink)"
 [ -L "$LIB/libdener.so.$ABI" ] || fail "$LIB/libdener.so.$ABI is not a symlink (soname link)"
 leaked=$(find "$PREFIX" -name '*dener_core*' -print)
 [ -z "$leaked" ] || fail "the private dener_core was installed: $leaked"
 # Relocatable: nothing installed may point back into the build or source tree.
-if grep -rIlF -e "$BUILD_DIR" -e "$SOURCE_DIR" "$CMDIR" "$PCDIR/dener.pc"; then
+if grep -rIlF -e "$BUILD_DIR" -e "$SOURCE_DIR" "$CMDIR" "$PCDIR"; then
   fail "installed package files refer to the build or source tree (listed above)"
 fi
 
@@ -167,5 +175,26 @@ run pkg-config-c "$WORK_DIR/example_pc_c" "$LIB"
 "$CXX" -std=c++20 -Wall -Wextra -pedantic -Wconversion -Werror $EXTRA_FLAGS "$SOURCE_DIR/examples/cpp/main.cpp" \
   -o "$WORK_DIR/example_pc_cpp" $flags
 run pkg-config-cpp "$WORK_DIR/example_pc_cpp" "$LIB"
+
+if [ -n "${DDS_ABI:-}" ]; then
+  step "libdener_dds with $CC and pkg-config (dener-dds.pc)"
+  got=$("$PKG_CONFIG" --modversion dener-dds) || fail "pkg-config does not find dener-dds in $PCDIR"
+  [ "$got" = "$VERSION" ] || fail "pkg-config says dener-dds $got, want $VERSION"
+  # dener-dds.pc requires dener.pc (dds.h includes dener.h): its flags are both libraries'.
+  flags=$("$PKG_CONFIG" --cflags --libs dener-dds) || fail "pkg-config --cflags --libs dener-dds failed"
+  echo "pkg-config --cflags --libs dener-dds: $flags"
+  for lib in -ldener_dds -ldener; do
+    case " $flags " in *" $lib "*) ;; *) fail "dener-dds's flags lack $lib: $flags" ;; esac
+  done
+  loopback=$("$PKG_CONFIG" --variable=loopback_config dener-dds)
+  [ -f "$loopback" ] || fail "dener-dds.pc's loopback_config '$loopback' is not an installed file"
+  case "$loopback" in "$PREFIX"/*) ;; *) fail "loopback_config '$loopback' is not under $PREFIX" ;; esac
+  # shellcheck disable=SC2086
+  "$CC" -std=c99 -Wall -Wextra -pedantic -Werror $EXTRA_FLAGS "$SOURCE_DIR/tests/install/dds_pkgconfig.c" \
+    -o "$WORK_DIR/dds_pkgconfig" $flags
+  # A domain of its own per run (nothing is published; the loopback config keeps it on lo).
+  LD_LIBRARY_PATH="$LIB${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" "$WORK_DIR/dds_pkgconfig" "$loopback" $((200 + $$ % 33)) ||
+    fail "dds_pkgconfig (built with pkg-config's dener-dds flags) failed"
+fi
 
 step "PASS: installed dener builds and runs examples/c and examples/cpp with CMake and pkg-config"
