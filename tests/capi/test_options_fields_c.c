@@ -278,7 +278,8 @@ static const expected_field kDdsFields[] = {
     D(setpoint_type, DENER_FIELD_ENUM, 1), D(domain_id, DENER_FIELD_UINT32, 1),
     D(config, DENER_FIELD_STRING, 1),      D(drone_names, DENER_FIELD_STRING_LIST, 1),
     D(n_drones, DENER_FIELD_INT32, 1),     D(frame_id, DENER_FIELD_STRING, 1),
-    D(security, DENER_FIELD_STRING, 1),
+    D(security, DENER_FIELD_STRING, 1),    D(pose_source, DENER_FIELD_ENUM, 1),
+    D(mocap_topic, DENER_FIELD_STRING, 1),
 };
 #undef D
 
@@ -306,7 +307,7 @@ static void test_dds(void) {
   /* The defaults dds.h documents. */
   CHECK(o.mode == DENER_DDS_NATIVE && o.role == DENER_DDS_GROUND && o.setpoint_type == DENER_DDS_SETPOINT_POSITION &&
         o.domain_id == 0 && o.config == NULL && o.drone_names == NULL && o.n_drones == 0 && o.frame_id == NULL &&
-        o.security == NULL);
+        o.security == NULL && o.pose_source == DENER_DDS_POSES_PER_DRONE && o.mocap_topic == NULL);
 
   check_fields(&r, &o);
   check_errors(&r);
@@ -319,6 +320,9 @@ static void test_dds(void) {
   CHECK(find(&r, "drone_names", &f) && f.min == 1 && f.max == 63);
   CHECK(find(&r, "frame_id", &f) && f.range == DENER_RANGE_CLOSED && f.max == 255);
   CHECK(find(&r, "security", &f) && f.range == DENER_RANGE_CLOSED && f.max == 4095);
+  CHECK(find(&r, "pose_source", &f) && f.n_names == 2 && strcmp(f.names[DENER_DDS_POSES_PER_DRONE], "per_drone") == 0 &&
+        strcmp(f.names[DENER_DDS_POSES_MOCAP], "mocap") == 0);
+  CHECK(find(&r, "mocap_topic", &f) && f.range == DENER_RANGE_CLOSED && f.min == 1 && f.max == 255);
 
   o.drone_names = names;
   o.n_drones = 1;
@@ -329,6 +333,28 @@ static void test_dds(void) {
   o.frame_id = frame;
   CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "frame_id");
   frame[255] = '\0';
+  CHECK(dds_check(&o) == DENER_ERR_IO);
+  o.frame_id = NULL;
+  /* mocap poses: a ROS 2 topic name, and ros2 mode (the rules after the table's). */
+  o.pose_source = DENER_DDS_POSES_MOCAP;
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "pose_source = mocap needs mode");
+  o.mode = DENER_DDS_ROS2;
+  CHECK(dds_check(&o) == DENER_ERR_IO);
+  o.mocap_topic = "";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/mocap//poses";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/mocap/2poses";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/poses/";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/po-ses";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/";
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "mocap_topic");
+  o.mocap_topic = "/lab_2/poses";
+  CHECK(dds_check(&o) == DENER_ERR_IO);
+  o.mocap_topic = "poses";
   CHECK(dds_check(&o) == DENER_ERR_IO);
 }
 #endif

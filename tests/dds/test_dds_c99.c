@@ -73,6 +73,9 @@ int main(void) {
   CHECK(got.x == 0.5 && got.y == -0.5 && got.z == 0.25);
   CHECK(got.mode == DENER_DEPLOY_CHASE);
   CHECK(got.seq >= 1);
+  /* A native proxy has per-drone poses: no NamedPoseArray frames (pose_source, appended in 0.3). */
+  CHECK(o.pose_source == DENER_DDS_POSES_PER_DRONE && o.mocap_topic == NULL);
+  CHECK(dener_dds_mocap_publish(proxy, NULL, NULL, 0, 0.0) == DENER_ERR_STATE);
 
   dener_dds_node_destroy(proxy);
   dener_dds_node_destroy(ground);

@@ -491,3 +491,212 @@ TEST(DdsSecurity, OptionsAndMissingFiles) {
 }
 
 }  // namespace
+
+namespace {
+
+// ----- mocap poses: one NamedPoseArray topic for every drone (pose_source) ------------------
+
+dener_dds_options mocap_options(int32_t role, const char* topic = nullptr) {
+  dener_dds_options o = options(DENER_DDS_ROS2, role);
+  o.pose_source = DENER_DDS_POSES_MOCAP;
+  o.mocap_topic = topic;
+  return o;
+}
+
+bool wait_pose_peers(dener_dds_node* ground, dener_dds_node* proxy) {
+  return eventually([&] {
+    int32_t g = 0, p = 0;
+    dener_dds_node_matched_get(ground, 0, nullptr, &g);
+    dener_dds_node_matched_get(proxy, 0, nullptr, &p);
+    return g > 0 && p > 0;
+  });
+}
+
+// Every pose of drone `drone` that arrives within `wait_s` (at least `want` of them, else
+// whatever came by then).
+std::vector<dener_dds_pose> take_poses(dener_dds_node* g, int32_t drone, size_t want, double wait_s = 5.0) {
+  std::vector<dener_dds_pose> got;
+  const int tries = static_cast<int>(wait_s / 0.01);
+  for (int i = 0; i < tries && got.size() < want; ++i) {
+    dener_dds_pose batch[DENER_DDS_POSE_HISTORY];
+    size_t n = 0;
+    EXPECT_EQ(dener_dds_pose_take_all(g, drone, batch, DENER_DDS_POSE_HISTORY, &n), DENER_OK) << dener_dds_last_error();
+    got.insert(got.end(), batch, batch + n);
+    if (got.size() < want) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return got;
+}
+
+TEST(DdsMocap, OptionsAndTopics) {
+  dener_dds_options o;
+  ASSERT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  EXPECT_EQ(o.pose_source, DENER_DDS_POSES_PER_DRONE);
+  EXPECT_EQ(o.mocap_topic, nullptr);
+
+  // Native mode has no NamedPoseArray.
+  dener_dds_options bad = mocap_options(DENER_DDS_GROUND);
+  bad.mode = DENER_DDS_NATIVE;
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("pose_source = mocap needs mode = ros2"), std::string::npos)
+      << dener_dds_last_error();
+  EXPECT_EQ(n, nullptr);
+  bad = mocap_options(DENER_DDS_GROUND);
+  bad.pose_source = 2;
+  EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("pose_source"), std::string::npos) << dener_dds_last_error();
+  for (const char* topic : {"", "/", "/a//b", "/a/", "/9poses", "/po ses", "/poses~"}) {
+    bad = mocap_options(DENER_DDS_GROUND, topic);
+    EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT) << topic;
+    EXPECT_NE(std::string(dener_dds_last_error()).find("mocap_topic"), std::string::npos) << dener_dds_last_error();
+  }
+  // A caller compiled against 0.2's dds.h never reaches pose_source: per-drone poses.
+  dener_dds_options old = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  old.struct_size = static_cast<uint32_t>(offsetof(dener_dds_options, security));
+  old.pose_source = DENER_DDS_POSES_MOCAP;  // beyond the caller's struct: never read
+  NodePtr legacy = make(old);
+  ASSERT_TRUE(legacy);
+  EXPECT_EQ(topic(legacy.get(), DENER_DDS_TOPIC_POSE, 1), "dener/cf2/pose");
+  legacy.reset();
+
+  NodePtr g = make(mocap_options(DENER_DDS_GROUND));
+  ASSERT_TRUE(g);
+  for (int32_t i = 0; i < 3; ++i) EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_POSE, i), "rt/poses");
+  EXPECT_EQ(topic(g.get(), DENER_DDS_TOPIC_SETPOINT, 1), "rt/cf2/cmd_position");
+  g.reset();
+  NodePtr lab = make(mocap_options(DENER_DDS_PROXY, "/lab_2/poses"));
+  ASSERT_TRUE(lab);
+  EXPECT_EQ(topic(lab.get(), DENER_DDS_TOPIC_POSE, 2), "rt/lab_2/poses");
+  lab.reset();
+  NodePtr relative = make(mocap_options(DENER_DDS_GROUND, "mocap"));
+  ASSERT_TRUE(relative);
+  EXPECT_EQ(topic(relative.get(), DENER_DDS_TOPIC_POSE, 0), "rt/mocap");
+}
+
+// Bodies by name: a drone's own, exactly; other names ignored; a drone left out gets nothing;
+// values as sent (NaN included: rejecting it is the controller's job), stamped with the header.
+TEST(DdsMocap, BodiesGoToTheDronesNamed) {
+  NodePtr g = make(mocap_options(DENER_DDS_GROUND));
+  NodePtr p = make(mocap_options(DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  ASSERT_TRUE(wait_pose_peers(g.get(), p.get()));
+
+  constexpr double kStamp = 1700000000.25;
+  const char* const names[] = {"cf10", "cf2", "CF1", "cf1", "cf"};
+  dener_dds_pose poses[5] = {};
+  for (int k = 0; k < 5; ++k) {
+    poses[k].x = 10.0 + k;
+    poses[k].y = -1.0;
+    poses[k].z = 0.5;
+  }
+  poses[1].yaw = 1.0;
+  poses[3].x = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(dener_dds_mocap_publish(p.get(), names, poses, 5, kStamp), DENER_OK) << dener_dds_last_error();
+
+  const std::vector<dener_dds_pose> cf2 = take_poses(g.get(), 1, 1);
+  ASSERT_EQ(cf2.size(), 1u);
+  EXPECT_EQ(cf2[0].x, 11.0);
+  EXPECT_EQ(cf2[0].y, -1.0);
+  EXPECT_EQ(cf2[0].z, 0.5);
+  EXPECT_NEAR(cf2[0].yaw, 1.0, 1e-12);
+  EXPECT_EQ(cf2[0].stamp, kStamp);
+  EXPECT_EQ(cf2[0].seq, 0u);
+  EXPECT_NEAR(cf2[0].received, dener_dds_clock_monotonic(), 5.0);
+  EXPECT_NEAR(cf2[0].age, dener_dds_clock_realtime() - kStamp, 5.0);
+  const std::vector<dener_dds_pose> cf1 = take_poses(g.get(), 0, 1);
+  ASSERT_EQ(cf1.size(), 1u) << "only the body named exactly cf1 (not cf10, CF1 or cf) is cf1's";
+  EXPECT_TRUE(std::isnan(cf1[0].x));
+  EXPECT_TRUE(take_poses(g.get(), 2, 1, 0.2).empty()) << "cf3 was not in the frame";
+  EXPECT_TRUE(take_poses(g.get(), 0, 1, 0.2).empty());
+
+  // A frame naming a drone twice gives it both, in order; dener_dds_pose_publish on a mocap
+  // proxy is a frame of that drone alone; an empty frame gives nothing.
+  const char* const twice[] = {"cf3", "cf3"};
+  poses[0].x = 1.0;
+  poses[1].x = 2.0;
+  ASSERT_EQ(dener_dds_mocap_publish(p.get(), twice, poses, 2, 0.0), DENER_OK) << dener_dds_last_error();
+  ASSERT_EQ(dener_dds_mocap_publish(p.get(), nullptr, nullptr, 0, 0.0), DENER_OK) << dener_dds_last_error();
+  dener_dds_pose one{};
+  one.x = 3.0;
+  one.stamp = kStamp;
+  ASSERT_EQ(dener_dds_pose_publish(p.get(), 2, &one), DENER_OK) << dener_dds_last_error();
+  const std::vector<dener_dds_pose> cf3 = take_poses(g.get(), 2, 3);
+  ASSERT_EQ(cf3.size(), 3u);
+  EXPECT_EQ(cf3[0].x, 1.0);
+  EXPECT_EQ(cf3[1].x, 2.0);
+  EXPECT_EQ(cf3[2].x, 3.0);
+  EXPECT_EQ(cf3[2].stamp, kStamp);
+  EXPECT_NEAR(cf3[0].stamp, dener_dds_clock_realtime(), 5.0);  // stamp 0: now
+  dener_dds_pose newest{};
+  int32_t fresh = 1;
+  ASSERT_EQ(dener_dds_pose_take(g.get(), 0, &newest, &fresh), DENER_OK);
+  EXPECT_EQ(fresh, 0);
+}
+
+// Each drone keeps its last DENER_DDS_POSE_HISTORY poses between two takes, oldest first, as
+// the per-drone readers do; another drone's flood does not push them out.
+TEST(DdsMocap, HistoryPerDrone) {
+  NodePtr g = make(mocap_options(DENER_DDS_GROUND));
+  NodePtr p = make(mocap_options(DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p);
+  ASSERT_TRUE(wait_pose_peers(g.get(), p.get()));
+  constexpr int kFrames = 40;
+  for (int k = 0; k < kFrames; ++k) {
+    // Between two takes: the reader holds 32 frames, so take after each 20.
+    const char* const names[] = {"cf1", "cf2", "cf2"};
+    dener_dds_pose poses[3] = {};
+    poses[0].x = k;
+    poses[1].x = 100 + k;
+    poses[2].x = 200 + k;
+    ASSERT_EQ(dener_dds_mocap_publish(p.get(), names, poses, k % 2 ? 3 : 1, 0.0), DENER_OK);
+    if (k % 20 == 19) {
+      // Draining for cf3 (in no frame) moves the frames into cf1's and cf2's queues.
+      EXPECT_TRUE(take_poses(g.get(), 2, 1, 0.3).empty());
+    }
+  }
+  const std::vector<dener_dds_pose> cf1 = take_poses(g.get(), 0, 32);
+  ASSERT_EQ(cf1.size(), 32u);
+  for (size_t i = 0; i < cf1.size(); ++i) EXPECT_EQ(cf1[i].x, static_cast<double>(kFrames - 32 + static_cast<int>(i)));
+  // cf2: two bodies (100 + k, 200 + k) in each odd frame k, 40 of them: the last 32, oldest
+  // first, are those of frames 9 .. 39.
+  const std::vector<dener_dds_pose> cf2 = take_poses(g.get(), 1, 32);
+  ASSERT_EQ(cf2.size(), 32u);
+  EXPECT_EQ(cf2.front().x, 109.0);
+  EXPECT_EQ(cf2[1].x, 209.0);
+  EXPECT_EQ(cf2.back().x, 239.0);
+}
+
+TEST(DdsMocap, PublishErrors) {
+  NodePtr g = make(mocap_options(DENER_DDS_GROUND));
+  NodePtr p = make(mocap_options(DENER_DDS_PROXY));
+  NodePtr per_drone = make(options(DENER_DDS_ROS2, DENER_DDS_PROXY));
+  ASSERT_TRUE(g && p && per_drone);
+  const char* const names[] = {"cf1", "body_7"};
+  const dener_dds_pose poses[2] = {};
+  EXPECT_EQ(dener_dds_mocap_publish(g.get(), names, poses, 2, 0.0), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_mocap_publish(per_drone.get(), names, poses, 2, 0.0), DENER_ERR_STATE);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("pose_source"), std::string::npos) << dener_dds_last_error();
+  EXPECT_EQ(dener_dds_mocap_publish(nullptr, names, poses, 2, 0.0), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), nullptr, poses, 2, 0.0), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), names, nullptr, 2, 0.0), DENER_ERR_NULL_POINTER);
+  const char* const null_name[] = {"cf1", nullptr};
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), null_name, poses, 2, 0.0), DENER_ERR_NULL_POINTER);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("names[1]"), std::string::npos) << dener_dds_last_error();
+  const char* const empty[] = {"", "cf1"};
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), empty, poses, 2, 0.0), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("names[0]"), std::string::npos) << dener_dds_last_error();
+  const char* const control[] = {"cf1", "cf\n2"};
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), control, poses, 2, 0.0), DENER_ERR_INVALID_ARGUMENT);
+  const std::string long_name(256, 'b');
+  const char* const too_long[] = {long_name.c_str()};
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), too_long, poses, 1, 0.0), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), names, poses, 65536, 0.0), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_mocap_publish(p.get(), names, poses, 2, 0.0), DENER_OK) << dener_dds_last_error();
+  // The ground station of mocap poses still refuses the proxy's calls, and the other way round.
+  dener_dds_pose pose{};
+  int32_t fresh = 0;
+  EXPECT_EQ(dener_dds_pose_publish(g.get(), 0, &pose), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_pose_take(p.get(), 0, &pose, &fresh), DENER_ERR_STATE);
+}
+
+}  // namespace

@@ -10,9 +10,12 @@
 // XCDR2 would align 8-byte fields to 4 only (and use header 00 07 for a final type), so the
 // doubles after the 18-byte header of PoseStamped_ tell the two apart.
 // It also checks the writers' QoS as discovery publishes it (DCPSPublication): RELIABLE,
-// VOLATILE, data representation XCDR1 only.
+// VOLATILE, data representation XCDR1 only. For motion_capture_tracking's NamedPoseArray_ the
+// other way too: bytes written out here as rmw_cyclonedds would send them go out through a
+// plain Cyclone writer (dds_writecdr), and a ground node must read them as the poses they hold.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsrt/iovec.h>
 #include <dener/dds.h>
 #include <gtest/gtest.h>
 
@@ -112,7 +115,8 @@ class RawReader {
   }
 
   // The serialized bytes of the next sample (header included); empty after 5 s without one.
-  std::vector<uint8_t> take_bytes() const {
+  // *type (if not NULL) receives the sample's sertype: the topic's, for write_bytes.
+  std::vector<uint8_t> take_bytes(const ddsi_sertype** type = nullptr) const {
     for (int i = 0; i < 500; ++i) {
       struct ddsi_serdata* sd = nullptr;
       dds_sample_info_t info;
@@ -122,6 +126,7 @@ class RawReader {
         if (info.valid_data) {
           out.resize(ddsi_serdata_size(sd));
           ddsi_serdata_to_ser(sd, 0, out.size(), out.data());
+          if (type) *type = sd->type;  // the topic holds it as long as this participant lives
         }
         ddsi_serdata_unref(sd);
         if (!out.empty()) return out;
@@ -129,6 +134,35 @@ class RawReader {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     return {};
+  }
+
+  // A plain writer of this participant on the topic: XCDR1, VOLATILE, KEEP_LAST 1, RELIABLE or
+  // BEST_EFFORT (motion_capture_tracking's two QoS modes for /poses: "none" and "sensor").
+  dds_entity_t writer(bool best_effort) const {
+    dds_qos_t* q = dds_create_qos();
+    if (best_effort)
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    else
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+    const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+    dds_qset_data_representation(q, 1, xcdr1);
+    const dds_entity_t w = dds_create_writer(participant_, topic_, q, nullptr);
+    dds_delete_qos(q);
+    EXPECT_GT(w, 0) << dds_strretcode(w);
+    return w;
+  }
+
+  // Sends `bytes` (encapsulation header included) as they are from writer w. type: the topic's
+  // sertype (from take_bytes). False if Cyclone refused the bytes (they do not decode as the
+  // type) or the write.
+  static bool write_bytes(dds_entity_t w, const ddsi_sertype* type, std::vector<uint8_t> bytes) {
+    ddsrt_iovec_t iov{};
+    iov.iov_base = bytes.data();
+    iov.iov_len = static_cast<decltype(iov.iov_len)>(bytes.size());
+    ddsi_serdata* sd = ddsi_serdata_from_ser_iov(type, SDK_DATA, 1, &iov, bytes.size());
+    if (!sd) return false;
+    return dds_writecdr(w, sd) == 0;  // consumes sd
   }
 
   // The QoS of the (first) remote or local writer on this reader's topic, from discovery.
@@ -162,7 +196,8 @@ struct NodeDeleter {
 };
 using NodePtr = std::unique_ptr<dener_dds_node, NodeDeleter>;
 
-NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_SETPOINT_POSITION) {
+NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_SETPOINT_POSITION,
+                  int32_t pose_source = DENER_DDS_POSES_PER_DRONE) {
   static const char* const names[] = {"cf1", "cf2"};
   static const std::string config = loopback_config();
   dener_dds_options o;
@@ -170,6 +205,7 @@ NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_
   o.mode = mode;
   o.role = role;
   o.setpoint_type = setpoint_type;
+  o.pose_source = pose_source;
   o.domain_id = test_domain();
   o.config = config.c_str();
   o.drone_names = names;
@@ -207,6 +243,9 @@ TEST(DdsWire, TypeNamesAreRmwCycloneddsNames) {
   EXPECT_STREQ(crazyflie_interfaces_msg_dds__FullState__desc.m_typename, "crazyflie_interfaces::msg::dds_::FullState_");
   EXPECT_STREQ(geometry_msgs_msg_dds__PoseStamped__desc.m_typename, "geometry_msgs::msg::dds_::PoseStamped_");
   EXPECT_STREQ(std_msgs_msg_dds__Bool__desc.m_typename, "std_msgs::msg::dds_::Bool_");
+  EXPECT_STREQ(motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc.m_typename,
+               "motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_");
+  EXPECT_EQ(motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc.m_nkeys, 0u);
   // Keyless: no key fields at all.
   EXPECT_EQ(crazyflie_interfaces_msg_dds__Position__desc.m_nkeys, 0u);
   EXPECT_EQ(crazyflie_interfaces_msg_dds__FullState__desc.m_nkeys, 0u);
@@ -329,6 +368,121 @@ TEST(DdsWire, NativeSetpointBytes) {
                                             .bytes();
   EXPECT_EQ(got, expected) << "got      " << hex(got) << "\nexpected " << hex(expected);
   expect_writer_qos(raw.writer_qos("dener/cf2/setpoint"));
+}
+
+// motion_capture_tracking_interfaces/msg/NamedPoseArray (std_msgs/Header header, NamedPose[]
+// poses; NamedPose: string name, geometry_msgs/Pose pose) as rmw_cyclonedds serialises it:
+// the header, the sequence's uint32 count (aligned to 4), then each body: its name (a string:
+// uint32 length with the NUL, aligned to 4), its 7 doubles (each aligned to 8 from the first
+// byte after the encapsulation header). The names' lengths make the padding before the doubles
+// differ: "cf1" (4 bytes with the NUL) needs none, "cf10" (5) needs 7 bytes.
+TEST(DdsWire, NamedPoseArrayBytes) {
+  NodePtr proxy = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_MOCAP);
+  ASSERT_TRUE(proxy);
+  RawReader raw(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, "rt/poses");
+  ASSERT_TRUE(raw.wait_matched());
+  // Bodies need not be the node's drones: a motion-capture system reports all it tracks.
+  const char* const names[] = {"cf1", "cf10"};
+  dener_dds_pose poses[2] = {};
+  poses[0].x = -1.0;
+  poses[0].y = 2.0;
+  poses[0].z = 0.5;
+  poses[1].x = 0.25;
+  poses[1].y = -0.5;
+  poses[1].z = 1.0;  // yaw 0: quaternion (0, 0, 0, 1)
+  ASSERT_EQ(dener_dds_mocap_publish(proxy.get(), names, poses, 2, kStamp), DENER_OK) << dener_dds_last_error();
+  const ddsi_sertype* type = nullptr;
+  const std::vector<uint8_t> got = raw.take_bytes(&type);
+
+  const std::vector<uint8_t> literal = {
+      0x00, 0x01, 0x00, 0x00,                          // CDR_LE, options 0
+      0x00, 0xf1, 0x53, 0x65,                          //  0: header.stamp.sec 1700000000
+      0xd4, 0x8e, 0xea, 0x07,                          //  4: header.stamp.nanosec 132812500
+      0x06, 0x00, 0x00, 0x00,                          //  8: frame_id length 6
+      'w',  'o',  'r',  'l',  'd',  0x00, 0x00, 0x00,  // 12: "world", NUL; 2 bytes of padding
+      0x02, 0x00, 0x00, 0x00,                          // 20: poses: 2 bodies
+      0x04, 0x00, 0x00, 0x00,                          // 24: poses[0].name length 4
+      'c',  'f',  '1',  0x00,                          // 28: "cf1", NUL (32: 8-aligned)
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xf0, 0xbf,  // 32: position.x -1.0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x40,  // 40: position.y 2.0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xe0, 0x3f,  // 48: position.z 0.5
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 56: orientation.x 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 64: orientation.y 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 72: orientation.z 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xf0, 0x3f,  // 80: orientation.w 1.0
+      0x05, 0x00, 0x00, 0x00,                          // 88: poses[1].name length 5
+      'c',  'f',  '1',  '0',  0x00,                    // 92: "cf10", NUL
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,        // 97: 7 bytes of padding to 104
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xd0, 0x3f,  // 104: position.x 0.25
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xe0, 0xbf,  // 112: position.y -0.5
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xf0, 0x3f,  // 120: position.z 1.0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 128: orientation.x 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 136: orientation.y 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // 144: orientation.z 0
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xf0, 0x3f,  // 152: orientation.w 1.0 (160 bytes)
+  };
+  const std::vector<uint8_t> encoded = Cdr()
+                                           .i32(kSec).u32(kNanosec).str("world")
+                                           .u32(2)
+                                           .str("cf1").f64(-1.0).f64(2.0).f64(0.5).f64(0).f64(0).f64(0).f64(1)
+                                           .str("cf10").f64(0.25).f64(-0.5).f64(1.0).f64(0).f64(0).f64(0).f64(1)
+                                           .bytes();
+  ASSERT_EQ(literal.size(), 4u + 160u);
+  EXPECT_EQ(literal, encoded) << "the test's own encoder disagrees with the literal";
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+  expect_writer_qos(raw.writer_qos("rt/poses"));
+  ASSERT_NE(type, nullptr);
+
+  // The other way: frames as rmw_cyclonedds sends them (frame_id "" this time: a string of the
+  // NUL alone), three bodies, one unknown, cf2 turned by half a turn about z (quaternion
+  // (0, 0, 1, 0): yaw pi), into a ground node of the mocap pose source, from a BEST_EFFORT
+  // writer (motion_capture_tracking's "sensor" QoS mode) and from a RELIABLE one (its default).
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_MOCAP);
+  ASSERT_TRUE(ground);
+  const auto frame = [](double cf2_x) {
+    return Cdr()
+        .i32(kSec + 1).u32(500000000).str("")
+        .u32(3)
+        .str("cf9").f64(9).f64(9).f64(9).f64(0).f64(0).f64(0).f64(1)
+        .str("cf2").f64(cf2_x).f64(-0.25).f64(0.125).f64(0).f64(0).f64(1).f64(0)
+        .str("cf1").f64(1.5).f64(0).f64(0.75).f64(0).f64(0).f64(0).f64(1)
+        .bytes();
+  };
+  // Payload offsets: stamp 0, frame_id "" 8 (length 1, the NUL), 3 bytes of padding, the count
+  // 16; cf9's name 20, 4 bytes of padding, its doubles 32; cf2 88 (doubles 96); cf1 152 (160).
+  ASSERT_EQ(frame(0.5).size(), 4u + 216u);
+  const dds_entity_t best_effort = raw.writer(true), reliable = raw.writer(false);
+  // The node's reader matches the proxy's writer and both of these.
+  int32_t peers = 0;
+  for (int i = 0; i < 500 && peers < 3; ++i) {
+    ASSERT_EQ(dener_dds_node_matched_get(ground.get(), 0, nullptr, &peers), DENER_OK);
+    if (peers < 3) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(peers, 3) << "the ground node's NamedPoseArray reader did not match a RELIABLE and a BEST_EFFORT writer";
+  for (const auto& [w, cf2_x] : {std::pair<dds_entity_t, double>{best_effort, 0.5}, {reliable, -0.75}}) {
+    ASSERT_TRUE(RawReader::write_bytes(w, type, frame(cf2_x))) << "Cyclone refused the frame";
+    dener_dds_pose cf1{}, cf2{};
+    int32_t fresh1 = 0, fresh2 = 0;
+    for (int i = 0; i < 500 && !(fresh1 && fresh2); ++i) {
+      int32_t f = 0;
+      ASSERT_EQ(dener_dds_pose_take(ground.get(), 0, &cf1, &f), DENER_OK) << dener_dds_last_error();
+      fresh1 |= f;
+      ASSERT_EQ(dener_dds_pose_take(ground.get(), 1, &cf2, &f), DENER_OK) << dener_dds_last_error();
+      fresh2 |= f;
+      if (!(fresh1 && fresh2)) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(fresh1 && fresh2) << "the ground node did not take cf1's and cf2's poses from the frame";
+    EXPECT_EQ(cf1.x, 1.5);
+    EXPECT_EQ(cf1.y, 0.0);
+    EXPECT_EQ(cf1.z, 0.75);
+    EXPECT_EQ(cf1.yaw, 0.0);
+    EXPECT_EQ(cf1.stamp, kSec + 1.5);
+    EXPECT_EQ(cf2.x, cf2_x);
+    EXPECT_EQ(cf2.y, -0.25);
+    EXPECT_EQ(cf2.z, 0.125);
+    EXPECT_NEAR(cf2.yaw, M_PI, 1e-12);
+    EXPECT_EQ(cf2.stamp, kSec + 1.5);
+  }
 }
 
 }  // namespace

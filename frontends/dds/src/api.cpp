@@ -6,6 +6,7 @@
 
 #include "internal.hpp"
 #include "options_fields.hpp"
+#include "wire.hpp"
 
 using dener_dds::check_text;
 using dener_dds::Node;
@@ -192,6 +193,26 @@ DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t
     require_not_null(n, "n");
     if (cap > 0) require_not_null(poses, "poses");
     *n = node->impl.take_poses(drone, poses, cap);
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_mocap_publish(dener_dds_node* node, const char* const* names,
+                                                   const dener_dds_pose* poses, size_t n, double stamp) {
+  return guard(__func__, [&] {
+    node_of(node);
+    constexpr size_t kMaxBodies = 65535;
+    if (n > kMaxBodies) invalid("n = " + std::to_string(n) + " is outside [0, " + std::to_string(kMaxBodies) + "]");
+    if (n > 0) {
+      require_not_null(names, "names");
+      require_not_null(poses, "poses");
+    }
+    for (size_t k = 0; k < n; ++k) {
+      const std::string what = "names[" + std::to_string(k) + "]";
+      require_not_null(names[k], what.c_str());
+      if (names[k][0] == '\0') invalid(what + " is \"\"");
+      check_text(names[k], 255, what.c_str());
+    }
+    node->impl.publish_mocap(names, poses, n, stamp > 0 ? dener_dds::seconds_to_ns(stamp) : dener_dds::realtime_ns());
   });
 }
 

@@ -28,16 +28,35 @@ inline dener_dds_pose pose_from_wire(const dener_msg_Pose& m) {
   return p;
 }
 
-// A ROS 2 geometry_msgs/PoseStamped: the yaw from the quaternion, the stamp from the header.
-inline dener_dds_pose pose_from_wire(const geometry_msgs_msg_dds__PoseStamped_& m) {
+// A ROS 2 geometry_msgs/Pose with the stamp of its message's header: the yaw from the
+// quaternion.
+inline dener_dds_pose pose_from_wire(const geometry_msgs_msg_dds__Pose_& m, double stamp) {
   dener_dds_pose p{};
-  p.x = m.pose.position.x;
-  p.y = m.pose.position.y;
-  p.z = m.pose.position.z;
-  p.yaw = quaternion_yaw(m.pose.orientation);
-  p.stamp = ros_seconds(m.header.stamp);
+  p.x = m.position.x;
+  p.y = m.position.y;
+  p.z = m.position.z;
+  p.yaw = quaternion_yaw(m.orientation);
+  p.stamp = stamp;
   p.seq = 0;
   return p;
+}
+
+// A ROS 2 geometry_msgs/PoseStamped: the yaw from the quaternion, the stamp from the header.
+inline dener_dds_pose pose_from_wire(const geometry_msgs_msg_dds__PoseStamped_& m) {
+  return pose_from_wire(m.pose, ros_seconds(m.header.stamp));
+}
+
+// A motion_capture_tracking NamedPoseArray: f(drone, pose) for each body, in the message's
+// order, whose name is a drone's (drone_of(name) >= 0: that drone's index), each stamped with
+// the header's stamp; bodies of other names are skipped. A NULL name on the wire counts as "".
+template <class DroneOf, class F>
+void mocap_poses(const motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_& m, DroneOf&& drone_of, F&& f) {
+  const double stamp = ros_seconds(m.header.stamp);
+  for (uint32_t k = 0; k < m.poses._length; ++k) {
+    const motion_capture_tracking_interfaces_msg_dds__NamedPose_& body = m.poses._buffer[k];
+    const int32_t drone = drone_of(body.name ? body.name : "");
+    if (drone >= 0) f(drone, pose_from_wire(body.pose, stamp));
+  }
 }
 
 inline dener_dds_setpoint setpoint_from_wire(const dener_msg_Setpoint& m) {

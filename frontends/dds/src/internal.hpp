@@ -8,8 +8,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -74,14 +76,17 @@ struct DroneEndpoints {
   std::string name;
   std::string setpoint_topic;   // written (ground) or read (proxy); ros2 proxy: cmd_position
   std::string full_state_topic; // ros2 only
-  std::string pose_topic;
+  std::string pose_topic;       // mocap poses: the NamedPoseArray topic of every drone
   dds_entity_t setpoint_writer = 0;   // ground
   dds_entity_t setpoint_reader = 0;   // proxy: native Setpoint or ros2 cmd_position
   dds_entity_t full_state_reader = 0; // proxy, ros2
-  dds_entity_t pose_writer = 0;       // proxy
-  dds_entity_t pose_reader = 0;       // ground
+  dds_entity_t pose_writer = 0;       // proxy, per-drone poses
+  dds_entity_t pose_reader = 0;       // ground, per-drone poses
   uint64_t setpoint_seq = 0;
   uint64_t pose_seq = 0;
+  // Ground, mocap poses: this drone's bodies taken from the NamedPoseArray reader and not yet
+  // handed over, oldest first, at most DENER_DDS_POSE_HISTORY (the oldest go first).
+  std::deque<dener_dds_pose> mocap_poses;
 };
 
 class Node {
@@ -101,6 +106,8 @@ class Node {
   void publish_setpoint(int32_t drone, const dener_dds_setpoint& sp);
   bool take_setpoint(int32_t drone, dener_dds_setpoint* sp);
   void publish_pose(int32_t drone, const dener_dds_pose& pose);
+  // A mocap proxy's frame: n bodies named names[k] at poses[k], the header stamped stamp_ns.
+  void publish_mocap(const char* const* names, const dener_dds_pose* poses, size_t n, int64_t stamp_ns);
   bool take_pose(int32_t drone, dener_dds_pose* pose);
   size_t take_poses(int32_t drone, dener_dds_pose* poses, size_t cap);  // oldest first
   void publish_estop(bool engaged, const char* reason);
@@ -113,8 +120,11 @@ class Node {
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
   // name: the topic's, for messages. optional: a writer the permissions refuse is 0, not an error.
   dds_entity_t writer(dds_entity_t topic, const std::string& name, bool optional = false);
-  dds_entity_t reader(dds_entity_t topic, int32_t depth, const std::string& name);
+  // best_effort: a BEST_EFFORT reader (it matches RELIABLE and BEST_EFFORT writers alike).
+  dds_entity_t reader(dds_entity_t topic, int32_t depth, const std::string& name, bool best_effort = false);
   [[noreturn]] void refused(dds_return_t rc, const char* what, const std::string& name) const;
+  // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
+  void drain_mocap();
 
   int32_t mode_;
   int32_t role_;
@@ -127,6 +137,9 @@ class Node {
   std::string estop_topic_, status_topic_;
   dds_entity_t estop_writer_ = 0, estop_reader_ = 0;
   dds_entity_t status_writer_ = 0, status_reader_ = 0;
+  int32_t pose_source_;
+  dds_entity_t mocap_writer_ = 0, mocap_reader_ = 0;  // mocap poses: proxy / ground
+  std::unordered_map<std::string, int32_t> drone_index_;  // name -> index in drones_
   uint64_t estop_seq_ = 0, status_seq_ = 0;
 };
 

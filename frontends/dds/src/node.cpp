@@ -8,6 +8,7 @@
 #include "dener_native.h"
 #include "dener_ros2.h"
 #include "internal.hpp"
+#include "options_fields.hpp"
 #include "wire.hpp"
 
 namespace dener_dds {
@@ -29,11 +30,15 @@ class Qos {
   dds_qos_t* q_;
 };
 
-// Every endpoint: RELIABLE, VOLATILE, KEEP_LAST depth. Writers send XCDR1 only (classic CDR,
+// Every endpoint: RELIABLE (or, for a reader that must also match best-effort writers,
+// BEST_EFFORT), VOLATILE, KEEP_LAST depth. Writers send XCDR1 only (classic CDR,
 // what rmw_cyclonedds sends and expects); readers accept XCDR1 and XCDR2 (a reader cannot
 // decide what a writer sends, and XCDR2 from a non-ROS writer is still readable).
-void endpoint_qos(dds_qos_t* q, int32_t depth, bool writer) {
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+void endpoint_qos(dds_qos_t* q, int32_t depth, bool writer, bool best_effort = false) {
+  if (best_effort)
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  else
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
   if (writer) {
@@ -81,7 +86,8 @@ Node::Node(const dener_dds_options& opts)
       role_(opts.role),
       setpoint_type_(opts.setpoint_type),
       domain_id_(opts.domain_id),
-      frame_id_(opts.frame_id ? opts.frame_id : "world") {
+      frame_id_(opts.frame_id ? opts.frame_id : "world"),
+      pose_source_(opts.pose_source) {
   acquire_domain(domain_id_, opts.config);
   try {
     if (opts.security) {
@@ -102,28 +108,31 @@ Node::Node(const dener_dds_options& opts)
     }
     const bool ros2 = mode_ == DENER_DDS_ROS2;
     const bool ground = role_ == DENER_DDS_GROUND;
+    const bool mocap = pose_source_ == DENER_DDS_POSES_MOCAP;  // ros2 only (validate)
+    const std::string mocap_topic = mocap ? mocap_dds_topic(opts.mocap_topic) : std::string();
     drones_.resize(static_cast<size_t>(opts.n_drones));
     for (size_t i = 0; i < drones_.size(); ++i) {
       DroneEndpoints& d = drones_[i];
       d.name = opts.drone_names[i];
+      drone_index_.emplace(d.name, static_cast<int32_t>(i));
       if (ros2) {
         d.setpoint_topic = "rt/" + d.name + "/cmd_position";
         d.full_state_topic = "rt/" + d.name + "/cmd_full_state";
-        d.pose_topic = "rt/" + d.name + "/pose";
+        d.pose_topic = mocap ? mocap_topic : "rt/" + d.name + "/pose";
         if (ground && setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE) d.setpoint_topic = d.full_state_topic;
       } else {
         d.setpoint_topic = "dener/" + d.name + "/setpoint";
         d.pose_topic = "dener/" + d.name + "/pose";
       }
       const dds_topic_descriptor_t* pose_desc = ros2 ? &geometry_msgs_msg_dds__PoseStamped__desc : &dener_msg_Pose_desc;
-      const dds_entity_t pose_topic = topic(pose_desc, d.pose_topic);
+      const dds_entity_t pose_topic = mocap ? 0 : topic(pose_desc, d.pose_topic);
       if (ground) {
         const dds_topic_descriptor_t* sp_desc = !ros2 ? &dener_msg_Setpoint_desc
                                                 : setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE
                                                     ? &crazyflie_interfaces_msg_dds__FullState__desc
                                                     : &crazyflie_interfaces_msg_dds__Position__desc;
         d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic), d.setpoint_topic);
-        d.pose_reader = reader(pose_topic, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), d.pose_topic);
+        if (!mocap) d.pose_reader = reader(pose_topic, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), d.pose_topic);
       } else {
         if (ros2) {
           d.setpoint_reader =
@@ -133,8 +142,18 @@ Node::Node(const dener_dds_options& opts)
         } else {
           d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1, d.setpoint_topic);
         }
-        d.pose_writer = writer(pose_topic, d.pose_topic);
+        if (!mocap) d.pose_writer = writer(pose_topic, d.pose_topic);
       }
+    }
+    if (mocap) {
+      // One topic for every drone's pose. The reader keeps the last DENER_DDS_POSE_HISTORY
+      // messages and is BEST_EFFORT: motion_capture_tracking's writer is RELIABLE or, with its
+      // topics.poses.qos.mode "sensor", BEST_EFFORT, which a RELIABLE reader would never match.
+      const dds_entity_t t = topic(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, mocap_topic);
+      if (ground)
+        mocap_reader_ = reader(t, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), mocap_topic, /*best_effort=*/true);
+      else
+        mocap_writer_ = writer(t, mocap_topic);
     }
     estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
     const dds_entity_t estop =
@@ -189,9 +208,9 @@ dds_entity_t Node::writer(dds_entity_t topic, const std::string& name, bool opti
   refused(w, "dds_create_writer", name);
 }
 
-dds_entity_t Node::reader(dds_entity_t topic, int32_t depth, const std::string& name) {
+dds_entity_t Node::reader(dds_entity_t topic, int32_t depth, const std::string& name, bool best_effort) {
   Qos q;
-  endpoint_qos(q.get(), depth, false);
+  endpoint_qos(q.get(), depth, false, best_effort);
   const dds_entity_t r = dds_create_reader(participant_, topic, q.get(), nullptr);
   if (r < 0) refused(r, "dds_create_reader", name);
   return r;
@@ -271,8 +290,13 @@ bool Node::take_setpoint(int32_t drone, dener_dds_setpoint* out) {
 
 void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
-  if (!d.pose_writer) throw Error(DENER_ERR_STATE, "a ground-station node does not publish poses");
+  if (role_ != DENER_DDS_PROXY) throw Error(DENER_ERR_STATE, "a ground-station node does not publish poses");
   const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : realtime_ns();
+  if (mocap_writer_) {  // a frame of this drone alone
+    const char* name = d.name.c_str();
+    publish_mocap(&name, &pose, 1, stamp);
+    return;
+  }
   ++d.pose_seq;
   if (mode_ == DENER_DDS_NATIVE) {
     dener_msg_Pose m{};
@@ -296,6 +320,29 @@ void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
   }
 }
 
+void Node::publish_mocap(const char* const* names, const dener_dds_pose* poses, size_t n, int64_t stamp_ns) {
+  if (!mocap_writer_)
+    throw Error(DENER_ERR_STATE, role_ == DENER_DDS_PROXY ? "the node's pose_source is per_drone, not mocap"
+                                                           : "a ground-station node does not publish poses");
+  std::vector<motion_capture_tracking_interfaces_msg_dds__NamedPose_> bodies(n);
+  for (size_t k = 0; k < n; ++k) {
+    bodies[k].name = const_cast<char*>(names[k]);
+    bodies[k].pose.position.x = poses[k].x;
+    bodies[k].pose.position.y = poses[k].y;
+    bodies[k].pose.position.z = poses[k].z;
+    bodies[k].pose.orientation = yaw_quaternion(poses[k].yaw);
+  }
+  motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_ m{};
+  m.header.stamp = ros_time(stamp_ns);
+  m.header.frame_id = mutable_str(frame_id_);
+  m.poses._maximum = static_cast<uint32_t>(n);
+  m.poses._length = static_cast<uint32_t>(n);
+  m.poses._buffer = bodies.data();
+  m.poses._release = false;
+  const std::string& topic = drones_.front().pose_topic;
+  check_dds(dds_write(mocap_writer_, &m), "dds_write " + topic);
+}
+
 bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
   // Every sample is taken (so the next call sees only newer ones); the newest is kept.
   dener_dds_pose batch[DENER_DDS_POSE_HISTORY];
@@ -307,9 +354,37 @@ bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
   return have;
 }
 
+void Node::drain_mocap() {
+  const double received = monotonic_s();
+  const double now = realtime_s();
+  const auto drone_of = [&](const char* name) -> int32_t {
+    const auto it = drone_index_.find(name);
+    return it == drone_index_.end() ? -1 : it->second;
+  };
+  take_all<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(
+      mocap_reader_, [&](const motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_& m, const dds_sample_info_t&) {
+        mocap_poses(m, drone_of, [&](int32_t i, dener_dds_pose p) {
+          p.received = received;
+          p.age = now - p.stamp;
+          std::deque<dener_dds_pose>& q = drones_[static_cast<size_t>(i)].mocap_poses;
+          if (q.size() == DENER_DDS_POSE_HISTORY) q.pop_front();  // KEEP_LAST, per drone
+          q.push_back(p);
+        });
+      });
+}
+
 size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
-  if (!d.pose_reader) throw Error(DENER_ERR_STATE, "a proxy node does not read poses");
+  if (role_ != DENER_DDS_GROUND) throw Error(DENER_ERR_STATE, "a proxy node does not read poses");
+  if (mocap_reader_) {
+    drain_mocap();
+    size_t n = 0;
+    for (; n < cap && !d.mocap_poses.empty(); ++n) {
+      out[n] = d.mocap_poses.front();
+      d.mocap_poses.pop_front();
+    }
+    return n;
+  }
   size_t n = 0;
   const double received = monotonic_s();
   const double now = realtime_s();
@@ -409,10 +484,10 @@ void Node::matched(int32_t drone, int32_t* setpoint_peers, int32_t* pose_peers) 
   int32_t sp = 0, po = 0;
   if (role_ == DENER_DDS_GROUND) {
     sp = pub(d.setpoint_writer);
-    po = sub(d.pose_reader);
+    po = sub(mocap_reader_ ? mocap_reader_ : d.pose_reader);
   } else {
     sp = sub(d.setpoint_reader) + (d.full_state_reader ? sub(d.full_state_reader) : 0);
-    po = pub(d.pose_writer);
+    po = pub(mocap_writer_ ? mocap_writer_ : d.pose_writer);
   }
   if (setpoint_peers) *setpoint_peers = sp;
   if (pose_peers) *pose_peers = po;

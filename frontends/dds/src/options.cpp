@@ -38,7 +38,34 @@ void check_name(const char* s, int32_t i) {
       invalid(where + " = \"" + std::string(s, n) + "\" may hold only letters, digits and '_' (it becomes a topic name)");
 }
 
+// mocap_topic: a ROS 2 topic name (rmw's rules for a fully qualified one, the leading '/'
+// optional): tokens of [A-Za-z0-9_], none empty or starting with a digit, separated by '/'.
+void check_topic(const char* s) {
+  const std::string t(s);
+  const std::string where = "mocap_topic = \"" + t + "\" ";
+  const auto word = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+  };
+  const size_t start = t[0] == '/' ? 1 : 0;
+  if (start == t.size()) invalid(where + "names no topic");
+  size_t token = start;  // where the current token began
+  for (size_t k = start; k <= t.size(); ++k) {
+    if (k == t.size() || t[k] == '/') {
+      if (k == token) invalid(where + "has an empty token (\"//\" or a trailing '/')");
+      if (t[token] >= '0' && t[token] <= '9') invalid(where + "has a token starting with a digit");
+      token = k + 1;
+    } else if (!word(t[k])) {
+      invalid(where + "may hold only letters, digits, '_' and '/' (a ROS 2 topic name)");
+    }
+  }
+}
+
 }  // namespace
+
+std::string mocap_dds_topic(const char* ros_topic) {
+  const std::string t = ros_topic ? ros_topic : "/poses";
+  return "rt" + (t[0] == '/' ? t : "/" + t);
+}
 
 void check_text(const char* s, size_t max, const char* what) {
   const size_t n = strnlen(s, max + 1);
@@ -72,6 +99,9 @@ void validate(const dener_dds_options& o) {
   if (o.frame_id) check_text(o.frame_id, kMaxFrameIdBytes, "frame_id");
   if (o.config && o.config[0] == '\0') invalid("config is \"\": pass NULL for Cyclone's default rule");
   if (o.security && o.security[0] == '\0') invalid("security is \"\": pass NULL for an unsecured node");
+  if (o.mocap_topic) check_topic(o.mocap_topic);
+  if (o.pose_source == DENER_DDS_POSES_MOCAP && o.mode != DENER_DDS_ROS2)
+    invalid("pose_source = mocap needs mode = ros2 (motion_capture_tracking's NamedPoseArray is a ROS 2 type)");
 }
 
 const dener::boundary::ReflectedTable& options_reflection() {

@@ -5,11 +5,12 @@
 // type or another place (options.cpp). The fields' meaning is documented at dener_dds_options in
 // dds.h. Rules the table cannot state stay in validate, after its checks: drone_names against
 // n_drones, each name's characters and their distinctness, frame_id's characters, config "",
-// security "".
+// security "", pose_source mocap against mode, mocap_topic's syntax.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include <dener/dds.h>
 
@@ -25,14 +26,17 @@ using dener::boundary::StringList;
 enum class Mode : int32_t { native = 0, ros2 = 1 };
 enum class Role : int32_t { ground = 0, proxy = 1 };
 enum class SetpointType : int32_t { position = 0, full_state = 1 };
+enum class PoseSource : int32_t { per_drone = 0, mocap = 1 };
 
 // The enums' names by value (the CLI's --mode and --setpoint words).
 inline constexpr const char* kModeNames[] = {"native", "ros2"};
 inline constexpr const char* kRoleNames[] = {"ground", "proxy"};
 inline constexpr const char* kSetpointTypeNames[] = {"position", "full_state"};
+inline constexpr const char* kPoseSourceNames[] = {"per_drone", "mocap"};
 
 static_assert(static_cast<int>(Mode::ros2) == DENER_DDS_ROS2 && static_cast<int>(Role::proxy) == DENER_DDS_PROXY &&
-                  static_cast<int>(SetpointType::full_state) == DENER_DDS_SETPOINT_FULL_STATE,
+                  static_cast<int>(SetpointType::full_state) == DENER_DDS_SETPOINT_FULL_STATE &&
+                  static_cast<int>(PoseSource::mocap) == DENER_DDS_POSES_MOCAP,
               "the enums of the options table and dds.h differ");
 
 // 232: the largest domain whose ports fit Cyclone's default port mapping (7400 + 250 d).
@@ -41,6 +45,7 @@ inline constexpr int32_t kMaxDrones = 1024;
 inline constexpr int32_t kMaxNameBytes = 63;     // a drone's name becomes part of topic names
 inline constexpr int32_t kMaxFrameIdBytes = 255;
 inline constexpr int32_t kMaxPathBytes = 4095;  // PATH_MAX less the NUL
+inline constexpr int32_t kMaxTopicBytes = 255;   // a ROS 2 topic name (mocap_topic)
 
 // clang-format off
 #define DENER_DDS_OPTIONS_FIELDS(X) \
@@ -52,7 +57,9 @@ inline constexpr int32_t kMaxPathBytes = 4095;  // PATH_MAX less the NUL
   X(StringList, drone_names, nullptr, 1, kMaxNameBytes, closed, kNoNames, "n_drones distinct names, [A-Za-z][A-Za-z0-9_]* (they become topic names)") \
   X(int32_t, n_drones, 0, 1, kMaxDrones, closed, kNoNames, "the number of drone_names (must be set)") \
   X(String, frame_id, nullptr, 0, kMaxFrameIdBytes, closed, kNoNames, "ros2: header.frame_id of what this node writes (printable ASCII); NULL: \"world\"") \
-  X(String, security, nullptr, 0, kMaxPathBytes, closed, kNoNames, "DDS Security: this node's enclave folder (SROS2 layout); NULL: unsecured")
+  X(String, security, nullptr, 0, kMaxPathBytes, closed, kNoNames, "DDS Security: this node's enclave folder (SROS2 layout); NULL: unsecured") \
+  X(PoseSource, pose_source, PoseSource::per_drone, 0, 0, closed, kPoseSourceNames, "per_drone: a pose topic per drone; mocap (ros2): one NamedPoseArray of every body (motion_capture_tracking)") \
+  X(String, mocap_topic, nullptr, 1, kMaxTopicBytes, closed, kNoNames, "mocap: the ROS 2 topic of the NamedPoseArray; NULL: \"/poses\"")
 // clang-format on
 
 // The table's values as C++ members with their defaults.
@@ -70,5 +77,8 @@ const dener::boundary::ReflectedTable& options_reflection();
 
 // A bounded C string: at most max bytes before the NUL, printable ASCII.
 void check_text(const char* s, size_t max, const char* what);
+
+// The DDS topic of a mocap_topic (NULL: "/poses"): "rt" + the fully qualified ROS 2 name.
+std::string mocap_dds_topic(const char* ros_topic);
 
 }  // namespace dener_dds

@@ -13,7 +13,8 @@
  * Wire modes (every type @final, keyless, serialised as XCDR1; every writer RELIABLE,
  * VOLATILE, KEEP_LAST 1; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the
  * emergency-stop reader and the pose readers, which keep the last 32 so that no engage is lost
- * and no good pose is hidden by a flood of bad ones):
+ * and no good pose is hidden by a flood of bad ones, and the mocap reader, which is also
+ * BEST_EFFORT so that it matches motion_capture_tracking's writer in either of its QoS modes):
  *  - DENER_DDS_NATIVE: dener's own types (idl/dener_native.idl), one topic per drone:
  *      dener/<name>/setpoint  dener::msg::Setpoint
  *      dener/<name>/pose      dener::msg::Pose
@@ -25,6 +26,9 @@
  *      rt/<name>/cmd_full_state  crazyflie_interfaces::msg::dds_::FullState_  (sim backend)
  *      rt/<name>/pose            geometry_msgs::msg::dds_::PoseStamped_
  *      rt/dener/emergency_stop   std_msgs::msg::dds_::Bool_  (ROS topic /dener/emergency_stop)
+ *    or, with pose_source DENER_DDS_POSES_MOCAP, instead of the per-drone pose topics, one
+ *    topic for every drone, as motion_capture_tracking publishes it (its ROS topic /poses):
+ *      rt/poses                  motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_
  *    There is no fleet status topic in this mode.
  *
  * Conventions: those of dener.h and render.h.
@@ -113,6 +117,11 @@ typedef enum dener_dds_setpoint_type {
   DENER_DDS_SETPOINT_FULL_STATE = 1 /* ros2: cmd_full_state (its sim backend needs this one)  */
 } dener_dds_setpoint_type;
 
+typedef enum dener_dds_pose_source {
+  DENER_DDS_POSES_PER_DRONE = 0, /* one pose topic per drone (the topics above) */
+  DENER_DDS_POSES_MOCAP = 1      /* ros2: one NamedPoseArray topic for all (motion_capture_tracking) */
+} dener_dds_pose_source;
+
 typedef struct dener_dds_options {
   uint32_t struct_size; /* set by dener_dds_options_default */
 
@@ -156,6 +165,32 @@ typedef struct dener_dds_options {
    * not verify, an expired grant, a domain the governance does not cover) are DENER_ERR_IO.
    * NULL (the default): no security; every participant of the domain is trusted. Copied. */
   const char* security;
+
+  /* Appended in 0.3, as `security` (a caller compiled against 0.2's header passes the smaller
+   * struct_size and gets these defaults).
+   * Where the poses come from: dener_dds_pose_source; default DENER_DDS_POSES_PER_DRONE.
+   * DENER_DDS_POSES_MOCAP needs mode DENER_DDS_ROS2 (else DENER_ERR_INVALID_ARGUMENT): the
+   * node reads (ground) or writes (proxy) one topic of
+   * motion_capture_tracking_interfaces/msg/NamedPoseArray (a std_msgs/Header, then a sequence
+   * of NamedPose: a string name and a geometry_msgs/Pose), as motion_capture_tracking
+   * publishes every rigid body of a motion-capture frame, instead of the per-drone pose
+   * topics. A ground station hands its bodies over per drone through dener_dds_pose_take and
+   * dener_dds_pose_take_all as if they had come on the drone's own topic: a body whose name
+   * equals drone_names[i] (exactly, case included) is a pose of drone i, stamped with the
+   * message's header stamp, its yaw from the quaternion, its seq 0; a body of another name is
+   * ignored; a drone a message does not list gets nothing from it (so its latest pose ages, as
+   * when its own topic falls silent). Each drone keeps its last DENER_DDS_POSE_HISTORY poses
+   * between two takes (a message naming a drone twice gives it two). A proxy publishes frames
+   * with dener_dds_mocap_publish (dener_dds_pose_publish sends a frame of that drone alone).
+   * dener_dds_node_topic_name_get(DENER_DDS_TOPIC_POSE, i) is the mocap topic for every i,
+   * and dener_dds_node_matched_get's pose_peers counts its peers (the same for every drone). */
+  int32_t pose_source;
+  /* mocap: the ROS 2 topic of the NamedPoseArray, "/" and tokens of [A-Za-z0-9_] separated by
+   * single '/', none starting with a digit, at most 255 bytes (e.g. "/poses", "/mocap/poses";
+   * a name without the leading '/' is taken from the root). Its DDS topic is "rt" + the name
+   * ("rt/poses"). NULL (the default): "/poses", motion_capture_tracking's. Checked even with
+   * per-drone poses, where it is not used. Copied. */
+  const char* mocap_topic;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -165,9 +200,9 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
 /* Reflection: the library describes every field of dener_dds_options itself (name, type,
  * offset, size, range, default, enum names and a one-line doc, in the struct's order), with
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
- * types: ENUM (mode, role, setpoint_type: names "native" / "ros2", "ground" / "proxy",
- * "position" / "full_state"), UINT32 (domain_id), STRING (config, frame_id: min and max bound
- * their length), STRING_LIST (drone_names: its length is n_drones, the INT32 field after it;
+ * types: ENUM (mode, role, setpoint_type, pose_source: names "native" / "ros2", "ground" /
+ * "proxy", "position" / "full_state", "per_drone" / "mocap"), UINT32 (domain_id), STRING
+ * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST (drone_names: its length is n_drones, the INT32 field after it;
  * min and max bound each name's length). n_drones' default, 0, is outside its range: it must
  * be set. Strings it returns are static. */
 
@@ -193,7 +228,7 @@ DENER_DDS_API dener_status dener_dds_node_info_get(const dener_dds_node* node, i
 typedef enum dener_dds_topic {
   DENER_DDS_TOPIC_SETPOINT = 0, /* the setpoint topic of drone `drone` this node writes (ground)
                                  * or the first one it reads (proxy) */
-  DENER_DDS_TOPIC_POSE = 1,     /* the pose topic of drone `drone` */
+  DENER_DDS_TOPIC_POSE = 1,     /* the pose topic of drone `drone` (mocap: the one of all) */
   DENER_DDS_TOPIC_ESTOP = 2,    /* the emergency-stop topic (drone ignored) */
   DENER_DDS_TOPIC_STATUS = 3    /* the fleet status topic (native only; drone ignored) */
 } dener_dds_topic;
@@ -254,11 +289,13 @@ DENER_DDS_API dener_status dener_dds_setpoint_take(dener_dds_node* node, int32_t
                                                    int32_t* fresh);
 
 /* Proxy: publish drone `drone`'s pose. Non-finite values are sent as they are (a proxy
- * reports what it measures; fault-injection tests rely on it). */
+ * reports what it measures; fault-injection tests rely on it). With mocap poses
+ * (pose_source), a NamedPoseArray of that drone's body alone, stamped pose->stamp. */
 DENER_DDS_API dener_status dener_dds_pose_publish(dener_dds_node* node, int32_t drone, const dener_dds_pose* pose);
 
 /* Ground: take every pose of drone `drone` that arrived since the last call and keep the
- * newest, exactly as received (NaN included). *fresh as for dener_dds_setpoint_take. */
+ * newest, exactly as received (NaN included). *fresh as for dener_dds_setpoint_take. With
+ * mocap poses (pose_source), the poses of drone `drone` in the NamedPoseArray messages. */
 DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t drone, dener_dds_pose* pose,
                                                int32_t* fresh);
 
@@ -271,6 +308,17 @@ DENER_DDS_API dener_status dener_dds_pose_take(dener_dds_node* node, int32_t dro
 #define DENER_DDS_POSE_HISTORY 32
 DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t drone, dener_dds_pose* poses,
                                                    size_t cap, size_t* n);
+
+/* Proxy with mocap poses (pose_source DENER_DDS_POSES_MOCAP): publish one NamedPoseArray, one
+ * motion-capture frame of n bodies (0 .. 65535), as motion_capture_tracking does: body k is
+ * named names[k] and has the pose poses[k] (x, y, z, and yaw as the quaternion of a rotation
+ * about z; its other members are ignored). The header's stamp is `stamp` (realtime seconds;
+ * <= 0 means now), its frame_id the node's frame_id. The names need not be the node's drones
+ * (a motion-capture system reports every body it tracks): each is 1 .. 255 bytes of printable
+ * ASCII. Values are sent as they are, NaN included, as dener_dds_pose_publish does. names and
+ * poses may be NULL when n is 0. Errors: DENER_ERR_STATE for a node that is not a mocap proxy. */
+DENER_DDS_API dener_status dener_dds_mocap_publish(dener_dds_node* node, const char* const* names,
+                                                   const dener_dds_pose* poses, size_t n, double stamp);
 
 /* ---------------------------------------------------------------------------------------------
  * Emergency stop and fleet status
