@@ -267,7 +267,7 @@ class SimProxy {
            dener_dds_node* node, EventLog& log)
       : opt_(opt), drones_(std::move(drones)), evader_policy_(std::move(evader_policy)), node_(node), log_(log),
         stale_idx_(opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone)),
-        nan_idx_(opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone)), dt_(1.0 / opt.rate) {
+        nan_idx_(opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone)), period_(1.0 / opt.rate) {
     for (SimDrone& d : drones_)  // the policy's order: pursuers, then evaders
       if (!d.evader) agents_.push_back(&d);
     for (SimDrone& d : drones_)
@@ -283,6 +283,13 @@ class SimProxy {
       return false;
     }
     if (opt_.duration > 0 && t >= opt_.duration) return false;
+    // The step is the time since the last tick, not the nominal period: the poses go out
+    // stamped with the time they are published, so a tick that comes late (and the one that
+    // follows it closely, RateClock catching up) must move the drones by as much time as their
+    // stamps say, or deploy sees a pose move 20 ms worth in 0.2 ms and rejects it as too fast.
+    // At most 5 periods (after a stall the drones move less than the stamps say: never too fast).
+    dt_ = last_t_ < 0 ? period_ : std::clamp(t - last_t_, 0.0, 5 * period_);
+    last_t_ = t;
     publish_estop_when_due(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
     for (SimDrone& d : drones_) fly(d, desired_velocity(d, t));
@@ -378,7 +385,7 @@ class SimProxy {
     return clamp_norm(v_des, opt_.evader_policy.empty() ? opt_.evader_speed : 1e9);
   }
 
-  // One step of dt: toward v_des within --max-accel, or falling with the motors off; never
+  // One step of dt_: toward v_des within --max-accel, or falling with the motors off; never
   // below the ground.
   void fly(SimDrone& d, const Vec3& v_des) const {
     if (!d.motors && !d.evader) {
@@ -449,7 +456,9 @@ class SimProxy {
   dener_dds_node* node_;
   EventLog& log_;
   const int32_t stale_idx_, nan_idx_;
-  const double dt_;
+  const double period_;   // 1 / --rate
+  double dt_ = 0;         // this tick's step: the time since the last one
+  double last_t_ = -1;
   double estop_t_ = -1, next_report_ = 1.0;
   int estop_sent_ = 0;
   bool stale_logged_ = false, stale_back_logged_ = false, nan_logged_ = false;
