@@ -123,6 +123,8 @@ class Node {
   // best_effort: a BEST_EFFORT reader (it matches RELIABLE and BEST_EFFORT writers alike).
   dds_entity_t reader(dds_entity_t topic, int32_t depth, const std::string& name, bool best_effort = false);
   [[noreturn]] void refused(dds_return_t rc, const char* what, const std::string& name) const;
+  void create_drone(size_t i, const char* name, const std::string& mocap_topic);  // "": per-drone poses
+  void create_mocap(const std::string& mocap_topic);
   // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
   void drain_mocap();
 

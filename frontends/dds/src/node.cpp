@@ -111,50 +111,8 @@ Node::Node(const dener_dds_options& opts)
     const bool mocap = pose_source_ == DENER_DDS_POSES_MOCAP;  // ros2 only (validate)
     const std::string mocap_topic = mocap ? mocap_dds_topic(opts.mocap_topic) : std::string();
     drones_.resize(static_cast<size_t>(opts.n_drones));
-    for (size_t i = 0; i < drones_.size(); ++i) {
-      DroneEndpoints& d = drones_[i];
-      d.name = opts.drone_names[i];
-      drone_index_.emplace(d.name, static_cast<int32_t>(i));
-      if (ros2) {
-        d.setpoint_topic = "rt/" + d.name + "/cmd_position";
-        d.full_state_topic = "rt/" + d.name + "/cmd_full_state";
-        d.pose_topic = mocap ? mocap_topic : "rt/" + d.name + "/pose";
-        if (ground && setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE) d.setpoint_topic = d.full_state_topic;
-      } else {
-        d.setpoint_topic = "dener/" + d.name + "/setpoint";
-        d.pose_topic = "dener/" + d.name + "/pose";
-      }
-      const dds_topic_descriptor_t* pose_desc = ros2 ? &geometry_msgs_msg_dds__PoseStamped__desc : &dener_msg_Pose_desc;
-      const dds_entity_t pose_topic = mocap ? 0 : topic(pose_desc, d.pose_topic);
-      if (ground) {
-        const dds_topic_descriptor_t* sp_desc = !ros2 ? &dener_msg_Setpoint_desc
-                                                : setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE
-                                                    ? &crazyflie_interfaces_msg_dds__FullState__desc
-                                                    : &crazyflie_interfaces_msg_dds__Position__desc;
-        d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic), d.setpoint_topic);
-        if (!mocap) d.pose_reader = reader(pose_topic, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), d.pose_topic);
-      } else {
-        if (ros2) {
-          d.setpoint_reader =
-              reader(topic(&crazyflie_interfaces_msg_dds__Position__desc, d.setpoint_topic), 1, d.setpoint_topic);
-          d.full_state_reader = reader(topic(&crazyflie_interfaces_msg_dds__FullState__desc, d.full_state_topic), 1,
-                                       d.full_state_topic);
-        } else {
-          d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1, d.setpoint_topic);
-        }
-        if (!mocap) d.pose_writer = writer(pose_topic, d.pose_topic);
-      }
-    }
-    if (mocap) {
-      // One topic for every drone's pose. The reader keeps the last DENER_DDS_POSE_HISTORY
-      // messages and is BEST_EFFORT: motion_capture_tracking's writer is RELIABLE or, with its
-      // topics.poses.qos.mode "sensor", BEST_EFFORT, which a RELIABLE reader would never match.
-      const dds_entity_t t = topic(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, mocap_topic);
-      if (ground)
-        mocap_reader_ = reader(t, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), mocap_topic, /*best_effort=*/true);
-      else
-        mocap_writer_ = writer(t, mocap_topic);
-    }
+    for (size_t i = 0; i < drones_.size(); ++i) create_drone(i, opts.drone_names[i], mocap_topic);
+    if (mocap) create_mocap(mocap_topic);
     estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
     const dds_entity_t estop =
         topic(ros2 ? &std_msgs_msg_dds__Bool__desc : &dener_msg_EmergencyStop_desc, estop_topic_);
@@ -176,6 +134,58 @@ Node::Node(const dener_dds_options& opts)
     release_domain(domain_id_);
     throw;
   }
+}
+
+// Drone i's topics, readers and writers; with mocap poses (mocap_topic not empty) no pose
+// endpoint of its own.
+void Node::create_drone(size_t i, const char* name, const std::string& mocap_topic) {
+  const bool ros2 = mode_ == DENER_DDS_ROS2;
+  const bool ground = role_ == DENER_DDS_GROUND;
+  const bool mocap = !mocap_topic.empty();
+  DroneEndpoints& d = drones_[i];
+  d.name = name;
+  drone_index_.emplace(d.name, static_cast<int32_t>(i));
+  if (ros2) {
+    d.setpoint_topic = "rt/" + d.name + "/cmd_position";
+    d.full_state_topic = "rt/" + d.name + "/cmd_full_state";
+    d.pose_topic = mocap ? mocap_topic : "rt/" + d.name + "/pose";
+    if (ground && setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE) d.setpoint_topic = d.full_state_topic;
+  } else {
+    d.setpoint_topic = "dener/" + d.name + "/setpoint";
+    d.pose_topic = "dener/" + d.name + "/pose";
+  }
+  const dds_topic_descriptor_t* pose_desc = ros2 ? &geometry_msgs_msg_dds__PoseStamped__desc : &dener_msg_Pose_desc;
+  const dds_entity_t pose_topic = mocap ? 0 : topic(pose_desc, d.pose_topic);
+  if (ground) {
+    const dds_topic_descriptor_t* sp_desc = !ros2 ? &dener_msg_Setpoint_desc
+                                            : setpoint_type_ == DENER_DDS_SETPOINT_FULL_STATE
+                                                ? &crazyflie_interfaces_msg_dds__FullState__desc
+                                                : &crazyflie_interfaces_msg_dds__Position__desc;
+    d.setpoint_writer = writer(topic(sp_desc, d.setpoint_topic), d.setpoint_topic);
+    if (!mocap) d.pose_reader = reader(pose_topic, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), d.pose_topic);
+  } else {
+    if (ros2) {
+      d.setpoint_reader =
+          reader(topic(&crazyflie_interfaces_msg_dds__Position__desc, d.setpoint_topic), 1, d.setpoint_topic);
+      d.full_state_reader =
+          reader(topic(&crazyflie_interfaces_msg_dds__FullState__desc, d.full_state_topic), 1, d.full_state_topic);
+    } else {
+      d.setpoint_reader = reader(topic(&dener_msg_Setpoint_desc, d.setpoint_topic), 1, d.setpoint_topic);
+    }
+    if (!mocap) d.pose_writer = writer(pose_topic, d.pose_topic);
+  }
+}
+
+// Mocap poses: one topic for every drone's pose. The reader keeps the last
+// DENER_DDS_POSE_HISTORY messages and is BEST_EFFORT: motion_capture_tracking's writer is
+// RELIABLE or, with its topics.poses.qos.mode "sensor", BEST_EFFORT, which a RELIABLE reader
+// would never match.
+void Node::create_mocap(const std::string& mocap_topic) {
+  const dds_entity_t t = topic(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, mocap_topic);
+  if (role_ == DENER_DDS_GROUND)
+    mocap_reader_ = reader(t, static_cast<int32_t>(DENER_DDS_POSE_HISTORY), mocap_topic, /*best_effort=*/true);
+  else
+    mocap_writer_ = writer(t, mocap_topic);
 }
 
 Node::~Node() {
