@@ -96,6 +96,10 @@ def main():
         expect(f"<subject_name>CN=/{enclave}</subject_name>" in perms and "<id>7</id>" in perms, perms)
         publish = perms.split("<publish>")[1].split("</publish>")[0]
         expect(role_pub in publish and role_not not in publish, f"{enclave}: publish grant {publish}")
+        # --poses mocap's default topic: the proxy writes it, the ground station reads it.
+        subscribe = perms.split("<subscribe>")[1].split("</subscribe>")[0]
+        mocap_in = subscribe if enclave == "dener/ground" else publish
+        expect("<topic>rt/poses</topic>" in mocap_in, f"{enclave}: rt/poses missing from {mocap_in}")
         expect("<default>DENY</default>" in perms, perms)
 
     # Again with another role: the identity stays, the grant changes.
