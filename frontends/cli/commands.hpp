@@ -128,6 +128,7 @@ struct DeployOptions {
   std::string dds_config;              // Cyclone XML file; empty: CYCLONEDDS_URI / defaults
   int64_t domain = -1;                 // -1: ROS_DOMAIN_ID, else 0
   std::string security;                // DDS Security: the enclave folder; empty: unsecured
+  std::string poses = "per-drone";     // per-drone | mocap[:TOPIC] (ros2): where poses come from
   std::string pose_time = "source";    // source | receive: which time a pose is stamped with
   double duration = 0.0;               // seconds, then land and exit 0; 0: until a signal
   std::string log_path, summary_path;
@@ -141,6 +142,7 @@ struct SimproxyOptions {
   std::string dds_config;
   int64_t domain = -1;
   std::string security;                // DDS Security: the enclave folder; empty: unsecured
+  std::string poses = "per-drone";     // per-drone | mocap[:TOPIC] (ros2): how poses are published
   double rate = 50.0;                  // Hz of the simulation and of the poses
   double duration = 0.0;
   std::string evader_policy;           // an exported policy for the evader, or empty: scripted

@@ -31,7 +31,8 @@ struct DdsCommandState {
 
 const auto kPositive = CLI::PositiveNumber;
 
-void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain, std::string& security) {
+void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain, std::string& security,
+                     std::string& poses) {
   c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
                                 "Crazyswarm2) (default native)")
       ->check(CLI::IsMember(dds_enum_names("mode")));
@@ -46,6 +47,10 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
                 "DDS Security (authentication, access control, encryption): this program's enclave folder, "
                 "from dener keystore create-enclave or ros2 security create_enclave (default: unsecured)")
       ->type_name("DIR");
+  c->add_option("--poses", poses,
+                "Pose topics: per-drone (one pose topic per drone, default) or mocap[:TOPIC] (--mode ros2: one "
+                "motion_capture_tracking NamedPoseArray for every drone, bodies matched by name; TOPIC default /poses)")
+      ->type_name("SOURCE");
 }
 
 void add_deploy_command(CLI::App& app, DdsCommandState* s) {
@@ -120,7 +125,7 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
                  "Obstacle positions in metres: x1,y1,x2,y2,... (required if the policy's world has obstacles)")
       ->type_name("XY")
       ->delimiter(',');
-  add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security);
+  add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security, d.poses);
   dc->add_option("--setpoint", d.setpoint,
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
@@ -150,7 +155,7 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
       ->delimiter(',')
       ->required();
   sc->add_option("--evader", p.evaders, "Which drone(s) the evader is")->type_name("NAME")->delimiter(',')->required();
-  add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security);
+  add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security, p.poses);
   sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
   sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
       ->type_name("S")

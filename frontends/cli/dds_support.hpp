@@ -78,10 +78,34 @@ inline uint32_t dds_domain(int64_t option) {
   return static_cast<uint32_t>(v);
 }
 
+// --poses: where the poses come from (deploy) or go (simproxy).
+struct PoseSource {
+  int32_t source = DENER_DDS_POSES_PER_DRONE;  // dener_dds_pose_source
+  std::string topic;                           // mocap: the ROS 2 topic; empty: the library's /poses
+};
+
+// --poses per-drone | mocap[:TOPIC]; mocap only with --mode ros2. The topic's syntax is the
+// library's to check (make_dds_node reports it as --poses).
+inline PoseSource parse_pose_source(const std::string& value, const std::string& mode) {
+  PoseSource p;
+  if (value == "per-drone") return p;
+  if (value != "mocap" && value.rfind("mocap:", 0) != 0)
+    throw UsageError("--poses: '" + value + "' is not per-drone or mocap[:TOPIC]");
+  p.source = DENER_DDS_POSES_MOCAP;
+  if (value.size() > 5) {
+    p.topic = value.substr(6);
+    if (p.topic.empty()) throw UsageError("--poses mocap: the topic after ':' is empty (mocap alone reads /poses)");
+  }
+  if (mode != "ros2")
+    throw UsageError("--poses " + value + " needs --mode ros2 (motion_capture_tracking's NamedPoseArray is a ROS 2 "
+                     "message; --mode is " + mode + ")");
+  return p;
+}
+
 // security: the enclave folder of --security, or "" (unsecured).
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
                                 const std::string& config_uri, const std::vector<std::string>& names,
-                                const std::string& security) {
+                                const std::string& security, const PoseSource& poses = {}) {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -94,11 +118,17 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.drone_names = ptrs.data();
   o.n_drones = static_cast<int32_t>(ptrs.size());
   o.security = security.empty() ? nullptr : security.c_str();
+  o.pose_source = poses.source;
+  o.mocap_topic = poses.topic.empty() ? nullptr : poses.topic.c_str();
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
   if (st == DENER_ERR_INVALID_ARGUMENT) {
-    const std::string msg = dener_dds_last_error();
+    // "dener_dds_node_create: <field> ...": the option the field comes from.
+    std::string msg = dener_dds_last_error();
+    const std::string fn = "dener_dds_node_create: ";
+    if (msg.rfind(fn, 0) == 0) msg.erase(0, fn.size());
     if (msg.rfind("security", 0) == 0) throw UsageError("--" + msg);
+    if (msg.rfind("mocap_topic", 0) == 0 || msg.rfind("pose_source", 0) == 0) throw UsageError("--poses: " + msg);
     throw UsageError("drone names: " + msg);
   }
   check_dds(st, "cannot start DDS");

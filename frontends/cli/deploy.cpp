@@ -12,6 +12,10 @@
 // stop topic; without setpoints the Crazyflie's commander watchdog levels it out after 0.5 s
 // and stops the motors after 2 s).
 //
+// Poses come from each drone's own topic or (--poses mocap[:TOPIC], ros2 mode) from
+// motion_capture_tracking's NamedPoseArray, whose bodies libdener_dds hands over per drone by
+// name: either way they take the same path into the controller and meet the same checks.
+//
 // Takeoff and landing are streamed (the controller ramps z), because Crazyswarm2's takeoff and
 // land are ROS services. SIGINT/SIGTERM or --duration: every pursuer lands (streamed), then the
 // program exits 0 (duration) or 130/143 (signal); a second signal ends it at once. SIGUSR1 is
@@ -107,6 +111,7 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   j["command"] = "deploy";
   j["mode"] = opt.mode;
   j["setpoint"] = opt.setpoint;
+  j["poses"] = opt.poses;
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -189,9 +194,12 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
            policy_path.c_str(), opt.pursuers.size(), opt.pursuers.front().c_str(), opt.pursuers.back().c_str(),
            opt.evaders.front().c_str(), cfg.rate_hz, cfg.altitude, cfg.fence_min[0], cfg.fence_max[0], cfg.fence_min[1],
            cfg.fence_max[1], cfg.fence_min[2], cfg.fence_max[2], cfg.max_step);
-  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s .., emergency stop on %s", opt.mode.c_str(),
+  const bool mocap = opt.poses != "per-drone";
+  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s%s, emergency stop on %s", opt.mode.c_str(),
            dds_domain(opt.domain), topic_name(node, DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
-           topic_name(node, DENER_DDS_TOPIC_POSE, 0).c_str(), topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+           topic_name(node, DENER_DDS_TOPIC_POSE, 0).c_str(),
+           mocap ? " (motion_capture_tracking NamedPoseArray, bodies matched by drone name)" : " ..",
+           topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str());
   log.line(false, "%d obstacles; poses: rejected if stamped > %.3g s ahead or faster than %.3g m/s; tracking: %.2f m "
                   "for %.2g s; on the ground below %.2f m; SIGUSR1 (pid %ld) takes off the landed pursuers again",
            wcfg.n_obstacles, cfg.max_pose_lead_s, cfg.max_pose_speed, cfg.max_tracking_error, cfg.tracking_timeout_s, cfg.landed_z,
@@ -516,6 +524,7 @@ class GroundStation {
 
 int run_deploy(const DeployOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
+  const PoseSource poses = parse_pose_source(opt.poses, opt.mode);  // a usage error before anything loads
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);
@@ -529,7 +538,7 @@ int run_deploy(const DeployOptions& opt) {
   // 2. DDS.
   const int32_t sp_type = dds_enum_value("setpoint_type", opt.setpoint);
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
-                                        dds_config_uri(opt.dds_config), names, opt.security);
+                                        dds_config_uri(opt.dds_config), names, opt.security, poses);
   EventLog log(opt.log_path, "dener deploy", t0);
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
 

@@ -14,6 +14,10 @@
 // dener_world set to the simulated state; its force command u becomes a velocity by one step
 // of the world's physics).
 //
+// Poses go out per drone, or (--poses mocap[:TOPIC], ros2 mode) as one motion_capture_tracking
+// NamedPoseArray per tick holding every drone's body, as a motion-capture system publishes
+// them; a drone deploy does not fly is then simply a body it does not know.
+//
 // Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
 // pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for
 // its x; --estop-after S publishes an emergency stop. Once a second it logs the pursuers'
@@ -160,6 +164,7 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   nlohmann::ordered_json j;
   j["command"] = "simproxy";
   j["mode"] = opt.mode;
+  j["poses"] = opt.poses;
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -264,8 +269,9 @@ std::unique_ptr<EvaderPolicy> make_evader_policy(const SimproxyOptions& opt, con
 class SimProxy {
  public:
   SimProxy(const SimproxyOptions& opt, std::vector<SimDrone> drones, std::unique_ptr<EvaderPolicy> evader_policy,
-           dener_dds_node* node, EventLog& log)
+           dener_dds_node* node, EventLog& log, bool mocap)
       : opt_(opt), drones_(std::move(drones)), evader_policy_(std::move(evader_policy)), node_(node), log_(log),
+        mocap_(mocap),
         stale_idx_(opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone)),
         nan_idx_(opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone)), period_(1.0 / opt.rate) {
     for (SimDrone& d : drones_)  // the policy's order: pursuers, then evaders
@@ -293,7 +299,7 @@ class SimProxy {
     publish_estop_when_due(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
     for (SimDrone& d : drones_) fly(d, desired_velocity(d, t));
-    for (size_t i = 0; i < drones_.size(); ++i) publish_pose(i, t);
+    publish_poses(t);
     if (t >= next_report_) {
       next_report_ += 1.0;
       report(t);
@@ -405,29 +411,46 @@ class SimProxy {
     d.max_speed_seen = std::max(d.max_speed_seen, std::hypot(d.v[0], d.v[1]));
   }
 
-  // Drone i's pose out, unless --stale-after has stopped it; NaN x after --nan-after.
-  void publish_pose(size_t i, double t) {
+  // Every drone's pose out: per drone, or (mocap) one frame of every body.
+  void publish_poses(double t) {
+    std::vector<const char*> names;
+    std::vector<dener_dds_pose> poses;
+    for (size_t i = 0; i < drones_.size(); ++i) {
+      dener_dds_pose p{};
+      if (!pose_of(i, t, &p)) continue;
+      if (mocap_) {
+        names.push_back(drones_[i].name.c_str());
+        poses.push_back(p);
+      } else {
+        check_dds(dener_dds_pose_publish(node_, static_cast<int32_t>(i), &p), "dener_dds_pose_publish");
+      }
+    }
+    if (mocap_)
+      check_dds(dener_dds_mocap_publish(node_, names.data(), poses.data(), poses.size(), 0.0), "dener_dds_mocap_publish");
+  }
+
+  // Drone i's pose into *p, unless --stale-after has stopped it (false); NaN x after --nan-after.
+  bool pose_of(size_t i, double t, dener_dds_pose* p) {
     const SimDrone& d = drones_[i];
     if (static_cast<int32_t>(i) == stale_idx_ && opt_.stale_after >= 0 && t >= opt_.stale_after) {
       if (opt_.stale_for < 0 || t < opt_.stale_after + opt_.stale_for) {
         if (!stale_logged_) log_.line(true, "%s: pose no longer published (--stale-after)", d.name.c_str());
         stale_logged_ = true;
-        return;
+        return false;
       }
       if (!stale_back_logged_) log_.line(true, "%s: pose published again (--stale-for)", d.name.c_str());
       stale_back_logged_ = true;
     }
-    dener_dds_pose p{};
-    p.x = d.p[0];
-    p.y = d.p[1];
-    p.z = d.p[2];
-    p.yaw = 0.0;
+    p->x = d.p[0];
+    p->y = d.p[1];
+    p->z = d.p[2];
+    p->yaw = 0.0;
     if (static_cast<int32_t>(i) == nan_idx_ && opt_.nan_after >= 0 && t >= opt_.nan_after) {
       if (!nan_logged_) log_.line(true, "%s: publishing NaN poses (--nan-after)", d.name.c_str());
       nan_logged_ = true;
-      p.x = NAN;
+      p->x = NAN;
     }
-    check_dds(dener_dds_pose_publish(node_, static_cast<int32_t>(i), &p), "dener_dds_pose_publish");
+    return true;
   }
 
   // Once a second: the pursuers' distances to the evader(s), for the log and the summary.
@@ -455,6 +478,7 @@ class SimProxy {
   std::unique_ptr<EvaderPolicy> evader_policy_;
   dener_dds_node* node_;
   EventLog& log_;
+  const bool mocap_;  // --poses mocap: one NamedPoseArray per tick
   const int32_t stale_idx_, nan_idx_;
   const double period_;   // 1 / --rate
   double dt_ = 0;         // this tick's step: the time since the last one
@@ -471,20 +495,24 @@ class SimProxy {
 
 int run_simproxy(const SimproxyOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
+  const PoseSource poses = parse_pose_source(opt.poses, opt.mode);
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
 
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
-                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security);
+                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security,
+                                        poses);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
-  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s .., setpoints from %s ..",
+  const bool mocap = poses.source == DENER_DDS_POSES_MOCAP;
+  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s%s, setpoints from %s ..",
            drones.size(), n_evaders, n_evaders == 1 ? "" : "s", evader_policy ? "policy" : "scripted flee",
            opt.mode.c_str(), dds_domain(opt.domain), opt.rate, topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
+           mocap ? " (one NamedPoseArray of every drone per tick)" : " ..",
            topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str());
 
-  SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log);
+  SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap);
   const SignalGuard signals;
   RateClock clock(opt.rate);
   while (sim.tick(dener_dds_clock_monotonic() - t0)) clock.wait();

@@ -46,8 +46,9 @@ add_test(NAME dds_exported_symbols
 set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
 
 # dener deploy + dener simproxy as two processes on loopback (deploy_loop.py): a policy trained
-# once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop) and the
-# ros2 wire, each with signal exits. About 15 s each, in real time (the training: 5 s of CPU).
+# once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop), the
+# ros2 wire and mocap poses (one NamedPoseArray, with a body deploy does not know), each with
+# signal exits. About 15 s each, in real time (the training: 5 s of CPU).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
@@ -57,7 +58,7 @@ if(Python3_Interpreter_FOUND)
   if(DENER_SANITIZE)
     set(dds_loop_flags --sanitizers)
   endif()
-  foreach(phase train chase faults rearm ros2 evader_policy)
+  foreach(phase train chase faults rearm ros2 mocap evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
@@ -92,7 +93,7 @@ function(dds_cli_test name rc regex)
             -- $<TARGET_FILE:dener_cli> ${ARGN})
   set(dds_cli_tests ${dds_cli_tests} dds.cli.${name} PARENT_SCOPE)
 endfunction()
-dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--setpoint" deploy --help)
+dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--poses.*--setpoint" deploy --help)
 dds_cli_test(simproxy_help 0 "--drones.*--evader-policy.*--stale-drone.*--nan-drone.*--estop-after" simproxy --help)
 dds_cli_test(deploy_needs_policy 2 "--policy is required" deploy --pursuers cf1 --evader cf2)
 dds_cli_test(deploy_bad_mode 2 "--mode: .*dds" deploy --policy x --pursuers cf1 --evader cf2 --mode dds)
@@ -112,6 +113,20 @@ dds_cli_test(deploy_needs_obstacles 2 "the policy's world has 2 obstacles: give 
   deploy --policy ${PROJECT_SOURCE_DIR}/tests/data/compat/v0.1.0/policy.safetensors --pursuers cf1,cf2,cf3 --evader cf4)
 dds_cli_test(deploy_no_config 2 "--dds-config: '.*no_such\\.xml' is not a file"
   deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --dds-config ${CMAKE_CURRENT_BINARY_DIR}/no_such.xml)
+# --poses: per-drone or mocap[:TOPIC], mocap in ros2 mode only; checked before the policy loads.
+dds_cli_test(deploy_poses_bogus 2 "--poses: 'bogus' is not per-drone or mocap\\[:TOPIC\\]"
+  deploy --policy x --pursuers cf1 --evader cf2 --mode ros2 --poses bogus)
+dds_cli_test(deploy_poses_empty_topic 2 "--poses mocap: the topic after ':' is empty"
+  deploy --policy x --pursuers cf1 --evader cf2 --mode ros2 --poses mocap:)
+dds_cli_test(deploy_poses_native 2 "--poses mocap needs --mode ros2 .*--mode is native"
+  deploy --policy x --pursuers cf1 --evader cf2 --poses mocap)
+dds_cli_test(deploy_poses_bad_topic 2 "--poses: mocap_topic = \"/lab//poses\" has an empty token"
+  deploy --policy ${dds_policy} --pursuers cf1,cf2,cf3,cf4,cf5 --evader cf6 --mode ros2 --poses mocap:/lab//poses
+  --dds-config ${DENER_DDS_LOOPBACK_XML})
+dds_cli_test(simproxy_poses_native 2 "--poses mocap:/lab/poses needs --mode ros2"
+  simproxy --drones cf1,cf2 --evader cf2 --poses mocap:/lab/poses)
+dds_cli_test(simproxy_poses_bogus 2 "--poses: 'per_drone' is not per-drone or mocap"
+  simproxy --drones cf1,cf2 --evader cf2 --poses per_drone)
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
 dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
   simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)
@@ -121,4 +136,5 @@ dds_cli_test(simproxy_policy_count 2 "--evader-policy: the policy's world has 5 
 set_tests_properties(${dds_cli_tests} PROPERTIES LABELS dds TIMEOUT 60
   ENVIRONMENT "CYCLONEDDS_URI=file://${DENER_DDS_LOOPBACK_XML}")
 set_tests_properties(dds.cli.deploy_count dds.cli.deploy_twice dds.cli.deploy_bad_name dds.cli.deploy_bad_fence
-  dds.cli.deploy_no_config dds.cli.simproxy_policy_count PROPERTIES FIXTURES_REQUIRED dds_policy)
+  dds.cli.deploy_no_config dds.cli.simproxy_policy_count dds.cli.deploy_poses_bad_topic
+  PROPERTIES FIXTURES_REQUIRED dds_policy)

@@ -17,6 +17,12 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
           come back, until SIGUSR1 makes deploy take it off again (dener_deploy_takeoff).
   ros2    ros2 mode (rt/<name>/cmd_full_state, rt/<name>/pose): the distance falls; SIGTERM
           lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
+  mocap   ros2 mode with --poses mocap on both sides: simproxy publishes one
+          motion_capture_tracking NamedPoseArray on rt/poses per tick with every body, plus one
+          deploy does not fly (named like cf1 with a 0 appended); cf2's body drops out of the
+          frames (stale), cf3's turns NaN, then an emergency stop: the poses are accepted by
+          name, the unknown body is ignored (cf1 sees none of its poses), cf2 and cf3 hold and
+          land as in faults, cf3's poses are rejected, the stop stops everyone.
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
 --sanitizers (ASan/UBSan builds, where the training takes minutes): the fixture trains 100
@@ -33,7 +39,7 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "rearm", "ros2", "evader_policy"]
+PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "evader_policy"]
 
 
 def fail(msg):
@@ -169,6 +175,7 @@ class Loop:
     # -----------------------------------------------------------------------------------------
 
     def check_distance_falls(self, sim):
+        # sim: a summary with per-second distances (simproxy's, or deploy's over its own drones)
         d = sim["distance"]
         if not self.learned:
             print("(sanitizer build: an untrained policy, the distance is not checked)")
@@ -297,6 +304,67 @@ class Loop:
             sent = dd[n]["setpoints_sent"]
             expect(sent["ESTOP"] > 0, f"{n}: no stop setpoint sent")
         self.check_distance_falls(s)
+
+    def check_stale_and_nan(self, d, s, stale, nan, log):
+        # What faults checks of the stale and the NaN drone and the emergency stop, for a run
+        # of deploy with pursuers whose poses stop or turn NaN at 4 s and an emergency stop at 9 s.
+        dd = {x["name"]: x for x in d["drones"]}
+        expect(dd[nan]["poses_rejected"] > 0, f"{nan}: no pose rejected")
+        expect("not finite" in dd[nan]["first_rejection"], f"{nan}: rejection '{dd[nan]['first_rejection']}'")
+        expect(f"{nan}: pose rejected" in log, "deploy.log does not log the rejected poses")
+        for n in self.names:
+            expect(f"pose source for {n} found" in log, f"deploy.log does not log {n}'s pose source found")
+        for n in (stale, nan):
+            expect(f"{n}: pose source lost" in log, f"deploy.log does not log {n}'s pose source lost")
+        expect(d["tracking_failures"] == 0, f"{d['tracking_failures']} tracking failures with drones that follow")
+        for n in self.names:
+            if n != nan:
+                expect(dd[n]["poses_rejected"] == 0, f"{n}: {dd[n]['poses_rejected']} poses rejected")
+                expect(dd[n]["poses_accepted"] > 100, f"{n}: only {dd[n]['poses_accepted']} poses accepted")
+        expect(d["estop"]["engaged"] and d["estop"]["t"] is not None, "deploy never saw the emergency stop")
+        for n in self.pursuers:
+            modes = [m["mode"] for m in dd[n]["modes"]]
+            if n in (stale, nan):
+                after = [m for m in modes[modes.index("CHASE"):] if m != "LANDED"]
+                expect(after == ["CHASE", "HOLD", "LAND", "ESTOP"],
+                       f"{n}: modes {modes}, expected ... CHASE, HOLD, LAND, LANDED, ESTOP")
+                hold_t = [m["t"] for m in dd[n]["modes"] if m["mode"] == "HOLD"][0]
+                expect(hold_t > 4.0, f"{n} held at {hold_t:.2f} s, before its fault began")
+            else:
+                expect(modes[-2:] == ["CHASE", "ESTOP"], f"{n}: modes {modes}, expected to chase until the stop")
+        stop_ts = {n: [m["t"] for m in dd[n]["modes"] if m["mode"] == "ESTOP"] for n in self.pursuers}
+        expect(all(len(v) == 1 for v in stop_ts.values()), f"ESTOP changes {stop_ts}")
+        expect(len({v[0] for v in stop_ts.values()}) == 1, f"the pursuers stopped in different ticks: {stop_ts}")
+
+    def run_mocap(self):
+        # simproxy flies a 7th drone deploy does not know: in the frames, a body of an unknown
+        # name, named so that a prefix match would take it for cf1's (t..cf1 / t..cf10).
+        stale, nan, first = self.names[1], self.names[2], self.names[0]
+        unknown = first + "0"
+        sim_args = ["simproxy", "--drones", ",".join(self.names + [unknown]), "--evader", self.evader,
+                    "--domain", str(self.domain), "--start=" + ",".join(str(v) for v in self.START + [0.9, -0.9]),
+                    "--summary", self.path("simproxy.json"), "--log", self.path("simproxy.log"),
+                    "--mode", "ros2", "--poses", "mocap", "--stale-drone", stale, "--stale-after", "4",
+                    "--nan-drone", nan, "--nan-after", "4", "--estop-after", "9"]
+        sim, _ = self.start(sim_args, self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(["--mode", "ros2", "--poses", "mocap", "--duration", "12"]), self.env(),
+                            "deploy")
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        log = open(self.path("deploy.log")).read()
+        sim_log = open(self.path("simproxy.log")).read()
+        expect(d["poses"] == "mocap" and s["poses"] == "mocap", f"poses: deploy {d['poses']}, simproxy {s['poses']}")
+        expect("poses from rt/poses (motion_capture_tracking NamedPoseArray" in log,
+               "deploy.log does not say it reads the NamedPoseArray on rt/poses")
+        expect("poses on rt/poses (one NamedPoseArray" in sim_log, "simproxy.log does not say it publishes rt/poses")
+        # The unknown body: deploy never takes it for a drone (nothing about it in its log), and
+        # cf1, whose name it extends, has no rejected pose (a mixed-up pose would jump 1 m).
+        expect([x["name"] for x in d["drones"]] == self.names, f"deploy's drones {[x['name'] for x in d['drones']]}")
+        expect(unknown not in log, f"deploy.log mentions the unknown body {unknown}")
+        expect(any(x["name"] == unknown for x in s["drones"]), f"simproxy did not fly {unknown}")
+        self.check_stale_and_nan(d, s, stale, nan, log)
+        self.check_distance_falls(d)
 
     def run_rearm(self):
         # cf2's poses stop at 4 s for 3 s: it holds, lands (the simulated drone comes down on
