@@ -426,7 +426,8 @@ class SimProxy {
       }
     }
     if (mocap_)
-      check_dds(dener_dds_mocap_publish(node_, names.data(), poses.data(), poses.size(), 0.0), "dener_dds_mocap_publish");
+      check_dds(dener_dds_mocap_publish(node_, names.data(), poses.data(), poses.size(), 0.0),
+                "dener_dds_mocap_publish");
   }
 
   // Drone i's pose into *p, unless --stale-after has stopped it (false); NaN x after --nan-after.
@@ -500,9 +501,9 @@ int run_simproxy(const SimproxyOptions& opt) {
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
 
-  const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
-                                        dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security,
-                                        poses);
+  const DdsNodePtr node =
+      make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
+                    dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security, poses);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
   const bool mocap = poses.source == DENER_DDS_POSES_MOCAP;

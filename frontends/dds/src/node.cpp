@@ -371,16 +371,16 @@ void Node::drain_mocap() {
     const auto it = drone_index_.find(name);
     return it == drone_index_.end() ? -1 : it->second;
   };
-  take_all<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(
-      mocap_reader_, [&](const motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_& m, const dds_sample_info_t&) {
-        mocap_poses(m, drone_of, [&](int32_t i, dener_dds_pose p) {
-          p.received = received;
-          p.age = now - p.stamp;
-          std::deque<dener_dds_pose>& q = drones_[static_cast<size_t>(i)].mocap_poses;
-          if (q.size() == DENER_DDS_POSE_HISTORY) q.pop_front();  // KEEP_LAST, per drone
-          q.push_back(p);
-        });
-      });
+  using Frame = motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_;
+  take_all<Frame>(mocap_reader_, [&](const Frame& m, const dds_sample_info_t&) {
+    mocap_poses(m, drone_of, [&](int32_t i, dener_dds_pose p) {
+      p.received = received;
+      p.age = now - p.stamp;
+      std::deque<dener_dds_pose>& q = drones_[static_cast<size_t>(i)].mocap_poses;
+      if (q.size() == DENER_DDS_POSE_HISTORY) q.pop_front();  // KEEP_LAST, per drone
+      q.push_back(p);
+    });
+  });
 }
 
 size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {

@@ -202,9 +202,10 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
  * types: ENUM (mode, role, setpoint_type, pose_source: names "native" / "ros2", "ground" /
  * "proxy", "position" / "full_state", "per_drone" / "mocap"), UINT32 (domain_id), STRING
- * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST (drone_names: its length is n_drones, the INT32 field after it;
- * min and max bound each name's length). n_drones' default, 0, is outside its range: it must
- * be set. Strings it returns are static. */
+ * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST
+ * (drone_names: its length is n_drones, the INT32 field after it; min and max bound each
+ * name's length). n_drones' default, 0, is outside its range: it must be set. Strings it
+ * returns are static. */
 
 /* *count receives the number of fields of dener_dds_options (struct_size not counted). */
 DENER_DDS_API dener_status dener_dds_options_field_count(int32_t* count);
