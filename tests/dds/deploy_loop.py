@@ -255,59 +255,27 @@ class Loop:
         self.finish(dep, None, 0, "deploy", timeout=40)
         self.finish(sim, signal.SIGTERM, 143, "simproxy")
         d, s = self.load()
+        self.check_stale_and_nan(d, s, stale, nan, open(self.path("deploy.log")).read())
+        # What the proxy got: after the HOLD of the stale and NaN drones no CHASE setpoint for
+        # them; after the first ESTOP setpoint of a drone nothing but ESTOP for it.
         dd = {x["name"]: x for x in d["drones"]}
         sd = {x["name"]: x for x in s["drones"]}
-
-        # NaN poses: rejected, counted, logged with the reason.
-        expect(dd[nan]["poses_rejected"] > 0, f"{nan}: no pose rejected")
-        expect("not finite" in dd[nan]["first_rejection"], f"{nan}: rejection '{dd[nan]['first_rejection']}'")
-        log = open(self.path("deploy.log")).read()
-        expect(f"{nan}: pose rejected" in log, "deploy.log does not log the rejected poses")
-        # Pose sources: every drone's found, the stale one's (and the NaN one's) lost.
-        for n in self.names:
-            expect(f"pose source for {n} found" in log, f"deploy.log does not log {n}'s pose source found")
-        for n in (stale, nan):
-            expect(f"{n}: pose source lost" in log, f"deploy.log does not log {n}'s pose source lost")
-        expect(d["tracking_failures"] == 0, f"{d['tracking_failures']} tracking failures with drones that follow")
-        for n in self.pursuers:
-            if n != nan:
-                expect(dd[n]["poses_rejected"] == 0, f"{n}: {dd[n]['poses_rejected']} poses rejected")
-
-        # Stale and NaN drones: hold, then land; never chase again. The others chase on until
-        # the emergency stop (each pursuer acts on its own).
-        estop_t = d["estop"]["t"]
-        expect(d["estop"]["engaged"] and estop_t is not None, "deploy never saw the emergency stop")
         expect(s["estop_t"] is not None, "simproxy did not publish the emergency stop")
         for n in self.pursuers:
-            modes = [m["mode"] for m in dd[n]["modes"]]
-            if n in (stale, nan):
-                # LANDED before the stop unless the landing ramp is still running (a slow machine).
-                after = [m for m in modes[modes.index("CHASE"):] if m != "LANDED"]
-                expect(after == ["CHASE", "HOLD", "LAND", "ESTOP"],
-                       f"{n}: modes {modes}, expected ... CHASE, HOLD, LAND, LANDED, ESTOP")
-                hold_t = [m["t"] for m in dd[n]["modes"] if m["mode"] == "HOLD"][0]
-                expect(hold_t > 4.0, f"{n} held at {hold_t:.2f} s, before its fault began")
-                got = [m["mode"] for m in sd[n]["mode_changes"]]
-                expect("CHASE" not in got[got.index("HOLD"):], f"{n}: the proxy got setpoint modes {got}")
-            else:
-                expect(modes[-2:] == ["CHASE", "ESTOP"], f"{n}: modes {modes}, expected to chase until the stop")
-
-        # The emergency stop: every pursuer ESTOP in the same tick; after the first ESTOP
-        # setpoint of a drone the proxy got nothing but ESTOP for it.
-        stop_ts = {n: [m["t"] for m in dd[n]["modes"] if m["mode"] == "ESTOP"] for n in self.pursuers}
-        expect(all(len(v) == 1 for v in stop_ts.values()), f"ESTOP changes {stop_ts}")
-        expect(len({v[0] for v in stop_ts.values()}) == 1, f"the pursuers stopped in different ticks: {stop_ts}")
-        for n in self.pursuers:
             got = [m["mode"] for m in sd[n]["mode_changes"]]
+            if n in (stale, nan):
+                expect("CHASE" not in got[got.index("HOLD"):], f"{n}: the proxy got setpoint modes {got}")
             expect("ESTOP" in got and set(got[got.index("ESTOP"):]) == {"ESTOP"},
                    f"{n}: the proxy got setpoint modes {got}")
-            sent = dd[n]["setpoints_sent"]
-            expect(sent["ESTOP"] > 0, f"{n}: no stop setpoint sent")
+            expect(dd[n]["setpoints_sent"]["ESTOP"] > 0, f"{n}: no stop setpoint sent")
         self.check_distance_falls(s)
 
     def check_stale_and_nan(self, d, s, stale, nan, log):
-        # What faults checks of the stale and the NaN drone and the emergency stop, for a run
-        # of deploy with pursuers whose poses stop or turn NaN at 4 s and an emergency stop at 9 s.
+        # Deploy's side of a run whose stale and NaN drones' poses stop or turn NaN at 4 s, with
+        # an emergency stop at 9 s (faults, mocap): NaN poses rejected, counted and logged with
+        # the reason; every pose source found, the two faulty ones lost; those two hold, then
+        # land and never chase again, the others chase on (each pursuer acts on its own); every
+        # pursuer ESTOP in the same tick.
         dd = {x["name"]: x for x in d["drones"]}
         expect(dd[nan]["poses_rejected"] > 0, f"{nan}: no pose rejected")
         expect("not finite" in dd[nan]["first_rejection"], f"{nan}: rejection '{dd[nan]['first_rejection']}'")
