@@ -68,6 +68,8 @@ def test_discrete_float32_and_bad_actions():
         venv.step(np.zeros((3, 4, 2)))
     with pytest.raises(dener.InvalidArgument, match="0 .. 4"):
         venv.step(np.full((3, 4), 5))
+    with pytest.raises(dener.InvalidArgument, match="0 .. 4"):
+        venv.step(np.full((3, 4), 1.5))  # refused, not truncated to 1
     venv.close()
 
 

@@ -48,7 +48,11 @@ try:  # a dener env *is* a PettingZoo ParallelEnv (isinstance checks of wrappers
 except ImportError:  # the binding works without PettingZoo
     _ParallelEnvBase = object
 
-ACTION_FORMATS = ("force", "discrete", "mpe2_box")
+# Each format's action shape per agent, and what its values must be (for error messages).
+ACTION_SHAPES = {"force": (2,), "discrete": (), "mpe2_box": (5,)}
+ACTION_RULES = {"force": "expected shape (2,)", "discrete": "expected an integer in 0 .. 4",
+                "mpe2_box": "expected shape (5,)"}
+ACTION_FORMATS = tuple(ACTION_SHAPES)
 # The clip ufunc itself: np.clip's Python wrapper costs 10x the clipping of 2n values.
 _clip = (np._core if hasattr(np, "_core") else np.core).umath.clip
 # MPE2's Discrete(5) actions as u (simple_env.py _set_action): none, -x, +x, -y, +y.
@@ -58,15 +62,25 @@ MPE2_ALIASES = {"max_cycles": "episode_length", "num_adversaries": "n_pursuers",
                 "num_obstacles": "n_obstacles"}
 
 
-def _take_u(a: np.ndarray, out: np.ndarray) -> bool:
-    """out[i] = DISCRETE_U[a[i]]; False if an index is outside 0 .. 4 (np.take checks the top,
-    but wraps negative indices around)."""
-    if a.size and a.min() < 0:
+def actions_to_u(fmt: str, a: Optional[np.ndarray], out: np.ndarray) -> bool:
+    """Actions `a` of format `fmt`, one per row of `out` ([..., 2]), written into `out` as u:
+    "force" clipped to [-1, 1], "discrete" through DISCRETE_U, "mpe2_box" as (a2 - a1, a4 - a3).
+    False (out partly written) if `a` is None, not of shape out.shape[:-1] + ACTION_SHAPES[fmt],
+    or a discrete one is not an integer in 0 .. 4. ParallelEnv and VecParallelEnv both use it."""
+    if a is None or a.shape != out.shape[:-1] + ACTION_SHAPES[fmt]:
         return False
-    try:
-        np.take(DISCRETE_U, a, axis=0, out=out)
-    except IndexError:
-        return False
+    if fmt == "force":
+        _clip(a, -1.0, 1.0, out=out)
+    elif fmt == "discrete":
+        # np.take checks the top of the range but wraps negative indices around.
+        if a.dtype.kind not in "iu" or (a.size and a.min() < 0):
+            return False
+        try:
+            np.take(DISCRETE_U, a, axis=0, out=out)
+        except IndexError:
+            return False
+    else:
+        np.subtract(a[..., 2::2], a[..., 1::2], out=out)
     return True
 
 
@@ -251,17 +265,8 @@ class ParallelEnv(_ParallelEnvBase):
             a = np.array(rows) if fmt == "discrete" else np.array(rows, dtype=np.float64)
         except (ValueError, TypeError):
             a = None
-        if fmt == "force":
-            if a is None or a.shape != self._u.shape:
-                raise InvalidArgument(self._bad_action(rows, "expected shape (%d,)" % self._u.shape[1]))
-            _clip(a, -1.0, 1.0, out=self._u)
-        elif fmt == "discrete":
-            if a is None or a.shape != (len(agents),) or a.dtype.kind not in "iu" or not _take_u(a, self._u):
-                raise InvalidArgument(self._bad_action(rows, "expected an integer in 0 .. 4"))
-        else:
-            if a is None or a.shape != (len(agents), 5):
-                raise InvalidArgument(self._bad_action(rows, "expected shape (5,)"))
-            np.subtract(a[:, 2::2], a[:, 1::2], out=self._u)
+        if not actions_to_u(fmt, a, self._u):
+            raise InvalidArgument(self._bad_action(rows, ACTION_RULES[fmt]))
 
     def _actions_mismatch(self, actions: Any) -> str:
         if not isinstance(actions, dict):

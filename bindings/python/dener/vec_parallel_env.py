@@ -22,7 +22,7 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 import numpy as np
 
 from .errors import InvalidArgument
-from .parallel_env import ParallelEnv, _take_u
+from .parallel_env import ACTION_RULES, ACTION_SHAPES, ParallelEnv, actions_to_u
 from .vecenv import VecEnv
 
 
@@ -85,19 +85,13 @@ class VecParallelEnv:
         return self._out(obs, self._obs32), {}
 
     def _set_actions(self, actions: Any) -> None:
-        e, n = self._u.shape[0], self._u.shape[1]
         fmt = self.actions_format
-        a = np.asarray(actions, dtype=np.int64 if fmt == "discrete" else np.float64)
-        want = {"force": (e, n, 2), "discrete": (e, n), "mpe2_box": (e, n, 5)}[fmt]
-        if a.shape != want:
-            raise InvalidArgument("actions has shape %s, expected %s (%s actions)" % (a.shape, want, fmt))
-        if fmt == "force":
-            np.clip(a, -1.0, 1.0, out=self._u)
-        elif fmt == "discrete":
-            if not _take_u(a.reshape(-1), self._u.reshape(-1, 2)):
-                raise InvalidArgument("discrete actions are integers in 0 .. 4")
-        else:
-            np.subtract(a[..., 2::2], a[..., 1::2], out=self._u)
+        # No dtype for discrete actions: a float array must be refused, not truncated.
+        a = np.asarray(actions) if fmt == "discrete" else np.asarray(actions, dtype=np.float64)
+        if not actions_to_u(fmt, a, self._u):
+            want = self._u.shape[:-1] + ACTION_SHAPES[fmt]
+            raise InvalidArgument("actions has shape %s, expected %s (%s actions: %s)"
+                                  % (a.shape, want, fmt, ACTION_RULES[fmt]))
 
     def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         """Step every env with actions [num_envs][n_agents][2] ("force"), [num_envs][n_agents]
