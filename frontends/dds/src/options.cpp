@@ -25,16 +25,20 @@ void check_fields(const dener_dds_options& c) {
   DENER_DDS_OPTIONS_FIELDS(DENER_FIELD_CHECK_C)
 }
 
+// What a drone name and a topic name's tokens are made of: [A-Za-z0-9_].
+bool is_letter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_word_char(char c) { return is_letter(c) || is_digit(c) || c == '_'; }
+
 void check_name(const char* s, int32_t i) {
   const std::string where = "drone_names[" + std::to_string(i) + "]";
   require_not_null(s, where.c_str());
   constexpr size_t kMax = kMaxNameBytes;
   const size_t n = strnlen(s, kMax + 1);
   if (n == 0 || n > kMax) invalid(where + " must have 1 .. " + std::to_string(kMax) + " characters");
-  const auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
-  if (!alpha(s[0])) invalid(where + " = \"" + std::string(s, n) + "\" must start with a letter");
+  if (!is_letter(s[0])) invalid(where + " = \"" + std::string(s, n) + "\" must start with a letter");
   for (size_t k = 0; k < n; ++k)
-    if (!(alpha(s[k]) || (s[k] >= '0' && s[k] <= '9') || s[k] == '_'))
+    if (!is_word_char(s[k]))
       invalid(where + " = \"" + std::string(s, n) + "\" may hold only letters, digits and '_' (it becomes a topic name)");
 }
 
@@ -43,18 +47,15 @@ void check_name(const char* s, int32_t i) {
 void check_topic(const char* s) {
   const std::string t(s);
   const std::string where = "mocap_topic = \"" + t + "\" ";
-  const auto word = [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-  };
   const size_t start = t[0] == '/' ? 1 : 0;
   if (start == t.size()) invalid(where + "names no topic");
   size_t token = start;  // where the current token began
   for (size_t k = start; k <= t.size(); ++k) {
     if (k == t.size() || t[k] == '/') {
       if (k == token) invalid(where + "has an empty token (\"//\" or a trailing '/')");
-      if (t[token] >= '0' && t[token] <= '9') invalid(where + "has a token starting with a digit");
+      if (is_digit(t[token])) invalid(where + "has a token starting with a digit");
       token = k + 1;
-    } else if (!word(t[k])) {
+    } else if (!is_word_char(t[k])) {
       invalid(where + "may hold only letters, digits, '_' and '/' (a ROS 2 topic name)");
     }
   }
