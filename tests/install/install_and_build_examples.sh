@@ -158,14 +158,22 @@ step "examples/c and examples/cpp with $CC, $CXX and pkg-config"
 command -v "$PKG_CONFIG" >/dev/null 2>&1 || fail "pkg-config ($PKG_CONFIG) is not installed"
 PKG_CONFIG_PATH="$PCDIR"
 export PKG_CONFIG_PATH
-got=$("$PKG_CONFIG" --modversion dener) || fail "pkg-config does not find dener in $PCDIR"
-[ "$got" = "$VERSION" ] || fail "pkg-config says dener $got, want $VERSION"
+# pc_flags MODULE LIB...: sets $flags to pkg-config's --cflags --libs of MODULE, after checking
+# that MODULE is found at $VERSION and that the flags name every LIB.
+pc_flags() {
+  module=$1
+  shift
+  got=$("$PKG_CONFIG" --modversion "$module") || fail "pkg-config does not find $module in $PCDIR"
+  [ "$got" = "$VERSION" ] || fail "pkg-config says $module $got, want $VERSION"
+  flags=$("$PKG_CONFIG" --cflags --libs "$module") || fail "pkg-config --cflags --libs $module failed"
+  echo "pkg-config --cflags --libs $module: $flags"
+  for lib in "$@"; do
+    case " $flags " in *" $lib "*) ;; *) fail "$module's flags lack $lib: $flags" ;; esac
+  done
+}
+pc_flags dener -ldener
 # dener-render.pc requires dener.pc: its flags are both libraries'.
-flags=$("$PKG_CONFIG" --cflags --libs dener-render) || fail "pkg-config does not find dener-render in $PCDIR"
-echo "pkg-config --cflags --libs dener-render: $flags"
-for lib in -ldener_render -ldener; do
-  case " $flags " in *" $lib "*) ;; *) fail "dener-render's flags lack $lib: $flags" ;; esac
-done
+pc_flags dener-render -ldener_render -ldener
 # $EXTRA_FLAGS and $flags are word-split on purpose.
 # shellcheck disable=SC2086
 "$CC" -std=c99 -Wall -Wextra -pedantic -Werror $EXTRA_FLAGS "$SOURCE_DIR/examples/c/main.c" \
@@ -178,14 +186,8 @@ run pkg-config-cpp "$WORK_DIR/example_pc_cpp" "$LIB"
 
 if [ -n "${DDS_ABI:-}" ]; then
   step "libdener_dds with $CC and pkg-config (dener-dds.pc)"
-  got=$("$PKG_CONFIG" --modversion dener-dds) || fail "pkg-config does not find dener-dds in $PCDIR"
-  [ "$got" = "$VERSION" ] || fail "pkg-config says dener-dds $got, want $VERSION"
   # dener-dds.pc requires dener.pc (dds.h includes dener.h): its flags are both libraries'.
-  flags=$("$PKG_CONFIG" --cflags --libs dener-dds) || fail "pkg-config --cflags --libs dener-dds failed"
-  echo "pkg-config --cflags --libs dener-dds: $flags"
-  for lib in -ldener_dds -ldener; do
-    case " $flags " in *" $lib "*) ;; *) fail "dener-dds's flags lack $lib: $flags" ;; esac
-  done
+  pc_flags dener-dds -ldener_dds -ldener
   loopback=$("$PKG_CONFIG" --variable=loopback_config dener-dds)
   [ -f "$loopback" ] || fail "dener-dds.pc's loopback_config '$loopback' is not an installed file"
   case "$loopback" in "$PREFIX"/*) ;; *) fail "loopback_config '$loopback' is not under $PREFIX" ;; esac
