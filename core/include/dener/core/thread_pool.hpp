@@ -3,6 +3,8 @@
 // Which thread runs an item never changes a result: items share no state.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -23,6 +25,11 @@ class ThreadPool {
 
   int32_t size() const { return static_cast<int32_t>(workers_.size()) + 1; }
 
+  // How long a thread spins for the next job (worker) or the last chunk (caller) before it
+  // sleeps: long enough to bridge the serial gap between two steps of a batch, short enough
+  // that an idle pool gives its core back.
+  static constexpr std::chrono::microseconds kSpin{50};
+
   // Calls fn(i) for i in [0, n). Rethrows the first exception a worker raised.
   void parallel_for(int64_t n, const std::function<void(int64_t)>& fn);
 
@@ -32,12 +39,15 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
+  // Written by the caller before generation_ is bumped, read by workers after they see it.
   const std::function<void(int64_t)>* job_ = nullptr;
   int64_t job_n_ = 0;
-  uint64_t generation_ = 0;
-  int32_t pending_ = 0;
-  bool stopping_ = false;
-  std::exception_ptr error_;
+  std::exception_ptr error_;  // under mutex_
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<int32_t> pending_{0};
+  std::atomic<int32_t> sleeping_workers_{0};
+  std::atomic<bool> caller_sleeping_{false};
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace dener::core
