@@ -102,14 +102,17 @@ void Maddpg::prepare(Eigen::Index n) {
   next_act_.resize(2 * layout_.n_agents, n);
   x_joint_.resize(joint_rows, n);
   x_joint_next_.resize(joint_rows, n);
+  obs_joint_.resize(static_cast<Eigen::Index>(layout_.n_agents) * layout_.obs_stride, n);
+  obs_joint_next_.resize(obs_joint_.rows(), n);
   blocks_.clear();
   unit_blocks_.assign(units_.size(), 0);
   blocks_left_ = std::make_unique<std::atomic<int32_t>[]>(units_.size());
   for (size_t i = 0; i < units_.size(); ++i) {
     Unit& u = units_[i];
     const Eigen::Index cols = unit_cols(u);
-    u.obs.resize(u.obs_dim, cols);
-    u.next_obs.resize(u.obs_dim, cols);
+    // Only units of several agents copy their observations (unit_obs).
+    u.obs.resize(u.obs_dim, u.agents.size() > 1 ? cols : 0);
+    u.next_obs.resize(u.obs_dim, u.agents.size() > 1 ? cols : 0);
     if (u.own_obs_in_critic) {
       u.x.resize(critic_dim(u), cols);
       u.x_next.resize(critic_dim(u), cols);
@@ -141,16 +144,29 @@ void for_each_agent(Eigen::Index c0, Eigen::Index c1, Eigen::Index n, Fn fn) {
   }
 }
 
-void Maddpg::gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
-                        Eigen::Index begin, Eigen::Index end, Mat& out) const {
+void Maddpg::gather_joint_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool next,
+                              Eigen::Index begin, Eigen::Index end) {
+  Mat& out = next ? obs_joint_next_ : obs_joint_;
+  const Eigen::Index rows = out.rows();
+  for (Eigen::Index b = begin; b < end; ++b) {
+    const int64_t t = idx[static_cast<size_t>(b)];
+    const float* row = next ? buf.next_obs(t) : buf.obs(t);
+    std::copy(row, row + rows, &out(0, b));
+  }
+}
+
+Eigen::Ref<const Mat> Maddpg::unit_obs(Unit& u, bool next, Eigen::Index begin, Eigen::Index end) {
+  const Mat& joint = next ? obs_joint_next_ : obs_joint_;
+  const Eigen::Index len = end - begin;
+  // One agent: its rows of the batch's observations, read in place (an outer-strided view).
+  if (u.agents.size() == 1)
+    return joint.block(static_cast<Eigen::Index>(u.agents.front()) * layout_.obs_stride, begin, u.obs_dim, len);
+  Mat& out = next ? u.next_obs : u.obs;
   for_each_agent(begin, end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
-    const size_t offset = static_cast<size_t>(u.agents[static_cast<size_t>(k)]) * layout_.obs_stride;
-    for (Eigen::Index c = c0; c < c1; ++c) {
-      const int64_t t = idx[static_cast<size_t>(c - k * batch_)];
-      const float* row = (next ? buf.next_obs(t) : buf.obs(t)) + offset;
-      std::copy(row, row + u.obs_dim, &out(0, c));
-    }
+    const Eigen::Index row = static_cast<Eigen::Index>(u.agents[static_cast<size_t>(k)]) * layout_.obs_stride;
+    out.middleCols(c0, c1 - c0) = joint.block(row, c0 - k * batch_, u.obs_dim, c1 - c0);
   });
+  return out.middleCols(begin, len);
 }
 
 void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit* own, bool next,
@@ -173,12 +189,11 @@ void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64
   });
 }
 
-void Maddpg::target_actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
+void Maddpg::target_actor_block(ColumnBlock& blk) {
   Unit& u = units_[blk.unit];
   const Eigen::Index len = blk.end - blk.begin;
-  gather_obs(buf, idx, u, true, blk.begin, blk.end, u.next_obs);
   u.next_tanh.middleCols(blk.begin, len) =
-      mlp_forward(u.actor_target, u.next_obs.middleCols(blk.begin, len), blk.target_cache).cast<double>().array().tanh();
+      mlp_forward(u.actor_target, unit_obs(u, true, blk.begin, blk.end), blk.target_cache).cast<double>().array().tanh();
   if (cfg_.target_noise == 0.0) set_target_actions(u, blk.begin, blk.end, nullptr);
 }
 
@@ -250,12 +265,11 @@ void Maddpg::step_critics(size_t i) {
   }
 }
 
-void Maddpg::actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk) {
+void Maddpg::actor_block(ColumnBlock& blk) {
   Unit& u = units_[blk.unit];
   const Eigen::Index len = blk.end - blk.begin, cols = unit_cols(u), n = batch_;
   const float reg = static_cast<float>(cfg_.actor_reg);
-  gather_obs(buf, idx, u, false, blk.begin, blk.end, u.obs);
-  const auto obs = u.obs.middleCols(blk.begin, len);
+  const Eigen::Ref<const Mat> obs = unit_obs(u, false, blk.begin, blk.end);
   auto pre = u.pre.middleCols(blk.begin, len);
   auto act = u.act.middleCols(blk.begin, len);
   pre = mlp_forward(u.actor, obs, blk.actor_cache);
@@ -314,24 +328,33 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   const bool update_actors = rounds_ % cfg_.policy_delay == 0;
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   prepare(n);
-  for (Eigen::Index b = 0; b < n; ++b)
-    std::copy(buf.act(idx[static_cast<size_t>(b)]), buf.act(idx[static_cast<size_t>(b)]) + 2 * layout_.n_agents,
-              &act_buf_(0, b));
   const bool joint = std::any_of(units_.begin(), units_.end(), [](const Unit& u) { return !u.own_obs_in_critic; });
   const RoundJob job{this, &buf, &idx};
   // Each phase's tasks write disjoint columns of the units' scratch, or their own block's.
-  // The target actors, and (as tasks after the blocks) the shared critic inputs but for the
-  // next joint actions, which set_target_actions writes.
+  // First the batch's inputs, per chunk of kBlockCols transitions: the joint observations and
+  // next observations (which the units read in place or copy from, instead of each gathering
+  // its rows from the buffer), the joint actions, and the shared critic inputs but for the next
+  // joint actions, which set_target_actions writes.
   const int64_t n_blocks = static_cast<int64_t>(blocks_.size());
-  const int64_t joint_tasks = joint ? 2 * ((n + kBlockCols - 1) / kBlockCols) : 0;
-  pool.parallel_for(n_blocks + joint_tasks, [&job, n_blocks](int64_t i) {
+  const int64_t chunks = (n + kBlockCols - 1) / kBlockCols, inputs = joint ? 4 : 3;
+  pool.parallel_for(inputs * chunks, [&job, joint, inputs](int64_t i) {
     Maddpg& m = *job.self;
-    if (i < n_blocks) return m.target_actor_block(*job.buf, *job.idx, m.blocks_[static_cast<size_t>(i)]);
-    const int64_t t = i - n_blocks;
-    const bool next = t % 2 == 1;
-    const Eigen::Index begin = (t / 2) * kBlockCols, end = std::min<Eigen::Index>(m.batch_, begin + kBlockCols);
-    m.build_critic_input(*job.buf, *job.idx, nullptr, next, next ? nullptr : &m.act_buf_, begin, end,
-                         next ? m.x_joint_next_ : m.x_joint_);
+    const int64_t what = i % inputs;  // 0, 1: obs, next obs; 2: actions (and x_joint_); 3: x_joint_next_
+    const Eigen::Index begin = (i / inputs) * kBlockCols;
+    const Eigen::Index end = std::min<Eigen::Index>(m.batch_, begin + kBlockCols);
+    const ReplayBuffer& rb = *job.buf;
+    const std::vector<int64_t>& ix = *job.idx;
+    if (what < 2) return m.gather_joint_obs(rb, ix, what == 1, begin, end);
+    if (what == 3) return m.build_critic_input(rb, ix, nullptr, true, nullptr, begin, end, m.x_joint_next_);
+    for (Eigen::Index b = begin; b < end; ++b) {
+      const float* a = rb.act(ix[static_cast<size_t>(b)]);
+      std::copy(a, a + 2 * m.layout_.n_agents, &m.act_buf_(0, b));
+    }
+    if (joint) m.build_critic_input(rb, ix, nullptr, false, &m.act_buf_, begin, end, m.x_joint_);
+  });
+  pool.parallel_for(n_blocks, [&job](int64_t i) {
+    Maddpg& m = *job.self;
+    m.target_actor_block(m.blocks_[static_cast<size_t>(i)]);
   });
   // With TD3's smoothing noise, the draws in the units' and columns' order: one stream
   // whatever the threads (without, the blocks wrote the target actions themselves).
@@ -352,7 +375,7 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
     pool.parallel_for(n_blocks, [&job](int64_t i) {
       Maddpg& m = *job.self;
       ColumnBlock& blk = m.blocks_[static_cast<size_t>(i)];
-      m.actor_block(*job.buf, *job.idx, blk);
+      m.actor_block(blk);
       if (m.last_block_of_unit(blk.unit)) m.step_actor(blk.unit);
     });
   }

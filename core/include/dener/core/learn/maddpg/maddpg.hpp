@@ -103,9 +103,12 @@ class Maddpg {
   };
   // Sizes the units' scratch and the blocks for a batch of n (allocates only when n changes).
   void prepare(Eigen::Index n);
-  // The unit's observations (next: of the next step) for columns [begin, end) of out.
-  void gather_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, const Unit& u, bool next,
-                  Eigen::Index begin, Eigen::Index end, Mat& out) const;
+  // Transitions [begin, end) of obs_joint_ (next: obs_joint_next_) from the buffer.
+  void gather_joint_obs(const ReplayBuffer& buf, const std::vector<int64_t>& idx, bool next, Eigen::Index begin,
+                        Eigen::Index end);
+  // Unit u's observations (next: of the next step) for its columns [begin, end): a view of
+  // obs_joint_ for a unit of one agent, else a copy into u.obs (u.next_obs).
+  Eigen::Ref<const Mat> unit_obs(Unit& u, bool next, Eigen::Index begin, Eigen::Index end);
   // A critic's input [own obs; state; joint actions] for columns [begin, end) of the unit's;
   // own = null: the input of every unit whose critic does not see its own observation, one
   // column per transition; joint_actions = null: the action rows are left as they are.
@@ -115,7 +118,7 @@ class Maddpg {
   // the unit phases over the units.
   // Block: the target actor on the next observations (tanh of its output into u.next_tanh),
   // and without TD3's smoothing noise the block's target actions (set_target_actions).
-  void target_actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
+  void target_actor_block(ColumnBlock& blk);
   // next_act_ and the action rows of x_joint_next_ for unit u's columns [begin, end): its
   // agents' target actions, with smoothing noise from rng (null: none), clipped to [-1, 1].
   void set_target_actions(const Unit& u, Eigen::Index begin, Eigen::Index end, Rng* rng);
@@ -127,7 +130,7 @@ class Maddpg {
   void step_critics(size_t i);
   // Block: the actor's gradient of -Q_0(s, a_1 .. mu(o_i) .. a_n) plus a small penalty on the
   // pre-tanh values, with Q_0 the stepped critic.
-  void actor_block(const ReplayBuffer& buf, const std::vector<int64_t>& idx, ColumnBlock& blk);
+  void actor_block(ColumnBlock& blk);
   // Unit: the actor's gradient summed, clipped, one Adam step; the targets' Polyak step (as
   // step_critics, by the unit's last block).
   void step_actor(size_t i);
@@ -153,6 +156,8 @@ class Maddpg {
   // all 11), which read them in parallel; the actor step changes its agent's actions by a
   // rank-2 correction of the critic's first layer, not in a copy.
   Mat x_joint_, x_joint_next_;
+  // The batch's observations and next observations [A obs_stride x B], gathered once per round.
+  Mat obs_joint_, obs_joint_next_;
   Eigen::Index batch_ = -1;                      // the batch size prepare() sized for
   std::vector<ColumnBlock> blocks_;              // every unit's, in the units' order
   std::vector<int32_t> unit_blocks_;             // blocks per unit
