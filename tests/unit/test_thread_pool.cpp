@@ -1,0 +1,76 @@
+// ThreadPool: every item runs exactly once, on every hand-off path (a spinning worker, one that
+// went to sleep after an idle gap longer than kSpin, a caller that sleeps while a worker is
+// still busy), and exceptions reach the caller without losing the pool.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "dener/core/thread_pool.hpp"
+
+namespace {
+
+using dener::core::ThreadPool;
+
+// Runs parallel_for over n items and checks each ran once.
+void expect_each_once(ThreadPool& pool, int64_t n) {
+  std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+  pool.parallel_for(n, [&](int64_t i) { hits[static_cast<size_t>(i)].fetch_add(1); });
+  for (int64_t i = 0; i < n; ++i) ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << "item " << i << " of " << n;
+}
+
+TEST(ThreadPool, BackToBackCallsRunEveryItemOnce) {
+  for (int32_t threads : {1, 2, 3, 5}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.size(), threads);
+    for (int round = 0; round < 2000; ++round) expect_each_once(pool, 1 + round % 37);
+  }
+}
+
+TEST(ThreadPool, WorkersThatFellAsleepAreWoken) {
+  ThreadPool pool(3);
+  for (int round = 0; round < 20; ++round) {
+    // Longer than the spin budget: the workers are asleep on the condition variable.
+    std::this_thread::sleep_for(ThreadPool::kSpin * 4);
+    expect_each_once(pool, 64);
+  }
+}
+
+TEST(ThreadPool, CallerWaitsForASlowWorker) {
+  // The worker's chunk (the second half) outlasts the caller's spin, so the caller sleeps.
+  ThreadPool pool(2);
+  for (int round = 0; round < 10; ++round) {
+    std::atomic<int> done{0};
+    pool.parallel_for(2, [&](int64_t i) {
+      if (i == 1) std::this_thread::sleep_for(ThreadPool::kSpin * 10);
+      done.fetch_add(1);
+    });
+    EXPECT_EQ(done.load(), 2);
+  }
+}
+
+TEST(ThreadPool, ExceptionsReachTheCallerAndThePoolStaysUsable) {
+  ThreadPool pool(2);
+  for (int64_t bad : {0, 99}) {  // the caller's chunk, a worker's chunk
+    EXPECT_THROW(pool.parallel_for(100,
+                                   [bad](int64_t i) {
+                                     if (i == bad) throw std::runtime_error("item failed");
+                                   }),
+                 std::runtime_error);
+    expect_each_once(pool, 100);
+  }
+}
+
+TEST(ThreadPool, EmptyAndSingleItemJobs) {
+  ThreadPool pool(2);
+  int calls = 0;
+  pool.parallel_for(0, [&](int64_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+  pool.parallel_for(1, [&](int64_t i) { calls += static_cast<int>(i) + 1; });
+  EXPECT_EQ(calls, 1);
+}
+
+}  // namespace
