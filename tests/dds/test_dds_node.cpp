@@ -550,6 +550,16 @@ TEST(DdsMocap, OptionsAndTopics) {
     EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT) << topic;
     EXPECT_NE(std::string(dener_dds_last_error()).find("mocap_topic"), std::string::npos) << dener_dds_last_error();
   }
+  // clock_source ros needs the ROS 2 wire too (/clock), and is one of the two values.
+  bad = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
+  bad.clock_source = DENER_DDS_CLOCK_ROS;
+  EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("clock_source = ros needs mode = ros2"), std::string::npos)
+      << dener_dds_last_error();
+  bad.mode = DENER_DDS_ROS2;
+  bad.clock_source = 2;
+  EXPECT_EQ(dener_dds_node_create(&bad, &n), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("clock_source"), std::string::npos) << dener_dds_last_error();
   // A caller compiled against 0.2's dds.h never reaches pose_source: per-drone poses.
   dener_dds_options old = options(DENER_DDS_NATIVE, DENER_DDS_GROUND);
   old.struct_size = static_cast<uint32_t>(offsetof(dener_dds_options, security));

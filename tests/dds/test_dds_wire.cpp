@@ -197,7 +197,7 @@ struct NodeDeleter {
 using NodePtr = std::unique_ptr<dener_dds_node, NodeDeleter>;
 
 NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_SETPOINT_POSITION,
-                  int32_t pose_source = DENER_DDS_POSES_PER_DRONE) {
+                  int32_t pose_source = DENER_DDS_POSES_PER_DRONE, int32_t clock_source = DENER_DDS_CLOCK_SYSTEM) {
   static const char* const names[] = {"cf1", "cf2"};
   static const std::string config = loopback_config();
   dener_dds_options o;
@@ -206,6 +206,7 @@ NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_
   o.role = role;
   o.setpoint_type = setpoint_type;
   o.pose_source = pose_source;
+  o.clock_source = clock_source;
   o.domain_id = test_domain();
   o.config = config.c_str();
   o.drone_names = names;
@@ -246,6 +247,8 @@ TEST(DdsWire, TypeNamesAreRmwCycloneddsNames) {
   EXPECT_STREQ(motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc.m_typename,
                "motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_");
   EXPECT_EQ(motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc.m_nkeys, 0u);
+  EXPECT_STREQ(rosgraph_msgs_msg_dds__Clock__desc.m_typename, "rosgraph_msgs::msg::dds_::Clock_");
+  EXPECT_EQ(rosgraph_msgs_msg_dds__Clock__desc.m_nkeys, 0u);
   // Keyless: no key fields at all.
   EXPECT_EQ(crazyflie_interfaces_msg_dds__Position__desc.m_nkeys, 0u);
   EXPECT_EQ(crazyflie_interfaces_msg_dds__FullState__desc.m_nkeys, 0u);
@@ -483,6 +486,169 @@ TEST(DdsWire, NamedPoseArrayBytes) {
     EXPECT_NEAR(cf2.yaw, M_PI, 1e-12);
     EXPECT_EQ(cf2.stamp, kSec + 1.5);
   }
+}
+
+// rosgraph_msgs/msg/Clock (builtin_interfaces/Time clock: int32 sec, uint32 nanosec) on
+// rt/clock, as rmw_cyclonedds serialises it: the header, then two 4-byte fields, 8 bytes in
+// all. A proxy of clock_source ros publishes it; its own stamps then come from it.
+TEST(DdsWire, ClockBytes) {
+  NodePtr proxy = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_PER_DRONE,
+                            DENER_DDS_CLOCK_ROS);
+  ASSERT_TRUE(proxy);
+  RawReader raw(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock");
+  ASSERT_TRUE(raw.wait_matched());
+  double now = -1;
+  int32_t valid = 1;
+  ASSERT_EQ(dener_dds_node_clock_get(proxy.get(), &now, &valid), DENER_OK);
+  EXPECT_EQ(valid, 0) << "a proxy has no time before it publishes one";
+  EXPECT_EQ(now, 0.0);
+  ASSERT_EQ(dener_dds_clock_publish(proxy.get(), kStamp), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> got = raw.take_bytes();
+  const std::vector<uint8_t> literal = {
+      0x00, 0x01, 0x00, 0x00,  // CDR_LE, options 0
+      0x00, 0xf1, 0x53, 0x65,  // 0: clock.sec 1700000000 (0x6553f100)
+      0xd4, 0x8e, 0xea, 0x07,  // 4: clock.nanosec 132812500 (0x07ea8ed4)
+  };
+  EXPECT_EQ(literal, Cdr().i32(kSec).u32(kNanosec).bytes()) << "the test's own encoder disagrees with the literal";
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+  expect_writer_qos(raw.writer_qos("rt/clock"));
+  ASSERT_EQ(dener_dds_node_clock_get(proxy.get(), &now, &valid), DENER_OK);
+  EXPECT_EQ(valid, 1);
+  EXPECT_EQ(now, kStamp);
+  EXPECT_EQ(dener_dds_clock_publish(proxy.get(), -1.0), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_clock_publish(proxy.get(), 2147483648.0), DENER_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(dener_dds_clock_publish(proxy.get(), NAN), DENER_ERR_INVALID_ARGUMENT);
+
+  // Stamps of "now" (stamp 0) are the published time: a pose goes out stamped kStamp.
+  RawReader poses(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/cf1/pose");
+  ASSERT_TRUE(poses.wait_matched());
+  dener_dds_pose p{};
+  ASSERT_EQ(dener_dds_pose_publish(proxy.get(), 0, &p), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> pose = poses.take_bytes();
+  ASSERT_GE(pose.size(), 12u);
+  EXPECT_EQ(std::vector<uint8_t>(pose.begin(), pose.begin() + 12), literal) << hex(pose);
+
+  // Nodes of the system clock, and ground stations, publish no /clock.
+  NodePtr system = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY);
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_PER_DRONE,
+                             DENER_DDS_CLOCK_ROS);
+  ASSERT_TRUE(system && ground);
+  EXPECT_EQ(dener_dds_clock_publish(system.get(), 1.0), DENER_ERR_STATE);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("clock_source"), std::string::npos) << dener_dds_last_error();
+  EXPECT_EQ(dener_dds_clock_publish(ground.get(), 1.0), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_clock_publish(nullptr, 1.0), DENER_ERR_NULL_POINTER);
+  EXPECT_EQ(dener_dds_node_clock_get(nullptr, &now, &valid), DENER_ERR_NULL_POINTER);
+  ASSERT_EQ(dener_dds_node_clock_get(system.get(), &now, nullptr), DENER_OK);
+  EXPECT_NEAR(now, dener_dds_clock_realtime(), 5.0);
+}
+
+// The other way: /clock samples written out here as a simulator on rmw_cyclonedds sends them,
+// from a plain BEST_EFFORT writer (rclcpp's clock QoS), into a ground node of clock_source ros:
+// its time follows them, and a pose's age is the simulated age plus the time since /clock last
+// moved, so that a frozen clock makes poses grow old and an advancing one keeps them fresh.
+TEST(DdsWire, ClockDrivesAges) {
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_PER_DRONE,
+                             DENER_DDS_CLOCK_ROS);
+  NodePtr proxy = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY);  // poses with explicit stamps
+  ASSERT_TRUE(ground && proxy);
+  RawReader raw(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock");
+  const dds_entity_t w = raw.writer(true);
+  // The sertype of rt/clock: from a sample (time 0) of a RELIABLE writer of this participant,
+  // taken by its own RELIABLE reader (which a BEST_EFFORT writer would not match).
+  const ddsi_sertype* type = nullptr;
+  const rosgraph_msgs_msg_dds__Clock_ zero{};
+  ASSERT_EQ(dds_write(raw.writer(false), &zero), 0);
+  ASSERT_FALSE(raw.take_bytes(&type).empty());
+  ASSERT_NE(type, nullptr);
+
+  const auto pose_at = [&](double stamp) {
+    dener_dds_pose p{};
+    p.stamp = stamp;
+    EXPECT_EQ(dener_dds_pose_publish(proxy.get(), 0, &p), DENER_OK) << dener_dds_last_error();
+    dener_dds_pose got{};
+    for (int i = 0; i < 500; ++i) {
+      int32_t fresh = 0;
+      EXPECT_EQ(dener_dds_pose_take(ground.get(), 0, &got, &fresh), DENER_OK) << dener_dds_last_error();
+      if (fresh) return got;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ADD_FAILURE() << "no pose came";
+    return got;
+  };
+  int32_t peers = 0;
+  for (int i = 0; i < 500 && peers == 0; ++i) {
+    ASSERT_EQ(dener_dds_node_matched_get(ground.get(), 0, nullptr, &peers), DENER_OK);
+    if (peers == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(peers, 0);
+  const auto clock_is = [&](double want) {
+    for (int i = 0; i < 500; ++i) {
+      double now = -1;
+      int32_t valid = 0;
+      EXPECT_EQ(dener_dds_node_clock_get(ground.get(), &now, &valid), DENER_OK);
+      if (valid && now == want) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  };
+  // 42.5 s: sec 42, nanosec 500000000.
+  ASSERT_TRUE(RawReader::write_bytes(w, type, {0x00, 0x01, 0x00, 0x00, 42, 0, 0, 0, 0x00, 0x65, 0xcd, 0x1d}));
+  ASSERT_TRUE(clock_is(42.5)) << "the ground node's time did not follow /clock";
+  const dener_dds_pose a = pose_at(42.25);
+  EXPECT_EQ(a.stamp, 42.25);
+  EXPECT_GE(a.age, 0.25);
+  EXPECT_LT(a.age, 0.25 + 1.0);
+  // Frozen: 0.5 s later the clock still says 42.5; a pose stamped 42.5 is 0.5 s old.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const dener_dds_pose b = pose_at(42.5);
+  EXPECT_GE(b.age, 0.5) << "a frozen /clock must age the poses";
+  EXPECT_LT(b.age, 0.5 + 1.0);
+  // Advancing: 43 s (nanosec 0); a pose stamped 43 is fresh again.
+  ASSERT_TRUE(RawReader::write_bytes(w, type, {0x00, 0x01, 0x00, 0x00, 43, 0, 0, 0, 0, 0, 0, 0}));
+  ASSERT_TRUE(clock_is(43.0));
+  const dener_dds_pose c = pose_at(43.0);
+  EXPECT_GE(c.age, 0.0);
+  EXPECT_LT(c.age, 0.25) << "a pose stamped with the latest /clock is fresh";
+  // Setpoints the ground node stamps "now" carry the simulated time.
+  RawReader sp(&crazyflie_interfaces_msg_dds__Position__desc, "rt/cf1/cmd_position");
+  ASSERT_TRUE(sp.wait_matched());
+  dener_dds_setpoint s{};
+  ASSERT_EQ(dener_dds_setpoint_publish(ground.get(), 0, &s), DENER_OK) << dener_dds_last_error();
+  const std::vector<uint8_t> bytes = sp.take_bytes();
+  ASSERT_GE(bytes.size(), 12u);
+  EXPECT_EQ(std::vector<uint8_t>(bytes.begin() + 4, bytes.begin() + 12), (std::vector<uint8_t>{43, 0, 0, 0, 0, 0, 0, 0}))
+      << hex(bytes);
+}
+
+// Before the first /clock a ground node of clock_source ros has no time: ages are NaN, stamps 0.
+TEST(DdsWire, NoClockYet) {
+  NodePtr ground = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_PER_DRONE,
+                             DENER_DDS_CLOCK_ROS);
+  NodePtr proxy = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY);
+  ASSERT_TRUE(ground && proxy);
+  int32_t peers = 0;
+  for (int i = 0; i < 500 && peers == 0; ++i) {
+    ASSERT_EQ(dener_dds_node_matched_get(ground.get(), 0, nullptr, &peers), DENER_OK);
+    if (peers == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(peers, 0);
+  dener_dds_pose p{};
+  p.stamp = 5.0;
+  ASSERT_EQ(dener_dds_pose_publish(proxy.get(), 0, &p), DENER_OK);
+  dener_dds_pose got{};
+  int32_t fresh = 0;
+  for (int i = 0; i < 500 && !fresh; ++i) {
+    ASSERT_EQ(dener_dds_pose_take(ground.get(), 0, &got, &fresh), DENER_OK);
+    if (!fresh) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(got.stamp, 5.0);
+  EXPECT_TRUE(std::isnan(got.age)) << got.age;
+  double now = -1;
+  int32_t valid = 1;
+  ASSERT_EQ(dener_dds_node_clock_get(ground.get(), &now, &valid), DENER_OK);
+  EXPECT_EQ(valid, 0);
+  EXPECT_EQ(now, 0.0);
 }
 
 }  // namespace

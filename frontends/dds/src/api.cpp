@@ -212,7 +212,26 @@ DENER_DDS_API dener_status dener_dds_mocap_publish(dener_dds_node* node, const c
       if (names[k][0] == '\0') invalid(what + " is \"\"");
       check_text(names[k], 255, what.c_str());
     }
-    node->impl.publish_mocap(names, poses, n, stamp > 0 ? dener_dds::seconds_to_ns(stamp) : dener_dds::realtime_ns());
+    node->impl.publish_mocap(names, poses, n, stamp > 0 ? dener_dds::seconds_to_ns(stamp) : node->impl.now_ns());
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_clock_publish(dener_dds_node* node, double t) {
+  return guard(__func__, [&] {
+    node_of(node);
+    // builtin_interfaces/Time's sec is an int32: [0, 2^31) seconds.
+    if (!(t >= 0.0 && t < 2147483648.0)) invalid("t = " + std::to_string(t) + " is outside [0, 2^31) seconds");
+    node->impl.publish_clock(dener_dds::seconds_to_ns(t));
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_node_clock_get(dener_dds_node* node, double* now, int32_t* valid) {
+  return guard(__func__, [&] {
+    node_of(node);
+    bool ok = false;
+    const int64_t ns = node->impl.now_ns(&ok);
+    if (now) *now = dener_dds::ros_seconds(dener_dds::ros_time(ns));  // whole seconds apart: exact
+    if (valid) *valid = ok ? 1 : 0;
   });
 }
 

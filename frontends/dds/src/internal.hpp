@@ -115,6 +115,11 @@ class Node {
   void publish_status(bool estop, const int32_t* modes);
   bool take_status(int32_t* estop, int32_t* modes);
   void matched(int32_t drone, int32_t* setpoint_peers, int32_t* pose_peers) const;
+  // Simulated time (clock_source ros): a proxy publishes /clock; every node's "now".
+  void publish_clock(int64_t ns);
+  // The node's time in ns (system: realtime; ros: the latest /clock, 0 before any); *valid
+  // (may be NULL): false for ros before the first /clock.
+  int64_t now_ns(bool* valid = nullptr);
 
  private:
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
@@ -127,6 +132,12 @@ class Node {
   void create_mocap(const std::string& mocap_topic);
   // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
   void drain_mocap();
+  void create_clock();
+  // Ground, clock ros: every /clock sample in the reader; the latest is the node's time.
+  void drain_clock();
+  // What a pose's age is measured against at monotonic time `mono`: realtime seconds, or (clock
+  // ros) the latest /clock plus the monotonic time since it last moved; NaN before any /clock.
+  double age_base(double mono);
 
   int32_t mode_;
   int32_t role_;
@@ -143,6 +154,12 @@ class Node {
   dds_entity_t mocap_writer_ = 0, mocap_reader_ = 0;  // mocap poses: proxy / ground
   std::unordered_map<std::string, int32_t> drone_index_;  // name -> index in drones_
   uint64_t estop_seq_ = 0, status_seq_ = 0;
+  int32_t clock_source_;
+  std::string clock_topic_;                           // clock ros: "rt/clock"
+  dds_entity_t clock_writer_ = 0, clock_reader_ = 0;  // clock ros: proxy / ground
+  bool have_clock_ = false;
+  int64_t clock_ns_ = 0;       // the latest /clock (published or taken)
+  double clock_moved_ = 0;     // monotonic seconds when the node first took clock_ns_
 };
 
 }  // namespace dener_dds

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
 
 #include "decode.hpp"
@@ -87,7 +88,8 @@ Node::Node(const dener_dds_options& opts)
       setpoint_type_(opts.setpoint_type),
       domain_id_(opts.domain_id),
       frame_id_(opts.frame_id ? opts.frame_id : "world"),
-      pose_source_(opts.pose_source) {
+      pose_source_(opts.pose_source),
+      clock_source_(opts.clock_source) {
   acquire_domain(domain_id_, opts.config);
   try {
     if (opts.security) {
@@ -113,6 +115,7 @@ Node::Node(const dener_dds_options& opts)
     drones_.resize(static_cast<size_t>(opts.n_drones));
     for (size_t i = 0; i < drones_.size(); ++i) create_drone(i, opts.drone_names[i], mocap_topic);
     if (mocap) create_mocap(mocap_topic);
+    if (clock_source_ == DENER_DDS_CLOCK_ROS) create_clock();  // ros2 only (validate)
     estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
     const dds_entity_t estop =
         topic(ros2 ? &std_msgs_msg_dds__Bool__desc : &dener_msg_EmergencyStop_desc, estop_topic_);
@@ -188,6 +191,59 @@ void Node::create_mocap(const std::string& mocap_topic) {
     mocap_writer_ = writer(t, mocap_topic);
 }
 
+// Simulated time: /clock, written by a proxy (the simulator), read by a ground station with a
+// BEST_EFFORT reader of depth 1 (it matches a simulator's reliable or best-effort publisher, and
+// only the latest time matters).
+void Node::create_clock() {
+  clock_topic_ = "rt/clock";
+  const dds_entity_t t = topic(&rosgraph_msgs_msg_dds__Clock__desc, clock_topic_);
+  if (role_ == DENER_DDS_GROUND)
+    clock_reader_ = reader(t, 1, clock_topic_, /*best_effort=*/true);
+  else
+    clock_writer_ = writer(t, clock_topic_);
+}
+
+void Node::publish_clock(int64_t ns) {
+  if (!clock_writer_)
+    throw Error(DENER_ERR_STATE, clock_source_ != DENER_DDS_CLOCK_ROS ? "the node's clock_source is system, not ros"
+                                                                       : "a ground-station node does not publish /clock");
+  rosgraph_msgs_msg_dds__Clock_ m{};
+  m.clock = ros_time(ns);
+  check_dds(dds_write(clock_writer_, &m), "dds_write " + clock_topic_);
+  if (!have_clock_ || ns != clock_ns_) clock_moved_ = monotonic_s();
+  clock_ns_ = ns;
+  have_clock_ = true;
+}
+
+void Node::drain_clock() {
+  if (!clock_reader_) return;
+  const double mono = monotonic_s();
+  take_all<rosgraph_msgs_msg_dds__Clock_>(clock_reader_, [&](const rosgraph_msgs_msg_dds__Clock_& m,
+                                                             const dds_sample_info_t&) {
+    const int64_t ns = static_cast<int64_t>(m.clock.sec) * 1000000000 + static_cast<int64_t>(m.clock.nanosec);
+    if (!have_clock_ || ns != clock_ns_) clock_moved_ = mono;  // the time moved (or jumped back)
+    clock_ns_ = ns;
+    have_clock_ = true;
+  });
+}
+
+int64_t Node::now_ns(bool* valid) {
+  if (clock_source_ != DENER_DDS_CLOCK_ROS) {
+    if (valid) *valid = true;
+    return realtime_ns();
+  }
+  drain_clock();
+  if (valid) *valid = have_clock_;
+  return have_clock_ ? clock_ns_ : 0;
+}
+
+double Node::age_base(double mono) {
+  if (clock_source_ != DENER_DDS_CLOCK_ROS) return realtime_s();
+  drain_clock();
+  if (!have_clock_) return std::numeric_limits<double>::quiet_NaN();
+  return 1e-9 * static_cast<double>(clock_ns_) + (mono - clock_moved_);
+}
+
 Node::~Node() {
   // Deleting the participant deletes every topic, reader and writer it holds.
   if (participant_ > 0) dds_delete(participant_);
@@ -229,7 +285,7 @@ dds_entity_t Node::reader(dds_entity_t topic, int32_t depth, const std::string& 
 void Node::publish_setpoint(int32_t drone, const dener_dds_setpoint& sp) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
   if (!d.setpoint_writer) throw Error(DENER_ERR_STATE, "a proxy node does not publish setpoints");
-  const int64_t now = sp.stamp > 0 ? seconds_to_ns(sp.stamp) : realtime_ns();
+  const int64_t now = sp.stamp > 0 ? seconds_to_ns(sp.stamp) : now_ns();
   ++d.setpoint_seq;
   if (mode_ == DENER_DDS_NATIVE) {
     dener_msg_Setpoint m{};
@@ -301,7 +357,7 @@ bool Node::take_setpoint(int32_t drone, dener_dds_setpoint* out) {
 void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
   if (role_ != DENER_DDS_PROXY) throw Error(DENER_ERR_STATE, "a ground-station node does not publish poses");
-  const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : realtime_ns();
+  const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : now_ns();
   if (mocap_writer_) {  // a frame of this drone alone
     const char* name = d.name.c_str();
     publish_mocap(&name, &pose, 1, stamp);
@@ -366,7 +422,7 @@ bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
 
 void Node::drain_mocap() {
   const double received = monotonic_s();
-  const double now = realtime_s();
+  const double now = age_base(received);
   const auto drone_of = [&](const char* name) -> int32_t {
     const auto it = drone_index_.find(name);
     return it == drone_index_.end() ? -1 : it->second;
@@ -397,7 +453,7 @@ size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {
   }
   size_t n = 0;
   const double received = monotonic_s();
-  const double now = realtime_s();
+  const double now = age_base(received);
   auto keep = [&](dener_dds_pose p) {
     p.received = received;
     p.age = now - p.stamp;

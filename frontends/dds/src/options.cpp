@@ -103,6 +103,8 @@ void validate(const dener_dds_options& o) {
   if (o.mocap_topic) check_topic(o.mocap_topic);
   if (o.pose_source == DENER_DDS_POSES_MOCAP && o.mode != DENER_DDS_ROS2)
     invalid("pose_source = mocap needs mode = ros2 (motion_capture_tracking's NamedPoseArray is a ROS 2 type)");
+  if (o.clock_source == DENER_DDS_CLOCK_ROS && o.mode != DENER_DDS_ROS2)
+    invalid("clock_source = ros needs mode = ros2 (/clock is a ROS 2 topic)");
 }
 
 const dener::boundary::ReflectedTable& options_reflection() {

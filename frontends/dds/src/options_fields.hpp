@@ -5,7 +5,7 @@
 // type or another place (options.cpp). The fields' meaning is documented at dener_dds_options in
 // dds.h. Rules the table cannot state stay in validate, after its checks: drone_names against
 // n_drones, each name's characters and their distinctness, frame_id's characters, config "",
-// security "", pose_source mocap against mode, mocap_topic's syntax.
+// security "", pose_source mocap and clock_source ros against mode, mocap_topic's syntax.
 #pragma once
 
 #include <cstddef>
@@ -27,16 +27,19 @@ enum class Mode : int32_t { native = 0, ros2 = 1 };
 enum class Role : int32_t { ground = 0, proxy = 1 };
 enum class SetpointType : int32_t { position = 0, full_state = 1 };
 enum class PoseSource : int32_t { per_drone = 0, mocap = 1 };
+enum class ClockSource : int32_t { system = 0, ros = 1 };
 
 // The enums' names by value (the CLI's --mode and --setpoint words).
 inline constexpr const char* kModeNames[] = {"native", "ros2"};
 inline constexpr const char* kRoleNames[] = {"ground", "proxy"};
 inline constexpr const char* kSetpointTypeNames[] = {"position", "full_state"};
 inline constexpr const char* kPoseSourceNames[] = {"per_drone", "mocap"};
+inline constexpr const char* kClockSourceNames[] = {"system", "ros"};
 
 static_assert(static_cast<int>(Mode::ros2) == DENER_DDS_ROS2 && static_cast<int>(Role::proxy) == DENER_DDS_PROXY &&
                   static_cast<int>(SetpointType::full_state) == DENER_DDS_SETPOINT_FULL_STATE &&
-                  static_cast<int>(PoseSource::mocap) == DENER_DDS_POSES_MOCAP,
+                  static_cast<int>(PoseSource::mocap) == DENER_DDS_POSES_MOCAP &&
+                  static_cast<int>(ClockSource::ros) == DENER_DDS_CLOCK_ROS,
               "the enums of the options table and dds.h differ");
 
 // 232: the largest domain whose ports fit Cyclone's default port mapping (7400 + 250 d).
@@ -59,7 +62,8 @@ inline constexpr int32_t kMaxTopicBytes = 255;   // a ROS 2 topic name (mocap_to
   X(String, frame_id, nullptr, 0, kMaxFrameIdBytes, closed, kNoNames, "ros2: header.frame_id of what this node writes (printable ASCII); NULL: \"world\"") \
   X(String, security, nullptr, 0, kMaxPathBytes, closed, kNoNames, "DDS Security: this node's enclave folder (SROS2 layout); NULL: unsecured") \
   X(PoseSource, pose_source, PoseSource::per_drone, 0, 0, closed, kPoseSourceNames, "per_drone: a pose topic per drone; mocap (ros2): one NamedPoseArray of every body (motion_capture_tracking)") \
-  X(String, mocap_topic, nullptr, 1, kMaxTopicBytes, closed, kNoNames, "mocap: the ROS 2 topic of the NamedPoseArray; NULL: \"/poses\"")
+  X(String, mocap_topic, nullptr, 1, kMaxTopicBytes, closed, kNoNames, "mocap: the ROS 2 topic of the NamedPoseArray; NULL: \"/poses\"") \
+  X(ClockSource, clock_source, ClockSource::system, 0, 0, closed, kClockSourceNames, "system: stamps on the realtime clock; ros (ros2): simulated time from /clock (rosgraph_msgs/Clock)")
 // clang-format on
 
 // The table's values as C++ members with their defaults.

@@ -29,6 +29,9 @@
  *    or, with pose_source DENER_DDS_POSES_MOCAP, instead of the per-drone pose topics, one
  *    topic for every drone, as motion_capture_tracking publishes it (its ROS topic /poses):
  *      rt/poses                  motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_
+ *    and, with clock_source DENER_DDS_CLOCK_ROS, the simulated time (ROS topic /clock):
+ *      rt/clock                  rosgraph_msgs::msg::dds_::Clock_  (read by a ground station,
+ *                                written by a proxy; BEST_EFFORT reader, KEEP_LAST 1)
  *    There is no fleet status topic in this mode.
  *
  * Conventions: those of dener.h and render.h.
@@ -122,6 +125,11 @@ typedef enum dener_dds_pose_source {
   DENER_DDS_POSES_MOCAP = 1      /* ros2: one NamedPoseArray topic for all (motion_capture_tracking) */
 } dener_dds_pose_source;
 
+typedef enum dener_dds_clock_source {
+  DENER_DDS_CLOCK_SYSTEM = 0, /* stamps and ages on CLOCK_REALTIME */
+  DENER_DDS_CLOCK_ROS = 1     /* ros2: simulated time from /clock (rosgraph_msgs/Clock) */
+} dener_dds_clock_source;
+
 typedef struct dener_dds_options {
   uint32_t struct_size; /* set by dener_dds_options_default */
 
@@ -191,6 +199,28 @@ typedef struct dener_dds_options {
    * ("rt/poses"). NULL (the default): "/poses", motion_capture_tracking's. Checked even with
    * per-drone poses, where it is not used. Copied. */
   const char* mocap_topic;
+
+  /* Appended in 0.3, as `security`.
+   * The clock of the stamps: dener_dds_clock_source; default DENER_DDS_CLOCK_SYSTEM (realtime,
+   * dener_dds_clock_realtime). DENER_DDS_CLOCK_ROS needs mode DENER_DDS_ROS2 (else
+   * DENER_ERR_INVALID_ARGUMENT): ROS 2's simulated time, rosgraph_msgs/msg/Clock on the DDS topic
+   * rt/clock (ROS /clock), as a ROS 2 node with use_sim_time keeps it when a simulator (such as
+   * Crazyswarm2's sim backend) drives time.
+   *  - A ground station reads /clock (a BEST_EFFORT reader, so that it matches reliable and
+   *    best-effort publishers, keeping the last sample). Its time is the latest /clock value
+   *    taken; before the first one it has none (dener_dds_node_clock_get: valid 0). A pose's age
+   *    (dener_dds_pose.age) is then measured in that time plus the time since it last moved:
+   *      age = (latest /clock - stamp) + (monotonic now - monotonic time the node first took
+   *            that /clock value)
+   *    so that poses of a running simulation are as old as the simulation says, while a clock
+   *    that stops (a paused or dead simulator) makes every pose grow old on the monotonic clock:
+   *    a controller then holds and lands as it does when poses stop. Before the first /clock
+   *    the age is NaN (no pose can be placed in time).
+   *  - A proxy publishes /clock with dener_dds_clock_publish (it is the simulator); its time is
+   *    the last value it published (none before the first).
+   * Either role stamps what it sends with "now" (a stamp <= 0) from that time: 0 before the
+   * first /clock, as a ROS 2 node's clock reads 0 then. */
+  int32_t clock_source;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -200,8 +230,8 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
 /* Reflection: the library describes every field of dener_dds_options itself (name, type,
  * offset, size, range, default, enum names and a one-line doc, in the struct's order), with
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
- * types: ENUM (mode, role, setpoint_type, pose_source: names "native" / "ros2", "ground" /
- * "proxy", "position" / "full_state", "per_drone" / "mocap"), UINT32 (domain_id), STRING
+ * types: ENUM (mode, role, setpoint_type, pose_source, clock_source: names "native" / "ros2",
+ * "ground" / "proxy", "position" / "full_state", "per_drone" / "mocap", "system" / "ros"), UINT32 (domain_id), STRING
  * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST
  * (drone_names: its length is n_drones, the INT32 field after it; min and max bound each
  * name's length). n_drones' default, 0, is outside its range: it must be set. Strings it
@@ -259,8 +289,8 @@ typedef struct dener_dds_setpoint {
                       * cmd_position carries none, so it is 0 on take) */
   int32_t mode;      /* native: the sender's dener_deploy_mode (0 if unknown); ros2: 0 */
   int32_t type;      /* on take: the dener_dds_setpoint_type it came as; ignored on publish */
-  /* On publish: the stamp to send, realtime seconds; <= 0 means now. On take: the sender's
-   * stamp. */
+  /* On publish: the stamp to send, realtime seconds (clock_source ros: simulated seconds); <= 0
+   * means now. On take: the sender's stamp. */
   double stamp;
   double received;   /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
   uint64_t seq;      /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
@@ -269,12 +299,12 @@ typedef struct dener_dds_setpoint {
 typedef struct dener_dds_pose {
   double x, y, z; /* metres */
   double yaw;     /* radians (ros2: from the quaternion's rotation about z) */
-  /* On publish: the measurement time, realtime seconds; <= 0 means now. On take: the sender's
-   * stamp. */
+  /* On publish: the measurement time, realtime seconds (clock_source ros: simulated seconds);
+   * <= 0 means now. On take: the sender's stamp. */
   double stamp;
   double received; /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
   double age;      /* on take: dener_dds_clock_realtime() when taken minus stamp (negative if the
-                    * sender's clock is ahead); ignored on publish */
+                    * sender's clock is ahead; clock_source ros: see there); ignored on publish */
   uint64_t seq;    /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
 } dener_dds_pose;
 
@@ -320,6 +350,21 @@ DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t
  * poses may be NULL when n is 0. Errors: DENER_ERR_STATE for a node that is not a mocap proxy. */
 DENER_DDS_API dener_status dener_dds_mocap_publish(dener_dds_node* node, const char* const* names,
                                                    const dener_dds_pose* poses, size_t n, double stamp);
+
+/* ---------------------------------------------------------------------------------------------
+ * Simulated time (clock_source DENER_DDS_CLOCK_ROS)
+ * ------------------------------------------------------------------------------------------- */
+
+/* Proxy with clock_source DENER_DDS_CLOCK_ROS: publish the simulated time t (seconds, finite,
+ * 0 <= t < 2^31) on /clock (rt/clock, rosgraph_msgs::msg::dds_::Clock_), as a simulator does;
+ * t becomes the node's time (the "now" of its stamps). Errors: DENER_ERR_INVALID_ARGUMENT for
+ * t out of range, DENER_ERR_STATE for a node that is not such a proxy. */
+DENER_DDS_API dener_status dener_dds_clock_publish(dener_dds_node* node, double t);
+
+/* The node's time into *now (seconds): with DENER_DDS_CLOCK_SYSTEM dener_dds_clock_realtime()
+ * (*valid = 1); with DENER_DDS_CLOCK_ROS the latest /clock value (a ground station takes what
+ * arrived first) or, before any, 0 with *valid = 0. Either pointer may be NULL. */
+DENER_DDS_API dener_status dener_dds_node_clock_get(dener_dds_node* node, double* now, int32_t* valid);
 
 /* ---------------------------------------------------------------------------------------------
  * Emergency stop and fleet status
