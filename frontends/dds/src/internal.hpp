@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -89,6 +91,22 @@ struct DroneEndpoints {
   std::deque<dener_dds_pose> mocap_poses;
 };
 
+// The node's simulated time (clock_source ros): the latest /clock and the monotonic time it
+// arrived at (for a ground station: stamped in the reader's listener, on Cyclone's receive
+// thread, so that how late the node takes it does not count; hence the mutex).
+struct ClockState {
+  std::mutex mutex;
+  bool have = false;
+  int64_t ns = 0;     // the latest /clock (published or received)
+  double moved = 0;   // monotonic seconds when ns first arrived (or was published)
+  void set(int64_t t_ns, double mono) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!have || t_ns != ns) moved = mono;  // the time moved (or jumped back); a repeat does not count
+    ns = t_ns;
+    have = true;
+  }
+};
+
 class Node {
  public:
   explicit Node(const dener_dds_options& opts);  // opts already validated
@@ -133,8 +151,6 @@ class Node {
   // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
   void drain_mocap();
   void create_clock();
-  // Ground, clock ros: every /clock sample in the reader; the latest is the node's time.
-  void drain_clock();
   // What a pose's age is measured against at monotonic time `mono`: realtime seconds, or (clock
   // ros) the latest /clock plus the monotonic time since it last moved; NaN before any /clock.
   double age_base(double mono);
@@ -157,9 +173,7 @@ class Node {
   int32_t clock_source_;
   std::string clock_topic_;                           // clock ros: "rt/clock"
   dds_entity_t clock_writer_ = 0, clock_reader_ = 0;  // clock ros: proxy / ground
-  bool have_clock_ = false;
-  int64_t clock_ns_ = 0;       // the latest /clock (published or taken)
-  double clock_moved_ = 0;     // monotonic seconds when the node first took clock_ns_
+  std::unique_ptr<ClockState> clock_ = std::make_unique<ClockState>();  // the listener's argument
 };
 
 }  // namespace dener_dds

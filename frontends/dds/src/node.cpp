@@ -193,14 +193,35 @@ void Node::create_mocap(const std::string& mocap_topic) {
 
 // Simulated time: /clock, written by a proxy (the simulator), read by a ground station with a
 // BEST_EFFORT reader of depth 1 (it matches a simulator's reliable or best-effort publisher, and
-// only the latest time matters).
+// only the latest time matters) whose listener records each sample as it arrives.
 void Node::create_clock() {
   clock_topic_ = "rt/clock";
   const dds_entity_t t = topic(&rosgraph_msgs_msg_dds__Clock__desc, clock_topic_);
-  if (role_ == DENER_DDS_GROUND)
-    clock_reader_ = reader(t, 1, clock_topic_, /*best_effort=*/true);
-  else
+  if (role_ != DENER_DDS_GROUND) {
     clock_writer_ = writer(t, clock_topic_);
+    return;
+  }
+  Qos q;
+  endpoint_qos(q.get(), 1, false, /*best_effort=*/true);
+  dds_listener_t* l = dds_create_listener(clock_.get());
+  if (!l) throw Error(DENER_ERR_OUT_OF_MEMORY, "dds_create_listener failed");
+  dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
+    // Cyclone's receive thread: nothing may throw out of here; a failed take is left for the next.
+    auto* state = static_cast<ClockState*>(arg);
+    const double mono = monotonic_s();
+    void* samples[1] = {};
+    dds_sample_info_t info;
+    while (dds_take(r, samples, &info, 1, 1) == 1) {
+      if (info.valid_data) {
+        const auto* m = static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[0]);
+        state->set(static_cast<int64_t>(m->clock.sec) * 1000000000 + static_cast<int64_t>(m->clock.nanosec), mono);
+      }
+      dds_return_loan(r, samples, 1);
+    }
+  });
+  clock_reader_ = dds_create_reader(participant_, t, q.get(), l);
+  dds_delete_listener(l);
+  if (clock_reader_ < 0) refused(clock_reader_, "dds_create_reader", clock_topic_);
 }
 
 void Node::publish_clock(int64_t ns) {
@@ -210,21 +231,7 @@ void Node::publish_clock(int64_t ns) {
   rosgraph_msgs_msg_dds__Clock_ m{};
   m.clock = ros_time(ns);
   check_dds(dds_write(clock_writer_, &m), "dds_write " + clock_topic_);
-  if (!have_clock_ || ns != clock_ns_) clock_moved_ = monotonic_s();
-  clock_ns_ = ns;
-  have_clock_ = true;
-}
-
-void Node::drain_clock() {
-  if (!clock_reader_) return;
-  const double mono = monotonic_s();
-  take_all<rosgraph_msgs_msg_dds__Clock_>(clock_reader_, [&](const rosgraph_msgs_msg_dds__Clock_& m,
-                                                             const dds_sample_info_t&) {
-    const int64_t ns = static_cast<int64_t>(m.clock.sec) * 1000000000 + static_cast<int64_t>(m.clock.nanosec);
-    if (!have_clock_ || ns != clock_ns_) clock_moved_ = mono;  // the time moved (or jumped back)
-    clock_ns_ = ns;
-    have_clock_ = true;
-  });
+  clock_->set(ns, monotonic_s());
 }
 
 int64_t Node::now_ns(bool* valid) {
@@ -232,16 +239,16 @@ int64_t Node::now_ns(bool* valid) {
     if (valid) *valid = true;
     return realtime_ns();
   }
-  drain_clock();
-  if (valid) *valid = have_clock_;
-  return have_clock_ ? clock_ns_ : 0;
+  std::lock_guard<std::mutex> lock(clock_->mutex);
+  if (valid) *valid = clock_->have;
+  return clock_->have ? clock_->ns : 0;
 }
 
 double Node::age_base(double mono) {
   if (clock_source_ != DENER_DDS_CLOCK_ROS) return realtime_s();
-  drain_clock();
-  if (!have_clock_) return std::numeric_limits<double>::quiet_NaN();
-  return 1e-9 * static_cast<double>(clock_ns_) + (mono - clock_moved_);
+  std::lock_guard<std::mutex> lock(clock_->mutex);
+  if (!clock_->have) return std::numeric_limits<double>::quiet_NaN();
+  return ros_seconds(ros_time(clock_->ns)) + (mono - clock_->moved);
 }
 
 Node::~Node() {

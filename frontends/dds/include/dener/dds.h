@@ -207,15 +207,17 @@ typedef struct dener_dds_options {
    * rt/clock (ROS /clock), as a ROS 2 node with use_sim_time keeps it when a simulator (such as
    * Crazyswarm2's sim backend) drives time.
    *  - A ground station reads /clock (a BEST_EFFORT reader, so that it matches reliable and
-   *    best-effort publishers, keeping the last sample). Its time is the latest /clock value
-   *    taken; before the first one it has none (dener_dds_node_clock_get: valid 0). A pose's age
-   *    (dener_dds_pose.age) is then measured in that time plus the time since it last moved:
-   *      age = (latest /clock - stamp) + (monotonic now - monotonic time the node first took
-   *            that /clock value)
-   *    so that poses of a running simulation are as old as the simulation says, while a clock
-   *    that stops (a paused or dead simulator) makes every pose grow old on the monotonic clock:
-   *    a controller then holds and lands as it does when poses stop. Before the first /clock
-   *    the age is NaN (no pose can be placed in time).
+   *    best-effort publishers, keeping the last sample; each sample is recorded as it arrives,
+   *    on Cyclone's receive thread). Its time is the latest /clock value; before the first one
+   *    it has none (dener_dds_node_clock_get: valid 0). A pose's age (dener_dds_pose.age) is
+   *    then measured in that time plus the time since it last moved:
+   *      age = (latest /clock - stamp) + (monotonic now - monotonic time that /clock value
+   *            first arrived)
+   *    so that poses of a running simulation are as old as the simulation says (a pose taken
+   *    between two /clock samples ages with the monotonic clock meanwhile), while a clock that
+   *    stops (a paused or dead simulator) makes every pose grow old on the monotonic clock: a
+   *    controller then holds and lands as it does when poses stop. Before the first /clock the
+   *    age is NaN (no pose can be placed in time).
    *  - A proxy publishes /clock with dener_dds_clock_publish (it is the simulator); its time is
    *    the last value it published (none before the first).
    * Either role stamps what it sends with "now" (a stamp <= 0) from that time: 0 before the
