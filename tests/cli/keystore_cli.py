@@ -100,6 +100,10 @@ def main():
         subscribe = perms.split("<subscribe>")[1].split("</subscribe>")[0]
         mocap_in = subscribe if enclave == "dener/ground" else publish
         expect("<topic>rt/poses</topic>" in mocap_in, f"{enclave}: rt/poses missing from {mocap_in}")
+        # --clock ros's /clock: the proxy (the simulator) writes it, the ground station reads it.
+        expect("<topic>rt/clock</topic>" in mocap_in, f"{enclave}: rt/clock missing from {mocap_in}")
+        clock_not = publish if enclave == "dener/ground" else subscribe
+        expect("<topic>rt/clock</topic>" not in clock_not, f"{enclave}: rt/clock granted the other way: {clock_not}")
         expect("<default>DENY</default>" in perms, perms)
 
     # Again with another role: the identity stays, the grant changes.
