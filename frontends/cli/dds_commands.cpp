@@ -32,7 +32,7 @@ struct DdsCommandState {
 const auto kPositive = CLI::PositiveNumber;
 
 void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain, std::string& security,
-                     std::string& poses) {
+                     std::string& poses, std::string& clock, const char* clock_doc) {
   c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
                                 "Crazyswarm2) (default native)")
       ->check(CLI::IsMember(dds_enum_names("mode")));
@@ -51,6 +51,7 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
                 "Pose topics: per-drone (one pose topic per drone, default) or mocap[:TOPIC] (--mode ros2: one "
                 "motion_capture_tracking NamedPoseArray for every drone, bodies matched by name; TOPIC default /poses)")
       ->type_name("SOURCE");
+  c->add_option("--clock", clock, clock_doc)->check(CLI::IsMember({"system", "ros"}));
 }
 
 void add_deploy_command(CLI::App& app, DdsCommandState* s) {
@@ -125,7 +126,10 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
                  "Obstacle positions in metres: x1,y1,x2,y2,... (required if the policy's world has obstacles)")
       ->type_name("XY")
       ->delimiter(',');
-  add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security, d.poses);
+  add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security, d.poses, d.clock,
+                  "Clock of the stamps and of the poses' ages: system (default) or ros (--mode ros2: the simulated "
+                  "time of /clock, from Crazyswarm2's sim backend or simproxy --clock ros; a clock that stops "
+                  "ages every pose, so the pursuers hold, then land)");
   dc->add_option("--setpoint", d.setpoint,
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
@@ -155,7 +159,9 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
       ->delimiter(',')
       ->required();
   sc->add_option("--evader", p.evaders, "Which drone(s) the evader is")->type_name("NAME")->delimiter(',')->required();
-  add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security, p.poses);
+  add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security, p.poses, p.clock,
+                  "Clock of the stamps: system (default) or ros (--mode ros2: publish the simulated time on /clock "
+                  "and stamp the poses with it)");
   sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
   sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
       ->type_name("S")
@@ -187,6 +193,14 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
       ->check(kPositive);
   sc->add_option("--nan-drone", p.nan_drone, "Fault: publish NaN poses of this drone ...")->type_name("NAME");
   sc->add_option("--nan-after", p.nan_after, "... after S seconds")->type_name("S")->check(CLI::NonNegativeNumber);
+  sc->add_option("--clock-freeze-after", p.clock_freeze_after,
+                 "Fault (--clock ros): pause the simulation after S seconds: nothing moves, /clock and the poses' "
+                 "stamps stop ...")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  sc->add_option("--clock-freeze-for", p.clock_freeze_for, "... for S seconds, then run on (default: for good)")
+      ->type_name("S")
+      ->check(kPositive);
   sc->add_option("--estop-after", p.estop_after, "Fault: publish an emergency stop after S seconds")
       ->type_name("S")
       ->check(CLI::NonNegativeNumber);
@@ -220,6 +234,9 @@ std::optional<int> run_dds_command(const DdsCommandState& s) {
     if (o.stale_drone.empty() != (o.stale_after < 0)) throw UsageError("--stale-drone and --stale-after go together");
     if (o.stale_for > 0 && o.stale_after < 0) throw UsageError("--stale-for needs --stale-drone and --stale-after");
     if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
+    if (o.clock_freeze_after >= 0 && o.clock != "ros") throw UsageError("--clock-freeze-after needs --clock ros");
+    if (o.clock_freeze_for > 0 && o.clock_freeze_after < 0)
+      throw UsageError("--clock-freeze-for needs --clock-freeze-after");
     return run_simproxy(o);
   }
   return std::nullopt;

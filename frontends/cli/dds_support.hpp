@@ -102,10 +102,19 @@ inline PoseSource parse_pose_source(const std::string& value, const std::string&
   return p;
 }
 
+// --clock system | ros; ros only with --mode ros2 (CLI11 has checked the word).
+inline int32_t parse_clock_source(const std::string& value, const std::string& mode) {
+  if (value == "system") return DENER_DDS_CLOCK_SYSTEM;
+  if (mode != "ros2")
+    throw UsageError("--clock " + value + " needs --mode ros2 (/clock is a ROS 2 topic; --mode is " + mode + ")");
+  return DENER_DDS_CLOCK_ROS;
+}
+
 // security: the enclave folder of --security, or "" (unsecured).
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
                                 const std::string& config_uri, const std::vector<std::string>& names,
-                                const std::string& security, const PoseSource& poses = {}) {
+                                const std::string& security, const PoseSource& poses = {},
+                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM) {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -120,6 +129,7 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.security = security.empty() ? nullptr : security.c_str();
   o.pose_source = poses.source;
   o.mocap_topic = poses.topic.empty() ? nullptr : poses.topic.c_str();
+  o.clock_source = clock_source;
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
   if (st == DENER_ERR_INVALID_ARGUMENT) {

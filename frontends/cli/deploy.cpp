@@ -16,6 +16,11 @@
 // motion_capture_tracking's NamedPoseArray, whose bodies libdener_dds hands over per drone by
 // name: either way they take the same path into the controller and meet the same checks.
 //
+// Time: the controller runs on CLOCK_MONOTONIC; a pose's time is its receive time minus its age.
+// With --clock ros (ros2 mode) libdener_dds measures that age in the simulated time of /clock
+// (plus the time since /clock last moved, so that a stopped simulation makes poses stale) and
+// stamps the setpoints with /clock's time; a pose that comes before any /clock is rejected.
+//
 // Takeoff and landing are streamed (the controller ramps z), because Crazyswarm2's takeoff and
 // land are ROS services. SIGINT/SIGTERM or --duration: every pursuer lands (streamed), then the
 // program exits 0 (duration) or 130/143 (signal); a second signal ends it at once. SIGUSR1 is
@@ -65,7 +70,7 @@ struct DroneRecord {
   bool have_pose = false;
   double x = 0, y = 0, z = 0;  // the latest accepted pose
   double pose_t = 0;           // its time stamp (the controller's clock)
-  bool lost = false;           // no pose for longer than stale_hold_s (logged once)
+  bool lost = false;           // the latest pose older than stale_hold_s (logged once)
   double prev_sp_z = NAN;      // for vz of full-state setpoints
   double sp_x = NAN, sp_y = NAN, sp_z = NAN;  // the previous tick's setpoint (tracking reports)
 };
@@ -112,6 +117,7 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   j["mode"] = opt.mode;
   j["setpoint"] = opt.setpoint;
   j["poses"] = opt.poses;
+  j["clock"] = opt.clock;
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -195,11 +201,13 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
            opt.evaders.front().c_str(), cfg.rate_hz, cfg.altitude, cfg.fence_min[0], cfg.fence_max[0], cfg.fence_min[1],
            cfg.fence_max[1], cfg.fence_min[2], cfg.fence_max[2], cfg.max_step);
   const bool mocap = opt.poses != "per-drone";
-  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s%s, emergency stop on %s", opt.mode.c_str(),
+  log.line(true, "DDS %s mode, domain %u: setpoints on %s .., poses from %s%s, emergency stop on %s; %s", opt.mode.c_str(),
            dds_domain(opt.domain), topic_name(node, DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
            topic_name(node, DENER_DDS_TOPIC_POSE, 0).c_str(),
            mocap ? " (motion_capture_tracking NamedPoseArray, bodies matched by drone name)" : " ..",
-           topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+           topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str(),
+           opt.clock == "ros" ? "stamps and pose ages in the simulated time of /clock (rt/clock)"
+                              : "stamps on the system clock");
   log.line(false, "%d obstacles; poses: rejected if stamped > %.3g s ahead or faster than %.3g m/s; tracking: %.2f m "
                   "for %.2g s; on the ground below %.2f m; SIGUSR1 (pid %ld) takes off the landed pursuers again",
            wcfg.n_obstacles, cfg.max_pose_lead_s, cfg.max_pose_speed, cfg.max_tracking_error, cfg.tracking_timeout_s, cfg.landed_z,
@@ -330,7 +338,7 @@ class GroundStation {
     DroneRecord& d = drones_[i];
     if (!d.have_pose || d.lost || pose_fresh(d, now)) return;
     d.lost = true;
-    log_.line(true, "%s: pose source lost (no pose for %.2f s)", d.name.c_str(), now - d.pose_t);
+    log_.line(true, "%s: pose source lost (its latest pose is %.2f s old)", d.name.c_str(), now - d.pose_t);
   }
 
   // Every pose of drone i that came since the last tick into the controller, oldest first:
@@ -352,7 +360,13 @@ class GroundStation {
     // The measurement time on this process's clock: the receive time minus the age the stamp
     // gives. A stamp ahead of our clock (negative age) stays ahead: the controller rejects one beyond
     // max_pose_lead_s (a spoofed +30 s stamp used to count as age 0, issue 15).
-    dp.t = opt_.pose_time == "receive" ? p.received : p.received - (std::isfinite(p.age) ? p.age : 0.0);
+    //
+    // With --clock ros the age is NaN until /clock has come: such a pose has no place in time.
+    if (opt_.pose_time != "receive" && !std::isfinite(p.age)) {
+      log_rejection(d, t, "no time for its stamp yet: no /clock has come (--clock ros)");
+      return;
+    }
+    dp.t = opt_.pose_time == "receive" ? p.received : p.received - p.age;
     dp.x = p.x;
     dp.y = p.y;
     dp.z = p.z;
@@ -364,14 +378,17 @@ class GroundStation {
       return;
     }
     ++d.poses_accepted;
+    // A pose of the same instant again (a paused simulation republishing its state, --clock ros)
+    // does not bring a lost source back.
+    const bool newer = !d.have_pose || dp.t > d.pose_t;
     if (!d.have_pose) {
       log_.line(true, "pose source for %s found at (%.2f, %.2f, %.2f)", d.name.c_str(), p.x, p.y, p.z);
-    } else if (d.lost) {
+    } else if (d.lost && newer) {
       log_.line(true, "%s: pose source back after %.2f s at (%.2f, %.2f, %.2f)", d.name.c_str(), dp.t - d.pose_t, p.x,
                 p.y, p.z);
     }
     d.have_pose = true;
-    d.lost = false;
+    if (newer) d.lost = false;
     d.pose_t = dp.t;
     d.x = p.x;
     d.y = p.y;
@@ -525,6 +542,7 @@ class GroundStation {
 int run_deploy(const DeployOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);  // a usage error before anything loads
+  const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);
@@ -538,7 +556,7 @@ int run_deploy(const DeployOptions& opt) {
   // 2. DDS.
   const int32_t sp_type = dds_enum_value("setpoint_type", opt.setpoint);
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
-                                        dds_config_uri(opt.dds_config), names, opt.security, poses);
+                                        dds_config_uri(opt.dds_config), names, opt.security, poses, clock_source);
   EventLog log(opt.log_path, "dener deploy", t0);
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
 

@@ -20,7 +20,13 @@
 //
 // Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
 // pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for
-// its x; --estop-after S publishes an emergency stop. Once a second it logs the pursuers'
+// its x; --estop-after S publishes an emergency stop; with --clock ros, --clock-freeze-after S
+// pauses the simulation (for good, or for --clock-freeze-for seconds).
+//
+// Time (--clock ros, ros2 mode): simproxy is the simulator, so it owns the time: each tick it
+// publishes the simulated time on /clock (the sum of its steps, from 0), then the poses stamped
+// with it, as a ROS 2 simulator with use_sim_time does. A pause stops the steps: nothing moves,
+// and /clock and the poses' stamps stand still while they go on being published. Once a second it logs the pursuers'
 // distances to the evader; --summary FILE writes what happened as JSON on exit (distances,
 // setpoints received per drone and mode, mode changes, what arrived after the emergency stop).
 #include <nlohmann/json.hpp>
@@ -71,6 +77,7 @@ struct SimDrone {
   int64_t after_estop_moving[DENER_DEPLOY_MODE_COUNT] = {};  // ... by the mode they carried
   std::vector<std::pair<double, int32_t>> mode_changes;   // native: the setpoints' modes
   double max_speed_seen = 0;
+  double stamp_min = INFINITY, stamp_max = -INFINITY;  // of the setpoints taken
 };
 
 // The evader's policy: a world that mirrors the simulation, for the observation alone.
@@ -160,18 +167,22 @@ Vec3 flee_velocity(const SimDrone& e, const std::vector<SimDrone>& drones, doubl
 
 nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vector<SimDrone>& drones,
                                     const std::vector<std::array<double, 3>>& dist, double estop_t,
-                                    const std::string& end, double elapsed) {
+                                    const std::string& end, double elapsed, double sim_time) {
   nlohmann::ordered_json j;
   j["command"] = "simproxy";
   j["mode"] = opt.mode;
   j["poses"] = opt.poses;
+  j["clock"] = opt.clock;
+  // --clock ros: the last time published on /clock (the simulated seconds flown).
+  j["clock_s"] = opt.clock == "ros" ? nlohmann::ordered_json(sim_time) : nlohmann::ordered_json(nullptr);
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
   j["estop_t"] = estop_t >= 0 ? nlohmann::ordered_json(estop_t) : nlohmann::ordered_json(nullptr);
   j["estop_grace_s"] = opt.estop_grace;
   j["faults"] = {{"stale_drone", opt.stale_drone}, {"stale_after", opt.stale_after}, {"stale_for", opt.stale_for},
-                 {"nan_drone", opt.nan_drone}, {"nan_after", opt.nan_after}, {"estop_after", opt.estop_after}};
+                 {"nan_drone", opt.nan_drone}, {"nan_after", opt.nan_after}, {"estop_after", opt.estop_after},
+                 {"clock_freeze_after", opt.clock_freeze_after}, {"clock_freeze_for", opt.clock_freeze_for}};
   nlohmann::ordered_json ds = nlohmann::ordered_json::array();
   for (const SimDrone& d : drones) {
     nlohmann::ordered_json r;
@@ -181,6 +192,9 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
     r["max_speed"] = d.max_speed_seen;
     if (!d.evader) {
       r["setpoints"] = d.setpoints;
+      // The sender's stamps of the setpoints taken (realtime, or with --clock ros simulated seconds).
+      r["setpoint_stamps"] = d.setpoints > 0 ? nlohmann::ordered_json{{"min", d.stamp_min}, {"max", d.stamp_max}}
+                                             : nlohmann::ordered_json(nullptr);
       nlohmann::ordered_json bm = nlohmann::ordered_json::object();
       nlohmann::ordered_json am = nlohmann::ordered_json::object();
       for (int32_t k = 0; k < DENER_DEPLOY_MODE_COUNT; ++k) {
@@ -296,6 +310,9 @@ class SimProxy {
     // At most 5 periods (after a stall the drones move less than the stamps say: never too fast).
     dt_ = last_t_ < 0 ? period_ : std::clamp(t - last_t_, 0.0, 5 * period_);
     last_t_ = t;
+    if (paused(t)) dt_ = 0;  // --clock-freeze-after: the simulation (and its time) stands still
+    sim_time_ += dt_;
+    if (opt_.clock == "ros") check_dds(dener_dds_clock_publish(node_, sim_time_), "dener_dds_clock_publish");
     publish_estop_when_due(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
     for (SimDrone& d : drones_) fly(d, desired_velocity(d, t));
@@ -311,11 +328,22 @@ class SimProxy {
   int finish() const {
     if (!opt_.summary_path.empty())
       write_text_file(opt_.summary_path,
-                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed()).dump(2) + "\n");
+                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed(), sim_time_).dump(2) + "\n");
     return exit_status_;
   }
 
  private:
+  // Fault (--clock ros): whether the simulation is paused at t (logged when it pauses and resumes).
+  bool paused(double t) {
+    if (opt_.clock_freeze_after < 0 || t < opt_.clock_freeze_after) return false;
+    const bool on = opt_.clock_freeze_for < 0 || t < opt_.clock_freeze_after + opt_.clock_freeze_for;
+    if (on && !freeze_logged_) log_.line(true, "simulation paused at simulated %.3f s (--clock-freeze-after)", sim_time_);
+    if (!on && !resume_logged_) log_.line(true, "simulation runs again from simulated %.3f s (--clock-freeze-for)", sim_time_);
+    freeze_logged_ = freeze_logged_ || on;
+    resume_logged_ = resume_logged_ || !on;
+    return on;
+  }
+
   // Fault: the emergency stop (sent three times, a tick apart: a lost one must not pass
   // unnoticed by the test).
   void publish_estop_when_due(double t) {
@@ -343,6 +371,8 @@ class SimProxy {
     const int32_t m = sp.mode >= 0 && sp.mode < DENER_DEPLOY_MODE_COUNT ? sp.mode : 0;
     ++d.setpoints;
     ++d.by_mode[m];
+    d.stamp_min = std::min(d.stamp_min, sp.stamp);
+    d.stamp_max = std::max(d.stamp_max, sp.stamp);
     if (d.mode_changes.empty() || d.mode_changes.back().second != m) d.mode_changes.emplace_back(t, m);
     if (estop_t_ >= 0 && t > estop_t_ + opt_.estop_grace) {
       ++d.after_estop;
@@ -484,6 +514,8 @@ class SimProxy {
   const double period_;   // 1 / --rate
   double dt_ = 0;         // this tick's step: the time since the last one
   double last_t_ = -1;
+  double sim_time_ = 0;   // --clock ros: the simulated time, the sum of the steps
+  bool freeze_logged_ = false, resume_logged_ = false;
   double estop_t_ = -1, next_report_ = 1.0;
   int estop_sent_ = 0;
   bool stale_logged_ = false, stale_back_logged_ = false, nan_logged_ = false;
@@ -497,21 +529,24 @@ class SimProxy {
 int run_simproxy(const SimproxyOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);
+  const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
 
   const DdsNodePtr node =
       make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
-                    dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security, poses);
+                    dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security, poses,
+                    clock_source);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
   const bool mocap = poses.source == DENER_DDS_POSES_MOCAP;
-  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s%s, setpoints from %s ..",
+  log.line(true, "%zu drones (%zu evader%s, %s), %s mode, domain %u, %.3g Hz; poses on %s%s, setpoints from %s ..%s",
            drones.size(), n_evaders, n_evaders == 1 ? "" : "s", evader_policy ? "policy" : "scripted flee",
            opt.mode.c_str(), dds_domain(opt.domain), opt.rate, topic_name(node.get(), DENER_DDS_TOPIC_POSE, 0).c_str(),
            mocap ? " (one NamedPoseArray of every drone per tick)" : " ..",
-           topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str());
+           topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
+           clock_source == DENER_DDS_CLOCK_ROS ? "; simulated time on /clock (rt/clock)" : "");
 
   SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap);
   const SignalGuard signals;

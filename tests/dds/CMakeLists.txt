@@ -47,8 +47,8 @@ set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
 
 # dener deploy + dener simproxy as two processes on loopback (deploy_loop.py): a policy trained
 # once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop), the
-# ros2 wire and mocap poses (one NamedPoseArray, with a body deploy does not know), each with
-# signal exits. About 15 s each, in real time (the training: 5 s of CPU).
+# ros2 wire, mocap poses (one NamedPoseArray, with a body deploy does not know) and simulated
+# time (/clock, paused for a second), each with signal exits. About 15 s each, in real time (the training: 5 s of CPU).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
@@ -58,7 +58,7 @@ if(Python3_Interpreter_FOUND)
   if(DENER_SANITIZE)
     set(dds_loop_flags --sanitizers)
   endif()
-  foreach(phase train chase faults rearm ros2 mocap evader_policy)
+  foreach(phase train chase faults rearm ros2 mocap clock evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
@@ -93,8 +93,10 @@ function(dds_cli_test name rc regex)
             -- $<TARGET_FILE:dener_cli> ${ARGN})
   set(dds_cli_tests ${dds_cli_tests} dds.cli.${name} PARENT_SCOPE)
 endfunction()
-dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--poses.*--setpoint" deploy --help)
-dds_cli_test(simproxy_help 0 "--drones.*--evader-policy.*--stale-drone.*--nan-drone.*--estop-after" simproxy --help)
+dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--poses.*--clock.*--setpoint"
+  deploy --help)
+dds_cli_test(simproxy_help 0 "--drones.*--evader-policy.*--stale-drone.*--nan-drone.*--clock-freeze-after.*--estop-after"
+  simproxy --help)
 dds_cli_test(deploy_needs_policy 2 "--policy is required" deploy --pursuers cf1 --evader cf2)
 dds_cli_test(deploy_bad_mode 2 "--mode: .*dds" deploy --policy x --pursuers cf1 --evader cf2 --mode dds)
 dds_cli_test(deploy_fence_count 2 "--fence" deploy --policy x --pursuers cf1 --evader cf2 --fence 1,2,3)
@@ -127,6 +129,15 @@ dds_cli_test(simproxy_poses_native 2 "--poses mocap:/lab/poses needs --mode ros2
   simproxy --drones cf1,cf2 --evader cf2 --poses mocap:/lab/poses)
 dds_cli_test(simproxy_poses_bogus 2 "--poses: 'per_drone' is not per-drone or mocap"
   simproxy --drones cf1,cf2 --evader cf2 --poses per_drone)
+# --clock: system or ros, ros in ros2 mode only; simproxy's pause fault needs --clock ros.
+dds_cli_test(deploy_clock_bogus 2 "--clock: .*sim" deploy --policy x --pursuers cf1 --evader cf2 --mode ros2 --clock sim)
+dds_cli_test(deploy_clock_native 2 "--clock ros needs --mode ros2 .*--mode is native"
+  deploy --policy x --pursuers cf1 --evader cf2 --clock ros)
+dds_cli_test(simproxy_clock_native 2 "--clock ros needs --mode ros2" simproxy --drones cf1,cf2 --evader cf2 --clock ros)
+dds_cli_test(simproxy_freeze_needs_ros 2 "--clock-freeze-after needs --clock ros"
+  simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --clock-freeze-after 1)
+dds_cli_test(simproxy_freeze_for_alone 2 "--clock-freeze-for needs --clock-freeze-after"
+  simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --clock ros --clock-freeze-for 1)
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
 dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
   simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)

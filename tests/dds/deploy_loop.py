@@ -23,6 +23,13 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
           frames (stale), cf3's turns NaN, then an emergency stop: the poses are accepted by
           name, the unknown body is ignored (cf1 sees none of its poses), cf2 and cf3 hold and
           land as in faults, cf3's poses are rejected, the stop stops everyone.
+  clock   ros2 mode with --clock ros on both sides: simproxy publishes its simulated time on
+          /clock (from 0, not the epoch) and stamps its poses with it, and pauses the
+          simulation 4 s in for 1 s (--clock-freeze-after/--clock-freeze-for: nothing moves,
+          /clock and the stamps stand still while the poses keep coming): deploy accepts the
+          poses (under --clock system every one would be 1.7e9 s old), stamps its setpoints with
+          /clock's time, and every pursuer holds during the pause (the poses grow old on the
+          monotonic clock) and chases again once /clock moves.
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
 --sanitizers (ASan/UBSan builds, where the training takes minutes): the fixture trains 100
@@ -39,7 +46,7 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "evader_policy"]
+PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "clock", "evader_policy"]
 
 
 def fail(msg):
@@ -333,6 +340,53 @@ class Loop:
         expect(any(x["name"] == unknown for x in s["drones"]), f"simproxy did not fly {unknown}")
         self.check_stale_and_nan(d, s, stale, nan, log)
         self.check_distance_falls(d)
+
+    def run_clock(self):
+        ros = ["--mode", "ros2", "--clock", "ros"]
+        sim, _ = self.start(self.simproxy_args(ros + ["--clock-freeze-after", "4", "--clock-freeze-for", "1"]),
+                            self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(ros + ["--duration", "10"]), self.env(), "deploy")
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        log = open(self.path("deploy.log")).read()
+        sim_log = open(self.path("simproxy.log")).read()
+        expect(d["clock"] == "ros" and s["clock"] == "ros", f"clock: deploy {d['clock']}, simproxy {s['clock']}")
+        expect("stamps and pose ages in the simulated time of /clock (rt/clock)" in log,
+               "deploy.log does not say it keeps the simulated time")
+        expect("simulated time on /clock (rt/clock)" in sim_log, "simproxy.log does not say it publishes /clock")
+        expect("simulation paused at simulated" in sim_log and "simulation runs again" in sim_log,
+               "simproxy.log does not log the pause and the resumption")
+        # The simulated time: the steps' sum, from 0; the pause (1 s) is missing from it.
+        clock_s, elapsed = s["clock_s"], s["elapsed_s"]
+        expect(clock_s is not None and 0.8 < elapsed - clock_s < 3.0,
+               f"simulated time {clock_s} s after {elapsed:.2f} s, expected about 1 s less (the pause)")
+        # Poses stamped in simulated time were accepted: judged by the system clock each would
+        # be 1.7e9 s old. Only poses that came before the first /clock may be rejected.
+        dd = {x["name"]: x for x in d["drones"]}
+        for n in self.names:
+            expect(dd[n]["poses_accepted"] > 100, f"{n}: only {dd[n]['poses_accepted']} poses accepted")
+            expect(dd[n]["poses_rejected"] < 20, f"{n}: {dd[n]['poses_rejected']} poses rejected")
+            expect(dd[n]["poses_rejected"] == 0 or "no /clock" in dd[n]["first_rejection"],
+                   f"{n}: pose rejected: {dd[n]['first_rejection']}")
+            # Once each: the poses of the paused simulation, the same instant again, keep it lost.
+            expect(log.count(f"{n}: pose source lost") == 1 and log.count(f"{n}: pose source back") == 1,
+                   f"deploy.log does not log {n}'s poses growing old during the pause and coming back, once each")
+        # deploy's setpoints carry /clock's time: within what simproxy published, not the epoch.
+        sd = {x["name"]: x for x in s["drones"]}
+        for n in self.pursuers:
+            st = sd[n]["setpoint_stamps"]
+            expect(st is not None and 0 < st["min"] <= st["max"] <= clock_s + 1e-6,
+                   f"{n}: setpoint stamps {st}, expected within the simulated time (0, {clock_s}]")
+            # The pause: every pursuer held (its poses grew old) and chased again after it.
+            modes = [m["mode"] for m in dd[n]["modes"]]
+            expect("CHASE" in modes, f"{n}: modes {modes}")
+            flown = modes[modes.index("CHASE"):]
+            expect(flown[:3] == ["CHASE", "HOLD", "CHASE"] and "LANDED" not in flown[:4],
+                   f"{n}: modes {modes}, expected CHASE, HOLD (the pause), CHASE, then the landing")
+            hold_t = [m["t"] for m in dd[n]["modes"] if m["mode"] == "HOLD"][0]
+            expect(3.0 < hold_t < 5.5, f"{n} held at {hold_t:.2f} s, the pause began about 4 s into simproxy's run")
+        expect(d["tracking_failures"] == 0, f"{d['tracking_failures']} tracking failures")
 
     def run_rearm(self):
         # cf2's poses stop at 4 s for 3 s: it holds, lands (the simulated drone comes down on
