@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -53,6 +54,11 @@ class Cdr {
   Cdr& f64(double v) { return put(&v, 8); }
   Cdr& boolean(bool v) {
     bytes_.push_back(v ? 1 : 0);
+    return *this;
+  }
+  // Bytes as they are (uint8 arrays: no alignment).
+  Cdr& raw(const std::vector<uint8_t>& b) {
+    bytes_.insert(bytes_.end(), b.begin(), b.end());
     return *this;
   }
   Cdr& str(const std::string& s) {
@@ -87,7 +93,9 @@ std::string hex(const std::vector<uint8_t>& b) {
 // A raw Cyclone participant, topic and reader for one topic.
 class RawReader {
  public:
-  RawReader(const dds_topic_descriptor_t* desc, const std::string& topic) {
+  // transient_local: a TRANSIENT_LOCAL reader, which also gets what a TRANSIENT_LOCAL writer
+  // wrote before the two matched.
+  RawReader(const dds_topic_descriptor_t* desc, const std::string& topic, bool transient_local = false) {
     participant_ = dds_create_participant(test_domain(), nullptr, nullptr);
     EXPECT_GT(participant_, 0) << dds_strretcode(participant_);
     topic_ = dds_create_topic(participant_, desc, topic.c_str(), nullptr, nullptr);
@@ -95,6 +103,7 @@ class RawReader {
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    if (transient_local) dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
     const dds_data_representation_id_t both[] = {DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2};
     dds_qset_data_representation(q, 2, both);
     reader_ = dds_create_reader(participant_, topic_, q, nullptr);
@@ -163,6 +172,60 @@ class RawReader {
     ddsi_serdata* sd = ddsi_serdata_from_ser_iov(type, SDK_DATA, 1, &iov, bytes.size());
     if (!sd) return false;
     return dds_writecdr(w, sd) == 0;  // consumes sd
+  }
+
+  // What discovery says of the other participants: each one's user_data, and the GUIDs of its
+  // writers and readers by topic name, read from DCPSParticipant / DCPSPublication /
+  // DCPSSubscription until `want` endpoints of other participants have appeared (or 5 s).
+  struct Peer {
+    std::string user_data;
+    bool has_user_data = false;
+    std::vector<std::pair<std::string, std::vector<uint8_t>>> writers, readers;
+  };
+  // Keyed by the participant's GUID, its 16 bytes as a string.
+  std::map<std::string, Peer> peers(size_t want) const {
+    const auto bytes = [](const dds_guid_t& g) { return std::string(g.v, g.v + sizeof g.v); };
+    dds_guid_t self{};
+    dds_get_guid(participant_, &self);
+    std::map<std::string, Peer> out;
+    for (int i = 0; i < 500; ++i) {
+      out.clear();
+      size_t endpoints = 0;
+      for (const dds_entity_t builtin : {DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, DDS_BUILTIN_TOPIC_DCPSPUBLICATION,
+                                         DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION}) {
+        const dds_entity_t r = dds_create_reader(participant_, builtin, nullptr, nullptr);
+        void* samples[64] = {};
+        dds_sample_info_t infos[64];
+        const dds_return_t n = dds_read(r, samples, infos, 64, 64);
+        for (dds_return_t k = 0; k < n; ++k) {
+          if (!infos[k].valid_data) continue;
+          if (builtin == DDS_BUILTIN_TOPIC_DCPSPARTICIPANT) {
+            const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[k]);
+            if (bytes(p->key) == bytes(self)) continue;
+            Peer& peer = out[bytes(p->key)];
+            void* ud = nullptr;
+            size_t sz = 0;
+            if (dds_qget_userdata(p->qos, &ud, &sz) && sz > 0) {
+              peer.has_user_data = true;
+              peer.user_data.assign(static_cast<const char*>(ud), sz);
+            }
+            dds_free(ud);
+          } else {
+            const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[k]);
+            if (bytes(ep->participant_key) == bytes(self)) continue;
+            auto& list = builtin == DDS_BUILTIN_TOPIC_DCPSPUBLICATION ? out[bytes(ep->participant_key)].writers
+                                                                     : out[bytes(ep->participant_key)].readers;
+            list.emplace_back(ep->topic_name ? ep->topic_name : "", std::vector<uint8_t>(ep->key.v, ep->key.v + 16));
+            ++endpoints;
+          }
+        }
+        if (n > 0) dds_return_loan(r, samples, n);
+        dds_delete(r);
+      }
+      if (endpoints >= want) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return out;
   }
 
   // The QoS of the (first) remote or local writer on this reader's topic, from discovery.
@@ -649,6 +712,143 @@ TEST(DdsWire, NoClockYet) {
   ASSERT_EQ(dener_dds_node_clock_get(ground.get(), &now, &valid), DENER_OK);
   EXPECT_EQ(valid, 0);
   EXPECT_EQ(now, 0.0);
+}
+
+// ROS 2 graph presence (ros_node_name), against rmw_dds_common's message definitions as of
+// Iron (rmw_dds_common/msg/Gid.msg "char[16] data"; NodeEntitiesInfo.msg "string<=256
+// node_namespace, string<=256 node_name, Gid[] reader_gid_seq, Gid[] writer_gid_seq";
+// ParticipantEntitiesInfo.msg "Gid gid, NodeEntitiesInfo[] node_entities_info_seq") and what
+// rmw_cyclonedds puts in them: the GIDs are the DDS GUIDs of the participant and of the node's
+// endpoints, which the test learns from discovery (DCPSParticipant, DCPSPublication,
+// DCPSSubscription), not from the node. XCDR1: a Gid is 16 bytes with no alignment, every
+// sequence count and string length a uint32 aligned to 4.
+TEST(DdsWire, DiscoveryInfoBytes) {
+  static const char* const names[] = {"cf1"};
+  static const std::string config = loopback_config();
+  dener_dds_options o;
+  ASSERT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  o.mode = DENER_DDS_ROS2;
+  o.role = DENER_DDS_GROUND;
+  o.domain_id = test_domain();
+  o.config = config.c_str();
+  o.drone_names = names;
+  o.n_drones = 1;
+  o.ros_node_name = "dener_deploy";
+  dener_dds_node* raw_node = nullptr;
+  ASSERT_EQ(dener_dds_node_create(&o, &raw_node), DENER_OK) << dener_dds_last_error();
+  NodePtr node(raw_node);
+
+  // A TRANSIENT_LOCAL reader made after the node wrote: it still gets the sample, as a ROS 2
+  // tool started later does.
+  RawReader raw(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, "ros_discovery_info", true);
+  const std::vector<uint8_t> got = raw.take_bytes();
+  ASSERT_FALSE(got.empty()) << "no ParticipantEntitiesInfo for a late TRANSIENT_LOCAL reader";
+
+  // The node's endpoints: writers cmd_position, emergency stop, ros_discovery_info; readers pose
+  // and emergency stop.
+  const auto peers = raw.peers(5);
+  ASSERT_EQ(peers.size(), 1u) << "one other participant: the node's";
+  const std::vector<uint8_t> participant(peers.begin()->first.begin(), peers.begin()->first.end());
+  const RawReader::Peer& peer = peers.begin()->second;
+  EXPECT_TRUE(peer.has_user_data);
+  EXPECT_EQ(peer.user_data, "enclave=/;") << "rmw_cyclonedds's participant user_data";
+  const auto guid_of = [](const std::vector<std::pair<std::string, std::vector<uint8_t>>>& list,
+                          const std::string& topic) {
+    for (const auto& [t, g] : list)
+      if (t == topic) return g;
+    ADD_FAILURE() << "no endpoint on " << topic;
+    return std::vector<uint8_t>(16, 0);
+  };
+  ASSERT_EQ(peer.writers.size(), 3u);
+  ASSERT_EQ(peer.readers.size(), 2u);
+  const std::vector<uint8_t> w_setpoint = guid_of(peer.writers, "rt/cf1/cmd_position");
+  const std::vector<uint8_t> w_estop = guid_of(peer.writers, "rt/dener/emergency_stop");
+  const std::vector<uint8_t> r_pose = guid_of(peer.readers, "rt/cf1/pose");
+  const std::vector<uint8_t> r_estop = guid_of(peer.readers, "rt/dener/emergency_stop");
+  guid_of(peer.writers, "ros_discovery_info");  // the participant's: not listed in the node
+
+  // The layout by hand: payload offsets 0 gid (16), 16 one node, 20 namespace "/" (length 2,
+  // 2 bytes of padding), 28 node_name "dener_deploy" (length 13, 3 bytes of padding), 48 two
+  // reader GIDs, 84 two writer GIDs; 120 bytes.
+  std::vector<uint8_t> literal = {0x00, 0x01, 0x00, 0x00};  // CDR_LE, options 0
+  const auto append = [&](std::initializer_list<uint8_t> b) { literal.insert(literal.end(), b); };
+  const auto append_gid = [&](const std::vector<uint8_t>& g) { literal.insert(literal.end(), g.begin(), g.end()); };
+  append_gid(participant);                          //   0: gid
+  append({0x01, 0x00, 0x00, 0x00});                 //  16: node_entities_info_seq: 1 node
+  append({0x02, 0x00, 0x00, 0x00, '/', 0x00, 0x00, 0x00});  // 20: node_namespace "/", NUL, padding
+  append({0x0d, 0x00, 0x00, 0x00});                 //  28: node_name length 13
+  append({'d', 'e', 'n', 'e', 'r', '_', 'd', 'e', 'p', 'l', 'o', 'y', 0x00, 0x00, 0x00, 0x00});  // 32
+  append({0x02, 0x00, 0x00, 0x00});                 //  48: reader_gid_seq: 2
+  append_gid(r_pose);                               //  52
+  append_gid(r_estop);                              //  68
+  append({0x02, 0x00, 0x00, 0x00});                 //  84: writer_gid_seq: 2
+  append_gid(w_setpoint);                           //  88
+  append_gid(w_estop);                              // 104 (120 bytes)
+  ASSERT_EQ(literal.size(), 4u + 120u);
+  const std::vector<uint8_t> encoded = Cdr()
+                                           .raw(participant)
+                                           .u32(1)
+                                           .str("/")
+                                           .str("dener_deploy")
+                                           .u32(2).raw(r_pose).raw(r_estop)
+                                           .u32(2).raw(w_setpoint).raw(w_estop)
+                                           .bytes();
+  EXPECT_EQ(literal, encoded) << "the test's own encoder disagrees with the literal";
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+
+  // rmw_cyclonedds's QoS for ros_discovery_info: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1; XCDR1.
+  dds_qos_t* q = raw.writer_qos("ros_discovery_info");
+  ASSERT_NE(q, nullptr);
+  dds_reliability_kind_t rel{};
+  dds_duration_t blocking = 0;
+  ASSERT_TRUE(dds_qget_reliability(q, &rel, &blocking));
+  EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+  dds_durability_kind_t dur{};
+  ASSERT_TRUE(dds_qget_durability(q, &dur));
+  EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_history_kind_t hist{};
+  int32_t depth = 0;
+  ASSERT_TRUE(dds_qget_history(q, &hist, &depth));  // Cyclone's discovery carries the history
+  EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 1);
+  uint32_t n = 0;
+  dds_data_representation_id_t* ids = nullptr;
+  ASSERT_TRUE(dds_qget_data_representation(q, &n, &ids));
+  ASSERT_EQ(n, 1u);
+  EXPECT_EQ(ids[0], DDS_DATA_REPRESENTATION_XCDR1);
+  dds_free(ids);
+  dds_delete_qos(q);
+}
+
+// Without ros_node_name a node has no graph entry and no user_data; the name's rules.
+TEST(DdsWire, NoGraphEntryByDefault) {
+  NodePtr node = make_node(DENER_DDS_ROS2, DENER_DDS_PROXY);
+  ASSERT_TRUE(node);
+  RawReader raw(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, "ros_discovery_info", true);
+  const auto peers = raw.peers(6);  // proxy: 2 x 2 setpoint readers, 2 pose writers, estop x 2
+  ASSERT_EQ(peers.size(), 1u);
+  EXPECT_FALSE(peers.begin()->second.has_user_data);
+  for (const auto& [topic, guid] : peers.begin()->second.writers) EXPECT_NE(topic, "ros_discovery_info");
+
+  dener_dds_options o;
+  ASSERT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  EXPECT_EQ(o.ros_node_name, nullptr);
+  static const char* const names[] = {"cf1"};
+  o.drone_names = names;
+  o.n_drones = 1;
+  o.ros_node_name = "dener_deploy";
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_ERR_INVALID_ARGUMENT);  // native mode
+  EXPECT_NE(std::string(dener_dds_last_error()).find("ros_node_name needs mode = ros2"), std::string::npos)
+      << dener_dds_last_error();
+  o.mode = DENER_DDS_ROS2;
+  const std::string long_name(256, 'n');
+  for (const char* bad : {"", "9lives", "dener-deploy", "ns/dener", long_name.c_str()}) {
+    o.ros_node_name = bad;
+    EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_ERR_INVALID_ARGUMENT) << bad;
+    EXPECT_NE(std::string(dener_dds_last_error()).find("ros_node_name"), std::string::npos) << dener_dds_last_error();
+    EXPECT_EQ(n, nullptr);
+  }
 }
 
 }  // namespace

@@ -151,6 +151,8 @@ class Node {
   // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
   void drain_mocap();
   void create_clock();
+  // ROS 2 graph presence (ros_node_name): the ros_discovery_info writer and its one sample.
+  void publish_graph(const std::string& node_name);
   // What a pose's age is measured against at monotonic time `mono`: realtime seconds, or (clock
   // ros) the latest /clock plus the monotonic time since it last moved; NaN before any /clock.
   double age_base(double mono);
@@ -174,6 +176,11 @@ class Node {
   std::string clock_topic_;                           // clock ros: "rt/clock"
   dds_entity_t clock_writer_ = 0, clock_reader_ = 0;  // clock ros: proxy / ground
   std::unique_ptr<ClockState> clock_ = std::make_unique<ClockState>();  // the listener's argument
+  dds_entity_t graph_writer_ = 0;  // ros_node_name: ros_discovery_info
 };
+
+// The ROS 2 enclave of a participant, as rmw_cyclonedds puts it in the user_data
+// ("enclave=<it>;"): "/", or for an SROS2 enclave folder <keystore>/enclaves/<name> "/<name>".
+std::string ros_enclave(const std::string& security_dir);
 
 }  // namespace dener_dds

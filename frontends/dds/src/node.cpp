@@ -1,6 +1,7 @@
 // One DDS participant with the topics, readers and writers of its role and mode.
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <unordered_map>
@@ -92,9 +93,14 @@ Node::Node(const dener_dds_options& opts)
       clock_source_(opts.clock_source) {
   acquire_domain(domain_id_, opts.config);
   try {
+    Qos q;
+    if (opts.ros_node_name) {
+      // rmw_cyclonedds's participant user_data: ROS 2 tools read the node's enclave from it.
+      const std::string user_data = "enclave=" + ros_enclave(opts.security ? opts.security : "") + ";";
+      dds_qset_userdata(q.get(), user_data.data(), user_data.size());
+    }
     if (opts.security) {
       security_dir_ = opts.security;
-      Qos q;
       set_security_properties(q.get(), security_dir_);
       participant_ = dds_create_participant(domain_id_, q.get(), nullptr);
       if (participant_ < 0)
@@ -106,7 +112,7 @@ Node::Node(const dener_dds_options& opts)
                                "expired grant or a domain the governance or grant does not cover; Cyclone's trace "
                                "(CYCLONEDDS_URI with <Tracing>) says which");
     } else {
-      participant_ = check_dds(dds_create_participant(domain_id_, nullptr, nullptr), "dds_create_participant");
+      participant_ = check_dds(dds_create_participant(domain_id_, q.get(), nullptr), "dds_create_participant");
     }
     const bool ros2 = mode_ == DENER_DDS_ROS2;
     const bool ground = role_ == DENER_DDS_GROUND;
@@ -132,6 +138,7 @@ Node::Node(const dener_dds_options& opts)
       else
         status_reader_ = reader(status, 1, status_topic_);
     }
+    if (opts.ros_node_name) publish_graph(opts.ros_node_name);  // ros2 only (validate); last: every endpoint
   } catch (...) {
     if (participant_ > 0) dds_delete(participant_);
     release_domain(domain_id_);
@@ -249,6 +256,72 @@ double Node::age_base(double mono) {
   std::lock_guard<std::mutex> lock(clock_->mutex);
   if (!clock_->have) return std::numeric_limits<double>::quiet_NaN();
   return ros_seconds(ros_time(clock_->ns)) + (mono - clock_->moved);
+}
+
+std::string ros_enclave(const std::string& security_dir) {
+  const std::string key = "/enclaves/";
+  const size_t at = security_dir.rfind(key);
+  if (at == std::string::npos) return "/";
+  std::string name = security_dir.substr(at + key.size());
+  while (!name.empty() && name.back() == '/') name.pop_back();
+  return "/" + name;
+}
+
+// ROS 2 graph presence, as rmw_cyclonedds and rmw_dds_common do it: one ParticipantEntitiesInfo
+// on ros_discovery_info (RELIABLE, TRANSIENT_LOCAL so that a ROS 2 tool started later gets it,
+// KEEP_LAST 1), the participant's GID and one node in "/" with the GIDs (DDS GUIDs) of every
+// reader and writer of this node, in the order they were made. The writer of
+// ros_discovery_info itself is the participant's, not the node's, as in rmw_cyclonedds.
+void Node::publish_graph(const std::string& node_name) {
+  using Gid = rmw_dds_common_msg_dds__Gid_;
+  const auto gid = [](dds_entity_t e) {
+    dds_guid_t guid{};
+    check_dds(dds_get_guid(e, &guid), "dds_get_guid");
+    Gid g{};
+    static_assert(sizeof g.data == sizeof guid.v, "a Gid_ holds a DDS GUID (16 bytes, Iron and later)");
+    std::memcpy(g.data, guid.v, sizeof g.data);
+    return g;
+  };
+  std::vector<Gid> readers, writers;
+  const auto add = [&](dds_entity_t e, std::vector<Gid>& to) {
+    if (e > 0) to.push_back(gid(e));
+  };
+  for (const DroneEndpoints& d : drones_) {  // creation order: create_drone's
+    add(d.setpoint_writer, writers);
+    add(d.pose_reader, readers);
+    add(d.setpoint_reader, readers);
+    add(d.full_state_reader, readers);
+    add(d.pose_writer, writers);
+  }
+  add(mocap_reader_, readers);
+  add(mocap_writer_, writers);
+  add(clock_reader_, readers);
+  add(clock_writer_, writers);
+  add(estop_writer_, writers);
+  add(estop_reader_, readers);
+
+  const std::string topic_name = "ros_discovery_info";
+  const dds_entity_t t = topic(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, topic_name);
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(q.get(), 1, xcdr1);
+  graph_writer_ = dds_create_writer(participant_, t, q.get(), nullptr);
+  if (graph_writer_ < 0) refused(graph_writer_, "dds_create_writer", topic_name);
+
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
+  std::snprintf(node.node_namespace, sizeof node.node_namespace, "%s", "/");
+  std::snprintf(node.node_name, sizeof node.node_name, "%s", node_name.c_str());  // <= 255 (validate)
+  node.reader_gid_seq = {static_cast<uint32_t>(readers.size()), static_cast<uint32_t>(readers.size()),
+                         readers.data(), false};
+  node.writer_gid_seq = {static_cast<uint32_t>(writers.size()), static_cast<uint32_t>(writers.size()),
+                         writers.data(), false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ m{};
+  m.gid = gid(participant_);
+  m.node_entities_info_seq = {1, 1, &node, false};
+  check_dds(dds_write(graph_writer_, &m), "dds_write " + topic_name);
 }
 
 Node::~Node() {

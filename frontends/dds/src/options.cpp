@@ -61,6 +61,15 @@ void check_topic(const char* s) {
   }
 }
 
+// ros_node_name: rmw's rule for a node name: [A-Za-z0-9_], not starting with a digit.
+void check_node_name(const char* s) {
+  const std::string n(s);
+  const std::string where = "ros_node_name = \"" + n + "\" ";
+  if (is_digit(n[0])) invalid(where + "starts with a digit");
+  for (char c : n)
+    if (!is_word_char(c)) invalid(where + "may hold only letters, digits and '_' (a ROS 2 node name)");
+}
+
 }  // namespace
 
 std::string mocap_dds_topic(const char* ros_topic) {
@@ -105,6 +114,10 @@ void validate(const dener_dds_options& o) {
     invalid("pose_source = mocap needs mode = ros2 (motion_capture_tracking's NamedPoseArray is a ROS 2 type)");
   if (o.clock_source == DENER_DDS_CLOCK_ROS && o.mode != DENER_DDS_ROS2)
     invalid("clock_source = ros needs mode = ros2 (/clock is a ROS 2 topic)");
+  if (o.ros_node_name) {
+    if (o.mode != DENER_DDS_ROS2) invalid("ros_node_name needs mode = ros2 (the ROS 2 graph)");
+    check_node_name(o.ros_node_name);
+  }
 }
 
 const dener::boundary::ReflectedTable& options_reflection() {

@@ -5,7 +5,8 @@
 // type or another place (options.cpp). The fields' meaning is documented at dener_dds_options in
 // dds.h. Rules the table cannot state stay in validate, after its checks: drone_names against
 // n_drones, each name's characters and their distinctness, frame_id's characters, config "",
-// security "", pose_source mocap and clock_source ros against mode, mocap_topic's syntax.
+// security "", pose_source mocap, clock_source ros and ros_node_name against mode, mocap_topic's
+// and ros_node_name's syntax.
 #pragma once
 
 #include <cstddef>
@@ -49,6 +50,7 @@ inline constexpr int32_t kMaxNameBytes = 63;     // a drone's name becomes part 
 inline constexpr int32_t kMaxFrameIdBytes = 255;
 inline constexpr int32_t kMaxPathBytes = 4095;  // PATH_MAX less the NUL
 inline constexpr int32_t kMaxTopicBytes = 255;   // a ROS 2 topic name (mocap_topic)
+inline constexpr int32_t kMaxNodeNameBytes = 255;  // a ROS 2 node name (rmw_validate_node_name)
 
 // clang-format off
 #define DENER_DDS_OPTIONS_FIELDS(X) \
@@ -63,7 +65,8 @@ inline constexpr int32_t kMaxTopicBytes = 255;   // a ROS 2 topic name (mocap_to
   X(String, security, nullptr, 0, kMaxPathBytes, closed, kNoNames, "DDS Security: this node's enclave folder (SROS2 layout); NULL: unsecured") \
   X(PoseSource, pose_source, PoseSource::per_drone, 0, 0, closed, kPoseSourceNames, "per_drone: a pose topic per drone; mocap (ros2): one NamedPoseArray of every body (motion_capture_tracking)") \
   X(String, mocap_topic, nullptr, 1, kMaxTopicBytes, closed, kNoNames, "mocap: the ROS 2 topic of the NamedPoseArray; NULL: \"/poses\"") \
-  X(ClockSource, clock_source, ClockSource::system, 0, 0, closed, kClockSourceNames, "system: stamps on the realtime clock; ros (ros2): simulated time from /clock (rosgraph_msgs/Clock)")
+  X(ClockSource, clock_source, ClockSource::system, 0, 0, closed, kClockSourceNames, "system: stamps on the realtime clock; ros (ros2): simulated time from /clock (rosgraph_msgs/Clock)") \
+  X(String, ros_node_name, nullptr, 1, kMaxNodeNameBytes, closed, kNoNames, "ros2: the ROS 2 node this participant shows as (ros_discovery_info, ros2 node list); NULL: none")
 // clang-format on
 
 // The table's values as C++ members with their defaults.

@@ -32,6 +32,9 @@
  *    and, with clock_source DENER_DDS_CLOCK_ROS, the simulated time (ROS topic /clock):
  *      rt/clock                  rosgraph_msgs::msg::dds_::Clock_  (read by a ground station,
  *                                written by a proxy; BEST_EFFORT reader, KEEP_LAST 1)
+ *    and, with ros_node_name, the ROS 2 graph entry of the participant (written once,
+ *    TRANSIENT_LOCAL):
+ *      ros_discovery_info        rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_
  *    There is no fleet status topic in this mode.
  *
  * Conventions: those of dener.h and render.h.
@@ -223,6 +226,22 @@ typedef struct dener_dds_options {
    * Either role stamps what it sends with "now" (a stamp <= 0) from that time: 0 before the
    * first /clock, as a ROS 2 node's clock reads 0 then. */
   int32_t clock_source;
+
+  /* Appended in 0.3, as `security`.
+   * ROS 2 graph presence (mode DENER_DDS_ROS2 only, else DENER_ERR_INVALID_ARGUMENT): the name of
+   * the ROS 2 node this participant shows as, so that `ros2 node list` lists it (as
+   * /<ros_node_name>, in the namespace "/"): 1 .. 255 characters [A-Za-z0-9_], not starting
+   * with a digit (rmw's rule), e.g. "dener_deploy". The participant then looks like
+   * rmw_cyclonedds's: its QoS user_data is "enclave=<enclave>;" (the enclave is "/", or with
+   * `security` the part of its folder after ".../enclaves/", e.g. "/dener/ground"), and once
+   * every endpoint exists it publishes one rmw_dds_common/msg/ParticipantEntitiesInfo on the DDS
+   * topic ros_discovery_info (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, as rmw_cyclonedds does):
+   * the participant's GID and one node, with the GIDs of every reader and writer above (a GID is
+   * the entity's 16-byte DDS GUID). The message is Iron's and later's (Jazzy, Kilted, Rolling:
+   * 16-byte Gid); Humble's Gid has 24 bytes, so Humble's tools do not read it. With `security`
+   * the permissions must grant publishing ros_discovery_info. NULL (the default): no graph
+   * entry, the participant's user_data is empty. Copied. */
+  const char* ros_node_name;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -234,7 +253,7 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
  * types: ENUM (mode, role, setpoint_type, pose_source, clock_source: names "native" / "ros2",
  * "ground" / "proxy", "position" / "full_state", "per_drone" / "mocap", "system" / "ros"), UINT32 (domain_id), STRING
- * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST
+ * (config, frame_id, security, mocap_topic, ros_node_name: min and max bound their length), STRING_LIST
  * (drone_names: its length is n_drones, the INT32 field after it; min and max bound each
  * name's length). n_drones' default, 0, is outside its range: it must be set. Strings it
  * returns are static. */
