@@ -32,7 +32,8 @@ struct DdsCommandState {
 const auto kPositive = CLI::PositiveNumber;
 
 void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_t& domain, std::string& security,
-                     std::string& poses, std::string& clock, const char* clock_doc) {
+                     std::string& poses, std::string& clock, const char* clock_doc, std::string& ros_node,
+                     const char* ros_node_default) {
   c->add_option("--mode", mode, "Wire mode: native (dener's own IDL) or ros2 (rmw_cyclonedds names and types, "
                                 "Crazyswarm2) (default native)")
       ->check(CLI::IsMember(dds_enum_names("mode")));
@@ -52,6 +53,11 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
                 "motion_capture_tracking NamedPoseArray for every drone, bodies matched by name; TOPIC default /poses)")
       ->type_name("SOURCE");
   c->add_option("--clock", clock, clock_doc)->check(CLI::IsMember({"system", "ros"}));
+  c->add_option("--ros-node", ros_node,
+                std::string("--mode ros2: the ROS 2 node this program shows as, so that ros2 node list lists it "
+                            "(ros_discovery_info, as rmw_cyclonedds publishes it; ROS 2 Iron and later), or none "
+                            "(default ") + ros_node_default + ")")
+      ->type_name("NAME");
 }
 
 void add_deploy_command(CLI::App& app, DdsCommandState* s) {
@@ -129,7 +135,8 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   add_dds_options(dc, d.mode, d.dds_config, d.domain, d.security, d.poses, d.clock,
                   "Clock of the stamps and of the poses' ages: system (default) or ros (--mode ros2: the simulated "
                   "time of /clock, from Crazyswarm2's sim backend or simproxy --clock ros; a clock that stops "
-                  "ages every pose, so the pursuers hold, then land)");
+                  "ages every pose, so the pursuers hold, then land)",
+                  d.ros_node, "dener_deploy");
   dc->add_option("--setpoint", d.setpoint,
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
@@ -161,7 +168,8 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
   sc->add_option("--evader", p.evaders, "Which drone(s) the evader is")->type_name("NAME")->delimiter(',')->required();
   add_dds_options(sc, p.mode, p.dds_config, p.domain, p.security, p.poses, p.clock,
                   "Clock of the stamps: system (default) or ros (--mode ros2: publish the simulated time on /clock "
-                  "and stamp the poses with it)");
+                  "and stamp the poses with it)",
+                  p.ros_node, "dener_simproxy");
   sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
   sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
       ->type_name("S")

@@ -110,11 +110,22 @@ inline int32_t parse_clock_source(const std::string& value, const std::string& m
   return DENER_DDS_CLOCK_ROS;
 }
 
+// --ros-node NAME | none: the ROS 2 node name the program shows as in the graph (ros2 mode);
+// not given: `fallback` in ros2 mode, none in native mode. The name's syntax is the library's to
+// check (make_dds_node reports it as --ros-node). Returns "" for none.
+inline std::string resolve_ros_node(const std::string& value, const std::string& mode, const char* fallback) {
+  if (value.empty()) return mode == "ros2" ? fallback : "";
+  if (value == "none") return "";
+  if (mode != "ros2")
+    throw UsageError("--ros-node " + value + " needs --mode ros2 (the ROS 2 graph; --mode is " + mode + ")");
+  return value;
+}
+
 // security: the enclave folder of --security, or "" (unsecured).
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
                                 const std::string& config_uri, const std::vector<std::string>& names,
                                 const std::string& security, const PoseSource& poses = {},
-                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM) {
+                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM, const std::string& ros_node = "") {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -130,6 +141,7 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.pose_source = poses.source;
   o.mocap_topic = poses.topic.empty() ? nullptr : poses.topic.c_str();
   o.clock_source = clock_source;
+  o.ros_node_name = ros_node.empty() ? nullptr : ros_node.c_str();
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
   if (st == DENER_ERR_INVALID_ARGUMENT) {
@@ -139,6 +151,7 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
     if (msg.rfind(fn, 0) == 0) msg.erase(0, fn.size());
     if (msg.rfind("security", 0) == 0) throw UsageError("--" + msg);
     if (msg.rfind("mocap_topic", 0) == 0 || msg.rfind("pose_source", 0) == 0) throw UsageError("--poses: " + msg);
+    if (msg.rfind("ros_node_name", 0) == 0) throw UsageError("--ros-node: " + msg);
     throw UsageError("drone names: " + msg);
   }
   check_dds(st, "cannot start DDS");

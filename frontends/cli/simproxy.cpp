@@ -173,6 +173,8 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   j["mode"] = opt.mode;
   j["poses"] = opt.poses;
   j["clock"] = opt.clock;
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_simproxy");
+  j["ros_node"] = ros_node.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json("/" + ros_node);
   // --clock ros: the last time published on /clock (the simulated seconds flown).
   j["clock_s"] = opt.clock == "ros" ? nlohmann::ordered_json(sim_time) : nlohmann::ordered_json(nullptr);
   j["rate_hz"] = opt.rate;
@@ -530,6 +532,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);
   const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_simproxy");
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
@@ -537,7 +540,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   const DdsNodePtr node =
       make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
                     dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security, poses,
-                    clock_source);
+                    clock_source, ros_node);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
   const bool mocap = poses.source == DENER_DDS_POSES_MOCAP;
@@ -547,6 +550,8 @@ int run_simproxy(const SimproxyOptions& opt) {
            mocap ? " (one NamedPoseArray of every drone per tick)" : " ..",
            topic_name(node.get(), DENER_DDS_TOPIC_SETPOINT, 0).c_str(),
            clock_source == DENER_DDS_CLOCK_ROS ? "; simulated time on /clock (rt/clock)" : "");
+  if (!ros_node.empty())
+    log.line(true, "ROS 2 graph: node /%s on ros_discovery_info (ros2 node list)", ros_node.c_str());
 
   SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap);
   const SignalGuard signals;

@@ -104,6 +104,8 @@ def main():
         expect("<topic>rt/clock</topic>" in mocap_in, f"{enclave}: rt/clock missing from {mocap_in}")
         clock_not = publish if enclave == "dener/ground" else subscribe
         expect("<topic>rt/clock</topic>" not in clock_not, f"{enclave}: rt/clock granted the other way: {clock_not}")
+        # Both publish their ROS 2 graph entry (ros_discovery_info, --mode ros2's --ros-node).
+        expect("<topic>ros_discovery_info</topic>" in publish, f"{enclave}: ros_discovery_info missing from {publish}")
         expect("<default>DENY</default>" in perms, perms)
 
     # Again with another role: the identity stays, the grant changes.

@@ -138,6 +138,11 @@ dds_cli_test(simproxy_freeze_needs_ros 2 "--clock-freeze-after needs --clock ros
   simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --clock-freeze-after 1)
 dds_cli_test(simproxy_freeze_for_alone 2 "--clock-freeze-for needs --clock-freeze-after"
   simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --clock ros --clock-freeze-for 1)
+# --ros-node: ros2 mode only (native has no ROS 2 graph); the name's syntax is the library's.
+dds_cli_test(deploy_ros_node_native 2 "--ros-node dener_deploy needs --mode ros2 .*--mode is native"
+  deploy --policy x --pursuers cf1 --evader cf2 --ros-node dener_deploy)
+dds_cli_test(simproxy_ros_node_bad 2 "--ros-node: ros_node_name = \"dener-sim\" may hold only letters, digits and '_'"
+  simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --ros-node dener-sim --dds-config ${DENER_DDS_LOOPBACK_XML})
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
 dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
   simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)

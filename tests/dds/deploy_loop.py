@@ -16,7 +16,8 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
   rearm   native mode: cf2's poses stop for 3 s: it holds, lands and stays LANDED when they
           come back, until SIGUSR1 makes deploy take it off again (dener_deploy_takeoff).
   ros2    ros2 mode (rt/<name>/cmd_full_state, rt/<name>/pose): the distance falls; SIGTERM
-          lands and exits 143 (deploy), SIGINT exits 130 (simproxy).
+          lands and exits 143 (deploy), SIGINT exits 130 (simproxy); both name the ROS 2 node
+          they show as (ros_discovery_info).
   mocap   ros2 mode with --poses mocap on both sides: simproxy publishes one
           motion_capture_tracking NamedPoseArray on rt/poses per tick with every body, plus one
           deploy does not fly (named like cf1 with a 0 appended); cf2's body drops out of the
@@ -248,6 +249,12 @@ class Loop:
         d, s = self.load()
         self.check_distance_falls(s)
         self.check_landed(d, s, "SIGTERM")
+        # Graph presence: both show as ROS 2 nodes by default (--ros-node; the bytes of their
+        # ros_discovery_info entry are DdsWire.DiscoveryInfoBytes's).
+        expect(d["ros_node"] == "/dener_deploy" and s["ros_node"] == "/dener_simproxy",
+               f"ROS 2 nodes: deploy {d['ros_node']}, simproxy {s['ros_node']}")
+        expect("ROS 2 graph: node /dener_deploy on ros_discovery_info" in open(self.path("deploy.log")).read(),
+               "deploy.log does not name its ROS 2 node")
         # ros2 setpoints carry no mode: the proxy saw them all as mode 0.
         for dr in s["drones"]:
             if dr["role"] == "pursuer":
