@@ -4,10 +4,12 @@
 // Cyclone's own receive path without a participant (dds_stream_normalize_data checks and
 // byte-swaps the bytes, dds_stream_read builds the sample), then through the node's
 // conversions (frontends/dds/src/decode.hpp: pose_from_wire, setpoint_from_wire,
-// estop_engaged, status_modes), and a pose on through what `dener deploy` does with it
-// (dener_deploy_pose_set, dener_deploy_tick on a tiny policy's controller).
+// estop_engaged, status_modes, mocap_poses, clock_from_wire), and a pose on through what
+// `dener deploy` does with it (dener_deploy_pose_set, dener_deploy_tick on a tiny policy's
+// controller).
 // Types: native Pose, Setpoint, EmergencyStop, FleetStatus; ROS 2 PoseStamped,
-// crazyflie_interfaces Position and FullState, std_msgs Bool.
+// crazyflie_interfaces Position and FullState, std_msgs Bool, motion_capture_tracking
+// NamedPoseArray, rosgraph_msgs Clock (selectors 8 and 9).
 // Asserts: no memory error or UB anywhere on the way; a fleet status gives each drone -1 or a
 // mode the status lists; a tick after any received pose gives finite setpoints inside the
 // geofence; the publish side's stamp conversion of a received stamp stays in range.
@@ -128,7 +130,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const uint8_t* p = data + 1;
   const size_t n = size - 1;
-  switch (data[0] % 8) {
+  switch (data[0] % 10) {
     case 0:
       with_sample<dener_msg_Pose>(dener_msg_Pose_desc, p, n, [](const dener_msg_Pose& m) {
         const dener_dds_pose pose = dener_dds::pose_from_wire(m);
@@ -172,6 +174,32 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       with_sample<std_msgs_msg_dds__Bool_>(std_msgs_msg_dds__Bool__desc, p, n, [](const std_msgs_msg_dds__Bool_& m) {
         (void)dener_dds::estop_engaged(m);
       });
+      break;
+    case 8:
+      with_sample<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(
+          motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, p, n,
+          [](const motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_& m) {
+            // Bodies named cf1 and cf2 are drones 0 and 1 (as a ground node's drone_index_).
+            const auto drone_of = [](const char* name) -> int32_t {
+              return std::strcmp(name, "cf1") == 0 ? 0 : std::strcmp(name, "cf2") == 0 ? 1 : -1;
+            };
+            int budget = 4;  // fly at most a few of them (each makes a controller)
+            dener_dds::mocap_poses(m, drone_of, [&](int32_t drone, const dener_dds_pose& pose) {
+              if (drone != 0 && drone != 1) finding("mocap_poses gave a drone no body was named as");
+              stamp_round_trip(pose.stamp);
+              if (budget-- > 0) fly(pose);
+            });
+          });
+      break;
+    case 9:
+      with_sample<rosgraph_msgs_msg_dds__Clock_>(
+          rosgraph_msgs_msg_dds__Clock__desc, p, n, [](const rosgraph_msgs_msg_dds__Clock_& m) {
+            // The node's time: its ns, then as seconds (dener_dds_node_clock_get, pose ages).
+            const int64_t ns = dener_dds::clock_from_wire(m);
+            const double s = dener_dds::ros_seconds(dener_dds::ros_time(ns));
+            require_finite(s, "a received /clock gave a non-finite time");
+            if (ns < 0 && m.clock.sec >= 0) finding("a non-negative /clock became negative");
+          });
       break;
     default:
       with_sample<dener_msg_FleetStatus>(dener_msg_FleetStatus_desc, p, n, [](const dener_msg_FleetStatus& m) {

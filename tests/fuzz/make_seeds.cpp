@@ -186,6 +186,25 @@ void dds_samples() {
   fs_msg.drones._maximum = fs_msg.drones._length = 2;
   fs_msg.drones._buffer = list;
   sample("native_fleet_status", 7, dener_msg_FleetStatus_desc, &fs_msg, false);
+  // motion_capture_tracking's NamedPoseArray: cf1 and an unknown body; /clock.
+  motion_capture_tracking_interfaces_msg_dds__NamedPose_ bodies[2] = {};
+  char body7[] = "body_7";
+  bodies[0].name = cf1;
+  bodies[0].pose.position.x = 0.25;
+  bodies[0].pose.position.z = 0.5;
+  bodies[0].pose.orientation.w = 1.0;
+  bodies[1].name = body7;
+  bodies[1].pose.orientation.w = 1.0;
+  motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_ frame{};
+  frame.header.stamp.sec = 1800000000;
+  frame.header.frame_id = world;
+  frame.poses._maximum = frame.poses._length = 2;
+  frame.poses._buffer = bodies;
+  sample("ros2_mocap", 8, motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, &frame, false);
+  rosgraph_msgs_msg_dds__Clock_ clock{};
+  clock.clock.sec = 42;
+  clock.clock.nanosec = 500000000;
+  sample("ros2_clock", 9, rosgraph_msgs_msg_dds__Clock__desc, &clock, false);
 }
 #endif
 

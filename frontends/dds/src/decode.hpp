@@ -101,6 +101,12 @@ inline dener_dds_setpoint setpoint_from_wire(const crazyflie_interfaces_msg_dds_
   return sp;
 }
 
+// rosgraph_msgs/Clock: the simulated time in nanoseconds (any int32 sec and uint32 nanosec,
+// nanosec not checked against 1e9, as rclcpp does not; at most 2^31 s + 4.3 s: no overflow).
+inline int64_t clock_from_wire(const rosgraph_msgs_msg_dds__Clock_& m) {
+  return static_cast<int64_t>(m.clock.sec) * 1000000000 + static_cast<int64_t>(m.clock.nanosec);
+}
+
 inline bool estop_engaged(const dener_msg_EmergencyStop& m) { return m.engaged; }
 inline bool estop_engaged(const std_msgs_msg_dds__Bool_& m) { return m.data; }
 

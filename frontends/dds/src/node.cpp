@@ -220,8 +220,7 @@ void Node::create_clock() {
     dds_sample_info_t info;
     while (dds_take(r, samples, &info, 1, 1) == 1) {
       if (info.valid_data) {
-        const auto* m = static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[0]);
-        state->set(static_cast<int64_t>(m->clock.sec) * 1000000000 + static_cast<int64_t>(m->clock.nanosec), mono);
+        state->set(clock_from_wire(*static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[0])), mono);
       }
       dds_return_loan(r, samples, 1);
     }
