@@ -56,7 +56,8 @@ void add_dds_options(CLI::App* c, std::string& mode, std::string& config, int64_
   c->add_option("--ros-node", ros_node,
                 std::string("--mode ros2: the ROS 2 node this program shows as, so that ros2 node list lists it "
                             "(ros_discovery_info, as rmw_cyclonedds publishes it; ROS 2 Iron and later), or none "
-                            "(default ") + ros_node_default + ")")
+                            "(default ") + ros_node_default + "; with --security none, as enclaves from before dener 0.3 "
+                            "do not grant ros_discovery_info)")
       ->type_name("NAME");
 }
 

@@ -111,10 +111,14 @@ inline int32_t parse_clock_source(const std::string& value, const std::string& m
 }
 
 // --ros-node NAME | none: the ROS 2 node name the program shows as in the graph (ros2 mode);
-// not given: `fallback` in ros2 mode, none in native mode. The name's syntax is the library's to
-// check (make_dds_node reports it as --ros-node). Returns "" for none.
-inline std::string resolve_ros_node(const std::string& value, const std::string& mode, const char* fallback) {
-  if (value.empty()) return mode == "ros2" ? fallback : "";
+// not given: `fallback` in ros2 mode without --security, else none. With --security it is
+// opt-in because enclaves made before the graph entry (dener 0.2's keystore) do not grant
+// ros_discovery_info, and a node whose permissions refuse a writer does not start: secured
+// setups that worked keep working. The name's syntax is the library's to check (make_dds_node
+// reports it as --ros-node). Returns "" for none.
+inline std::string resolve_ros_node(const std::string& value, const std::string& mode, bool secured,
+                                    const char* fallback) {
+  if (value.empty()) return mode == "ros2" && !secured ? fallback : "";
   if (value == "none") return "";
   if (mode != "ros2")
     throw UsageError("--ros-node " + value + " needs --mode ros2 (the ROS 2 graph; --mode is " + mode + ")");

@@ -118,7 +118,7 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   j["setpoint"] = opt.setpoint;
   j["poses"] = opt.poses;
   j["clock"] = opt.clock;
-  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_deploy");
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
   j["ros_node"] = ros_node.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json("/" + ros_node);
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
@@ -210,7 +210,7 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
            topic_name(node, DENER_DDS_TOPIC_ESTOP, 0).c_str(),
            opt.clock == "ros" ? "stamps and pose ages in the simulated time of /clock (rt/clock)"
                               : "stamps on the system clock");
-  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_deploy");
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
   if (!ros_node.empty())
     log.line(true, "ROS 2 graph: node /%s on ros_discovery_info (ros2 node list)", ros_node.c_str());
   log.line(false, "%d obstacles; poses: rejected if stamped > %.3g s ahead or faster than %.3g m/s; tracking: %.2f m "
@@ -548,7 +548,7 @@ int run_deploy(const DeployOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);  // a usage error before anything loads
   const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
-  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_deploy");
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);

@@ -173,7 +173,7 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   j["mode"] = opt.mode;
   j["poses"] = opt.poses;
   j["clock"] = opt.clock;
-  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_simproxy");
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_simproxy");
   j["ros_node"] = ros_node.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json("/" + ros_node);
   // --clock ros: the last time published on /clock (the simulated seconds flown).
   j["clock_s"] = opt.clock == "ros" ? nlohmann::ordered_json(sim_time) : nlohmann::ordered_json(nullptr);
@@ -532,7 +532,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   const double t0 = dener_dds_clock_monotonic();
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);
   const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
-  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, "dener_simproxy");
+  const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_simproxy");
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
