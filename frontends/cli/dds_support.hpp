@@ -102,10 +102,34 @@ inline PoseSource parse_pose_source(const std::string& value, const std::string&
   return p;
 }
 
+// --clock system | ros; ros only with --mode ros2 (CLI11 has checked the word).
+inline int32_t parse_clock_source(const std::string& value, const std::string& mode) {
+  if (value == "system") return DENER_DDS_CLOCK_SYSTEM;
+  if (mode != "ros2")
+    throw UsageError("--clock " + value + " needs --mode ros2 (/clock is a ROS 2 topic; --mode is " + mode + ")");
+  return DENER_DDS_CLOCK_ROS;
+}
+
+// --ros-node NAME | none: the ROS 2 node name the program shows as in the graph (ros2 mode);
+// not given: `fallback` in ros2 mode without --security, else none. With --security it is
+// opt-in because enclaves made before the graph entry (dener 0.2's keystore) do not grant
+// ros_discovery_info, and a node whose permissions refuse a writer does not start: secured
+// setups that worked keep working. The name's syntax is the library's to check (make_dds_node
+// reports it as --ros-node). Returns "" for none.
+inline std::string resolve_ros_node(const std::string& value, const std::string& mode, bool secured,
+                                    const char* fallback) {
+  if (value.empty()) return mode == "ros2" && !secured ? fallback : "";
+  if (value == "none") return "";
+  if (mode != "ros2")
+    throw UsageError("--ros-node " + value + " needs --mode ros2 (the ROS 2 graph; --mode is " + mode + ")");
+  return value;
+}
+
 // security: the enclave folder of --security, or "" (unsecured).
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
                                 const std::string& config_uri, const std::vector<std::string>& names,
-                                const std::string& security, const PoseSource& poses = {}) {
+                                const std::string& security, const PoseSource& poses = {},
+                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM, const std::string& ros_node = "") {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -120,6 +144,8 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.security = security.empty() ? nullptr : security.c_str();
   o.pose_source = poses.source;
   o.mocap_topic = poses.topic.empty() ? nullptr : poses.topic.c_str();
+  o.clock_source = clock_source;
+  o.ros_node_name = ros_node.empty() ? nullptr : ros_node.c_str();
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
   if (st == DENER_ERR_INVALID_ARGUMENT) {
@@ -129,6 +155,7 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
     if (msg.rfind(fn, 0) == 0) msg.erase(0, fn.size());
     if (msg.rfind("security", 0) == 0) throw UsageError("--" + msg);
     if (msg.rfind("mocap_topic", 0) == 0 || msg.rfind("pose_source", 0) == 0) throw UsageError("--poses: " + msg);
+    if (msg.rfind("ros_node_name", 0) == 0) throw UsageError("--ros-node: " + msg);
     throw UsageError("drone names: " + msg);
   }
   check_dds(st, "cannot start DDS");

@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -89,6 +91,22 @@ struct DroneEndpoints {
   std::deque<dener_dds_pose> mocap_poses;
 };
 
+// The node's simulated time (clock_source ros): the latest /clock and the monotonic time it
+// arrived at (for a ground station: stamped in the reader's listener, on Cyclone's receive
+// thread, so that how late the node takes it does not count; hence the mutex).
+struct ClockState {
+  std::mutex mutex;
+  bool have = false;
+  int64_t ns = 0;     // the latest /clock (published or received)
+  double moved = 0;   // monotonic seconds when ns first arrived (or was published)
+  void set(int64_t t_ns, double mono) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!have || t_ns != ns) moved = mono;  // the time moved (or jumped back); a repeat does not count
+    ns = t_ns;
+    have = true;
+  }
+};
+
 class Node {
  public:
   explicit Node(const dener_dds_options& opts);  // opts already validated
@@ -115,6 +133,11 @@ class Node {
   void publish_status(bool estop, const int32_t* modes);
   bool take_status(int32_t* estop, int32_t* modes);
   void matched(int32_t drone, int32_t* setpoint_peers, int32_t* pose_peers) const;
+  // Simulated time (clock_source ros): a proxy publishes /clock; every node's "now".
+  void publish_clock(int64_t ns);
+  // The node's time in ns (system: realtime; ros: the latest /clock, 0 before any); *valid
+  // (may be NULL): false for ros before the first /clock.
+  int64_t now_ns(bool* valid = nullptr);
 
  private:
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
@@ -127,6 +150,12 @@ class Node {
   void create_mocap(const std::string& mocap_topic);
   // Ground, mocap poses: every NamedPoseArray in the reader into the drones' mocap_poses.
   void drain_mocap();
+  void create_clock();
+  // ROS 2 graph presence (ros_node_name): the ros_discovery_info writer and its one sample.
+  void publish_graph(const std::string& node_name);
+  // What a pose's age is measured against at monotonic time `mono`: realtime seconds, or (clock
+  // ros) the latest /clock plus the monotonic time since it last moved; NaN before any /clock.
+  double age_base(double mono);
 
   int32_t mode_;
   int32_t role_;
@@ -143,6 +172,15 @@ class Node {
   dds_entity_t mocap_writer_ = 0, mocap_reader_ = 0;  // mocap poses: proxy / ground
   std::unordered_map<std::string, int32_t> drone_index_;  // name -> index in drones_
   uint64_t estop_seq_ = 0, status_seq_ = 0;
+  int32_t clock_source_;
+  std::string clock_topic_;                           // clock ros: "rt/clock"
+  dds_entity_t clock_writer_ = 0, clock_reader_ = 0;  // clock ros: proxy / ground
+  std::unique_ptr<ClockState> clock_ = std::make_unique<ClockState>();  // the listener's argument
+  dds_entity_t graph_writer_ = 0;  // ros_node_name: ros_discovery_info
 };
+
+// The ROS 2 enclave of a participant, as rmw_cyclonedds puts it in the user_data
+// ("enclave=<it>;"): "/", or for an SROS2 enclave folder <keystore>/enclaves/<name> "/<name>".
+std::string ros_enclave(const std::string& security_dir);
 
 }  // namespace dener_dds

@@ -1,7 +1,9 @@
 // One DDS participant with the topics, readers and writers of its role and mode.
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
 
 #include "decode.hpp"
@@ -87,12 +89,18 @@ Node::Node(const dener_dds_options& opts)
       setpoint_type_(opts.setpoint_type),
       domain_id_(opts.domain_id),
       frame_id_(opts.frame_id ? opts.frame_id : "world"),
-      pose_source_(opts.pose_source) {
+      pose_source_(opts.pose_source),
+      clock_source_(opts.clock_source) {
   acquire_domain(domain_id_, opts.config);
   try {
+    Qos q;
+    if (opts.ros_node_name) {
+      // rmw_cyclonedds's participant user_data: ROS 2 tools read the node's enclave from it.
+      const std::string user_data = "enclave=" + ros_enclave(opts.security ? opts.security : "") + ";";
+      dds_qset_userdata(q.get(), user_data.data(), user_data.size());
+    }
     if (opts.security) {
       security_dir_ = opts.security;
-      Qos q;
       set_security_properties(q.get(), security_dir_);
       participant_ = dds_create_participant(domain_id_, q.get(), nullptr);
       if (participant_ < 0)
@@ -104,7 +112,7 @@ Node::Node(const dener_dds_options& opts)
                                "expired grant or a domain the governance or grant does not cover; Cyclone's trace "
                                "(CYCLONEDDS_URI with <Tracing>) says which");
     } else {
-      participant_ = check_dds(dds_create_participant(domain_id_, nullptr, nullptr), "dds_create_participant");
+      participant_ = check_dds(dds_create_participant(domain_id_, q.get(), nullptr), "dds_create_participant");
     }
     const bool ros2 = mode_ == DENER_DDS_ROS2;
     const bool ground = role_ == DENER_DDS_GROUND;
@@ -113,6 +121,7 @@ Node::Node(const dener_dds_options& opts)
     drones_.resize(static_cast<size_t>(opts.n_drones));
     for (size_t i = 0; i < drones_.size(); ++i) create_drone(i, opts.drone_names[i], mocap_topic);
     if (mocap) create_mocap(mocap_topic);
+    if (clock_source_ == DENER_DDS_CLOCK_ROS) create_clock();  // ros2 only (validate)
     estop_topic_ = ros2 ? "rt/dener/emergency_stop" : "dener/emergency_stop";
     const dds_entity_t estop =
         topic(ros2 ? &std_msgs_msg_dds__Bool__desc : &dener_msg_EmergencyStop_desc, estop_topic_);
@@ -129,6 +138,7 @@ Node::Node(const dener_dds_options& opts)
       else
         status_reader_ = reader(status, 1, status_topic_);
     }
+    if (opts.ros_node_name) publish_graph(opts.ros_node_name);  // ros2 only (validate); last: every endpoint
   } catch (...) {
     if (participant_ > 0) dds_delete(participant_);
     release_domain(domain_id_);
@@ -188,6 +198,131 @@ void Node::create_mocap(const std::string& mocap_topic) {
     mocap_writer_ = writer(t, mocap_topic);
 }
 
+// Simulated time: /clock, written by a proxy (the simulator), read by a ground station with a
+// BEST_EFFORT reader of depth 1 (it matches a simulator's reliable or best-effort publisher, and
+// only the latest time matters) whose listener records each sample as it arrives.
+void Node::create_clock() {
+  clock_topic_ = "rt/clock";
+  const dds_entity_t t = topic(&rosgraph_msgs_msg_dds__Clock__desc, clock_topic_);
+  if (role_ != DENER_DDS_GROUND) {
+    clock_writer_ = writer(t, clock_topic_);
+    return;
+  }
+  Qos q;
+  endpoint_qos(q.get(), 1, false, /*best_effort=*/true);
+  dds_listener_t* l = dds_create_listener(clock_.get());
+  if (!l) throw Error(DENER_ERR_OUT_OF_MEMORY, "dds_create_listener failed");
+  dds_lset_data_available(l, [](dds_entity_t r, void* arg) {
+    // Cyclone's receive thread: nothing may throw out of here; a failed take is left for the next.
+    auto* state = static_cast<ClockState*>(arg);
+    const double mono = monotonic_s();
+    void* samples[1] = {};
+    dds_sample_info_t info;
+    while (dds_take(r, samples, &info, 1, 1) == 1) {
+      if (info.valid_data) {
+        state->set(clock_from_wire(*static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[0])), mono);
+      }
+      dds_return_loan(r, samples, 1);
+    }
+  });
+  clock_reader_ = dds_create_reader(participant_, t, q.get(), l);
+  dds_delete_listener(l);
+  if (clock_reader_ < 0) refused(clock_reader_, "dds_create_reader", clock_topic_);
+}
+
+void Node::publish_clock(int64_t ns) {
+  if (!clock_writer_)
+    throw Error(DENER_ERR_STATE, clock_source_ != DENER_DDS_CLOCK_ROS ? "the node's clock_source is system, not ros"
+                                                                       : "a ground-station node does not publish /clock");
+  rosgraph_msgs_msg_dds__Clock_ m{};
+  m.clock = ros_time(ns);
+  check_dds(dds_write(clock_writer_, &m), "dds_write " + clock_topic_);
+  clock_->set(ns, monotonic_s());
+}
+
+int64_t Node::now_ns(bool* valid) {
+  if (clock_source_ != DENER_DDS_CLOCK_ROS) {
+    if (valid) *valid = true;
+    return realtime_ns();
+  }
+  std::lock_guard<std::mutex> lock(clock_->mutex);
+  if (valid) *valid = clock_->have;
+  return clock_->have ? clock_->ns : 0;
+}
+
+double Node::age_base(double mono) {
+  if (clock_source_ != DENER_DDS_CLOCK_ROS) return realtime_s();
+  std::lock_guard<std::mutex> lock(clock_->mutex);
+  if (!clock_->have) return std::numeric_limits<double>::quiet_NaN();
+  return ros_seconds(ros_time(clock_->ns)) + (mono - clock_->moved);
+}
+
+std::string ros_enclave(const std::string& security_dir) {
+  const std::string key = "/enclaves/";
+  const size_t at = security_dir.rfind(key);
+  if (at == std::string::npos) return "/";
+  std::string name = security_dir.substr(at + key.size());
+  while (!name.empty() && name.back() == '/') name.pop_back();
+  return "/" + name;
+}
+
+// ROS 2 graph presence, as rmw_cyclonedds and rmw_dds_common do it: one ParticipantEntitiesInfo
+// on ros_discovery_info (RELIABLE, TRANSIENT_LOCAL so that a ROS 2 tool started later gets it,
+// KEEP_LAST 1), the participant's GID and one node in "/" with the GIDs (DDS GUIDs) of every
+// reader and writer of this node, in the order they were made. The writer of
+// ros_discovery_info itself is the participant's, not the node's, as in rmw_cyclonedds.
+void Node::publish_graph(const std::string& node_name) {
+  using Gid = rmw_dds_common_msg_dds__Gid_;
+  const auto gid = [](dds_entity_t e) {
+    dds_guid_t guid{};
+    check_dds(dds_get_guid(e, &guid), "dds_get_guid");
+    Gid g{};
+    static_assert(sizeof g.data == sizeof guid.v, "a Gid_ holds a DDS GUID (16 bytes, Iron and later)");
+    std::memcpy(g.data, guid.v, sizeof g.data);
+    return g;
+  };
+  std::vector<Gid> readers, writers;
+  const auto add = [&](dds_entity_t e, std::vector<Gid>& to) {
+    if (e > 0) to.push_back(gid(e));
+  };
+  for (const DroneEndpoints& d : drones_) {  // creation order: create_drone's
+    add(d.setpoint_writer, writers);
+    add(d.pose_reader, readers);
+    add(d.setpoint_reader, readers);
+    add(d.full_state_reader, readers);
+    add(d.pose_writer, writers);
+  }
+  add(mocap_reader_, readers);
+  add(mocap_writer_, writers);
+  add(clock_reader_, readers);
+  add(clock_writer_, writers);
+  add(estop_writer_, writers);
+  add(estop_reader_, readers);
+
+  const std::string topic_name = "ros_discovery_info";
+  const dds_entity_t t = topic(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, topic_name);
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(q.get(), 1, xcdr1);
+  graph_writer_ = dds_create_writer(participant_, t, q.get(), nullptr);
+  if (graph_writer_ < 0) refused(graph_writer_, "dds_create_writer", topic_name);
+
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
+  std::snprintf(node.node_namespace, sizeof node.node_namespace, "%s", "/");
+  std::snprintf(node.node_name, sizeof node.node_name, "%s", node_name.c_str());  // <= 255 (validate)
+  node.reader_gid_seq = {static_cast<uint32_t>(readers.size()), static_cast<uint32_t>(readers.size()),
+                         readers.data(), false};
+  node.writer_gid_seq = {static_cast<uint32_t>(writers.size()), static_cast<uint32_t>(writers.size()),
+                         writers.data(), false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ m{};
+  m.gid = gid(participant_);
+  m.node_entities_info_seq = {1, 1, &node, false};
+  check_dds(dds_write(graph_writer_, &m), "dds_write " + topic_name);
+}
+
 Node::~Node() {
   // Deleting the participant deletes every topic, reader and writer it holds.
   if (participant_ > 0) dds_delete(participant_);
@@ -229,7 +364,7 @@ dds_entity_t Node::reader(dds_entity_t topic, int32_t depth, const std::string& 
 void Node::publish_setpoint(int32_t drone, const dener_dds_setpoint& sp) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
   if (!d.setpoint_writer) throw Error(DENER_ERR_STATE, "a proxy node does not publish setpoints");
-  const int64_t now = sp.stamp > 0 ? seconds_to_ns(sp.stamp) : realtime_ns();
+  const int64_t now = sp.stamp > 0 ? seconds_to_ns(sp.stamp) : now_ns();
   ++d.setpoint_seq;
   if (mode_ == DENER_DDS_NATIVE) {
     dener_msg_Setpoint m{};
@@ -301,7 +436,7 @@ bool Node::take_setpoint(int32_t drone, dener_dds_setpoint* out) {
 void Node::publish_pose(int32_t drone, const dener_dds_pose& pose) {
   DroneEndpoints& d = drones_[static_cast<size_t>(drone)];
   if (role_ != DENER_DDS_PROXY) throw Error(DENER_ERR_STATE, "a ground-station node does not publish poses");
-  const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : realtime_ns();
+  const int64_t stamp = pose.stamp > 0 ? seconds_to_ns(pose.stamp) : now_ns();
   if (mocap_writer_) {  // a frame of this drone alone
     const char* name = d.name.c_str();
     publish_mocap(&name, &pose, 1, stamp);
@@ -366,7 +501,7 @@ bool Node::take_pose(int32_t drone, dener_dds_pose* out) {
 
 void Node::drain_mocap() {
   const double received = monotonic_s();
-  const double now = realtime_s();
+  const double now = age_base(received);
   const auto drone_of = [&](const char* name) -> int32_t {
     const auto it = drone_index_.find(name);
     return it == drone_index_.end() ? -1 : it->second;
@@ -397,7 +532,7 @@ size_t Node::take_poses(int32_t drone, dener_dds_pose* out, size_t cap) {
   }
   size_t n = 0;
   const double received = monotonic_s();
-  const double now = realtime_s();
+  const double now = age_base(received);
   auto keep = [&](dener_dds_pose p) {
     p.received = received;
     p.age = now - p.stamp;

@@ -11,10 +11,12 @@
  * handed over exactly as it arrived, NaN included.
  *
  * Wire modes (every type @final, keyless, serialised as XCDR1; every writer RELIABLE,
- * VOLATILE, KEEP_LAST 1; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the
- * emergency-stop reader and the pose readers, which keep the last 32 so that no engage is lost
- * and no good pose is hidden by a flood of bad ones, and the mocap reader, which is also
- * BEST_EFFORT so that it matches motion_capture_tracking's writer in either of its QoS modes):
+ * VOLATILE, KEEP_LAST 1 except ros_discovery_info's, which is TRANSIENT_LOCAL as
+ * rmw_cyclonedds's; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the emergency-stop
+ * reader and the pose readers, which keep the last 32 so that no engage is lost and no good
+ * pose is hidden by a flood of bad ones, and the mocap and /clock readers, which are
+ * BEST_EFFORT so that they match reliable and best-effort writers (motion_capture_tracking's
+ * two QoS modes, a simulator's /clock)):
  *  - DENER_DDS_NATIVE: dener's own types (idl/dener_native.idl), one topic per drone:
  *      dener/<name>/setpoint  dener::msg::Setpoint
  *      dener/<name>/pose      dener::msg::Pose
@@ -29,6 +31,12 @@
  *    or, with pose_source DENER_DDS_POSES_MOCAP, instead of the per-drone pose topics, one
  *    topic for every drone, as motion_capture_tracking publishes it (its ROS topic /poses):
  *      rt/poses                  motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_
+ *    and, with clock_source DENER_DDS_CLOCK_ROS, the simulated time (ROS topic /clock):
+ *      rt/clock                  rosgraph_msgs::msg::dds_::Clock_  (read by a ground station,
+ *                                written by a proxy; BEST_EFFORT reader, KEEP_LAST 1)
+ *    and, with ros_node_name, the ROS 2 graph entry of the participant (written once,
+ *    TRANSIENT_LOCAL):
+ *      ros_discovery_info        rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_
  *    There is no fleet status topic in this mode.
  *
  * Conventions: those of dener.h and render.h.
@@ -122,6 +130,11 @@ typedef enum dener_dds_pose_source {
   DENER_DDS_POSES_MOCAP = 1      /* ros2: one NamedPoseArray topic for all (motion_capture_tracking) */
 } dener_dds_pose_source;
 
+typedef enum dener_dds_clock_source {
+  DENER_DDS_CLOCK_SYSTEM = 0, /* stamps and ages on CLOCK_REALTIME */
+  DENER_DDS_CLOCK_ROS = 1     /* ros2: simulated time from /clock (rosgraph_msgs/Clock) */
+} dener_dds_clock_source;
+
 typedef struct dener_dds_options {
   uint32_t struct_size; /* set by dener_dds_options_default */
 
@@ -191,6 +204,46 @@ typedef struct dener_dds_options {
    * ("rt/poses"). NULL (the default): "/poses", motion_capture_tracking's. Checked even with
    * per-drone poses, where it is not used. Copied. */
   const char* mocap_topic;
+
+  /* Appended in 0.3, as `security`.
+   * The clock of the stamps: dener_dds_clock_source; default DENER_DDS_CLOCK_SYSTEM (realtime,
+   * dener_dds_clock_realtime). DENER_DDS_CLOCK_ROS needs mode DENER_DDS_ROS2 (else
+   * DENER_ERR_INVALID_ARGUMENT): ROS 2's simulated time, rosgraph_msgs/msg/Clock on the DDS topic
+   * rt/clock (ROS /clock), as a ROS 2 node with use_sim_time keeps it when a simulator (such as
+   * Crazyswarm2's sim backend) drives time.
+   *  - A ground station reads /clock (a BEST_EFFORT reader, so that it matches reliable and
+   *    best-effort publishers, keeping the last sample; each sample is recorded as it arrives,
+   *    on Cyclone's receive thread). Its time is the latest /clock value; before the first one
+   *    it has none (dener_dds_node_clock_get: valid 0). A pose's age (dener_dds_pose.age) is
+   *    then measured in that time plus the time since it last moved:
+   *      age = (latest /clock - stamp) + (monotonic now - monotonic time that /clock value
+   *            first arrived)
+   *    so that poses of a running simulation are as old as the simulation says (a pose taken
+   *    between two /clock samples ages with the monotonic clock meanwhile), while a clock that
+   *    stops (a paused or dead simulator) makes every pose grow old on the monotonic clock: a
+   *    controller then holds and lands as it does when poses stop. Before the first /clock the
+   *    age is NaN (no pose can be placed in time).
+   *  - A proxy publishes /clock with dener_dds_clock_publish (it is the simulator); its time is
+   *    the last value it published (none before the first).
+   * Either role stamps what it sends with "now" (a stamp <= 0) from that time: 0 before the
+   * first /clock, as a ROS 2 node's clock reads 0 then. */
+  int32_t clock_source;
+
+  /* Appended in 0.3, as `security`.
+   * ROS 2 graph presence (mode DENER_DDS_ROS2 only, else DENER_ERR_INVALID_ARGUMENT): the name of
+   * the ROS 2 node this participant shows as, so that `ros2 node list` lists it (as
+   * /<ros_node_name>, in the namespace "/"): 1 .. 255 characters [A-Za-z0-9_], not starting
+   * with a digit (rmw's rule), e.g. "dener_deploy". The participant then looks like
+   * rmw_cyclonedds's: its QoS user_data is "enclave=<enclave>;" (the enclave is "/", or with
+   * `security` the part of its folder after ".../enclaves/", e.g. "/dener/ground"), and once
+   * every endpoint exists it publishes one rmw_dds_common/msg/ParticipantEntitiesInfo on the DDS
+   * topic ros_discovery_info (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, as rmw_cyclonedds does):
+   * the participant's GID and one node, with the GIDs of every reader and writer above (a GID is
+   * the entity's 16-byte DDS GUID). The message is Iron's and later's (Jazzy, Kilted, Rolling:
+   * 16-byte Gid); Humble's Gid has 24 bytes, so Humble's tools do not read it. With `security`
+   * the permissions must grant publishing ros_discovery_info. NULL (the default): no graph
+   * entry, the participant's user_data is empty. Copied. */
+  const char* ros_node_name;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -200,9 +253,9 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
 /* Reflection: the library describes every field of dener_dds_options itself (name, type,
  * offset, size, range, default, enum names and a one-line doc, in the struct's order), with
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
- * types: ENUM (mode, role, setpoint_type, pose_source: names "native" / "ros2", "ground" /
- * "proxy", "position" / "full_state", "per_drone" / "mocap"), UINT32 (domain_id), STRING
- * (config, frame_id, security, mocap_topic: min and max bound their length), STRING_LIST
+ * types: ENUM (mode, role, setpoint_type, pose_source, clock_source: names "native" / "ros2",
+ * "ground" / "proxy", "position" / "full_state", "per_drone" / "mocap", "system" / "ros"), UINT32 (domain_id), STRING
+ * (config, frame_id, security, mocap_topic, ros_node_name: min and max bound their length), STRING_LIST
  * (drone_names: its length is n_drones, the INT32 field after it; min and max bound each
  * name's length). n_drones' default, 0, is outside its range: it must be set. Strings it
  * returns are static. */
@@ -259,8 +312,8 @@ typedef struct dener_dds_setpoint {
                       * cmd_position carries none, so it is 0 on take) */
   int32_t mode;      /* native: the sender's dener_deploy_mode (0 if unknown); ros2: 0 */
   int32_t type;      /* on take: the dener_dds_setpoint_type it came as; ignored on publish */
-  /* On publish: the stamp to send, realtime seconds; <= 0 means now. On take: the sender's
-   * stamp. */
+  /* On publish: the stamp to send, realtime seconds (clock_source ros: simulated seconds); <= 0
+   * means now. On take: the sender's stamp. */
   double stamp;
   double received;   /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
   uint64_t seq;      /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
@@ -269,12 +322,12 @@ typedef struct dener_dds_setpoint {
 typedef struct dener_dds_pose {
   double x, y, z; /* metres */
   double yaw;     /* radians (ros2: from the quaternion's rotation about z) */
-  /* On publish: the measurement time, realtime seconds; <= 0 means now. On take: the sender's
-   * stamp. */
+  /* On publish: the measurement time, realtime seconds (clock_source ros: simulated seconds);
+   * <= 0 means now. On take: the sender's stamp. */
   double stamp;
   double received; /* on take: dener_dds_clock_monotonic() when taken; ignored on publish */
   double age;      /* on take: dener_dds_clock_realtime() when taken minus stamp (negative if the
-                    * sender's clock is ahead); ignored on publish */
+                    * sender's clock is ahead; clock_source ros: see there); ignored on publish */
   uint64_t seq;    /* on take: native: the sender's sequence number, ros2: 0; ignored on publish */
 } dener_dds_pose;
 
@@ -320,6 +373,21 @@ DENER_DDS_API dener_status dener_dds_pose_take_all(dener_dds_node* node, int32_t
  * poses may be NULL when n is 0. Errors: DENER_ERR_STATE for a node that is not a mocap proxy. */
 DENER_DDS_API dener_status dener_dds_mocap_publish(dener_dds_node* node, const char* const* names,
                                                    const dener_dds_pose* poses, size_t n, double stamp);
+
+/* ---------------------------------------------------------------------------------------------
+ * Simulated time (clock_source DENER_DDS_CLOCK_ROS)
+ * ------------------------------------------------------------------------------------------- */
+
+/* Proxy with clock_source DENER_DDS_CLOCK_ROS: publish the simulated time t (seconds, finite,
+ * 0 <= t < 2^31) on /clock (rt/clock, rosgraph_msgs::msg::dds_::Clock_), as a simulator does;
+ * t becomes the node's time (the "now" of its stamps). Errors: DENER_ERR_INVALID_ARGUMENT for
+ * t out of range, DENER_ERR_STATE for a node that is not such a proxy. */
+DENER_DDS_API dener_status dener_dds_clock_publish(dener_dds_node* node, double t);
+
+/* The node's time into *now (seconds): with DENER_DDS_CLOCK_SYSTEM dener_dds_clock_realtime()
+ * (*valid = 1); with DENER_DDS_CLOCK_ROS the latest /clock value (a ground station takes what
+ * arrived first) or, before any, 0 with *valid = 0. Either pointer may be NULL. */
+DENER_DDS_API dener_status dener_dds_node_clock_get(dener_dds_node* node, double* now, int32_t* valid);
 
 /* ---------------------------------------------------------------------------------------------
  * Emergency stop and fleet status
