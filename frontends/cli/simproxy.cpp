@@ -284,9 +284,11 @@ std::unique_ptr<EvaderPolicy> make_evader_policy(const SimproxyOptions& opt, con
 // every drone's flight, the poses out (with the pose faults) and the per-second report.
 class SimProxy {
  public:
+  // t0: the monotonic clock's reading at the run's start, from which tick() counts.
   SimProxy(const SimproxyOptions& opt, std::vector<SimDrone> drones, std::unique_ptr<EvaderPolicy> evader_policy,
-           dener_dds_node* node, EventLog& log, bool mocap)
-      : opt_(opt), drones_(std::move(drones)), evader_policy_(std::move(evader_policy)), node_(node), log_(log),
+           dener_dds_node* node, EventLog& log, bool mocap, double t0)
+      : realtime_origin_(dener_dds_clock_realtime() - (dener_dds_clock_monotonic() - t0)),
+        opt_(opt), drones_(std::move(drones)), evader_policy_(std::move(evader_policy)), node_(node), log_(log),
         mocap_(mocap),
         stale_idx_(opt.stale_drone.empty() ? -1 : index_of(opt.drones, opt.stale_drone)),
         nan_idx_(opt.nan_drone.empty() ? -1 : index_of(opt.drones, opt.nan_drone)), period_(1.0 / opt.rate) {
@@ -314,6 +316,11 @@ class SimProxy {
     last_t_ = t;
     if (paused(t)) dt_ = 0;  // --clock-freeze-after: the simulation (and its time) stands still
     sim_time_ += dt_;
+    // Every pose of the tick carries the tick's instant, the one dt_ was measured at (as a
+    // mocap frame does): stamped at each publish call instead, a tick preempted between two
+    // drones' poses sent poses whose stamps were 0.5 ms apart for 10 ms of motion, rejected
+    // as too fast. With --clock ros the node stamps them with its (simulated) time.
+    pose_stamp_ = opt_.clock == "ros" ? 0.0 : realtime_origin_ + t;
     if (opt_.clock == "ros") check_dds(dener_dds_clock_publish(node_, sim_time_), "dener_dds_clock_publish");
     publish_estop_when_due(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
@@ -454,11 +461,12 @@ class SimProxy {
         names.push_back(drones_[i].name.c_str());
         poses.push_back(p);
       } else {
+        p.stamp = pose_stamp_;
         check_dds(dener_dds_pose_publish(node_, static_cast<int32_t>(i), &p), "dener_dds_pose_publish");
       }
     }
     if (mocap_)
-      check_dds(dener_dds_mocap_publish(node_, names.data(), poses.data(), poses.size(), 0.0),
+      check_dds(dener_dds_mocap_publish(node_, names.data(), poses.data(), poses.size(), pose_stamp_),
                 "dener_dds_mocap_publish");
   }
 
@@ -505,6 +513,7 @@ class SimProxy {
     }
   }
 
+  const double realtime_origin_;  // the realtime clock at the run's start (tick time 0)
   const SimproxyOptions& opt_;
   std::vector<SimDrone> drones_;
   std::vector<SimDrone*> agents_;  // the policy's order: pursuers, then evaders
@@ -515,6 +524,7 @@ class SimProxy {
   const int32_t stale_idx_, nan_idx_;
   const double period_;   // 1 / --rate
   double dt_ = 0;         // this tick's step: the time since the last one
+  double pose_stamp_ = 0;  // the stamp of this tick's poses (0: the node's now)
   double last_t_ = -1;
   double sim_time_ = 0;   // --clock ros: the simulated time, the sum of the steps
   bool freeze_logged_ = false, resume_logged_ = false;
@@ -553,7 +563,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   if (!ros_node.empty())
     log.line(true, "ROS 2 graph: node /%s on ros_discovery_info (ros2 node list)", ros_node.c_str());
 
-  SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap);
+  SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap, t0);
   const SignalGuard signals;
   RateClock clock(opt.rate);
   while (sim.tick(dener_dds_clock_monotonic() - t0)) clock.wait();
