@@ -581,7 +581,8 @@ typedef enum dener_critic_input {
 } dener_critic_input;
 
 typedef enum dener_algorithm {
-  DENER_ALGORITHM_MADDPG = 0 /* MADDPG with the sharing and TD3 options below */
+  DENER_ALGORITHM_MADDPG = 0, /* MADDPG with the sharing and TD3 options below */
+  DENER_ALGORITHM_MAPPO = 1   /* MAPPO (PPO with centralised value networks), the ppo_* fields */
 } dener_algorithm;
 
 typedef struct dener_trainer_config {
@@ -633,6 +634,41 @@ typedef struct dener_trainer_config {
   /* The learning algorithm (dener_algorithm); default DENER_ALGORITHM_MADDPG. Appended in 0.2:
    * a caller compiled against 0.1's dener.h gets the default. */
   int32_t algorithm;
+
+  /* MAPPO (algorithm = DENER_ALGORITHM_MAPPO; MADDPG ignores them), appended in 0.2; defaults
+   * from the MAPPO paper's MPE settings (Yu et al. 2022). Per agent a Gaussian on the pre-tanh
+   * action, mean from an actor of `layers` x `hidden` ReLU units, a learned state-independent
+   * log-std, u = tanh(z); a value network of the same size on the critic_input (with sharing
+   * also the agent's own observation). Rollouts of ppo_rollout_length vector steps of all
+   * n_worlds worlds; then GAE and ppo_epochs epochs of ppo_minibatches minibatches each (one
+   * update round per epoch) of the clipped surrogate loss minus the entropy bonus (advantages
+   * normalised per rollout) and the (clipped) Huber value loss; one Adam step per minibatch
+   * and network. The pursuers and the evaders learn at once. */
+  int32_t ppo_rollout_length; /* vector steps per rollout, 1 .. 2^20; default 800 (3,200
+                               * transitions per agent with 4 worlds, as MAPPO's 128 x 25) */
+  int32_t ppo_epochs;         /* epochs per rollout, 1 .. 1000, <= ppo_rollout_length x
+                               * n_worlds; default 10 */
+  int32_t ppo_minibatches;    /* minibatches per epoch, 1 .. ppo_rollout_length x n_worlds;
+                               * default 1 */
+  double ppo_actor_lr;        /* Adam learning rate of the actors and log-stds (finite, >= 0);
+                               * default 7e-4 (Adam eps 1e-5 for both networks) */
+  double ppo_critic_lr;       /* of the value networks (finite, >= 0); default 7e-4 */
+  double ppo_gamma;           /* discount in [0, 1]; default 0.99 */
+  double ppo_gae_lambda;      /* GAE lambda in [0, 1]; default 0.95 */
+  double ppo_clip;            /* clip range of the probability ratio in (0, 1]; default 0.2 */
+  int32_t ppo_clip_value;     /* non-zero: the value change is clipped to +-ppo_clip too
+                               * (the larger of the two losses); default 1 */
+  double ppo_entropy_coef;    /* weight (>= 0) of the Gaussian's entropy bonus; default 0.01 */
+  double ppo_value_coef;      /* weight (>= 0) of the value loss; default 1 */
+  double ppo_huber_delta;     /* Huber threshold of the value loss (> 0); default 10 */
+  double ppo_max_grad_norm;   /* global gradient-norm clip of each network (finite), <= 0
+                               * disables; default 10 */
+  double ppo_log_std_init;    /* initial log-std of the pre-tanh Gaussian in [-20, 2]; default 0 */
+  int32_t ppo_value_norm;     /* non-zero: value targets normalised by a running mean/std
+                               * (MAPPO's ValueNorm); default 1 */
+  int32_t ppo_share;          /* non-zero: one actor and value network per team (pursuers,
+                               * evaders), whose value network also sees the agent's own
+                               * observation; zero: per agent; default 1 */
 } dener_trainer_config;
 
 /* Fill *cfg with the defaults (openai/maddpg's, listed at each field), as

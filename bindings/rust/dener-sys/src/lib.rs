@@ -96,6 +96,7 @@ pub const DENER_CRITIC_OBS: dener_critic_input = 1;
 
 pub type dener_algorithm = i32;
 pub const DENER_ALGORITHM_MADDPG: dener_algorithm = 0;
+pub const DENER_ALGORITHM_MAPPO: dener_algorithm = 1;
 
 pub type dener_config_kind = i32;
 pub const DENER_CONFIG_WORLD: dener_config_kind = 0;
@@ -347,6 +348,22 @@ config_struct! {
         pub n_threads: i32,
         pub seed: u64,
         pub algorithm: i32,
+        pub ppo_rollout_length: i32,
+        pub ppo_epochs: i32,
+        pub ppo_minibatches: i32,
+        pub ppo_actor_lr: f64,
+        pub ppo_critic_lr: f64,
+        pub ppo_gamma: f64,
+        pub ppo_gae_lambda: f64,
+        pub ppo_clip: f64,
+        pub ppo_clip_value: i32,
+        pub ppo_entropy_coef: f64,
+        pub ppo_value_coef: f64,
+        pub ppo_huber_delta: f64,
+        pub ppo_max_grad_norm: f64,
+        pub ppo_log_std_init: f64,
+        pub ppo_value_norm: i32,
+        pub ppo_share: i32,
     }
 }
 

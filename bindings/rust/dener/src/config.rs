@@ -84,6 +84,8 @@ enum_i32! {
     Algorithm {
         /// MADDPG, with the sharing and TD3 options of the config.
         Maddpg = sys::DENER_ALGORITHM_MADDPG,
+        /// MAPPO: PPO with centralised value networks (the `ppo_*` fields).
+        Mappo = sys::DENER_ALGORITHM_MAPPO,
     }
 }
 enum_i32! {
@@ -237,6 +239,10 @@ impl TrainerConfig {
         grad_clip: f64, actor_reg: f64, noise_start: f64, noise_end: f64,
         noise_decay_episodes: i64, target_noise: f64, target_noise_clip: f64,
         policy_delay: i32, n_worlds: i32, n_threads: i32, seed: u64,
+        ppo_rollout_length: i32, ppo_epochs: i32, ppo_minibatches: i32, ppo_actor_lr: f64,
+        ppo_critic_lr: f64, ppo_gamma: f64, ppo_gae_lambda: f64, ppo_clip: f64,
+        ppo_entropy_coef: f64, ppo_value_coef: f64, ppo_huber_delta: f64,
+        ppo_max_grad_norm: f64, ppo_log_std_init: f64,
     }
 
     typed_setters! {
@@ -244,6 +250,9 @@ impl TrainerConfig {
         algorithm: Algorithm => |v| v as i32,
         share_pursuers: bool => |v| v as i32,
         twin_critics: bool => |v| v as i32,
+        ppo_clip_value: bool => |v| v as i32,
+        ppo_value_norm: bool => |v| v as i32,
+        ppo_share: bool => |v| v as i32,
     }
 }
 
