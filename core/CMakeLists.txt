@@ -24,6 +24,9 @@ add_library(dener_core STATIC
   src/learn/maddpg/maddpg.cpp
   src/learn/maddpg/maddpg_learner.cpp
   src/learn/maddpg/replay.cpp
+  src/learn/mappo/ppo.cpp
+  src/learn/mappo/mappo_learner.cpp
+  src/learn/mappo/mappo_checkpoint.cpp
   src/eval/evaluate.cpp
   src/eval/report_json.cpp
   src/run/run_config.cpp

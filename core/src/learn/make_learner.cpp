@@ -4,6 +4,7 @@
 #include "dener/core/error.hpp"
 #include "dener/core/learn/learner.hpp"
 #include "dener/core/learn/maddpg/maddpg_learner.hpp"
+#include "dener/core/learn/mappo/mappo_learner.hpp"
 
 namespace dener::core::learn {
 
@@ -11,6 +12,8 @@ std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerCo
   switch (cfg.algorithm) {
     case Algorithm::maddpg:
       return std::make_unique<maddpg::MaddpgLearner>(layout, cfg);
+    case Algorithm::mappo:
+      return std::make_unique<mappo::MappoLearner>(layout, cfg);
   }
   invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
 }
@@ -19,6 +22,8 @@ std::vector<TensorSpec> learner_tensors(const AgentLayout& layout, const Trainer
   switch (cfg.algorithm) {
     case Algorithm::maddpg:
       return maddpg::MaddpgLearner::tensors(layout, cfg);
+    case Algorithm::mappo:
+      return mappo::MappoLearner::tensors(layout, cfg);
   }
   invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
 }

@@ -75,6 +75,7 @@ struct Adam {
   float lr = 1e-2f;
   float beta1 = 0.9f, beta2 = 0.999f, eps = 1e-8f;
 
+  Adam() = default;
   explicit Adam(const MlpParams& like, float learning_rate);
   void step(MlpParams& params, const MlpParams& grads);
 };
