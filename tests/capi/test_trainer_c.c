@@ -198,6 +198,13 @@ static void test_trainer_config_default(void) {
   CHECK(c.replay_capacity == 1000000 && c.grad_clip == 0.5 && c.actor_reg == 1e-3);
   CHECK(c.critic_input == DENER_CRITIC_STATE && c.share_pursuers == 0 && c.twin_critics == 0);
   CHECK(c.policy_delay == 1 && c.n_worlds == 1 && c.n_threads == 0 && c.seed == 0);
+  CHECK(c.algorithm == DENER_ALGORITHM_MADDPG);
+  /* MAPPO's (the MAPPO paper's MPE settings). */
+  CHECK(c.ppo_rollout_length == 800 && c.ppo_epochs == 10 && c.ppo_minibatches == 1);
+  CHECK(c.ppo_actor_lr == 7e-4 && c.ppo_critic_lr == 7e-4 && c.ppo_gamma == 0.99 && c.ppo_gae_lambda == 0.95);
+  CHECK(c.ppo_clip == 0.2 && c.ppo_clip_value == 1 && c.ppo_entropy_coef == 0.01 && c.ppo_value_coef == 1.0);
+  CHECK(c.ppo_huber_delta == 10.0 && c.ppo_max_grad_norm == 10.0 && c.ppo_log_std_init == 0.0);
+  CHECK(c.ppo_value_norm == 1 && c.ppo_share == 1);
   CHECK_OK(dener_trainer_config_validate(&c));
 }
 
@@ -262,6 +269,64 @@ static void test_trainer_config_validate(void) {
   BAD_TRAINER(n_worlds = 65537, "n_worlds");
   BAD_TRAINER(n_threads = -1, "n_threads");
   BAD_TRAINER(n_threads = 1025, "n_threads");
+  BAD_TRAINER(algorithm = 2, "algorithm");
+  BAD_TRAINER(ppo_rollout_length = 0, "ppo_rollout_length");
+  BAD_TRAINER(ppo_epochs = 0, "ppo_epochs");
+  BAD_TRAINER(ppo_minibatches = 0, "ppo_minibatches");
+  BAD_TRAINER(ppo_actor_lr = NAN, "ppo_actor_lr");
+  BAD_TRAINER(ppo_gamma = 1.5, "ppo_gamma");
+  BAD_TRAINER(ppo_gae_lambda = -0.1, "ppo_gae_lambda");
+  BAD_TRAINER(ppo_clip = 0.0, "ppo_clip");
+  BAD_TRAINER(ppo_entropy_coef = -1.0, "ppo_entropy_coef");
+  BAD_TRAINER(ppo_huber_delta = 0.0, "ppo_huber_delta");
+  BAD_TRAINER(ppo_log_std_init = 3.0, "ppo_log_std_init");
+  {
+    /* MAPPO's rules between fields: every minibatch and update round needs a transition. */
+    dener_trainer_config c2 = tiny_trainer();
+    c2.algorithm = DENER_ALGORITHM_MAPPO;
+    c2.ppo_rollout_length = 3;
+    c2.ppo_minibatches = 4;
+    check_bad_trainer_config(&c2, DENER_ERR_INVALID_ARGUMENT, "ppo_minibatches", "minibatches > T W", __LINE__);
+    c2.ppo_minibatches = 1;
+    c2.ppo_epochs = 4;
+    check_bad_trainer_config(&c2, DENER_ERR_INVALID_ARGUMENT, "ppo_epochs", "epochs > T W", __LINE__);
+  }
+}
+
+/* MAPPO through the C ABI: trains, saves and loads, and exports actors that dener_policy_load
+ * reads and that act as the trainer's deterministic actors. */
+static void test_mappo_trainer(void) {
+  dener_world_config w = tiny_world();
+  dener_trainer_config c = tiny_trainer();
+  dener_trainer *t = NULL, *back = NULL;
+  dener_policy* p = NULL;
+  int64_t rounds = -1;
+  double actions[2 * N_AGENTS], u[2];
+  int32_t a;
+  char ckpt[4096], pol[4096];
+  c.algorithm = DENER_ALGORITHM_MAPPO;
+  c.n_worlds = 2;
+  c.ppo_rollout_length = 15;
+  c.ppo_epochs = 2;
+  scratch_path(ckpt, sizeof ckpt, "test_trainer_c_mappo_checkpoint.safetensors");
+  scratch_path(pol, sizeof pol, "test_trainer_c_mappo_policy.safetensors");
+  if (!CHECK_OK(dener_trainer_create(&w, &c, &t))) return;
+  CHECK_OK(dener_trainer_train(t, 8, NULL, NULL)); /* 40 steps: 2 rollouts, 4 rounds */
+  if (CHECK_OK(dener_trainer_progress_get(t, NULL, NULL, &rounds))) CHECK(rounds == 4);
+  CHECK_OK(dener_trainer_save(t, ckpt, 1));
+  if (CHECK_OK(dener_trainer_load(ckpt, &back))) dener_trainer_destroy(back);
+  CHECK_OK(dener_trainer_export_policy(t, pol));
+  CHECK_OK(dener_trainer_act(t, g_obs, n_obs(), actions, 2 * N_AGENTS, 0));
+  if (CHECK_OK(dener_policy_load(pol, &p))) {
+    for (a = 0; a < N_AGENTS; ++a) {
+      CHECK_OK(dener_policy_act(p, a, g_obs + a * g_stride, (size_t)g_obs_dim[a], u, 2));
+      CHECK(fabs(u[0] - actions[2 * a]) < 1e-6 && fabs(u[1] - actions[2 * a + 1]) < 1e-6);
+    }
+    dener_policy_destroy(p);
+  }
+  dener_trainer_destroy(t);
+  remove(ckpt);
+  remove(pol);
 }
 
 /* =============================================================================================
@@ -722,6 +787,7 @@ int main(int argc, char** argv) {
     test_policy_calls();
   }
   test_trainer_stop_callback();
+  test_mappo_trainer();
   test_destroy_null();
   remove(g_checkpoint);
   remove(g_policy);
