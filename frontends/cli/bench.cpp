@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include <dener/dener.hpp>
+#include <unistd.h>  // getpid: a scratch run directory of its own
 
 #include "commands.hpp"
 #include "splitmix.hpp"
@@ -130,6 +132,50 @@ TrainingRate training_rate(int32_t n_threads, double seconds) {
                       static_cast<double>(p1.update_rounds - p0.update_rounds) / elapsed};
 }
 
+// MAPPO training on quick_knn's world (the defaults: 3 pursuers, 1 evader, 2 obstacles, kNN
+// k = 2) with MAPPO's defaults on 4 worlds (rollouts of 800 steps, 10 epochs), in a scratch run
+// (its time profile says where the time went): env steps per second over whole rollouts and
+// their updates, and the update rounds' share of the training phases' time.
+struct MappoRate {
+  double steps_per_second = 0.0, update_share = 0.0;
+};
+MappoRate mappo_rate(int32_t n_threads, double seconds) {
+  const auto tcfg = dener::TrainerConfig{}
+                        .set(&dener_trainer_config::algorithm, DENER_ALGORITHM_MAPPO)
+                        .set(&dener_trainer_config::n_worlds, 4)
+                        .set(&dener_trainer_config::n_threads, n_threads);
+  const dener::WorldConfig wcfg;
+  const int64_t per_rollout = int64_t{tcfg->ppo_rollout_length} * tcfg->n_worlds / wcfg->episode_length;
+  const auto rcfg = dener::RunConfig{}
+                        .set(&dener_run_config::episodes, int64_t{1} << 40)
+                        .set(&dener_run_config::checkpoint_every, 0)
+                        .set(&dener_run_config::eval_episodes, 0);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("dener-bench-mappo-" + std::to_string(::getpid()) + "-" + std::to_string(n_threads));
+  std::filesystem::remove_all(dir);
+  MappoRate out;
+  {
+    dener::Run run = dener::Run::create(dir, wcfg, tcfg, rcfg);
+    int64_t until = per_rollout;
+    dener_run_info info = run.train(until);  // warm-up: the first rollout and its update
+    const auto steps = [&](const dener_run_info& i) { return static_cast<double>(i.episodes * wcfg->episode_length); };
+    const double steps0 = steps(info);
+    const auto phases = [](const dener_run_info& i) {
+      return i.time_act_seconds + i.time_env_seconds + i.time_store_seconds + i.time_update_seconds +
+             i.time_episode_seconds;
+    };
+    const double t0 = phases(info), u0 = info.time_update_seconds;
+    do {
+      until += per_rollout;
+      info = run.train(until);
+    } while (phases(info) - t0 < seconds);
+    out.steps_per_second = (steps(info) - steps0) / (phases(info) - t0);
+    out.update_share = (info.time_update_seconds - u0) / (phases(info) - t0);
+  }
+  std::filesystem::remove_all(dir);
+  return out;
+}
+
 std::string grouped(double v) {
   std::string s = std::to_string(static_cast<long long>(std::llround(v)));
   for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
@@ -171,6 +217,16 @@ int run_bench(const BenchOptions& opt) {
     const std::string label = std::to_string(threads) + (threads == 1 ? " thread" : " threads");
     std::printf("  %-44s %12.1f episodes/s  (%.1f update rounds/s, %.1f ms/round with its steps)\n", label.c_str(),
                 r.episodes_per_second, r.rounds_per_second, 1e3 / r.rounds_per_second);
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+
+  std::printf("MAPPO training, quick_knn world (3 + 1 agents, 2 x 64, rollouts of 800 steps x 4 worlds, 10 epochs):\n");
+  for (int32_t threads : {1, 2}) {
+    const MappoRate r = mappo_rate(threads, 2.0 * seconds);
+    const std::string label = std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+    std::printf("  %-44s %12s env steps/s  (update rounds %.0f%% of the time)\n", label.c_str(),
+                grouped(r.steps_per_second).c_str(), 100.0 * r.update_share);
     std::fflush(stdout);
   }
   std::printf("\n");
