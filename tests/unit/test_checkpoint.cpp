@@ -797,6 +797,57 @@ TEST(CheckpointFile, LearnerTensorsAreWhatSaveWrites) {
     }
 }
 
+TEST(CheckpointFile, MappoLearnerTensorsAreWhatSaveWrites) {
+  for (bool share : {false, true})
+    for (CriticInput input : {CriticInput::state, CriticInput::obs}) {
+      SCOPED_TRACE(std::string(share ? "shared" : "separate") + (input == CriticInput::obs ? ", obs critic" : ""));
+      TrainerConfig cfg = trainer_cfg(false);
+      cfg.algorithm = Algorithm::mappo;
+      cfg.ppo_share = share;
+      cfg.critic_input = input;
+      const AgentLayout layout = Trainer::layout_for(world(3, 2), cfg);
+      const auto learner = make_learner(layout, cfg);
+      TensorWriter w;
+      learner->save(w, false);
+      std::map<std::string, std::pair<Dtype, TensorShape>> saved, planned;
+      for (const TensorView& v : w.views()) saved[v.name] = {v.dtype, v.shape};
+      for (const TensorSpec& s : learner_tensors(layout, cfg)) planned[s.name] = {s.dtype, s.shape};
+      EXPECT_EQ(planned, saved);
+      EXPECT_EQ(learner_tensors(layout, cfg).size(), w.views().size()) << "no duplicates";
+    }
+}
+
+// MAPPO's rollout is sized once: collecting (act in rollout mode, then store) allocates nothing.
+TEST(MappoRollout, ActAndStoreAllocateNothing) {
+  if (!install_counter()) GTEST_SKIP() << "no allocation counter on this platform";
+  TrainerConfig cfg = trainer_cfg(false);
+  cfg.algorithm = Algorithm::mappo;
+  cfg.n_worlds = 3;
+  cfg.ppo_rollout_length = 12;
+  const AgentLayout l = Trainer::layout_for(world(3, 2), cfg);
+  const auto learner = make_learner(l, cfg);
+  const size_t W = 3, A = static_cast<size_t>(l.n_agents);
+  std::vector<double> obs(W * A * l.obs_stride), next(obs.size()), act(W * A * 2), rew(W * A),
+      st(W * l.state_len), nst(st.size());
+  std::vector<uint8_t> term(W, 0), trunc(W, 0);
+  dener::core::Rng data(1), rng(2);
+  const auto step = [&](int32_t t) {
+    for (auto* v : {&obs, &next, &rew, &st, &nst})
+      for (double& x : *v) x = data.uniform(-1.0, 1.0);
+    trunc[1] = t % 5 == 4;
+    learner->act(obs.data(), 3, ActMode::rollout, 0, rng, act.data());
+    learner->store(VecTransition{3, obs.data(), act.data(), rew.data(), next.data(), st.data(), nst.data(), term.data(),
+                                 trunc.data()});
+  };
+  step(0);  // warm-up: the networks' caches see the batch
+  g_allocations = 0;
+  g_counting = true;
+  for (int32_t t = 1; t < cfg.ppo_rollout_length; ++t) step(t);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0) << "MAPPO's act/store allocated (" << kCounterKind << ")";
+  EXPECT_TRUE(learner->update_ready());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Policy::act allocates nothing (the C ABI's dener_policy_act wraps it; libdener.so is not part
 // of this binary, so the core call is what is measured here). Counting is at the malloc level

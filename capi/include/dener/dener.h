@@ -699,7 +699,8 @@ typedef struct dener_episode_metrics {
   double reach_share;       /* episode's steps */
   double critic_loss;       /* the latest update round's mean critic loss (0 before the first) */
   double actor_loss;        /* and mean actor loss */
-  double noise_std;         /* exploration noise used in this episode */
+  double noise_std;         /* exploration noise used in this episode (MAPPO: the policies'
+                             * mean standard deviation of the pre-tanh action) */
   double elapsed_seconds;   /* wall time since this train call began */
 } dener_episode_metrics;
 
@@ -714,9 +715,10 @@ typedef int32_t (*dener_episode_callback)(const dener_episode_metrics* metrics, 
 
 typedef struct dener_trainer dener_trainer;
 
-/* Make a MADDPG trainer for n_worlds worlds of *world_cfg with *trainer_cfg (both copied): an
- * actor and a critic per agent (one pair for all pursuers with share_pursuers), randomly
- * initialised from trainer_cfg->seed; nothing is trained yet. Errors: those of
+/* Make a trainer of trainer_cfg->algorithm for n_worlds worlds of *world_cfg with *trainer_cfg
+ * (both copied): for MADDPG an actor and a critic per agent (one pair for all pursuers with
+ * share_pursuers), for MAPPO an actor and a value network per team (per agent without
+ * ppo_share), randomly initialised from trainer_cfg->seed; nothing is trained yet. Errors: those of
  * dener_world_config_validate and dener_trainer_config_validate (the message names the field);
  * on error *out is set to NULL. */
 DENER_API dener_status dener_trainer_create(const dener_world_config* world_cfg,

@@ -15,25 +15,26 @@
 // true once per update_every stored transitions once learning_starts are stored, and update
 // samples a batch from the ring.
 //
-// How MAPPO (next through this seam) implements it, so that nothing here assumes a replay ring:
+// MAPPO (mappo/mappo_learner.hpp) implements it without a replay ring:
 //   act(rollout): samples z ~ N(mu(o), sigma) per agent, u = tanh(z), and keeps, at the
-//     rollout's row t for every world, log pi(u|o) (with the tanh correction) and the
-//     centralised value V(s) (s from obs, or the global state; act has no state, so V is
-//     evaluated in store(), which has it, when needs_state() is true). explore samples without
-//     keeping anything; deterministic returns tanh(mu(o)), what Policy::act computes from the
-//     exported mean network. noise_std reports the policy's mean sigma.
-//   store: writes obs, actions, rewards and the done flags at row t of its rollout [T][W] and
-//     advances t; a terminated world gets no bootstrap, a truncated one bootstraps from
-//     V(next_obs / next_state) of that step (the final observation, before the reset), which
-//     store evaluates or keeps. It keeps the last next_obs for the bootstrap of the rollout's end.
-//   update_ready: t == T (the rollout is full). update: V of the last next obs, GAE(gamma,
-//     lambda) backwards over the T rows, then several epochs of minibatches (indices shuffled
-//     with the rng it is given) of the clipped surrogate and value losses; clears the rollout
-//     (t = 0). progress(): since_update = t * W, rounds, the mean losses of the last update.
-//   save / load: networks, Adam moments, and with include_storage the rollout rows 0 .. t and
-//     its cursor (tensors "rollout.*"), so that a resumed run is bit-identical; without them
-//     the rollout restarts at t = 0. save_actors / actor_units: the mean networks, as the
-//     policy file's "actor.<u>.*" tensors with "units" metadata, for Policy to load.
+//     rollout's row t for every world, o, z and log pi(u|o) (with the tanh correction). explore
+//     samples without keeping anything; deterministic returns tanh(mu(o)), what Policy::act
+//     computes from the exported mean network. noise_std reports the policy's mean sigma.
+//   store: writes the value input (the global state when needs_state(), else the concatenated
+//     obs), V(s) and V(s') of the step (s' the final observation of an ended episode, before
+//     the reset), the rewards and the done flags at row t of its rollout [T][W] and advances t;
+//     GAE bootstraps a truncated world from V(s'), a terminated one not at all, and the
+//     rollout's last row from its V(s').
+//   update_ready: t == T (the rollout is full) until its epochs are done; one update() is one
+//     epoch: the first computes GAE(gamma, lambda) backwards over the T rows, each then shuffles
+//     with the rng it is given and runs minibatches of the clipped surrogate and value losses;
+//     the last clears the rollout (t = 0). progress(): since_update = t * W, rounds (epochs),
+//     the mean losses of the last epoch.
+//   save / load: networks, Adam moments, value normalisers, and with include_storage the
+//     rollout rows 0 .. t, its cursor and, between epochs, the advantages (tensors
+//     "rollout.*"), so that a resumed run is bit-identical; without them the rollout restarts
+//     at t = 0. save_actors / actor_units: the mean networks, as the policy file's
+//     "actor.<u>.*" tensors with "units" metadata, for Policy to load.
 #pragma once
 
 #include <cstdint>
