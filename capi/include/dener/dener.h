@@ -643,27 +643,28 @@ typedef struct dener_trainer_config {
    * n_worlds worlds; then GAE and ppo_epochs epochs of ppo_minibatches minibatches each (one
    * update round per epoch) of the clipped surrogate loss minus the entropy bonus (advantages
    * normalised per rollout) and the (clipped) Huber value loss; one Adam step per minibatch
-   * and network. The pursuers and the evaders learn at once. */
-  int32_t ppo_rollout_length; /* vector steps per rollout, 1 .. 2^20; default 800 (3,200
-                               * transitions per agent with 4 worlds, as MAPPO's 128 x 25) */
-  int32_t ppo_epochs;         /* epochs per rollout, 1 .. 1000, <= ppo_rollout_length x
-                               * n_worlds; default 10 */
-  int32_t ppo_minibatches;    /* minibatches per epoch, 1 .. ppo_rollout_length x n_worlds;
-                               * default 1 */
+   * and network. The pursuers and the evaders learn at once. The doubles come first, so that
+   * no new member lies in the padding after `algorithm` (inside 0.2's first struct size). */
   double ppo_actor_lr;        /* Adam learning rate of the actors and log-stds (finite, >= 0);
                                * default 7e-4 (Adam eps 1e-5 for both networks) */
   double ppo_critic_lr;       /* of the value networks (finite, >= 0); default 7e-4 */
   double ppo_gamma;           /* discount in [0, 1]; default 0.99 */
   double ppo_gae_lambda;      /* GAE lambda in [0, 1]; default 0.95 */
   double ppo_clip;            /* clip range of the probability ratio in (0, 1]; default 0.2 */
-  int32_t ppo_clip_value;     /* non-zero: the value change is clipped to +-ppo_clip too
-                               * (the larger of the two losses); default 1 */
   double ppo_entropy_coef;    /* weight (>= 0) of the Gaussian's entropy bonus; default 0.01 */
   double ppo_value_coef;      /* weight (>= 0) of the value loss; default 1 */
   double ppo_huber_delta;     /* Huber threshold of the value loss (> 0); default 10 */
   double ppo_max_grad_norm;   /* global gradient-norm clip of each network (finite), <= 0
                                * disables; default 10 */
   double ppo_log_std_init;    /* initial log-std of the pre-tanh Gaussian in [-20, 2]; default 0 */
+  int32_t ppo_rollout_length; /* vector steps per rollout, 1 .. 2^20; default 800 (3,200
+                               * transitions per agent with 4 worlds, as MAPPO's 128 x 25) */
+  int32_t ppo_epochs;         /* epochs per rollout, 1 .. 1000, <= ppo_rollout_length x
+                               * n_worlds; default 10 */
+  int32_t ppo_minibatches;    /* minibatches per epoch, 1 .. ppo_rollout_length x n_worlds;
+                               * default 1 */
+  int32_t ppo_clip_value;     /* non-zero: the value change is clipped to +-ppo_clip too
+                               * (the larger of the two losses); default 1 */
   int32_t ppo_value_norm;     /* non-zero: value targets normalised by a running mean/std
                                * (MAPPO's ValueNorm); default 1 */
   int32_t ppo_share;          /* non-zero: one actor and value network per team (pursuers,

@@ -43,20 +43,20 @@ inline constexpr const char* kAlgorithmNames[] = {"maddpg", "mappo"};
   X(int32_t, n_threads, 0, 0, 1024, closed, kNoNames, "threads stepping the worlds and updating the agents (0 = one per core)") \
   X(uint64_t, seed, 0, 0, 0, any, kNoNames, "network initialisation, noise and sampling") \
   X(Algorithm, algorithm, Algorithm::maddpg, 0, 0, closed, kAlgorithmNames, "the learner") \
-  X(int32_t, ppo_rollout_length, 800, 1, 1 << 20, closed, kNoNames, "MAPPO: vector steps per rollout (x n_worlds transitions per agent per update)") \
-  X(int32_t, ppo_epochs, 10, 1, 1000, closed, kNoNames, "MAPPO: passes over each rollout") \
-  X(int32_t, ppo_minibatches, 1, 1, 1 << 20, closed, kNoNames, "MAPPO: minibatches per epoch") \
   X(double, ppo_actor_lr, 7e-4, 0, kInf, closed, kNoNames, "MAPPO: Adam learning rate of the actors (and log-stds)") \
   X(double, ppo_critic_lr, 7e-4, 0, kInf, closed, kNoNames, "MAPPO: Adam learning rate of the value networks") \
   X(double, ppo_gamma, 0.99, 0, 1, closed, kNoNames, "MAPPO: discount") \
   X(double, ppo_gae_lambda, 0.95, 0, 1, closed, kNoNames, "MAPPO: GAE lambda") \
   X(double, ppo_clip, 0.2, 0, 1, above, kNoNames, "MAPPO: clip range of the probability ratio (and of the value change)") \
-  X(bool, ppo_clip_value, true, 0, 0, any, kNoNames, "MAPPO: clipped value loss") \
   X(double, ppo_entropy_coef, 0.01, 0, kInf, closed, kNoNames, "MAPPO: weight of the entropy bonus") \
   X(double, ppo_value_coef, 1.0, 0, kInf, closed, kNoNames, "MAPPO: weight of the value loss") \
   X(double, ppo_huber_delta, 10.0, 0, kInf, above, kNoNames, "MAPPO: Huber loss threshold of the value loss") \
   X(double, ppo_max_grad_norm, 10.0, 0, 0, any, kNoNames, "MAPPO: global gradient-norm clip per network (<= 0 disables)") \
   X(double, ppo_log_std_init, 0.0, -20, 2, closed, kNoNames, "MAPPO: initial log-std of the pre-tanh Gaussian") \
+  X(int32_t, ppo_rollout_length, 800, 1, 1 << 20, closed, kNoNames, "MAPPO: vector steps per rollout (x n_worlds transitions per agent per update)") \
+  X(int32_t, ppo_epochs, 10, 1, 1000, closed, kNoNames, "MAPPO: passes over each rollout") \
+  X(int32_t, ppo_minibatches, 1, 1, 1 << 20, closed, kNoNames, "MAPPO: minibatches per epoch") \
+  X(bool, ppo_clip_value, true, 0, 0, any, kNoNames, "MAPPO: clipped value loss") \
   X(bool, ppo_value_norm, true, 0, 0, any, kNoNames, "MAPPO: value targets normalised by running mean/std") \
   X(bool, ppo_share, true, 0, 0, any, kNoNames, "MAPPO: one actor and one value network per team")
 // clang-format on
