@@ -13,9 +13,12 @@ def test_a_field_no_python_code_names_is_there_with_its_enum_names():
     # `algorithm` appears nowhere in bindings/python: only the library knows it.
     t = dener.TrainerConfig()
     assert t.algorithm == "maddpg"
-    assert [f["name"] for f in dener.TrainerConfig.describe()][-1] == "algorithm"
-    with pytest.raises(dener.InvalidArgument, match=r"algorithm = 'sac' is not one of 'maddpg'"):
+    names = [f["name"] for f in dener.TrainerConfig.describe()]
+    assert "algorithm" in names and names[-1] == "ppo_share"  # MAPPO's fields follow it
+    with pytest.raises(dener.InvalidArgument, match=r"algorithm = 'sac' is not one of 'maddpg', 'mappo'"):
         t.algorithm = "sac"
+    t.algorithm = "mappo"
+    assert t.algorithm == "mappo" and t.ppo_share is True and t.ppo_epochs == 10
 
 
 def test_describe_lists_every_field_with_its_doc_range_and_default():

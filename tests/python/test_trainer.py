@@ -197,6 +197,28 @@ def test_act_policy_and_configs(tmp_path):
         t.act(obs[:2])
 
 
+def test_mappo_trains_resumes_and_exports_like_maddpg(tmp_path):
+    # algorithm and the ppo_* fields come from the library's reflection, like every other field.
+    mappo = dict(algorithm="mappo", hidden=16, n_worlds=2, n_threads=1, seed=3, ppo_rollout_length=15,
+                 ppo_epochs=2, ppo_minibatches=2)
+    a = dener.Trainer(dener.WorldConfig(**WORLD), **mappo)
+    a.train(4)  # 20 steps: a rollout's 2 update rounds and 5 rows of the next
+    assert a.progress().update_rounds == 2
+    a.save(tmp_path / "a.safetensors")
+    b = dener.Trainer.load(tmp_path / "a.safetensors")
+    assert b.get_config()[1].algorithm == "mappo"
+    ma, mb = [], []
+    a.train(6, callback=ma.append)
+    b.train(6, callback=mb.append)
+    strip = lambda ms: [m._replace(elapsed_seconds=0.0) for m in ms]  # noqa: E731
+    assert strip(ma) == strip(mb)
+    world = dener.World(dener.WorldConfig(**WORLD))
+    obs = world.reset(seed=8)
+    a.export_policy(tmp_path / "policy.safetensors")
+    policy = dener.Policy(tmp_path / "policy.safetensors")
+    np.testing.assert_allclose(policy.act_all(obs), a.act(obs), rtol=0, atol=1e-6)
+
+
 def test_errors_name_the_problem(tmp_path):
     with pytest.raises(dener.InvalidArgument, match="trainer config: batch_size = 0"):
         tiny(batch_size=0)

@@ -1,7 +1,7 @@
 //! Trainer and Policy through the safe API: the per-episode closure (stop, panic), checkpoints,
 //! exported policies, file errors.
 use dener::sys;
-use dener::{Policy, Trainer, TrainerConfig, World, WorldConfig};
+use dener::{Algorithm, Policy, Trainer, TrainerConfig, World, WorldConfig};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -145,6 +145,28 @@ fn checkpoint_policy_and_act_agree() {
     }
     assert_eq!(p.act(d.n_agents, &obs).unwrap_err().status(), sys::DENER_ERR_INVALID_ARGUMENT);
     assert_eq!(p.act(0, &obs[..1]).unwrap_err().status(), sys::DENER_ERR_BUFFER_TOO_SMALL);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mappo_trains_and_exports_a_policy() {
+    let dir = temp_dir("mappo");
+    let cfg = trainer_cfg(2).algorithm(Algorithm::Mappo).ppo_rollout_length(15).ppo_epochs(2).ppo_share(true);
+    let mut t = Trainer::new(&world_cfg(), &cfg).unwrap();
+    t.train(4, |_| ControlFlow::Continue(())).unwrap();
+    assert_eq!(t.progress().unwrap().update_rounds, 2);
+    let world = World::new(&world_cfg()).unwrap();
+    let d = *world.dims();
+    let obs = world.observe_vec().unwrap();
+    let mut actions = vec![0.0; 2 * d.n_agents];
+    t.act(&obs, &mut actions, false).unwrap();
+    let path = dir.join("policy.safetensors");
+    t.export_policy(&path).unwrap();
+    let mut p = Policy::load(&path).unwrap();
+    for a in 0..d.n_agents {
+        let u = p.act(a, &obs[a * d.obs_stride..(a + 1) * d.obs_stride]).unwrap();
+        assert!((u[0] - actions[2 * a]).abs() < 1e-6 && (u[1] - actions[2 * a + 1]).abs() < 1e-6);
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
