@@ -57,7 +57,7 @@ VecEnvOptions from_c(const dener_vecenv_config* user) {
 }
 learn::TrainerConfig from_c(const dener_trainer_config* user) {
   return validated(
-      from_c_fields(read_sized(user, kTrainerConfigV1Size, to_c(learn::TrainerConfig{}), "trainer config")));
+      from_c_fields(read_sized(user, kTrainerConfigSizes, to_c(learn::TrainerConfig{}), "trainer config")));
 }
 DeployConfig from_c(const dener_deploy_config* user, const DeployConfig& base) {
   return validated(from_c_fields(read_sized(user, kDeployConfigV1Size, to_c(base), "cfg")));

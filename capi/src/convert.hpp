@@ -20,7 +20,9 @@ namespace dener::capi {
 // dener_world_config ended at w_distance in 0.1 and 0.2 (0.3 appended integration).
 inline constexpr size_t kWorldConfigV1Size = offsetof(dener_world_config, integration);
 inline constexpr size_t kVecenvConfigV1Size = sizeof(dener_vecenv_config);
-inline constexpr size_t kTrainerConfigV1Size = offsetof(dener_trainer_config, algorithm);
+// dener_trainer_config grew twice: 0.1 ended before algorithm, 0.2 before the ppo_* fields.
+inline constexpr boundary::EarlierSizes kTrainerConfigSizes{offsetof(dener_trainer_config, algorithm),
+                                                            offsetof(dener_trainer_config, ppo_actor_lr)};
 // dener_deploy_config ended at horizon_steps in 0.2 (0.3 appended max_pose_lead_s .. landed_z).
 inline constexpr size_t kDeployConfigV1Size = offsetof(dener_deploy_config, max_pose_lead_s);
 // Appended in 0.2: their first published sizes are today's, but dener_run_info's, which
@@ -48,8 +50,8 @@ run::RunConfig from_c(const dener_run_config* cfg);
 // Fill a caller's config struct with defaults (the *_config_default calls): the boundary's rule,
 // with the argument named "cfg" as dener.h names it.
 template <class T>
-void write_default(T* cfg, size_t struct_size, size_t first_size, const T& defaults) {
-  boundary::write_default(cfg, "cfg", struct_size, first_size, defaults);
+void write_default(T* cfg, size_t struct_size, boundary::EarlierSizes earlier, const T& defaults) {
+  boundary::write_default(cfg, "cfg", struct_size, earlier, defaults);
 }
 
 }  // namespace dener::capi

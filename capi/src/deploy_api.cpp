@@ -20,13 +20,11 @@ namespace {
 
 // dener_deploy_status grew twice: 0.1 ended before setpoints_rejected, the abi/ baseline (and
 // every caller built against 0.2) before tracking_failures; both stay accepted.
-constexpr size_t kDeployStatusV1Size = offsetof(dener_deploy_status, setpoints_rejected);
-constexpr size_t kDeployStatusV2Size = offsetof(dener_deploy_status, tracking_failures);
+constexpr dener::boundary::EarlierSizes kDeployStatusSizes{offsetof(dener_deploy_status, setpoints_rejected),
+                                                           offsetof(dener_deploy_status, tracking_failures)};
 
 size_t status_size(const dener_deploy_status* status) {
-  dener::capi::require_not_null(status, "status");
-  if (status->struct_size == kDeployStatusV2Size) return kDeployStatusV2Size;
-  return dener::capi::output_size(status, kDeployStatusV1Size, "status");
+  return dener::capi::output_size(status, kDeployStatusSizes, "status");
 }
 
 static_assert(DENER_DEPLOY_MODE_COUNT == core::kDeployModes, "deploy mode count differs between C ABI and core");

@@ -48,7 +48,7 @@ extern "C" {
 
 DENER_API dener_status dener_trainer_config_default(dener_trainer_config* cfg, size_t struct_size) {
   return guard(__func__, [&] {
-    dener::capi::write_default(cfg, struct_size, dener::capi::kTrainerConfigV1Size,
+    dener::capi::write_default(cfg, struct_size, dener::capi::kTrainerConfigSizes,
                                dener::capi::to_c(learn::TrainerConfig{}));
   });
 }
@@ -135,7 +135,7 @@ DENER_API dener_status dener_trainer_config_get(const dener_trainer* trainer, de
     if (!world_cfg && !trainer_cfg) dener::core::fail(dener::core::Errc::null_pointer, "world_cfg and trainer_cfg are both NULL");
     size_t ws = 0, ts = 0;
     if (world_cfg) ws = dener::capi::output_size(world_cfg, dener::capi::kWorldConfigV1Size, "world_cfg");
-    if (trainer_cfg) ts = dener::capi::output_size(trainer_cfg, dener::capi::kTrainerConfigV1Size, "trainer_cfg");
+    if (trainer_cfg) ts = dener::capi::output_size(trainer_cfg, dener::capi::kTrainerConfigSizes, "trainer_cfg");
     if (world_cfg) dener::capi::write_sized(world_cfg, dener::capi::to_c(t.world_config()), ws);
     if (trainer_cfg) dener::capi::write_sized(trainer_cfg, dener::capi::to_c(t.config()), ts);
   });

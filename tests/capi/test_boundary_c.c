@@ -62,13 +62,16 @@ typedef struct sized {
   size_t size;       /* sizeof as this test compiled it: today's published size */
   size_t first_size; /* the first published size (0.1.0's header) */
   last_error_fn last;
+  size_t between_size; /* a struct that grew twice: the size in between (0.2's); 0: none */
 } sized;
 
 /* The rejected sizes, and the accepted ones of s. */
 static size_t bad_size(const sized* s, int k) { return k == 0 ? s->size - 1 : k == 1 ? s->size + 8 : 0; }
 #define N_BAD 3
-static size_t good_size(const sized* s, int k) { return k == 0 ? s->first_size : s->size; }
-#define N_GOOD 2
+static size_t good_size(const sized* s, int k) {
+  return k == 0 ? s->first_size : k == 1 && s->between_size != 0 ? s->between_size : s->size;
+}
+#define N_GOOD 3
 
 static void report(const sized* s, size_t n, const char* what) {
   fprintf(stderr, "    (%s, struct_size %u: %s)\n", s->name, (unsigned)n, what);
@@ -203,31 +206,32 @@ static dener_trainer_config small_trainer(void) {
 }
 
 static void test_struct_sizes(void) {
-  /* libdener's structs. The trainer config has grown since 0.1.0 (algorithm and after), the
-   * world config and info in 0.3 (integration, rng_state). */
+  /* libdener's structs. The trainer config has grown twice (algorithm in 0.2, the ppo_* fields
+   * in 0.3), the world config and info in 0.3 (integration, rng_state). */
   const sized world_cfg = {"dener_world_config", sizeof(dener_world_config),
-                           offsetof(dener_world_config, integration), dener_last_error};
+                           offsetof(dener_world_config, integration), dener_last_error, 0};
   const sized vecenv_cfg = {"dener_vecenv_config", sizeof(dener_vecenv_config), sizeof(dener_vecenv_config),
-                            dener_last_error};
+                            dener_last_error, 0};
   const sized trainer_cfg = {"dener_trainer_config", sizeof(dener_trainer_config),
-                             offsetof(dener_trainer_config, algorithm), dener_last_error};
+                             offsetof(dener_trainer_config, algorithm), dener_last_error,
+                             offsetof(dener_trainer_config, ppo_actor_lr)};
   const sized eval_cfg = {"dener_eval_config", sizeof(dener_eval_config), sizeof(dener_eval_config),
-                          dener_last_error};
+                          dener_last_error, 0};
   const sized deploy_cfg = {"dener_deploy_config", sizeof(dener_deploy_config), sizeof(dener_deploy_config),
-                            dener_last_error};
+                            dener_last_error, 0};
   const sized info = {"dener_world_info", sizeof(dener_world_info), offsetof(dener_world_info, rng_state),
-                      dener_last_error};
+                      dener_last_error, 0};
   const sized stats = {"dener_network_stats", sizeof(dener_network_stats), sizeof(dener_network_stats),
-                       dener_last_error};
+                       dener_last_error, 0};
   const sized metrics = {"dener_step_metrics", sizeof(dener_step_metrics), sizeof(dener_step_metrics),
-                         dener_last_error};
+                         dener_last_error, 0};
   const sized finfo = {"dener_config_field_info", sizeof(dener_config_field_info), sizeof(dener_config_field_info),
-                       dener_last_error};
+                       dener_last_error, 0};
   /* libdener_render's. */
   const sized ropts = {"dener_render_options", sizeof(dener_render_options), sizeof(dener_render_options),
-                       dener_render_last_error};
+                       dener_render_last_error, 0};
   const sized layout = {"dener_render_layout", sizeof(dener_render_layout), sizeof(dener_render_layout),
-                        dener_render_last_error};
+                        dener_render_last_error, 0};
   dener_world_config wc = small_world();
   dener_trainer_config tc = small_trainer();
   dener_world* world = NULL;
@@ -264,7 +268,7 @@ static void test_struct_sizes(void) {
 #ifdef DENER_TEST_DDS
   {
     const sized dopts = {"dener_dds_options", sizeof(dener_dds_options), sizeof(dener_dds_options),
-                         dener_dds_last_error};
+                         dener_dds_last_error, 0};
     check_default(&dopts, dds_default);
     check_input(&dopts, dds_default, dds_create, DENER_ERR_INVALID_ARGUMENT, "n_drones");
   }

@@ -635,8 +635,9 @@ typedef struct dener_trainer_config {
    * a caller compiled against 0.1's dener.h gets the default. */
   int32_t algorithm;
 
-  /* MAPPO (algorithm = DENER_ALGORITHM_MAPPO; MADDPG ignores them), appended in 0.2; defaults
-   * from the MAPPO paper's MPE settings (Yu et al. 2022). Per agent a Gaussian on the pre-tanh
+  /* MAPPO (algorithm = DENER_ALGORITHM_MAPPO; MADDPG ignores them). Appended in 0.3 (a caller
+   * compiled against 0.2's header passes the smaller struct_size and gets the defaults, which
+   * are the MAPPO paper's MPE settings, Yu et al. 2022). Per agent a Gaussian on the pre-tanh
    * action, mean from an actor of `layers` x `hidden` ReLU units, a learned state-independent
    * log-std, u = tanh(z); a value network of the same size on the critic_input (with sharing
    * also the agent's own observation). Rollouts of ppo_rollout_length vector steps of all
@@ -644,7 +645,7 @@ typedef struct dener_trainer_config {
    * update round per epoch) of the clipped surrogate loss minus the entropy bonus (advantages
    * normalised per rollout) and the (clipped) Huber value loss; one Adam step per minibatch
    * and network. The pursuers and the evaders learn at once. The doubles come first, so that
-   * no new member lies in the padding after `algorithm` (inside 0.2's first struct size). */
+   * no new member lies in the padding after `algorithm` (inside 0.2's struct size). */
   double ppo_actor_lr;        /* Adam learning rate of the actors and log-stds (finite, >= 0);
                                * default 7e-4 (Adam eps 1e-5 for both networks) */
   double ppo_critic_lr;       /* of the value networks (finite, >= 0); default 7e-4 */
