@@ -18,6 +18,13 @@ std::unique_ptr<Learner> make_learner(const AgentLayout& layout, const TrainerCo
   invalid("algorithm = " + std::to_string(static_cast<int32_t>(cfg.algorithm)) + " is not a known algorithm");
 }
 
+void add_mlp_specs(std::vector<TensorSpec>& out, const std::string& prefix, const std::vector<int32_t>& sizes) {
+  for (size_t l = 0; l + 1 < sizes.size(); ++l) {
+    out.push_back({prefix + ".w" + std::to_string(l), Dtype::F32, {sizes[l + 1], sizes[l]}});
+    out.push_back({prefix + ".b" + std::to_string(l), Dtype::F32, {sizes[l + 1]}});
+  }
+}
+
 std::vector<TensorSpec> learner_tensors(const AgentLayout& layout, const TrainerConfig& cfg) {
   switch (cfg.algorithm) {
     case Algorithm::maddpg:

@@ -39,11 +39,8 @@ std::vector<int32_t> layer_sizes(const MlpParams& p) {
 
 std::vector<TensorSpec> MappoLearner::tensors(const AgentLayout& layout, const TrainerConfig& cfg) {
   std::vector<TensorSpec> out;
-  const auto mlp = [&](const std::string& prefix, const std::vector<int32_t>& sizes) {
-    for (size_t l = 0; l + 1 < sizes.size(); ++l) {
-      out.push_back({prefix + ".w" + std::to_string(l), Dtype::F32, {sizes[l + 1], sizes[l]}});
-      out.push_back({prefix + ".b" + std::to_string(l), Dtype::F32, {sizes[l + 1]}});
-    }
+  const auto mlp = [&out](const std::string& prefix, const std::vector<int32_t>& sizes) {
+    add_mlp_specs(out, prefix, sizes);
   };
   const std::vector<UnitShape> units = unit_shapes(layout, cfg);
   for (size_t u = 0; u < units.size(); ++u) {

@@ -177,6 +177,9 @@ struct TensorSpec {
   Dtype dtype;
   TensorShape shape;
 };
+// Appends the specs of an MLP of these layer sizes (input first) as TensorWriter::add_mlp names
+// and shapes them: "<prefix>.w<l>" F32 [out, in] and "<prefix>.b<l>" F32 [out] per layer.
+void add_mlp_specs(std::vector<TensorSpec>& out, const std::string& prefix, const std::vector<int32_t>& sizes);
 // The tensors make_learner(layout, cfg)'s save(w, false) writes, computed without making the
 // learner: a checkpoint's loader checks the file against them before it allocates the learner
 // whose size the file's configs declare (so that a small file cannot ask for gigabytes).
