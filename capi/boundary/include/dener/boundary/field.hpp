@@ -19,7 +19,7 @@
 //            take 0 .. (number of names - 1) and ignore them
 //   range    a Range enumerator without the prefix: any, closed or above
 //   names    enums: the array of their names by value (names[value]); kNoNames otherwise
-//   doc      one line, shown by the reflection (dener_config_field_info) and `dener config`
+//   doc      one line, shown by the reflection (dener_config_field_info; Python's describe())
 //
 // This header needs nothing but the standard library: core includes it (through
 // dener/core/field.hpp) and so must never see dener.h. What ties a table to its C struct, its
