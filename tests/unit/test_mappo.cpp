@@ -5,6 +5,7 @@
 // policy export, and that it learns on quick_knn's world.
 #include <gtest/gtest.h>
 
+#include "eval_distance.hpp"
 #include "temp_dir.hpp"
 
 #include <algorithm>
@@ -627,27 +628,7 @@ TEST(MappoTrainer, ExportedPolicyActsAsTheTrainersDeterministicActors) {
   }
 }
 
-// The pursuers' mean distance to the evader over the steps of `episodes` fixed evaluation
-// episodes (World::reset_seeded(1000 + k)), deterministic actors (as test_trainer.cpp's).
-double eval_mean_distance(Trainer& t, int episodes) {
-  const WorldConfig wc = t.world_config();
-  World w(wc);
-  const int32_t na = w.n_agents(), stride = w.obs_stride();
-  std::vector<double> obs(static_cast<size_t>(na * stride)), act(static_cast<size_t>(2 * na));
-  double sum = 0.0;
-  int64_t n = 0;
-  for (int k = 0; k < episodes; ++k) {
-    w.reset_seeded(1000 + static_cast<uint64_t>(k));
-    for (int s = 0; s < wc.episode_length; ++s) {
-      w.observe(obs.data(), stride);
-      t.act(obs.data(), act.data(), false);
-      w.step(act.data());
-      sum += step_stats(w).dist_mean;
-      ++n;
-    }
-  }
-  return sum / static_cast<double>(n);
-}
+using dener::test::eval_mean_distance;  // eval_distance.hpp, shared with test_trainer.cpp
 
 // It learns (issue 18, item 4): on quick_knn's world, trained vs untrained (the same trainer
 // before train()) mean distance to the evader over 50 fixed evaluation episodes, <= 0.8x, as

@@ -3,6 +3,7 @@
 // contract (episode counts, early stop, sane metrics).
 #include <gtest/gtest.h>
 
+#include "eval_distance.hpp"
 #include "temp_dir.hpp"
 #include <stdlib.h>
 
@@ -345,25 +346,7 @@ TEST(TrainerResumeNoReplay, TheBufferStartsEmptyAndTrainingGoesOn) {
 // bound has a wide margin; the learning evader did not make it flaky, so nothing is weakened.
 // Release: ~5 s on this 2-core machine.
 
-double eval_mean_distance(Trainer& t, int episodes) {
-  const WorldConfig wc = t.world_config();
-  World w(wc);
-  const int32_t na = w.n_agents(), stride = w.obs_stride();
-  std::vector<double> obs(static_cast<size_t>(na * stride)), act(static_cast<size_t>(2 * na));
-  double sum = 0.0;
-  int64_t n = 0;
-  for (int k = 0; k < episodes; ++k) {
-    w.reset_seeded(1000 + static_cast<uint64_t>(k));
-    for (int s = 0; s < wc.episode_length; ++s) {
-      w.observe(obs.data(), stride);
-      t.act(obs.data(), act.data(), false);
-      w.step(act.data());
-      sum += step_stats(w).dist_mean;
-      ++n;
-    }
-  }
-  return sum / static_cast<double>(n);
-}
+using dener::test::eval_mean_distance;
 
 TEST(TrainerLearning, PursuersGetCloserToTheEvaderThanUntrained) {
   WorldConfig wc = small_world();
