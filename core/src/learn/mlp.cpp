@@ -42,6 +42,13 @@ void MlpParams::polyak_from(const MlpParams& other, float tau) {
   }
 }
 
+std::vector<int32_t> mlp_sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out) {
+  std::vector<int32_t> s{in};
+  for (int32_t l = 0; l < layers; ++l) s.push_back(hidden);
+  s.push_back(out);
+  return s;
+}
+
 MlpParams make_mlp(const std::vector<int32_t>& sizes, Rng& rng) {
   MlpParams p;
   for (size_t l = 0; l + 1 < sizes.size(); ++l) {

@@ -6,13 +6,6 @@
 namespace dener::core::learn::maddpg {
 namespace {
 
-std::vector<int32_t> sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out) {
-  std::vector<int32_t> s{in};
-  for (int32_t l = 0; l < layers; ++l) s.push_back(hidden);
-  s.push_back(out);
-  return s;
-}
-
 float clip1(double v) { return static_cast<float>(std::clamp(v, -1.0, 1.0)); }
 
 UnitShape shape_of(const AgentLayout& layout, const TrainerConfig& cfg, std::vector<int32_t> agents, bool own_obs) {
@@ -20,8 +13,8 @@ UnitShape shape_of(const AgentLayout& layout, const TrainerConfig& cfg, std::vec
   s.obs_dim = layout.obs_dim[static_cast<size_t>(agents.front())];
   s.agents = std::move(agents);
   s.own_obs_in_critic = own_obs;
-  s.actor = sizes(s.obs_dim, cfg.hidden, cfg.layers, 2);
-  s.critic = sizes((own_obs ? s.obs_dim : 0) + layout.state_len + 2 * layout.n_agents, cfg.hidden, cfg.layers, 1);
+  s.actor = mlp_sizes(s.obs_dim, cfg.hidden, cfg.layers, 2);
+  s.critic = mlp_sizes((own_obs ? s.obs_dim : 0) + layout.state_len + 2 * layout.n_agents, cfg.hidden, cfg.layers, 1);
   s.n_critics = cfg.twin_critics ? 2 : 1;
   return s;
 }

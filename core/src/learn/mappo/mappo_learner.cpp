@@ -10,20 +10,13 @@
 namespace dener::core::learn::mappo {
 namespace {
 
-std::vector<int32_t> sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out) {
-  std::vector<int32_t> s{in};
-  for (int32_t l = 0; l < layers; ++l) s.push_back(hidden);
-  s.push_back(out);
-  return s;
-}
-
 UnitShape shape_of(const AgentLayout& layout, const TrainerConfig& cfg, std::vector<int32_t> agents) {
   UnitShape s;
   s.obs_dim = layout.obs_dim[static_cast<size_t>(agents.front())];
   s.own_obs_in_critic = agents.size() > 1;
   s.agents = std::move(agents);
-  s.actor = sizes(s.obs_dim, cfg.hidden, cfg.layers, 2);
-  s.critic = sizes((s.own_obs_in_critic ? s.obs_dim : 0) + layout.state_len, cfg.hidden, cfg.layers, 1);
+  s.actor = mlp_sizes(s.obs_dim, cfg.hidden, cfg.layers, 2);
+  s.critic = mlp_sizes((s.own_obs_in_critic ? s.obs_dim : 0) + layout.state_len, cfg.hidden, cfg.layers, 1);
   return s;
 }
 

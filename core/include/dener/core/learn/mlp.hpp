@@ -36,6 +36,8 @@ struct MlpParams {
 
 // Layer sizes {in, h1, ..., out}; weights Glorot-uniform (TF's default, as openai/maddpg),
 // biases zero.
+// Layer sizes of an MLP: in, `layers` hidden layers of `hidden` units, out.
+std::vector<int32_t> mlp_sizes(int32_t in, int32_t hidden, int32_t layers, int32_t out);
 MlpParams make_mlp(const std::vector<int32_t>& sizes, Rng& rng);
 MlpParams zeros_like(const MlpParams& p);
 
