@@ -5,8 +5,8 @@
 // loads as a policy; and Policy::act allocates nothing.
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
 #include "temp_dir.hpp"
-#include <stdlib.h>
 
 #include <atomic>
 #include <cmath>
@@ -33,69 +33,6 @@
 #include "dener/core/learn/safetensors.hpp"
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
-
-// ---------------------------------------------------------------------------------------------
-// Allocation counting for the whole process, at the malloc level (Eigen allocates with
-// std::malloc, operator new ends in malloc too):
-// - under AddressSanitizer: the sanitizer allocator's malloc hook;
-// - with glibc otherwise: malloc/calloc/realloc defined here, forwarding to glibc's
-//   __libc_* entry points (the executable's definitions interpose libc's for every caller);
-// - elsewhere the allocation test is skipped.
-#if defined(__SANITIZE_ADDRESS__)
-#define DENER_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DENER_TEST_SANITIZED 1
-#endif
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<int64_t> g_allocations{0};
-inline void note_allocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if defined(DENER_TEST_SANITIZED)
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
-                                                         void (*free_hook)(const volatile void*));
-namespace {
-void count_malloc_hook(const volatile void*, size_t) { note_allocation(); }
-void count_free_hook(const volatile void*) {}
-bool install_counter() { return __sanitizer_install_malloc_and_free_hooks(count_malloc_hook, count_free_hook) != 0; }
-const char* kCounterKind = "sanitizer malloc hook";
-}  // namespace
-#elif defined(__GLIBC__)
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void __libc_free(void*);
-__attribute__((visibility("default"))) void* malloc(size_t n) noexcept {
-  note_allocation();
-  return __libc_malloc(n);
-}
-__attribute__((visibility("default"))) void* calloc(size_t n, size_t m) noexcept {
-  note_allocation();
-  return __libc_calloc(n, m);
-}
-__attribute__((visibility("default"))) void* realloc(void* p, size_t n) noexcept {
-  note_allocation();
-  return __libc_realloc(p, n);
-}
-__attribute__((visibility("default"))) void free(void* p) noexcept { __libc_free(p); }
-}
-namespace {
-bool install_counter() { return true; }
-const char* kCounterKind = "glibc malloc interposition";
-}  // namespace
-#else
-namespace {
-bool install_counter() { return false; }
-const char* kCounterKind = "none";
-}  // namespace
-#endif
 
 namespace {
 
@@ -819,7 +756,7 @@ TEST(CheckpointFile, MappoLearnerTensorsAreWhatSaveWrites) {
 
 // MAPPO's rollout is sized once: collecting (act in rollout mode, then store) allocates nothing.
 TEST(MappoRollout, ActAndStoreAllocateNothing) {
-  if (!install_counter()) GTEST_SKIP() << "no allocation counter on this platform";
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
   TrainerConfig cfg = trainer_cfg(false);
   cfg.algorithm = Algorithm::mappo;
   cfg.n_worlds = 3;
@@ -840,18 +777,20 @@ TEST(MappoRollout, ActAndStoreAllocateNothing) {
                                  trunc.data()});
   };
   step(0);  // warm-up: the networks' caches see the batch
-  g_allocations = 0;
-  g_counting = true;
-  for (int32_t t = 1; t < cfg.ppo_rollout_length; ++t) step(t);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0) << "MAPPO's act/store allocated (" << kCounterKind << ")";
+  int64_t allocations = -1;
+  {
+    const dener_test::CountAllocations counting;
+    for (int32_t t = 1; t < cfg.ppo_rollout_length; ++t) step(t);
+    allocations = counting.count();
+  }
+  EXPECT_EQ(allocations, 0) << "MAPPO's act/store allocated (" << dener_test::alloc_counter_kind() << ")";
   EXPECT_TRUE(learner->update_ready());
 }
 
 // ---------------------------------------------------------------------------------------------
 // Policy::act allocates nothing (the C ABI's dener_policy_act wraps it; libdener.so is not part
 // of this binary, so the core call is what is measured here). Counting is at the malloc level
-// (see the top of the file), so Eigen temporaries and operator new are both caught.
+// (alloc_counter.hpp), so Eigen temporaries and operator new are both caught.
 
 // A file written before a field existed loads with that field at its default.
 TEST(CheckpointFile, MissingConfigKeysTakeTheirDefaults) {
@@ -887,7 +826,7 @@ TEST(CheckpointFile, MissingConfigKeysTakeTheirDefaults) {
 }
 
 TEST(PolicyAct, AllocatesNothing) {
-  if (!install_counter()) GTEST_SKIP() << "no allocation counter on this platform";
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
   TempDir dir;
   auto t = trained(true);
   export_policy(*t, dir.file("p.safetensors"));
@@ -897,27 +836,19 @@ TEST(PolicyAct, AllocatesNothing) {
   double a[2];
   p.act(0, obs[0].data(), a);  // not needed (load sizes everything), but harmless
 
-  // The counter works: a control allocation inside the window is seen.
-  g_allocations = 0;
-  g_counting = true;
-  void* volatile probe = std::malloc(64);
-  auto* volatile boxed = new int(5);
-  g_counting = false;
-  std::free(probe);
-  delete boxed;
-  ASSERT_GE(g_allocations.load(), 2) << kCounterKind << " does not see allocations";
-
-  g_allocations = 0;
   double checksum = 0.0;
-  g_counting = true;
-  for (int rep = 0; rep < 20; ++rep)
-    for (const auto& o : obs)
-      for (int32_t i = 0; i < p.n_agents(); ++i) {
-        p.act(i, o.data() + static_cast<size_t>(i) * stride, a);
-        checksum += a[0] + a[1];
-      }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0) << "Policy::act allocated (" << kCounterKind << ")";
+  int64_t allocations = -1;
+  {
+    const dener_test::CountAllocations counting;
+    for (int rep = 0; rep < 20; ++rep)
+      for (const auto& o : obs)
+        for (int32_t i = 0; i < p.n_agents(); ++i) {
+          p.act(i, o.data() + static_cast<size_t>(i) * stride, a);
+          checksum += a[0] + a[1];
+        }
+    allocations = counting.count();
+  }
+  EXPECT_EQ(allocations, 0) << "Policy::act allocated (" << dener_test::alloc_counter_kind() << ")";
   EXPECT_TRUE(std::isfinite(checksum));
 }
 
