@@ -10,7 +10,7 @@
 namespace dener::core {
 namespace {
 
-void run_chunk(const std::function<void(int64_t)>& fn, int64_t n, int32_t chunk, int32_t chunks) {
+void run_chunk(const ItemFn& fn, int64_t n, int32_t chunk, int32_t chunks) {
   const int64_t begin = n * chunk / chunks, end = n * (chunk + 1) / chunks;
   for (int64_t i = begin; i < end; ++i) fn(i);
 }
@@ -54,7 +54,7 @@ ThreadPool::~ThreadPool() {
 // thread costs ~10 µs in this VM, a sixth of a 256-world step. The sleeper count is read after
 // the generation/pending store (both seq_cst) and incremented before the sleeper's last check, so
 // either the sleeper sees the new value or the waker sees the sleeper and notifies under the lock.
-void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn) {
+void ThreadPool::parallel_for(int64_t n, ItemFn fn) {
   if (n <= 0) return;
   const int32_t chunks = size();
   if (chunks == 1 || n == 1) {

@@ -3,12 +3,14 @@
 // still busy), and exceptions reach the caller without losing the pool.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "dener/core/thread_pool.hpp"
 
 namespace {
@@ -71,6 +73,28 @@ TEST(ThreadPool, EmptyAndSingleItemJobs) {
   EXPECT_EQ(calls, 0);
   pool.parallel_for(1, [&](int64_t i) { calls += static_cast<int>(i) + 1; });
   EXPECT_EQ(calls, 1);
+}
+
+// parallel_for takes its callable by reference (ItemFn), never copying it to the heap as a
+// std::function would past its small buffer: a 128-byte capture allocates nothing.
+TEST(ThreadPool, ParallelForAllocatesNothingWhateverTheCallableCaptures) {
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
+  ThreadPool pool(2);
+  std::array<double, 16> weights{};
+  for (size_t i = 0; i < weights.size(); ++i) weights[i] = static_cast<double>(i);
+  std::vector<double> out(64);
+  const auto job = [weights, &out](int64_t i) {
+    out[static_cast<size_t>(i)] = weights[static_cast<size_t>(i) % weights.size()] * 2.0;
+  };
+  pool.parallel_for(64, job);  // the worker has started
+  int64_t allocations = -1;
+  {
+    const dener_test::CountAllocations counting;
+    for (int round = 0; round < 200; ++round) pool.parallel_for(64, job);
+    allocations = counting.count();
+  }
+  EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
+  for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], 2.0 * static_cast<double>(i % 16));
 }
 
 }  // namespace

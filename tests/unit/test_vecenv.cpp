@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "dener/core/error.hpp"
 #include "dener/core/rng.hpp"
 #include "dener/core/vecenv.hpp"
@@ -58,6 +59,33 @@ TEST(VecEnv, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_EQ(one.rewards, two.rewards);
   EXPECT_EQ(one.obs, three.obs);
   EXPECT_EQ(one.done, three.done);
+}
+
+// A step is the trainer's hot path: on one thread or a pool, with every output and the
+// auto-resets (episode_length 7 over 20 steps), it allocates nothing once the vecenv exists.
+TEST(VecEnv, StepAllocatesNothingOnAnyThreadCount) {
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
+  for (int32_t threads : {1, 2}) {
+    WorldConfig cfg;
+    cfg.n_pursuers = 6;
+    cfg.n_obstacles = 3;
+    cfg.episode_length = 7;
+    VecEnv env(cfg, VecEnvOptions{33, threads, true});
+    const size_t worlds = static_cast<size_t>(env.n_worlds()), agents = static_cast<size_t>(env.n_agents());
+    std::vector<double> obs(worlds * agents * env.obs_stride()), final_obs(obs.size()), rewards(worlds * agents),
+        terms(worlds * agents * dener::core::kRewardTerms), u(worlds * agents * 2, 0.25);
+    std::vector<uint8_t> done(worlds);
+    const VecStepOutput out{obs.data(), rewards.data(), terms.data(), done.data(), final_obs.data()};
+    env.reset(5, obs.data());
+    env.step(u.data(), out);  // the pool's threads have run once
+    int64_t allocations = -1;
+    {
+      const dener_test::CountAllocations counting;
+      for (int s = 0; s < 20; ++s) env.step(u.data(), out);
+      allocations = counting.count();
+    }
+    EXPECT_EQ(allocations, 0) << threads << " thread(s), " << dener_test::alloc_counter_kind();
+  }
 }
 
 TEST(VecEnv, WorldsDrawDifferentEpisodes) {

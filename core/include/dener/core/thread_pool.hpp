@@ -8,12 +8,31 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
-#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace dener::core {
+
+// A non-owning reference to a callable fn(int64_t item): what parallel_for runs. Unlike
+// std::function it never allocates, whatever the callable captures (a vecenv step's lambda
+// captures eight references, past std::function's 16-byte buffer: one malloc per step). It
+// must not outlive the callable, which parallel_for's argument never does.
+class ItemFn {
+ public:
+  template <class F>
+    requires(!std::is_same_v<std::remove_cvref_t<F>, ItemFn> && std::is_invocable_v<F&, int64_t>)
+  ItemFn(F&& fn) noexcept  // NOLINT(google-explicit-constructor): called with a lambda
+      : callable_(const_cast<void*>(static_cast<const void*>(std::addressof(fn)))),
+        call_([](void* c, int64_t i) { (*static_cast<std::remove_reference_t<F>*>(c))(i); }) {}
+  void operator()(int64_t i) const { call_(callable_, i); }
+
+ private:
+  void* callable_;
+  void (*call_)(void*, int64_t);
+};
 
 class ThreadPool {
  public:
@@ -31,7 +50,7 @@ class ThreadPool {
   static constexpr std::chrono::microseconds kSpin{50};
 
   // Calls fn(i) for i in [0, n). Rethrows the first exception a worker raised.
-  void parallel_for(int64_t n, const std::function<void(int64_t)>& fn);
+  void parallel_for(int64_t n, ItemFn fn);
 
  private:
   void worker_loop(int32_t index);
@@ -40,7 +59,7 @@ class ThreadPool {
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
   // Written by the caller before generation_ is bumped, read by workers after they see it.
-  const std::function<void(int64_t)>* job_ = nullptr;
+  const ItemFn* job_ = nullptr;
   int64_t job_n_ = 0;
   std::exception_ptr error_;  // under mutex_
   std::atomic<uint64_t> generation_{0};

@@ -322,7 +322,6 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   prepare(n);
   const bool joint = std::any_of(units_.begin(), units_.end(), [](const Unit& u) { return !u.own_obs_in_critic; });
-  const RoundJob job{this, &buf, &idx};
   // Each phase's tasks write disjoint columns of the units' scratch, or their own block's.
   // First the batch's inputs, per chunk of kBlockCols transitions: the joint observations and
   // next observations (which the units read in place or copy from, instead of each gathering
@@ -330,25 +329,19 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
   // joint actions, which set_target_actions writes.
   const int64_t n_blocks = static_cast<int64_t>(blocks_.size());
   const int64_t chunks = (n + kBlockCols - 1) / kBlockCols, inputs = joint ? 4 : 3;
-  pool.parallel_for(inputs * chunks, [&job, joint, inputs](int64_t i) {
-    Maddpg& m = *job.self;
+  pool.parallel_for(inputs * chunks, [this, &buf, &idx, joint, inputs](int64_t i) {
     const int64_t what = i % inputs;  // 0, 1: obs, next obs; 2: actions (and x_joint_); 3: x_joint_next_
     const Eigen::Index begin = (i / inputs) * kBlockCols;
-    const Eigen::Index end = std::min<Eigen::Index>(m.batch_, begin + kBlockCols);
-    const ReplayBuffer& rb = *job.buf;
-    const std::vector<int64_t>& ix = *job.idx;
-    if (what < 2) return m.gather_joint_obs(rb, ix, what == 1, begin, end);
-    if (what == 3) return m.build_critic_input(rb, ix, nullptr, true, nullptr, begin, end, m.x_joint_next_);
+    const Eigen::Index end = std::min<Eigen::Index>(batch_, begin + kBlockCols);
+    if (what < 2) return gather_joint_obs(buf, idx, what == 1, begin, end);
+    if (what == 3) return build_critic_input(buf, idx, nullptr, true, nullptr, begin, end, x_joint_next_);
     for (Eigen::Index b = begin; b < end; ++b) {
-      const float* a = rb.act(ix[static_cast<size_t>(b)]);
-      std::copy(a, a + 2 * m.layout_.n_agents, &m.act_buf_(0, b));
+      const float* a = buf.act(idx[static_cast<size_t>(b)]);
+      std::copy(a, a + 2 * layout_.n_agents, &act_buf_(0, b));
     }
-    if (joint) m.build_critic_input(rb, ix, nullptr, false, &m.act_buf_, begin, end, m.x_joint_);
+    if (joint) build_critic_input(buf, idx, nullptr, false, &act_buf_, begin, end, x_joint_);
   });
-  pool.parallel_for(n_blocks, [&job](int64_t i) {
-    Maddpg& m = *job.self;
-    m.target_actor_block(m.blocks_[static_cast<size_t>(i)]);
-  });
+  pool.parallel_for(n_blocks, [this](int64_t i) { target_actor_block(blocks_[static_cast<size_t>(i)]); });
   // With TD3's smoothing noise, the draws in the units' and columns' order: one stream
   // whatever the threads (without, the blocks wrote the target actions themselves).
   if (cfg_.target_noise > 0.0)
@@ -357,19 +350,17 @@ Maddpg::Losses Maddpg::update(const ReplayBuffer& buf, const std::vector<int64_t
     for (size_t i = 0; i < units_.size(); ++i) blocks_left_[i].store(unit_blocks_[i], std::memory_order_relaxed);
   };
   reset_counters();
-  pool.parallel_for(n_blocks, [&job](int64_t i) {
-    Maddpg& m = *job.self;
-    ColumnBlock& blk = m.blocks_[static_cast<size_t>(i)];
-    m.critic_block(*job.buf, *job.idx, blk);
-    if (m.last_block_of_unit(blk.unit)) m.step_critics(blk.unit);
+  pool.parallel_for(n_blocks, [this, &buf, &idx](int64_t i) {
+    ColumnBlock& blk = blocks_[static_cast<size_t>(i)];
+    critic_block(buf, idx, blk);
+    if (last_block_of_unit(blk.unit)) step_critics(blk.unit);
   });
   if (update_actors) {
     reset_counters();
-    pool.parallel_for(n_blocks, [&job](int64_t i) {
-      Maddpg& m = *job.self;
-      ColumnBlock& blk = m.blocks_[static_cast<size_t>(i)];
-      m.actor_block(blk);
-      if (m.last_block_of_unit(blk.unit)) m.step_actor(blk.unit);
+    pool.parallel_for(n_blocks, [this](int64_t i) {
+      ColumnBlock& blk = blocks_[static_cast<size_t>(i)];
+      actor_block(blk);
+      if (last_block_of_unit(blk.unit)) step_actor(blk.unit);
     });
   }
   Losses losses;

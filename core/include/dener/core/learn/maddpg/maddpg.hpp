@@ -139,12 +139,6 @@ class Maddpg {
   // The columns of unit u (agents x batch) and the critic row where the joint actions start.
   Eigen::Index unit_cols(const Unit& u) const;
   Eigen::Index act_row(const Unit& u) const { return critic_dim(u) - 2 * layout_.n_agents; }
-  // What the pool's jobs need, behind one pointer (a std::function holds it without allocating).
-  struct RoundJob {
-    Maddpg* self;
-    const ReplayBuffer* buf;
-    const std::vector<int64_t>* idx;
-  };
 
   AgentLayout layout_;
   TrainerConfig cfg_;
