@@ -7,6 +7,8 @@
 // update reads only the sampled rows of the buffer.
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -851,6 +853,39 @@ TEST(MaddpgThreads, AnyNumberOfThreadsGivesTheSameBits) {
       }
     }
   }
+}
+
+// An update round is the trainer's other hot path: once its scratch is sized (the first round
+// of a batch size, and of an actor round), rounds on the pool allocate nothing, with and
+// without sharing, twin critics and smoothing noise.
+TEST(MaddpgUpdate, RoundsAllocateNothingOnceSized) {
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
+  for (const bool share : {false, true})
+    for (const bool td3 : {false, true}) {
+      SCOPED_TRACE(std::string(share ? "shared" : "per-agent") + (td3 ? ", td3" : ""));
+      const Scene s = make_setup(4, 1, 5, 6, true);
+      TrainerConfig cfg = small_config();
+      cfg.share_pursuers = share;
+      cfg.twin_critics = td3;
+      cfg.target_noise = td3 ? 0.2 : 0.0;
+      cfg.policy_delay = td3 ? 2 : 1;
+      cfg.batch_size = 300;  // several blocks of columns per unit
+      ReplayBuffer buf(cfg.replay_capacity, s.shape);
+      Rng data(21), init(5), noise(6);
+      fill(buf, data, 300);
+      Maddpg m(s.layout, cfg, init);
+      std::vector<std::vector<int64_t>> idx;
+      for (uint64_t r = 0; r < 6; ++r) idx.push_back(sample(buf, 40 + r, cfg.batch_size));
+      m.update(buf, idx[0], noise, pool());  // sizes the scratch (an actor round)
+      m.update(buf, idx[1], noise, pool());  // and a critic-only round with policy_delay 2
+      int64_t allocations = -1;
+      {
+        const dener_test::CountAllocations counting;
+        for (size_t r = 2; r < idx.size(); ++r) m.update(buf, idx[r], noise, pool());
+        allocations = counting.count();
+      }
+      EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
+    }
 }
 
 }  // namespace

@@ -186,7 +186,7 @@ void Maddpg::target_actor_block(ColumnBlock& blk) {
   Unit& u = units_[blk.unit];
   const Eigen::Index len = blk.end - blk.begin;
   u.next_tanh.middleCols(blk.begin, len) =
-      mlp_forward(u.actor_target, unit_obs(u, true, blk.begin, blk.end), blk.target_cache).cast<double>().array().tanh();
+      mlp_forward(u.actor_target, unit_obs(u, true, blk.begin, blk.end), blk.actor_target_cache).cast<double>().array().tanh();
   if (cfg_.target_noise == 0.0) set_target_actions(u, blk.begin, blk.end, nullptr);
 }
 
@@ -215,9 +215,9 @@ void Maddpg::critic_block(const ReplayBuffer& buf, const std::vector<int64_t>& i
   }
   const auto x = (u.own_obs_in_critic ? u.x : x_joint_).middleCols(blk.begin, len);
   const auto x_next = (u.own_obs_in_critic ? u.x_next : x_joint_next_).middleCols(blk.begin, len);
-  blk.q_next = mlp_forward(u.critic_target[0], x_next, blk.target_cache);
+  blk.q_next = mlp_forward(u.critic_target[0], x_next, blk.critic_target_cache);
   for (size_t c = 1; c < u.critic_target.size(); ++c)
-    blk.q_next = blk.q_next.cwiseMin(mlp_forward(u.critic_target[c], x_next, blk.target_cache));
+    blk.q_next = blk.q_next.cwiseMin(mlp_forward(u.critic_target[c], x_next, blk.critic_target_cache));
   const float gamma = static_cast<float>(cfg_.gamma);
   for_each_agent(blk.begin, blk.end, batch_, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
     const int32_t agent = u.agents[static_cast<size_t>(k)];
@@ -274,10 +274,13 @@ void Maddpg::actor_block(ColumnBlock& blk) {
   const auto x = x_all.middleCols(blk.begin, len);
   const Mat& w0 = u.critic[0].w[0];
   Mat& z0 = mlp_first_layer(u.critic[0], x, blk.critic_cache);
+  // Sized to the block once: with sharing, the block's agents take parts of it of other widths.
+  blk.delta.resize(2, len);
   for_each_agent(blk.begin, blk.end, n, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
     const Eigen::Index row = act_row(u) + 2 * u.agents[static_cast<size_t>(k)];
-    blk.delta = u.act.middleCols(c0, c1 - c0) - x_all.block(row, c0, 2, c1 - c0);
-    z0.middleCols(c0 - blk.begin, c1 - c0).noalias() += w0.middleCols(row, 2) * blk.delta;
+    auto delta = blk.delta.leftCols(c1 - c0);
+    delta = u.act.middleCols(c0, c1 - c0) - x_all.block(row, c0, 2, c1 - c0);
+    z0.middleCols(c0 - blk.begin, c1 - c0).noalias() += w0.middleCols(row, 2) * delta;
   });
   const Mat& q = mlp_finish_forward(u.critic[0], blk.critic_cache);
   blk.q_sum = q.sum();

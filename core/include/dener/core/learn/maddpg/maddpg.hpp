@@ -95,7 +95,8 @@ class Maddpg {
   struct ColumnBlock {
     size_t unit = 0;
     Eigen::Index begin = 0, end = 0;  // the unit's columns [begin, end)
-    MlpCache actor_cache, critic_cache, target_cache;
+    // One cache per network shape (an MlpCache resized to another shape reallocates).
+    MlpCache actor_cache, critic_cache, actor_target_cache, critic_target_cache;
     MlpParams actor_grad;  // this block's share of the unit's gradients
     std::vector<MlpParams> critic_grad;
     Mat q_next, dq, dpre, delta;
