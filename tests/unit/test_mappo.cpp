@@ -5,6 +5,8 @@
 // policy export, and that it learns on quick_knn's world.
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
+
 #include "eval_distance.hpp"
 #include "temp_dir.hpp"
 
@@ -469,6 +471,32 @@ TEST(MappoUpdate, ScheduleIsEpochsPerFullRolloutAndActRejectsAFullOne) {
   const Eigen::VectorXd mu = a(o);
   EXPECT_NEAR(act[2], std::tanh(mu[0]), 1e-5);
   EXPECT_NEAR(act[3], std::tanh(mu[1]), 1e-5);
+}
+
+// The update rounds of a rollout allocate nothing once the first rollout's rounds sized the
+// scratch (on a pool of two: blocks and units in parallel).
+TEST(MappoUpdate, RoundsAllocateNothingOnceSized) {
+  if (!dener_test::alloc_counter_available()) GTEST_SKIP() << "no allocation counter on this platform";
+  const AgentLayout l = small_layout();
+  TrainerConfig c = mappo_config();
+  c.ppo_epochs = 2;
+  c.ppo_minibatches = 3;
+  c.ppo_max_grad_norm = 0.5;
+  MappoLearner L(l, c);
+  Rng data(1), act_rng(2), rng(3);
+  ThreadPool pool(2);
+  fill_rollout(L, l, c, data, act_rng);
+  while (L.update_ready()) L.update(rng, pool);
+  fill_rollout(L, l, c, data, act_rng);
+  int64_t allocations = -1;
+  int rounds = 0;
+  {
+    const dener_test::CountAllocations counting;
+    while (L.update_ready()) L.update(rng, pool), ++rounds;
+    allocations = counting.count();
+  }
+  EXPECT_EQ(rounds, 2);
+  EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
 }
 
 // Every tensor a learner saves, as (name, bytes).
