@@ -28,14 +28,6 @@
 #include "dener/core/learn/trainer.hpp"
 #include "dener/core/world.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define DENER_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DENER_TEST_SANITIZED 1
-#endif
-#endif
-
 namespace {
 
 namespace fs = std::filesystem;
