@@ -18,6 +18,7 @@ add_library(dener_dds SHARED
   src/node.cpp
   src/options.cpp
   src/security.cpp
+  src/services.cpp
   src/support.cpp
 )
 # DDS Security: Cyclone dlopens its plugins by name, and Debian installs them off the loader's

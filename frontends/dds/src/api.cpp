@@ -6,6 +6,7 @@
 
 #include "internal.hpp"
 #include "options_fields.hpp"
+#include "service_wire.hpp"
 #include "wire.hpp"
 
 using dener_dds::check_text;
@@ -32,6 +33,12 @@ const dener_dds_node* node_of(const dener_dds_node* node) {
 void check_drone(const dener_dds_node* node, int32_t drone) {
   if (drone < 0 || drone >= node->impl.n_drones())
     invalid("drone " + std::to_string(drone) + " is not in 0 .. " + std::to_string(node->impl.n_drones() - 1));
+}
+
+void check_service(int32_t service) {
+  if (service < 0 || service >= DENER_DDS_SERVICE_COUNT)
+    invalid("service = " + std::to_string(service) + " is not a dener_dds_service (0 .. " +
+            std::to_string(DENER_DDS_SERVICE_COUNT - 1) + ")");
 }
 
 bool finite(std::initializer_list<double> v) {
@@ -232,6 +239,67 @@ DENER_DDS_API dener_status dener_dds_node_clock_get(dener_dds_node* node, double
     const int64_t ns = node->impl.now_ns(&ok);
     if (now) *now = dener_dds::ros_seconds(dener_dds::ros_time(ns));  // whole seconds apart: exact
     if (valid) *valid = ok ? 1 : 0;
+  });
+}
+
+DENER_DDS_API const char* dener_dds_service_name(int32_t service) {
+  return service >= 0 && service < DENER_DDS_SERVICE_COUNT ? dener_dds::service_type(service).name : nullptr;
+}
+
+DENER_DDS_API dener_status dener_dds_service_ready_get(const dener_dds_node* node, int32_t service, int32_t* ready) {
+  return guard(__func__, [&] {
+    node_of(node);
+    check_service(service);
+    require_not_null(ready, "ready");
+    *ready = node->impl.service_ready(service) ? 1 : 0;
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_service_call(dener_dds_node* node, const dener_dds_service_request* req,
+                                                  int64_t* seq) {
+  return guard(__func__, [&] {
+    node_of(node);
+    require_not_null(req, "req");
+    require_not_null(seq, "seq");
+    check_service(req->service);
+    if (req->service != DENER_DDS_SERVICE_EMERGENCY && (req->group_mask < 0 || req->group_mask > 255))
+      invalid("req->group_mask = " + std::to_string(req->group_mask) + " is outside [0, 255]");
+    if (req->service == DENER_DDS_SERVICE_TAKEOFF || req->service == DENER_DDS_SERVICE_LAND) {
+      // float32 on the wire: a finite double beyond FLT_MAX would become Inf.
+      if (!(std::fabs(req->height) <= 3.0e38)) invalid("req->height is not a finite float32");
+      if (!(req->duration >= 0.0 && req->duration < 2147483648.0))
+        invalid("req->duration = " + std::to_string(req->duration) + " is outside [0, 2^31) seconds");
+    }
+    *seq = node->impl.call_service(*req);
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_service_reply_take(dener_dds_node* node, int32_t service, int64_t seq,
+                                                        int32_t* replied) {
+  return guard(__func__, [&] {
+    node_of(node);
+    check_service(service);
+    require_not_null(replied, "replied");
+    *replied = node->impl.service_replied(service, seq) ? 1 : 0;
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_service_request_take(dener_dds_node* node, dener_dds_service_request* req,
+                                                          int32_t* fresh) {
+  return guard(__func__, [&] {
+    node_of(node);
+    require_not_null(req, "req");
+    require_not_null(fresh, "fresh");
+    *fresh = node->impl.take_service_request(req) ? 1 : 0;
+  });
+}
+
+DENER_DDS_API dener_status dener_dds_service_reply_send(dener_dds_node* node, const dener_dds_service_request* req) {
+  return guard(__func__, [&] {
+    node_of(node);
+    require_not_null(req, "req");
+    check_service(req->service);
+    node->impl.send_service_reply(*req);
   });
 }
 

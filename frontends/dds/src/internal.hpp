@@ -6,6 +6,7 @@
 #include <dds/dds.h>
 #include <dener/dds.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -107,6 +108,17 @@ struct ClockState {
   }
 };
 
+// One ROS 2 service's endpoints (services crazyswarm2). 0 is "none".
+struct ServiceEndpoints {
+  std::string request_topic, reply_topic;  // rq/<service>Request, rr/<service>Reply
+  dds_entity_t request_writer = 0, reply_reader = 0;  // ground: the client
+  dds_entity_t request_reader = 0, reply_writer = 0;  // proxy: the server
+  // Ground: the client's identity in rmw_cyclonedds's request header, its request writer's
+  // instance handle (rmw_send_request's header.guid = pubiid).
+  uint64_t client = 0;
+  std::deque<int64_t> replied;  // ground: the sequence numbers answered, the last kRepliesKept
+};
+
 class Node {
  public:
   explicit Node(const dener_dds_options& opts);  // opts already validated
@@ -138,6 +150,13 @@ class Node {
   // The node's time in ns (system: realtime; ros: the latest /clock, 0 before any); *valid
   // (may be NULL): false for ros before the first /clock.
   int64_t now_ns(bool* valid = nullptr);
+  // ROS 2 services (services.cpp; service already checked to be a dener_dds_service).
+  bool has_services() const { return services_[0].request_topic.size() > 0; }
+  bool service_ready(int32_t service) const;
+  int64_t call_service(const dener_dds_service_request& req);       // ground; returns the seq
+  bool service_replied(int32_t service, int64_t seq);               // ground
+  bool take_service_request(dener_dds_service_request* req);        // proxy
+  void send_service_reply(const dener_dds_service_request& req);    // proxy
 
  private:
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const std::string& name);
@@ -153,6 +172,7 @@ class Node {
   void create_clock();
   // ROS 2 graph presence (ros_node_name): the ros_discovery_info writer and its one sample.
   void publish_graph(const std::string& node_name);
+  void create_services();  // services crazyswarm2 (services.cpp)
   // What a pose's age is measured against at monotonic time `mono`: realtime seconds, or (clock
   // ros) the latest /clock plus the monotonic time since it last moved; NaN before any /clock.
   double age_base(double mono);
@@ -177,6 +197,10 @@ class Node {
   dds_entity_t clock_writer_ = 0, clock_reader_ = 0;  // clock ros: proxy / ground
   std::unique_ptr<ClockState> clock_ = std::make_unique<ClockState>();  // the listener's argument
   dds_entity_t graph_writer_ = 0;  // ros_node_name: ros_discovery_info
+  std::array<ServiceEndpoints, DENER_DDS_SERVICE_COUNT> services_;  // services crazyswarm2
+  int64_t service_seq_ = 0;  // ground: the last request's sequence number (rmw's next_request_id)
+  // Proxy: requests taken from the readers and not yet handed over, oldest (source stamp) first.
+  std::deque<std::pair<int64_t, dener_dds_service_request>> requests_;
 };
 
 // The ROS 2 enclave of a participant, as rmw_cyclonedds puts it in the user_data

@@ -118,6 +118,8 @@ void validate(const dener_dds_options& o) {
     if (o.mode != DENER_DDS_ROS2) invalid("ros_node_name needs mode = ros2 (the ROS 2 graph)");
     check_node_name(o.ros_node_name);
   }
+  if (o.services == DENER_DDS_SERVICES_CRAZYSWARM2 && o.mode != DENER_DDS_ROS2)
+    invalid("services = crazyswarm2 needs mode = ros2 (ROS 2 services)");
 }
 
 const dener::boundary::ReflectedTable& options_reflection() {

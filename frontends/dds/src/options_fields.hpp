@@ -5,7 +5,7 @@
 // type or another place (options.cpp). The fields' meaning is documented at dener_dds_options in
 // dds.h. Rules the table cannot state stay in validate, after its checks: drone_names against
 // n_drones, each name's characters and their distinctness, frame_id's characters, config "",
-// security "", pose_source mocap, clock_source ros and ros_node_name against mode, mocap_topic's
+// security "", pose_source mocap, clock_source ros, ros_node_name and services against mode, mocap_topic's
 // and ros_node_name's syntax.
 #pragma once
 
@@ -29,6 +29,7 @@ enum class Role : int32_t { ground = 0, proxy = 1 };
 enum class SetpointType : int32_t { position = 0, full_state = 1 };
 enum class PoseSource : int32_t { per_drone = 0, mocap = 1 };
 enum class ClockSource : int32_t { system = 0, ros = 1 };
+enum class Services : int32_t { none = 0, crazyswarm2 = 1 };
 
 // The enums' names by value (the CLI's --mode and --setpoint words).
 inline constexpr const char* kModeNames[] = {"native", "ros2"};
@@ -36,11 +37,13 @@ inline constexpr const char* kRoleNames[] = {"ground", "proxy"};
 inline constexpr const char* kSetpointTypeNames[] = {"position", "full_state"};
 inline constexpr const char* kPoseSourceNames[] = {"per_drone", "mocap"};
 inline constexpr const char* kClockSourceNames[] = {"system", "ros"};
+inline constexpr const char* kServicesNames[] = {"none", "crazyswarm2"};
 
 static_assert(static_cast<int>(Mode::ros2) == DENER_DDS_ROS2 && static_cast<int>(Role::proxy) == DENER_DDS_PROXY &&
                   static_cast<int>(SetpointType::full_state) == DENER_DDS_SETPOINT_FULL_STATE &&
                   static_cast<int>(PoseSource::mocap) == DENER_DDS_POSES_MOCAP &&
-                  static_cast<int>(ClockSource::ros) == DENER_DDS_CLOCK_ROS,
+                  static_cast<int>(ClockSource::ros) == DENER_DDS_CLOCK_ROS &&
+                  static_cast<int>(Services::crazyswarm2) == DENER_DDS_SERVICES_CRAZYSWARM2,
               "the enums of the options table and dds.h differ");
 
 // 232: the largest domain whose ports fit Cyclone's default port mapping (7400 + 250 d).
@@ -66,7 +69,8 @@ inline constexpr int32_t kMaxNodeNameBytes = 255;  // a ROS 2 node name (rmw_val
   X(PoseSource, pose_source, PoseSource::per_drone, 0, 0, closed, kPoseSourceNames, "per_drone: a pose topic per drone; mocap (ros2): one NamedPoseArray of every body (motion_capture_tracking)") \
   X(String, mocap_topic, nullptr, 1, kMaxTopicBytes, closed, kNoNames, "mocap: the ROS 2 topic of the NamedPoseArray; NULL: \"/poses\"") \
   X(ClockSource, clock_source, ClockSource::system, 0, 0, closed, kClockSourceNames, "system: stamps on the realtime clock; ros (ros2): simulated time from /clock (rosgraph_msgs/Clock)") \
-  X(String, ros_node_name, nullptr, 1, kMaxNodeNameBytes, closed, kNoNames, "ros2: the ROS 2 node this participant shows as (ros_discovery_info, ros2 node list); NULL: none")
+  X(String, ros_node_name, nullptr, 1, kMaxNodeNameBytes, closed, kNoNames, "ros2: the ROS 2 node this participant shows as (ros_discovery_info, ros2 node list); NULL: none") \
+  X(Services, services, Services::none, 0, 0, closed, kServicesNames, "none; crazyswarm2 (ros2): Crazyswarm2's /all/ takeoff, land, notify_setpoints_stop and emergency services (ground: client, proxy: server)")
 // clang-format on
 
 // The table's values as C++ members with their defaults.

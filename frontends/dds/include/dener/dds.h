@@ -37,6 +37,12 @@
  *    and, with ros_node_name, the ROS 2 graph entry of the participant (written once,
  *    TRANSIENT_LOCAL):
  *      ros_discovery_info        rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_
+ *    and, with services, Crazyswarm2's fleet-wide services (see "ROS 2 services"):
+ *      rq/all/takeoffRequest, rr/all/takeoffReply  crazyflie_interfaces::srv::dds_::Takeoff_Request_ / _Response_
+ *      rq/all/landRequest, rr/all/landReply        ... Land_Request_ / Land_Response_
+ *      rq/all/notify_setpoints_stopRequest, ...Reply  ... NotifySetpointsStop_Request_ / _Response_
+ *      rq/all/emergencyRequest, rr/all/emergencyReply  std_srvs::srv::dds_::Empty_Request_ / _Response_
+ *    (RELIABLE, VOLATILE, KEEP_LAST 10, as rmw_qos_profile_services_default).
  *    There is no fleet status topic in this mode.
  *
  * Conventions: those of dener.h and render.h.
@@ -134,6 +140,11 @@ typedef enum dener_dds_clock_source {
   DENER_DDS_CLOCK_SYSTEM = 0, /* stamps and ages on CLOCK_REALTIME */
   DENER_DDS_CLOCK_ROS = 1     /* ros2: simulated time from /clock (rosgraph_msgs/Clock) */
 } dener_dds_clock_source;
+
+typedef enum dener_dds_services {
+  DENER_DDS_SERVICES_NONE = 0,       /* no service endpoints */
+  DENER_DDS_SERVICES_CRAZYSWARM2 = 1 /* ros2: Crazyswarm2's /all/ services (see "ROS 2 services") */
+} dener_dds_services;
 
 typedef struct dener_dds_options {
   uint32_t struct_size; /* set by dener_dds_options_default */
@@ -244,6 +255,15 @@ typedef struct dener_dds_options {
    * the permissions must grant publishing ros_discovery_info. NULL (the default): no graph
    * entry, the participant's user_data is empty. Copied. */
   const char* ros_node_name;
+
+  /* Appended in 0.3, as `security`.
+   * ROS 2 services (mode DENER_DDS_ROS2 only, else DENER_ERR_INVALID_ARGUMENT): with
+   * DENER_DDS_SERVICES_CRAZYSWARM2 a ground station is a client and a proxy a server of
+   * Crazyswarm2's fleet-wide services /all/takeoff, /all/land, /all/notify_setpoints_stop and
+   * /all/emergency, over the request/reply topics rmw_cyclonedds uses (see "ROS 2 services"
+   * below). With `security` the permissions must grant their topics. Default
+   * DENER_DDS_SERVICES_NONE: none. */
+  int32_t services;
 } dener_dds_options;
 
 /* Fill *opts with the defaults; struct_size is sizeof(dener_dds_options) as the caller compiled
@@ -253,8 +273,9 @@ DENER_DDS_API dener_status dener_dds_options_default(dener_dds_options* opts, si
 /* Reflection: the library describes every field of dener_dds_options itself (name, type,
  * offset, size, range, default, enum names and a one-line doc, in the struct's order), with
  * dener.h's dener_config_field_info, as libdener describes its config structs. Its fields'
- * types: ENUM (mode, role, setpoint_type, pose_source, clock_source: names "native" / "ros2",
- * "ground" / "proxy", "position" / "full_state", "per_drone" / "mocap", "system" / "ros"), UINT32 (domain_id), STRING
+ * types: ENUM (mode, role, setpoint_type, pose_source, clock_source, services: names "native" / "ros2",
+ * "ground" / "proxy", "position" / "full_state", "per_drone" / "mocap", "system" / "ros", "none" /
+ * "crazyswarm2"), UINT32 (domain_id), STRING
  * (config, frame_id, security, mocap_topic, ros_node_name: min and max bound their length), STRING_LIST
  * (drone_names: its length is n_drones, the INT32 field after it; min and max bound each
  * name's length). n_drones' default, 0, is outside its range: it must be set. Strings it
@@ -388,6 +409,85 @@ DENER_DDS_API dener_status dener_dds_clock_publish(dener_dds_node* node, double 
  * (*valid = 1); with DENER_DDS_CLOCK_ROS the latest /clock value (a ground station takes what
  * arrived first) or, before any, 0 with *valid = 0. Either pointer may be NULL. */
 DENER_DDS_API dener_status dener_dds_node_clock_get(dener_dds_node* node, double* now, int32_t* valid);
+
+/* ---------------------------------------------------------------------------------------------
+ * ROS 2 services (services DENER_DDS_SERVICES_CRAZYSWARM2)
+ *
+ * Crazyswarm2's server (crazyflie/src/crazyflie_server.cpp) offers its high-level commands as
+ * ROS 2 services, fleet-wide under /all/ and per drone under /<name>/; this library speaks the
+ * fleet-wide four. A ROS 2 service /S on rmw_cyclonedds is two DDS topics: requests on
+ * rq/SRequest (type pkg::srv::dds_::Name_Request_), replies on rr/SReply (Name_Response_), both
+ * RELIABLE, VOLATILE, KEEP_LAST 10 (rmw_qos_profile_services_default) and XCDR1. Every sample
+ * begins with rmw_cyclonedds's request header, before the service's fields: a uint64 that
+ * identifies the client (its request writer's DDS instance handle) and an int64 sequence number
+ * (1, 2, ... per node), which the server copies into its reply; a client keeps only the replies
+ * that carry its own identity. The request writer and reply reader of a client carry the QoS
+ * user_data "clientid=<id>;", the server's reader and writer "serviceid=<id>;", as
+ * rmw_cyclonedds's do (its server then waits up to 100 ms for the client's reply reader before
+ * answering). Verified against rmw_cyclonedds's source and the published .srv files, not
+ * against a live ROS 2 graph.
+ *
+ * Calls never block: a ground station sends a request (dener_dds_service_call) and, on later
+ * calls, looks for its reply (dener_dds_service_reply_take); how long to wait is the caller's.
+ * A proxy takes requests (dener_dds_service_request_take) and answers each
+ * (dener_dds_service_reply_send). Per-drone services (/<name>/land ...) are not offered.
+ * ------------------------------------------------------------------------------------------- */
+
+typedef enum dener_dds_service {
+  DENER_DDS_SERVICE_TAKEOFF = 0,               /* /all/takeoff: crazyflie_interfaces/srv/Takeoff */
+  DENER_DDS_SERVICE_LAND = 1,                  /* /all/land: crazyflie_interfaces/srv/Land */
+  DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP = 2, /* /all/notify_setpoints_stop: .../NotifySetpointsStop */
+  DENER_DDS_SERVICE_EMERGENCY = 3              /* /all/emergency: std_srvs/srv/Empty */
+} dener_dds_service;
+#define DENER_DDS_SERVICE_COUNT 4
+
+/* A request. Which members a service carries: takeoff and land group_mask, height, duration;
+ * notify_setpoints_stop group_mask, remain_valid_ms; emergency none (the others are ignored on
+ * call and 0 on take). */
+typedef struct dener_dds_service_request {
+  int32_t service;          /* dener_dds_service */
+  int32_t group_mask;       /* 0 .. 255 (uint8 on the wire); 0: every group */
+  double height;            /* metres, finite (float32 on the wire) */
+  double duration;          /* seconds, 0 <= duration < 2^31 (builtin_interfaces/Duration) */
+  uint32_t remain_valid_ms; /* notify_setpoints_stop: how long the last setpoint stays valid */
+  /* On take (proxy): the header's sequence number and client identity, which
+   * dener_dds_service_reply_send copies into the reply; ignored on call. */
+  int64_t seq;
+  uint64_t client;
+} dener_dds_service_request;
+
+/* The ROS 2 name of a service ("/all/takeoff"), or NULL for a value that is not a
+ * dener_dds_service. Static. */
+DENER_DDS_API const char* dener_dds_service_name(int32_t service);
+
+/* Whether service `service` can be used now: for a ground station, its request writer has
+ * matched a server's reader and its reply reader a server's writer (a request sent before that
+ * would be lost: the topics are VOLATILE); for a proxy, its reply writer has matched a client's
+ * reader. Errors: DENER_ERR_STATE for a node without services. */
+DENER_DDS_API dener_status dener_dds_service_ready_get(const dener_dds_node* node, int32_t service, int32_t* ready);
+
+/* Ground: send request *req (its service's members checked as documented above); *seq
+ * receives its sequence number. Errors: DENER_ERR_INVALID_ARGUMENT for a member out of range,
+ * DENER_ERR_STATE for a proxy, a node without services, or a service not ready (nothing sent). */
+DENER_DDS_API dener_status dener_dds_service_call(dener_dds_node* node, const dener_dds_service_request* req,
+                                                  int64_t* seq);
+
+/* Ground: take every reply of service `service` that arrived and keep those for this node
+ * (other clients' are dropped); *replied = 1 if the reply to request seq has come (in this
+ * call or an earlier one; the node remembers the last 64 per service), else 0. */
+DENER_DDS_API dener_status dener_dds_service_reply_take(dener_dds_node* node, int32_t service, int64_t seq,
+                                                        int32_t* replied);
+
+/* Proxy: the oldest request not yet taken, of any service, into *req (*fresh = 1), or *fresh
+ * = 0 when none is waiting (*req is left as it was). A request whose fields do not fit the ABI's
+ * ranges is handed over as it came (a height that is not finite included). */
+DENER_DDS_API dener_status dener_dds_service_request_take(dener_dds_node* node, dener_dds_service_request* req,
+                                                          int32_t* fresh);
+
+/* Proxy: answer request *req (as taken: its service, seq and client). The reply is only sent
+ * once the service is ready (dener_dds_service_ready_get): before, DENER_ERR_STATE and nothing
+ * is sent, so that a caller can try again on a later tick. */
+DENER_DDS_API dener_status dener_dds_service_reply_send(dener_dds_node* node, const dener_dds_service_request* req);
 
 /* ---------------------------------------------------------------------------------------------
  * Emergency stop and fleet status
