@@ -132,6 +132,7 @@ struct DeployOptions {
   std::string pose_time = "source";    // source | receive: which time a pose is stamped with
   std::string clock = "system";        // system | ros (ros2): the stamps' clock (ros: /clock)
   std::string ros_node;                // ROS 2 node name in the graph; empty: dener_deploy (ros2); none
+  bool use_services = false;           // ros2: takeoff, land, emergency through Crazyswarm2's /all/ services
   double duration = 0.0;               // seconds, then land and exit 0; 0: until a signal
   std::string log_path, summary_path;
 };
@@ -147,6 +148,7 @@ struct SimproxyOptions {
   std::string poses = "per-drone";     // per-drone | mocap[:TOPIC] (ros2): how poses are published
   std::string clock = "system";        // system | ros (ros2): ros publishes the simulated time on /clock
   std::string ros_node;                // ROS 2 node name in the graph; empty: dener_simproxy (ros2); none
+  bool use_services = false;           // ros2: answer Crazyswarm2's /all/ services (takeoff, land, ...)
   double clock_freeze_after = -1;      // fault (--clock ros): the simulation pauses after S seconds ...
   double clock_freeze_for = -1;        // ... for S seconds (-1: for good)
   double rate = 50.0;                  // Hz of the simulation and of the poses

@@ -142,6 +142,11 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
                  "ros2 setpoint topic: position (cmd_position, Crazyswarm2's hardware backends) or full_state "
                  "(cmd_full_state, its sim backend) (default position)")
       ->check(CLI::IsMember(dds_enum_names("setpoint_type")));
+  dc->add_flag("--use-services", d.use_services,
+              "--mode ros2: take off through Crazyswarm2's /all/takeoff service, land through "
+              "/all/notify_setpoints_stop then /all/land, and call /all/emergency when the emergency stop engages, "
+              "instead of streaming the takeoff and landing (a call without a reply within 2 s: no takeoff, or the "
+              "streamed landing)");
   dc->add_option("--pose-time", d.pose_time,
                  "Time a pose counts from: source (the sender's stamp; clocks must agree) or receive (default source)")
       ->check(CLI::IsMember({"source", "receive"}));
@@ -171,6 +176,9 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
                   "Clock of the stamps: system (default) or ros (--mode ros2: publish the simulated time on /clock "
                   "and stamp the poses with it)",
                   p.ros_node, "dener_simproxy");
+  sc->add_flag("--use-services", p.use_services,
+              "--mode ros2: answer Crazyswarm2's /all/takeoff, /all/land, /all/notify_setpoints_stop and "
+              "/all/emergency services as its server would, flying the simulated drones accordingly");
   sc->add_option("--rate", p.rate, "Simulation and pose rate in Hz (default 50)")->check(CLI::Range(1.0, 1000.0));
   sc->add_option("--duration", p.duration, "Run this many seconds, then exit 0 (default: until SIGINT/SIGTERM)")
       ->type_name("S")

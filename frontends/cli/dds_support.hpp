@@ -110,6 +110,15 @@ inline int32_t parse_clock_source(const std::string& value, const std::string& m
   return DENER_DDS_CLOCK_ROS;
 }
 
+// --use-services: Crazyswarm2's services (ros2 only).
+inline int32_t parse_services(bool use, const std::string& mode) {
+  if (!use) return DENER_DDS_SERVICES_NONE;
+  if (mode != "ros2")
+    throw UsageError("--use-services needs --mode ros2 (Crazyswarm2's takeoff, land and emergency are ROS 2 services; "
+                     "--mode is " + mode + ")");
+  return DENER_DDS_SERVICES_CRAZYSWARM2;
+}
+
 // --ros-node NAME | none: the ROS 2 node name the program shows as in the graph (ros2 mode);
 // not given: `fallback` in ros2 mode without --security, else none. With --security it is
 // opt-in because enclaves made before the graph entry (dener 0.2's keystore) do not grant
@@ -129,7 +138,8 @@ inline std::string resolve_ros_node(const std::string& value, const std::string&
 inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_type, uint32_t domain,
                                 const std::string& config_uri, const std::vector<std::string>& names,
                                 const std::string& security, const PoseSource& poses = {},
-                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM, const std::string& ros_node = "") {
+                                int32_t clock_source = DENER_DDS_CLOCK_SYSTEM, const std::string& ros_node = "",
+                                int32_t services = DENER_DDS_SERVICES_NONE) {
   std::vector<const char*> ptrs;
   for (const std::string& n : names) ptrs.push_back(n.c_str());
   dener_dds_options o;
@@ -146,6 +156,7 @@ inline DdsNodePtr make_dds_node(int32_t mode, int32_t role, int32_t setpoint_typ
   o.mocap_topic = poses.topic.empty() ? nullptr : poses.topic.c_str();
   o.clock_source = clock_source;
   o.ros_node_name = ros_node.empty() ? nullptr : ros_node.c_str();
+  o.services = services;
   dener_dds_node* n = nullptr;
   const dener_status st = dener_dds_node_create(&o, &n);
   if (st == DENER_ERR_INVALID_ARGUMENT) {

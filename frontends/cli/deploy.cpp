@@ -21,9 +21,25 @@
 // (plus the time since /clock last moved, so that a stopped simulation makes poses stale) and
 // stamps the setpoints with /clock's time; a pose that comes before any /clock is rejected.
 //
-// Takeoff and landing are streamed (the controller ramps z), because Crazyswarm2's takeoff and
-// land are ROS services. SIGINT/SIGTERM or --duration: every pursuer lands (streamed), then the
-// program exits 0 (duration) or 130/143 (signal); a second signal ends it at once. SIGUSR1 is
+// Takeoff and landing are streamed (the controller ramps z), unless --use-services (ros2 mode)
+// flies them with Crazyswarm2's high-level commands, through its fleet-wide ROS 2 services:
+//  - takeoff: once every pursuer has a fresh pose, /all/takeoff (the altitude, over the time
+//    the controller's ramp takes from the fence's floor); on its reply the controller starts
+//    its takeoff, whose ramp is then not sent (the Crazyflies fly it themselves); from CHASE on
+//    the setpoints stream. No reply within kServiceTimeout (or no server matched): no takeoff,
+//    the run ends with exit status 1.
+//  - landing every pursuer (SIGINT/SIGTERM, --duration): /all/notify_setpoints_stop (the
+//    setpoints stop, so that the Crazyflies take high-level commands again), then on its reply
+//    /all/land (to the floor, over the time of the controller's ramp down from the altitude);
+//    the controller's landing runs as without services (its LAND -> LANDED still comes from the
+//    poses), its setpoints not sent. If either call fails, the setpoints of the controller's
+//    landing stream again, as without services.
+//  - an engaged emergency stop: /all/emergency (motors off); its failure is logged.
+//  - one pursuer landing alone (stale pose, tracking failure) and the takeoffs of SIGUSR1 stay
+//    streamed: they concern some drones only, and /all/ would land or lift every one
+//    (Crazyswarm2's per-drone /<name>/land is not used).
+// SIGINT/SIGTERM or --duration: every pursuer lands, then the program exits 0 (duration) or
+// 130/143 (signal); a second signal ends it at once. SIGUSR1 is
 // the operator's re-arm: dener_deploy_takeoff, which takes off the LANDED pursuers whose poses
 // are fresh (after a stale-pose landing, a tracking failure or a released emergency stop; a
 // drone never takes off again by itself).
@@ -36,6 +52,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,6 +62,7 @@
 #include "dds_support.hpp"
 #include "errors.hpp"
 #include "policy_file.hpp"
+#include "service_calls.hpp"
 #include "text_file.hpp"
 
 namespace dener_cli {
@@ -73,7 +91,13 @@ struct DroneRecord {
   bool lost = false;           // the latest pose older than stale_hold_s (logged once)
   double prev_sp_z = NAN;      // for vz of full-state setpoints
   double sp_x = NAN, sp_y = NAN, sp_z = NAN;  // the previous tick's setpoint (tracking reports)
+  bool high_level = false;  // --use-services: taking off by /all/takeoff (its TAKEOFF not streamed)
 };
+
+// How long a service call may wait for a matched server, then for its reply (seconds).
+// Crazyswarm2's server answers after sending the command to every Crazyflie (a few ms each).
+constexpr double kServiceTimeout = 2.0;
+constexpr size_t kNoCall = static_cast<size_t>(-1);
 
 struct DistanceSample {
   double t, min, mean;
@@ -111,7 +135,8 @@ dener::DeployConfig make_config(const DeployOptions& opt, const dener::Policy& p
 
 nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<DroneRecord>& drones,
                                     const std::vector<DistanceSample>& dist, const dener_deploy_status& st,
-                                    double estop_t, const std::string& end, double elapsed) {
+                                    double estop_t, const std::string& end, double elapsed,
+                                    const ServiceCalls* calls) {
   nlohmann::ordered_json j;
   j["command"] = "deploy";
   j["mode"] = opt.mode;
@@ -120,6 +145,8 @@ nlohmann::ordered_json summary_json(const DeployOptions& opt, const std::vector<
   j["clock"] = opt.clock;
   const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
   j["ros_node"] = ros_node.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json("/" + ros_node);
+  // --use-services: every call, in the order started, with its outcome; else null.
+  j["services"] = calls ? calls->json() : nlohmann::ordered_json(nullptr);
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -213,6 +240,11 @@ void log_start(EventLog& log, const DeployOptions& opt, const std::string& polic
   const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
   if (!ros_node.empty())
     log.line(true, "ROS 2 graph: node /%s on ros_discovery_info (ros2 node list)", ros_node.c_str());
+  if (opt.use_services)
+    log.line(true, "takeoff and landing through Crazyswarm2's services %s, %s then %s; %s on the emergency stop",
+             dener_dds_service_name(DENER_DDS_SERVICE_TAKEOFF),
+             dener_dds_service_name(DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP),
+             dener_dds_service_name(DENER_DDS_SERVICE_LAND), dener_dds_service_name(DENER_DDS_SERVICE_EMERGENCY));
   log.line(false, "%d obstacles; poses: rejected if stamped > %.3g s ahead or faster than %.3g m/s; tracking: %.2f m "
                   "for %.2g s; on the ground below %.2f m; SIGUSR1 (pid %ld) takes off the landed pursuers again",
            wcfg.n_obstacles, cfg.max_pose_lead_s, cfg.max_pose_speed, cfg.max_tracking_error, cfg.tracking_timeout_s, cfg.landed_z,
@@ -227,6 +259,7 @@ class GroundStation {
                 dener::Deployment& deploy, dener_dds_node* node, EventLog& log)
       : opt_(opt), cfg_(cfg), deploy_(deploy), node_(node), log_(log), n_pursuers_(opt.pursuers.size()),
         drones_(names.size()), sps_(n_pursuers_),
+        calls_(opt.use_services ? std::make_unique<ServiceCalls>(node, log, kServiceTimeout) : nullptr),
         // Landing from the fence's top at land_speed, plus slack for poses that come back late.
         land_timeout_((cfg.fence_max[2] - cfg.fence_min[2]) / cfg.land_speed + 3.0) {
     for (size_t i = 0; i < names.size(); ++i) {
@@ -241,6 +274,7 @@ class GroundStation {
     take_estop(t);
     rearm_when_asked(now);
     for (size_t i = 0; i < drones_.size(); ++i) take_pose(i, t);
+    if (calls_) step_services(now, t);
     const dener_deploy_status before = deploy_.status();
     deploy_.tick(now, sps_);
     const dener_deploy_status after = deploy_.status();
@@ -258,6 +292,12 @@ class GroundStation {
     return !(landing_ && landing_over(t));
   }
 
+  // Without --use-services the controller takes off at once (from each pursuer's first fresh
+  // pose); with it, step_services starts it on /all/takeoff's reply.
+  void start() {
+    if (!calls_) deploy_.takeoff();
+  }
+
   // The closing log line and the --summary file; returns the exit status.
   int finish() {
     const dener_deploy_status st = deploy_.status();
@@ -265,7 +305,8 @@ class GroundStation {
               st.poses_accepted, st.poses_rejected, estop_t_ >= 0 ? ", emergency stop engaged" : "");
     if (!opt_.summary_path.empty())
       write_text_file(opt_.summary_path,
-                      summary_json(opt_, drones_, distances_, st, estop_t_, end_, log_.elapsed()).dump(2) + "\n");
+                      summary_json(opt_, drones_, distances_, st, estop_t_, end_, log_.elapsed(), calls_.get()).dump(2) +
+                          "\n");
     return exit_status_;
   }
 
@@ -281,11 +322,61 @@ class GroundStation {
       estop_t_ = t;
       log_.line(true, "EMERGENCY STOP received on %s: no chase setpoint from now on",
                 topic_name(node_, DENER_DDS_TOPIC_ESTOP, 0).c_str());
+      if (calls_) {  // the motors off through Crazyswarm2 (ros2 mode sends no stop setpoint)
+        dener_dds_service_request req{};
+        req.service = DENER_DDS_SERVICE_EMERGENCY;
+        calls_->start(req, t);
+      }
     } else if (released && !engaged && estop_) {
       deploy_.estop(false);
       estop_ = false;
       log_.line(true, "emergency stop released: drones on the ground by their poses stay LANDED, the others LAND "
                       "until their poses say they are down (SIGUSR1 takes off again)");
+    }
+  }
+
+  // --use-services: the calls one step on, and what their outcomes mean for the flight.
+  void step_services(double now, double t) {
+    calls_->poll(t);
+    if (takeoff_call_ == kNoCall) {
+      bool all_fresh = true;
+      for (size_t i = 0; i < n_pursuers_; ++i) all_fresh = all_fresh && pose_fresh(drones_[i], now);
+      if (!all_fresh || estop_ || landing_) return;
+      dener_dds_service_request req{};
+      req.service = DENER_DDS_SERVICE_TAKEOFF;
+      req.height = cfg_.altitude;
+      req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.takeoff_speed;  // the controller's ramp
+      takeoff_call_ = calls_->start(req, t);
+      log_.line(true, "every pursuer has a pose: takeoff to %.2f m over %.2f s", req.height, req.duration);
+      calls_->poll(t);
+    }
+    const ServiceCalls::State takeoff = calls_->state(takeoff_call_);
+    if (takeoff == ServiceCalls::State::replied && !took_off_ && !landing_ && !estop_) {
+      took_off_ = true;
+      for (size_t i = 0; i < n_pursuers_; ++i) drones_[i].high_level = true;
+      deploy_.takeoff();
+    } else if (takeoff == ServiceCalls::State::failed && !landing_) {
+      log_.line(true, "takeoff refused: %s failed; nothing flies, exiting",
+                dener_dds_service_name(DENER_DDS_SERVICE_TAKEOFF));
+      landing_ = true;
+      landing_t_ = t;
+      end_ = "takeoff refused";
+      exit_status_ = 1;
+    }
+    if (notify_call_ != kNoCall && land_call_ == kNoCall &&
+        calls_->state(notify_call_) == ServiceCalls::State::replied) {
+      dener_dds_service_request req{};
+      req.service = DENER_DDS_SERVICE_LAND;
+      req.height = cfg_.fence_min[2];
+      req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.land_speed;  // the controller's ramp
+      land_call_ = calls_->start(req, t);
+      calls_->poll(t);
+    }
+    const bool failed = (notify_call_ != kNoCall && calls_->state(notify_call_) == ServiceCalls::State::failed) ||
+                        (land_call_ != kNoCall && calls_->state(land_call_) == ServiceCalls::State::failed);
+    if (failed && high_level_landing_) {
+      high_level_landing_ = false;
+      log_.line(true, "the landing through the services failed: streaming the landing setpoints instead");
     }
   }
 
@@ -422,6 +513,13 @@ class GroundStation {
     d.sp_x = s.x;
     d.sp_y = s.y;
     d.sp_z = s.z;
+    // --use-services: what a high-level command flies is not streamed (a setpoint would take
+    // the Crazyflie back from it).
+    if (s.mode != DENER_DEPLOY_TAKEOFF) d.high_level = false;
+    if ((s.mode == DENER_DEPLOY_TAKEOFF && d.high_level) || (s.mode == DENER_DEPLOY_LAND && high_level_landing_)) {
+      d.prev_sp_z = NAN;
+      return;
+    }
     const bool fly = s.mode == DENER_DEPLOY_TAKEOFF || s.mode == DENER_DEPLOY_CHASE || s.mode == DENER_DEPLOY_HOLD ||
                      s.mode == DENER_DEPLOY_LAND;
     const bool stop = s.mode == DENER_DEPLOY_LANDED || s.mode == DENER_DEPLOY_ESTOP;
@@ -505,11 +603,22 @@ class GroundStation {
     }
     deploy_.land();
     log_.line(true, "%s: landing every pursuer", end_ == "duration" ? "--duration reached" : end_.c_str());
+    // --use-services, once a takeoff went out (even unanswered: the drones may be climbing) and
+    // no emergency stop cut the motors: the setpoints stop, then the high-level landing.
+    if (calls_ && takeoff_call_ != kNoCall && calls_->state(takeoff_call_) != ServiceCalls::State::failed && !estop_) {
+      dener_dds_service_request req{};
+      req.service = DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP;
+      req.remain_valid_ms = 100;  // crazyflie_py's notifySetpointsStop default
+      notify_call_ = calls_->start(req, t);
+      calls_->poll(t);
+      high_level_landing_ = true;
+    }
   }
 
-  // Whether the landing is over: every pursuer down, or land_timeout_ passed.
+  // Whether the landing is over: every pursuer down (and no service call still open), or
+  // land_timeout_ passed.
   bool landing_over(double t) {
-    bool down = true;
+    bool down = !(calls_ && calls_->busy());
     for (size_t i = 0; i < n_pursuers_; ++i) {
       const int32_t m = sps_[i].mode;
       if (m != DENER_DEPLOY_LANDED && m != DENER_DEPLOY_WAITING && m != DENER_DEPLOY_ESTOP) down = false;
@@ -535,6 +644,10 @@ class GroundStation {
   std::vector<DroneRecord> drones_;
   std::vector<dener_deploy_setpoint> sps_;
   std::vector<DistanceSample> distances_;
+  std::unique_ptr<ServiceCalls> calls_;  // --use-services, else null
+  size_t takeoff_call_ = kNoCall, notify_call_ = kNoCall, land_call_ = kNoCall;
+  bool took_off_ = false;            // /all/takeoff answered: the controller took off
+  bool high_level_landing_ = false;  // landing by /all/land: its LAND setpoints not streamed
   const double land_timeout_;
   bool estop_ = false, landing_ = false;
   double estop_t_ = -1, landing_t_ = 0, next_report_ = 1.0;
@@ -549,6 +662,7 @@ int run_deploy(const DeployOptions& opt) {
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);  // a usage error before anything loads
   const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
   const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_deploy");
+  const int32_t services = parse_services(opt.use_services, opt.mode);
 
   // 1. The policy and the controller.
   const std::string policy_path = resolve_policy_path(opt.policy);
@@ -563,13 +677,13 @@ int run_deploy(const DeployOptions& opt) {
   const int32_t sp_type = dds_enum_value("setpoint_type", opt.setpoint);
   const DdsNodePtr node = make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_GROUND, sp_type, dds_domain(opt.domain),
                                         dds_config_uri(opt.dds_config), names, opt.security, poses, clock_source,
-                                        ros_node);
+                                        ros_node, services);
   EventLog log(opt.log_path, "dener deploy", t0);
   log_start(log, opt, policy_path, cfg, wcfg, node.get());
 
   // 3. The loop, from takeoff until everyone is down.
   GroundStation station(opt, cfg.c(), names, deploy, node.get(), log);
-  deploy.takeoff();
+  station.start();
   const SignalGuard signals;
   const RearmSignal rearm;
   RateClock clock(cfg->rate_hz);

@@ -23,6 +23,16 @@
 // its x; --estop-after S publishes an emergency stop; with --clock ros, --clock-freeze-after S
 // pauses the simulation (for good, or for --clock-freeze-for seconds).
 //
+// Services (--use-services, ros2 mode): simproxy answers Crazyswarm2's fleet-wide services as
+// its server does (/all/takeoff, /all/land, /all/notify_setpoints_stop, /all/emergency) and its
+// pursuers take them as a Crazyflie's commander does: streamed setpoints take precedence over
+// high-level commands, so a takeoff or land that comes while a drone streams (since its last
+// setpoint, until notify_setpoints_stop or its watchdog's 2 s) is ignored by that drone; a
+// takeoff or land moves z linearly to the height over the duration, x and y held, and a
+// landing's end stops the motors; notify_setpoints_stop makes a streaming drone hover at its
+// last setpoint under high-level control; emergency stops every pursuer's motors for the rest
+// of the run. Every call is logged and listed in the summary with the drones that took it.
+//
 // Time (--clock ros, ros2 mode): simproxy is the simulator, so it owns the time: each tick it
 // publishes the simulated time on /clock (the sum of its steps, from 0), then the poses stamped
 // with it, as a ROS 2 simulator with use_sim_time does. A pause stops the steps: nothing moves,
@@ -78,6 +88,20 @@ struct SimDrone {
   std::vector<std::pair<double, int32_t>> mode_changes;   // native: the setpoints' modes
   double max_speed_seen = 0;
   double stamp_min = INFINITY, stamp_max = -INFINITY;  // of the setpoints taken
+  // --use-services: what commands the drone, as a Crazyflie's commander has it.
+  bool low_level = false;   // streaming setpoints: high-level commands are ignored
+  bool high_level = false;  // following a high-level command: z from hl_z0 to hl_z1 over hl_duration
+  double hl_t0 = 0, hl_duration = 0, hl_z0 = 0, hl_z1 = 0;
+  bool hl_land = false;     // the command is a landing: motors off at its end
+  bool locked = false;      // /all/emergency: motors off for good
+};
+
+// A service call simproxy answered (--use-services), for the log and the summary.
+struct ServiceCallRecord {
+  double t = 0;  // when it was taken
+  dener_dds_service_request req{};
+  std::vector<std::string> applied_to, ignored_by;  // the pursuers that took it, and those that did not
+  double replied = -1;  // when the reply went out; -1: not (yet)
 };
 
 // The evader's policy: a world that mirrors the simulation, for the observation alone.
@@ -165,9 +189,30 @@ Vec3 flee_velocity(const SimDrone& e, const std::vector<SimDrone>& drones, doubl
   return {speed * dir[0] / n, speed * dir[1] / n, 0.0};
 }
 
+// The service calls of the summary, in the order they were taken.
+nlohmann::ordered_json calls_json(const std::vector<ServiceCallRecord>& calls) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const ServiceCallRecord& c : calls) {
+    nlohmann::ordered_json j;
+    j["t"] = c.t;
+    j["service"] = dener_dds_service_name(c.req.service);
+    j["seq"] = c.req.seq;
+    j["group_mask"] = c.req.group_mask;
+    j["height"] = c.req.height;
+    j["duration"] = c.req.duration;
+    j["remain_valid_ms"] = c.req.remain_valid_ms;
+    j["applied_to"] = c.applied_to;
+    j["ignored_by"] = c.ignored_by;
+    j["replied"] = c.replied >= 0 ? nlohmann::ordered_json(c.replied) : nlohmann::ordered_json(nullptr);
+    a.push_back(j);
+  }
+  return a;
+}
+
 nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vector<SimDrone>& drones,
                                     const std::vector<std::array<double, 3>>& dist, double estop_t,
-                                    const std::string& end, double elapsed, double sim_time) {
+                                    const std::string& end, double elapsed, double sim_time,
+                                    const std::vector<ServiceCallRecord>& calls) {
   nlohmann::ordered_json j;
   j["command"] = "simproxy";
   j["mode"] = opt.mode;
@@ -177,6 +222,7 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   j["ros_node"] = ros_node.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json("/" + ros_node);
   // --clock ros: the last time published on /clock (the simulated seconds flown).
   j["clock_s"] = opt.clock == "ros" ? nlohmann::ordered_json(sim_time) : nlohmann::ordered_json(nullptr);
+  j["services"] = opt.use_services ? calls_json(calls) : nlohmann::ordered_json(nullptr);
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -324,6 +370,7 @@ class SimProxy {
     if (opt_.clock == "ros") check_dds(dener_dds_clock_publish(node_, sim_time_), "dener_dds_clock_publish");
     publish_estop_when_due(t);
     for (size_t i = 0; i < drones_.size(); ++i) take_setpoint(i, t);
+    if (opt_.use_services) serve(t);
     for (SimDrone& d : drones_) fly(d, desired_velocity(d, t));
     publish_poses(t);
     if (t >= next_report_) {
@@ -337,7 +384,9 @@ class SimProxy {
   int finish() const {
     if (!opt_.summary_path.empty())
       write_text_file(opt_.summary_path,
-                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed(), sim_time_).dump(2) + "\n");
+                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed(), sim_time_, calls_)
+                              .dump(2) +
+                          "\n");
     return exit_status_;
   }
 
@@ -388,6 +437,9 @@ class SimProxy {
       ++d.after_estop_moving[m];
     }
     d.last_setpoint = t;
+    if (d.locked) return;  // /all/emergency: the motors stay off
+    d.low_level = true;    // a streamed setpoint takes the drone from any high-level command
+    d.high_level = false;
     if (opt_.mode == "native" && (m == DENER_DEPLOY_LANDED || m == DENER_DEPLOY_ESTOP)) {
       if (d.motors) log_.line(false, "%s: stop setpoint (%s): motors off", d.name.c_str(), deploy_mode_name(m));
       d.motors = false;
@@ -405,6 +457,8 @@ class SimProxy {
     Vec3 v_des{};
     if (d.evader) {
       v_des = evader_velocity(d);
+    } else if (d.motors && d.high_level) {
+      v_des = high_level_velocity(d, t);
     } else if (d.motors && t - d.last_setpoint > 2.0) {
       log_.line(false, "%s: no setpoint for 2 s: motors off", d.name.c_str());
       d.motors = false;
@@ -415,6 +469,102 @@ class SimProxy {
       v_des = clamp_norm(v_des, opt_.max_speed);
     }
     return v_des;
+  }
+
+  // --use-services: a high-level command's z at t (linear from hl_z0 to hl_z1), tracked like a
+  // setpoint; a landing's end stops the motors.
+  Vec3 high_level_velocity(SimDrone& d, double t) {
+    const double f = d.hl_duration > 0 ? std::clamp((t - d.hl_t0) / d.hl_duration, 0.0, 1.0) : 1.0;
+    d.target[2] = d.hl_z0 + f * (d.hl_z1 - d.hl_z0);
+    if (d.hl_land && f >= 1.0 && d.p[2] <= d.hl_z1 + 0.02) {
+      d.motors = false;
+      d.high_level = false;
+      log_.line(false, "%s: landed (high-level land): motors off", d.name.c_str());
+      return {0, 0, 0};
+    }
+    Vec3 v{};
+    for (size_t k = 0; k < 3; ++k) v[k] = (d.target[k] - d.p[k]) / opt_.tau;
+    return clamp_norm(v, opt_.max_speed);
+  }
+
+  // --use-services: every request that came, applied to the pursuers and answered; answers a
+  // client's reader is not matched for yet go out on a later tick (for at most 1 s).
+  void serve(double t) {
+    dener_dds_service_request req{};
+    int32_t fresh = 0;
+    for (;;) {
+      check_dds(dener_dds_service_request_take(node_, &req, &fresh), "dener_dds_service_request_take");
+      if (!fresh) break;
+      calls_.push_back(apply(req, t));
+      unanswered_.push_back(calls_.size() - 1);
+    }
+    for (size_t k = 0; k < unanswered_.size();) {
+      ServiceCallRecord& c = calls_[unanswered_[k]];
+      const dener_status st = dener_dds_service_reply_send(node_, &c.req);
+      if (st == DENER_ERR_STATE && t - c.t < 1.0) {
+        ++k;  // no reader of the client's yet: next tick
+        continue;
+      }
+      if (st == DENER_OK) {
+        c.replied = t;
+      } else {
+        log_.line(true, "%s: no reply sent: %s", dener_dds_service_name(c.req.service), dener_dds_last_error());
+      }
+      unanswered_.erase(unanswered_.begin() + static_cast<std::ptrdiff_t>(k));
+    }
+  }
+
+  // One request applied to every pursuer (a Crazyflie in any group: simproxy has no groups).
+  ServiceCallRecord apply(const dener_dds_service_request& req, double t) {
+    ServiceCallRecord c;
+    c.t = t;
+    c.req = req;
+    for (SimDrone& d : drones_) {
+      if (d.evader) continue;
+      // A Crazyflie's commander: streamed setpoints preempt high-level commands until
+      // notify_setpoints_stop (or its watchdog stops the motors, 2 s without one).
+      const bool streaming = d.low_level && t - d.last_setpoint <= 2.0;
+      bool took = true;
+      switch (req.service) {
+        case DENER_DDS_SERVICE_TAKEOFF:
+        case DENER_DDS_SERVICE_LAND:
+          took = !d.locked && !streaming && (req.service == DENER_DDS_SERVICE_TAKEOFF || d.motors);
+          if (took) {
+            d.motors = true;
+            d.low_level = false;
+            d.high_level = true;
+            d.hl_land = req.service == DENER_DDS_SERVICE_LAND;
+            d.hl_t0 = t;
+            d.hl_duration = req.duration;
+            d.hl_z0 = d.p[2];
+            d.hl_z1 = req.height;
+            d.target = {d.p[0], d.p[1], d.p[2]};
+          }
+          break;
+        case DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP:
+          if (d.low_level && d.motors) {  // hover at the last setpoint, high-level
+            d.high_level = true;
+            d.hl_land = false;
+            d.hl_t0 = t;
+            d.hl_duration = 0;
+            d.hl_z0 = d.hl_z1 = d.target[2];
+          }
+          d.low_level = false;
+          break;
+        default:  // emergency
+          d.motors = false;
+          d.locked = true;
+          d.low_level = d.high_level = false;
+          break;
+      }
+      (took ? c.applied_to : c.ignored_by).push_back(d.name);
+    }
+    log_.line(true, "%s (request %lld): height %.2f m, duration %.2f s, group_mask %d, remain_valid %u ms; taken by %zu "
+                    "pursuer(s), ignored by %zu%s",
+              dener_dds_service_name(req.service), static_cast<long long>(req.seq), req.height, req.duration,
+              req.group_mask, req.remain_valid_ms, c.applied_to.size(), c.ignored_by.size(),
+              c.ignored_by.empty() ? "" : " (streaming setpoints, landed, or emergency-stopped)");
+    return c;
   }
 
   // The evader's velocity: its policy's or the scripted flight's, holding --evader-z.
@@ -532,6 +682,8 @@ class SimProxy {
   int estop_sent_ = 0;
   bool stale_logged_ = false, stale_back_logged_ = false, nan_logged_ = false;
   std::vector<std::array<double, 3>> distances_;
+  std::vector<ServiceCallRecord> calls_;  // --use-services: every call taken
+  std::vector<size_t> unanswered_;        // ... of those, the ones not answered yet
   std::string end_ = "duration";
   int exit_status_ = 0;
 };
@@ -543,6 +695,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   const PoseSource poses = parse_pose_source(opt.poses, opt.mode);
   const int32_t clock_source = parse_clock_source(opt.clock, opt.mode);
   const std::string ros_node = resolve_ros_node(opt.ros_node, opt.mode, !opt.security.empty(), "dener_simproxy");
+  const int32_t services = parse_services(opt.use_services, opt.mode);
   std::vector<SimDrone> drones = make_fleet(opt);
   place_drones(opt, drones);
   std::unique_ptr<EvaderPolicy> evader_policy = make_evader_policy(opt, drones);
@@ -550,7 +703,7 @@ int run_simproxy(const SimproxyOptions& opt) {
   const DdsNodePtr node =
       make_dds_node(dds_enum_value("mode", opt.mode), DENER_DDS_PROXY, DENER_DDS_SETPOINT_POSITION,
                     dds_domain(opt.domain), dds_config_uri(opt.dds_config), opt.drones, opt.security, poses,
-                    clock_source, ros_node);
+                    clock_source, ros_node, services);
   EventLog log(opt.log_path, "dener simproxy", t0);
   const size_t n_evaders = opt.evaders.size();
   const bool mocap = poses.source == DENER_DDS_POSES_MOCAP;
@@ -562,6 +715,10 @@ int run_simproxy(const SimproxyOptions& opt) {
            clock_source == DENER_DDS_CLOCK_ROS ? "; simulated time on /clock (rt/clock)" : "");
   if (!ros_node.empty())
     log.line(true, "ROS 2 graph: node /%s on ros_discovery_info (ros2 node list)", ros_node.c_str());
+  if (opt.use_services)
+    log.line(true, "serving %s, %s, %s and %s as Crazyswarm2's server", dener_dds_service_name(DENER_DDS_SERVICE_TAKEOFF),
+             dener_dds_service_name(DENER_DDS_SERVICE_LAND), dener_dds_service_name(DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP),
+             dener_dds_service_name(DENER_DDS_SERVICE_EMERGENCY));
 
   SimProxy sim(opt, std::move(drones), std::move(evader_policy), node.get(), log, mocap, t0);
   const SignalGuard signals;
