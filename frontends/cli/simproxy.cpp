@@ -240,6 +240,8 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
     r["max_speed"] = d.max_speed_seen;
     if (!d.evader) {
       r["setpoints"] = d.setpoints;
+      // When the last setpoint came (seconds into the run; null: none).
+      r["last_setpoint_t"] = d.setpoints > 0 ? nlohmann::ordered_json(d.last_setpoint) : nlohmann::ordered_json(nullptr);
       // The sender's stamps of the setpoints taken (realtime, or with --clock ros simulated seconds).
       r["setpoint_stamps"] = d.setpoints > 0 ? nlohmann::ordered_json{{"min", d.stamp_min}, {"max", d.stamp_max}}
                                              : nlohmann::ordered_json(nullptr);

@@ -280,7 +280,7 @@ static const expected_field kDdsFields[] = {
     D(n_drones, DENER_FIELD_INT32, 1),     D(frame_id, DENER_FIELD_STRING, 1),
     D(security, DENER_FIELD_STRING, 1),    D(pose_source, DENER_FIELD_ENUM, 1),
     D(mocap_topic, DENER_FIELD_STRING, 1), D(clock_source, DENER_FIELD_ENUM, 1),
-    D(ros_node_name, DENER_FIELD_STRING, 1),
+    D(ros_node_name, DENER_FIELD_STRING, 1), D(services, DENER_FIELD_ENUM, 1),
 };
 #undef D
 
@@ -309,7 +309,7 @@ static void test_dds(void) {
   CHECK(o.mode == DENER_DDS_NATIVE && o.role == DENER_DDS_GROUND && o.setpoint_type == DENER_DDS_SETPOINT_POSITION &&
         o.domain_id == 0 && o.config == NULL && o.drone_names == NULL && o.n_drones == 0 && o.frame_id == NULL &&
         o.security == NULL && o.pose_source == DENER_DDS_POSES_PER_DRONE && o.mocap_topic == NULL &&
-        o.clock_source == DENER_DDS_CLOCK_SYSTEM && o.ros_node_name == NULL);
+        o.clock_source == DENER_DDS_CLOCK_SYSTEM && o.ros_node_name == NULL && o.services == DENER_DDS_SERVICES_NONE);
 
   check_fields(&r, &o);
   check_errors(&r);
@@ -328,6 +328,8 @@ static void test_dds(void) {
   CHECK(find(&r, "ros_node_name", &f) && f.range == DENER_RANGE_CLOSED && f.min == 1 && f.max == 255);
   CHECK(find(&r, "clock_source", &f) && f.n_names == 2 && strcmp(f.names[DENER_DDS_CLOCK_SYSTEM], "system") == 0 &&
         strcmp(f.names[DENER_DDS_CLOCK_ROS], "ros") == 0);
+  CHECK(find(&r, "services", &f) && f.n_names == 2 && strcmp(f.names[DENER_DDS_SERVICES_NONE], "none") == 0 &&
+        strcmp(f.names[DENER_DDS_SERVICES_CRAZYSWARM2], "crazyswarm2") == 0);
 
   o.drone_names = names;
   o.n_drones = 1;
@@ -361,6 +363,13 @@ static void test_dds(void) {
   CHECK(dds_check(&o) == DENER_ERR_IO);
   o.mocap_topic = "poses";
   CHECK(dds_check(&o) == DENER_ERR_IO);
+  /* services: ROS 2 services, so ros2 mode only. */
+  o.mocap_topic = NULL;
+  o.services = DENER_DDS_SERVICES_CRAZYSWARM2;
+  CHECK(dds_check(&o) == DENER_ERR_IO);
+  o.mode = DENER_DDS_NATIVE;
+  o.pose_source = DENER_DDS_POSES_PER_DRONE;
+  CHECK_LIB_ERROR(dds_check(&o), DENER_ERR_INVALID_ARGUMENT, dener_dds_last_error, "services = crazyswarm2 needs mode");
 }
 #endif
 

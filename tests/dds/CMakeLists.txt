@@ -47,8 +47,9 @@ set_tests_properties(dds_exported_symbols PROPERTIES LABELS dds)
 
 # dener deploy + dener simproxy as two processes on loopback (deploy_loop.py): a policy trained
 # once by the fixture, then the chase, the faults (stale pose, NaN pose, emergency stop), the
-# ros2 wire, mocap poses (one NamedPoseArray, with a body deploy does not know) and simulated
-# time (/clock, paused for a second), each with signal exits. About 15 s each, in real time (the training: 5 s of CPU).
+# ros2 wire, mocap poses (one NamedPoseArray, with a body deploy does not know), simulated
+# time (/clock, paused for a second) and Crazyswarm2's services (takeoff, the landing, the
+# emergency stop), each with signal exits. About 15 s each, in real time (the training: 5 s of CPU).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(dds_loop_work ${CMAKE_CURRENT_BINARY_DIR}/deploy_loop)
@@ -58,7 +59,7 @@ if(Python3_Interpreter_FOUND)
   if(DENER_SANITIZE)
     set(dds_loop_flags --sanitizers)
   endif()
-  foreach(phase train chase faults rearm ros2 mocap clock evader_policy)
+  foreach(phase train chase faults rearm ros2 mocap clock services services_estop evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
@@ -93,7 +94,7 @@ function(dds_cli_test name rc regex)
             -- $<TARGET_FILE:dener_cli> ${ARGN})
   set(dds_cli_tests ${dds_cli_tests} dds.cli.${name} PARENT_SCOPE)
 endfunction()
-dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--poses.*--clock.*--setpoint"
+dds_cli_test(deploy_help 0 "--policy FILE.*--pursuers.*--evader.*--fence.*--mode.*--dds-config.*--poses.*--clock.*--setpoint.*--use-services"
   deploy --help)
 dds_cli_test(simproxy_help 0 "--drones.*--evader-policy.*--stale-drone.*--nan-drone.*--clock-freeze-after.*--estop-after"
   simproxy --help)
@@ -143,6 +144,12 @@ dds_cli_test(deploy_ros_node_native 2 "--ros-node dener_deploy needs --mode ros2
   deploy --policy x --pursuers cf1 --evader cf2 --ros-node dener_deploy)
 dds_cli_test(simproxy_ros_node_bad 2 "--ros-node: ros_node_name = \"dener-sim\" may hold only letters, digits and '_'"
   simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --ros-node dener-sim --dds-config ${DENER_DDS_LOOPBACK_XML})
+# --use-services: Crazyswarm2's services are ROS 2 services, so ros2 mode only (checked before
+# the policy loads or DDS starts).
+dds_cli_test(deploy_services_native 2 "--use-services needs --mode ros2 .*--mode is native"
+  deploy --policy x --pursuers cf1 --evader cf2 --use-services)
+dds_cli_test(simproxy_services_native 2 "--use-services needs --mode ros2 .*--mode is native"
+  simproxy --drones cf1,cf2 --evader cf2 --use-services)
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
 dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
   simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)

@@ -31,6 +31,14 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
           poses (under --clock system every one would be 1.7e9 s old), stamps its setpoints with
           /clock's time, and every pursuer holds during the pause (the poses grow old on the
           monotonic clock) and chases again once /clock moves.
+  services  ros2 mode with --use-services on both sides: deploy takes off through /all/takeoff
+          (no TAKEOFF setpoint streamed), chases with streamed setpoints, and at --duration calls
+          /all/notify_setpoints_stop, then /all/land (no LAND setpoint streamed); simproxy took
+          the three calls in that order, every pursuer took each (none was still streaming when
+          the land came: it would have ignored it), the setpoints stopped before the land, and
+          the drones are down with their motors off.
+  services_estop  the same, with an emergency stop from simproxy after 4 s: deploy calls
+          /all/emergency, which cuts every pursuer's motors; no landing call follows.
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
 --sanitizers (ASan/UBSan builds, where the training takes minutes): the fixture trains 100
@@ -47,7 +55,7 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "clock", "evader_policy"]
+PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "clock", "services", "services_estop", "evader_policy"]
 
 
 def fail(msg):
@@ -428,6 +436,69 @@ class Loop:
             if n != stale:
                 ms = [m["mode"] for m in dd[n]["modes"]]
                 expect(ms.count("TAKEOFF") == 1 and "HOLD" not in ms, f"{n}: modes {ms}")
+
+    def run_services_pair(self, sim_extra, duration):
+        # Both sides with --use-services: deploy for `duration` s (then it lands and exits 0).
+        args = ["--mode", "ros2", "--use-services"]
+        sim, _ = self.start(self.simproxy_args(args + sim_extra), self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(args + ["--duration", str(duration)]), self.env(), "deploy")
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        # What deploy called (its outcomes) and what simproxy answered, in order; the request
+        # headers' sequence numbers tie the two lists together.
+        called = [(c["service"], c["outcome"]) for c in d["services"]]
+        served = [c["service"] for c in s["services"]]
+        print(f"deploy called {called}; simproxy served {served}", flush=True)
+        expect([c["seq"] for c in d["services"]] == [c["seq"] for c in s["services"]],
+               f"sequence numbers: deploy {[c['seq'] for c in d['services']]}, simproxy "
+               f"{[c['seq'] for c in s['services']]}")
+        for c in s["services"]:
+            expect(c["replied"] is not None, f"simproxy did not answer {c['service']}")
+        ds = {x["name"]: x for x in d["drones"]}
+        ss = {x["name"]: x for x in s["drones"]}
+        takeoff = s["services"][0]
+        expect(takeoff["service"] == "/all/takeoff" and abs(takeoff["height"] - 0.5) < 1e-6
+               and abs(takeoff["duration"] - 0.5 / 0.3) < 1e-6,
+               f"the first call is {takeoff}, expected /all/takeoff to 0.5 m over 1.667 s (--z, the takeoff ramp)")
+        for n in self.pursuers:
+            expect(ds[n]["setpoints_sent"]["TAKEOFF"] == 0, f"{n}: the takeoff was streamed too")
+            expect(ds[n]["setpoints_sent"]["CHASE"] > 20, f"{n}: only {ds[n]['setpoints_sent']['CHASE']} chase setpoints")
+            expect(ss[n]["setpoints"] > 20, f"{n}: only {ss[n]['setpoints']} setpoints reached simproxy")
+            first = ss[n]["mode_changes"][0]["t"]
+            expect(first > takeoff["t"], f"{n}: a setpoint at {first:.2f} s before the takeoff call at {takeoff['t']:.2f} s")
+            expect(n in takeoff["applied_to"], f"{n} did not take off: {takeoff}")
+            expect(ss[n]["final"]["z"] < 0.05 and not ss[n]["final"]["motors"],
+                   f"{n} ended at z {ss[n]['final']['z']:.2f} m, motors {ss[n]['final']['motors']}")
+        return d, s, called, ds, ss
+
+    def run_services(self):
+        d, s, called, ds, ss = self.run_services_pair([], 6)
+        expect(called == [("/all/takeoff", "replied"), ("/all/notify_setpoints_stop", "replied"),
+                          ("/all/land", "replied")], f"deploy's calls {called}")
+        expect([c["service"] for c in s["services"]] == ["/all/takeoff", "/all/notify_setpoints_stop", "/all/land"],
+               "simproxy's calls are not takeoff, notify_setpoints_stop, land")
+        notify, land = s["services"][1], s["services"][2]
+        expect(notify["remain_valid_ms"] == 100, f"notify_setpoints_stop: {notify}")
+        expect(land["height"] == 0.0 and abs(land["duration"] - 0.5 / 0.3) < 1e-6, f"land: {land}")
+        for n in self.pursuers:
+            # A drone still streaming would have ignored the land (streamed setpoints preempt it).
+            expect(n in land["applied_to"] and n in notify["applied_to"], f"{n}: notify {notify}, land {land}")
+            expect(ss[n]["last_setpoint_t"] < land["t"], f"{n}: a setpoint at {ss[n]['last_setpoint_t']:.2f} s, "
+                                                         f"after the land call at {land['t']:.2f} s")
+            expect(ds[n]["setpoints_sent"]["LAND"] == 0, f"{n}: the landing was streamed too")
+        self.check_landed(d, s, "duration")
+
+    def run_services_estop(self):
+        d, s, called, ds, ss = self.run_services_pair(["--estop-after", "4"], 6)
+        expect(called == [("/all/takeoff", "replied"), ("/all/emergency", "replied")], f"deploy's calls {called}")
+        emergency = s["services"][1]
+        expect(emergency["service"] == "/all/emergency" and emergency["t"] >= s["estop_t"],
+               f"simproxy's second call {emergency}, the stop at {s['estop_t']}")
+        for n in self.pursuers:
+            expect(n in emergency["applied_to"], f"{n}: emergency {emergency}")
+            expect(ds[n]["final_mode"] == "ESTOP", f"{n} ended {ds[n]['final_mode']}")
+            expect(ss[n]["after_estop"] == 0, f"{n}: {ss[n]['after_estop']} setpoints after the stop")
 
     def run_evader_policy(self):
         sim, _ = self.start(self.simproxy_args(["--evader-policy", self.policy, "--duration", "3"]), self.env(),

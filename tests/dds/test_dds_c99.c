@@ -35,6 +35,7 @@ int main(void) {
   dener_dds_options o;
   dener_dds_node* ground = NULL;
   dener_dds_node* proxy = NULL;
+  dener_dds_node* node = NULL;
   dener_dds_setpoint sp, got;
   int32_t fresh = 0;
   int i;
@@ -76,6 +77,13 @@ int main(void) {
   /* A native proxy has per-drone poses: no NamedPoseArray frames (pose_source, appended in 0.3). */
   CHECK(o.pose_source == DENER_DDS_POSES_PER_DRONE && o.mocap_topic == NULL);
   CHECK(dener_dds_mocap_publish(proxy, NULL, NULL, 0, 0.0) == DENER_ERR_STATE);
+  /* Services (appended in 0.3): none by default, and native mode has none to offer. */
+  CHECK(o.services == DENER_DDS_SERVICES_NONE);
+  CHECK(dener_dds_service_ready_get(proxy, DENER_DDS_SERVICE_TAKEOFF, &fresh) == DENER_ERR_STATE);
+  CHECK(strcmp(dener_dds_service_name(DENER_DDS_SERVICE_EMERGENCY), "/all/emergency") == 0);
+  CHECK(dener_dds_service_name(DENER_DDS_SERVICE_COUNT) == NULL);
+  o.services = DENER_DDS_SERVICES_CRAZYSWARM2;
+  CHECK(dener_dds_node_create(&o, &node) == DENER_ERR_INVALID_ARGUMENT && node == NULL);
 
   dener_dds_node_destroy(proxy);
   dener_dds_node_destroy(ground);

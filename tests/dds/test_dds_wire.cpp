@@ -125,7 +125,9 @@ class RawReader {
 
   // The serialized bytes of the next sample (header included); empty after 5 s without one.
   // *type (if not NULL) receives the sample's sertype: the topic's, for write_bytes.
-  std::vector<uint8_t> take_bytes(const ddsi_sertype** type = nullptr) const {
+  // *writer (if not NULL) receives the sample's publication_handle: Cyclone's instance handle of
+  // the writer that sent it.
+  std::vector<uint8_t> take_bytes(const ddsi_sertype** type = nullptr, dds_instance_handle_t* writer = nullptr) const {
     for (int i = 0; i < 500; ++i) {
       struct ddsi_serdata* sd = nullptr;
       dds_sample_info_t info;
@@ -136,6 +138,7 @@ class RawReader {
           out.resize(ddsi_serdata_size(sd));
           ddsi_serdata_to_ser(sd, 0, out.size(), out.data());
           if (type) *type = sd->type;  // the topic holds it as long as this participant lives
+          if (writer) *writer = info.publication_handle;
         }
         ddsi_serdata_unref(sd);
         if (!out.empty()) return out;
@@ -318,6 +321,23 @@ TEST(DdsWire, TypeNamesAreRmwCycloneddsNames) {
   EXPECT_EQ(geometry_msgs_msg_dds__PoseStamped__desc.m_nkeys, 0u);
   EXPECT_EQ(dener_msg_Setpoint_desc.m_nkeys, 0u);
   EXPECT_EQ(dener_msg_Pose_desc.m_nkeys, 0u);
+  // Services: rmw_cyclonedds's pkg::srv::dds_::Name_Request_ / Name_Response_
+  // (ServiceTypeSupport_impl.hpp).
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__Takeoff_Request__desc.m_typename,
+               "crazyflie_interfaces::srv::dds_::Takeoff_Request_");
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__Takeoff_Response__desc.m_typename,
+               "crazyflie_interfaces::srv::dds_::Takeoff_Response_");
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__Land_Request__desc.m_typename, "crazyflie_interfaces::srv::dds_::Land_Request_");
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__Land_Response__desc.m_typename,
+               "crazyflie_interfaces::srv::dds_::Land_Response_");
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__NotifySetpointsStop_Request__desc.m_typename,
+               "crazyflie_interfaces::srv::dds_::NotifySetpointsStop_Request_");
+  EXPECT_STREQ(crazyflie_interfaces_srv_dds__NotifySetpointsStop_Response__desc.m_typename,
+               "crazyflie_interfaces::srv::dds_::NotifySetpointsStop_Response_");
+  EXPECT_STREQ(std_srvs_srv_dds__Empty_Request__desc.m_typename, "std_srvs::srv::dds_::Empty_Request_");
+  EXPECT_STREQ(std_srvs_srv_dds__Empty_Response__desc.m_typename, "std_srvs::srv::dds_::Empty_Response_");
+  EXPECT_EQ(crazyflie_interfaces_srv_dds__Takeoff_Request__desc.m_nkeys, 0u);
+  EXPECT_EQ(std_srvs_srv_dds__Empty_Request__desc.m_nkeys, 0u);
 }
 
 TEST(DdsWire, PositionBytes) {
@@ -849,6 +869,207 @@ TEST(DdsWire, NoGraphEntryByDefault) {
     EXPECT_NE(std::string(dener_dds_last_error()).find("ros_node_name"), std::string::npos) << dener_dds_last_error();
     EXPECT_EQ(n, nullptr);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// ROS 2 services (services crazyswarm2), against rmw_cyclonedds's layout (rmw_cyclonedds_cpp
+// serdata.hpp cdds_request_header_t and Serialization.cpp, branch rolling 854b89d): after the
+// encapsulation header, the uint64 client identity (rmw_send_request: the client's request
+// writer's instance handle), the int64 sequence number, then the .srv's fields
+// (crazyflie_interfaces/srv/Takeoff.srv: uint8 group_mask, float32 height,
+// builtin_interfaces/Duration duration; an empty half: rosidl's uint8
+// structure_needs_at_least_one_member).
+
+NodePtr make_service_node(int32_t role) {
+  static const char* const names[] = {"cf1"};
+  static const std::string config = loopback_config();
+  dener_dds_options o;
+  EXPECT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
+  o.mode = DENER_DDS_ROS2;
+  o.role = role;
+  o.domain_id = test_domain();
+  o.config = config.c_str();
+  o.drone_names = names;
+  o.n_drones = 1;
+  o.services = DENER_DDS_SERVICES_CRAZYSWARM2;
+  dener_dds_node* n = nullptr;
+  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_OK) << dener_dds_last_error();
+  return NodePtr(n);
+}
+
+bool wait_service_ready(const dener_dds_node* node, int32_t service) {
+  for (int i = 0; i < 500; ++i) {
+    int32_t ready = 0;
+    if (dener_dds_service_ready_get(node, service, &ready) == DENER_OK && ready) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// rmw_cyclonedds's clientid of a participant's n-th client (rmw_node.cpp get_unique_csid and
+// csid_to_string), written out here: the GUID's 12-byte prefix, the counter big-endian, hex
+// bytes joined by '.', the first right-aligned in 2 characters.
+std::string rmw_csid(const std::string& participant_guid, uint32_t n) {
+  std::string s;
+  char buf[8];
+  for (int i = 0; i < 16; ++i) {
+    const unsigned b = i < 12 ? static_cast<uint8_t>(participant_guid[static_cast<size_t>(i)])
+                              : (n >> (8 * (15 - i))) & 0xffu;
+    std::snprintf(buf, sizeof buf, i == 0 ? "%2x" : ".%x", b);
+    s += buf;
+  }
+  return s;
+}
+
+TEST(DdsWire, ServiceRequestBytes) {
+  // A stand-in server: a reader of the requests and a writer of the replies.
+  RawReader requests(&crazyflie_interfaces_srv_dds__Takeoff_Request__desc, "rq/all/takeoffRequest");
+  RawReader replies(&crazyflie_interfaces_srv_dds__Takeoff_Response__desc, "rr/all/takeoffReply");
+  const dds_entity_t server = replies.writer(false);
+  NodePtr node = make_service_node(DENER_DDS_GROUND);
+  dener_dds_service_request req{};
+  req.service = DENER_DDS_SERVICE_TAKEOFF;
+  int64_t seq = 0;
+  int32_t ready = 1;
+  ASSERT_EQ(dener_dds_service_ready_get(node.get(), DENER_DDS_SERVICE_TAKEOFF, &ready), DENER_OK);
+  ASSERT_TRUE(wait_service_ready(node.get(), DENER_DDS_SERVICE_TAKEOFF)) << "the stand-in server never matched";
+
+  req.group_mask = 3;
+  req.height = 0.75;   // exact in float32: 0x3f400000
+  req.duration = 2.5;  // 2 s + 500000000 ns
+  ASSERT_EQ(dener_dds_service_call(node.get(), &req, &seq), DENER_OK) << dener_dds_last_error();
+  EXPECT_EQ(seq, 1);
+  dds_instance_handle_t writer = 0;
+  const std::vector<uint8_t> got = requests.take_bytes(nullptr, &writer);
+  ASSERT_FALSE(got.empty()) << "no request on rq/all/takeoffRequest";
+  ASSERT_NE(writer, 0u);
+
+  // The layout by hand: 0 client (8), 8 seq (8), 16 group_mask, 3 bytes of padding, 20 height,
+  // 24 duration.sec, 28 duration.nanosec; 32 bytes. The client is the request writer's instance
+  // handle, here as Cyclone's sample info names the writer (publication_handle; the node and
+  // this reader share the process, so it is the writer's own handle).
+  std::vector<uint8_t> literal = {0x00, 0x01, 0x00, 0x00};
+  for (int k = 0; k < 8; ++k) literal.push_back(static_cast<uint8_t>(writer >> (8 * k)));  // 0: client
+  literal.insert(literal.end(), {0x01, 0, 0, 0, 0, 0, 0, 0});                            // 8: seq 1
+  literal.insert(literal.end(), {0x03, 0x00, 0x00, 0x00});                               // 16: group_mask 3
+  literal.insert(literal.end(), {0x00, 0x00, 0x40, 0x3f});                               // 20: height 0.75f
+  literal.insert(literal.end(), {0x02, 0x00, 0x00, 0x00});                               // 24: sec 2
+  literal.insert(literal.end(), {0x00, 0x65, 0xcd, 0x1d});                               // 28: 500000000 ns
+  ASSERT_EQ(literal.size(), 4u + 32u);
+  const std::vector<uint8_t> encoded =
+      Cdr().u64(writer).i64(1).raw({3}).f32(0.75f).i32(2).u32(500000000).bytes();
+  EXPECT_EQ(literal, encoded) << "the test's own encoder disagrees with the literal";
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+
+  // rmw_qos_profile_services_default: RELIABLE, VOLATILE, KEEP_LAST 10; XCDR1; and the client's
+  // id in the user_data, from this participant's GUID as discovery publishes it.
+  // (The stand-in's two participants are peers too: the node's is the one with the writer.)
+  const auto peers = requests.peers(8);
+  std::string node_guid;
+  for (const auto& [guid, peer] : peers)
+    for (const auto& [topic, endpoint] : peer.writers)
+      if (topic == "rq/all/takeoffRequest") node_guid = guid;
+  ASSERT_EQ(node_guid.size(), 16u) << "discovery shows no writer of rq/all/takeoffRequest";
+  dds_qos_t* q = requests.writer_qos("rq/all/takeoffRequest");
+  ASSERT_NE(q, nullptr);
+  dds_history_kind_t hk{};
+  int32_t depth = 0;
+  ASSERT_TRUE(dds_qget_history(q, &hk, &depth));
+  EXPECT_EQ(hk, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 10);
+  void* ud = nullptr;
+  size_t ud_size = 0;
+  ASSERT_TRUE(dds_qget_userdata(q, &ud, &ud_size));
+  EXPECT_EQ(std::string(static_cast<const char*>(ud), ud_size), "clientid=" + rmw_csid(node_guid, 1) + ";");
+  dds_free(ud);
+  expect_writer_qos(q);  // deletes q
+
+  // The replies: one with another client's identity (rmw_take_response drops it), then this
+  // client's, both as the server's writer sends them.
+  crazyflie_interfaces_srv_dds__Takeoff_Response_ other{};
+  other.header.guid = writer + 1;
+  other.header.seq = 1;
+  ASSERT_EQ(dds_write(server, &other), 0);
+  crazyflie_interfaces_srv_dds__Takeoff_Response_ mine{};
+  mine.header.guid = writer;
+  mine.header.seq = 2;  // not asked for yet: kept all the same, so its arrival shows the other was taken
+  ASSERT_EQ(dds_write(server, &mine), 0);
+  int32_t replied = 0;
+  for (int i = 0; i < 500 && !replied; ++i) {
+    ASSERT_EQ(dener_dds_service_reply_take(node.get(), DENER_DDS_SERVICE_TAKEOFF, 2, &replied), DENER_OK);
+    if (!replied) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(replied, 1) << "this client's reply never came";
+  ASSERT_EQ(dener_dds_service_reply_take(node.get(), DENER_DDS_SERVICE_TAKEOFF, 1, &replied), DENER_OK);
+  EXPECT_EQ(replied, 0) << "another client's reply counted as this one's";
+}
+
+TEST(DdsWire, ServiceReplyBytes) {
+  // A stand-in client: a writer of emergency requests and a reader of the replies.
+  RawReader replies(&std_srvs_srv_dds__Empty_Response__desc, "rr/all/emergencyReply");
+  RawReader requests(&std_srvs_srv_dds__Empty_Request__desc, "rq/all/emergencyRequest");
+  const dds_entity_t client = requests.writer(false);
+  NodePtr node = make_service_node(DENER_DDS_PROXY);
+  ASSERT_TRUE(wait_service_ready(node.get(), DENER_DDS_SERVICE_EMERGENCY)) << "the stand-in client never matched";
+  for (int i = 0; i < 500; ++i) {
+    dds_publication_matched_status_t st{};
+    if (dds_get_publication_matched_status(client, &st) == 0 && st.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  std_srvs_srv_dds__Empty_Request_ m{};
+  m.header.guid = 0x0102030405060708u;
+  m.header.seq = 42;
+  ASSERT_EQ(dds_write(client, &m), 0);
+  dener_dds_service_request req{};
+  int32_t fresh = 0;
+  for (int i = 0; i < 500 && !fresh; ++i) {
+    ASSERT_EQ(dener_dds_service_request_take(node.get(), &req, &fresh), DENER_OK) << dener_dds_last_error();
+    if (!fresh) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(fresh, 1) << "the proxy never took the request";
+  EXPECT_EQ(req.service, DENER_DDS_SERVICE_EMERGENCY);
+  EXPECT_EQ(req.seq, 42);
+  EXPECT_EQ(req.client, 0x0102030405060708u);
+  ASSERT_EQ(dener_dds_service_reply_send(node.get(), &req), DENER_OK) << dener_dds_last_error();
+
+  // 0 client, 8 seq 42, 16 structure_needs_at_least_one_member 0: 17 bytes. Cyclone pads a
+  // payload to a multiple of 4 and says how much in the options' low two bits (00 03: 3 bytes),
+  // as the XCDR rules allow; a reader (rmw_cyclonedds's too) ignores what follows the fields.
+  const std::vector<uint8_t> literal = {0x00, 0x01, 0x00, 0x03, 0x08, 0x07, 0x06, 0x05, 0x04, 0x03, 0x02, 0x01,
+                                        0x2a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00};
+  const std::vector<uint8_t> got = replies.take_bytes();
+  EXPECT_EQ(got, literal) << "got      " << hex(got) << "\nexpected " << hex(literal);
+  expect_writer_qos(replies.writer_qos("rr/all/emergencyReply"));  // deletes it
+}
+
+TEST(DdsWire, ServiceCallsAreChecked) {
+  NodePtr ground = make_service_node(DENER_DDS_GROUND);
+  dener_dds_service_request req{};
+  int64_t seq = 0;
+  req.service = DENER_DDS_SERVICE_LAND;
+  // No server: nothing is sent.
+  EXPECT_EQ(dener_dds_service_call(ground.get(), &req, &seq), DENER_ERR_STATE);
+  EXPECT_NE(std::string(dener_dds_last_error()).find("no server of /all/land"), std::string::npos)
+      << dener_dds_last_error();
+  req.group_mask = 256;
+  EXPECT_EQ(dener_dds_service_call(ground.get(), &req, &seq), DENER_ERR_INVALID_ARGUMENT);
+  req.group_mask = 0;
+  req.duration = -1;
+  EXPECT_EQ(dener_dds_service_call(ground.get(), &req, &seq), DENER_ERR_INVALID_ARGUMENT);
+  req.duration = 1;
+  req.height = NAN;
+  EXPECT_EQ(dener_dds_service_call(ground.get(), &req, &seq), DENER_ERR_INVALID_ARGUMENT);
+  req.service = DENER_DDS_SERVICE_COUNT;
+  EXPECT_EQ(dener_dds_service_call(ground.get(), &req, &seq), DENER_ERR_INVALID_ARGUMENT);
+  int32_t fresh = 0;
+  EXPECT_EQ(dener_dds_service_request_take(ground.get(), &req, &fresh), DENER_ERR_STATE);
+  EXPECT_EQ(dener_dds_service_name(DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP), std::string("/all/notify_setpoints_stop"));
+  EXPECT_EQ(dener_dds_service_name(-1), nullptr);
+  // A node without services.
+  NodePtr plain = make_node(DENER_DDS_ROS2, DENER_DDS_GROUND);
+  int32_t ready = 0;
+  EXPECT_EQ(dener_dds_service_ready_get(plain.get(), 0, &ready), DENER_ERR_STATE);
 }
 
 }  // namespace
