@@ -149,6 +149,7 @@ struct SimproxyOptions {
   std::string clock = "system";        // system | ros (ros2): ros publishes the simulated time on /clock
   std::string ros_node;                // ROS 2 node name in the graph; empty: dener_simproxy (ros2); none
   bool use_services = false;           // ros2: answer Crazyswarm2's /all/ services (takeoff, land, ...)
+  double services_silent_after = -1;   // fault (--use-services): take but neither apply nor answer calls after S s
   double clock_freeze_after = -1;      // fault (--clock ros): the simulation pauses after S seconds ...
   double clock_freeze_for = -1;        // ... for S seconds (-1: for good)
   double rate = 50.0;                  // Hz of the simulation and of the poses

@@ -145,8 +145,8 @@ void add_deploy_command(CLI::App& app, DdsCommandState* s) {
   dc->add_flag("--use-services", d.use_services,
               "--mode ros2: take off through Crazyswarm2's /all/takeoff service, land through "
               "/all/notify_setpoints_stop then /all/land, and call /all/emergency when the emergency stop engages, "
-              "instead of streaming the takeoff and landing (a call without a reply within 2 s: no takeoff, or the "
-              "streamed landing)");
+              "instead of streaming the takeoff and landing (a takeoff without a reply within 2 s: no takeoff; a "
+              "landing call without one (0.25 s for notify_setpoints_stop, 2 s for land): the streamed landing)");
   dc->add_option("--pose-time", d.pose_time,
                  "Time a pose counts from: source (the sender's stamp; clocks must agree) or receive (default source)")
       ->check(CLI::IsMember({"source", "receive"}));
@@ -218,6 +218,10 @@ void add_simproxy_command(CLI::App& app, DdsCommandState* s) {
   sc->add_option("--clock-freeze-for", p.clock_freeze_for, "... for S seconds, then run on (default: for good)")
       ->type_name("S")
       ->check(kPositive);
+  sc->add_option("--services-silent-after", p.services_silent_after,
+                 "Fault (--use-services): after S seconds take the service calls but neither apply nor answer them")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
   sc->add_option("--estop-after", p.estop_after, "Fault: publish an emergency stop after S seconds")
       ->type_name("S")
       ->check(CLI::NonNegativeNumber);
@@ -251,6 +255,8 @@ std::optional<int> run_dds_command(const DdsCommandState& s) {
     if (o.stale_drone.empty() != (o.stale_after < 0)) throw UsageError("--stale-drone and --stale-after go together");
     if (o.stale_for > 0 && o.stale_after < 0) throw UsageError("--stale-for needs --stale-drone and --stale-after");
     if (o.nan_drone.empty() != (o.nan_after < 0)) throw UsageError("--nan-drone and --nan-after go together");
+    if (o.services_silent_after >= 0 && !o.use_services)
+      throw UsageError("--services-silent-after needs --use-services");
     if (o.clock_freeze_after >= 0 && o.clock != "ros") throw UsageError("--clock-freeze-after needs --clock ros");
     if (o.clock_freeze_for > 0 && o.clock_freeze_after < 0)
       throw UsageError("--clock-freeze-for needs --clock-freeze-after");

@@ -26,14 +26,16 @@
 //  - takeoff: once every pursuer has a fresh pose, /all/takeoff (the altitude, over the time
 //    the controller's ramp takes from the fence's floor); on its reply the controller starts
 //    its takeoff, whose ramp is then not sent (the Crazyflies fly it themselves); from CHASE on
-//    the setpoints stream. No reply within kServiceTimeout (or no server matched): no takeoff,
-//    the run ends with exit status 1.
+//    the setpoints stream. No server matched or no reply within kServiceTimeout (2 s each): no
+//    takeoff, the run ends with exit status 1.
 //  - landing every pursuer (SIGINT/SIGTERM, --duration): /all/notify_setpoints_stop (the
 //    setpoints stop, so that the Crazyflies take high-level commands again), then on its reply
 //    /all/land (to the floor, over the time of the controller's ramp down from the altitude);
 //    the controller's landing runs as without services (its LAND -> LANDED still comes from the
-//    poses), its setpoints not sent. If either call fails, the setpoints of the controller's
-//    landing stream again, as without services.
+//    poses), its setpoints not sent. If either call fails (notify_setpoints_stop within
+//    kNotifyTimeout, 0.25 s, before a Crazyflie's watchdog would level it out; land within 2 s,
+//    the drones hovering meanwhile), the setpoints of the controller's landing stream again, as
+//    without services.
 //  - an engaged emergency stop: /all/emergency (motors off); its failure is logged.
 //  - one pursuer landing alone (stale pose, tracking failure) and the takeoffs of SIGUSR1 stay
 //    streamed: they concern some drones only, and /all/ would land or lift every one
@@ -95,8 +97,14 @@ struct DroneRecord {
 };
 
 // How long a service call may wait for a matched server, then for its reply (seconds).
-// Crazyswarm2's server answers after sending the command to every Crazyflie (a few ms each).
+// Crazyswarm2's server answers once it has broadcast the command (15 repeats 1 ms apart by
+// default, crazyflies.yaml all.broadcasts). The drones are on the ground (takeoff), hovering
+// under high-level control (land) or stopped (emergency) while they wait: 2 s.
 constexpr double kServiceTimeout = 2.0;
+// notify_setpoints_stop is sent when the setpoints stop: a Crazyflie that does not get it levels
+// out 0.5 s after its last setpoint and stops its motors after 2 s (its commander's watchdog),
+// so the streamed landing must take over well before, should the call fail.
+constexpr double kNotifyTimeout = 0.25;
 constexpr size_t kNoCall = static_cast<size_t>(-1);
 
 struct DistanceSample {
@@ -259,7 +267,7 @@ class GroundStation {
                 dener::Deployment& deploy, dener_dds_node* node, EventLog& log)
       : opt_(opt), cfg_(cfg), deploy_(deploy), node_(node), log_(log), n_pursuers_(opt.pursuers.size()),
         drones_(names.size()), sps_(n_pursuers_),
-        calls_(opt.use_services ? std::make_unique<ServiceCalls>(node, log, kServiceTimeout) : nullptr),
+        calls_(opt.use_services ? std::make_unique<ServiceCalls>(node, log) : nullptr),
         // Landing from the fence's top at land_speed, plus slack for poses that come back late.
         land_timeout_((cfg.fence_max[2] - cfg.fence_min[2]) / cfg.land_speed + 3.0) {
     for (size_t i = 0; i < names.size(); ++i) {
@@ -325,7 +333,7 @@ class GroundStation {
       if (calls_) {  // the motors off through Crazyswarm2 (ros2 mode sends no stop setpoint)
         dener_dds_service_request req{};
         req.service = DENER_DDS_SERVICE_EMERGENCY;
-        calls_->start(req, t);
+        calls_->start(req, t, kServiceTimeout);
       }
     } else if (released && !engaged && estop_) {
       deploy_.estop(false);
@@ -346,7 +354,7 @@ class GroundStation {
       req.service = DENER_DDS_SERVICE_TAKEOFF;
       req.height = cfg_.altitude;
       req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.takeoff_speed;  // the controller's ramp
-      takeoff_call_ = calls_->start(req, t);
+      takeoff_call_ = calls_->start(req, t, kServiceTimeout);
       log_.line(true, "every pursuer has a pose: takeoff to %.2f m over %.2f s", req.height, req.duration);
       calls_->poll(t);
     }
@@ -369,7 +377,7 @@ class GroundStation {
       req.service = DENER_DDS_SERVICE_LAND;
       req.height = cfg_.fence_min[2];
       req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.land_speed;  // the controller's ramp
-      land_call_ = calls_->start(req, t);
+      land_call_ = calls_->start(req, t, kServiceTimeout);
       calls_->poll(t);
     }
     const bool failed = (notify_call_ != kNoCall && calls_->state(notify_call_) == ServiceCalls::State::failed) ||
@@ -609,7 +617,7 @@ class GroundStation {
       dener_dds_service_request req{};
       req.service = DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP;
       req.remain_valid_ms = 100;  // crazyflie_py's notifySetpointsStop default
-      notify_call_ = calls_->start(req, t);
+      notify_call_ = calls_->start(req, t, kNotifyTimeout);
       calls_->poll(t);
       high_level_landing_ = true;
     }

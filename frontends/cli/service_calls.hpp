@@ -23,20 +23,24 @@ class ServiceCalls {
   struct Call {
     dener_dds_service_request req{};
     double started = 0, sent = -1, ended = -1;  // seconds into the run; -1: not yet
+    double timeout = 0;  // seconds to wait for a matched server, then again for the reply
     int64_t seq = 0;
     State state = State::waiting;
     std::string outcome = "pending";  // replied | no server matched | no reply | pending
   };
 
-  ServiceCalls(dener_dds_node* node, EventLog& log, double timeout) : node_(node), log_(log), timeout_(timeout) {
+  ServiceCalls(dener_dds_node* node, EventLog& log) : node_(node), log_(log) {
     calls_.reserve(16);  // a run makes a handful
   }
 
-  // Starts a call at t; returns its id. It goes out on this tick's poll() if the service is ready.
-  size_t start(const dener_dds_service_request& req, double t) {
+  // Starts a call at t that fails after `timeout` seconds without a matched server, or as long
+  // again without its reply; returns its id. It goes out on this tick's poll() if the service is
+  // ready.
+  size_t start(const dener_dds_service_request& req, double t, double timeout) {
     Call c;
     c.req = req;
     c.started = t;
+    c.timeout = timeout;
     calls_.push_back(c);
     return calls_.size() - 1;
   }
@@ -53,7 +57,7 @@ class ServiceCalls {
           c.sent = t;
           c.state = State::sent;
           log_.line(true, "%s called (request %lld)", name(c), static_cast<long long>(c.seq));
-        } else if (t - c.started > timeout_) {
+        } else if (t - c.started > c.timeout) {
           end(c, t, State::failed, "no server matched");
         }
       }
@@ -62,7 +66,7 @@ class ServiceCalls {
         check_dds(dener_dds_service_reply_take(node_, c.req.service, c.seq, &replied), "dener_dds_service_reply_take");
         if (replied)
           end(c, t, State::replied, "replied");
-        else if (t - c.sent > timeout_)
+        else if (t - c.sent > c.timeout)
           end(c, t, State::failed, "no reply");
       }
     }
@@ -87,6 +91,7 @@ class ServiceCalls {
       j["sent"] = c.sent >= 0 ? nlohmann::ordered_json(c.sent) : nlohmann::ordered_json(nullptr);
       j["ended"] = c.ended >= 0 ? nlohmann::ordered_json(c.ended) : nlohmann::ordered_json(nullptr);
       j["outcome"] = c.outcome;
+      j["timeout"] = c.timeout;
       j["seq"] = c.seq;
       j["group_mask"] = c.req.group_mask;
       if (c.req.service == DENER_DDS_SERVICE_TAKEOFF || c.req.service == DENER_DDS_SERVICE_LAND) {
@@ -110,12 +115,11 @@ class ServiceCalls {
     if (s == State::replied)
       log_.line(true, "%s replied after %.3f s", name(c), t - c.sent);
     else
-      log_.line(true, "%s FAILED: %s within %.3g s", name(c), outcome, timeout_);
+      log_.line(true, "%s FAILED: %s within %.3g s", name(c), outcome, c.timeout);
   }
 
   dener_dds_node* node_;
   EventLog& log_;
-  const double timeout_;
   std::vector<Call> calls_;
 };
 

@@ -21,7 +21,9 @@
 // Fault injection for tests: --stale-drone NAME --stale-after S stops publishing that drone's
 // pose (for good, or for --stale-for seconds); --nan-drone NAME --nan-after S publishes NaN for
 // its x; --estop-after S publishes an emergency stop; with --clock ros, --clock-freeze-after S
-// pauses the simulation (for good, or for --clock-freeze-for seconds).
+// pauses the simulation (for good, or for --clock-freeze-for seconds); with --use-services,
+// --services-silent-after S takes the calls that come after S but neither applies nor answers
+// them (a server that hangs).
 //
 // Services (--use-services, ros2 mode): simproxy answers Crazyswarm2's fleet-wide services as
 // its server does (/all/takeoff, /all/land, /all/notify_setpoints_stop, /all/emergency) and its
@@ -212,7 +214,7 @@ nlohmann::ordered_json calls_json(const std::vector<ServiceCallRecord>& calls) {
 nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vector<SimDrone>& drones,
                                     const std::vector<std::array<double, 3>>& dist, double estop_t,
                                     const std::string& end, double elapsed, double sim_time,
-                                    const std::vector<ServiceCallRecord>& calls) {
+                                    const std::vector<ServiceCallRecord>& calls, int64_t dropped) {
   nlohmann::ordered_json j;
   j["command"] = "simproxy";
   j["mode"] = opt.mode;
@@ -223,6 +225,7 @@ nlohmann::ordered_json summary_json(const SimproxyOptions& opt, const std::vecto
   // --clock ros: the last time published on /clock (the simulated seconds flown).
   j["clock_s"] = opt.clock == "ros" ? nlohmann::ordered_json(sim_time) : nlohmann::ordered_json(nullptr);
   j["services"] = opt.use_services ? calls_json(calls) : nlohmann::ordered_json(nullptr);
+  j["services_dropped"] = dropped;  // --services-silent-after: calls taken, neither applied nor answered
   j["rate_hz"] = opt.rate;
   j["elapsed_s"] = elapsed;
   j["end"] = end;
@@ -386,7 +389,8 @@ class SimProxy {
   int finish() const {
     if (!opt_.summary_path.empty())
       write_text_file(opt_.summary_path,
-                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed(), sim_time_, calls_)
+                      summary_json(opt_, drones_, distances_, estop_t_, end_, log_.elapsed(), sim_time_, calls_,
+                                   calls_unanswered_)
                               .dump(2) +
                           "\n");
     return exit_status_;
@@ -497,6 +501,12 @@ class SimProxy {
     for (;;) {
       check_dds(dener_dds_service_request_take(node_, &req, &fresh), "dener_dds_service_request_take");
       if (!fresh) break;
+      if (opt_.services_silent_after >= 0 && t >= opt_.services_silent_after) {
+        ++calls_unanswered_;
+        log_.line(true, "%s (request %lld): neither applied nor answered (--services-silent-after)",
+                  dener_dds_service_name(req.service), static_cast<long long>(req.seq));
+        continue;
+      }
       calls_.push_back(apply(req, t));
       unanswered_.push_back(calls_.size() - 1);
     }
@@ -686,6 +696,7 @@ class SimProxy {
   std::vector<std::array<double, 3>> distances_;
   std::vector<ServiceCallRecord> calls_;  // --use-services: every call taken
   std::vector<size_t> unanswered_;        // ... of those, the ones not answered yet
+  int64_t calls_unanswered_ = 0;          // --services-silent-after: the calls taken and dropped
   std::string end_ = "duration";
   int exit_status_ = 0;
 };

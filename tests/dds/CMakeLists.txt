@@ -59,7 +59,8 @@ if(Python3_Interpreter_FOUND)
   if(DENER_SANITIZE)
     set(dds_loop_flags --sanitizers)
   endif()
-  foreach(phase train chase faults rearm ros2 mocap clock services services_estop evader_policy)
+  foreach(phase train chase faults rearm ros2 mocap clock services services_estop services_fallback services_refused
+          evader_policy)
     add_test(NAME dds.loop.${phase}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/deploy_loop.py $<TARGET_FILE:dener_cli>
               ${PROJECT_SOURCE_DIR}/examples/configs/quick_knn.toml ${DENER_DDS_LOOPBACK_XML} ${dds_loop_work} ${phase} ${dds_loop_flags})
@@ -150,6 +151,8 @@ dds_cli_test(deploy_services_native 2 "--use-services needs --mode ros2 .*--mode
   deploy --policy x --pursuers cf1 --evader cf2 --use-services)
 dds_cli_test(simproxy_services_native 2 "--use-services needs --mode ros2 .*--mode is native"
   simproxy --drones cf1,cf2 --evader cf2 --use-services)
+dds_cli_test(simproxy_silent_needs_services 2 "--services-silent-after needs --use-services"
+  simproxy --drones cf1,cf2 --evader cf2 --mode ros2 --services-silent-after 1)
 dds_cli_test(simproxy_unknown_evader 2 "--evader 'cf3' is not one of --drones" simproxy --drones cf1,cf2 --evader cf3)
 dds_cli_test(simproxy_fault_pair 2 "--stale-drone and --stale-after go together"
   simproxy --drones cf1,cf2 --evader cf2 --stale-drone cf1)

@@ -39,6 +39,13 @@ usage: deploy_loop.py DENER CONFIG LOOPBACK_XML WORKDIR PHASE [--sanitizers]
           the drones are down with their motors off.
   services_estop  the same, with an emergency stop from simproxy after 4 s: deploy calls
           /all/emergency, which cuts every pursuer's motors; no landing call follows.
+  services_fallback  --use-services against a simproxy that stops answering after 3 s
+          (--services-silent-after): deploy's /all/notify_setpoints_stop at 4 s gets no reply
+          within 0.25 s, so it streams the controller's landing instead (logged) before any
+          drone's watchdog stops its motors, and every pursuer lands; no /all/land is called.
+  services_refused  deploy --use-services against a simproxy without services: no server of
+          /all/takeoff is matched within 2 s, so nothing takes off (no setpoint at all) and deploy
+          exits 1 saying so.
   evader_policy  simproxy alone with the evader driven by the trained policy (its own
           observation, through a dener_world): the evader moves, within its world's max speed.
 --sanitizers (ASan/UBSan builds, where the training takes minutes): the fixture trains 100
@@ -55,7 +62,8 @@ import subprocess
 import sys
 import time
 
-PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "clock", "services", "services_estop", "evader_policy"]
+PHASES = ["train", "chase", "faults", "rearm", "ros2", "mocap", "clock", "services", "services_estop",
+          "services_fallback", "services_refused", "evader_policy"]
 
 
 def fail(msg):
@@ -499,6 +507,45 @@ class Loop:
             expect(n in emergency["applied_to"], f"{n}: emergency {emergency}")
             expect(ds[n]["final_mode"] == "ESTOP", f"{n} ended {ds[n]['final_mode']}")
             expect(ss[n]["after_estop"] == 0, f"{n}: {ss[n]['after_estop']} setpoints after the stop")
+
+    def run_services_fallback(self):
+        sim, _ = self.start(self.simproxy_args(["--mode", "ros2", "--use-services", "--services-silent-after", "3"]),
+                            self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(["--mode", "ros2", "--use-services", "--duration", "4"]), self.env(),
+                            "deploy")
+        self.finish(dep, None, 0, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        called = [(c["service"], c["outcome"]) for c in d["services"]]
+        expect(called == [("/all/takeoff", "replied"), ("/all/notify_setpoints_stop", "no reply")],
+               f"deploy's calls {called}")
+        expect(s["services_dropped"] == 1, f"simproxy dropped {s['services_dropped']} calls, expected the notify")
+        expect("streaming the landing setpoints instead" in open(self.path("deploy.log")).read(),
+               "deploy.log does not say it fell back to the streamed landing")
+        for dr in d["drones"]:
+            if dr["role"] == "pursuer":
+                expect(dr["setpoints_sent"]["LAND"] > 0, f"{dr['name']}: no landing setpoint streamed")
+        # The streamed landing took over before a Crazyflie's watchdog would have cut the motors
+        # (2 s without a setpoint; deploy gives the notify 0.25 s: a margin, not a timing test,
+        # so this only catches a fallback that waits about as long as the watchdog or longer).
+        expect("no setpoint for 2 s: motors off" not in open(self.path("simproxy.log")).read(),
+               "a pursuer's motors stopped for want of setpoints while deploy waited for the notify's reply")
+        self.check_landed(d, s, "duration")
+
+    def run_services_refused(self):
+        sim, _ = self.start(self.simproxy_args(["--mode", "ros2"]), self.env(), "simproxy")
+        dep, _ = self.start(self.deploy_args(["--mode", "ros2", "--use-services", "--duration", "20"]), self.env(),
+                            "deploy")
+        self.finish(dep, None, 1, "deploy", timeout=40)
+        self.finish(sim, signal.SIGTERM, 143, "simproxy")
+        d, s = self.load()
+        expect(d["end"] == "takeoff refused", f"deploy ended by {d['end']}")
+        expect([(c["service"], c["outcome"]) for c in d["services"]] == [("/all/takeoff", "no server matched")],
+               f"deploy's calls {d['services']}")
+        expect("takeoff refused" in open(self.path("deploy.stderr")).read(), "deploy's stderr does not say why")
+        for dr in s["drones"]:
+            if dr["role"] == "pursuer":
+                expect(dr["setpoints"] == 0 and dr["final"]["z"] == 0.0, f"{dr['name']} was flown: {dr}")
 
     def run_evader_policy(self):
         sim, _ = self.start(self.simproxy_args(["--evader-policy", self.policy, "--duration", "3"]), self.env(),
