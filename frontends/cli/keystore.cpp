@@ -46,7 +46,9 @@ namespace fs = std::filesystem;
 // ROS 2 wire (dds.h lists the topics; rt/poses is the default topic of --poses mocap, a
 // NamedPoseArray of every body; rt/clock is --clock ros's simulated time, which the proxy, as
 // the simulator, publishes and the ground station reads; both publish ros_discovery_info, the
-// ROS 2 graph entry of --mode ros2). The ground station (dener deploy) alone may command
+// ROS 2 graph entry of --mode ros2; rq/all/*Request and rr/all/*Reply are Crazyswarm2's
+// fleet-wide services of --use-services: the ground station, their client, sends the requests
+// and reads the replies, the proxy, their server, the other way round). The ground station (dener deploy) alone may command
 // drones and stop them; the proxy (dener simproxy, or the radio's owner) alone may report
 // poses; an observer reads everything and publishes nothing; `any` is SROS2's default grant,
 // every topic both ways (for ROS 2 nodes such as Crazyswarm2's server, which also use rosout,
@@ -61,14 +63,17 @@ const std::vector<Role>& roles() {
   static const std::vector<Role> r = {
       {"ground",
        {"dener/*/setpoint", "dener/emergency_stop", "dener/fleet_status", "rt/*/cmd_position", "rt/*/cmd_full_state",
-        "rt/dener/emergency_stop", "ros_discovery_info"},
-       {"dener/*/pose", "dener/emergency_stop", "rt/*/pose", "rt/poses", "rt/dener/emergency_stop", "rt/clock"},
-       "dener deploy: publishes setpoints, the emergency stop and the fleet status; reads poses"},
+        "rt/dener/emergency_stop", "ros_discovery_info", "rq/all/*Request"},
+       {"dener/*/pose", "dener/emergency_stop", "rt/*/pose", "rt/poses", "rt/dener/emergency_stop", "rt/clock",
+        "rr/all/*Reply"},
+       "dener deploy: publishes setpoints, the emergency stop, the fleet status and service requests; reads poses "
+       "and service replies"},
       {"proxy",
-       {"dener/*/pose", "rt/*/pose", "rt/poses", "rt/clock", "ros_discovery_info"},
+       {"dener/*/pose", "rt/*/pose", "rt/poses", "rt/clock", "ros_discovery_info", "rr/all/*Reply"},
        {"dener/*/setpoint", "dener/emergency_stop", "dener/fleet_status", "rt/*/cmd_position", "rt/*/cmd_full_state",
-        "rt/dener/emergency_stop"},
-       "dener simproxy or the radio's owner: publishes poses; reads setpoints, the emergency stop, the fleet status"},
+        "rt/dener/emergency_stop", "rq/all/*Request"},
+       "dener simproxy or the radio's owner: publishes poses and service replies; reads setpoints, the emergency "
+       "stop, the fleet status and service requests"},
       {"observer", {}, {"*"}, "reads every topic, publishes none (loggers, dashboards)"},
       {"any", {"*"}, {"*"}, "every topic both ways, SROS2's default grant (ROS 2 nodes such as Crazyswarm2's server)"},
   };

@@ -106,6 +106,13 @@ def main():
         expect("<topic>rt/clock</topic>" not in clock_not, f"{enclave}: rt/clock granted the other way: {clock_not}")
         # Both publish their ROS 2 graph entry (ros_discovery_info, --mode ros2's --ros-node).
         expect("<topic>ros_discovery_info</topic>" in publish, f"{enclave}: ros_discovery_info missing from {publish}")
+        # --use-services: the ground station (client) sends requests and reads replies, the proxy
+        # (server) the other way round, never both.
+        rq_in, rr_in = (publish, subscribe) if enclave == "dener/ground" else (subscribe, publish)
+        expect("<topic>rq/all/*Request</topic>" in rq_in and "<topic>rr/all/*Reply</topic>" in rr_in,
+               f"{enclave}: service topics: publish {publish}, subscribe {subscribe}")
+        expect("<topic>rq/all/*Request</topic>" not in rr_in and "<topic>rr/all/*Reply</topic>" not in rq_in,
+               f"{enclave}: a service topic granted the other way: publish {publish}, subscribe {subscribe}")
         expect("<default>DENY</default>" in perms, perms)
 
     # Again with another role: the identity stays, the grant changes.
