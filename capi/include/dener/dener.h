@@ -1204,7 +1204,8 @@ DENER_API dener_status dener_run_trainer_get(dener_run* run, dener_trainer** tra
  *    dener_deploy_estop) until a fresh pose says it is down;
  *  - takeoff and landing stream setpoints: z ramps at takeoff_speed / land_speed (x, y held)
  *    between the ground (fence_min[2]) and altitude. Crazyswarm2's takeoff/land are ROS
- *    services, so a setpoint stream is how dener does both.
+ *    services, so a setpoint stream is how the controller does both (`dener deploy
+ *    --use-services` calls those services instead and does not send these setpoints).
  *
  * Units: metres, seconds, radians. Frames: the policy's world is 2-D with arena [-L, L]^2 in
  * world units; world_scale metres per world unit maps it to the flight area. One thread at a
