@@ -263,7 +263,8 @@ struct NodeDeleter {
 using NodePtr = std::unique_ptr<dener_dds_node, NodeDeleter>;
 
 NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_SETPOINT_POSITION,
-                  int32_t pose_source = DENER_DDS_POSES_PER_DRONE, int32_t clock_source = DENER_DDS_CLOCK_SYSTEM) {
+                  int32_t pose_source = DENER_DDS_POSES_PER_DRONE, int32_t clock_source = DENER_DDS_CLOCK_SYSTEM,
+                  int32_t services = DENER_DDS_SERVICES_NONE) {
   static const char* const names[] = {"cf1", "cf2"};
   static const std::string config = loopback_config();
   dener_dds_options o;
@@ -273,6 +274,7 @@ NodePtr make_node(int32_t mode, int32_t role, int32_t setpoint_type = DENER_DDS_
   o.setpoint_type = setpoint_type;
   o.pose_source = pose_source;
   o.clock_source = clock_source;
+  o.services = services;
   o.domain_id = test_domain();
   o.config = config.c_str();
   o.drone_names = names;
@@ -881,20 +883,8 @@ TEST(DdsWire, NoGraphEntryByDefault) {
 // structure_needs_at_least_one_member).
 
 NodePtr make_service_node(int32_t role) {
-  static const char* const names[] = {"cf1"};
-  static const std::string config = loopback_config();
-  dener_dds_options o;
-  EXPECT_EQ(dener_dds_options_default(&o, sizeof o), DENER_OK);
-  o.mode = DENER_DDS_ROS2;
-  o.role = role;
-  o.domain_id = test_domain();
-  o.config = config.c_str();
-  o.drone_names = names;
-  o.n_drones = 1;
-  o.services = DENER_DDS_SERVICES_CRAZYSWARM2;
-  dener_dds_node* n = nullptr;
-  EXPECT_EQ(dener_dds_node_create(&o, &n), DENER_OK) << dener_dds_last_error();
-  return NodePtr(n);
+  return make_node(DENER_DDS_ROS2, role, DENER_DDS_SETPOINT_POSITION, DENER_DDS_POSES_PER_DRONE, DENER_DDS_CLOCK_SYSTEM,
+                   DENER_DDS_SERVICES_CRAZYSWARM2);
 }
 
 bool wait_service_ready(const dener_dds_node* node, int32_t service) {

@@ -6,12 +6,12 @@
 
 #include <dener/dds.h>
 
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 
 #include "dener_ros2.h"
+#include "wire.hpp"
 
 namespace dener_dds {
 
@@ -59,23 +59,18 @@ inline std::string service_id_user_data(const uint8_t guid_prefix[12], uint32_t 
   return std::string(server ? "serviceid=" : "clientid=") + s + ";";
 }
 
-// builtin_interfaces/Duration from seconds (0 <= s < 2^31, checked by the caller): whole
-// seconds and nanoseconds, nanosec in 0 .. 999999999.
+// builtin_interfaces/Duration from seconds (0 <= s < 2^31, checked by the caller): the same
+// split into whole seconds and nanoseconds (0 .. 999999999) as a Time's.
 inline builtin_interfaces_msg_dds__Duration_ ros_duration(double s) {
-  double whole = std::floor(s);
-  double ns = std::round((s - whole) * 1e9);
-  if (ns >= 1e9) {
-    whole += 1;
-    ns -= 1e9;
-  }
+  const builtin_interfaces_msg_dds__Time_ t = ros_time(seconds_to_ns(s));
   builtin_interfaces_msg_dds__Duration_ d{};
-  d.sec = static_cast<int32_t>(whole);
-  d.nanosec = static_cast<uint32_t>(ns);
+  d.sec = t.sec;
+  d.nanosec = t.nanosec;
   return d;
 }
 
 inline double duration_seconds(const builtin_interfaces_msg_dds__Duration_& d) {
-  return static_cast<double>(d.sec) + 1e-9 * static_cast<double>(d.nanosec);
+  return ros_seconds(builtin_interfaces_msg_dds__Time_{d.sec, d.nanosec});
 }
 
 }  // namespace dener_dds
