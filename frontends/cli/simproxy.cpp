@@ -534,7 +534,9 @@ class SimProxy {
     for (SimDrone& d : drones_) {
       if (d.evader) continue;
       // A Crazyflie's commander: streamed setpoints preempt high-level commands until
-      // notify_setpoints_stop (or its watchdog stops the motors, 2 s without one).
+      // notify_setpoints_stop, or "a significant amount of time" without one (crazyflie_py's
+      // notifySetpointsStop docstring; here its watchdog's 2 s). An emergency stop makes every
+      // later command ignored until a restart (its emergency docstring).
       const bool streaming = d.low_level && t - d.last_setpoint <= 2.0;
       bool took = true;
       switch (req.service) {
