@@ -12,11 +12,12 @@
  *
  * Wire modes (every type @final, keyless, serialised as XCDR1; every writer RELIABLE,
  * VOLATILE, KEEP_LAST 1 except ros_discovery_info's, which is TRANSIENT_LOCAL as
- * rmw_cyclonedds's; every reader RELIABLE, VOLATILE, KEEP_LAST 1 except the emergency-stop
- * reader and the pose readers, which keep the last 32 so that no engage is lost and no good
- * pose is hidden by a flood of bad ones, and the mocap and /clock readers, which are
- * BEST_EFFORT so that they match reliable and best-effort writers (motion_capture_tracking's
- * two QoS modes, a simulator's /clock)):
+ * rmw_cyclonedds's, and the services' readers and writers, KEEP_LAST 10; every other reader
+ * RELIABLE, VOLATILE, KEEP_LAST 1 except the emergency-stop reader and the pose readers,
+ * which keep the last 32 so that no engage is lost and no good pose is hidden by a flood of
+ * bad ones, and the mocap and /clock readers, which are BEST_EFFORT so that they match
+ * reliable and best-effort writers (motion_capture_tracking's two QoS modes, a simulator's
+ * /clock)):
  *  - DENER_DDS_NATIVE: dener's own types (idl/dener_native.idl), one topic per drone:
  *      dener/<name>/setpoint  dener::msg::Setpoint
  *      dener/<name>/pose      dener::msg::Pose
