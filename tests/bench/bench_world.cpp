@@ -101,14 +101,14 @@ void BM_WorldStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldStep)->ArgName("setting")->Arg(0)->Arg(1);
 
-// B = 256 worlds of 10+1+3 per call (observations, rewards, terms, done; auto-reset), on
-// n_threads worker threads. Items: env steps (B per call).
-void BM_VecEnvStep(benchmark::State& state) {
-  const dener_world_config cfg = paper_config(state.range(1));
+// n_worlds worlds of 10+1+3 per call (observations, rewards, terms, done; auto-reset), on
+// n_threads threads of the vecenv's pool. Items: env steps (n_worlds per call).
+void step_vecenv(benchmark::State& state, int64_t setting, int32_t n_worlds, int32_t n_threads) {
+  const dener_world_config cfg = paper_config(setting);
   dener_vecenv_config vcfg{};
   dener_vecenv_config_default(&vcfg, sizeof vcfg);
-  vcfg.n_worlds = 256;
-  vcfg.n_threads = static_cast<int32_t>(state.range(0));
+  vcfg.n_worlds = n_worlds;
+  vcfg.n_threads = n_threads;
   dener_vecenv* env = nullptr;
   check(state, dener_vecenv_create(&cfg, &vcfg, &env), "dener_vecenv_create");
   if (!env) return;
@@ -132,11 +132,24 @@ void BM_VecEnvStep(benchmark::State& state) {
     benchmark::DoNotOptimize(obs.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(B));
-  state.SetLabel(setting_label(state.range(1)));
+  state.SetLabel(setting_label(setting));
   dener_vecenv_destroy(env);
+}
+
+// B = 256 worlds on a pool of 1 or 2 threads.
+void BM_VecEnvStep(benchmark::State& state) {
+  step_vecenv(state, state.range(1), 256, static_cast<int32_t>(state.range(0)));
 }
 // Real time: the work runs on the pool's threads, not only on the calling one.
 BENCHMARK(BM_VecEnvStep)->ArgNames({"threads", "setting"})->ArgsProduct({{1, 2}, {0, 1}})->UseRealTime();
+
+// The ceiling BM_VecEnvStep/threads:2 is measured against: the same 256 worlds as two
+// independent vecenvs of 128, one per benchmark thread, each on its own calling thread (no pool,
+// nothing shared, no hand-off). On this shared VM the two cores are not always equally fast
+// (two single-thread processes at once ran 127 and 170-180 µs a step in one minute), so the
+// pool's own efficiency is BM_VecEnvStep/threads:2 over this, taken in the same run.
+void BM_VecEnvStepApart(benchmark::State& state) { step_vecenv(state, state.range(0), 128, 1); }
+BENCHMARK(BM_VecEnvStepApart)->ArgName("setting")->Arg(0)->Arg(1)->Threads(2)->UseRealTime();
 
 // N pursuers + 1 evader + 3 obstacles at constant density (L = 50 sqrt(N / 10000): 10,000
 // agents in 100 m x 100 m), local observations, no network. Items: agent-steps, so the
