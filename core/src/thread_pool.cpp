@@ -54,14 +54,14 @@ ThreadPool::~ThreadPool() {
 // thread costs ~10 µs in this VM, a sixth of a 256-world step. The sleeper count is read after
 // the generation/pending store (both seq_cst) and incremented before the sleeper's last check, so
 // either the sleeper sees the new value or the waker sees the sleeper and notifies under the lock.
-void ThreadPool::parallel_for(int64_t n, ItemFn fn) {
+void ThreadPool::run(int64_t n, ItemFn fn) {
   if (n <= 0) return;
   const int32_t chunks = size();
   if (chunks == 1 || n == 1) {
     for (int64_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  job_ = &fn;
+  job_ = fn;
   job_n_ = n;
   error_ = nullptr;
   pending_.store(static_cast<int32_t>(workers_.size()));
@@ -82,7 +82,6 @@ void ThreadPool::parallel_for(int64_t n, ItemFn fn) {
     done_cv_.wait(lock, [this] { return pending_.load() == 0; });
     caller_sleeping_.store(false);
   }
-  job_ = nullptr;
   if (mine) std::rethrow_exception(mine);
   if (error_) std::rethrow_exception(error_);
 }
@@ -100,8 +99,9 @@ void ThreadPool::worker_loop(int32_t index) {
     if (stopping_.load()) return;
     seen = generation_.load();
     std::exception_ptr err;
+    const ItemFn job = job_;  // the two pointers in registers, not read from job_ per item
     try {
-      run_chunk(*job_, job_n_, index, size());
+      run_chunk(job, job_n_, index, size());
     } catch (...) {
       err = std::current_exception();
     }

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -73,6 +74,22 @@ TEST(ThreadPool, EmptyAndSingleItemJobs) {
   EXPECT_EQ(calls, 0);
   pool.parallel_for(1, [&](int64_t i) { calls += static_cast<int>(i) + 1; });
   EXPECT_EQ(calls, 1);
+}
+
+// Small trivially copyable callables run from the pool's own copy; the others (too big, or
+// owning, as a capture of a std::string by value) from the caller's object. Both paths run
+// every item once and see the callable's state.
+TEST(ThreadPool, CallablesThePoolCannotCopyRunToo) {
+  ThreadPool pool(2);
+  std::vector<std::atomic<int>> hits(50);
+  const std::string tag = "a string long enough to be on the heap, not in the small buffer";
+  pool.parallel_for(50, [tag, &hits](int64_t i) {
+    if (tag.size() > 10) hits[static_cast<size_t>(i)].fetch_add(1);
+  });
+  std::array<int64_t, 40> offsets{};  // 320 bytes: past the pool's copy
+  offsets[39] = 1;
+  pool.parallel_for(50, [offsets, &hits](int64_t i) { hits[static_cast<size_t>(i)].fetch_add(static_cast<int>(offsets[39])); });
+  for (size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i].load(), 2) << "item " << i;
 }
 
 // parallel_for takes its callable by reference (ItemFn), never copying it to the heap as a

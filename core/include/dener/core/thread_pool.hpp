@@ -1,5 +1,6 @@
 // A fixed pool of worker threads for parallel_for over independent items (worlds of a batch).
 // Items are split into contiguous chunks, one per thread; the calling thread runs chunk 0.
+// One job at a time: parallel_for must not be called from inside a job.
 // Which thread runs an item never changes a result: items share no state.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <new>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -22,6 +24,7 @@ namespace dener::core {
 // must not outlive the callable, which parallel_for's argument never does.
 class ItemFn {
  public:
+  ItemFn() noexcept = default;  // calls nothing: only to be assigned
   template <class F>
     requires(!std::is_same_v<std::remove_cvref_t<F>, ItemFn> && std::is_invocable_v<F&, int64_t>)
   ItemFn(F&& fn) noexcept  // NOLINT(google-explicit-constructor): called with a lambda
@@ -30,8 +33,8 @@ class ItemFn {
   void operator()(int64_t i) const { call_(callable_, i); }
 
  private:
-  void* callable_;
-  void (*call_)(void*, int64_t);
+  void* callable_ = nullptr;
+  void (*call_)(void*, int64_t) = nullptr;
 };
 
 class ThreadPool {
@@ -50,16 +53,37 @@ class ThreadPool {
   static constexpr std::chrono::microseconds kSpin{50};
 
   // Calls fn(i) for i in [0, n). Rethrows the first exception a worker raised.
-  void parallel_for(int64_t n, ItemFn fn);
+  //
+  // A callable that is trivially copyable and fits kJobBytes (a lambda capturing references or
+  // pointers) is first copied into the pool, on cache lines of its own: the workers read its
+  // captures on every item, and on the caller's stack they would share a line with what the
+  // caller writes on every item of its own chunk (return addresses, spills). Whether they did
+  // depended on where ASLR put the stack: a 256-world step on 2 threads took 71 or 91 µs from
+  // one run to the next, and always 71 µs with ASLR off.
+  template <class F>
+  void parallel_for(int64_t n, const F& fn) {
+    if constexpr (std::is_trivially_copyable_v<F> && sizeof(F) <= kJobBytes && alignof(F) <= kCacheLine) {
+      const F* copy = ::new (static_cast<void*>(job_storage_)) F(fn);
+      run(n, ItemFn(*copy));
+    } else {
+      run(n, ItemFn(fn));
+    }
+  }
 
  private:
+  static constexpr size_t kCacheLine = 64;
+  static constexpr size_t kJobBytes = 2 * kCacheLine;
+
+  void run(int64_t n, ItemFn fn);
   void worker_loop(int32_t index);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
-  // Written by the caller before generation_ is bumped, read by workers after they see it.
-  const ItemFn* job_ = nullptr;
+  // Written by the caller before generation_ is bumped, read by workers after they see it;
+  // on cache lines that nothing else writes while a job runs (see parallel_for).
+  alignas(kCacheLine) unsigned char job_storage_[kJobBytes];
+  alignas(kCacheLine) ItemFn job_;
   int64_t job_n_ = 0;
   std::exception_ptr error_;  // under mutex_
   std::atomic<uint64_t> generation_{0};
