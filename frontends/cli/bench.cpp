@@ -5,8 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <dener/dener.hpp>
@@ -102,6 +104,32 @@ double vecenv_steps_per_second(const dener::WorldConfig& cfg, int32_t n_worlds, 
   const dener::StepOutputs out{.obs = obs, .rewards = rewards, .terms = terms, .done = done};
   const double calls = time_loop(seconds, 20, [&] { env.step(actions.next(), out); });
   return calls * static_cast<double>(B);
+}
+
+// The ceiling of the 2-thread vecenv in the same minute: the same 256 worlds as two independent
+// 128-world vecenvs stepped at once, each on its own thread (no pool, nothing shared, no
+// barrier). The pool's efficiency is its rate over this one.
+double vecenv_apart_steps_per_second(const dener::WorldConfig& cfg, double seconds) {
+  double other_rate = 0.0;
+  std::exception_ptr other_error;
+  std::thread other([&] {
+    try {
+      other_rate = vecenv_steps_per_second(cfg, 128, 1, seconds);
+    } catch (...) {
+      other_error = std::current_exception();
+    }
+  });
+  double rate = 0.0;
+  std::exception_ptr error;
+  try {
+    rate = vecenv_steps_per_second(cfg, 128, 1, seconds);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  other.join();
+  if (error) std::rethrow_exception(error);
+  if (other_error) std::rethrow_exception(other_error);
+  return rate + other_rate;
 }
 
 // Training in the paper's 2 m kNN setting (paper_2m_knn.toml's trainer: 11 units of 2 x 64,
@@ -202,12 +230,18 @@ int run_bench(const BenchOptions& opt) {
                 "one world, step+observe+rewards, 1 thread", grouped(single).c_str(), 1e6 / single,
                 single / kPythonMpeStepsPerSecond);
     std::fflush(stdout);
+    double pool2 = 0.0;
     for (int32_t threads : {1, 2}) {
       const double v = vecenv_steps_per_second(cfg, 256, threads, seconds);
       const std::string label = "vecenv B=256, " + std::to_string(threads) + (threads == 1 ? " thread" : " threads");
       std::printf("  %-44s %12s env steps/s  (%.2f us/step)\n", label.c_str(), grouped(v).c_str(), 1e6 / v);
       std::fflush(stdout);
+      pool2 = v;
     }
+    const double apart = vecenv_apart_steps_per_second(cfg, seconds);
+    std::printf("  %-44s %12s env steps/s  (the 2-thread row is %.2f of it)\n", "ceiling: 2 vecenvs of 128 apart, 2 threads",
+                grouped(apart).c_str(), pool2 / apart);
+    std::fflush(stdout);
     std::printf("\n");
   }
 
