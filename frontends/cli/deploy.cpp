@@ -354,9 +354,8 @@ class GroundStation {
       req.service = DENER_DDS_SERVICE_TAKEOFF;
       req.height = cfg_.altitude;
       req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.takeoff_speed;  // the controller's ramp
-      takeoff_call_ = calls_->start(req, t, kServiceTimeout);
       log_.line(true, "every pursuer has a pose: takeoff to %.2f m over %.2f s", req.height, req.duration);
-      calls_->poll(t);
+      takeoff_call_ = calls_->start(req, t, kServiceTimeout);
     }
     const ServiceCalls::State takeoff = calls_->state(takeoff_call_);
     if (takeoff == ServiceCalls::State::replied && !took_off_ && !landing_ && !estop_) {
@@ -378,7 +377,6 @@ class GroundStation {
       req.height = cfg_.fence_min[2];
       req.duration = (cfg_.altitude - cfg_.fence_min[2]) / cfg_.land_speed;  // the controller's ramp
       land_call_ = calls_->start(req, t, kServiceTimeout);
-      calls_->poll(t);
     }
     const bool failed = (notify_call_ != kNoCall && calls_->state(notify_call_) == ServiceCalls::State::failed) ||
                         (land_call_ != kNoCall && calls_->state(land_call_) == ServiceCalls::State::failed);
@@ -618,7 +616,6 @@ class GroundStation {
       req.service = DENER_DDS_SERVICE_NOTIFY_SETPOINTS_STOP;
       req.remain_valid_ms = 100;  // crazyflie_py's notifySetpointsStop default
       notify_call_ = calls_->start(req, t, kNotifyTimeout);
-      calls_->poll(t);
       high_level_landing_ = true;
     }
   }

@@ -34,42 +34,21 @@ class ServiceCalls {
   }
 
   // Starts a call at t that fails after `timeout` seconds without a matched server, or as long
-  // again without its reply; returns its id. It goes out on this tick's poll() if the service is
-  // ready.
+  // again without its reply; returns its id. It goes out at once if the service is ready, else
+  // on a later poll().
   size_t start(const dener_dds_service_request& req, double t, double timeout) {
     Call c;
     c.req = req;
     c.started = t;
     c.timeout = timeout;
     calls_.push_back(c);
+    advance(calls_.back(), t);
     return calls_.size() - 1;
   }
 
-  // Every open call one step on: send the waiting ones whose service is ready, look for the
-  // replies of the sent ones, fail those past the timeout (logged).
+  // Every open call one step on (advance).
   void poll(double t) {
-    for (Call& c : calls_) {
-      if (c.state == State::waiting) {
-        int32_t ready = 0;
-        check_dds(dener_dds_service_ready_get(node_, c.req.service, &ready), "dener_dds_service_ready_get");
-        if (ready) {
-          check_dds(dener_dds_service_call(node_, &c.req, &c.seq), "dener_dds_service_call");
-          c.sent = t;
-          c.state = State::sent;
-          log_.line(true, "%s called (request %lld)", name(c), static_cast<long long>(c.seq));
-        } else if (t - c.started > c.timeout) {
-          end(c, t, State::failed, "no server matched");
-        }
-      }
-      if (c.state == State::sent) {
-        int32_t replied = 0;
-        check_dds(dener_dds_service_reply_take(node_, c.req.service, c.seq, &replied), "dener_dds_service_reply_take");
-        if (replied)
-          end(c, t, State::replied, "replied");
-        else if (t - c.sent > c.timeout)
-          end(c, t, State::failed, "no reply");
-      }
-    }
+    for (Call& c : calls_) advance(c, t);
   }
 
   State state(size_t id) const { return calls_[id].state; }
@@ -108,6 +87,31 @@ class ServiceCalls {
   static const char* name(const Call& c) { return dener_dds_service_name(c.req.service); }
 
  private:
+  // Sends a waiting call whose service is ready, looks for a sent call's reply, fails one past
+  // its timeout (logged).
+  void advance(Call& c, double t) {
+    if (c.state == State::waiting) {
+      int32_t ready = 0;
+      check_dds(dener_dds_service_ready_get(node_, c.req.service, &ready), "dener_dds_service_ready_get");
+      if (ready) {
+        check_dds(dener_dds_service_call(node_, &c.req, &c.seq), "dener_dds_service_call");
+        c.sent = t;
+        c.state = State::sent;
+        log_.line(true, "%s called (request %lld)", name(c), static_cast<long long>(c.seq));
+      } else if (t - c.started > c.timeout) {
+        end(c, t, State::failed, "no server matched");
+      }
+    }
+    if (c.state == State::sent) {
+      int32_t replied = 0;
+      check_dds(dener_dds_service_reply_take(node_, c.req.service, c.seq, &replied), "dener_dds_service_reply_take");
+      if (replied)
+        end(c, t, State::replied, "replied");
+      else if (t - c.sent > c.timeout)
+        end(c, t, State::failed, "no reply");
+    }
+  }
+
   void end(Call& c, double t, State s, const char* outcome) {
     c.state = s;
     c.ended = t;
