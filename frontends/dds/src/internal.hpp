@@ -152,6 +152,7 @@ class Node {
   int64_t now_ns(bool* valid = nullptr);
   // ROS 2 services (services.cpp; service already checked to be a dener_dds_service).
   bool has_services() const { return services_[0].request_topic.size() > 0; }
+  void require_services() const;  // DENER_ERR_STATE without them
   bool service_ready(int32_t service) const;
   int64_t call_service(const dener_dds_service_request& req);       // ground; returns the seq
   bool service_replied(int32_t service, int64_t seq);               // ground

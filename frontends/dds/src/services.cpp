@@ -69,6 +69,10 @@ void take_replies(dds_entity_t r, F&& keep) {
 
 }  // namespace
 
+void Node::require_services() const {
+  if (!has_services()) throw Error(DENER_ERR_STATE, "the node's services are none, not crazyswarm2");
+}
+
 void Node::create_services() {
   dds_guid_t guid{};
   check_dds(dds_get_guid(participant_, &guid), "dds_get_guid");
@@ -106,7 +110,7 @@ void Node::create_services() {
 
 bool Node::service_ready(int32_t service) const {
   const ServiceEndpoints& e = services_[static_cast<size_t>(service)];
-  if (!has_services()) throw Error(DENER_ERR_STATE, "the node's services are none, not crazyswarm2");
+  require_services();
   if (role_ == DENER_DDS_GROUND)
     return publication_matches(e.request_writer) > 0 && subscription_matches(e.reply_reader) > 0;
   return publication_matches(e.reply_writer) > 0;
@@ -151,7 +155,7 @@ int64_t Node::call_service(const dener_dds_service_request& req) {
 bool Node::service_replied(int32_t service, int64_t seq) {
   if (role_ != DENER_DDS_GROUND) throw Error(DENER_ERR_STATE, "a proxy node sends replies, it does not take them");
   ServiceEndpoints& e = services_[static_cast<size_t>(service)];
-  if (!has_services()) throw Error(DENER_ERR_STATE, "the node's services are none, not crazyswarm2");
+  require_services();
   const auto keep = [&](const dener_rmw_RequestHeader& h) {
     if (h.guid != e.client) return;  // another client's (rmw_take_response's srcfilter)
     if (e.replied.size() == kRepliesKept) e.replied.pop_front();
@@ -176,7 +180,7 @@ bool Node::service_replied(int32_t service, int64_t seq) {
 
 bool Node::take_service_request(dener_dds_service_request* out) {
   if (role_ != DENER_DDS_PROXY) throw Error(DENER_ERR_STATE, kGroundAnswers);
-  if (!has_services()) throw Error(DENER_ERR_STATE, "the node's services are none, not crazyswarm2");
+  require_services();
   // Everything waiting in the four readers joins the queue, which is kept in the order the
   // requests were sent (their source stamps): a client that waits for each reply before its
   // next call gets its calls answered in its order.
