@@ -22,4 +22,12 @@ class CountAllocations {
   int64_t count() const;  // allocations so far
 };
 
+// The allocations while f() runs (a CountAllocations around it).
+template <class F>
+int64_t allocations_during(F&& f) {
+  const CountAllocations counting;
+  f();
+  return counting.count();
+}
+
 }  // namespace dener_test

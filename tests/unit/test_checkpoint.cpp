@@ -777,12 +777,9 @@ TEST(MappoRollout, ActAndStoreAllocateNothing) {
                                  trunc.data()});
   };
   step(0);  // warm-up: the networks' caches see the batch
-  int64_t allocations = -1;
-  {
-    const dener_test::CountAllocations counting;
+  const int64_t allocations = dener_test::allocations_during([&] {
     for (int32_t t = 1; t < cfg.ppo_rollout_length; ++t) step(t);
-    allocations = counting.count();
-  }
+  });
   EXPECT_EQ(allocations, 0) << "MAPPO's act/store allocated (" << dener_test::alloc_counter_kind() << ")";
   EXPECT_TRUE(learner->update_ready());
 }
@@ -837,17 +834,14 @@ TEST(PolicyAct, AllocatesNothing) {
   p.act(0, obs[0].data(), a);  // not needed (load sizes everything), but harmless
 
   double checksum = 0.0;
-  int64_t allocations = -1;
-  {
-    const dener_test::CountAllocations counting;
+  const int64_t allocations = dener_test::allocations_during([&] {
     for (int rep = 0; rep < 20; ++rep)
       for (const auto& o : obs)
         for (int32_t i = 0; i < p.n_agents(); ++i) {
           p.act(i, o.data() + static_cast<size_t>(i) * stride, a);
           checksum += a[0] + a[1];
         }
-    allocations = counting.count();
-  }
+  });
   EXPECT_EQ(allocations, 0) << "Policy::act allocated (" << dener_test::alloc_counter_kind() << ")";
   EXPECT_TRUE(std::isfinite(checksum));
 }

@@ -878,12 +878,9 @@ TEST(MaddpgUpdate, RoundsAllocateNothingOnceSized) {
       for (uint64_t r = 0; r < 6; ++r) idx.push_back(sample(buf, 40 + r, cfg.batch_size));
       m.update(buf, idx[0], noise, pool());  // sizes the scratch (an actor round)
       m.update(buf, idx[1], noise, pool());  // and a critic-only round with policy_delay 2
-      int64_t allocations = -1;
-      {
-        const dener_test::CountAllocations counting;
+      const int64_t allocations = dener_test::allocations_during([&] {
         for (size_t r = 2; r < idx.size(); ++r) m.update(buf, idx[r], noise, pool());
-        allocations = counting.count();
-      }
+      });
       EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
     }
 }

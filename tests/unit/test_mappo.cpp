@@ -488,13 +488,10 @@ TEST(MappoUpdate, RoundsAllocateNothingOnceSized) {
   fill_rollout(L, l, c, data, act_rng);
   while (L.update_ready()) L.update(rng, pool);
   fill_rollout(L, l, c, data, act_rng);
-  int64_t allocations = -1;
   int rounds = 0;
-  {
-    const dener_test::CountAllocations counting;
+  const int64_t allocations = dener_test::allocations_during([&] {
     while (L.update_ready()) L.update(rng, pool), ++rounds;
-    allocations = counting.count();
-  }
+  });
   EXPECT_EQ(rounds, 2);
   EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
 }

@@ -104,12 +104,9 @@ TEST(ThreadPool, ParallelForAllocatesNothingWhateverTheCallableCaptures) {
     out[static_cast<size_t>(i)] = weights[static_cast<size_t>(i) % weights.size()] * 2.0;
   };
   pool.parallel_for(64, job);  // the worker has started
-  int64_t allocations = -1;
-  {
-    const dener_test::CountAllocations counting;
+  const int64_t allocations = dener_test::allocations_during([&] {
     for (int round = 0; round < 200; ++round) pool.parallel_for(64, job);
-    allocations = counting.count();
-  }
+  });
   EXPECT_EQ(allocations, 0) << dener_test::alloc_counter_kind();
   for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], 2.0 * static_cast<double>(i % 16));
 }

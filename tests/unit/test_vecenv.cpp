@@ -78,12 +78,9 @@ TEST(VecEnv, StepAllocatesNothingOnAnyThreadCount) {
     const VecStepOutput out{obs.data(), rewards.data(), terms.data(), done.data(), final_obs.data()};
     env.reset(5, obs.data());
     env.step(u.data(), out);  // the pool's threads have run once
-    int64_t allocations = -1;
-    {
-      const dener_test::CountAllocations counting;
+    const int64_t allocations = dener_test::allocations_during([&] {
       for (int s = 0; s < 20; ++s) env.step(u.data(), out);
-      allocations = counting.count();
-    }
+    });
     EXPECT_EQ(allocations, 0) << threads << " thread(s), " << dener_test::alloc_counter_kind();
   }
 }
