@@ -531,6 +531,12 @@ class SimProxy {
     ServiceCallRecord c;
     c.t = t;
     c.req = req;
+    // libdener_dds hands a request over as it came: a takeoff or land to a height that is not
+    // finite is ignored by every drone (it would fly them to NaN), as the log says.
+    const bool finite = std::isfinite(req.height) && std::isfinite(req.duration);
+    if (!finite)
+      log_.line(true, "%s (request %lld): height %g, duration %g: not finite, ignored", dener_dds_service_name(req.service),
+                static_cast<long long>(req.seq), req.height, req.duration);
     for (SimDrone& d : drones_) {
       if (d.evader) continue;
       // A Crazyflie's commander: streamed setpoints preempt high-level commands until
@@ -542,7 +548,7 @@ class SimProxy {
       switch (req.service) {
         case DENER_DDS_SERVICE_TAKEOFF:
         case DENER_DDS_SERVICE_LAND:
-          took = !d.locked && !streaming && (req.service == DENER_DDS_SERVICE_TAKEOFF || d.motors);
+          took = finite && !d.locked && !streaming && (req.service == DENER_DDS_SERVICE_TAKEOFF || d.motors);
           if (took) {
             d.motors = true;
             d.low_level = false;
