@@ -182,6 +182,21 @@ class Loop:
             fail(f"{name} exited {got}, expected {rc}")
         print(f"{name}: exit {got} as expected", flush=True)
 
+    def wait_motors_off(self, timeout=5.0):
+        # deploy exits once its poses say every pursuer is down (below 0.10 m), which can come
+        # before simproxy's drone ends its high-level land and stops its motors (its last 0.02 m
+        # or so); stopping simproxy at once would record that instant (a failure seen in CI).
+        # So wait, up to `timeout`, for simproxy's log to say each pursuer's motors went off;
+        # the checks that follow still fail if one never did.
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            with open(self.path("simproxy.log")) as f:
+                off = [ln for ln in f if "motors off" in ln]
+            if all(any(ln.split("] ", 1)[-1].startswith(n + ":") for ln in off) for n in self.pursuers):
+                return
+            time.sleep(0.05)
+        print(f"simproxy's log does not say every pursuer's motors went off within {timeout} s", flush=True)
+
     def simproxy_args(self, extra):
         return (["simproxy", "--drones", ",".join(self.names), "--evader", self.evader, "--domain", str(self.domain),
                  "--start=" + ",".join(str(v) for v in self.START), "--summary", self.path("simproxy.json"),
@@ -451,6 +466,8 @@ class Loop:
         sim, _ = self.start(self.simproxy_args(args + sim_extra), self.env(), "simproxy")
         dep, _ = self.start(self.deploy_args(args + ["--duration", str(duration)]), self.env(), "deploy")
         self.finish(dep, None, 0, "deploy", timeout=40)
+        if "--estop-after" not in sim_extra:  # an emergency stop cuts the motors as it is answered
+            self.wait_motors_off()
         self.finish(sim, signal.SIGTERM, 143, "simproxy")
         d, s = self.load()
         # What deploy called (its outcomes) and what simproxy answered, in order; the request
