@@ -1,6 +1,7 @@
 // ThreadPool: every item runs exactly once, on every hand-off path (a spinning worker, one that
 // went to sleep after an idle gap longer than kSpin, a caller that sleeps while a worker is
-// still busy), and exceptions reach the caller without losing the pool.
+// still busy, a thread that steals another's items), and exceptions reach the caller without
+// losing the pool.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -43,15 +44,51 @@ TEST(ThreadPool, WorkersThatFellAsleepAreWoken) {
 }
 
 TEST(ThreadPool, CallerWaitsForASlowWorker) {
-  // The worker's chunk (the second half) outlasts the caller's spin, so the caller sleeps.
+  // The worker's item outlasts the caller's spin, so the caller sleeps. The caller's item waits
+  // until the worker has its own, so that the caller cannot steal it.
   ThreadPool pool(2);
   for (int round = 0; round < 10; ++round) {
     std::atomic<int> done{0};
+    std::atomic<bool> worker_started{false};
     pool.parallel_for(2, [&](int64_t i) {
-      if (i == 1) std::this_thread::sleep_for(ThreadPool::kSpin * 10);
+      if (i == 1) {
+        worker_started.store(true);
+        std::this_thread::sleep_for(ThreadPool::kSpin * 10);
+      } else {
+        while (!worker_started.load()) std::this_thread::yield();
+      }
       done.fetch_add(1);
     });
     EXPECT_EQ(done.load(), 2);
+  }
+}
+
+// A thread held up in one item leaves the rest of its range to the others: the worker's first
+// item (10) returns only once items 11..19, the rest of the worker's range, have run, which
+// only the caller can do, by stealing them. Without stealing it would time out.
+TEST(ThreadPool, AThreadHeldUpLeavesTheRestOfItsRangeToTheOthers) {
+  ThreadPool pool(2);
+  for (int round = 0; round < 5; ++round) {
+    std::vector<std::atomic<int>> hits(20);
+    std::vector<std::thread::id> ran_on(20);
+    std::atomic<int> rest_done{0};
+    std::atomic<bool> timed_out{false};
+    pool.parallel_for(20, [&](int64_t i) {
+      ran_on[static_cast<size_t>(i)] = std::this_thread::get_id();
+      if (i < 10) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the worker starts meanwhile
+      if (i == 10) {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+        while (rest_done.load() < 9 && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+        if (rest_done.load() < 9) timed_out.store(true);
+      }
+      if (i > 10) rest_done.fetch_add(1);
+      hits[static_cast<size_t>(i)].fetch_add(1);
+    });
+    EXPECT_FALSE(timed_out.load()) << "item 10 waited 5 s for items 11..19: nobody took them";
+    for (size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i].load(), 1) << "item " << i;
+    int stolen = 0;
+    for (size_t i = 11; i < 20; ++i) stolen += ran_on[i] == std::this_thread::get_id() ? 1 : 0;
+    EXPECT_GT(stolen, 0) << "no item of the worker's range ran on the caller";
   }
 }
 

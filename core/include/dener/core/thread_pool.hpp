@@ -1,5 +1,9 @@
 // A fixed pool of worker threads for parallel_for over independent items (worlds of a batch).
-// Items are split into contiguous chunks, one per thread; the calling thread runs chunk 0.
+// Items are split into contiguous ranges, one per thread (the calling thread owns range 0);
+// each thread runs its own range from the front in blocks, then takes blocks from the back of
+// the others' (work stealing). So a thread that is slower this step (a busier core, data
+// further away, a late wake-up) hands its last blocks to one that is done, instead of the
+// step waiting for it, while most items stay on the same thread from one call to the next.
 // One job at a time: parallel_for must not be called from inside a job.
 // Which thread runs an item never changes a result: items share no state.
 #pragma once
@@ -74,8 +78,16 @@ class ThreadPool {
   static constexpr size_t kCacheLine = 64;
   static constexpr size_t kJobBytes = 2 * kCacheLine;
 
+  // Thread t's range of items not yet taken, [front, back), packed in one word so that the
+  // owner (from the front) and a thief (from the back) take blocks by one compare-exchange.
+  struct alignas(kCacheLine) Range {
+    std::atomic<uint64_t> span{0};
+  };
+
   void run(int64_t n, ItemFn fn);
   void worker_loop(int32_t index);
+  // Runs thread `index`'s range, then steals from the others' until every range is empty.
+  void run_items(const ItemFn& fn, int32_t index);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
@@ -84,7 +96,8 @@ class ThreadPool {
   // on cache lines that nothing else writes while a job runs (see parallel_for).
   alignas(kCacheLine) unsigned char job_storage_[kJobBytes];
   alignas(kCacheLine) ItemFn job_;
-  int64_t job_n_ = 0;
+  int64_t grain_ = 1;                // items per block taken
+  std::unique_ptr<Range[]> ranges_;  // one per thread
   std::exception_ptr error_;  // under mutex_
   std::atomic<uint64_t> generation_{0};
   std::atomic<int32_t> pending_{0};
