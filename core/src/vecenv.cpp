@@ -51,7 +51,8 @@ void VecEnv::step(const double* actions, const VecStepOutput& out) {
   };
   // Checked here for every world before any steps (World::step checks them too), so a bad
   // action leaves every world as it was; within the bound no world's step can fail.
-  for (size_t i = 0; i < n_actions; ++i) {
+  const bool valid = all_within(actions, n_actions, kMaxAction);
+  for (size_t i = 0; !valid && i < n_actions; ++i) {  // which one, and why
     if (!(std::abs(actions[i]) <= kMaxAction))
       invalid("actions[" + std::to_string(i) + "] " +
               (std::isfinite(actions[i]) ? "= " + g(actions[i]) + " is outside [-" + g(kMaxAction) + ", " + g(kMaxAction) + "]"

@@ -118,6 +118,27 @@ TEST(VecEnv, AutoResetsAtEpisodeLengthAndReportsFinalObs) {
   EXPECT_EQ(env.world(2).episode(), 2);
 }
 
+// The vectorised check in front of the per-action one: one bad value (NaN, infinite, past the
+// bound by an ulp) anywhere in arrays of every length around the vector widths is seen, and
+// the bound itself (either sign) is not bad.
+TEST(VecEnv, AllWithinSeesOneBadValueAtAnyPosition) {
+  using dener::core::all_within;
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::infinity(),
+                        std::nextafter(kMaxAction, 2 * kMaxAction), -std::nextafter(kMaxAction, 2 * kMaxAction)};
+  for (size_t n = 0; n <= 70; ++n) {
+    std::vector<double> v(n, -kMaxAction);
+    for (size_t i = 0; i < n; i += 2) v[i] = kMaxAction;
+    ASSERT_TRUE(all_within(v.data(), n, kMaxAction)) << "n " << n;
+    for (size_t i = 0; i < n; ++i)
+      for (double b : bad) {
+        const double keep = v[i];
+        v[i] = b;
+        ASSERT_FALSE(all_within(v.data(), n, kMaxAction)) << "n " << n << ", v[" << i << "] = " << b;
+        v[i] = keep;
+      }
+  }
+}
+
 TEST(VecEnv, NonFiniteActionMovesNoWorld) {
   WorldConfig cfg;
   VecEnv env(cfg, VecEnvOptions{3, 2, true});

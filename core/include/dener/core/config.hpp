@@ -5,6 +5,8 @@
 // from it. The fields' meaning is documented at dener_world_config in dener.h.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "dener/core/field.hpp"
@@ -55,6 +57,14 @@ inline constexpr double kMaxAction = 1e6;
 // first step after an injection moves a position by the injected, not yet clamped, velocity
 // times dt, up to kMaxState * kMaxDt = 1e153; (2e153)^2 * 2 is still finite.)
 inline constexpr double kMaxState = 1e150;
+// Whether every v[i] is finite with |v[i]| <= bound (NaN fails the comparison): the fast check
+// in front of the per-element one that names the first bad value. Branch-free, so the compiler
+// vectorises it (a 256-world vecenv step checks 2,048 actions or more on the caller's thread).
+inline bool all_within(const double* v, size_t n, double bound) {
+  unsigned bad = 0;  // an unsigned |=, not a bool &=: GCC 12 vectorises only the former
+  for (size_t i = 0; i < n; ++i) bad |= !(std::abs(v[i]) <= bound);
+  return bad == 0;
+}
 // Reward weights (w_*, np_weights, bound_cap): each term is a weight times a count (< 1e13
 // walks), a distance (< 1e151) or a capped bound, so with |weight| <= 1e6 every reward is finite.
 inline constexpr double kMaxRewardWeight = 1e6;
