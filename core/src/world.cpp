@@ -37,6 +37,7 @@ std::string short_num(double v) {
 
 // Every value finite and |v| <= bound (NaN fails the comparison too).
 void require_bounded(const double* v, size_t n, const char* what, double bound) {
+  if (all_within(v, n, bound)) return;
   for (size_t i = 0; i < n; ++i) {
     if (std::abs(v[i]) <= bound) continue;
     if (!std::isfinite(v[i]))
@@ -64,6 +65,7 @@ World::World(const WorldConfig& cfg)
   terms_.assign(static_cast<size_t>(n_agents_) * kRewardTerms, 0.0);
   r_np_.assign(static_cast<size_t>(cfg_.n_pursuers), 0.0);
   contacts_.assign(static_cast<size_t>(n_agents_), 0);
+  overlaps_.assign(static_cast<size_t>(n_agents_), 0);
   reset();
 }
 
@@ -281,38 +283,63 @@ void World::compute_rewards_dener() {
   }
 
   // C: overlaps with teammates (same role) and obstacles; capture contacts between roles.
-  std::vector<int32_t>& own_contacts = contacts_;
-  std::fill(own_contacts.begin(), own_contacts.end(), 0);
+  int32_t* const own_contacts = contacts_.data();
+  int32_t* const overlaps = overlaps_.data();
+  std::fill(contacts_.begin(), contacts_.end(), 0);
+  std::fill(overlaps_.begin(), overlaps_.end(), 0);
   int64_t team_contacts = 0;
   const double rmax = std::max(cfg_.pursuer_radius, cfg_.evader_radius);
-  for (int32_t i = 0; i < n_agents_; ++i) {
-    const double ri = radius(i);
-    int32_t overlaps = 0;
-    auto visit_agent = [&](int32_t j) {
-      if (j == i) return;
-      const double rr = ri + radius(j);
-      if (dist2(pos_[i], pos_[j]) > rr * rr) return;
-      if (is_evader(j) == is_evader(i)) {
-        ++overlaps;
-      } else if (!is_evader(i)) {  // count each pursuer-evader contact once, from the pursuer
-        ++own_contacts[i];
-        ++own_contacts[j];
-        ++team_contacts;
-      }
-    };
-    auto visit_obstacle = [&](int32_t o) {
-      const double rr = ri + cfg_.obstacle_radius;
-      if (dist2(pos_[i], obstacles_[o]) <= rr * rr) ++overlaps;
-    };
-    if (grid) {
+  if (grid) {
+    for (int32_t i = 0; i < n_agents_; ++i) {
+      const double ri = radius(i);
+      auto visit_agent = [&](int32_t j) {
+        if (j == i) return;
+        const double rr = ri + radius(j);
+        if (dist2(pos_[i], pos_[j]) > rr * rr) return;
+        if (is_evader(j) == is_evader(i)) {
+          ++overlaps[i];
+        } else if (!is_evader(i)) {  // count each pursuer-evader contact once, from the pursuer
+          ++own_contacts[i];
+          ++own_contacts[j];
+          ++team_contacts;
+        }
+      };
       agent_grid_.for_each_candidate(pos_[i], ri + rmax, visit_agent);
-      obstacle_grid_.for_each_candidate(pos_[i], ri + cfg_.obstacle_radius, visit_obstacle);
-    } else {
-      for (int32_t j = 0; j < n_agents_; ++j) visit_agent(j);
-      for (int32_t o = 0; o < cfg_.n_obstacles; ++o) visit_obstacle(o);
+      obstacle_grid_.for_each_candidate(pos_[i], ri + cfg_.obstacle_radius, [&](int32_t o) {
+        const double rr = ri + cfg_.obstacle_radius;
+        if (dist2(pos_[i], obstacles_[o]) <= rr * rr) ++overlaps[i];
+      });
     }
-    terms_[static_cast<size_t>(i) * kRewardTerms + kTermCollision] = -cfg_.w_collision * overlaps;
+  } else {
+    // Each pair once (i < j), which counts what the grid's per-agent visits count: the test is
+    // symmetric bit for bit (the differences only change sign), and a pair of roles is always
+    // (pursuer i, evader j), pursuers coming first. Half the distances of visiting all j per i.
+    const Vec2* const pos = pos_.data();
+    for (int32_t i = 0; i < n_agents_; ++i) {
+      const double ri = radius(i);
+      const Vec2 pi = pos[i];
+      const bool evader_i = is_evader(i);
+      int32_t overlaps_i = 0;
+      for (int32_t j = i + 1; j < n_agents_; ++j) {
+        const double rr = ri + radius(j);
+        if (dist2(pi, pos[j]) > rr * rr) continue;
+        if (is_evader(j) == evader_i) {
+          ++overlaps_i;
+          ++overlaps[j];
+        } else {
+          ++own_contacts[i];
+          ++own_contacts[j];
+          ++team_contacts;
+        }
+      }
+      const double ro = ri + cfg_.obstacle_radius;
+      for (int32_t o = 0; o < cfg_.n_obstacles; ++o)
+        if (dist2(pi, obstacles_[o]) <= ro * ro) ++overlaps_i;
+      overlaps[i] += overlaps_i;
+    }
   }
+  for (int32_t i = 0; i < n_agents_; ++i)
+    terms_[static_cast<size_t>(i) * kRewardTerms + kTermCollision] = -cfg_.w_collision * overlaps[i];
 
   for (int32_t i = 0; i < n_agents_; ++i) {
     double* t = &terms_[static_cast<size_t>(i) * kRewardTerms];
@@ -404,11 +431,14 @@ void World::observe_mpe(int32_t a, double* out) const {
     *out++ = o.x - p.x;
     *out++ = o.y - p.y;
   }
-  for (int32_t j = 0; j < n_agents_; ++j) {
-    if (j == a) continue;
-    *out++ = pos_[j].x - p.x;
-    *out++ = pos_[j].y - p.y;
-  }
+  const auto relative = [&](int32_t from, int32_t to) {  // the others before a, then after it
+    for (int32_t j = from; j < to; ++j) {
+      *out++ = pos_[j].x - p.x;
+      *out++ = pos_[j].y - p.y;
+    }
+  };
+  relative(0, a);
+  relative(a + 1, n_agents_);
   for (int32_t e = cfg_.n_pursuers; e < n_agents_; ++e) {
     if (e == a) continue;
     *out++ = vel_[e].x;

@@ -135,6 +135,7 @@ class World {
   mutable bool network_valid_ = false;
   std::vector<double> r_np_;
   std::vector<int32_t> contacts_;  // per-agent pursuer-evader contacts of the last step
+  std::vector<int32_t> overlaps_;  // per-agent overlaps with teammates and obstacles (scratch)
 
   void ensure_grids() const;
   void invalidate_caches() {
