@@ -34,7 +34,7 @@ VecEnv::VecEnv(const WorldConfig& cfg, const VecEnvOptions& opts) : opts_(valida
 void VecEnv::reset(uint64_t seed, double* obs) {
   const int32_t stride = obs_stride();
   const size_t per_world = static_cast<size_t>(n_agents()) * stride;
-  pool_.parallel_for(n_worlds(), [&](int64_t b) {
+  pool_.parallel_for(n_worlds(), [this, seed, obs, per_world, stride](int64_t b) {
     World& w = worlds_[static_cast<size_t>(b)];
     w.reset_seeded(derive_seed(seed, static_cast<uint64_t>(b)));
     if (obs) w.observe(obs + per_world * b, stride);
@@ -60,7 +60,9 @@ void VecEnv::step(const double* actions, const VecStepOutput& out) {
               " (world " + std::to_string(i / (2 * na)) + ", agent " + std::to_string((i / 2) % na) + ")");
   }
   const size_t obs_per_world = static_cast<size_t>(na) * stride;
-  pool_.parallel_for(n_worlds(), [&](int64_t b) {
+  // Everything by value, so that the pool's copy of the job holds it: a worker reading the
+  // caller's stack per world shares cache lines with what the caller writes per world.
+  const auto step_world = [this, actions, out, na, stride, obs_per_world](int64_t b) {
     World& w = worlds_[static_cast<size_t>(b)];
     w.step(actions + static_cast<size_t>(b) * na * 2);
     if (out.rewards) std::copy(w.rewards().begin(), w.rewards().end(), out.rewards + static_cast<size_t>(b) * na);
@@ -71,7 +73,8 @@ void VecEnv::step(const double* actions, const VecStepOutput& out) {
     if (out.final_obs) w.observe(out.final_obs + obs_per_world * b, stride);
     if (done && opts_.auto_reset) w.reset();
     if (out.obs) w.observe(out.obs + obs_per_world * b, stride);
-  });
+  };
+  pool_.parallel_for(n_worlds(), step_world);
 }
 
 }  // namespace dener::core
