@@ -15,16 +15,15 @@ constexpr uint64_t front_of(uint64_t span) { return span & 0xffffffffu; }
 constexpr uint64_t back_of(uint64_t span) { return span >> 32; }
 
 // Takes up to `grain` items from the front (own range) or the back (stealing) of `range`:
-// true with [begin, end) set, false once it is empty. Blocks shrink to a quarter of what is
-// left once that is under 4 grains, so that the threads finish within about one item of each
-// other (timers inside the pool, in one run: the caller's wait for the worker at the end of a
-// 256-world step went from 2.7 µs with fixed blocks to 0.6 µs).
+// true with [begin, end) set, false once it is empty. (Blocks shrinking near a range's end cut
+// the caller's final wait from about 3 to 1 µs in a 256-world step, but not the step: the
+// threads' own ranges took as much longer, so the blocks stay fixed.)
 bool take(std::atomic<uint64_t>& range, uint64_t grain, bool from_front, int64_t& begin, int64_t& end) {
   uint64_t span = range.load(std::memory_order_relaxed);
   for (;;) {
     const uint64_t f = front_of(span), b = back_of(span);
     if (f >= b) return false;
-    const uint64_t k = std::max<uint64_t>(1, std::min(grain, (b - f) / 4));
+    const uint64_t k = std::min(grain, b - f);
     const uint64_t next = from_front ? pack(f + k, b) : pack(f, b - k);
     if (range.compare_exchange_weak(span, next, std::memory_order_acq_rel, std::memory_order_relaxed)) {
       begin = static_cast<int64_t>(from_front ? f : b - k);
@@ -74,9 +73,8 @@ ThreadPool::~ThreadPool() {
 // the generation/pending store (both seq_cst) and incremented before the sleeper's last check, so
 // either the sleeper sees the new value or the waker sees the sleeper and notifies under the lock.
 //
-// Blocks are at most a sixteenth of a thread's share, so that stealing evens out the threads'
-// last few percent while the owner's compare-exchanges (uncontended, on its own cache line)
-// stay about 25 a call.
+// Blocks are a sixteenth of a thread's share, so that stealing evens out the threads' last few
+// percent while the owner's compare-exchanges (uncontended, on its own cache line) stay ~16 a call.
 void ThreadPool::run(int64_t n, ItemFn fn) {
   if (n <= 0) return;
   const int32_t threads = size();

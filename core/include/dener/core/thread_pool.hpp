@@ -99,11 +99,14 @@ class ThreadPool {
   int64_t grain_ = 1;                // items per block taken
   std::unique_ptr<Range[]> ranges_;  // one per thread
   std::exception_ptr error_;  // under mutex_
-  std::atomic<uint64_t> generation_{0};
-  std::atomic<int32_t> pending_{0};
+  // What the threads spin on, each on a line of its own: idle workers read generation_ while
+  // the caller writes the job's lines above, and the caller reads pending_ while the workers
+  // finish; sharing a line with what the other side writes would bounce it between the cores.
+  alignas(kCacheLine) std::atomic<uint64_t> generation_{0};
+  std::atomic<bool> stopping_{false};
+  alignas(kCacheLine) std::atomic<int32_t> pending_{0};
   std::atomic<int32_t> sleeping_workers_{0};
   std::atomic<bool> caller_sleeping_{false};
-  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace dener::core
