@@ -94,7 +94,7 @@ TEST(ThreadPool, AThreadHeldUpLeavesTheRestOfItsRangeToTheOthers) {
 
 TEST(ThreadPool, ExceptionsReachTheCallerAndThePoolStaysUsable) {
   ThreadPool pool(2);
-  for (int64_t bad : {0, 99}) {  // the caller's chunk, a worker's chunk
+  for (int64_t bad : {0, 99}) {  // in the caller's range, in the worker's
     EXPECT_THROW(pool.parallel_for(100,
                                    [bad](int64_t i) {
                                      if (i == bad) throw std::runtime_error("item failed");

@@ -51,7 +51,7 @@ class ThreadPool {
 
   int32_t size() const { return static_cast<int32_t>(workers_.size()) + 1; }
 
-  // How long a thread spins for the next job (worker) or the last chunk (caller) before it
+  // How long a thread spins for the next job (worker) or the other threads to finish (caller) before it
   // sleeps: long enough to bridge the serial gap between two steps of a batch, short enough
   // that an idle pool gives its core back.
   static constexpr std::chrono::microseconds kSpin{50};
@@ -61,7 +61,7 @@ class ThreadPool {
   // A callable that is trivially copyable and fits kJobBytes (a lambda capturing references or
   // pointers) is first copied into the pool, on cache lines of its own: the workers read its
   // captures on every item, and on the caller's stack they would share a line with what the
-  // caller writes on every item of its own chunk (return addresses, spills). Whether they did
+  // caller writes on every item it runs (return addresses, spills). Whether they did
   // depended on where ASLR put the stack: a 256-world step on 2 threads took 71 or 91 µs from
   // one run to the next, and always 71 µs with ASLR off.
   template <class F>
