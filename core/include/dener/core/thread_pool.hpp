@@ -51,9 +51,9 @@ class ThreadPool {
 
   int32_t size() const { return static_cast<int32_t>(workers_.size()) + 1; }
 
-  // How long a thread spins for the next job (worker) or the other threads to finish (caller) before it
-  // sleeps: long enough to bridge the serial gap between two steps of a batch, short enough
-  // that an idle pool gives its core back.
+  // How long a thread spins for the next job (worker) or for the others to finish (caller)
+  // before it sleeps: long enough to bridge the serial gap between two steps of a batch, short
+  // enough that an idle pool gives its core back.
   static constexpr std::chrono::microseconds kSpin{50};
 
   // Calls fn(i) for i in [0, n). Rethrows the first exception a worker raised.
