@@ -15,6 +15,32 @@ void relu_mask(const Mat& h, Mat& d) {
   for (Eigen::Index i = 0; i < n; ++i) dp[i] *= hp[i] > 0.0f ? 1.0f : 0.0f;
 }
 
+// dst += a b, with the products Eigen's GEMM does badly done otherwise. The GEMM packs `a` in
+// panels of 48 rows, so a product of two rows (an actor's output layer: its 2 actions, forward
+// and in its gradient) ran at a fifth of its rate; row by row each row is a matrix-vector
+// product (Eigen already does one row so). The values can differ from the GEMM's in the last
+// bits (another order of the sums).
+template <class A, class B>
+void add_product(Eigen::Ref<Mat> dst, const A& a, const B& b) {
+  if (a.rows() == 2) {
+    for (Eigen::Index r = 0; r < 2; ++r) dst.row(r).noalias() += a.row(r) * b;
+    return;
+  }
+  dst.noalias() += a * b;
+}
+
+// dst = a b. A product of depth 1 (a value's layer, backward: its weights' column times the
+// row of its gradient) is an outer product, at a third of the GEMM's time (the GEMM's zeroing
+// and packing of a depth of 1); each entry is the one product either way, the same bits.
+template <class A, class B>
+void set_product(Mat& dst, const A& a, const B& b) {
+  if (a.cols() == 1) {
+    dst.noalias() = a.col(0) * b.row(0);
+    return;
+  }
+  dst.noalias() = a * b;
+}
+
 }  // namespace
 
 int64_t MlpParams::n_params() const {
@@ -77,7 +103,7 @@ Mat& mlp_first_layer(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCach
   // The bias first and the product added to it: Eigen's `z = W x` would zero z first, a
   // memset of every output (10% of an update round), and the bias another pass.
   z.colwise() = p.b[0];
-  z.noalias() += p.w[0] * x;
+  add_product(z, p.w[0], x);
   return z;
 }
 
@@ -88,7 +114,7 @@ const Mat& mlp_finish_forward(const MlpParams& p, MlpCache& c) {
     Mat& z = l + 1 < n ? c.h[l] : c.out;
     z.resize(p.w[l].rows(), c.h[l - 1].cols());
     z.colwise() = p.b[l];
-    z.noalias() += p.w[l] * c.h[l - 1];
+    add_product(z, p.w[l], c.h[l - 1]);
   }
   return c.out;
 }
@@ -107,15 +133,15 @@ void mlp_backward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& 
     const Mat& dz = c.dz[l];
     if (g) {
       if (l == 0)
-        g->w[0].noalias() += dz * x.transpose();
+        add_product(g->w[0], dz, x.transpose());
       else
-        g->w[l].noalias() += dz * c.h[l - 1].transpose();
+        add_product(g->w[l], dz, c.h[l - 1].transpose());
       g->b[l] += dz.rowwise().sum();
     }
     if (l > 0) {
       Mat& prev = c.dz[l - 1];
       prev.resize(p.w[l].cols(), dz.cols());
-      prev.noalias() = p.w[l].transpose() * dz;
+      set_product(prev, p.w[l].transpose(), dz);
       relu_mask(c.h[l - 1], prev);
     } else if (dx) {
       dx->resize(p.w[0].cols(), dz.cols());

@@ -185,8 +185,10 @@ void Maddpg::build_critic_input(const ReplayBuffer& buf, const std::vector<int64
 void Maddpg::target_actor_block(ColumnBlock& blk) {
   Unit& u = units_[blk.unit];
   const Eigen::Index len = blk.end - blk.begin;
+  // tanh in float, Eigen's vectorised one (as the actor step's): in double it is a scalar call
+  // per value, 1.4% of a round.
   u.next_tanh.middleCols(blk.begin, len) =
-      mlp_forward(u.actor_target, unit_obs(u, true, blk.begin, blk.end), blk.actor_target_cache).cast<double>().array().tanh();
+      mlp_forward(u.actor_target, unit_obs(u, true, blk.begin, blk.end), blk.actor_target_cache).array().tanh().cast<double>();
   if (cfg_.target_noise == 0.0) set_target_actions(u, blk.begin, blk.end, nullptr);
 }
 
@@ -293,8 +295,10 @@ void Maddpg::actor_block(ColumnBlock& blk) {
   blk.dpre.resize(2, len);
   for_each_agent(blk.begin, blk.end, n, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
     const Eigen::Index row = act_row(u) + 2 * u.agents[static_cast<size_t>(k)];
-    blk.dpre.middleCols(c0 - blk.begin, c1 - c0).noalias() =
-        w0.middleCols(row, 2).transpose() * dz0.middleCols(c0 - blk.begin, c1 - c0);
+    // Row by row: Eigen's GEMM does a product of 2 rows at a fraction of its rate (mlp.cpp).
+    for (Eigen::Index r = 0; r < 2; ++r)
+      blk.dpre.block(r, c0 - blk.begin, 1, c1 - c0).noalias() =
+          w0.col(row + r).transpose() * dz0.middleCols(c0 - blk.begin, c1 - c0);
   });
   blk.dpre.array() = blk.dpre.array() * (1.0f - act.array().square()) +
                      (2.0f * reg / static_cast<float>(2 * cols)) * pre.array();
