@@ -22,9 +22,11 @@
 //   actor backward (grads, no dx)                     2F - 2 s_0 s_1 C     (actor)
 // i.e. 4 F(actor) - 2 d_o h C + 6 F(critic) - 2 d_c h C per unit. gemm_list() below builds the
 // exact (m, n, k, transpose) list in that order; both benchmarks count FLOPs from it.
-// Without sharing that is ~1.6 GFLOP per round, with sharing ~1.8. The rounds and
-// BM_LargeSgemm run on 1 and 2 threads and are timed in wall time; BM_EigenSgemm* (one thread)
-// in CPU time, which equals wall time on a quiet machine.
+// Without sharing that is ~1.6 GFLOP per round, with sharing ~1.8. The batches come from a
+// 50,000-row buffer; BM_UpdateRoundFullBuffer takes them from a paper-scale one (1e6 rows
+// stored by 256 worlds, as a training run stores them), where every row is a cache and TLB
+// miss. The rounds and BM_LargeSgemm run on 1 and 2 threads and are timed in wall time;
+// BM_EigenSgemm* (one thread) in CPU time, which equals wall time on a quiet machine.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -128,7 +130,11 @@ struct Bench {
   std::unique_ptr<ReplayBuffer> replay;
 };
 
-Bench make_bench(bool share, int64_t rows) {
+// rows: transitions in the replay buffer. worlds = 1: each stored with add() (its next
+// observation kept with it); worlds > 1: as a training run stores them, add_step() of that many
+// worlds per vector step, episodes of 25 steps, so a row's next observation is the row `worlds`
+// later.
+Bench make_bench(bool share, int64_t rows, int32_t worlds = 1) {
   // A Trainer sets the process's allocator up for training (trainer.cpp keeps freed memory in
   // the heap, so Eigen's GEMM workspaces are not mmapped and unmapped per product); make one
   // so that both benchmarks run under the conditions a training run has.
@@ -147,24 +153,33 @@ Bench make_bench(bool share, int64_t rows) {
   Rng init(1);
   b.learner = std::make_unique<Maddpg>(b.layout, b.cfg, init);
   const ReplayShape shape{b.layout.n_agents * b.layout.obs_stride, 2 * b.layout.n_agents, b.layout.n_agents,
-                          b.layout.state_len};
+                          b.layout.state_len, worlds};
   b.replay = std::make_unique<ReplayBuffer>(rows, shape);
   Rng rng(2);
-  std::vector<double> obs(static_cast<size_t>(shape.obs_len)), nobs(obs.size()), act(static_cast<size_t>(shape.act_len)),
-      rew(static_cast<size_t>(shape.rew_len)), st(static_cast<size_t>(shape.state_len)), nst(st.size());
-  for (int64_t r = 0; r < rows; ++r) {
+  const size_t w = static_cast<size_t>(worlds);
+  std::vector<double> obs(w * static_cast<size_t>(shape.obs_len)), nobs(obs.size()),
+      act(w * static_cast<size_t>(shape.act_len)), rew(w * static_cast<size_t>(shape.rew_len)),
+      st(w * static_cast<size_t>(shape.state_len)), nst(st.size());
+  std::vector<uint8_t> done(w, 0), ended(w, 0);
+  for (int64_t r = 0; r < rows; r += worlds) {
     for (auto* v : {&obs, &nobs, &st, &nst})
       for (double& x : *v) x = rng.uniform(-1.0, 1.0);
     for (double& x : act) x = rng.uniform(-1.0, 1.0);
     for (double& x : rew) x = rng.uniform(-2.0, 0.5);
-    b.replay->add(obs.data(), act.data(), rew.data(), nobs.data(), st.data(), nst.data(), false);
+    if (worlds == 1) {
+      b.replay->add(obs.data(), act.data(), rew.data(), nobs.data(), st.data(), nst.data(), false);
+      continue;
+    }
+    std::fill(ended.begin(), ended.end(), static_cast<uint8_t>((r / worlds) % 25 == 24));
+    b.replay->add_step(obs.data(), act.data(), rew.data(), nobs.data(), st.data(), nst.data(), done.data(),
+                       ended.data());
   }
   return b;
 }
 
 // state.range(0): threads of the round (the Trainer's pool; units are updated in parallel).
-void update_round(benchmark::State& state, bool share) {
-  Bench b = make_bench(share, 50000);
+void update_round(benchmark::State& state, bool share, int64_t rows = 50000, int32_t worlds = 1) {
+  Bench b = make_bench(share, rows, worlds);
   const double f = flops(gemm_list(*b.learner, kBatch));
   dener::core::ThreadPool pool(static_cast<int32_t>(state.range(0)));
   Rng rng(3);
@@ -185,6 +200,9 @@ void update_round(benchmark::State& state, bool share) {
 
 void BM_UpdateRound(benchmark::State& state) { update_round(state, false); }
 void BM_UpdateRoundShared(benchmark::State& state) { update_round(state, true); }
+// A paper-scale run's buffer: 1e6 rows (3.3 GB) stored by 256 worlds. Its batches' rows are
+// scattered over far more memory than the caches and the TLB reach, as in training.
+void BM_UpdateRoundFullBuffer(benchmark::State& state) { update_round(state, false, 1000000, 256); }
 
 // The hardware's reference: one large sgemm C = A B (1024^3), its columns split over
 // state.range(0) threads of a ThreadPool (Eigen runs single-threaded in dener). Issue 13's goal
@@ -260,6 +278,7 @@ BENCHMARK(BM_UpdateRound)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMilli
 BENCHMARK(BM_EigenSgemm)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateRoundShared)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EigenSgemmShared)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateRoundFullBuffer)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LargeSgemm)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
