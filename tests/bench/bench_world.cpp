@@ -7,9 +7,11 @@
 #include <benchmark/benchmark.h>
 #include <dener/dener.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -150,6 +152,76 @@ BENCHMARK(BM_VecEnvStep)->ArgNames({"threads", "setting"})->ArgsProduct({{1, 2},
 // pool's own efficiency is BM_VecEnvStep/threads:2 over this, taken in the same run.
 void BM_VecEnvStepApart(benchmark::State& state) { step_vecenv(state, state.range(0), 128, 1); }
 BENCHMARK(BM_VecEnvStepApart)->ArgName("setting")->Arg(0)->Arg(1)->Threads(2)->UseRealTime();
+
+// What a synchronous step of those 256 worlds on two threads can reach: the same two independent
+// 128-world vecenvs as BM_VecEnvStepApart, each with its own outputs and on its own thread, but
+// stepped in lockstep, each step ending when both have finished (a spin barrier), as
+// BM_VecEnvStep/threads:2's does. Apart lets each thread run ahead; when the two cores slow each
+// other down while both work (some minutes on this VM), the lockstep pair loses as much as the
+// pool's step. Items: env steps (256 per iteration).
+void BM_VecEnvStepLockstep(benchmark::State& state) {
+  const dener_world_config cfg = paper_config(state.range(0));
+  dener_vecenv_config vcfg{};
+  dener_vecenv_config_default(&vcfg, sizeof vcfg);
+  vcfg.n_worlds = 128;
+  vcfg.n_threads = 1;
+  struct Half {
+    dener_vecenv* env = nullptr;
+    std::vector<std::vector<double>> actions;
+    std::vector<double> obs, rewards, terms;
+    std::vector<uint8_t> done;
+    dener_status step(int64_t i) {
+      const std::vector<double>& u = actions[static_cast<size_t>(i) % actions.size()];
+      return dener_vecenv_step(env, u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
+                               terms.data(), terms.size(), done.data(), done.size(), nullptr, 0);
+    }
+  } half[2];
+  for (int h = 0; h < 2; ++h) {
+    Half& x = half[h];
+    check(state, dener_vecenv_create(&cfg, &vcfg, &x.env), "dener_vecenv_create");
+    if (!x.env) return;
+    dener_world_info info{};
+    info.struct_size = sizeof info;
+    int32_t b = 0;
+    check(state, dener_vecenv_info_get(x.env, &info, &b), "dener_vecenv_info_get");
+    const size_t B = static_cast<size_t>(b), na = static_cast<size_t>(info.n_agents);
+    x.actions = random_actions(B * na * 2, static_cast<uint64_t>(2 + h));
+    x.obs.resize(B * na * info.obs_stride);
+    x.rewards.resize(B * na);
+    x.terms.resize(B * na * DENER_TERM_COUNT);
+    x.done.resize(B);
+    check(state, dener_vecenv_reset(x.env, 0, x.obs.data(), x.obs.size()), "dener_vecenv_reset");
+  }
+  // Step i starts when `started` reaches i; the helper counts its finished steps in `finished`.
+  std::atomic<int64_t> started{0}, finished{0};
+  std::atomic<bool> stop{false}, failed{false};
+  std::thread helper([&] {
+    for (int64_t i = 1;; ++i) {
+      while (started.load(std::memory_order_acquire) < i)
+        if (stop.load(std::memory_order_relaxed)) return;
+      if (half[1].step(i) != DENER_OK) failed.store(true);
+      finished.store(i, std::memory_order_release);
+    }
+  });
+  int64_t i = 0;
+  for (auto _ : state) {
+    started.store(++i, std::memory_order_release);
+    const dener_status s = half[0].step(i);
+    while (finished.load(std::memory_order_acquire) < i) {
+    }
+    if (s != DENER_OK || failed.load()) {
+      state.SkipWithError(dener_last_error());
+      break;
+    }
+    benchmark::DoNotOptimize(half[0].obs.data());
+  }
+  stop.store(true);
+  helper.join();
+  state.SetItemsProcessed(state.iterations() * 256);
+  state.SetLabel(setting_label(state.range(0)));
+  for (Half& x : half) dener_vecenv_destroy(x.env);
+}
+BENCHMARK(BM_VecEnvStepLockstep)->ArgName("setting")->Arg(0)->Arg(1)->UseRealTime();
 
 // N pursuers + 1 evader + 3 obstacles at constant density (L = 50 sqrt(N / 10000): 10,000
 // agents in 100 m x 100 m), local observations, no network. Items: agent-steps, so the
