@@ -15,20 +15,6 @@ void relu_mask(const Mat& h, Mat& d) {
   for (Eigen::Index i = 0; i < n; ++i) dp[i] *= hp[i] > 0.0f ? 1.0f : 0.0f;
 }
 
-// dst += a b, with the products Eigen's GEMM does badly done otherwise. The GEMM packs `a` in
-// panels of 48 rows, so a product of two rows (an actor's output layer: its 2 actions, forward
-// and in its gradient) ran at a fifth of its rate; row by row each row is a matrix-vector
-// product (Eigen already does one row so). The values can differ from the GEMM's in the last
-// bits (another order of the sums).
-template <class A, class B>
-void add_product(Eigen::Ref<Mat> dst, const A& a, const B& b) {
-  if (a.rows() == 2) {
-    for (Eigen::Index r = 0; r < 2; ++r) dst.row(r).noalias() += a.row(r) * b;
-    return;
-  }
-  dst.noalias() += a * b;
-}
-
 // dst = a b. A product of depth 1 (a value's layer, backward: its weights' column times the
 // row of its gradient) is an outer product, at a third of the GEMM's time (the GEMM's zeroing
 // and packing of a depth of 1); each entry is the one product either way, the same bits.

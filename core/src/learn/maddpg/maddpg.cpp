@@ -295,10 +295,9 @@ void Maddpg::actor_block(ColumnBlock& blk) {
   blk.dpre.resize(2, len);
   for_each_agent(blk.begin, blk.end, n, [&](Eigen::Index k, Eigen::Index c0, Eigen::Index c1) {
     const Eigen::Index row = act_row(u) + 2 * u.agents[static_cast<size_t>(k)];
-    // Row by row: Eigen's GEMM does a product of 2 rows at a fraction of its rate (mlp.cpp).
-    for (Eigen::Index r = 0; r < 2; ++r)
-      blk.dpre.block(r, c0 - blk.begin, 1, c1 - c0).noalias() =
-          w0.col(row + r).transpose() * dz0.middleCols(c0 - blk.begin, c1 - c0);
+    auto dpre = blk.dpre.middleCols(c0 - blk.begin, c1 - c0);
+    dpre.setZero();
+    add_product(dpre, w0.middleCols(row, 2).transpose(), dz0.middleCols(c0 - blk.begin, c1 - c0));
   });
   blk.dpre.array() = blk.dpre.array() * (1.0f - act.array().square()) +
                      (2.0f * reg / static_cast<float>(2 * cols)) * pre.array();

@@ -48,6 +48,20 @@ struct MlpCache {
   std::vector<Mat> dz; // backward scratch
 };
 
+// dst += a b, for every product of the MLPs and of the learners around them. Eigen's GEMM packs
+// `a` in panels of 48 rows, so a product of two rows (an actor's output layer: its 2 actions,
+// forward and in its gradient) ran at a fifth of its rate; row by row each row is a
+// matrix-vector product (Eigen already does one row so). The values can differ from the
+// GEMM's in the last bits (another order of the sums).
+template <class A, class B>
+void add_product(Eigen::Ref<Mat> dst, const A& a, const B& b) {
+  if (a.rows() == 2) {
+    for (Eigen::Index r = 0; r < 2; ++r) dst.row(r).noalias() += a.row(r) * b;
+    return;
+  }
+  dst.noalias() += a * b;
+}
+
 // y = mlp(x). x: in x batch. Returns a reference to cache.out (out x batch).
 const Mat& mlp_forward(const MlpParams& p, const Eigen::Ref<const Mat>& x, MlpCache& cache);
 
