@@ -103,39 +103,64 @@ void BM_WorldStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldStep)->ArgName("setting")->Arg(0)->Arg(1);
 
-// n_worlds worlds of 10+1+3 per call (observations, rewards, terms, done; auto-reset), on
-// n_threads threads of the vecenv's pool. Items: env steps (n_worlds per call).
-void step_vecenv(benchmark::State& state, int64_t setting, int32_t n_worlds, int32_t n_threads) {
-  const dener_world_config cfg = paper_config(setting);
-  dener_vecenv_config vcfg{};
-  dener_vecenv_config_default(&vcfg, sizeof vcfg);
-  vcfg.n_worlds = n_worlds;
-  vcfg.n_threads = n_threads;
+// A vecenv of n_worlds worlds of 10+1+3 on n_threads threads of its pool, with its action sets
+// and output buffers (observations, rewards, terms, done; auto-reset), as the vecenv
+// benchmarks step it. env is null (and the benchmark skipped) if it could not be made.
+struct BenchVecEnv {
   dener_vecenv* env = nullptr;
-  check(state, dener_vecenv_create(&cfg, &vcfg, &env), "dener_vecenv_create");
-  if (!env) return;
-  dener_world_info info{};
-  info.struct_size = sizeof info;
-  int32_t b = 0;
-  check(state, dener_vecenv_info_get(env, &info, &b), "dener_vecenv_info_get");
-  const size_t B = static_cast<size_t>(b), na = static_cast<size_t>(info.n_agents);
-  const auto actions = random_actions(B * na * 2, 2);
-  std::vector<double> obs(B * na * info.obs_stride), rewards(B * na), terms(B * na * DENER_TERM_COUNT);
-  std::vector<uint8_t> done(B);
-  check(state, dener_vecenv_reset(env, 0, obs.data(), obs.size()), "dener_vecenv_reset");
+  size_t n_worlds = 0;
+  std::vector<std::vector<double>> actions;
+  std::vector<double> obs, rewards, terms;
+  std::vector<uint8_t> done;
+
+  BenchVecEnv(benchmark::State& state, int64_t setting, int32_t worlds, int32_t n_threads, uint64_t action_seed) {
+    const dener_world_config cfg = paper_config(setting);
+    dener_vecenv_config vcfg{};
+    dener_vecenv_config_default(&vcfg, sizeof vcfg);
+    vcfg.n_worlds = worlds;
+    vcfg.n_threads = n_threads;
+    check(state, dener_vecenv_create(&cfg, &vcfg, &env), "dener_vecenv_create");
+    if (!env) return;
+    dener_world_info info{};
+    info.struct_size = sizeof info;
+    int32_t b = 0;
+    check(state, dener_vecenv_info_get(env, &info, &b), "dener_vecenv_info_get");
+    n_worlds = static_cast<size_t>(b);
+    const size_t na = static_cast<size_t>(info.n_agents);
+    actions = random_actions(n_worlds * na * 2, action_seed);
+    obs.resize(n_worlds * na * info.obs_stride);
+    rewards.resize(n_worlds * na);
+    terms.resize(n_worlds * na * DENER_TERM_COUNT);
+    done.resize(n_worlds);
+    check(state, dener_vecenv_reset(env, 0, obs.data(), obs.size()), "dener_vecenv_reset");
+  }
+  ~BenchVecEnv() { dener_vecenv_destroy(env); }
+  BenchVecEnv(const BenchVecEnv&) = delete;
+  BenchVecEnv& operator=(const BenchVecEnv&) = delete;
+
+  // One step with action set i (cycled).
+  dener_status step(size_t i) {
+    const std::vector<double>& u = actions[i % actions.size()];
+    return dener_vecenv_step(env, u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
+                             terms.data(), terms.size(), done.data(), done.size(), nullptr, 0);
+  }
+};
+
+// n_worlds worlds per call on n_threads threads of the vecenv's pool. Items: env steps
+// (n_worlds per call).
+void step_vecenv(benchmark::State& state, int64_t setting, int32_t n_worlds, int32_t n_threads) {
+  BenchVecEnv v(state, setting, n_worlds, n_threads, 2);
+  if (!v.env) return;
   size_t i = 0;
   for (auto _ : state) {
-    const std::vector<double>& u = actions[i++ % actions.size()];
-    if (dener_vecenv_step(env, u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
-                          terms.data(), terms.size(), done.data(), done.size(), nullptr, 0) != DENER_OK) {
+    if (v.step(i++) != DENER_OK) {
       state.SkipWithError(dener_last_error());
       break;
     }
-    benchmark::DoNotOptimize(obs.data());
+    benchmark::DoNotOptimize(v.obs.data());
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(B));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(v.n_worlds));
   state.SetLabel(setting_label(setting));
-  dener_vecenv_destroy(env);
 }
 
 // B = 256 worlds on a pool of 1 or 2 threads.
@@ -160,38 +185,8 @@ BENCHMARK(BM_VecEnvStepApart)->ArgName("setting")->Arg(0)->Arg(1)->Threads(2)->U
 // other down while both work (some minutes on this VM), the lockstep pair loses as much as the
 // pool's step. Items: env steps (256 per iteration).
 void BM_VecEnvStepLockstep(benchmark::State& state) {
-  const dener_world_config cfg = paper_config(state.range(0));
-  dener_vecenv_config vcfg{};
-  dener_vecenv_config_default(&vcfg, sizeof vcfg);
-  vcfg.n_worlds = 128;
-  vcfg.n_threads = 1;
-  struct Half {
-    dener_vecenv* env = nullptr;
-    std::vector<std::vector<double>> actions;
-    std::vector<double> obs, rewards, terms;
-    std::vector<uint8_t> done;
-    dener_status step(int64_t i) {
-      const std::vector<double>& u = actions[static_cast<size_t>(i) % actions.size()];
-      return dener_vecenv_step(env, u.data(), u.size(), obs.data(), obs.size(), rewards.data(), rewards.size(),
-                               terms.data(), terms.size(), done.data(), done.size(), nullptr, 0);
-    }
-  } half[2];
-  for (int h = 0; h < 2; ++h) {
-    Half& x = half[h];
-    check(state, dener_vecenv_create(&cfg, &vcfg, &x.env), "dener_vecenv_create");
-    if (!x.env) return;
-    dener_world_info info{};
-    info.struct_size = sizeof info;
-    int32_t b = 0;
-    check(state, dener_vecenv_info_get(x.env, &info, &b), "dener_vecenv_info_get");
-    const size_t B = static_cast<size_t>(b), na = static_cast<size_t>(info.n_agents);
-    x.actions = random_actions(B * na * 2, static_cast<uint64_t>(2 + h));
-    x.obs.resize(B * na * info.obs_stride);
-    x.rewards.resize(B * na);
-    x.terms.resize(B * na * DENER_TERM_COUNT);
-    x.done.resize(B);
-    check(state, dener_vecenv_reset(x.env, 0, x.obs.data(), x.obs.size()), "dener_vecenv_reset");
-  }
+  BenchVecEnv half0(state, state.range(0), 128, 1, 2), half1(state, state.range(0), 128, 1, 3);
+  if (!half0.env || !half1.env) return;
   // Step i starts when `started` reaches i; the helper counts its finished steps in `finished`.
   std::atomic<int64_t> started{0}, finished{0};
   std::atomic<bool> stop{false}, failed{false};
@@ -199,27 +194,26 @@ void BM_VecEnvStepLockstep(benchmark::State& state) {
     for (int64_t i = 1;; ++i) {
       while (started.load(std::memory_order_acquire) < i)
         if (stop.load(std::memory_order_relaxed)) return;
-      if (half[1].step(i) != DENER_OK) failed.store(true);
+      if (half1.step(static_cast<size_t>(i)) != DENER_OK) failed.store(true);
       finished.store(i, std::memory_order_release);
     }
   });
   int64_t i = 0;
   for (auto _ : state) {
     started.store(++i, std::memory_order_release);
-    const dener_status s = half[0].step(i);
+    const dener_status s = half0.step(static_cast<size_t>(i));
     while (finished.load(std::memory_order_acquire) < i) {
     }
     if (s != DENER_OK || failed.load()) {
       state.SkipWithError(dener_last_error());
       break;
     }
-    benchmark::DoNotOptimize(half[0].obs.data());
+    benchmark::DoNotOptimize(half0.obs.data());
   }
   stop.store(true);
   helper.join();
   state.SetItemsProcessed(state.iterations() * 256);
   state.SetLabel(setting_label(state.range(0)));
-  for (Half& x : half) dener_vecenv_destroy(x.env);
 }
 BENCHMARK(BM_VecEnvStepLockstep)->ArgName("setting")->Arg(0)->Arg(1)->UseRealTime();
 
