@@ -89,47 +89,94 @@ double world_steps_per_second(const dener::WorldConfig& cfg, double seconds) {
   });
 }
 
-// B worlds per call (observations, rewards, terms, done; auto-reset).
-double vecenv_steps_per_second(const dener::WorldConfig& cfg, int32_t n_worlds, int32_t n_threads,
-                               double seconds) {
-  dener::VecEnv env(cfg, dener::VecEnvConfig{}
-                             .set(&dener_vecenv_config::n_worlds, n_worlds)
-                             .set(&dener_vecenv_config::n_threads, n_threads));
-  const dener_world_info info = env.info();
-  const size_t B = static_cast<size_t>(env.n_worlds()), na = static_cast<size_t>(info.n_agents);
-  Actions actions(B * na * 2, 2);
-  std::vector<double> obs(B * na * info.obs_stride), rewards(B * na), terms(B * na * DENER_TERM_COUNT);
-  std::vector<uint8_t> done(B);
-  env.reset(cfg->seed, obs);
-  const dener::StepOutputs out{.obs = obs, .rewards = rewards, .terms = terms, .done = done};
-  const double calls = time_loop(seconds, 20, [&] { env.step(actions.next(), out); });
-  return calls * static_cast<double>(B);
+// B worlds stepped in a loop (observations, rewards, terms, done; auto-reset), to be timed in
+// slices: one vecenv kept across them, so each slice times the step, not the creation.
+class VecEnvLoop {
+ public:
+  VecEnvLoop(const dener::WorldConfig& cfg, int32_t n_worlds, int32_t n_threads)
+      : env_(cfg, dener::VecEnvConfig{}
+                      .set(&dener_vecenv_config::n_worlds, n_worlds)
+                      .set(&dener_vecenv_config::n_threads, n_threads)),
+        info_(env_.info()),
+        actions_(worlds() * agents() * 2, 2),
+        obs_(worlds() * agents() * static_cast<size_t>(info_.obs_stride)),
+        rewards_(worlds() * agents()),
+        terms_(worlds() * agents() * DENER_TERM_COUNT),
+        done_(worlds()) {
+    env_.reset(cfg->seed, obs_);
+  }
+  // Steps for `seconds` (after one warm-up step: the other loops ran in between); env steps/s.
+  double steps_per_second(double seconds) {
+    const dener::StepOutputs out{.obs = obs_, .rewards = rewards_, .terms = terms_, .done = done_};
+    return time_loop(seconds, 20, [&] { env_.step(actions_.next(), out); }) * static_cast<double>(worlds());
+  }
+
+ private:
+  size_t worlds() const { return static_cast<size_t>(env_.n_worlds()); }
+  size_t agents() const { return static_cast<size_t>(info_.n_agents); }
+
+  dener::VecEnv env_;
+  dener_world_info info_;
+  Actions actions_;
+  std::vector<double> obs_, rewards_, terms_;
+  std::vector<uint8_t> done_;
+};
+
+// The vecenv's 2-thread scaling, B = 256: one thread, two threads, and their ceiling in the same
+// moments, the same 256 worlds as two independent 128-world vecenvs stepped at once, each on its
+// own thread (no pool, nothing shared, no barrier). On a shared VM what two busy cores deliver
+// changes from one second to the next (two single-thread processes, one per core, have given
+// anything from 2.0x to 1.3x one core's rate within a minute), so the three are interleaved in
+// rounds of short slices and each round's ratios are taken within it.
+struct VecEnvScaling {
+  static constexpr int kRounds = 10;
+  std::vector<double> one, two, apart;  // env steps/s, one per round
+};
+VecEnvScaling vecenv_scaling(const dener::WorldConfig& cfg, double seconds) {
+  VecEnvLoop one(cfg, 256, 1), two(cfg, 256, 2), half0(cfg, 128, 1), half1(cfg, 128, 1);
+  const double slice = seconds / VecEnvScaling::kRounds;
+  VecEnvScaling out;
+  for (int r = 0; r < VecEnvScaling::kRounds; ++r) {
+    out.one.push_back(one.steps_per_second(slice));
+    out.two.push_back(two.steps_per_second(slice));
+    double other_rate = 0.0;
+    std::exception_ptr other_error;
+    std::thread other([&] {
+      try {
+        other_rate = half1.steps_per_second(slice);
+      } catch (...) {
+        other_error = std::current_exception();
+      }
+    });
+    double rate = 0.0;
+    std::exception_ptr error;
+    try {
+      rate = half0.steps_per_second(slice);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    other.join();
+    if (error) std::rethrow_exception(error);
+    if (other_error) std::rethrow_exception(other_error);
+    out.apart.push_back(rate + other_rate);
+  }
+  return out;
 }
 
-// The ceiling of the 2-thread vecenv in the same minute: the same 256 worlds as two independent
-// 128-world vecenvs stepped at once, each on its own thread (no pool, nothing shared, no
-// barrier). The pool's efficiency is its rate over this one.
-double vecenv_apart_steps_per_second(const dener::WorldConfig& cfg, double seconds) {
-  double other_rate = 0.0;
-  std::exception_ptr other_error;
-  std::thread other([&] {
-    try {
-      other_rate = vecenv_steps_per_second(cfg, 128, 1, seconds);
-    } catch (...) {
-      other_error = std::current_exception();
-    }
-  });
-  double rate = 0.0;
-  std::exception_ptr error;
-  try {
-    rate = vecenv_steps_per_second(cfg, 128, 1, seconds);
-  } catch (...) {
-    error = std::current_exception();
-  }
-  other.join();
-  if (error) std::rethrow_exception(error);
-  if (other_error) std::rethrow_exception(other_error);
-  return rate + other_rate;
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Per-round a[r] / b[r]: the median and the range, as "1.95x 1 thread, 1.87-2.39 by round".
+std::string ratio_summary(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  std::vector<double> r;
+  for (size_t i = 0; i < a.size(); ++i) r.push_back(a[i] / b[i]);
+  const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%.2f%s, %.2f-%.2f by round", median(r), what, *lo, *hi);
+  return buf;
 }
 
 // Training in the paper's 2 m kNN setting (paper_2m_knn.toml's trainer: 11 units of 2 x 64,
@@ -217,8 +264,9 @@ int run_bench(const BenchOptions& opt) {
   const std::string version(dener::version());
   std::printf("dener bench: library %s (ABI %d), timed loops through the C ABI, %.1f s each\n", version.c_str(),
               dener::abi_version(), seconds);
-  std::printf("(timings only; the original Python MPE steps 10+1+3 at about %.0f steps/s on one core)\n\n",
-              kPythonMpeStepsPerSecond);
+  std::printf("(timings only; the original Python MPE steps 10+1+3 at about %.0f steps/s on one core;\n"
+              " the three vecenv rows are timed in %d interleaved rounds: medians, and ratios within a round)\n\n",
+              kPythonMpeStepsPerSecond, VecEnvScaling::kRounds);
   std::fflush(stdout);
 
   for (bool networked : {false, true}) {
@@ -230,17 +278,15 @@ int run_bench(const BenchOptions& opt) {
                 "one world, step+observe+rewards, 1 thread", grouped(single).c_str(), 1e6 / single,
                 single / kPythonMpeStepsPerSecond);
     std::fflush(stdout);
-    double pool2 = 0.0;
-    for (int32_t threads : {1, 2}) {
-      const double v = vecenv_steps_per_second(cfg, 256, threads, seconds);
-      const std::string label = "vecenv B=256, " + std::to_string(threads) + (threads == 1 ? " thread" : " threads");
-      std::printf("  %-44s %12s env steps/s  (%.2f us/step)\n", label.c_str(), grouped(v).c_str(), 1e6 / v);
-      std::fflush(stdout);
-      pool2 = v;
-    }
-    const double apart = vecenv_apart_steps_per_second(cfg, seconds);
-    std::printf("  %-44s %12s env steps/s  (the 2-thread row is %.2f of it)\n", "ceiling: 2 vecenvs of 128 apart, 2 threads",
-                grouped(apart).c_str(), pool2 / apart);
+    const VecEnvScaling v = vecenv_scaling(cfg, 3.0 * seconds);
+    const double one = median(v.one), two = median(v.two), apart = median(v.apart);
+    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step)\n", "vecenv B=256, 1 thread", grouped(one).c_str(),
+                256e6 / one);
+    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step; %s)\n", "vecenv B=256, 2 threads",
+                grouped(two).c_str(), 256e6 / two, ratio_summary(v.two, v.one, "x 1 thread").c_str());
+    std::printf("  %-44s %12s env steps/s  (%s; the 2-thread row is %s)\n",
+                "ceiling: 2 vecenvs of 128 apart, 2 threads", grouped(apart).c_str(),
+                ratio_summary(v.apart, v.one, "x 1 thread").c_str(), ratio_summary(v.two, v.apart, " of it").c_str());
     std::fflush(stdout);
     std::printf("\n");
   }
