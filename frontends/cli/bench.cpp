@@ -122,18 +122,20 @@ class VecEnvLoop {
   std::vector<uint8_t> done_;
 };
 
-// The vecenv's 2-thread scaling, B = 256: one thread, two threads, and their ceiling in the same
-// moments, the same 256 worlds as two independent 128-world vecenvs stepped at once, each on its
+// The vecenv's 2-thread scaling, B = kWorlds: one thread, two threads, and their ceiling in the same
+// moments, the same worlds as two independent vecenvs of half as many stepped at once, each on its
 // own thread (no pool, nothing shared, no barrier). On a shared VM what two busy cores deliver
 // changes from one second to the next (two single-thread processes, one per core, have given
 // anything from 2.0x to 1.3x one core's rate within a minute), so the three are interleaved in
 // rounds of short slices and each round's ratios are taken within it.
 struct VecEnvScaling {
   static constexpr int kRounds = 10;
+  static constexpr int32_t kWorlds = 256;
   std::vector<double> one, two, apart;  // env steps/s, one per round
 };
 VecEnvScaling vecenv_scaling(const dener::WorldConfig& cfg, double seconds) {
-  VecEnvLoop one(cfg, 256, 1), two(cfg, 256, 2), half0(cfg, 128, 1), half1(cfg, 128, 1);
+  constexpr int32_t B = VecEnvScaling::kWorlds;
+  VecEnvLoop one(cfg, B, 1), two(cfg, B, 2), half0(cfg, B / 2, 1), half1(cfg, B / 2, 1);
   const double slice = seconds / VecEnvScaling::kRounds;
   VecEnvScaling out;
   for (int r = 0; r < VecEnvScaling::kRounds; ++r) {
@@ -280,12 +282,15 @@ int run_bench(const BenchOptions& opt) {
     std::fflush(stdout);
     const VecEnvScaling v = vecenv_scaling(cfg, 3.0 * seconds);
     const double one = median(v.one), two = median(v.two), apart = median(v.apart);
-    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step)\n", "vecenv B=256, 1 thread", grouped(one).c_str(),
-                256e6 / one);
-    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step; %s)\n", "vecenv B=256, 2 threads",
-                grouped(two).c_str(), 256e6 / two, ratio_summary(v.two, v.one, "x 1 thread").c_str());
+    const double us_per_call = 1e6 * VecEnvScaling::kWorlds;  // over env steps/s
+    const std::string B = std::to_string(VecEnvScaling::kWorlds);
+    const std::string half = std::to_string(VecEnvScaling::kWorlds / 2);
+    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step)\n", ("vecenv B=" + B + ", 1 thread").c_str(),
+                grouped(one).c_str(), us_per_call / one);
+    std::printf("  %-44s %12s env steps/s  (%.1f us a vecenv step; %s)\n", ("vecenv B=" + B + ", 2 threads").c_str(),
+                grouped(two).c_str(), us_per_call / two, ratio_summary(v.two, v.one, "x 1 thread").c_str());
     std::printf("  %-44s %12s env steps/s  (%s; the 2-thread row is %s)\n",
-                "ceiling: 2 vecenvs of 128 apart, 2 threads", grouped(apart).c_str(),
+                ("ceiling: 2 vecenvs of " + half + " apart, 2 threads").c_str(), grouped(apart).c_str(),
                 ratio_summary(v.apart, v.one, "x 1 thread").c_str(), ratio_summary(v.two, v.apart, " of it").c_str());
     std::fflush(stdout);
     std::printf("\n");
