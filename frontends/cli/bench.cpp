@@ -22,6 +22,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// How much longer than the other figures' `seconds` the vecenv rows and the training rows are timed:
+// they vary more from one moment to the next.
+constexpr double kVecEnvSeconds = 3.0, kTrainingSeconds = 2.0;
+
 // The original Python MPE on this machine (DESIGN.md): simple_tag, 10 pursuers + 3 obstacles.
 constexpr double kPythonMpeStepsPerSecond = 800.0;
 
@@ -133,6 +137,7 @@ struct VecEnvScaling {
   static constexpr int32_t kWorlds = 256;
   std::vector<double> one, two, apart;  // env steps/s, one per round
 };
+// `seconds`: each row's time, over all rounds.
 VecEnvScaling vecenv_scaling(const dener::WorldConfig& cfg, double seconds) {
   constexpr int32_t B = VecEnvScaling::kWorlds;
   VecEnvLoop one(cfg, B, 1), two(cfg, B, 2), half0(cfg, B / 2, 1), half1(cfg, B / 2, 1);
@@ -267,8 +272,9 @@ int run_bench(const BenchOptions& opt) {
   std::printf("dener bench: library %s (ABI %d), timed loops through the C ABI, %.1f s each\n", version.c_str(),
               dener::abi_version(), seconds);
   std::printf("(timings only; the original Python MPE steps 10+1+3 at about %.0f steps/s on one core;\n"
-              " the three vecenv rows are timed in %d interleaved rounds: medians, and ratios within a round)\n\n",
-              kPythonMpeStepsPerSecond, VecEnvScaling::kRounds);
+              " the three vecenv rows are timed for %.1f s each in %d interleaved rounds: medians, and ratios\n"
+              " within a round; training for %.1f s each)\n\n",
+              kPythonMpeStepsPerSecond, kVecEnvSeconds * seconds, VecEnvScaling::kRounds, kTrainingSeconds * seconds);
   std::fflush(stdout);
 
   for (bool networked : {false, true}) {
@@ -280,7 +286,7 @@ int run_bench(const BenchOptions& opt) {
                 "one world, step+observe+rewards, 1 thread", grouped(single).c_str(), 1e6 / single,
                 single / kPythonMpeStepsPerSecond);
     std::fflush(stdout);
-    const VecEnvScaling v = vecenv_scaling(cfg, 3.0 * seconds);
+    const VecEnvScaling v = vecenv_scaling(cfg, kVecEnvSeconds * seconds);
     const double one = median(v.one), two = median(v.two), apart = median(v.apart);
     const double us_per_call = 1e6 * VecEnvScaling::kWorlds;  // over env steps/s
     const std::string B = std::to_string(VecEnvScaling::kWorlds);
@@ -298,7 +304,7 @@ int run_bench(const BenchOptions& opt) {
 
   std::printf("training, paper 2 m kNN setting (11 units of 2 x 64, batch 1024, a round per 100 steps):\n");
   for (int32_t threads : {1, 2}) {
-    const TrainingRate r = training_rate(threads, 2.0 * seconds);
+    const TrainingRate r = training_rate(threads, kTrainingSeconds * seconds);
     const std::string label = std::to_string(threads) + (threads == 1 ? " thread" : " threads");
     std::printf("  %-44s %12.1f episodes/s  (%.1f update rounds/s, %.1f ms/round with its steps)\n", label.c_str(),
                 r.episodes_per_second, r.rounds_per_second, 1e3 / r.rounds_per_second);
@@ -308,7 +314,7 @@ int run_bench(const BenchOptions& opt) {
 
   std::printf("MAPPO training, quick_knn world (3 + 1 agents, 2 x 64, rollouts of 800 steps x 4 worlds, 10 epochs):\n");
   for (int32_t threads : {1, 2}) {
-    const MappoRate r = mappo_rate(threads, 2.0 * seconds);
+    const MappoRate r = mappo_rate(threads, kTrainingSeconds * seconds);
     const std::string label = std::to_string(threads) + (threads == 1 ? " thread" : " threads");
     std::printf("  %-44s %12s env steps/s  (update rounds %.0f%% of the time)\n", label.c_str(),
                 grouped(r.steps_per_second).c_str(), 100.0 * r.update_share);
